@@ -1,0 +1,25 @@
+"""Exceptions that carry a message meant for the user.
+
+Every error that bad input can cause is a :class:`SlungloadError`, a subclass of
+``ValueError``; the command line turns it into one or two lines on stderr and
+exit status 2. The message names the file, the field (or line) and what is
+allowed.
+"""
+
+from __future__ import annotations
+
+
+class SlungloadError(ValueError):
+    """Base class of the errors caused by bad input; the message is for the user."""
+
+
+class ConfigError(SlungloadError):
+    """A scenario, sweep or tuner file (or dict) has a bad field."""
+
+
+class FisError(SlungloadError):
+    """A MATLAB ``.fis`` file is malformed or uses what the engine does not support."""
+
+
+class SimulationError(SlungloadError):
+    """A run left the model's domain (divergence, singular swing angle)."""

@@ -1,0 +1,340 @@
+"""The closed-loop simulation: plant, controller, reference, disturbances, checks.
+
+The plant is integrated at ``dt`` with RK4 (or solve_ivp step by step) and the
+controller runs every ``control_period`` (a whole multiple of ``dt``), its
+command held in between (zero-order hold). Everything is recorded at every
+control period.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import solve_ivp
+
+from slungload.control.cascade import CHANNELS
+from slungload.model.dynamics import (
+    IBETA,
+    N_STATES,
+    STATE_NAMES,
+    thrust_world,
+    translational_accelerations,
+)
+from slungload.model.params import Params
+from slungload.sim.integrators import INTEGRATORS
+from slungload.sim.trajectories import Trajectory
+
+ZERO3 = (0.0, 0.0, 0.0)
+
+
+class ExitStatus(enum.Enum):
+    """Why a run ended."""
+
+    COMPLETED = "completed"
+    DIVERGED = "diverged"
+    SINGULAR_SWING = "singular_swing"
+    SLACK_CABLE = "slack_cable"
+    INTERRUPTED = "interrupted"
+
+
+class Disturbance(Protocol):
+    """External world-frame forces on UAV and load."""
+
+    def forces(
+        self, t: float, x: NDArray[np.float64]
+    ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Return ``(force_uav, force_load)`` at time ``t`` (s), N."""
+        ...
+
+
+@dataclass(frozen=True)
+class ConstantWind:
+    """Constant force on the UAV and on the load (a steady wind), inertial frame, N."""
+
+    force_uav: tuple[float, float, float] = ZERO3
+    force_load: tuple[float, float, float] = ZERO3
+
+    def forces(self, t: float, x: NDArray[np.float64]) -> tuple:
+        """Return ``(force_uav, force_load)``, N."""
+        return self.force_uav, self.force_load
+
+
+@dataclass(frozen=True)
+class SafetyLimits:
+    """When a run is stopped rather than integrated into nonsense.
+
+    Attributes
+    ----------
+    beta_max : float
+        Largest |beta|, rad; the swing parametrisation is singular at 90 deg.
+    position_error_max : float
+        Largest distance of the UAV from its reference, m.
+    attitude_max : float
+        Largest |roll| or |pitch|, rad (the Euler form is singular at 90 deg pitch).
+    stop_on_slack : bool
+        Stop when the cable tension drops to zero or below; otherwise only flag it.
+    """
+
+    beta_max: float = math.radians(85.0)
+    position_error_max: float = 100.0
+    attitude_max: float = math.radians(85.0)
+    stop_on_slack: bool = False
+
+
+class Controller(Protocol):
+    """What the simulator needs of a controller."""
+
+    outputs: NDArray[np.float64]
+
+    def reset(self) -> None:
+        """Clear controller memory."""
+        ...
+
+    def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
+        """Return the input ``[U1, U2, U3, U4]`` (N)."""
+        ...
+
+    def gains(self) -> NDArray[np.float64]:
+        """Gains used last, shape (8, 3)."""
+        ...
+
+
+SIGNAL_NAMES: tuple[str, ...] = (
+    *STATE_NAMES,
+    "x_ref", "y_ref", "z_ref", "xd_ref", "yd_ref", "zd_ref", "psi_ref",
+    "U1", "U2", "U3", "U4",
+    *(f"out_{c}" for c in CHANNELS),
+    *(f"{k}_{c}" for c in CHANNELS for k in ("kp", "ki", "kd")),
+    "tension",
+    "x_load", "y_load", "z_load",
+)  # fmt: skip
+"""Column labels of the recorded time series, in order."""
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """Time-first arrays of one run.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Sample times, s.
+    data : ndarray, shape (N, len(SIGNAL_NAMES))
+        Recorded signals, SI units (see :data:`SIGNAL_NAMES`).
+    status : ExitStatus
+        Why the run ended.
+    reason : str
+        Human-readable reason (empty when completed).
+    slack_intervals : list of (float, float)
+        Time intervals (s) where the cable tension was <= 0.
+    """
+
+    t: NDArray[np.float64]
+    data: NDArray[np.float64]
+    status: ExitStatus
+    reason: str = ""
+    slack_intervals: list[tuple[float, float]] = field(default_factory=list)
+    labels: tuple[str, ...] = SIGNAL_NAMES
+
+    def __getitem__(self, name: str) -> NDArray[np.float64]:
+        """Column ``name`` of :attr:`data`."""
+        try:
+            return self.data[:, self.labels.index(name)]
+        except ValueError:
+            raise KeyError(f"no signal {name!r}; available: {', '.join(self.labels)}") from None
+
+    def columns(self, names: tuple[str, ...] | list[str]) -> NDArray[np.float64]:
+        """Columns ``names`` of :attr:`data`, shape (N, len(names))."""
+        return self.data[:, [self.labels.index(n) for n in names]]
+
+
+def _rhs_factory(
+    p: Params, u: NDArray, f_uav: tuple, f_load: tuple
+) -> Callable[[float, NDArray], NDArray]:
+    """The plant's derivative with input and disturbances frozen (zero-order hold)."""
+    U1, U2, U3, U4 = float(u[0]), float(u[1]), float(u[2]), float(u[3])
+    L, Ix, Iy, Iz = p.L, p.Ix, p.Iy, p.Iz
+    dx = np.empty(N_STATES)
+
+    def rhs(t: float, s: NDArray) -> NDArray:
+        Tx, Ty, Tz = thrust_world(U1, s[3], s[4], s[5])
+        F = (Tx + f_uav[0], Ty + f_uav[1], Tz + f_uav[2])
+        xdd, ydd, zdd, add, bdd, _ = translational_accelerations(
+            s[6], s[7], s[14], s[15], F, f_load, p
+        )
+        pd, qd, rd = s[11], s[12], s[13]
+        dx[:8] = s[8:]
+        dx[8] = xdd
+        dx[9] = ydd
+        dx[10] = zdd
+        dx[11] = (L * U2 + qd * rd * (Iy - Iz)) / Ix
+        dx[12] = (L * U3 + pd * rd * (Iz - Ix)) / Iy
+        dx[13] = (L * U4 + pd * qd * (Ix - Iy)) / Iz
+        dx[14] = add
+        dx[15] = bdd
+        return dx.copy()
+
+    return rhs
+
+
+def _rk4(f: Callable, t: float, x: NDArray, dt: float) -> NDArray:
+    k1 = f(t, x)
+    k2 = f(t + 0.5 * dt, x + (0.5 * dt) * k1)
+    k3 = f(t + 0.5 * dt, x + (0.5 * dt) * k2)
+    k4 = f(t + dt, x + dt * k3)
+    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+
+
+def run_closed_loop(
+    params: Params,
+    controller: Controller,
+    trajectory: Trajectory,
+    x0: ArrayLike,
+    duration: float,
+    dt: float = 1e-3,
+    control_period: float = 1e-3,
+    disturbance: Disturbance | None = None,
+    safety: SafetyLimits | None = None,
+    integrator: str = "rk4",
+    measure: Callable[[float, NDArray], NDArray] | None = None,
+) -> RunRecord:
+    """Simulate plant and controller from ``x0`` for ``duration`` seconds.
+
+    Parameters
+    ----------
+    params : Params
+        Plant parameters (the true plant; the controller has its own nominal ones).
+    controller : Controller
+        Called every ``control_period`` with the measurement and the reference.
+    trajectory : Trajectory
+        Reference.
+    x0 : array_like, shape (16,)
+        Initial state, plant state order, SI units.
+    duration : float
+        Simulated time, s.
+    dt : float
+        Plant integration step, s.
+    control_period : float
+        Controller period, s; a whole multiple of ``dt``.
+    disturbance : Disturbance, optional
+        External forces; none by default.
+    safety : SafetyLimits, optional
+        When to stop a run; defaults of :class:`SafetyLimits`.
+    integrator : {"rk4", "solve_ivp"}
+        Plant integrator over each step (solve_ivp: DOP853, rtol 1e-10).
+    measure : callable, optional
+        ``measure(t, x) -> y``: sensor model; exact state by default.
+
+    Returns
+    -------
+    RunRecord
+        Recorded signals at every control period, status and reason.
+    """
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"unknown integrator {integrator!r}; allowed: {', '.join(INTEGRATORS)}")
+    ratio = control_period / dt
+    if not (dt > 0 and ratio >= 1 and abs(ratio - round(ratio)) < 1e-9):
+        raise ValueError(
+            f"control_period ({control_period!r} s) must be a whole multiple of dt ({dt!r} s)"
+        )
+    steps_per_control = round(ratio)
+    n_control = round(duration / control_period)
+    safety = safety or SafetyLimits()
+    x = np.asarray(x0, dtype=float).copy()
+    if x.shape != (N_STATES,):
+        raise ValueError(f"x0 must have {N_STATES} components, got shape {x.shape}")
+    controller.reset()
+    n_sig = len(SIGNAL_NAMES)
+    data = np.full((n_control + 1, n_sig), np.nan)
+    times = np.arange(n_control + 1) * control_period
+    status, reason = ExitStatus.COMPLETED, ""
+    slack: list[tuple[float, float]] = []
+    slack_start: float | None = None
+    n_rec = 0
+    p = params
+    for k in range(n_control + 1):
+        t = times[k]
+        ref = trajectory.reference(t)
+        y = measure(t, x) if measure is not None else x
+        u = controller.update(t, y, ref)
+        f_uav, f_load = disturbance.forces(t, x) if disturbance is not None else (ZERO3, ZERO3)
+        Fw = thrust_world(float(u[0]), x[3], x[4], x[5])
+        F = (Fw[0] + f_uav[0], Fw[1] + f_uav[1], Fw[2] + f_uav[2])
+        tension = translational_accelerations(x[6], x[7], x[14], x[15], F, f_load, p)[5]
+        row = data[k]
+        row[:16] = x
+        row[16:19] = ref[0]
+        row[19:22] = ref[1]
+        row[22] = ref[3]
+        row[23:27] = u
+        row[27:35] = controller.outputs
+        row[35:59] = controller.gains().ravel()
+        row[59] = tension
+        sa, ca, sb, cb = math.sin(x[6]), math.cos(x[6]), math.sin(x[7]), math.cos(x[7])
+        row[60:63] = (x[0] + p.l * sb, x[1] - p.l * sa * cb, x[2] - p.l * ca * cb)
+        n_rec = k + 1
+        if tension <= 0.0:
+            if slack_start is None:
+                slack_start = t
+            if safety.stop_on_slack:
+                status = ExitStatus.SLACK_CABLE
+                reason = f"cable went slack (tension {tension:.3g} N) at t = {t:.3f} s"
+                break
+        elif slack_start is not None:
+            slack.append((slack_start, t))
+            slack_start = None
+        if k == n_control:
+            break
+        rhs = _rhs_factory(p, u, f_uav, f_load)
+        for j in range(steps_per_control):
+            tj = t + j * dt
+            if integrator == "rk4":
+                x = _rk4(rhs, tj, x, dt)
+            else:
+                sol = solve_ivp(rhs, (tj, tj + dt), x, method="DOP853", rtol=1e-10, atol=1e-12)
+                x = sol.y[:, -1].copy()
+        bad = _check_state(t + control_period, x, trajectory, safety)
+        if bad is not None:
+            status, reason = bad
+            # record the offending state so the failure can be inspected
+            data[k + 1, :16] = x
+            n_rec = k + 2
+            break
+    if slack_start is not None:
+        slack.append((slack_start, float(times[n_rec - 1])))
+    return RunRecord(times[:n_rec].copy(), data[:n_rec].copy(), status, reason, slack)
+
+
+def _check_state(
+    t: float, x: NDArray, trajectory: Trajectory, safety: SafetyLimits
+) -> tuple[ExitStatus, str] | None:
+    """Return ``(status, reason)`` if ``x`` left the model's domain, else None."""
+    if not np.all(np.isfinite(x)):
+        names = [STATE_NAMES[i] for i in np.flatnonzero(~np.isfinite(x))]
+        return ExitStatus.DIVERGED, f"state not finite at t = {t:.3f} s: {', '.join(names)}"
+    if abs(x[IBETA]) > safety.beta_max:
+        return ExitStatus.SINGULAR_SWING, (
+            f"|beta| = {math.degrees(abs(x[IBETA])):.1f} deg exceeds "
+            f"{math.degrees(safety.beta_max):.1f} deg at t = {t:.3f} s "
+            "(the swing parametrisation is singular at 90 deg)"
+        )
+    for i, name in ((3, "phi"), (4, "theta")):
+        if abs(x[i]) > safety.attitude_max:
+            return ExitStatus.DIVERGED, (
+                f"|{name}| = {math.degrees(abs(x[i])):.1f} deg exceeds "
+                f"{math.degrees(safety.attitude_max):.1f} deg at t = {t:.3f} s"
+            )
+    ref = trajectory.reference(t)[0]
+    err = math.dist(ref, (x[0], x[1], x[2]))
+    if err > safety.position_error_max:
+        return ExitStatus.DIVERGED, (
+            f"UAV is {err:.1f} m from its reference at t = {t:.3f} s "
+            f"(limit {safety.position_error_max:.1f} m)"
+        )
+    return None

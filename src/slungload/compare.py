@@ -1,0 +1,220 @@
+"""The paper's experiment: PID against fuzzy PID on the same scenario, plus the ablation.
+
+``slungload compare`` runs the scenario with PID on every channel and with fuzzy
+PID on every channel (the fuzzy PID's base gains K0 are the PID's gains, as in
+the paper), prints our figures beside the paper's, and writes figures, metrics,
+time series and the exact scenarios into one folder.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from slungload._io import atomic_folder, write_text_atomic
+from slungload.experiment import Result, _json_ready, simulate, write_run_files
+from slungload.sim.scenario import Scenario
+
+PAPER_FIGURES: dict[str, dict[str, float]] = {
+    # Che et al., section 3 (Figs. 5 and 6): seconds and degrees
+    "pid": {
+        "x settling time (s)": 5.0,
+        "y settling time (s)": 7.4,
+        "z settling time (s)": 35.0,
+        "alpha swing error (deg)": 1.7,
+        "beta swing error (deg)": 5.7,
+        "alpha response time (s)": 20.0,
+        "beta response time (s)": 13.0,
+    },
+    "fuzzy-pid": {
+        "x settling time (s)": 3.5,
+        "y settling time (s)": 6.5,
+        "z settling time (s)": 20.0,
+        "alpha swing error (deg)": 1.2,
+        "beta swing error (deg)": 4.6,
+        "alpha response time (s)": 10.0,
+        "beta response time (s)": 11.0,
+    },
+}
+"""The figures the paper reports, to print beside ours."""
+
+LABELS = {"pid": "PID", "fuzzy-pid": "fuzzy PID"}
+
+
+def headline(result: Result) -> dict[str, float]:
+    """Our figures under the paper's names, plus the ones the paper does not report."""
+    pm, sm = result.metrics["position"], result.metrics["swing"]
+    out: dict[str, float] = {}
+    for ax in ("x", "y", "z"):
+        out[f"{ax} settling time (s)"] = pm[ax]["settling_time"]
+    for a in ("alpha", "beta"):
+        out[f"{a} swing error (deg)"] = math.degrees(sm[a]["peak"])
+    for a in ("alpha", "beta"):
+        out[f"{a} response time (s)"] = sm[a]["response_time"]
+    for a in ("alpha", "beta"):
+        out[f"{a} steady swing (deg)"] = math.degrees(sm[a]["steady"])
+    for ax in ("x", "y", "z"):
+        out[f"{ax} overshoot (m)"] = pm[ax]["overshoot"]
+    for ax in ("x", "y", "z"):
+        out[f"{ax} RMSE (m)"] = pm[ax]["rmse"]
+    for ax in ("x", "y", "z"):
+        out[f"{ax} ITAE (m s^2)"] = pm[ax]["itae"]
+    eff = result.metrics.get("effort", {})
+    for k, v in eff.items():
+        out[f"effort {k}"] = v
+    return out
+
+
+def _fmt(v: float | None) -> str:
+    if v is None:
+        return "-"
+    if math.isinf(v):
+        return "never"
+    if abs(v) >= 100:
+        return f"{v:.0f}"
+    return f"{v:.3g}"
+
+
+def comparison_table(results: Mapping[str, Result], paper: bool = True) -> str:
+    """A plain-text table: one row per figure, columns ours and (where known) the paper's."""
+    heads = {k: headline(r) for k, r in results.items()}
+    names = list(next(iter(heads.values())))
+    cols: list[tuple[str, Callable[[str], float | None]]] = []
+    for k in results:
+        cols.append((f"{LABELS.get(k, k)} (ours)", lambda n, k=k: heads[k].get(n)))
+        if paper and k in PAPER_FIGURES:
+            cols.append((f"{LABELS.get(k, k)} (paper)", lambda n, k=k: PAPER_FIGURES[k].get(n)))
+    w0 = max(len(n) for n in names)
+    widths = [max(len(h), 8) for h, _ in cols]
+    lines = ["  ".join([" " * w0, *(h.rjust(w) for (h, _), w in zip(cols, widths, strict=True))])]
+    for n in names:
+        cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
+        lines.append("  ".join([n.ljust(w0), *cells]))
+    return "\n".join(lines)
+
+
+def table_markdown(results: Mapping[str, Result], paper: bool = True) -> str:
+    """The comparison table in Markdown (for the README and ``comparison.md``)."""
+    heads = {k: headline(r) for k, r in results.items()}
+    names = list(next(iter(heads.values())))
+    header = ["figure"]
+    for k in results:
+        header.append(f"{LABELS.get(k, k)} (ours)")
+        if paper and k in PAPER_FIGURES:
+            header.append(f"{LABELS.get(k, k)} (paper)")
+    rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for n in names:
+        cells = [n]
+        for k in results:
+            cells.append(_fmt(heads[k].get(n)))
+            if paper and k in PAPER_FIGURES:
+                cells.append(_fmt(PAPER_FIGURES[k].get(n)))
+        rows.append("| " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The runs of one comparison: ``{"pid": Result, "fuzzy-pid": Result}`` and the ablation."""
+
+    results: dict[str, Result]
+    ablation: dict[str, Result]
+
+    def table(self) -> str:
+        """Our figures beside the paper's, as text."""
+        return comparison_table(self.results)
+
+    def ablation_table(self) -> str:
+        """Swing figures with and without the swing channels."""
+        rows = {}
+        for k, r in self.results.items():
+            rows[f"{k}"] = r
+        for k, r in self.ablation.items():
+            rows[f"{k}, no swing loop"] = r
+        lines = [f"{'run':28s} {'alpha peak':>11s} {'beta peak':>10s} {'alpha rms':>10s} "
+                 f"{'beta rms':>9s}  (deg)"]
+        for k, r in rows.items():
+            s = r.metrics["swing"]
+            lines.append(
+                f"{LABELS.get(k, k):28s} {math.degrees(s['alpha']['peak']):11.3f} "
+                f"{math.degrees(s['beta']['peak']):10.3f} {math.degrees(s['alpha']['rms']):10.3f} "
+                f"{math.degrees(s['beta']['rms']):9.3f}"
+            )
+        return "\n".join(lines)
+
+
+def run_comparison(
+    scenario: Scenario,
+    ablation: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> Comparison:
+    """Fly ``scenario`` with PID and with fuzzy PID on every channel (and without swing loops)."""
+    say = progress or (lambda _msg: None)
+    results: dict[str, Result] = {}
+    abl: dict[str, Result] = {}
+    for kind in ("pid", "fuzzy-pid"):
+        say(f"running {LABELS[kind]} ...")
+        results[kind] = simulate(scenario.with_controller(kind))
+    if ablation:
+        for kind in ("pid", "fuzzy-pid"):
+            say(f"running {LABELS[kind]} without the swing loop ...")
+            s = scenario.with_controller(kind)
+            s = s.model_copy(
+                update={"controller": s.controller.model_copy(update={"swing_enabled": False})}
+            )
+            abl[kind] = simulate(s)
+    return Comparison(results, abl)
+
+
+def write_comparison(comparison: Comparison, folder: str | Path, overwrite: bool = False) -> Path:
+    """Write figures, tables, metrics, time series and scenarios of a comparison to ``folder``."""
+    from slungload.plots import flight
+
+    folder = Path(folder)
+    res = comparison.results
+    runs = {LABELS[k]: r for k, r in res.items()}
+    with atomic_folder(folder, overwrite=overwrite) as tmp:
+        for k, r in res.items():
+            write_run_files(r, tmp, tag=k.replace("-", "_"))
+        for k, r in comparison.ablation.items():
+            write_run_files(r, tmp, tag=f"{k.replace('-', '_')}_no_swing")
+        figs = {
+            "fig4_trajectory_3d.png": flight.trajectory_3d(runs),
+            "fig5_position.png": flight.position_responses(runs),
+            "fig6_swing.png": flight.swing_responses(runs),
+            "tracking_errors.png": flight.tracking_errors(runs),
+        }
+        if "fuzzy-pid" in res:
+            sc = res["fuzzy-pid"].scenario.controller
+            base = {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in
+                    flight.CHANNELS}
+            figs["fuzzy_gains.png"] = flight.fuzzy_gains(res["fuzzy-pid"], base)
+        if comparison.ablation:
+            abl_runs = {**runs, **{f"{LABELS[k]}, no swing loop": r
+                                   for k, r in comparison.ablation.items()}}
+            figs["ablation_swing.png"] = flight.swing_responses(abl_runs)
+        for name, fig in figs.items():
+            flight.save_figure(fig, tmp / name)
+        summary: dict[str, Any] = {
+            "ours": {k: headline(r) for k, r in res.items()},
+            "paper": PAPER_FIGURES,
+            "status": {k: {"status": r.status.value, "reason": r.reason} for k, r in res.items()},
+        }
+        if comparison.ablation:
+            summary["ablation"] = {k: headline(r) for k, r in comparison.ablation.items()}
+        write_text_atomic(tmp / "metrics.json", json.dumps(_json_ready(summary), indent=2) + "\n")
+        flat_rows = ["run,figure,value"]
+        for k, h in summary["ours"].items():
+            flat_rows += [f"{k},{n},{v!r}" for n, v in h.items()]
+        for k, h in summary.get("ablation", {}).items():
+            flat_rows += [f"{k}_no_swing,{n},{v!r}" for n, v in h.items()]
+        write_text_atomic(tmp / "metrics.csv", "\n".join(flat_rows) + "\n")
+        md = table_markdown(res)
+        if comparison.ablation:
+            md += "\n\nAblation (swing loop off):\n\n```\n" + comparison.ablation_table() + "\n```"
+        write_text_atomic(tmp / "comparison.md", md + "\n")
+    return folder

@@ -1,0 +1,403 @@
+"""Compiled (numba) evaluation of a :class:`~slungload.fuzzy.engine.FuzzyEngine`.
+
+:meth:`FuzzyEngine.compiled` packs an engine into a :class:`PackedEngine`, a
+named tuple of numpy arrays (numba passes it to ``@njit`` code as one
+argument). :func:`evaluate_packed` evaluates one point of a two-input engine
+(such as the gain tuner) and writes the outputs into a caller-owned array, so a
+compiled closed loop calls it with no Python in the way::
+
+    import numpy as np
+    from numba import njit
+    from slungload.fuzzy import evaluate_packed, paper_tuner
+
+    packed = paper_tuner().compiled()      # once, in Python
+
+    @njit(cache=True)
+    def loop(packed, es, ecs):
+        out = np.empty(3)                  # dKp, dKi, dKd (engine.output_names order)
+        total = 0.0
+        for k in range(es.size):
+            evaluate_packed(packed, es[k], ecs[k], out)
+            total += out[0]
+        return total
+
+    loop(packed, np.zeros(10), np.zeros(10))
+
+Inputs are clipped to their universes, exactly as in ``engine.evaluate``; the
+numbers are those of ``engine.evaluate`` (same grid, same sums) up to
+floating-point reassociation of the centroid sums (about 1e-15 relative).
+:func:`evaluate_packed_n` takes an input vector instead, for any number of
+inputs. Both allocate only small scratch arrays; :func:`evaluate_batch` is the
+loop over many points used by ``engine.evaluate``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+from numba import njit
+
+from slungload.fuzzy import membership as M
+from slungload.fuzzy import norms
+
+if TYPE_CHECKING:
+    from slungload.fuzzy.engine import FuzzyEngine
+
+__all__ = ["PackedEngine", "evaluate_batch", "evaluate_packed", "evaluate_packed_n", "pack"]
+
+
+class PackedEngine(NamedTuple):
+    """A fuzzy engine as flat arrays (read-only by convention).
+
+    ``meta`` = [n_inputs, n_outputs, resolution, and, or, implication,
+    aggregation, defuzzification] as integer codes (see ``norms.method_code``).
+    Input sets: ``mf_code`` (T,), ``mf_par`` (T, 4), input ``i`` owns sets
+    ``in_start[i]:in_start[i+1]``. Rules: ``ante`` (n_rules, n_inputs) global
+    set index or -1, ``ante_not`` (0/1), ``rule_or`` (0/1), ``weight``;
+    ``cons`` (n_rules, n_outputs) slot index or -1. Output slot ``s`` of output
+    ``o`` is a set (or its complement) sampled on the grid: ``out_mf[o, s]``,
+    nonzero only on ``slot_lo[o, s]:slot_hi[o, s]``. ``out_z`` (n_outputs, R) are
+    the grids, ``quad`` (R,) the quadrature weights, ``default`` the value when
+    nothing fires, ``threshold`` (1,) the activation threshold.
+    """
+
+    meta: np.ndarray
+    in_lo: np.ndarray
+    in_hi: np.ndarray
+    in_start: np.ndarray
+    mf_code: np.ndarray
+    mf_par: np.ndarray
+    ante: np.ndarray
+    ante_not: np.ndarray
+    rule_or: np.ndarray
+    weight: np.ndarray
+    cons: np.ndarray
+    n_slots: np.ndarray
+    out_mf: np.ndarray
+    slot_lo: np.ndarray
+    slot_hi: np.ndarray
+    out_z: np.ndarray
+    quad: np.ndarray
+    default: np.ndarray
+    threshold: np.ndarray
+
+
+def pack(engine: FuzzyEngine) -> PackedEngine:
+    """Pack ``engine`` into arrays for the compiled evaluator."""
+    n_in, n_out, R = len(engine.inputs), len(engine.outputs), engine.resolution
+    meta = np.array(
+        [
+            n_in,
+            n_out,
+            R,
+            norms.method_code("and", engine.and_method),
+            norms.method_code("or", engine.or_method),
+            norms.method_code("implication", engine.implication),
+            norms.method_code("aggregation", engine.aggregation),
+            norms.method_code("defuzzification", engine.defuzzification),
+        ],
+        dtype=np.int64,
+    )
+    in_start = np.zeros(n_in + 1, dtype=np.int64)
+    codes, pars = [], []
+    for i, var in enumerate(engine.inputs):
+        in_start[i + 1] = in_start[i] + len(var.terms)
+        for t in var.terms:
+            codes.append(t.mf.code)
+            p = list(t.mf.params) + [0.0] * (4 - len(t.mf.params))
+            pars.append(p)
+    n_rules = len(engine.rules)
+    ante = np.full((n_rules, n_in), -1, dtype=np.int64)
+    ante_not = np.zeros((n_rules, n_in), dtype=np.int64)
+    cons = np.full((n_rules, n_out), -1, dtype=np.int64)
+    max_terms = max(len(v.terms) for v in engine.outputs)
+    for r, rule in enumerate(engine.rules):
+        for i, idx in enumerate(rule.antecedent):
+            if idx != 0:
+                ante[r, i] = in_start[i] + abs(idx) - 1
+                ante_not[r, i] = int(idx < 0)
+        for o, idx in enumerate(rule.consequent):
+            if idx != 0:
+                cons[r, o] = abs(idx) - 1 + (max_terms if idx < 0 else 0)
+    n_slots = np.full(n_out, 2 * max_terms, dtype=np.int64)
+    out_mf = np.zeros((n_out, 2 * max_terms, R))
+    slot_lo = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
+    slot_hi = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
+    for o, sampled in enumerate(engine._sampled_outputs):
+        for k in range(sampled.shape[0]):
+            for s, row in ((k, sampled[k]), (max_terms + k, 1.0 - sampled[k])):
+                out_mf[o, s] = row
+                nz = np.flatnonzero(row)
+                if nz.size:
+                    slot_lo[o, s], slot_hi[o, s] = nz[0], nz[-1] + 1
+    return PackedEngine(
+        meta=meta,
+        in_lo=np.array([v.universe[0] for v in engine.inputs]),
+        in_hi=np.array([v.universe[1] for v in engine.inputs]),
+        in_start=in_start,
+        mf_code=np.array(codes, dtype=np.int64),
+        mf_par=np.array(pars, dtype=np.float64).reshape(-1, 4),
+        ante=ante,
+        ante_not=ante_not,
+        rule_or=np.array([int(r.connective == "or") for r in engine.rules], dtype=np.int64),
+        weight=np.array([r.weight for r in engine.rules]),
+        cons=cons,
+        n_slots=n_slots,
+        out_mf=out_mf,
+        slot_lo=slot_lo,
+        slot_hi=slot_hi,
+        out_z=np.ascontiguousarray(np.stack(engine.output_grids)),
+        quad=engine._quadrature.copy(),
+        default=np.array([0.5 * (v.universe[0] + v.universe[1]) for v in engine.outputs]),
+        threshold=np.array([engine.activation_threshold]),
+    )
+
+
+@njit(cache=True)
+def _spline_rise(x: float, a: float, b: float) -> float:
+    if x <= a:
+        return 0.0
+    if x >= b:
+        return 1.0
+    w = b - a
+    if x <= 0.5 * (a + b):
+        t = (x - a) / w
+        return 2.0 * (t * t)
+    t = (x - b) / w
+    return 1.0 - 2.0 * (t * t)
+
+
+@njit(cache=True)
+def _mf(code: int, p: np.ndarray, x: float) -> float:
+    if code == M.CODE_TRIMF:
+        a, b, c = p[0], p[1], p[2]
+        if x == b:
+            return 1.0
+        if x <= a or x >= c:
+            return 0.0
+        if x < b:
+            return (x - a) / (b - a)
+        return (c - x) / (c - b)
+    if code == M.CODE_TRAPMF:
+        a, b, c, d = p[0], p[1], p[2], p[3]
+        if b <= x <= c:
+            return 1.0
+        if x <= a or x >= d:
+            return 0.0
+        if x < b:
+            return (x - a) / (b - a)
+        return (d - x) / (d - c)
+    if code == M.CODE_GAUSSMF:
+        dx = x - p[1]
+        return math.exp(-(dx * dx) / (2.0 * (p[0] * p[0])))
+    if code == M.CODE_GAUSS2MF:
+        y = 1.0
+        if x <= p[1]:
+            dx = x - p[1]
+            y = math.exp(-(dx * dx) / (2.0 * (p[0] * p[0])))
+        if x >= p[3]:
+            dx = x - p[3]
+            y *= math.exp(-(dx * dx) / (2.0 * (p[2] * p[2])))
+        return y
+    if code == M.CODE_GBELLMF:
+        return 1.0 / (1.0 + abs((x - p[2]) / p[0]) ** (2.0 * p[1]))
+    if code == M.CODE_SIGMF:
+        z = -p[0] * (x - p[1])
+        if z > 700.0:
+            return 0.0
+        return 1.0 / (1.0 + math.exp(z))
+    if code == M.CODE_ZMF:
+        return 1.0 - _spline_rise(x, p[0], p[1])
+    return _spline_rise(x, p[0], p[1])  # CODE_SMF
+
+
+@njit(cache=True, fastmath={"reassoc"})
+def _centroid(z: np.ndarray, q: np.ndarray, acc: np.ndarray, default: float) -> float:
+    num = 0.0
+    den = 0.0
+    for j in range(acc.size):
+        qa = q[j] * acc[j]
+        num += qa * z[j]
+        den += qa
+    if den > 0.0:
+        return num / den
+    return default
+
+
+@njit(cache=True)
+def _max_min(acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int) -> None:
+    """Acc = max(acc, min(wk, row)) on lo:hi (a separate function so that LLVM vectorises it)."""
+    for j in range(lo, hi):
+        v = row[j] if row[j] < wk else wk
+        acc[j] = v if v > acc[j] else acc[j]
+
+
+@njit(cache=True)
+def _max_prod(acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int) -> None:
+    """Acc = max(acc, wk * row) on lo:hi."""
+    for j in range(lo, hi):
+        v = wk * row[j]
+        acc[j] = v if v > acc[j] else acc[j]
+
+
+@njit(cache=True)
+def _defuzz(method: int, z: np.ndarray, q: np.ndarray, acc: np.ndarray, default: float) -> float:
+    if method == 0:
+        return _centroid(z, q, acc, default)
+    n = acc.size
+    if method == 1:  # bisector
+        total = 0.0
+        for j in range(n):
+            total += q[j] * acc[j]
+        if not total > 0.0:
+            return default
+        c = 0.0
+        for j in range(n):
+            c += q[j] * acc[j]
+            if c >= 0.5 * total:
+                return z[j]
+        return z[n - 1]
+    m = 0.0
+    for j in range(n):
+        if acc[j] > m:
+            m = acc[j]
+    if not m > 0.0:
+        return default
+    if method == 2:  # mom
+        s = 0.0
+        cnt = 0
+        for j in range(n):
+            if acc[j] == m:
+                s += z[j]
+                cnt += 1
+        return s / cnt
+    if method == 3:  # som
+        for j in range(n):
+            if acc[j] == m:
+                return z[j]
+    for j in range(n - 1, -1, -1):  # lom
+        if acc[j] == m:
+            return z[j]
+    return default
+
+
+@njit(cache=True)
+def _kernel(p, x, out, mu, w, slotw, acc):
+    n_in = p.meta[0]
+    n_out = p.meta[1]
+    and_c, or_c, imp_c, agg_c, dfz = p.meta[3], p.meta[4], p.meta[5], p.meta[6], p.meta[7]
+    # fuzzify (inputs clipped to their universes)
+    for i in range(n_in):
+        xi = min(max(x[i], p.in_lo[i]), p.in_hi[i])
+        for t in range(p.in_start[i], p.in_start[i + 1]):
+            mu[t] = _mf(p.mf_code[t], p.mf_par[t], xi)
+    # firing strengths
+    n_rules = p.weight.size
+    for r in range(n_rules):
+        use_or = p.rule_or[r] == 1
+        first = True
+        v = 0.0
+        for i in range(n_in):
+            t = p.ante[r, i]
+            if t < 0:
+                continue
+            d = mu[t]
+            if p.ante_not[r, i] == 1:
+                d = 1.0 - d
+            if first:
+                v = d
+                first = False
+            elif use_or:
+                v = max(v, d) if or_c == 0 else v + d - v * d
+            else:
+                v = min(v, d) if and_c == 0 else v * d
+        v = p.weight[r] * v
+        w[r] = v if v >= p.threshold[0] else 0.0
+    # aggregation and defuzzification, per output
+    for o in range(n_out):
+        mf = p.out_mf[o]
+        for j in range(acc.size):
+            acc[j] = 0.0
+        fired = False
+        if agg_c == 0:
+            for s in range(p.n_slots[o]):
+                slotw[s] = 0.0
+            for r in range(n_rules):
+                s = p.cons[r, o]
+                if s >= 0 and w[r] > slotw[s]:
+                    slotw[s] = w[r]
+            for s in range(p.n_slots[o]):
+                wk = slotw[s]
+                if wk > 0.0:
+                    fired = True
+                    if imp_c == 0:
+                        _max_min(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s])
+                    else:
+                        _max_prod(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s])
+        else:
+            for r in range(n_rules):
+                s = p.cons[r, o]
+                wk = w[r]
+                if s < 0 or not wk > 0.0:
+                    continue
+                fired = True
+                row = mf[s]
+                for j in range(p.slot_lo[o, s], p.slot_hi[o, s]):
+                    v = min(wk, row[j]) if imp_c == 0 else wk * row[j]
+                    if agg_c == 1:
+                        acc[j] = acc[j] + v
+                    else:
+                        acc[j] = acc[j] + v - acc[j] * v
+        if fired:
+            out[o] = _defuzz(dfz, p.out_z[o], p.quad, acc, p.default[o])
+        else:
+            out[o] = p.default[o]
+
+
+@njit(cache=True)
+def _scratch(p):
+    mu = np.empty(p.mf_code.size)
+    w = np.empty(p.weight.size)
+    slotw = np.empty(p.out_mf.shape[1])
+    acc = np.empty(p.meta[2])
+    return mu, w, slotw, acc
+
+
+@njit(cache=True)
+def evaluate_packed_n(p, x, out):
+    """Evaluate packed engine ``p`` at inputs ``x`` (n_inputs,), writing ``out`` (n_outputs,)."""
+    mu, w, slotw, acc = _scratch(p)
+    _kernel(p, x, out, mu, w, slotw, acc)
+
+
+@njit(cache=True)
+def evaluate_packed(p, e, ec, out):
+    """Evaluate a two-input packed engine at ``(e, ec)``, writing ``out`` (n_outputs,).
+
+    Parameters
+    ----------
+    p : PackedEngine
+        From ``engine.compiled()``; the engine must have exactly two inputs.
+    e, ec : float
+        The crisp inputs, in the engine's units (clipped to the universes).
+    out : ndarray, shape (n_outputs,)
+        Receives the outputs in ``engine.output_names`` order.
+
+    """
+    if p.meta[0] != 2:
+        raise ValueError("evaluate_packed needs a two-input engine; use evaluate_packed_n")
+    x = np.empty(2)
+    x[0] = e
+    x[1] = ec
+    mu, w, slotw, acc = _scratch(p)
+    _kernel(p, x, out, mu, w, slotw, acc)
+
+
+@njit(cache=True)
+def evaluate_batch(p, xs, ys):
+    """Evaluate at every row of ``xs`` (N, n_inputs), writing rows of ``ys`` (N, n_outputs)."""
+    mu, w, slotw, acc = _scratch(p)
+    for k in range(xs.shape[0]):
+        _kernel(p, xs[k], ys[k], mu, w, slotw, acc)

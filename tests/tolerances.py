@@ -36,3 +36,34 @@ RK4_VS_REFERENCE_ATOL = 1e-7
 # RK4 is fourth order: halving dt divides the global error by 16; a measured ratio
 # within [14, 18] rules out a lower-order scheme (ratio 8 for third order).
 RK4_ORDER_RATIO_RANGE = (14.0, 18.0)
+
+# ---- plant model: conservation, linearisation, MuJoCo (test_model_conservation.py,
+# ---- test_model_linearization.py, integration/test_mujoco.py)
+# DOP853 with rtol = atol = 1e-12 over 10 s (a few thousand steps) is as tight as
+# float64 allows with margin; the integration is what the conservation checks trust.
+CONSERVATION_INTEGRATOR_TOL = 1e-12
+# Drift of an invariant (energy, momentum, angular momentum, pendulum energy) over the
+# 10 s run, relative to the size of its largest term along the run. Measured worst:
+# 3.7e-11 (accumulated integrator error); 1e-9 keeps a 25x margin and still catches a
+# model error (the paper's sign of U_y in the alpha equation drifts by 2e-2).
+CONSERVATION_RTOL = 1e-9
+# The conservation runs must stay clear of the beta = +-90 deg coordinate singularity
+# (1/cos(beta) in the alpha equation); the simulator itself stops at 85 deg.
+CONSERVATION_BETA_LIMIT_DEG = 80.0
+# python-control's linearize uses forward differences with step 1e-6: truncation
+# error ~ 1e-6 |f''| / |f'| (much less at hover, where the swing terms' second
+# derivatives vanish) and round-off ~ 1e-16 / 1e-6 = 1e-10; the operating-point root
+# finder converges to ~1e-12. Measured: swing eigenvalues to 8e-14 relative, hover
+# thrust to 2e-15 N; the a-priori bound is kept (a model error would be O(1)).
+LINEARIZATION_RTOL = 1e-6
+LINEARIZATION_ATOL = 1e-6
+# MuJoCo against our plant over 3 s, UAV and load positions, m. Budget (see the
+# module docstring): load body inertia 1e-9 kg m^2 -> ~1e-7 m; force held over each
+# 1 ms step, sampled at its midpoint -> ~1e-6 m; RK4 and DOP853 < 1e-8 m. Measured
+# worst 1.4e-6 m; 1e-5 leaves a 7x margin (the brief's bound was 1e-4).
+MUJOCO_POSITION_ATOL = 1e-5
+# The initial MuJoCo state is built from ours by exact formulas: round-off only.
+MUJOCO_INITIAL_STATE_ATOL = 1e-12
+# Reference integration of our plant for the MuJoCo comparison (DOP853 rtol = atol):
+# its error (< 1e-9 m over 3 s) is negligible against MUJOCO_POSITION_ATOL.
+MUJOCO_REFERENCE_TOL = 1e-11

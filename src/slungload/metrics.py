@@ -187,6 +187,15 @@ def _trapezoid(y: FloatArray, t: FloatArray) -> float:
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
 
 
+def _rms(t: FloatArray, x: FloatArray) -> float:
+    """Time-weighted RMS of ``x``, scaled by ``max |x|`` so squares do not over/underflow."""
+    scale = float(np.max(np.abs(x)))
+    if scale == 0.0:
+        return 0.0
+    y = x / scale
+    return scale * math.sqrt(_trapezoid(y * y, t) / float(t[-1] - t[0]))
+
+
 def _window_start(t: FloatArray, window: float) -> int:
     """Index of the first sample with ``t >= t[-1] - window`` (up to edge slack)."""
     slack = _EDGE_SLACK * float(np.min(np.diff(t)))
@@ -392,7 +401,7 @@ def rmse(t: ArrayLike, error: ArrayLike) -> float:
     """
     tt = _as_time(t)
     e = _as_signal(error, "error", tt.shape[0])
-    return math.sqrt(_trapezoid(e * e, tt) / float(tt[-1] - tt[0]))
+    return _rms(tt, e)
 
 
 def rms(t: ArrayLike, signal: ArrayLike) -> float:
@@ -403,7 +412,7 @@ def rms(t: ArrayLike, signal: ArrayLike) -> float:
     """
     tt = _as_time(t)
     x = _as_signal(signal, "signal", tt.shape[0])
-    return math.sqrt(_trapezoid(x * x, tt) / float(tt[-1] - tt[0]))
+    return _rms(tt, x)
 
 
 def iae(t: ArrayLike, error: ArrayLike) -> float:

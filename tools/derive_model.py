@@ -17,7 +17,8 @@ Two independent derivations of the same physics, used as oracles by
 extracted text (see ``docs/model.md`` for the reconstruction), so that
 :func:`compare_with_paper` can find the terms where it differs.
 
-Run ``python tools/derive_model.py`` to print the equations and the comparison.
+Run ``python tools/derive_model.py`` to print the equations, check the explicit form
+of ``docs/model.md`` and compare with the paper (about a minute: ``sympy.simplify``).
 sympy is imported inside the functions, so importing this module is cheap.
 """
 
@@ -241,6 +242,46 @@ def derive_cartesian() -> CartesianDerivation:
     return CartesianDerivation(solve=solve, equations=eqs)
 
 
+def explicit_form(symbols: dict[str, Any]) -> dict[str, Any]:
+    """The explicit form written in ``docs/model.md`` (and implemented by the model).
+
+    With ``G = F/M - f/m`` (the difference of the bodies' specific external forces;
+    gravity cancels), ``n_a = dn/dalpha``, ``n_b = dn/dbeta``::
+
+        alphadd = 2 tan(beta) alphad betad - (G . n_a) / (l cos^2 beta)
+        betadd  = -sin(beta) cos(beta) alphad^2 - (G . n_b) / l
+        T       = M m / (M + m) * (l (cos^2(beta) alphad^2 + betad^2) - G . n)
+        (M + m) r_dd = F + f - (M + m) g e_z - m l n_dd
+    """
+    import sympy as sp
+
+    s = symbols
+    a, b, ad, bd = s["alpha"], s["beta"], s["alphad"], s["betad"]
+    M, m, l, g = s["M"], s["m"], s["l"], s["g"]
+    F = sp.Matrix([s["Fx"], s["Fy"], s["Fz"]])
+    f = sp.Matrix([s["fx"], s["fy"], s["fz"]])
+    G = F / M - f / m
+    n = cable_direction_sym(a, b)
+    n_a, n_b = n.diff(a), n.diff(b)
+    add = 2 * sp.tan(b) * ad * bd - G.dot(n_a) / (l * sp.cos(b) ** 2)
+    bdd = -sp.sin(b) * sp.cos(b) * ad**2 - G.dot(n_b) / l
+    tension = M * m / (M + m) * (l * (sp.cos(b) ** 2 * ad**2 + bd**2) - G.dot(n))
+    n_dd = (
+        n_a * add
+        + n_b * bdd
+        + (n_a.diff(a) * ad**2 + 2 * n_a.diff(b) * ad * bd + n_b.diff(b) * bd**2)
+    )
+    r_dd = (F + f - m * l * n_dd) / (M + m) - sp.Matrix([0, 0, g])
+    return {
+        "xdd": r_dd[0],
+        "ydd": r_dd[1],
+        "zdd": r_dd[2],
+        "alphadd": add,
+        "betadd": bdd,
+        "tension": tension,
+    }
+
+
 def paper_printed(symbols: dict[str, Any], add: Any, bdd: Any) -> dict[str, Any]:
     """The paper's printed translation/swing system, as reconstructed from the extracted text.
 
@@ -328,6 +369,11 @@ def main(argv: list[str] | None = None) -> int:
     print("Cartesian form with a Lagrange multiplier (C = (|r_load - r|^2 - l^2)/2):")
     for e in c.equations:
         print(f"    0 = {sp.sstr(e)}")
+    print()
+    explicit = explicit_form(d.symbols)
+    print("explicit form of docs/model.md minus derivation:")
+    for name, expr in explicit.items():
+        print(f"    {name}: {sp.sstr(sp.simplify(expr - d.equations[name]))}")
     print()
     print("paper (section 1.2, reconstructed) minus derivation, with no force on the load:")
     for name, diff in compare_with_paper(d).items():

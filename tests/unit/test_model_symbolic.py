@@ -231,6 +231,27 @@ def test_hover_tension_is_load_weight():
     assert tension == pytest.approx(p.m * p.g, rel=MODEL_SYMBOLIC_RTOL, abs=MODEL_SYMBOLIC_ATOL)
 
 
+def test_explicit_form_of_the_docs_equals_lagrange_equations(tool, lagrange):
+    """The equations written in docs/model.md (tools/derive_model.explicit_form)."""
+    import sympy as sp
+
+    s = lagrange.symbols
+    args = [s[n] for n in tool.ARGUMENT_NAMES]
+    explicit = tool.explicit_form(s)
+    names = [*tool.ACCELERATION_NAMES, "tension"]
+    explicit_fn = sp.lambdify(args, [explicit[k] for k in names], modules="numpy")
+    rng = np.random.default_rng(6)
+    for _ in range(N_SAMPLES):
+        c = _random_case(rng)
+        want = [*lagrange.accelerations(*_lagrange_args(c)), lagrange.tension(*_lagrange_args(c))]
+        np.testing.assert_allclose(
+            explicit_fn(*_lagrange_args(c)),
+            want,
+            rtol=MODEL_SYMBOLIC_RTOL,
+            atol=MODEL_SYMBOLIC_ATOL,
+        )
+
+
 def test_paper_printed_system_differs_only_in_sign_of_uy_in_alpha(tool, lagrange):
     """x, y, z, beta as printed (beta's first numerator line restored) equal the derivation;
     alpha as printed differs from it by exactly -2 cos(alpha) U_y / (M l cos(beta))."""

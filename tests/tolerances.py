@@ -45,7 +45,7 @@ CONSERVATION_INTEGRATOR_TOL = 1e-12
 # Drift of an invariant (energy, momentum, angular momentum, pendulum energy) over the
 # 10 s run, relative to the size of its largest term along the run. Measured worst:
 # 3.7e-11 (accumulated integrator error); 1e-9 keeps a 25x margin and still catches a
-# model error (the paper's sign of U_y in the alpha equation drifts by 2e-2).
+# model error (the paper's sign of U_y in the alpha equation drifts by 1e-4 to 2e-3).
 CONSERVATION_RTOL = 1e-9
 # The conservation runs must stay clear of the beta = +-90 deg coordinate singularity
 # (1/cos(beta) in the alpha equation); the simulator itself stops at 85 deg.

@@ -67,3 +67,53 @@ MUJOCO_INITIAL_STATE_ATOL = 1e-12
 # Reference integration of our plant for the MuJoCo comparison (DOP853 rtol = atol):
 # its error (< 1e-9 m over 3 s) is negligible against MUJOCO_POSITION_ATOL.
 MUJOCO_REFERENCE_TOL = 1e-11
+
+# ---- fuzzy engine, gain tuner, PID (tests/unit/test_fuzzy_*.py, test_pid*.py,
+# ---- integration/test_fuzzy_oracles.py)
+# A membership function against a hand-computed value or scikit-fuzzy's function
+# of the same formula: one or two float64 operations apart (exp may differ by an
+# ulp between numpy, libm and numba), degrees <= 1.
+FUZZY_MF_ATOL = 1e-14
+# Two evaluations of the same discretised inference that differ only in the order
+# of float64 operations (numba kernel vs numpy path, single point vs batch, before
+# vs after a .fis or TOML round trip): the centroid sums over R = 1001 points carry
+# a round-off of at most R * eps * max|z| = 1001 * 2.2e-16 * 5 = 1.1e-12; 1e-11
+# keeps a 10x margin and is still 1e-12 of the smallest output range.
+FUZZY_ROUNDOFF_ATOL = 1e-11
+# Hand-computed defuzzified values of small fuzzy sets (a handful of operations).
+FUZZY_HAND_ATOL = 1e-12
+# scikit-fuzzy's centroid against ours, as a fraction of each output's range,
+# both on the same 1001-point output grid. Both integrate the piecewise-linear
+# interpolant of the samples (trapezoid weights); skfuzzy also inserts the exact
+# points where each set crosses its activation level, so they differ only in the
+# cells holding such a kink: per kink the area differs by at most slope * h^2 / 8
+# and the moment by as much times |z|, with h = range / 1000, slopes <= 3 / range
+# per set, at most 2 kinks per fired set (<= 14): a second-order error of about
+# 14 * 3 / 8 * 1e-6 / (area / range) ~ 1e-5 .. 1e-4 of the range. 1e-4 is the
+# figure the issue quotes for this comparison. Measured worst: 8.2e-6 (dKd).
+SKFUZZY_CENTROID_RANGE_FRACTION = 1e-4
+# The same difference is second order in h: at 4x the resolution it must shrink by
+# at least this factor (16 in theory; 8 leaves room for the few cells that happen
+# to hold kinks and would rule out a first-order discrepancy, factor 4).
+SKFUZZY_CONVERGENCE_MIN_RATIO = 8.0
+# fuzzylite (C++ CLI) against our engine set up with fuzzylite's own conventions
+# (midpoint centroid rule, rules below its activation threshold 1e-6 ignored): the
+# same arithmetic, but the FLL file and the results are written with 12 decimals,
+# so parameters and outputs carry 5e-13 rounding; times an output sensitivity to
+# a parameter of at most ~20 this is 1e-11; 1e-10 keeps a 10x margin.
+FUZZYLITE_EXACT_ATOL = 1e-10
+# Our default engine (trapezoid on 1001 points, every positive activation) against
+# fuzzylite at 1000 midpoint cells: both second-order quadratures of the same
+# integrals with h = range / 1000, plus the rules fuzzylite drops below 1e-6
+# (changing the aggregated set by <= 1e-6 pointwise); the same budget as scikit-fuzzy.
+FUZZYLITE_DEFAULT_RANGE_FRACTION = 1e-4
+# Bound of the seed tuner's outputs: the centroid of a lone end Gaussian on the same
+# grid, reached at the corners; any point may exceed it by float round-off only.
+TUNER_BOUND_RTOL = 1e-12
+# That grid centroid against the closed form of a truncated half Gaussian plus the
+# Euler-Maclaurin term h^2 / (12 D) of the trapezoid rule: the next term is O(h^4)
+# (~1e-14 here) and the truncated far tail phi(-10) ~ 1e-23: 1e-10 is generous.
+TUNER_EULER_MACLAURIN_ATOL = 1e-10
+# Symmetry laws of the seed tuner's surfaces, where the tables make them exact:
+# mirrored points differ only by round-off of sums taken in opposite order.
+TUNER_SYMMETRY_ATOL = 1e-11

@@ -291,18 +291,21 @@ class FuzzyEngine:
         imp = norms.IMPLICATION[self.implication]
         agg = norms.AGGREGATION[self.aggregation]
         acc = np.zeros((w.shape[0], self.resolution))
-        groups: dict[int, list[int]] = {}
-        for r, rule in enumerate(self.rules):
-            if rule.consequent[o] != 0:
-                groups.setdefault(rule.consequent[o], []).append(r)
-        for idx, rs in groups.items():
-            mk = m[abs(idx) - 1] if idx > 0 else 1.0 - m[abs(idx) - 1]
-            if self.aggregation == "max":
-                # max_r IMP(w_r, mu) = IMP(max_r w_r, mu) for monotone IMP: one pass per set.
+        if self.aggregation == "max":
+            # max_r IMP(w_r, mu) = IMP(max_r w_r, mu) for a monotone IMP: one pass per set.
+            groups: dict[int, list[int]] = {}
+            for r, rule in enumerate(self.rules):
+                if rule.consequent[o] != 0:
+                    groups.setdefault(rule.consequent[o], []).append(r)
+            for idx, rs in groups.items():
+                mk = m[idx - 1] if idx > 0 else 1.0 - m[-idx - 1]
                 wk = w[:, rs].max(axis=1)
                 np.maximum(acc, imp(wk[:, None], mk[None, :]), out=acc)
-            else:
-                for r in rs:
+        else:  # rule by rule, in order (the compiled kernel sums in the same order)
+            for r, rule in enumerate(self.rules):
+                idx = rule.consequent[o]
+                if idx != 0:
+                    mk = m[idx - 1] if idx > 0 else 1.0 - m[-idx - 1]
                     acc = agg(acc, imp(w[:, r][:, None], mk[None, :]))
         return acc
 

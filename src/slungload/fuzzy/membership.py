@@ -83,7 +83,10 @@ class MembershipFunction:
 
     def __call__(self, x: ArrayLike) -> NDArray[np.float64]:
         """Return the membership degrees of ``x`` (any shape), same shape, in [0, 1]."""
-        return self._eval(np.asarray(x, dtype=np.float64))
+        # Very narrow sets overflow intermediate ratios to inf; the limits taken
+        # (0 or 1) are the exact degrees, so the overflow is not an error.
+        with np.errstate(over="ignore", divide="ignore"):
+            return self._eval(np.asarray(x, dtype=np.float64))
 
     def _eval(self, x: NDArray[np.float64]) -> NDArray[np.float64]:  # pragma: no cover
         raise NotImplementedError
@@ -119,9 +122,8 @@ class Triangle(MembershipFunction):
 
     def _eval(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         a, b, c = self.a, self.b, self.c
-        with np.errstate(divide="ignore", invalid="ignore"):
-            left = (x - a) / (b - a) if b > a else np.where(x >= b, 1.0, 0.0)
-            right = (c - x) / (c - b) if c > b else np.where(x <= b, 1.0, 0.0)
+        left = (x - a) / (b - a) if b > a else np.where(x >= b, 1.0, 0.0)
+        right = (c - x) / (c - b) if c > b else np.where(x <= b, 1.0, 0.0)
         y = np.clip(np.minimum(left, right), 0.0, 1.0)
         return np.where(x == b, 1.0, y)
 
@@ -241,9 +243,7 @@ class Sigmoid(MembershipFunction):
 
     def _eval(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         z = -self.a * (x - self.c)
-        # exp overflows to inf for very negative slopes times distance: 1/(1+inf) = 0, exact.
-        with np.errstate(over="ignore"):
-            return 1.0 / (1.0 + np.exp(z))
+        return 1.0 / (1.0 + np.exp(z))  # exp overflow -> inf -> degree 0, exact
 
     def _scaled(self, pos, s: float) -> Sigmoid:
         return Sigmoid(self.a / s, pos(self.c))

@@ -64,7 +64,11 @@ def _vector(value: str) -> list[float]:
 
 
 def read_fis(
-    path: str | Path, *, resolution: int = 1001, centroid_rule: str = "trapezoid"
+    path: str | Path,
+    *,
+    resolution: int = 1001,
+    centroid_rule: str = "trapezoid",
+    activation_threshold: float = 0.0,
 ) -> FuzzyEngine:
     """Read a Mamdani ``.fis`` file.
 
@@ -76,6 +80,8 @@ def read_fis(
         Output discretisation of the engine (not stored in ``.fis``).
     centroid_rule : {"trapezoid", "sum", "midpoint"}
         Quadrature of the centroid (not stored in ``.fis``).
+    activation_threshold : float
+        Rules firing below this do not fire (not stored in ``.fis``).
 
     Raises
     ------
@@ -90,10 +96,15 @@ def read_fis(
         raise FisError(f"{p}: cannot read: {exc.strerror}") from None
     except UnicodeDecodeError:
         raise FisError(f"{p}: not a text file") from None
-    return _parse(text, str(p), resolution, centroid_rule)
+    options = {
+        "resolution": resolution,
+        "centroid_rule": centroid_rule,
+        "activation_threshold": activation_threshold,
+    }
+    return _parse(text, str(p), options)
 
 
-def _parse(text: str, src: str, resolution: int, centroid_rule: str) -> FuzzyEngine:
+def _parse(text: str, src: str, options: dict) -> FuzzyEngine:
     system: dict[str, tuple[int, str]] = {}
     variables: dict[tuple[str, int], dict] = {}
     rule_lines: list[tuple[int, str]] = []
@@ -298,8 +309,7 @@ def _parse(text: str, src: str, resolution: int, centroid_rule: str) -> FuzzyEng
             inputs=tuple(inputs),
             outputs=tuple(outputs),
             rules=tuple(rules),
-            resolution=resolution,
-            centroid_rule=centroid_rule,
+            **options,
             **methods,
         )
     except ConfigError as exc:

@@ -117,3 +117,9 @@ TUNER_EULER_MACLAURIN_ATOL = 1e-10
 # Symmetry laws of the seed tuner's surfaces, where the tables make them exact:
 # mirrored points differ only by round-off of sums taken in opposite order.
 TUNER_SYMMETRY_ATOL = 1e-11
+
+# --- compiled closed loop (tests/integration/test_compiled.py) ---
+# The compiled loop runs the reference loop's arithmetic in the same order; only
+# libm and LLVM code generation may differ in the last bit, and a closed loop
+# amplifies that at most mildly over seconds. 1e-9 is the bound.
+COMPILED_VS_REFERENCE_ATOL = 1e-9

@@ -56,9 +56,7 @@ def atomic_folder(folder: str | Path, overwrite: bool = False) -> Iterator[Path]
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".tmp", dir=parent))
     except OSError as exc:
-        raise ConfigError(
-            f"{folder}: cannot create output folder: {exc.strerror or exc}"
-        ) from None
+        raise ConfigError(f"{folder}: cannot create output folder: {exc.strerror or exc}") from None
     try:
         yield tmp
         if folder.exists():

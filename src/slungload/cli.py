@@ -19,9 +19,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Quadrotor with a cable-suspended load: simulate, control, compare.",
     )
     parser.add_argument("--version", action="version", version=f"slungload {__version__}")
-    parser.add_argument(
-        "--debug", action="store_true", help="show the Python traceback on errors"
-    )
+    parser.add_argument("--debug", action="store_true", help="show the Python traceback on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     _register_run(sub)

@@ -135,8 +135,10 @@ class Comparison:
             rows[f"{k}"] = r
         for k, r in self.ablation.items():
             rows[f"{k}, no swing loop"] = r
-        lines = [f"{'run':28s} {'alpha peak':>11s} {'beta peak':>10s} {'alpha rms':>10s} "
-                 f"{'beta rms':>9s}  (deg)"]
+        lines = [
+            f"{'run':28s} {'alpha peak':>11s} {'beta peak':>10s} {'alpha rms':>10s} "
+            f"{'beta rms':>9s}  (deg)"
+        ]
         for k, r in rows.items():
             s = r.metrics["swing"]
             lines.append(
@@ -190,12 +192,16 @@ def write_comparison(comparison: Comparison, folder: str | Path, overwrite: bool
         }
         if "fuzzy-pid" in res:
             sc = res["fuzzy-pid"].scenario.controller
-            base = {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in
-                    flight.CHANNELS}
+            base = {
+                c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
+                for c in flight.CHANNELS
+            }
             figs["fuzzy_gains.png"] = flight.fuzzy_gains(res["fuzzy-pid"], base)
         if comparison.ablation:
-            abl_runs = {**runs, **{f"{LABELS[k]}, no swing loop": r
-                                   for k, r in comparison.ablation.items()}}
+            abl_runs = {
+                **runs,
+                **{f"{LABELS[k]}, no swing loop": r for k, r in comparison.ablation.items()},
+            }
             figs["ablation_swing.png"] = flight.swing_responses(abl_runs)
         for name, fig in figs.items():
             flight.save_figure(fig, tmp / name)

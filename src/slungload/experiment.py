@@ -112,17 +112,14 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     )
 
 
-def simulate(scenario: Scenario | str | Path) -> Result:
-    """Run one scenario (a :class:`Scenario`, a TOML path or a built-in name).
+def run_record(scenario: Scenario) -> RunRecord:
+    """The raw time series of one run, by the scenario's engine (compiled or Python reference)."""
+    if scenario.simulation.engine == "compiled":
+        from slungload.sim.compiled import run_compiled
 
-    The run stops early (``status`` not COMPLETED, ``reason`` set) when the
-    state diverges, the swing approaches its singularity, or the cable goes
-    slack with ``simulation.on_slack = "stop"``.
-    """
-    if not isinstance(scenario, Scenario):
-        scenario = load_scenario(scenario)
+        return run_compiled(scenario)
     setup = build_run(scenario)
-    record = run_closed_loop(
+    return run_closed_loop(
         setup.params,
         setup.controller,
         setup.trajectory,
@@ -134,6 +131,18 @@ def simulate(scenario: Scenario | str | Path) -> Result:
         safety=setup.safety,
         integrator=setup.integrator,
     )
+
+
+def simulate(scenario: Scenario | str | Path) -> Result:
+    """Run one scenario (a :class:`Scenario`, a TOML path or a built-in name).
+
+    The run stops early (``status`` not COMPLETED, ``reason`` set) when the
+    state diverges, the swing approaches its singularity, or the cable goes
+    slack with ``simulation.on_slack = "stop"``.
+    """
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    record = run_record(scenario)
     meta = {"versions": versions(), "seed": scenario.seed, "platform": platform.platform()}
     return Result(
         t=record.t,
@@ -221,11 +230,12 @@ def write_run_files(result: Result, folder: Path, csv_every: int = 10, tag: str 
         "reason": result.reason,
         "slack_intervals": result.slack_intervals,
     }
-    write_text_atomic(folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n")
+    write_text_atomic(
+        folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n"
+    )
 
 
 def load_timeseries(path: str | Path) -> tuple[NDArray, NDArray, tuple[str, ...]]:
     """Read ``timeseries.npz``: ``(t, data, labels)``."""
     with np.load(path) as z:
         return z["t"], z["data"], tuple(str(s) for s in z["labels"])
-

@@ -10,8 +10,12 @@ P = Params()
 
 def _open_loop(t, x):
     # hover thrust plus slow sinusoidal moments: the UAV tilts and the load swings
-    u = (P.hover_thrust * (1 + 0.05 * np.sin(0.7 * t)), 0.02 * np.sin(1.3 * t),
-         -0.015 * np.cos(0.9 * t), 0.01)
+    u = (
+        P.hover_thrust * (1 + 0.05 * np.sin(0.7 * t)),
+        0.02 * np.sin(1.3 * t),
+        -0.015 * np.cos(0.9 * t),
+        0.01,
+    )
     return dynamics(t, x, u, P)
 
 
@@ -21,8 +25,7 @@ X0[6], X0[7], X0[14], X0[15] = 0.2, -0.15, 0.3, 0.1
 
 def test_rk4_matches_solve_ivp_on_10s_open_loop():
     t1, x_rk4 = integrate(_open_loop, X0, 10.0, dt=1e-3, method="rk4")
-    t2, x_ref = integrate(_open_loop, X0, 10.0, dt=1e-3, method="solve_ivp", rtol=1e-12,
-                          atol=1e-12)
+    t2, x_ref = integrate(_open_loop, X0, 10.0, dt=1e-3, method="solve_ivp", rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(t1, t2)
     err = np.abs(x_rk4 - x_ref).max()
     assert err < RK4_VS_REFERENCE_ATOL, err

@@ -15,8 +15,16 @@ from slungload.sim.scenario import (
 def test_paper_scenario_is_table_1_and_eq_20():
     s = load_scenario("paper")
     p = s.plant.params()
-    assert (p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g) == (1.8, 0.2, 0.3, 0.2, 0.03, 0.03,
-                                                           0.04, 9.81)
+    assert (p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g) == (
+        1.8,
+        0.2,
+        0.3,
+        0.2,
+        0.03,
+        0.03,
+        0.04,
+        9.81,
+    )
     tr = s.trajectory
     assert (tr.kind, tr.radius, tr.omega, tr.climb_rate, tr.z0) == ("helix", 1.0, 0.3, 0.4, 3.0)
     assert s.duration == 60.0
@@ -27,8 +35,10 @@ def test_paper_scenario_is_table_1_and_eq_20():
 def test_controller_selection():
     assert load_scenario("paper").controller.channel_kind("x") == "pid"
     fz = load_scenario("paper", controller="fuzzy-pid")
-    assert all(fz.controller.channel_kind(c) == "fuzzy-pid"
-               for c in ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta"))
+    assert all(
+        fz.controller.channel_kind(c) == "fuzzy-pid"
+        for c in ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
+    )
     with pytest.raises(ConfigError, match="allowed: pid, fuzzy-pid"):
         load_scenario("paper", controller="lqr")
 

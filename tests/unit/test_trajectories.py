@@ -7,9 +7,11 @@ from slungload.sim.trajectories import FigureEight, Helix, Hover, Step, Waypoint
 from tests.tolerances import TRAJ_DERIVATIVE_ATOL
 
 H = 1e-5
-SMOOTH = [Helix(), FigureEight(amplitude=1.5, omega=0.7, height=2.0), Waypoints(
-    points=((0, 0, 1), (1, 2, 1), (1, 2, 3)), segment_time=4.0
-)]
+SMOOTH = [
+    Helix(),
+    FigureEight(amplitude=1.5, omega=0.7, height=2.0),
+    Waypoints(points=((0, 0, 1), (1, 2, 1), (1, 2, 3)), segment_time=4.0),
+]
 
 
 def _num_derivative(f, t):

@@ -268,9 +268,7 @@ def load_velocity(x: ArrayLike, params: Params | Mapping[str, Any] | None = None
     a, b = s[..., IALPHA], s[..., IBETA]
     ad, bd = s[..., IALPHAD], s[..., IBETAD]
     sa, ca, sb, cb = np.sin(a), np.cos(a), np.sin(b), np.cos(b)
-    nd = np.stack(
-        [cb * bd, -ca * cb * ad + sa * sb * bd, sa * cb * ad + ca * sb * bd], axis=-1
-    )
+    nd = np.stack([cb * bd, -ca * cb * ad + sa * sb * bd, sa * cb * ad + ca * sb * bd], axis=-1)
     return s[..., 8:11] + p.l * nd
 
 

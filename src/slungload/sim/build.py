@@ -19,6 +19,7 @@ from slungload.control.cascade import (
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
 from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.errors import ConfigError
+from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
 from slungload.sim.scenario import ChannelConfig, Scenario
 from slungload.sim.simulator import ConstantWind, Disturbance, SafetyLimits
@@ -26,7 +27,7 @@ from slungload.sim.trajectories import Trajectory
 
 
 @lru_cache(maxsize=8)
-def load_tuner(ref: str):  # noqa: ANN201 - returns a FuzzyEngine
+def load_tuner(ref: str) -> FuzzyEngine:
     """The fuzzy tuner named by a scenario: ``"paper"`` or a .toml / .fis path (cached)."""
     from slungload import fuzzy
 
@@ -34,12 +35,12 @@ def load_tuner(ref: str):  # noqa: ANN201 - returns a FuzzyEngine
         return fuzzy.paper_tuner()
     path = Path(ref)
     if not path.exists():
-        raise ConfigError(f"controller.tuner: no such file {ref!r} (or use \"paper\")")
+        raise ConfigError(f'controller.tuner: no such file {ref!r} (or use "paper")')
     if path.suffix.lower() == ".fis":
         return fuzzy.read_fis(path)
     if path.suffix.lower() == ".toml":
         return fuzzy.paper_tuner(path)
-    raise ConfigError(f"controller.tuner: {ref!r} must be \"paper\", a .toml or a .fis file")
+    raise ConfigError(f'controller.tuner: {ref!r} must be "paper", a .toml or a .fis file')
 
 
 def pid_config(ch: ChannelConfig) -> PIDConfig:

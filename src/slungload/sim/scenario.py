@@ -173,10 +173,20 @@ class SimulationConfig(_Strict):
     angle_fields: ClassVar[tuple[str, ...]] = ("beta_max", "attitude_max")
     dt: PosFloat = 0.001
     integrator: Literal["rk4", "solve_ivp"] = "rk4"
+    engine: Literal["compiled", "python"] = "compiled"
     beta_max: PosFloat = math.radians(85.0)
     attitude_max: PosFloat = math.radians(85.0)
     position_error_max: PosFloat = 100.0
     on_slack: Literal["flag", "stop"] = "flag"
+
+    @model_validator(mode="after")
+    def _engine(self) -> SimulationConfig:
+        if self.engine == "compiled" and self.integrator != "rk4":
+            raise ValueError(
+                'the compiled engine integrates with RK4 only; use engine = "python" '
+                'for integrator = "solve_ivp"'
+            )
+        return self
 
     @field_validator("beta_max", "attitude_max")
     @classmethod
@@ -313,7 +323,9 @@ class Scenario(_Strict):
     def with_controller(self, kind: str) -> Scenario:
         """A copy with every channel's controller kind set to ``kind`` (pid or fuzzy-pid)."""
         if kind not in CONTROLLER_KINDS:
-            raise ConfigError(f"unknown controller {kind!r}; allowed: {', '.join(CONTROLLER_KINDS)}")
+            raise ConfigError(
+                f"unknown controller {kind!r}; allowed: {', '.join(CONTROLLER_KINDS)}"
+            )
         channels = {c: getattr(self.controller, c).model_copy(update={"kind": None}) for c in _CH}
         ctrl = self.controller.model_copy(update={"kind": kind, **channels})
         return self.model_copy(update={"controller": ctrl})
@@ -355,7 +367,9 @@ def _format_validation_error(exc: ValidationError, source: str) -> str:
     for err in exc.errors()[:3]:
         loc = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
         # discriminated unions put the tag in the path; drop it for readability
-        loc = loc.replace("trajectory.helix", "trajectory").replace("trajectory.hover", "trajectory")
+        loc = loc.replace("trajectory.helix", "trajectory").replace(
+            "trajectory.hover", "trajectory"
+        )
         for kind in ("step", "figure8", "waypoints"):
             loc = loc.replace(f"trajectory.{kind}", "trajectory")
         msg = err["msg"]
@@ -365,9 +379,7 @@ def _format_validation_error(exc: ValidationError, source: str) -> str:
             msg = msg.replace("Input should be", "allowed:")
         where = f"field '{loc}'" if loc else "top level"
         got = err.get("input")
-        got_txt = (
-            f" (got {got!r})" if got is not None and not isinstance(got, dict | list) else ""
-        )
+        got_txt = f" (got {got!r})" if got is not None and not isinstance(got, dict | list) else ""
         lines.append(f"{source}: {where}: {msg}{got_txt}")
     more = len(exc.errors()) - 3
     if more > 0:
@@ -438,10 +450,22 @@ def load_scenario(
 
 
 def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
-    """Recursively merge ``update`` into a copy of ``base``."""
+    """Recursively merge ``update`` into a copy of ``base``.
+
+    A table whose ``kind`` changes (e.g. ``trajectory``) is replaced, not merged:
+    the fields of one kind mean nothing to another.
+    """
     out = dict(base)
     for k, v in update.items():
-        if isinstance(v, Mapping) and isinstance(out.get(k), Mapping):
+        old = out.get(k)
+        if (
+            isinstance(v, Mapping)
+            and isinstance(old, Mapping)
+            and "kind" in v
+            and v["kind"] != old.get("kind")
+        ):
+            out[k] = dict(v)
+        elif isinstance(v, Mapping) and isinstance(old, Mapping):
             out[k] = deep_merge(out[k], v)
         else:
             out[k] = v
@@ -454,4 +478,3 @@ def scenario_to_toml(scenario: Scenario) -> str:
 
     data = scenario.to_dict()
     return tomli_w.dumps(data)
-

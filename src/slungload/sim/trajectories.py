@@ -35,7 +35,9 @@ class Trajectory(Protocol):
 
 @dataclass(frozen=True)
 class Helix:
-    """The paper's eq. (20) by default: x = r cos(w t), y = r sin(w t), z = z0 + c t, psi = A cos(wy t).
+    """Helix; by default the paper's eq. (20).
+
+    x = r cos(w t), y = r sin(w t), z = z0 + c t, psi = A cos(wy t).
 
     Attributes
     ----------
@@ -99,7 +101,7 @@ class Hover:
 
 @dataclass(frozen=True)
 class Step:
-    """Jump from ``start`` to ``end`` at ``t_step``; derivatives are zero (the jump is a step input).
+    """Jump from ``start`` to ``end`` at ``t_step``; the derivatives are zero.
 
     Attributes
     ----------

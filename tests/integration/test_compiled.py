@@ -1,0 +1,103 @@
+"""The compiled closed loop reproduces the readable reference loop, run for run."""
+
+import numpy as np
+import pytest
+
+from slungload.experiment import run_record
+from slungload.sim.scenario import load_scenario
+from slungload.sim.simulator import ExitStatus
+from tests.tolerances import COMPILED_VS_REFERENCE_ATOL
+
+CASES = {
+    "helix-pid": ("pid", {"duration": 6.0}),
+    "helix-fuzzy": ("fuzzy-pid", {"duration": 6.0}),
+    "no-swing-loop": ("fuzzy-pid", {"duration": 4.0, "controller": {"swing_enabled": False}}),
+    "hover-swing": (
+        "pid",
+        {
+            "duration": 4.0,
+            "trajectory": {"kind": "hover"},
+            "initial": {"alpha_deg": 10.0, "beta_deg": -8.0},
+        },
+    ),
+    "waypoints-wind": (
+        "fuzzy-pid",
+        {
+            "duration": 4.0,
+            "trajectory": {
+                "kind": "waypoints",
+                "points": [[0, 0, 0], [1, 1, 1], [2, 0, 1]],
+                "segment_time": 1.5,
+            },
+            "disturbance": {"wind_force_uav": [1.0, -0.5, 0.0], "wind_force_load": [0.2, 0, 0]},
+        },
+    ),
+    "figure8-step": ("pid", {"duration": 3.0, "trajectory": {"kind": "figure8", "omega": 1.0}}),
+    "slack-flagged": (
+        "pid",
+        {
+            "duration": 1.0,
+            "trajectory": {"kind": "hover"},
+            "disturbance": {"wind_force_uav": [0.0, 0.0, -60.0]},
+        },
+    ),
+    "step": ("fuzzy-pid", {"duration": 3.0, "trajectory": {"kind": "step", "t_step": 0.5}}),
+    "rates": (
+        "fuzzy-pid",
+        {
+            "duration": 2.0,
+            "simulation": {"dt": 0.0005},
+            "controller": {"outer_period": 0.02, "inner_period": 0.002},
+        },
+    ),
+}
+
+
+def _both(kind, overrides):
+    s = load_scenario("paper", controller=kind, overrides=overrides)
+    compiled = run_record(s)
+    py = s.model_copy(update={"simulation": s.simulation.model_copy(update={"engine": "python"})})
+    return compiled, run_record(py)
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_compiled_equals_reference(case):
+    kind, overrides = CASES[case]
+    c, r = _both(kind, overrides)
+    assert c.status == r.status == ExitStatus.COMPLETED
+    assert c.data.shape == r.data.shape
+    np.testing.assert_array_equal(c.t, r.t)
+    np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)
+    assert c.slack_intervals == r.slack_intervals
+
+
+def test_compiled_stops_where_the_reference_stops():
+    # a loop with far too little damping on attitude and a huge initial swing: diverges
+    over = {
+        "duration": 5.0,
+        "trajectory": {"kind": "hover"},
+        "initial": {"beta_deg": 60.0, "betad": 8.0},
+        "controller": {"phi": {"kd": 0.0}, "theta": {"kd": 0.0}},
+        "simulation": {"beta_max_deg": 70.0},
+    }
+    c, r = _both("pid", over)
+    assert c.status == r.status == ExitStatus.SINGULAR_SWING
+    assert c.reason == r.reason
+    np.testing.assert_array_equal(c.t, r.t)
+    np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)
+
+
+def test_compiled_slack_stop_matches_reference():
+    # a 60 N downward push on the UAV beats the 39 N maximum thrust: the UAV falls
+    # faster than the load and, with T = m/(M+m) (M l |n_dot|^2 - F.n) and F.n = 21 N,
+    # the cable goes slack at once
+    over = {
+        "duration": 1.0,
+        "trajectory": {"kind": "hover"},
+        "simulation": {"on_slack": "stop"},
+        "disturbance": {"wind_force_uav": [0.0, 0.0, -60.0]},
+    }
+    c, r = _both("pid", over)
+    assert c.status == r.status == ExitStatus.SLACK_CABLE
+    assert c.reason == r.reason
+    np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)

@@ -1,11 +1,114 @@
-"""``slungload fuzzy ...`` subcommands (export, surface, sets). Owned by the fuzzy work."""
+"""``slungload fuzzy ...`` subcommands (export, surface, sets, eval). Owned by the fuzzy work."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from slungload.errors import ConfigError
+
+
+def _load(path: str | None):
+    from slungload.fuzzy import paper_tuner, read_fis
+
+    if path is None:
+        return paper_tuner()
+    p = Path(path)
+    if p.suffix.lower() == ".fis":
+        return read_fis(p)
+    if p.suffix.lower() == ".toml":
+        return paper_tuner(p)
+    raise ConfigError(f"{path}: --tuner must be a .toml or .fis file")
+
+
+def _out(path: str, suffix: str) -> Path:
+    p = Path(path)
+    if p.suffix.lower() != suffix:
+        raise ConfigError(f"{path}: the output file must end in {suffix}")
+    if not p.parent.is_dir():
+        raise ConfigError(f"{path}: folder {p.parent} does not exist")
+    return p
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from slungload.fuzzy import save_engine, write_fis
+
+    engine = _load(args.tuner)
+    p = Path(args.output)
+    if p.suffix.lower() == ".fis":
+        write_fis(engine, _out(args.output, ".fis"))
+    elif p.suffix.lower() == ".toml":
+        save_engine(engine, _out(args.output, ".toml"))
+    else:
+        raise ConfigError(f"{args.output}: export writes .fis (MATLAB) or .toml files")
+    print(f"wrote {p} ({len(engine.rules)} rules, outputs {', '.join(engine.output_names)})")
+    return 0
+
+
+def _cmd_surface(args: argparse.Namespace) -> int:
+    from slungload.plots.fuzzy import plot_surfaces
+
+    if args.points < 3:
+        raise ConfigError(f"--points must be at least 3, got {args.points}")
+    engine = _load(args.tuner)
+    if len(engine.inputs) != 2:
+        raise ConfigError(f"{args.tuner}: a control surface needs 2 inputs")
+    fig = plot_surfaces(engine, points=args.points)
+    fig.savefig(_out(args.output, ".png"), dpi=args.dpi)
+    print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_sets(args: argparse.Namespace) -> int:
+    from slungload.plots.fuzzy import plot_sets
+
+    engine = _load(args.tuner)
+    fig = plot_sets(engine)
+    fig.savefig(_out(args.output, ".png"), dpi=args.dpi)
+    print(f"wrote {args.output}")
+    return 0
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    engine = _load(args.tuner)
+    if len(args.values) != len(engine.inputs):
+        raise ConfigError(
+            f"eval needs {len(engine.inputs)} values ({', '.join(engine.input_names)}), "
+            f"got {len(args.values)}"
+        )
+    out = engine.evaluate(list(args.values))
+    for name in engine.output_names:
+        print(f"{name} = {float(out[name]):.12g}")
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``fuzzy`` command and its subcommands to ``sub``."""
     p = sub.add_parser("fuzzy", help="the fuzzy gain tuner: export .fis, plot surfaces and sets")
     p.set_defaults(handler=lambda args: (p.print_help(), 0)[1])
+    fsub = p.add_subparsers(dest="fuzzy_command", metavar="SUBCOMMAND")
+    tuner_help = "tuner file (.toml as slungload/data/paper_tuner.toml, or MATLAB .fis); "
+    tuner_help += "default: the paper's tuner"
+
+    e = fsub.add_parser("export", help="write the tuner as a MATLAB .fis (or .toml) file")
+    e.add_argument("output", help="file to write, e.g. paper.fis")
+    e.add_argument("--tuner", help=tuner_help)
+    e.set_defaults(handler=_cmd_export)
+
+    s = fsub.add_parser("surface", help="PNG of the control surfaces dK(e, ec)")
+    s.add_argument("output", help="PNG file to write")
+    s.add_argument("--tuner", help=tuner_help)
+    s.add_argument("--points", type=int, default=61, help="grid points per input (default 61)")
+    s.add_argument("--dpi", type=int, default=120)
+    s.set_defaults(handler=_cmd_surface)
+
+    m = fsub.add_parser("sets", help="PNG of the membership functions")
+    m.add_argument("output", help="PNG file to write")
+    m.add_argument("--tuner", help=tuner_help)
+    m.add_argument("--dpi", type=int, default=120)
+    m.set_defaults(handler=_cmd_sets)
+
+    v = fsub.add_parser("eval", help="evaluate the tuner at one point and print the outputs")
+    v.add_argument("values", type=float, nargs="+", help="input values in order (e ec)")
+    v.add_argument("--tuner", help=tuner_help)
+    v.set_defaults(handler=_cmd_eval)

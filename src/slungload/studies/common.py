@@ -1,0 +1,316 @@
+"""What every study shares: the tracking cost, run summaries, parallel runs, win shares.
+
+The cost (used to tune, and reported by every study as ``cost``)::
+
+    J = sum_{i in x, y, z} ITAE(e_i) + w * sum_{a in alpha, beta} ITAE(a)
+
+with ``ITAE(s) = integral (t - t0) |s(t)| dt`` (trapezoid rule on the recorded
+samples), ``e_i = ref_i - pos_i`` in m, the swing angles in rad and the swing
+weight ``w`` in m/rad (default 1: one radian of swing costs as much as one metre
+of position error; on the paper scenario with its base gains the two sums are
+about equal, 21.5 m s^2 and 21.5 rad s^2 for PID). A run that did not complete
+costs ``FAILURE_PENALTY * (2 - t_end / duration)``: large and finite, and
+smaller the longer the run survived, so the optimiser is still guided towards
+stable gains; a run that raised :class:`~slungload.errors.SlungloadError`, or
+whose cost is not finite, costs ``2 * FAILURE_PENALTY``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import math
+import os
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import Executor, ProcessPoolExecutor
+from typing import Any
+
+import numpy as np
+
+from slungload.errors import ConfigError, SlungloadError
+from slungload.metrics import itae
+
+Runner = Callable[[Any], Any]
+"""A function ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`)."""
+
+Progress = Callable[[str], None]
+
+DEFAULT_SWING_WEIGHT: float = 1.0
+"""Weight ``w`` of the swing ITAE in the cost, m/rad."""
+
+FAILURE_PENALTY: float = 1e6
+"""Cost of a run that did not complete (scaled by the share of the run not flown)."""
+
+STEADY_WINDOW: float = 10.0
+"""Final window over which the steady thrust and tilt of a summary are averaged, s."""
+
+EXTRA_FIGURES = ("steady thrust (N)", "steady pitch (deg)", "steady roll (deg)")
+"""Physical figures in every summary that are not 'lower is better' (never compared)."""
+
+NOT_COMPARED = ("status", "reason", *EXTRA_FIGURES)
+
+
+def default_workers() -> int:
+    """The default number of worker processes: ``os.cpu_count()`` (at least 1)."""
+    return max(1, os.cpu_count() or 1)
+
+
+def check_workers(workers: int | None) -> int:
+    """``workers`` validated (None -> :func:`default_workers`)."""
+    if workers is None:
+        return default_workers()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers must be a whole number >= 1, got {workers!r}")
+    return workers
+
+
+def _run_ok(result: Any) -> bool:
+    ok = getattr(result, "ok", None)
+    if ok is not None:
+        return bool(ok)
+    return getattr(getattr(result, "status", None), "value", None) == "completed"
+
+
+def tracking_cost(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> float:
+    """The tuning cost ``J`` of one run (see the module docstring).
+
+    Parameters
+    ----------
+    result : Result
+        A run (:class:`slungload.experiment.Result` or anything with ``t``,
+        ``status``, ``scenario.duration`` and ``result[name]`` columns).
+    swing_weight : float
+        ``w``, m/rad.
+
+    Returns
+    -------
+    float
+        ``J`` in m s^2 (finite; failed runs get the penalty).
+    """
+    t = np.asarray(result.t, dtype=float)
+    if not _run_ok(result):
+        duration = float(result.scenario.duration)
+        t_end = float(t[-1]) if t.size else 0.0
+        flown = min(max(t_end / duration, 0.0), 1.0) if duration > 0 else 0.0
+        return FAILURE_PENALTY * (2.0 - flown)
+    if t.size < 2:
+        return 2.0 * FAILURE_PENALTY
+    cost = 0.0
+    for axis in ("x", "y", "z"):
+        cost += itae(t, result[f"{axis}_ref"] - result[axis])
+    for angle in ("alpha", "beta"):
+        cost += swing_weight * itae(t, result[angle])
+    return cost if math.isfinite(cost) else 2.0 * FAILURE_PENALTY
+
+
+def _steady_mean(t: np.ndarray, x: np.ndarray, window: float) -> float:
+    if t.size == 0:
+        return math.nan
+    sel = t >= t[-1] - window
+    return float(np.mean(x[sel]))
+
+
+def summarise(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dict[str, Any]:
+    """One run as a flat row: status, cost, the headline figures and steady thrust and tilt.
+
+    The headline figures are those of :func:`slungload.compare.headline` (settling
+    times, swing peaks, response times, steady swing, overshoot, RMSE, ITAE, effort;
+    lower is better for every one). ``steady thrust (N)`` and ``steady pitch/roll
+    (deg)`` are means of ``U1``, ``theta`` and ``phi`` over the final
+    :data:`STEADY_WINDOW` s (or the whole run if shorter).
+    """
+    from slungload.compare import headline
+
+    status = getattr(result.status, "value", str(result.status))
+    row: dict[str, Any] = {
+        "status": status,
+        "reason": getattr(result, "reason", ""),
+        "cost": tracking_cost(result, swing_weight),
+    }
+    metrics = getattr(result, "metrics", None) or {}
+    if "position" in metrics and "swing" in metrics:
+        row.update(headline(result))
+    t = np.asarray(result.t, dtype=float)
+    if t.size:
+        row["steady thrust (N)"] = _steady_mean(t, result["U1"], STEADY_WINDOW)
+        row["steady pitch (deg)"] = math.degrees(_steady_mean(t, result["theta"], STEADY_WINDOW))
+        row["steady roll (deg)"] = math.degrees(_steady_mean(t, result["phi"], STEADY_WINDOW))
+    return row
+
+
+def _summary_task(task: tuple[Runner, Any, float]) -> dict[str, Any]:
+    runner, scenario, swing_weight = task
+    try:
+        result = runner(scenario)
+    except SlungloadError as exc:
+        return {"status": "error", "reason": str(exc), "cost": 2.0 * FAILURE_PENALTY}
+    return summarise(result, swing_weight)
+
+
+@contextlib.contextmanager
+def executor(workers: int, tasks: int) -> Iterator[Executor | None]:
+    """A process pool of ``min(workers, tasks)`` processes, or None for serial work."""
+    n = min(workers, tasks)
+    if n <= 1:
+        yield None
+        return
+    with ProcessPoolExecutor(max_workers=n) as pool:
+        yield pool
+
+
+def run_summaries(
+    scenarios: Sequence[Any],
+    runner: Runner | None = None,
+    workers: int | None = None,
+    swing_weight: float = DEFAULT_SWING_WEIGHT,
+    progress: Progress | None = None,
+) -> list[dict[str, Any]]:
+    """Run every scenario and return its :func:`summarise` row, in the order given.
+
+    Runs go to ``workers`` processes (``runner`` and the scenarios must pickle:
+    a top-level function); the rows do not depend on ``workers``.
+    """
+    if runner is None:
+        from slungload.experiment import simulate
+
+        runner = simulate
+    n_workers = check_workers(workers)
+    tasks = [(runner, s, swing_weight) for s in scenarios]
+    rows: list[dict[str, Any]] = []
+    with executor(n_workers, len(tasks)) as pool:
+        results = map(_summary_task, tasks) if pool is None else pool.map(_summary_task, tasks)
+        for k, row in enumerate(results, start=1):
+            rows.append(row)
+            if progress is not None:
+                progress(f"run {k}/{len(tasks)}: {row['status']}, cost {row['cost']:.4g}")
+    return rows
+
+
+def compared_metrics(rows: Sequence[Mapping[str, Any]]) -> list[str]:
+    """The 'lower is better' figures present in ``rows``, in first-seen order."""
+    names: list[str] = []
+    for row in rows:
+        for k in row:
+            if k not in NOT_COMPARED and k not in names:
+                names.append(k)
+    return names
+
+
+def figure_value(row: Mapping[str, Any], metric: str) -> float:
+    """``row[metric]`` for comparisons: inf when the run failed or the figure is missing/NaN."""
+    if row.get("status") != "completed":
+        return math.inf
+    v = row.get(metric)
+    if v is None:
+        return math.inf
+    v = float(v)
+    return math.inf if math.isnan(v) else v
+
+
+def outcome(pid: float, fuzzy: float) -> str:
+    """``"fuzzy"`` if fuzzy PID's figure is strictly lower, ``"pid"`` if higher, else ``"tie"``."""
+    if fuzzy < pid:
+        return "fuzzy"
+    if pid < fuzzy:
+        return "pid"
+    return "tie"
+
+
+def pairwise(
+    pid_row: Mapping[str, Any],
+    fuzzy_row: Mapping[str, Any],
+    metrics: Sequence[str],
+    key: Mapping[str, Any] | None = None,
+) -> list[dict[str, Any]]:
+    """One row per metric: ``{**key, metric, pid, fuzzy_pid, winner}``."""
+    out = []
+    for metric in metrics:
+        p, f = figure_value(pid_row, metric), figure_value(fuzzy_row, metric)
+        out.append({**(key or {}), "metric": metric, "pid": p, "fuzzy_pid": f,
+                    "winner": outcome(p, f)})  # fmt: skip
+    return out
+
+
+def win_shares(pairs: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, float]]:
+    """Per metric: ``n``, ``fuzzy_wins``, ``pid_wins``, ``ties`` and ``share`` = fuzzy_wins / n."""
+    out: dict[str, dict[str, float]] = {}
+    for p in pairs:
+        s = out.setdefault(p["metric"], {"n": 0, "fuzzy_wins": 0, "pid_wins": 0, "ties": 0})
+        s["n"] += 1
+        s[{"fuzzy": "fuzzy_wins", "pid": "pid_wins", "tie": "ties"}[p["winner"]]] += 1
+    for s in out.values():
+        s["share"] = s["fuzzy_wins"] / s["n"]
+    return out
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    return str(v)
+
+
+def rows_csv(rows: Sequence[Mapping[str, Any]]) -> str:
+    """``rows`` as CSV text; the header is the union of the keys in first-seen order."""
+    cols: list[str] = []
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for r in rows:
+        w.writerow([_cell(r.get(c, "")) for c in cols])
+    return buf.getvalue()
+
+
+def fmt(v: Any) -> str:
+    """A short human-readable cell."""
+    if isinstance(v, float):
+        if math.isinf(v):
+            return "never" if v > 0 else "-inf"
+        if math.isnan(v):
+            return "-"
+        return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.3g}"
+    return str(v)
+
+
+def rows_markdown(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:
+    """A Markdown table of ``columns`` of ``rows``."""
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for r in rows:
+        lines.append("| " + " | ".join(fmt(r.get(c, "-")) for c in columns) + " |")
+    return "\n".join(lines)
+
+
+def shares_markdown(shares: Mapping[str, Mapping[str, float]]) -> str:
+    """Per metric: the share of comparisons fuzzy PID wins, with counts."""
+    rows = [
+        {"metric": k, "fuzzy PID wins": f"{s['share']:.0%}", "fuzzy": int(s["fuzzy_wins"]),
+         "PID": int(s["pid_wins"]), "ties": int(s["ties"]), "n": int(s["n"])}
+        for k, s in shares.items()
+    ]  # fmt: skip
+    return rows_markdown(rows, ("metric", "fuzzy PID wins", "fuzzy", "PID", "ties", "n"))
+
+
+def update_channels(scenario: Any, updates: Mapping[str, Mapping[str, Any]]) -> Any:
+    """A copy of ``scenario`` with fields of some controller channels replaced.
+
+    ``updates`` is ``{channel: {field: value}}``, e.g. ``{"x": {"kp": 3.0}}``; the
+    values must already be valid (positive gains and factors).
+    """
+    ctrl = scenario.controller
+    channels = {c: getattr(ctrl, c).model_copy(update=dict(u)) for c, u in updates.items()}
+    return scenario.model_copy(update={"controller": ctrl.model_copy(update=channels)})
+
+
+def revalidated(scenario: Any, overrides: Mapping[str, Any], source: str) -> Any:
+    """``scenario`` with nested ``overrides`` merged in and validated again.
+
+    Raises :class:`~slungload.errors.ConfigError` naming ``source`` and the field.
+    """
+    from slungload.sim.scenario import deep_merge, scenario_from_dict
+
+    data = deep_merge(scenario.to_dict(), overrides)
+    return scenario_from_dict(data, source=source, base_dir=scenario.base_dir)

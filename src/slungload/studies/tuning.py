@@ -1,0 +1,527 @@
+"""Tune PID and fuzzy PID with the same optimiser, the same budget and the same cost.
+
+The fair comparison of the issue: each controller gets its gains from the same
+seeded differential evolution (:func:`scipy.optimize.differential_evolution`),
+the same number of simulations and the same cost, then ``slungload compare
+--tuned`` flies tuned against tuned.
+
+Cost
+----
+``J = sum_{x,y,z} ITAE(ref - pos) + w * sum_{alpha,beta} ITAE(angle)`` with ITAE
+``integral (t - t0) |s| dt``, ``w`` = ``swing_weight`` m/rad (default 1); a run
+that does not complete costs ``1e6 * (2 - t_end / duration)``, one that raises
+costs ``2e6`` (:func:`slungload.studies.common.tracking_cost`).
+
+Parameters searched
+-------------------
+Every parameter is a multiplier ``10**u`` of the scenario's starting value, with
+``u`` in ``[-log10(span), log10(span)]`` (default ``span = 4``: 0.25x to 4x):
+
+* PID (8): ``xy.kp xy.ki xy.kd`` (x and y share them), ``z.kp z.ki z.kd``,
+  ``swing.kp swing.kd`` (alpha and beta share them). Attitude gains are fixed.
+* fuzzy PID (13): the same 8 base gains K0, plus ``ke``, ``kec``, ``scale_kp``,
+  ``scale_ki``, ``scale_kd``, each one multiplier applied to the five outer
+  channels (x, y, z, alpha, beta). Attitude channels are left as they are.
+
+Budget
+------
+Differential evolution with a population of ``S`` and ``G`` generations runs
+exactly ``S * (G + 1)`` simulations (the initial population, then ``S`` trials
+per generation; ``polish=False``, ``tol=0`` and ``atol=-inf`` so it never stops
+early). :func:`de_schedule` splits the budget ``B`` as ``S * (G + 1) = B`` with
+``S`` the divisor of ``B`` nearest ``sqrt(B)`` (at least 5, at least one
+generation), the same ``S`` and ``G`` for both controllers. The initial
+population is a seeded Latin hypercube whose first member is the starting point
+(every multiplier 1), so the tuned cost is never above the starting cost.
+Evaluation is ``updating="deferred"`` through an order-preserving map over
+``workers`` processes: the result is the same for any ``workers``.
+"""
+
+from __future__ import annotations
+
+import inspect
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from slungload._io import atomic_folder, write_text_atomic
+from slungload.errors import ConfigError, SlungloadError
+from slungload.sim.scenario import CONTROLLER_KINDS, Scenario, scenario_to_toml
+from slungload.studies.common import (
+    DEFAULT_SWING_WEIGHT,
+    FAILURE_PENALTY,
+    Progress,
+    Runner,
+    check_workers,
+    executor,
+    revalidated,
+    tracking_cost,
+    update_channels,
+)
+
+__all__ = [
+    "DEFAULT_BUDGET",
+    "DEFAULT_SPAN",
+    "Parameter",
+    "ParameterSpace",
+    "TuneResult",
+    "de_schedule",
+    "parameter_space",
+    "tune",
+    "tuned_filename",
+    "write_tuning",
+]
+
+DEFAULT_BUDGET: int = 200
+"""Simulations per controller when none is given."""
+
+DEFAULT_SPAN: float = 4.0
+"""Each multiplier lies in ``[1 / span, span]``."""
+
+OUTER_CHANNELS = ("x", "y", "z", "alpha", "beta")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One searched parameter: a multiplier on ``field`` of each channel in ``channels``."""
+
+    name: str
+    channels: tuple[str, ...]
+    field: str
+    positive: bool = True  # the starting value must be > 0 (a gain searched in log space)
+
+
+_PID_PARAMETERS = (
+    Parameter("xy.kp", ("x", "y"), "kp"),
+    Parameter("xy.ki", ("x", "y"), "ki"),
+    Parameter("xy.kd", ("x", "y"), "kd"),
+    Parameter("z.kp", ("z",), "kp"),
+    Parameter("z.ki", ("z",), "ki"),
+    Parameter("z.kd", ("z",), "kd"),
+    Parameter("swing.kp", ("alpha", "beta"), "kp"),
+    Parameter("swing.kd", ("alpha", "beta"), "kd"),
+)
+_FUZZY_EXTRA = (
+    Parameter("ke", OUTER_CHANNELS, "ke"),
+    Parameter("kec", OUTER_CHANNELS, "kec"),
+    Parameter("scale_kp", OUTER_CHANNELS, "scale_kp", positive=False),
+    Parameter("scale_ki", OUTER_CHANNELS, "scale_ki", positive=False),
+    Parameter("scale_kd", OUTER_CHANNELS, "scale_kd", positive=False),
+)
+
+
+@dataclass(frozen=True)
+class ParameterSpace:
+    """The searched vector of one controller: log10 multipliers of starting values."""
+
+    controller: str
+    parameters: tuple[Parameter, ...]
+    span: float = DEFAULT_SPAN
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Parameter names, in vector order."""
+        return tuple(p.name for p in self.parameters)
+
+    @property
+    def bounds(self) -> list[tuple[float, float]]:
+        """Bounds of each log10 multiplier."""
+        b = math.log10(self.span)
+        return [(-b, b)] * len(self.parameters)
+
+    def check(self, scenario: Scenario) -> None:
+        """Raise ConfigError if a searched gain starts at zero (log space cannot leave it)."""
+        for p in self.parameters:
+            for c in p.channels:
+                if p.positive and getattr(getattr(scenario.controller, c), p.field) <= 0:
+                    raise ConfigError(
+                        f"{scenario.name}: controller.{c}.{p.field} is 0; tuning searches "
+                        f"multipliers of the starting gains in log space, so each tuned gain "
+                        f"({', '.join(self.names)}) needs a positive starting value"
+                    )
+
+    def multipliers(self, u: Sequence[float]) -> dict[str, float]:
+        """``{name: 10**u_i}``."""
+        return {p.name: float(10.0 ** float(v)) for p, v in zip(self.parameters, u, strict=True)}
+
+    def apply(self, scenario: Scenario, u: Sequence[float]) -> Scenario:
+        """``scenario`` with every searched value multiplied by ``10**u_i``."""
+        if len(u) != len(self.parameters):
+            raise ConfigError(f"expected {len(self.parameters)} parameters, got {len(u)}")
+        updates: dict[str, dict[str, float]] = {}
+        for p, v in zip(self.parameters, u, strict=True):
+            mult = 10.0 ** float(v)
+            for c in p.channels:
+                base = getattr(getattr(scenario.controller, c), p.field)
+                updates.setdefault(c, {})[p.field] = base * mult
+        return update_channels(scenario, updates)
+
+
+def parameter_space(controller: str, span: float = DEFAULT_SPAN) -> ParameterSpace:
+    """The searched parameters of ``controller`` (``"pid"`` or ``"fuzzy-pid"``)."""
+    if controller not in CONTROLLER_KINDS:
+        raise ConfigError(
+            f"unknown controller {controller!r}; allowed: {', '.join(CONTROLLER_KINDS)}"
+        )
+    if not (isinstance(span, int | float) and math.isfinite(span) and span > 1):
+        raise ConfigError(f"span must be a finite number > 1, got {span!r}")
+    params = _PID_PARAMETERS if controller == "pid" else _PID_PARAMETERS + _FUZZY_EXTRA
+    return ParameterSpace(controller, params, float(span))
+
+
+def de_schedule(budget: int, population: int | None = None) -> tuple[int, int]:
+    """Split ``budget`` simulations into a population ``S`` and ``G`` generations.
+
+    Differential evolution then runs exactly ``S * (G + 1) == budget`` simulations.
+
+    Parameters
+    ----------
+    budget : int
+        Simulations, >= 10.
+    population : int, optional
+        Force ``S`` (>= 5, a divisor of ``budget`` with ``budget / S >= 2``).
+        Default: the valid divisor nearest ``sqrt(budget)`` (the larger on a tie).
+
+    Returns
+    -------
+    (S, G) : tuple of int
+
+    Raises
+    ------
+    ConfigError
+        A budget or population that cannot be split so; the message suggests budgets that can.
+    """
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 10:
+        raise ConfigError(f"budget must be a whole number >= 10 simulations, got {budget!r}")
+
+    def valid(s: int) -> bool:
+        return s >= 5 and budget % s == 0 and budget // s >= 2
+
+    if population is not None:
+        if not isinstance(population, int) or not valid(population):
+            raise ConfigError(
+                f"population {population!r} must be >= 5 and divide budget {budget} into at "
+                f"least 2 populations (initial + 1 generation)"
+            )
+        return population, budget // population - 1
+    candidates = [s for s in range(5, budget // 2 + 1) if valid(s)]
+    if not candidates:
+        near = [b for b in range(budget - 6, budget + 7) if b >= 10 and b != budget]
+        ok = [b for b in near if any(s >= 5 and b % s == 0 and b // s >= 2 for s in range(5, b))]
+        raise ConfigError(
+            f"budget {budget} cannot be split into population x (generations + 1) with a "
+            f"population >= 5 and at least one generation; try {', '.join(map(str, sorted(ok, key=lambda b: abs(b - budget))[:4]))}"
+        )
+    target = math.sqrt(budget)
+    s = min(candidates, key=lambda c: (abs(c - target), -c))
+    return s, budget // s - 1
+
+
+@dataclass(frozen=True)
+class _Objective:
+    """The cost of one parameter vector (top-level and picklable, for process pools)."""
+
+    scenario: Scenario
+    space: ParameterSpace
+    runner: Runner
+    swing_weight: float
+
+    def __call__(self, u: NDArray[np.float64]) -> float:
+        try:
+            result = self.runner(self.space.apply(self.scenario, u))
+        except SlungloadError:
+            return 2.0 * FAILURE_PENALTY
+        return tracking_cost(result, self.swing_weight)
+
+
+class _RecordingMap:
+    """A map-like for ``differential_evolution(workers=...)`` that records every evaluation."""
+
+    def __init__(self, pool: Any, population: int, generations: int, progress: Progress | None):
+        self.pool = pool
+        self.population = population
+        self.generations = generations
+        self.progress = progress
+        self.x: list[NDArray[np.float64]] = []
+        self.f: list[float] = []
+
+    def __call__(self, func: Any, iterable: Any) -> list[float]:
+        xs = [np.array(x, dtype=float) for x in iterable]
+        ys = list(map(func, xs)) if self.pool is None else list(self.pool.map(func, xs))
+        self.x += xs
+        self.f += [float(y) for y in ys]
+        if self.progress is not None:
+            gen = len(self.f) // self.population - 1
+            self.progress(
+                f"generation {gen}/{self.generations}: best cost {min(self.f):.6g} "
+                f"after {len(self.f)} simulations"
+            )
+        return ys
+
+
+def _rng_kw(func: Any, rng: np.random.Generator) -> dict[str, Any]:
+    # scipy >= 1.15 takes rng=; older releases take seed=
+    return {"rng": rng} if "rng" in inspect.signature(func).parameters else {"seed": rng}
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """The outcome of :func:`tune` for one controller.
+
+    Attributes
+    ----------
+    controller : str
+        ``"pid"`` or ``"fuzzy-pid"``.
+    space : ParameterSpace
+        The searched parameters and their bounds.
+    x : ndarray, shape (n,)
+        Best log10 multipliers.
+    cost, start_cost : float
+        Cost of the best vector and of the starting gains (all multipliers 1).
+    population, generations : int
+        ``S`` and ``G``; ``n_simulations == S * (G + 1) == budget``.
+    history : ndarray, shape (budget,)
+        Cost of every simulation, in evaluation order (the first is the start).
+    evaluated : ndarray, shape (budget, n)
+        The log10 multipliers of every simulation.
+    scenario : Scenario
+        The tuned scenario (the starting scenario's duration, tuned gains).
+    seed, budget : int
+    duration : float
+        Simulated time of each tuning run, s.
+    swing_weight : float
+        ``w`` of the cost, m/rad.
+    """
+
+    controller: str
+    space: ParameterSpace
+    x: NDArray[np.float64]
+    cost: float
+    start_cost: float
+    population: int
+    generations: int
+    history: NDArray[np.float64]
+    evaluated: NDArray[np.float64]
+    scenario: Scenario
+    seed: int
+    budget: int
+    duration: float
+    swing_weight: float
+    start_scenario: Scenario = field(repr=False, default=None)  # type: ignore[assignment]
+
+    @property
+    def n_simulations(self) -> int:
+        """How many simulations the tuning ran (== budget)."""
+        return int(self.history.size)
+
+    @property
+    def multipliers(self) -> dict[str, float]:
+        """``{parameter: multiplier of its starting value}``."""
+        return self.space.multipliers(self.x)
+
+    @property
+    def best_per_generation(self) -> NDArray[np.float64]:
+        """Best cost so far after the initial population and after each generation."""
+        best = np.minimum.accumulate(self.history)
+        return best[self.population - 1 :: self.population]
+
+    def gains(self) -> dict[str, dict[str, dict[str, float]]]:
+        """``{parameter: {channel: {"start": v0, "tuned": v}}}`` of the searched values."""
+        out: dict[str, dict[str, dict[str, float]]] = {}
+        for p in self.space.parameters:
+            out[p.name] = {
+                c: {
+                    "start": float(getattr(getattr(self.start_scenario.controller, c), p.field)),
+                    "tuned": float(getattr(getattr(self.scenario.controller, c), p.field)),
+                }
+                for c in p.channels
+            }
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary with the cost history."""
+        return {
+            "controller": self.controller,
+            "budget": self.budget,
+            "n_simulations": self.n_simulations,
+            "population": self.population,
+            "generations": self.generations,
+            "seed": self.seed,
+            "duration": self.duration,
+            "swing_weight": self.swing_weight,
+            "span": self.space.span,
+            "optimiser": "scipy.optimize.differential_evolution(strategy='best1bin', "
+            "mutation=(0.5, 1), recombination=0.7, polish=False, updating='deferred', "
+            "tol=0, atol=-inf, init=seeded Latin hypercube with x0 = start)",
+            "cost": "sum ITAE(x,y,z error) + swing_weight * sum ITAE(alpha, beta); "
+            "failed run 1e6 * (2 - t_end / duration)",
+            "start_cost": self.start_cost,
+            "best_cost": self.cost,
+            "parameters": self.space.names,
+            "log10_multipliers": [float(v) for v in self.x],
+            "multipliers": self.multipliers,
+            "gains": self.gains(),
+            "best_per_generation": [float(v) for v in self.best_per_generation],
+            "history": [float(v) for v in self.history],
+        }
+
+
+def tune(
+    scenario: Scenario,
+    controller: str = "pid",
+    budget: int = DEFAULT_BUDGET,
+    seed: int = 0,
+    workers: int | None = None,
+    *,
+    runner: Runner | None = None,
+    duration: float | None = None,
+    swing_weight: float = DEFAULT_SWING_WEIGHT,
+    span: float = DEFAULT_SPAN,
+    population: int | None = None,
+    progress: Progress | None = None,
+) -> TuneResult:
+    """Tune ``controller``'s gains on ``scenario`` by seeded differential evolution.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The starting point: its gains are the multipliers' reference values.
+    controller : {"pid", "fuzzy-pid"}
+        Put on every channel; see the module docstring for what is searched.
+    budget : int
+        Simulations, exactly (see :func:`de_schedule`).
+    seed : int
+        Seeds the initial population and the optimiser.
+    workers : int, optional
+        Processes evaluating a generation (default ``os.cpu_count()``); the result
+        does not depend on it.
+    runner : callable, optional
+        ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`);
+        must pickle when ``workers > 1``.
+    duration : float, optional
+        Simulated time of each tuning run, s (default the scenario's); the tuned
+        scenario keeps the scenario's own duration.
+    swing_weight : float
+        ``w`` of the cost, m/rad.
+    span : float
+        Multipliers lie in ``[1 / span, span]``.
+    population : int, optional
+        Force the population size (see :func:`de_schedule`).
+    progress : callable, optional
+        Called with a line of text after each generation.
+
+    Returns
+    -------
+    TuneResult
+    """
+    from scipy.optimize import differential_evolution
+    from scipy.stats import qmc
+
+    if runner is None:
+        from slungload.experiment import simulate
+
+        runner = simulate
+    n_workers = check_workers(workers)
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
+    if not (math.isfinite(swing_weight) and swing_weight >= 0):
+        raise ConfigError(f"swing_weight must be finite and >= 0 (m/rad), got {swing_weight!r}")
+    space = parameter_space(controller, span)
+    start = scenario.with_controller(controller)
+    if start.controller.tuner != "paper":  # absolute, so the written file runs anywhere
+        ctrl = start.controller.model_copy(update={"tuner": start.tuner_path()})
+        start = start.model_copy(update={"controller": ctrl})
+    space.check(start)
+    evaluated_scenario = start
+    if duration is not None:
+        evaluated_scenario = revalidated(start, {"duration": duration}, "tune --duration")
+    pop, gens = de_schedule(budget, population)
+
+    init_seq, de_seq = np.random.SeedSequence(seed).spawn(2)
+    lo, hi = np.array(space.bounds).T
+    lhs = qmc.LatinHypercube(
+        d=len(lo), **_rng_kw(qmc.LatinHypercube, np.random.default_rng(init_seq))
+    )
+    init = lo + lhs.random(pop) * (hi - lo)
+    objective = _Objective(evaluated_scenario, space, runner, float(swing_weight))
+    with executor(n_workers, pop) as pool:
+        mapper = _RecordingMap(pool, pop, gens, progress)
+        differential_evolution(
+            objective,
+            space.bounds,
+            maxiter=gens,
+            init=init,
+            x0=np.zeros(len(lo)),
+            polish=False,
+            tol=0.0,
+            atol=-math.inf,
+            updating="deferred",
+            workers=mapper,
+            **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
+        )
+    history = np.array(mapper.f)
+    evaluated = np.array(mapper.x)
+    if history.size != budget:  # pragma: no cover - guarded by de_schedule and atol=-inf
+        raise SlungloadError(f"tuning ran {history.size} simulations, expected {budget}")
+    best = int(np.argmin(history))
+    x_best = evaluated[best]
+    tuned = space.apply(start, x_best)
+    tuned = tuned.model_copy(
+        update={
+            "name": f"{start.name}-tuned-{controller}",
+            "description": (
+                f"{start.name} with {controller} gains tuned by slungload tune "
+                f"(budget {budget}, seed {seed}, cost {history[best]:.6g} vs "
+                f"{history[0]:.6g} at the start, {evaluated_scenario.duration:g} s runs)"
+            ),
+        }
+    )
+    return TuneResult(
+        controller=controller,
+        space=space,
+        x=x_best,
+        cost=float(history[best]),
+        start_cost=float(history[0]),
+        population=pop,
+        generations=gens,
+        history=history,
+        evaluated=evaluated,
+        scenario=tuned,
+        seed=seed,
+        budget=budget,
+        duration=float(evaluated_scenario.duration),
+        swing_weight=float(swing_weight),
+        start_scenario=start,
+    )
+
+
+def tuned_filename(controller: str) -> str:
+    """``tuned_pid.toml`` or ``tuned_fuzzy_pid.toml``."""
+    return f"tuned_{controller.replace('-', '_')}.toml"
+
+
+def write_tuning(
+    results: Mapping[str, TuneResult], folder: str | Path, overwrite: bool = False
+) -> Path:
+    """Write the tuned scenarios, ``tuning.json`` (settings, gains, cost history) and a figure.
+
+    Files: ``tuned_pid.toml`` and/or ``tuned_fuzzy_pid.toml`` (run them with
+    ``slungload run``; ``slungload compare --tuned FOLDER`` flies both),
+    ``tuning.json``, ``tuning.png`` (best cost against simulations).
+    """
+    from slungload.plots import flight, studies
+
+    folder = Path(folder)
+    with atomic_folder(folder, overwrite=overwrite) as tmp:
+        for kind, res in results.items():
+            write_text_atomic(tmp / tuned_filename(kind), scenario_to_toml(res.scenario))
+        data = {kind: res.to_dict() for kind, res in results.items()}
+        write_text_atomic(tmp / "tuning.json", json.dumps(data, indent=2) + "\n")
+        flight.save_figure(studies.tuning_history(results), tmp / "tuning.png")
+    return folder

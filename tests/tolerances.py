@@ -123,3 +123,12 @@ TUNER_SYMMETRY_ATOL = 1e-11
 # libm and LLVM code generation may differ in the last bit, and a closed loop
 # amplifies that at most mildly over seconds. 1e-9 is the bound.
 COMPILED_VS_REFERENCE_ATOL = 1e-9
+
+# --- random disturbances (tests/unit/test_disturbances.py) ---
+# Sample statistics of N = 200,000 draws: the standard error of a sample standard
+# deviation is sigma / sqrt(2N) = 0.16 % (0.5 % is ~3 standard errors); of a lag-k
+# autocorrelation of a Gauss-Markov process with time constant tau = 20 samples it is
+# about sqrt((1 + a^2) / (1 - a^2) / N) ~ 1.4 %, so 5e-2 absolute.
+NOISE_STD_RTOL = 5e-3
+GUST_STD_RTOL = 3e-2
+GUST_AUTOCORR_ATOL = 5e-2

@@ -130,6 +130,8 @@ def run_record(scenario: Scenario) -> RunRecord:
         disturbance=setup.disturbance,
         safety=setup.safety,
         integrator=setup.integrator,
+        measure=setup.measure if setup.sensor_noise is not None else None,
+        motor_time_constant=setup.motor_time_constant,
     )
 
 

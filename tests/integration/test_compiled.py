@@ -32,6 +32,21 @@ CASES = {
             "disturbance": {"wind_force_uav": [1.0, -0.5, 0.0], "wind_force_load": [0.2, 0, 0]},
         },
     ),
+    "gusts-noise-lag": (
+        "fuzzy-pid",
+        {
+            "duration": 4.0,
+            "seed": 7,
+            "disturbance": {"gust_std_uav": 0.5, "gust_std_load": 0.1, "gust_tau": 0.5},
+            "sensors": {
+                "noise_position": 0.01,
+                "noise_attitude_deg": 0.2,
+                "noise_rate": 0.01,
+                "noise_swing_deg": 0.3,
+            },
+            "actuators": {"motor_time_constant": 0.02},
+        },
+    ),
     "figure8-step": ("pid", {"duration": 3.0, "trajectory": {"kind": "figure8", "omega": 1.0}}),
     "slack-flagged": (
         "pid",

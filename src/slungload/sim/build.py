@@ -7,6 +7,7 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from scipy.signal import lfilter
 
 from slungload.control.cascade import (
     CHANNELS,
@@ -22,7 +23,7 @@ from slungload.errors import ConfigError
 from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
 from slungload.sim.scenario import ChannelConfig, Scenario
-from slungload.sim.simulator import ConstantWind, Disturbance, SafetyLimits
+from slungload.sim.simulator import ConstantWind, Disturbance, ForceSequence, SafetyLimits
 from slungload.sim.trajectories import Trajectory
 
 
@@ -108,6 +109,38 @@ def build_controller(scenario: Scenario) -> CascadeController:
     return CascadeController(cascade_config(scenario), channels)
 
 
+def random_sequences(scenario: Scenario) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """Gust forces (N+1, 6) and sensor noise (N+1, 16) per control period, from the seed.
+
+    ``None`` where the scenario switches them off. Gusts: per axis a first-order
+    Gauss-Markov process ``g_{k+1} = a g_k + s sqrt(1 - a^2) w_k``, ``a = exp(-T/tau)``,
+    started in its stationary distribution, so ``std(g) = s`` at every step. The two
+    sequences come from independent child streams of ``numpy.random.SeedSequence(seed)``:
+    switching one on does not change the other.
+    """
+    period = scenario.controller.inner_period
+    n = round(scenario.duration / period) + 1
+    gust_seed, noise_seed = np.random.SeedSequence(scenario.seed).spawn(2)
+    dist, sens = scenario.disturbance, scenario.sensors
+    gusts = None
+    if dist.gust_std_uav > 0 or dist.gust_std_load > 0:
+        rng = np.random.default_rng(gust_seed)
+        sigma = np.array([dist.gust_std_uav] * 3 + [dist.gust_std_load] * 3)
+        a = np.exp(-period / dist.gust_tau)
+        w = rng.standard_normal((n, 6))
+        gusts = np.empty((n, 6))
+        gusts[0] = sigma * w[0]
+        b = sigma * np.sqrt(1.0 - a * a)
+        # g_k = a g_{k-1} + b w_k as a linear filter, started from g_0
+        gusts[1:] = lfilter([1.0], [1.0, -a], b * w[1:], axis=0, zi=(a * gusts[0])[None, :])[0]
+    noise = None
+    std = sens.std_vector()
+    if np.any(std > 0):
+        rng = np.random.default_rng(noise_seed)
+        noise = rng.standard_normal((n, 16)) * std
+    return gusts, noise
+
+
 @dataclass(frozen=True)
 class RunSetup:
     """Everything :func:`~slungload.sim.simulator.run_closed_loop` takes."""
@@ -122,13 +155,26 @@ class RunSetup:
     disturbance: Disturbance | None
     safety: SafetyLimits
     integrator: str
+    gusts: np.ndarray | None = None
+    sensor_noise: np.ndarray | None = None
+    motor_time_constant: float = 0.0
+
+    def measure(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The controller's measurement: the state plus this period's sensor noise."""
+        if self.sensor_noise is None:
+            return x
+        return x + self.sensor_noise[round(t / self.control_period)]
 
 
 def build_run(scenario: Scenario) -> RunSetup:
     """All the objects of one run of ``scenario``."""
     sim, dist = scenario.simulation, scenario.disturbance
-    wind = None
-    if any(dist.wind_force_uav) or any(dist.wind_force_load):
+    gusts, noise = random_sequences(scenario)
+    wind: Disturbance | None = None
+    if gusts is not None:
+        constant = (*dist.wind_force_uav, *dist.wind_force_load)
+        wind = ForceSequence(constant, gusts, scenario.controller.inner_period)
+    elif any(dist.wind_force_uav) or any(dist.wind_force_load):
         wind = ConstantWind(tuple(dist.wind_force_uav), tuple(dist.wind_force_load))
     return RunSetup(
         params=scenario.plant.params(),
@@ -146,4 +192,7 @@ def build_run(scenario: Scenario) -> RunSetup:
             stop_on_slack=sim.on_slack == "stop",
         ),
         integrator=sim.integrator,
+        gusts=gusts,
+        sensor_noise=noise,
+        motor_time_constant=scenario.actuators.motor_time_constant,
     )

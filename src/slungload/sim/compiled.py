@@ -189,10 +189,16 @@ def closed_loop(
     p, x0, n_control, steps_per_control, dt, control_period, outer_every, outer_period,
     veh, lim_air, swing_enabled, kind, g0, scale, ke, kec, lim, packed, e_rng,
     traj_kind, traj_par, traj_pts, wind, safety, data,
+    has_gust, gusts, has_noise, noise, motor_decay, hover_thrust,
 ):  # fmt: skip
     """Run the loop, writing rows of ``data``; return (rows written, status code)."""
     x = x0.copy()
+    y = x0.copy()
     u = np.zeros(4)
+    u_act = np.zeros(4)
+    u_act[0] = hover_thrust
+    lag = motor_decay > 0.0
+    wk = wind.copy()
     integ = np.zeros(8)
     gains = g0.copy()
     dk = np.zeros(3)
@@ -218,15 +224,19 @@ def closed_loop(
     for k in range(n_control + 1):
         t = k * control_period
         _reference(traj_kind, traj_par, traj_pts, t, ref)
+        for i in range(16):
+            y[i] = x[i] + noise[k, i] if has_noise else x[i]
+        for i in range(6):
+            wk[i] = wind[i] + gusts[k, i] if has_gust else wind[i]
         # ---- controller (CascadeController.update) ----
         if k % outer_every == 0:
             ax = _channel(
                 _CH_X,
                 ref[0],
-                x[0],
+                y[0],
                 outer_period,
                 ref[3],
-                x[8],
+                y[8],
                 kind,
                 g0,
                 scale,
@@ -242,10 +252,10 @@ def closed_loop(
             ay = _channel(
                 _CH_Y,
                 ref[1],
-                x[1],
+                y[1],
                 outer_period,
                 ref[4],
-                x[9],
+                y[9],
                 kind,
                 g0,
                 scale,
@@ -261,10 +271,10 @@ def closed_loop(
             az = _channel(
                 _CH_Z,
                 ref[2],
-                x[2],
+                y[2],
                 outer_period,
                 ref[5],
-                x[10],
+                y[10],
                 kind,
                 g0,
                 scale,
@@ -281,10 +291,10 @@ def closed_loop(
                 ua = _channel(
                     _CH_ALPHA,
                     0.0,
-                    x[6],
+                    y[6],
                     outer_period,
                     0.0,
-                    x[14],
+                    y[14],
                     kind,
                     g0,
                     scale,
@@ -300,10 +310,10 @@ def closed_loop(
                 ub = _channel(
                     _CH_BETA,
                     0.0,
-                    x[7],
+                    y[7],
                     outer_period,
                     0.0,
-                    x[15],
+                    y[15],
                     kind,
                     g0,
                     scale,
@@ -329,15 +339,15 @@ def closed_loop(
             if h > h_max:
                 fx, fy = fx * h_max / h, fy * h_max / h
             u1 = math.sqrt(fx * fx + fy * fy + fz * fz)
-            cpsi, spsi = math.cos(x[5]), math.sin(x[5])
+            cpsi, spsi = math.cos(y[5]), math.sin(y[5])
             phi_d = math.asin(max(-1.0, min(1.0, (fx * spsi - fy * cpsi) / u1)))
             theta_d = math.atan2(fx * cpsi + fy * spsi, fz)
             psi_d = ref[9]
-        pr, qr, rr = x[11], x[12], x[13]
+        pr, qr, rr = y[11], y[12], y[13]
         a_phi = _channel(
             _CH_PHI,
             phi_d,
-            x[3],
+            y[3],
             dt_in,
             0.0,
             pr,
@@ -356,7 +366,7 @@ def closed_loop(
         a_theta = _channel(
             _CH_THETA,
             theta_d,
-            x[4],
+            y[4],
             dt_in,
             0.0,
             qr,
@@ -375,7 +385,7 @@ def closed_loop(
         a_psi = _channel(
             _CH_PSI,
             psi_d,
-            x[5],
+            y[5],
             dt_in,
             ref[10],
             rr,
@@ -400,21 +410,11 @@ def closed_loop(
         u[2] = min(max(u3, -u_max), u_max)
         u[3] = min(max(u4, -u_max), u_max)
         # ---- record (run_closed_loop) ----
-        _thrust(u[0], x[3], x[4], x[5], tw)
+        _thrust(u_act[0] if lag else u[0], x[3], x[4], x[5], tw)
         _translational(
-            p,
-            x[6],
-            x[7],
-            x[14],
-            x[15],
-            tw[0] + wind[0],
-            tw[1] + wind[1],
-            tw[2] + wind[2],
-            wind[3],
-            wind[4],
-            wind[5],
-            acc,
-        )
+            p, x[6], x[7], x[14], x[15],
+            tw[0] + wk[0], tw[1] + wk[1], tw[2] + wk[2], wk[3], wk[4], wk[5], acc,
+        )  # fmt: skip
         tension = acc[5]
         row = data[k]
         for i in range(16):
@@ -441,7 +441,12 @@ def closed_loop(
         if k == n_control:
             break
         for _ in range(steps_per_control):
-            _rk4(p, u, wind, x, dt, k1, k2, k3, k4, tmp, tw, acc)
+            if lag:
+                for i in range(4):
+                    u_act[i] = u[i] + (u_act[i] - u[i]) * motor_decay
+                _rk4(p, u_act, wk, x, dt, k1, k2, k3, k4, tmp, tw, acc)
+            else:
+                _rk4(p, u, wk, x, dt, k1, k2, k3, k4, tmp, tw, acc)
         # ---- checks (simulator._check_state) ----
         bad = 0
         for i in range(16):
@@ -525,10 +530,14 @@ def run_compiled(scenario: Scenario) -> RunRecord:
     (e_lo, e_hi), (ec_lo, ec_hi) = tuner.input_universes
     e_rng = np.array([e_lo, e_hi, ec_lo, ec_hi], dtype=float)
     tk, tpar, tpts = _trajectory_arrays(scenario)
-    w = setup.disturbance
-    wind = np.zeros(6)
-    if w is not None:
-        wind[:3], wind[3:] = w.force_uav, w.force_load
+    dist = scenario.disturbance
+    wind = np.array([*dist.wind_force_uav, *dist.wind_force_load], dtype=float)
+    has_gust = setup.gusts is not None
+    gusts = setup.gusts if has_gust else np.zeros((1, 6))
+    has_noise = setup.sensor_noise is not None
+    noise = setup.sensor_noise if has_noise else np.zeros((1, 16))
+    tau = setup.motor_time_constant
+    motor_decay = math.exp(-setup.dt / tau) if tau > 0 else 0.0
     s: SafetyLimits = setup.safety
     safety = np.array(
         [s.beta_max, s.attitude_max, s.position_error_max, 1.0 if s.stop_on_slack else 0.0]
@@ -540,6 +549,7 @@ def run_compiled(scenario: Scenario) -> RunRecord:
         plant, setup.x0.astype(float), n_control, steps, setup.dt, setup.control_period,
         cfg.outer_every, cfg.outer_period, veh, lim_air, cfg.swing_enabled, kind, g0, scale,
         ke, kec, lim, packed, e_rng, tk, tpar, tpts, wind, safety, data,
+        has_gust, gusts, has_noise, noise, motor_decay, p.hover_thrust,
     )  # fmt: skip
     times = np.arange(n_control + 1) * setup.control_period
     t = times[:n_rec].copy()

@@ -280,10 +280,50 @@ class ControllerConfig(_Strict):
 
 
 class DisturbanceConfig(_Strict):
-    """External forces; none by default. Constant wind on UAV and load, N."""
+    """External forces on UAV and load, inertial frame; none by default.
+
+    A constant wind force plus gusts: per axis a first-order Gauss-Markov process
+    (Dryden-like low-pass filtered white noise) of standard deviation ``gust_std_*``
+    (N) and correlation time ``gust_tau`` (s), sampled every controller period from
+    the scenario's seed.
+    """
 
     wind_force_uav: Vec3 = (0.0, 0.0, 0.0)
     wind_force_load: Vec3 = (0.0, 0.0, 0.0)
+    gust_std_uav: NonNegFloat = 0.0
+    gust_std_load: NonNegFloat = 0.0
+    gust_tau: PosFloat = 1.0
+
+
+class SensorConfig(_Strict):
+    """White Gaussian noise on the measured state (standard deviations); none by default.
+
+    Drawn every controller period from the scenario's seed; the controller sees
+    ``x + noise``, the plant is unaffected.
+    """
+
+    angle_fields: ClassVar[tuple[str, ...]] = (
+        "noise_attitude", "noise_swing", "noise_rate", "noise_swing_rate",
+    )  # fmt: skip
+    noise_position: NonNegFloat = 0.0
+    noise_velocity: NonNegFloat = 0.0
+    noise_attitude: NonNegFloat = 0.0
+    noise_rate: NonNegFloat = 0.0
+    noise_swing: NonNegFloat = 0.0
+    noise_swing_rate: NonNegFloat = 0.0
+
+    def std_vector(self) -> np.ndarray:
+        """Standard deviation per state component, shape (16,), plant state order."""
+        return np.array(
+            [self.noise_position] * 3 + [self.noise_attitude] * 3 + [self.noise_swing] * 2
+            + [self.noise_velocity] * 3 + [self.noise_rate] * 3 + [self.noise_swing_rate] * 2
+        )  # fmt: skip
+
+
+class ActuatorConfig(_Strict):
+    """First-order lag of the rotors on every input U1..U4; off (0 s) by default."""
+
+    motor_time_constant: NonNegFloat = 0.0
 
 
 class Scenario(_Strict):
@@ -300,6 +340,8 @@ class Scenario(_Strict):
     limits: LimitsConfig = LimitsConfig()
     controller: ControllerConfig = ControllerConfig()
     disturbance: DisturbanceConfig = DisturbanceConfig()
+    sensors: SensorConfig = SensorConfig()
+    actuators: ActuatorConfig = ActuatorConfig()
     # where relative paths (the tuner file) are resolved; not written back
     base_dir: str | None = Field(default=None, exclude=True)
 

@@ -66,6 +66,34 @@ class ConstantWind:
 
 
 @dataclass(frozen=True)
+class ForceSequence:
+    """Constant wind plus a precomputed sequence of gust forces, one row per control period.
+
+    Attributes
+    ----------
+    constant : tuple of 6 float
+        Steady force on the UAV (3) and on the load (3), N.
+    gusts : ndarray, shape (N, 6)
+        Gust force on UAV and load at control period ``k`` (row ``k``), N.
+    period : float
+        Control period, s: time ``t`` uses row ``round(t / period)``.
+    """
+
+    constant: tuple[float, ...]
+    gusts: NDArray[np.float64]
+    period: float
+
+    def forces(self, t: float, x: NDArray[np.float64]) -> tuple:
+        """Return ``(force_uav, force_load)`` at time ``t`` (s), N."""
+        g = self.gusts[min(round(t / self.period), self.gusts.shape[0] - 1)]
+        c = self.constant
+        return (
+            (c[0] + g[0], c[1] + g[1], c[2] + g[2]),
+            (c[3] + g[3], c[4] + g[4], c[5] + g[5]),
+        )
+
+
+@dataclass(frozen=True)
 class SafetyLimits:
     """When a run is stopped rather than integrated into nonsense.
 
@@ -203,6 +231,7 @@ def run_closed_loop(
     safety: SafetyLimits | None = None,
     integrator: str = "rk4",
     measure: Callable[[float, NDArray], NDArray] | None = None,
+    motor_time_constant: float = 0.0,
 ) -> RunRecord:
     """Simulate plant and controller from ``x0`` for ``duration`` seconds.
 
@@ -230,6 +259,10 @@ def run_closed_loop(
         Plant integrator over each step (solve_ivp: DOP853, rtol 1e-10).
     measure : callable, optional
         ``measure(t, x) -> y``: sensor model; exact state by default.
+    motor_time_constant : float
+        First-order lag of the applied input behind the command, s (0: none). The
+        applied input starts at hover, ``[(M + m) g, 0, 0, 0]``, and follows the
+        command exactly over each plant step, held constant within it.
 
     Returns
     -------
@@ -258,13 +291,17 @@ def run_closed_loop(
     slack_start: float | None = None
     n_rec = 0
     p = params
+    lag = motor_time_constant > 0.0
+    decay = math.exp(-dt / motor_time_constant) if lag else 0.0
+    u_act = np.array([p.hover_thrust, 0.0, 0.0, 0.0])
     for k in range(n_control + 1):
         t = times[k]
         ref = trajectory.reference(t)
         y = measure(t, x) if measure is not None else x
         u = controller.update(t, y, ref)
         f_uav, f_load = disturbance.forces(t, x) if disturbance is not None else (ZERO3, ZERO3)
-        Fw = thrust_world(float(u[0]), x[3], x[4], x[5])
+        applied = u_act if lag else u
+        Fw = thrust_world(float(applied[0]), x[3], x[4], x[5])
         F = (Fw[0] + f_uav[0], Fw[1] + f_uav[1], Fw[2] + f_uav[2])
         tension = translational_accelerations(x[6], x[7], x[14], x[15], F, f_load, p)[5]
         row = data[k]
@@ -294,6 +331,9 @@ def run_closed_loop(
         rhs = _rhs_factory(p, u, f_uav, f_load)
         for j in range(steps_per_control):
             tj = t + j * dt
+            if lag:
+                u_act = u + (u_act - u) * decay
+                rhs = _rhs_factory(p, u_act, f_uav, f_load)
             if integrator == "rk4":
                 x = _rk4(rhs, tj, x, dt)
             else:

@@ -174,6 +174,7 @@ class SimulationConfig(_Strict):
     dt: PosFloat = 0.001
     integrator: Literal["rk4", "solve_ivp"] = "rk4"
     engine: Literal["compiled", "python"] = "compiled"
+    fuzzy_inference: Literal["exact", "table"] = "exact"
     beta_max: PosFloat = math.radians(85.0)
     attitude_max: PosFloat = math.radians(85.0)
     position_error_max: PosFloat = 100.0

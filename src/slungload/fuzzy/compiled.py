@@ -228,18 +228,41 @@ def _centroid(z: np.ndarray, q: np.ndarray, acc: np.ndarray, default: float) -> 
 
 @njit(cache=True)
 def _max_min(acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int) -> None:
-    """Acc = max(acc, min(wk, row)) on lo:hi (a separate function so that LLVM vectorises it)."""
-    for j in range(lo, hi):
-        v = row[j] if row[j] < wk else wk
-        acc[j] = v if v > acc[j] else acc[j]
+    """Set ``acc = max(acc, min(wk, row))`` on lo:hi.
+
+    The loop runs over views from index 0 so that numba can drop its negative-index
+    wraparound and LLVM vectorises it (about 3x faster than indexing from ``lo``).
+    """
+    a = acc[lo:hi]
+    r = row[lo:hi]
+    for j in range(r.size):
+        v = r[j] if r[j] < wk else wk
+        a[j] = v if v > a[j] else a[j]
 
 
 @njit(cache=True)
 def _max_prod(acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int) -> None:
-    """Acc = max(acc, wk * row) on lo:hi."""
-    for j in range(lo, hi):
-        v = wk * row[j]
-        acc[j] = v if v > acc[j] else acc[j]
+    """Set ``acc = max(acc, wk * row)`` on lo:hi."""
+    a = acc[lo:hi]
+    r = row[lo:hi]
+    for j in range(r.size):
+        v = wk * r[j]
+        a[j] = v if v > a[j] else a[j]
+
+
+@njit(cache=True)
+def _agg_rule(
+    acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int, imp_c: int, agg_c: int
+) -> None:
+    """Set ``acc = AGG(acc, IMP(wk, row))`` on lo:hi; AGG sum (agg_c 1) or probor (2)."""
+    a = acc[lo:hi]
+    r = row[lo:hi]
+    for j in range(r.size):
+        v = min(wk, r[j]) if imp_c == 0 else wk * r[j]
+        if agg_c == 1:
+            a[j] = a[j] + v
+        else:
+            a[j] = a[j] + v - a[j] * v
 
 
 @njit(cache=True)
@@ -318,8 +341,7 @@ def _kernel(p, x, out, mu, w, slotw, acc):
     # aggregation and defuzzification, per output
     for o in range(n_out):
         mf = p.out_mf[o]
-        for j in range(acc.size):
-            acc[j] = 0.0
+        acc[:] = 0.0
         fired = False
         if agg_c == 0:
             for s in range(p.n_slots[o]):
@@ -343,13 +365,7 @@ def _kernel(p, x, out, mu, w, slotw, acc):
                 if s < 0 or not wk > 0.0:
                     continue
                 fired = True
-                row = mf[s]
-                for j in range(p.slot_lo[o, s], p.slot_hi[o, s]):
-                    v = min(wk, row[j]) if imp_c == 0 else wk * row[j]
-                    if agg_c == 1:
-                        acc[j] = acc[j] + v
-                    else:
-                        acc[j] = acc[j] + v - acc[j] * v
+                _agg_rule(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s], imp_c, agg_c)
         if fired:
             out[o] = _defuzz(dfz, p.out_z[o], p.quad, acc, p.default[o])
         else:

@@ -59,6 +59,9 @@ def atomic_folder(folder: str | Path, overwrite: bool = False) -> Iterator[Path]
     try:
         parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".tmp", dir=parent))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o777 & ~umask)  # mkdtemp creates 0700
     except OSError as exc:
         raise ConfigError(f"{folder}: cannot create output folder: {exc.strerror or exc}") from None
     try:

@@ -116,7 +116,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "robustness",
         help="both controllers, unchanged, over load mass, cable length and wind",
         description="Fly PID and fuzzy PID with the scenario's gains over load masses, cable "
-        "lengths and constant wind forces on the UAV (along +x); write a table of the "
+        "lengths, constant wind forces on the UAV (along +x) and gusts; write a table of the "
         "metrics and the share of conditions where fuzzy PID wins.",
     )
     r.add_argument(
@@ -128,6 +128,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="cable lengths, m (default: 0.2,0.3,0.5,0.75,1.0)")  # fmt: skip
     r.add_argument("--winds", type=_float_list, default=None,
                    help="constant wind force on the UAV along +x, N (default: 0,1,2)")  # fmt: skip
+    r.add_argument("--gusts", type=_float_list, default=None,
+                   help="gust force std on the UAV per axis, N (default: 0)")  # fmt: skip
     r.add_argument("--controller-knows-load", action="store_true",
                    help="let the controller's nominal model take each load mass")  # fmt: skip
     _add_common(r, "results/robustness")
@@ -174,17 +176,20 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
-    from slungload.studies.robustness import RobustnessGrid, robustness, write_robustness
+    from slungload.studies.robustness import RobustnessGrid, run_robustness, write_robustness
 
     scenario = load_scenario(args.scenario)
     _check_out(args.out, args.overwrite)
     d = RobustnessGrid()
     grid = RobustnessGrid(
-        masses=args.masses or d.masses, cables=args.cables or d.cables, winds=args.winds or d.winds
+        masses=args.masses or d.masses,
+        cables=args.cables or d.cables,
+        winds=args.winds or d.winds,
+        gusts=args.gusts or d.gusts,
     )
     n = len(grid.conditions())
     _say(f"robustness: {n} conditions x 2 controllers = {2 * n} runs ...")
-    study = robustness(
+    study = run_robustness(
         scenario,
         grid,
         workers=args.workers,
@@ -283,14 +288,16 @@ def _compare_tuned(args: argparse.Namespace) -> int:
 
 def _compare_sensitivity(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
-    from slungload.studies.sensitivity import SensitivityGrid, sensitivity, write_sensitivity
+    from slungload.studies.sensitivity import SensitivityGrid, run_sensitivity, write_sensitivity
 
     scenario = load_scenario(args.scenario)
     _check_out(args.out, args.overwrite)
     grid = SensitivityGrid()
     n = len(grid.points())
     _say(f"sensitivity: {n} fuzzy PID settings against {len(grid.base_gain)} PID runs ...")
-    study = sensitivity(scenario, grid, workers=args.workers, duration=args.duration, progress=_say)
+    study = run_sensitivity(
+        scenario, grid, workers=args.workers, duration=args.duration, progress=_say
+    )
     write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")
     print(study.table())

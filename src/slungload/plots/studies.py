@@ -113,9 +113,11 @@ def robustness_heatmap(study: Any, ax: Any = None) -> Any:
     metrics = list(study.shares)
     cols = ["all"]
     data = [[study.shares[m]["share"] for m in metrics]]
-    levels = dict(zip(CONDITION_KEYS, (study.grid.masses, study.grid.cables, study.grid.winds),
-                      strict=True))  # fmt: skip
+    g = study.grid
+    levels = dict(zip(CONDITION_KEYS, (g.masses, g.cables, g.winds, g.gusts), strict=True))
     for key, values in levels.items():
+        if len(values) < 2:
+            continue
         for v in values:
             sub = win_shares([p for p in study.pairs if p[key] == v])
             cols.append(f"{key.split(' (')[0]} {v:g}")

@@ -12,12 +12,12 @@ Every study takes a ``runner`` (default :func:`slungload.experiment.simulate`) a
 """
 
 from slungload.studies.common import Runner, run_summaries, summarise, tracking_cost, win_shares
-from slungload.studies.robustness import RobustnessGrid, robustness, write_robustness
+from slungload.studies.robustness import RobustnessGrid, run_robustness, write_robustness
 from slungload.studies.sensitivity import (
     SensitivityGrid,
     SensitivityStudy,
     mirrored_tuner,
-    sensitivity,
+    run_sensitivity,
     write_sensitivity,
 )
 from slungload.studies.tuning import (
@@ -39,9 +39,9 @@ __all__ = [
     "de_schedule",
     "mirrored_tuner",
     "parameter_space",
-    "robustness",
+    "run_robustness",
+    "run_sensitivity",
     "run_summaries",
-    "sensitivity",
     "summarise",
     "tracking_cost",
     "tune",

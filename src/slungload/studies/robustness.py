@@ -8,13 +8,14 @@ over the full grid of
 * cable length ``l``: 0.2, 0.3, 0.5, 0.75, 1.0 m,
 * a constant wind force on the UAV along +x: 0, 1, 2 N
   (``[disturbance] wind_force_uav``; the load's wind force is the scenario's),
+* optionally gusts on the UAV: the standard deviation ``gust_std_uav`` (N) of the
+  scenario's Gauss-Markov gusts (correlation time ``gust_tau``, seeded by the
+  scenario's seed, so both controllers meet the same gusts); default 0 only,
 
 and reports every run's figures and, per figure, in what share of the
 conditions fuzzy PID beats PID. The controllers are unchanged: their nominal
 model (``[controller.nominal]``) keeps the scenario's load mass, so the cascade
 does not learn the new mass (``controller_knows_load=True`` lets it).
-
-Gusts are not in the scenario schema yet; the wind here is constant.
 """
 
 from __future__ import annotations
@@ -43,9 +44,15 @@ from slungload.studies.common import (
     win_shares,
 )
 
-__all__ = ["CONDITION_KEYS", "RobustnessGrid", "RobustnessStudy", "robustness", "write_robustness"]
+__all__ = [
+    "CONDITION_KEYS",
+    "RobustnessGrid",
+    "RobustnessStudy",
+    "run_robustness",
+    "write_robustness",
+]
 
-CONDITION_KEYS = ("load mass (kg)", "cable (m)", "wind x (N)")
+CONDITION_KEYS = ("load mass (kg)", "cable (m)", "wind x (N)", "gust std (N)")
 
 
 def _check_levels(name: str, values: Sequence[float], positive: bool) -> tuple[float, ...]:
@@ -61,22 +68,31 @@ def _check_levels(name: str, values: Sequence[float], positive: bool) -> tuple[f
 
 @dataclass(frozen=True)
 class RobustnessGrid:
-    """The conditions: every combination of ``masses`` (kg), ``cables`` (m), ``winds`` (N)."""
+    """The conditions: every combination of ``masses`` (kg), ``cables`` (m), ``winds`` (N).
+
+    ``winds`` is the constant force on the UAV along +x; ``gusts`` the standard
+    deviation of the gust force on the UAV per axis (N, >= 0).
+    """
 
     masses: tuple[float, ...] = (0.05, 0.1, 0.2, 0.35, 0.5)
     cables: tuple[float, ...] = (0.2, 0.3, 0.5, 0.75, 1.0)
     winds: tuple[float, ...] = (0.0, 1.0, 2.0)
+    gusts: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "masses", _check_levels("masses", self.masses, True))
         object.__setattr__(self, "cables", _check_levels("cables", self.cables, True))
         object.__setattr__(self, "winds", _check_levels("winds", self.winds, False))
+        gusts = _check_levels("gusts", self.gusts, False)
+        if min(gusts) < 0:
+            raise ConfigError(f"robustness grid: gusts values must be >= 0 (N), got {gusts}")
+        object.__setattr__(self, "gusts", gusts)
 
     def conditions(self) -> list[dict[str, float]]:
-        """Every condition, masses slowest, winds fastest."""
+        """Every condition, masses slowest, gusts fastest."""
         return [
             dict(zip(CONDITION_KEYS, c, strict=True))
-            for c in itertools.product(self.masses, self.cables, self.winds)
+            for c in itertools.product(self.masses, self.cables, self.winds, self.gusts)
         ]
 
 
@@ -92,7 +108,10 @@ def condition_scenario(
     nominal_m = base.controller.nominal.m if base.controller.nominal.m is not None else base.plant.m
     overrides: dict[str, Any] = {
         "plant": {"m": condition["load mass (kg)"], "l": condition["cable (m)"]},
-        "disturbance": {"wind_force_uav": [condition["wind x (N)"], 0.0, 0.0]},
+        "disturbance": {
+            "wind_force_uav": [condition["wind x (N)"], 0.0, 0.0],
+            "gust_std_uav": condition["gust std (N)"],
+        },
     }
     if not controller_knows_load:
         overrides["controller"] = {"nominal": {"m": nominal_m}}
@@ -116,7 +135,7 @@ class RobustnessStudy:
         return shares_markdown(self.shares)
 
 
-def robustness(
+def run_robustness(
     scenario: Scenario,
     grid: RobustnessGrid | None = None,
     *,
@@ -164,7 +183,7 @@ def robustness(
     rows = [{**k, **s} for k, s in zip(keys, summaries, strict=True)]
     pairs: list[dict[str, Any]] = []
     if {"pid", "fuzzy-pid"} <= set(controllers):
-        metrics = compared_metrics(rows)
+        metrics = compared_metrics(summaries)
         by = {(r["controller"], *(r[k] for k in CONDITION_KEYS)): r for r in rows}
         for cond in conditions:
             c = tuple(cond[k] for k in CONDITION_KEYS)
@@ -195,8 +214,8 @@ def write_robustness(study: RobustnessStudy, folder: str | Path, overwrite: bool
             "# Robustness: both controllers, unchanged",
             "",
             f"Load masses {list(study.grid.masses)} kg, cables {list(study.grid.cables)} m, "
-            f"constant wind on the UAV along +x {list(study.grid.winds)} N "
-            "(gusts are not in the scenario schema yet).",
+            f"constant wind on the UAV along +x {list(study.grid.winds)} N, "
+            f"gusts on the UAV (std per axis) {list(study.grid.gusts)} N.",
             "",
             "## Share of conditions where fuzzy PID beats PID",
             "",

@@ -58,7 +58,7 @@ __all__ = [
     "SensitivityGrid",
     "SensitivityStudy",
     "mirrored_tuner",
-    "sensitivity",
+    "run_sensitivity",
     "write_sensitivity",
     "write_tuner",
 ]
@@ -247,7 +247,7 @@ class SensitivityStudy:
         return shares_markdown(self.shares)
 
 
-def sensitivity(
+def run_sensitivity(
     scenario: Scenario,
     grid: SensitivityGrid | None = None,
     *,
@@ -257,7 +257,7 @@ def sensitivity(
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     progress: Progress | None = None,
 ) -> SensitivityStudy:
-    """Compare PID and fuzzy PID at every point of ``grid`` (default 36 points, 39 runs).
+    """Compare PID and fuzzy PID at every point of ``grid`` (default 54 points, 57 runs).
 
     Parameters
     ----------
@@ -297,7 +297,7 @@ def sensitivity(
         for g, s in zip(grid.base_gain, summaries[: len(pid_scen)], strict=True)
     ]
     fuzzy_rows = [{**p, **s} for p, s in zip(points, summaries[len(pid_scen) :], strict=True)]
-    metrics = compared_metrics(pid_rows + fuzzy_rows)
+    metrics = compared_metrics(summaries)
     pid_by_gain = {r["base_gain"]: r for r in pid_rows}
     pairs: list[dict[str, Any]] = []
     for p, row in zip(points, fuzzy_rows, strict=True):

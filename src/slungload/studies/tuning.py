@@ -214,9 +214,10 @@ def de_schedule(budget: int, population: int | None = None) -> tuple[int, int]:
     if not candidates:
         near = [b for b in range(budget - 6, budget + 7) if b >= 10 and b != budget]
         ok = [b for b in near if any(s >= 5 and b % s == 0 and b // s >= 2 for s in range(5, b))]
+        nearest = sorted(ok, key=lambda b: abs(b - budget))[:4]
         raise ConfigError(
             f"budget {budget} cannot be split into population x (generations + 1) with a "
-            f"population >= 5 and at least one generation; try {', '.join(map(str, sorted(ok, key=lambda b: abs(b - budget))[:4]))}"
+            f"population >= 5 and at least one generation; try {', '.join(map(str, nearest))}"
         )
     target = math.sqrt(budget)
     s = min(candidates, key=lambda c: (abs(c - target), -c))

@@ -132,3 +132,28 @@ COMPILED_VS_REFERENCE_ATOL = 1e-9
 NOISE_STD_RTOL = 5e-3
 GUST_STD_RTOL = 3e-2
 GUST_AUTOCORR_ATOL = 5e-2
+
+# --- studies (tests/integration/test_studies.py) ---
+# Hover with a constant wind F on the UAV: the mean thrust over the final 10 s of a
+# 12 s run against hypot((M + m) g, F). The window still holds the z integrator
+# recovering from the controller's nominal load mass (0.2 kg against 0.05-0.5 kg),
+# a change of vertical momentum of a few 1e-3 N s over 10 s. Measured worst 5.3e-4;
+# 2e-3 keeps a 4x margin and still catches a missing load weight (2.5 % to 22 %).
+STUDY_STEADY_THRUST_RTOL = 2e-3
+# The mean pitch over the same window against -atan(F / ((M + m) g)), deg: the x
+# integrator is still settling. Measured worst 0.04 deg; the tilt itself is 5-6 deg.
+STUDY_STEADY_PITCH_ATOL_DEG = 0.2
+
+# --- query tables (tests/unit/test_fuzzy_table.py) ---
+# The issue's target for table mode: worst deviation from exact inference at most
+# 1e-3 of each output's range (measured: 8.8e-4, 6.8e-4, 8.2e-4 at 200k points).
+TABLE_VS_EXACT_REL = 1e-3
+# At grid nodes bilinear interpolation returns the stored exact value; only the
+# weights' round-off (u - int(u) of a node index) separates them.
+TABLE_AT_NODES_ATOL = 1e-12
+# Closed loop in table mode against exact mode over the 60 s paper run: tuner
+# deviations of <= 1e-3 of range, scaled by <= 25 % gain corrections, move the
+# trajectory by about 1e-6 m (measured); 1e-4 m and 1e-3 rad leave room for other
+# scenarios while still catching a wrong table (a 1 % error gives ~1e-2 m).
+TABLE_CLOSED_LOOP_POS_ATOL = 1e-4
+TABLE_CLOSED_LOOP_ANGLE_ATOL = 1e-3

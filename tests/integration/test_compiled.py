@@ -116,3 +116,27 @@ def test_compiled_slack_stop_matches_reference():
     assert c.status == r.status == ExitStatus.SLACK_CABLE
     assert c.reason == r.reason
     np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)
+
+
+def test_table_mode_stays_close_to_exact_mode():
+    from tests.tolerances import TABLE_CLOSED_LOOP_ANGLE_ATOL, TABLE_CLOSED_LOOP_POS_ATOL
+
+    over = {"duration": 20.0}
+    exact = run_record(load_scenario("paper", controller="fuzzy-pid", overrides=over))
+    over["simulation"] = {"fuzzy_inference": "table"}
+    table = run_record(load_scenario("paper", controller="fuzzy-pid", overrides=over))
+    assert exact.status == table.status == ExitStatus.COMPLETED
+    d = np.abs(exact.data - table.data)
+    assert d[:, 0:3].max() < TABLE_CLOSED_LOOP_POS_ATOL
+    assert d[:, 3:8].max() < TABLE_CLOSED_LOOP_ANGLE_ATOL
+    # and the table really was used: the runs are not bit-identical
+    assert d[:, 0:3].max() > 0.0
+
+
+def test_table_mode_needs_the_compiled_engine():
+    from slungload.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="needs engine"):
+        load_scenario(
+            "paper", overrides={"simulation": {"engine": "python", "fuzzy_inference": "table"}}
+        )

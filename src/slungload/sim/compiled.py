@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 
 from slungload.control.cascade import CHANNELS
 from slungload.fuzzy.compiled import evaluate_packed
+from slungload.fuzzy.table import cached_table, table_lookup
 from slungload.sim.scenario import Scenario
 from slungload.sim.simulator import SIGNAL_NAMES, ExitStatus, RunRecord, SafetyLimits, _check_state
 
@@ -158,8 +159,9 @@ def _rk4(p, u, wind, x, dt, k1, k2, k3, k4, tmp, tw, acc):
 
 @njit(cache=True)
 def _channel(
-    c, r, y, dt, rdot, ydot, kind, g0, scale, ke, kec, lim, packed, e_rng, integ, gains, dk
-):
+    c, r, y, dt, rdot, ydot, kind, g0, scale, ke, kec, lim, packed, e_rng, integ, gains, dk,
+    use_table, tab, tab_geo,
+):  # fmt: skip
     """One PID / fuzzy-PID step of channel c; same arithmetic as control.pid / fuzzy_pid."""
     e = r - y
     de = rdot - ydot
@@ -167,7 +169,10 @@ def _channel(
     if kind[c] == 1:
         eq = min(max(ke[c] * e, e_rng[0]), e_rng[1])
         ecq = min(max(kec[c] * de, e_rng[2]), e_rng[3])
-        evaluate_packed(packed, eq, ecq, dk)
+        if use_table:
+            table_lookup(tab, tab_geo[0], tab_geo[1], tab_geo[2], tab_geo[3], eq, ecq, dk)
+        else:
+            evaluate_packed(packed, eq, ecq, dk)
         kp = max(kp + scale[c, 0] * dk[0], 0.0)
         ki = max(ki + scale[c, 1] * dk[1], 0.0)
         kd = max(kd + scale[c, 2] * dk[2], 0.0)
@@ -189,7 +194,7 @@ def closed_loop(
     p, x0, n_control, steps_per_control, dt, control_period, outer_every, outer_period,
     veh, lim_air, swing_enabled, kind, g0, scale, ke, kec, lim, packed, e_rng,
     traj_kind, traj_par, traj_pts, wind, safety, data,
-    has_gust, gusts, has_noise, noise, motor_decay, hover_thrust,
+    has_gust, gusts, has_noise, noise, motor_decay, hover_thrust, use_table, tab, tab_geo,
 ):  # fmt: skip
     """Run the loop, writing rows of ``data``; return (rows written, status code)."""
     x = x0.copy()
@@ -248,6 +253,9 @@ def closed_loop(
                 integ,
                 gains,
                 dk,
+                use_table,
+                tab,
+                tab_geo,
             )
             ay = _channel(
                 _CH_Y,
@@ -267,6 +275,9 @@ def closed_loop(
                 integ,
                 gains,
                 dk,
+                use_table,
+                tab,
+                tab_geo,
             )
             az = _channel(
                 _CH_Z,
@@ -286,6 +297,9 @@ def closed_loop(
                 integ,
                 gains,
                 dk,
+                use_table,
+                tab,
+                tab_geo,
             )
             if swing_enabled:
                 ua = _channel(
@@ -306,6 +320,9 @@ def closed_loop(
                     integ,
                     gains,
                     dk,
+                    use_table,
+                    tab,
+                    tab_geo,
                 )
                 ub = _channel(
                     _CH_BETA,
@@ -325,6 +342,9 @@ def closed_loop(
                     integ,
                     gains,
                     dk,
+                    use_table,
+                    tab,
+                    tab_geo,
                 )
             else:
                 ua = 0.0
@@ -362,6 +382,9 @@ def closed_loop(
             integ,
             gains,
             dk,
+            use_table,
+            tab,
+            tab_geo,
         )
         a_theta = _channel(
             _CH_THETA,
@@ -381,6 +404,9 @@ def closed_loop(
             integ,
             gains,
             dk,
+            use_table,
+            tab,
+            tab_geo,
         )
         a_psi = _channel(
             _CH_PSI,
@@ -400,6 +426,9 @@ def closed_loop(
             integ,
             gains,
             dk,
+            use_table,
+            tab,
+            tab_geo,
         )
         outs[3], outs[4], outs[5] = a_phi, a_theta, a_psi
         u2 = (Ix * a_phi - qr * rr * (Iy - Iz)) / L
@@ -528,6 +557,14 @@ def run_compiled(scenario: Scenario) -> RunRecord:
     tuner = load_tuner(scenario.tuner_path())
     packed = tuner.compiled()
     (e_lo, e_hi), (ec_lo, ec_hi) = tuner.input_universes
+    use_table = scenario.simulation.fuzzy_inference == "table" and bool(kind.any())
+    if use_table:
+        table = cached_table(tuner)
+        tab = table.values
+        tab_geo = np.array([table.lo[0], table.lo[1], table.step[0], table.step[1]])
+    else:
+        tab = np.zeros((3, 2, 2))
+        tab_geo = np.array([0.0, 0.0, 1.0, 1.0])
     e_rng = np.array([e_lo, e_hi, ec_lo, ec_hi], dtype=float)
     tk, tpar, tpts = _trajectory_arrays(scenario)
     dist = scenario.disturbance
@@ -549,7 +586,7 @@ def run_compiled(scenario: Scenario) -> RunRecord:
         plant, setup.x0.astype(float), n_control, steps, setup.dt, setup.control_period,
         cfg.outer_every, cfg.outer_period, veh, lim_air, cfg.swing_enabled, kind, g0, scale,
         ke, kec, lim, packed, e_rng, tk, tpar, tpts, wind, safety, data,
-        has_gust, gusts, has_noise, noise, motor_decay, p.hover_thrust,
+        has_gust, gusts, has_noise, noise, motor_decay, p.hover_thrust, use_table, tab, tab_geo,
     )  # fmt: skip
     times = np.arange(n_control + 1) * setup.control_period
     t = times[:n_rec].copy()

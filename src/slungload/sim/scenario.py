@@ -13,6 +13,7 @@ degrees with the suffix ``_deg`` (``tilt_max_deg = 35``, ``alpha_deg = 10``).
 
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from collections.abc import Mapping
@@ -21,18 +22,69 @@ from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, SlungloadError
 from slungload.model.dynamics import STATE_NAMES
 from slungload.model.params import Params
 from slungload.sim import trajectories as traj
 
-PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Limit = Annotated[float, Field(gt=0, allow_inf_nan=True)]  # inf = no limit; NaN fails gt
+MAX_SAMPLES = 10_000_000
+"""Largest number of recorded samples (``duration / controller.inner_period``) of one run.
+
+Each sample is a row of ~60 float64 values, so this bounds a run's memory at ~5 GB."""
+
+SEED_MAX = 2**63 - 1  # TOML integers are 64-bit
+
+
+def _number(value: Any) -> Any:
+    """Refuse what pydantic's lax mode would turn into a number: booleans and strings."""
+    if isinstance(value, bool | np.bool_):
+        raise ValueError(f"must be a number, got the boolean {value!r}")
+    if isinstance(value, str | bytes):
+        raise ValueError(f"must be a number, got the string {value!r} (write numbers unquoted)")
+    return value
+
+
+def _whole(value: Any) -> Any:
+    """Accept whole numbers only (not 1.0, not true)."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise ValueError(f"must be a whole number (an integer), got {value!r}")
+    return int(value)
+
+
+def _boolean(value: Any) -> Any:
+    if not isinstance(value, bool | np.bool_):
+        raise ValueError(f"must be true or false, got {value!r}")
+    return bool(value)
+
+
+def _text(value: Any) -> Any:
+    if not isinstance(value, str):
+        raise ValueError(f"must be a string, got {value!r}")
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("must be valid Unicode text (it holds a lone surrogate)") from None
+    return value
+
+
+_Num = BeforeValidator(_number)
+PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Num]
+NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Num]
+Finite = Annotated[float, Field(allow_inf_nan=False), _Num]
+Limit = Annotated[float, Field(gt=0, allow_inf_nan=True), _Num]  # inf = no limit; NaN fails gt
 Vec3 = tuple[Finite, Finite, Finite]
+Bool = Annotated[bool, BeforeValidator(_boolean)]
+Text = Annotated[str, BeforeValidator(_text)]
 
 CONTROLLER_KINDS = ("pid", "fuzzy-pid")
 ANGLE_STATES = ("phi", "theta", "psi", "alpha", "beta", "phid", "thetad", "psid", "alphad", "betad")
@@ -55,11 +107,14 @@ class _Strict(BaseModel):
             if key.endswith("_deg") and key[:-4] in angles:
                 stem = key[:-4]
                 if stem in out:
-                    raise ValueError(f"give either {stem} (rad) or {key} (deg), not both")
+                    raise ValueError(f"@{stem}: give either {stem} (rad) or {key} (deg), not both")
                 value = out.pop(key)
-                if isinstance(value, int | float) and not isinstance(value, bool):
-                    value = math.radians(value)
-                out[stem] = value
+                if isinstance(value, bool) or not isinstance(value, int | float):
+                    raise ValueError(f"@{key}: must be a number of degrees, got {value!r}")
+                try:
+                    out[stem] = math.radians(float(value))
+                except OverflowError:
+                    raise ValueError(f"@{key}: {value!r} is too large") from None
         return out
 
 
@@ -187,13 +242,21 @@ class SimulationConfig(_Strict):
                 'the compiled engine integrates with RK4 only; use engine = "python" '
                 'for integrator = "solve_ivp"'
             )
+        if self.engine == "python" and self.fuzzy_inference == "table":
+            raise ValueError(
+                'fuzzy_inference = "table" needs engine = "compiled" '
+                "(the Python reference path evaluates the tuner exactly)"
+            )
         return self
 
     @field_validator("beta_max", "attitude_max")
     @classmethod
     def _below_90(cls, v: float) -> float:
         if v >= math.pi / 2:
-            raise ValueError("must be below 90 deg (the parametrisation is singular there)")
+            raise ValueError(
+                f"must be below 90 deg (the parametrisation is singular there), "
+                f"got {math.degrees(v):.6g} deg"
+            )
         return v
 
 
@@ -201,7 +264,7 @@ class LimitsConfig(_Strict):
     """Airframe limits: thrust in [0, thrust_max_ratio * (M + m) g], tilt, moments."""
 
     angle_fields: ClassVar[tuple[str, ...]] = ("tilt_max",)
-    thrust_max_ratio: Annotated[float, Field(gt=1, allow_inf_nan=False)] = 2.0
+    thrust_max_ratio: Annotated[float, Field(gt=1, allow_inf_nan=False), _Num] = 2.0
     tilt_max: PosFloat = math.radians(35.0)
     moment_max: PosFloat = 2.0
 
@@ -209,7 +272,7 @@ class LimitsConfig(_Strict):
     @classmethod
     def _tilt(cls, v: float) -> float:
         if v >= math.pi / 2:
-            raise ValueError("must be below 90 deg")
+            raise ValueError(f"must be below 90 deg, got {math.degrees(v):.6g} deg")
         return v
 
 
@@ -251,8 +314,8 @@ class ControllerConfig(_Strict):
     """The eight-channel cascade."""
 
     kind: Literal["pid", "fuzzy-pid"] = "pid"
-    tuner: str = "paper"
-    swing_enabled: bool = True
+    tuner: Text = "paper"
+    swing_enabled: Bool = True
     outer_period: PosFloat = 0.01
     inner_period: PosFloat = 0.001
     nominal: VehicleNominal = VehicleNominal()
@@ -270,8 +333,8 @@ class ControllerConfig(_Strict):
         ratio = self.outer_period / self.inner_period
         if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
-                f"outer_period ({self.outer_period} s) must be a whole multiple of "
-                f"inner_period ({self.inner_period} s)"
+                f"@outer_period: must be a whole multiple of controller.inner_period "
+                f"({self.inner_period!r} s), got {self.outer_period!r} s"
             )
         return self
 
@@ -330,10 +393,10 @@ class ActuatorConfig(_Strict):
 class Scenario(_Strict):
     """Everything one run needs."""
 
-    name: str = "custom"
-    description: str = ""
+    name: Text = "custom"
+    description: Text = ""
     duration: PosFloat = 60.0
-    seed: Annotated[int, Field(ge=0)] = 0
+    seed: Annotated[int, Field(ge=0, le=SEED_MAX), BeforeValidator(_whole)] = 0
     plant: PlantConfig = PlantConfig()
     initial: InitialState = InitialState()
     trajectory: TrajectoryConfig = HelixConfig()
@@ -346,21 +409,55 @@ class Scenario(_Strict):
     # where relative paths (the tuner file) are resolved; not written back
     base_dir: str | None = Field(default=None, exclude=True)
 
+    @model_validator(mode="before")
+    @classmethod
+    def _trajectory_kind(cls, data: Any) -> Any:
+        # [trajectory] without kind is the default helix (docs/scenario.md)
+        if isinstance(data, Mapping):
+            tr = data.get("trajectory")
+            if isinstance(tr, Mapping) and "kind" not in tr:
+                return {**data, "trajectory": {"kind": "helix", **tr}}
+        return data
+
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
-        ratio = self.controller.inner_period / self.simulation.dt
+        ctrl, sim = self.controller, self.simulation
+        ratio = ctrl.inner_period / sim.dt
         if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
-                f"controller.inner_period ({self.controller.inner_period} s) must be a whole "
-                f"multiple of simulation.dt ({self.simulation.dt} s)"
+                f"@controller.inner_period: must be a whole multiple of simulation.dt "
+                f"({sim.dt!r} s), got {ctrl.inner_period!r} s"
             )
-        if self.duration < self.controller.outer_period:
-            raise ValueError("duration must be at least one controller.outer_period")
-        if abs(self.initial.beta) >= self.simulation.beta_max:
+        if self.duration < ctrl.outer_period:
             raise ValueError(
-                f"initial.beta ({math.degrees(self.initial.beta):.1f} deg) is beyond "
-                f"simulation.beta_max ({math.degrees(self.simulation.beta_max):.1f} deg)"
+                f"@duration: must be at least one controller.outer_period "
+                f"({ctrl.outer_period!r} s), got {self.duration!r} s"
             )
+        samples = self.duration / ctrl.inner_period
+        if abs(samples - round(samples)) > 1e-9 * max(1.0, samples):
+            raise ValueError(
+                f"@duration: must be a whole multiple of controller.inner_period "
+                f"({ctrl.inner_period!r} s), got {self.duration!r} s"
+            )
+        if samples > MAX_SAMPLES:
+            raise ValueError(
+                f"@duration: {self.duration!r} s at controller.inner_period "
+                f"{ctrl.inner_period!r} s is {samples:.3g} samples; at most {MAX_SAMPLES:,} "
+                "fit in memory (shorten the run or lengthen the period)"
+            )
+        if abs(self.initial.beta) >= sim.beta_max:
+            raise ValueError(
+                f"@initial.beta: must be within simulation.beta_max "
+                f"({math.degrees(sim.beta_max):.1f} deg), got "
+                f"{math.degrees(self.initial.beta):.1f} deg"
+            )
+        for name in ("phi", "theta"):
+            v = getattr(self.initial, name)
+            if abs(v) >= sim.attitude_max:
+                raise ValueError(
+                    f"@initial.{name}: must be within simulation.attitude_max "
+                    f"({math.degrees(sim.attitude_max):.1f} deg), got {math.degrees(v):.1f} deg"
+                )
         return self
 
     def with_controller(self, kind: str) -> Scenario:
@@ -405,28 +502,106 @@ def _drop_none(d: Any) -> Any:
     return d
 
 
-def _format_validation_error(exc: ValidationError, source: str) -> str:
-    lines = []
-    for err in exc.errors()[:3]:
-        loc = ".".join(str(p) for p in err["loc"] if not str(p).startswith("function-"))
-        # discriminated unions put the tag in the path; drop it for readability
-        loc = loc.replace("trajectory.helix", "trajectory").replace(
-            "trajectory.hover", "trajectory"
+_TRAJECTORY_BY_KIND: dict[str, type[BaseModel]] = {
+    "helix": HelixConfig,
+    "hover": HoverConfig,
+    "step": StepConfig,
+    "figure8": FigureEightConfig,
+    "waypoints": WaypointsConfig,
+}
+
+
+def _model_at(path: list[Any]) -> type[BaseModel] | None:
+    """The model class of the table at ``path`` (a pydantic error location), if any."""
+    model: type[BaseModel] | None = Scenario
+    i = 0
+    while i < len(path):
+        if model is None:
+            return None
+        key = path[i]
+        if model is Scenario and key == "trajectory":
+            model = _TRAJECTORY_BY_KIND.get(path[i + 1]) if i + 1 < len(path) else None
+            i += 2
+            continue
+        field = model.model_fields.get(str(key))
+        ann = field.annotation if field is not None else None
+        model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+        i += 1
+    return model
+
+
+def _unknown_key_message(loc: list[Any]) -> str:
+    model = _model_at(loc[:-1])
+    if model is None:
+        return "unknown key (see docs/scenario.md for the allowed keys)"
+    keys = [k for k in model.model_fields if k != "base_dir"]
+    degs = [f"{k}_deg" for k in getattr(model, "angle_fields", ())]
+    close = difflib.get_close_matches(str(loc[-1]), keys + degs, n=1)
+    hint = f"did you mean '{close[0]}'? " if close else ""
+    allowed = ", ".join(keys)
+    if degs:
+        allowed += " (angles also as NAME_deg, in degrees)"
+    return f"unknown key; {hint}allowed: {allowed}"
+
+
+def _describe(err: Mapping[str, Any]) -> tuple[str, str]:
+    """``(field, message)`` of one pydantic error, worded for the user."""
+    raw = [p for p in err["loc"] if not str(p).startswith("function-")]
+    typ, msg = err["type"], err["msg"]
+    got = err.get("input")
+    show_got = True
+    if typ == "extra_forbidden":
+        msg = _unknown_key_message(raw)
+        show_got = False
+    elif typ == "literal_error":
+        msg = msg.replace("Input should be", "allowed:")
+    elif typ == "union_tag_invalid":
+        kinds = ", ".join(_TRAJECTORY_BY_KIND)
+        msg, raw, show_got = (
+            f"unknown kind {err.get('ctx', {}).get('tag')!r}; allowed: {kinds}",
+            [*raw, "kind"],
+            False,
         )
-        for kind in ("step", "figure8", "waypoints"):
-            loc = loc.replace(f"trajectory.{kind}", "trajectory")
-        msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key (check the spelling; see docs/scenario.md for the allowed keys)"
-        elif err["type"] == "literal_error":
-            msg = msg.replace("Input should be", "allowed:")
+    elif typ in ("model_type", "model_attributes_type", "dict_type"):
+        msg = "must be a table (e.g. [section] or {key = value, ...})"
+    elif typ == "missing" and raw and isinstance(raw[-1], int):
+        raw, msg = raw[:-1], "too few values (a fixed-length list; see docs/scenario.md)"
+    elif typ in ("too_long", "too_short"):
+        ctx = err.get("ctx", {})
+        bound = ctx.get("max_length") if typ == "too_long" else ctx.get("min_length")
+        word = "at most" if typ == "too_long" else "at least"
+        msg = f"must have {word} {bound} values, got {ctx.get('actual_length')}"
+        show_got = False
+    elif typ in ("value_error", "assertion_error"):
+        msg = msg.removeprefix("Value error, ").removeprefix("Assertion failed, ")
+        show_got = False
+        if msg.startswith("@"):  # "@field.path: text": the validator names the field
+            sub, _, msg = msg[1:].partition(": ")
+            raw = [*raw, *sub.split(".")]
+    msg = msg.replace("Input should be", "must be")
+    # discriminated unions put the tag in the path; drop it for readability
+    if len(raw) >= 2 and raw[0] == "trajectory" and raw[1] in _TRAJECTORY_BY_KIND:
+        raw = [raw[0], *raw[2:]]
+    loc = ".".join(str(p) for p in raw)
+    if show_got and got is not None and not isinstance(got, dict | list | tuple):
+        msg += f" (got {got!r})"
+    return loc, msg
+
+
+def _format_validation_error(exc: ValidationError, source: str) -> str:
+    """One line per problem, at most two lines: ``source: field 'a.b': what is allowed``."""
+    described = [_describe(e) for e in exc.errors()]
+    lines = []
+    for loc, msg in described[:1]:
         where = f"field '{loc}'" if loc else "top level"
-        got = err.get("input")
-        got_txt = f" (got {got!r})" if got is not None and not isinstance(got, dict | list) else ""
-        lines.append(f"{source}: {where}: {msg}{got_txt}")
-    more = len(exc.errors()) - 3
-    if more > 0:
-        lines.append(f"... and {more} more problem(s)")
+        lines.append(f"{source}: {where}: {msg}")
+    rest = described[1:]
+    if len(rest) == 1:
+        loc, msg = rest[0]
+        lines.append(f"{source}: {f'field {loc!r}' if loc else 'top level'}: {msg}")
+    elif rest:
+        fields = ", ".join(repr(loc) for loc, _ in rest[:5]) + (", ..." if len(rest) > 5 else "")
+        lines.append(f"... and {len(rest)} more problems, in {fields}")
     return "\n".join(lines)
 
 
@@ -434,6 +609,14 @@ def scenario_from_dict(
     data: Mapping[str, Any], source: str = "<dict>", base_dir: str | None = None
 ) -> Scenario:
     """Validate ``data`` into a :class:`Scenario`; raise ConfigError naming ``source`` and field."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(
+            f"{source}: a scenario must be a table of keys, got {type(data).__name__}"
+        )
+    if "base_dir" in data:
+        raise ConfigError(
+            f"{source}: field 'base_dir': unknown key (set by the loader, not a file)"
+        )
     try:
         return Scenario.model_validate({**data, "base_dir": base_dir})
     except ValidationError as exc:
@@ -489,7 +672,29 @@ def load_scenario(
     scenario = scenario_from_dict(data, source, base)
     if controller is not None:
         scenario = scenario.with_controller(controller)
+    check_tuner(scenario, source)
     return scenario
+
+
+def check_tuner(scenario: Scenario, source: str = "<scenario>") -> None:
+    """Read the fuzzy tuner of ``scenario`` now if a channel uses it, so a bad file fails on load.
+
+    Raises
+    ------
+    SlungloadError
+        The tuner file is missing or malformed; the message names ``source``,
+        ``controller.tuner`` and the tuner file (with its line for ``.fis``).
+    """
+    ctrl = scenario.controller
+    if not any(ctrl.channel_kind(c) == "fuzzy-pid" for c in _CH):
+        return
+    from slungload.sim.build import load_tuner  # sim.build imports this module
+
+    try:
+        load_tuner(scenario.tuner_path())
+    except SlungloadError as exc:
+        text = str(exc).removeprefix("controller.tuner: ")
+        raise type(exc)(f"{source}: field 'controller.tuner': {text}") from None
 
 
 def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:

@@ -21,6 +21,9 @@ from tests.tolerances import (
     SKFUZZY_CONVERGENCE_MIN_RATIO,
 )
 
+# skfuzzy 0.5 calls np.maximum(a, b, out) positionally, deprecated in numpy 2.4: not ours.
+pytestmark = pytest.mark.filterwarnings("ignore:Passing more than 2 positional:DeprecationWarning")
+
 FUZZYLITE = (
     "/usr/bin/fuzzylite" if os.path.exists("/usr/bin/fuzzylite") else shutil.which("fuzzylite")
 )

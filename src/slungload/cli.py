@@ -71,13 +71,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _check_out(out: str, overwrite: bool) -> None:
-    from pathlib import Path
+    """Fail before a long run if ``out`` could not be written at its end (OutputError)."""
+    from slungload._io import check_output_folder
 
-    path = Path(out)
-    if path.exists() and not overwrite:
-        raise SlungloadError(f"{out}: output folder exists; pass --overwrite to replace it")
-    if path.exists() and not path.is_dir():
-        raise SlungloadError(f"{out}: output path exists and is not a folder")
+    check_output_folder(out, overwrite)
 
 
 def _register_compare(sub: argparse._SubParsersAction) -> None:
@@ -114,24 +111,69 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0 if all(r.ok for r in comparison.results.values()) else 1
 
 
+EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+"""Exit statuses: done; a run ended early (diverged, slack cable); bad input or an
+unwritable output; a bug in slungload; interrupted (Ctrl-C). See docs/errors.md."""
+
+
+def _split_debug(argv: Sequence[str]) -> tuple[list[str], bool]:
+    """Take ``--debug`` out of ``argv`` wherever it is (before a ``--``)."""
+    args, debug = list(argv), False
+    end = args.index("--") if "--" in args else len(args)
+    if "--debug" in args[:end]:
+        debug = True
+        args = [a for a in args[:end] if a != "--debug"] + args[end:]
+    return args, debug
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status."""
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); return the exit status.
+
+    Bad input (a :class:`~slungload.errors.SlungloadError`) prints one or two lines
+    on stderr and returns 2, without a traceback; ``--debug`` (anywhere on the line)
+    re-raises it instead. See :data:`EXIT_OK` and the statuses beside it.
+    """
+    argv, debug = _split_debug(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
-        return int(exc.code or 0)
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    debug = debug or bool(getattr(args, "debug", False))
     handler: Handler = args.handler
+    command = " ".join(str(v) for v in (args.command, getattr(args, "fuzzy_command", None)) if v)
+    prefix = f"slungload {command}"
     try:
         return handler(args)
     except SlungloadError as exc:
-        if args.debug:
+        if debug:
             raise
-        print(f"slungload {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        _say(f"{prefix}: error: {exc}")
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print(f"slungload {args.command}: interrupted", file=sys.stderr)
-        return 130
+        if debug:
+            raise
+        _say(f"{prefix}: interrupted; results written so far are complete, none half-written")
+        return EXIT_INTERRUPTED
+    except OSError as exc:  # an output the library writes directly (figures, ...)
+        if debug:
+            raise
+        where = f"{exc.filename}: " if exc.filename else ""
+        _say(f"{prefix}: error: {where}{exc.strerror or exc}")
+        return EXIT_BAD_INPUT
+    except MemoryError:
+        if debug:
+            raise
+        _say(f"{prefix}: error: out of memory (shorten the run or lengthen its sampling period)")
+        return EXIT_RUN_FAILED
+    except Exception as exc:
+        if debug:
+            raise
+        _say(
+            f"{prefix}: internal error: {type(exc).__name__}: {exc}\n"
+            "this is a bug in slungload; rerun with --debug for the traceback and report it"
+        )
+        return EXIT_INTERNAL
 
 
 def run() -> None:

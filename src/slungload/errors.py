@@ -23,3 +23,7 @@ class FisError(SlungloadError):
 
 class SimulationError(SlungloadError):
     """A run left the model's domain (divergence, singular swing angle)."""
+
+
+class OutputError(SlungloadError):
+    """Results cannot be written where asked (folder exists, not writable, disk full)."""

@@ -725,4 +725,8 @@ def scenario_to_toml(scenario: Scenario) -> str:
     import tomli_w
 
     data = scenario.to_dict()
+    if scenario.controller.tuner != "paper":
+        # relative paths are relative to the scenario's folder: write the resolved
+        # path, so the copy in a results folder finds the same tuner file
+        data["controller"]["tuner"] = str(Path(scenario.tuner_path()).absolute())
     return tomli_w.dumps(data)

@@ -60,11 +60,10 @@ def _float_list(text: str) -> tuple[float, ...]:
 
 
 def _check_out(out: str, overwrite: bool) -> None:
-    path = Path(out)
-    if path.exists() and not path.is_dir():
-        raise SlungloadError(f"{out}: output path exists and is not a folder")
-    if path.exists() and not overwrite:
-        raise SlungloadError(f"{out}: output folder exists; pass --overwrite to replace it")
+    """Fail before any simulation if ``out`` cannot be written (exists, not a folder, ...)."""
+    from slungload._io import check_output_folder
+
+    check_output_folder(out, overwrite)
 
 
 def _add_common(p: argparse.ArgumentParser, default_out: str | None) -> None:

@@ -230,7 +230,7 @@ def test_write_tuning_round_trips(paper, tmp_path):
     assert data["pid"]["n_simulations"] == data["fuzzy-pid"]["n_simulations"] == 10
     assert len(data["fuzzy-pid"]["history"]) == 10
     assert data["pid"]["gains"]["xy.kp"]["x"]["start"] == paper.controller.x.kp
-    with pytest.raises(ConfigError, match="exists"):
+    with pytest.raises(SlungloadError, match="exists"):
         tuning.write_tuning(res, out)
 
 

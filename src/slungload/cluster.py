@@ -1,0 +1,251 @@
+"""Where batches of work run: in this process, on local worker processes, or on Dask.
+
+Two entry points, shared by the sweep (:mod:`slungload.sweep`) and the tuner:
+
+* :func:`iter_unordered` streams ``fn(*args)`` over tasks, yielding each result as
+  soon as its task finishes (completion order), with a bounded number of tasks in
+  flight so that memory does not grow with the number of tasks;
+* :func:`map_chunks` applies ``fn`` to every item of a list, in chunks of items per
+  task, and returns the results in the order of the items (e.g. the cost of every
+  member of an optimiser's population).
+
+Backends: ``workers=1`` runs in this process (no pickling, easiest to debug);
+``workers=N`` uses a :class:`~concurrent.futures.ProcessPoolExecutor` of N
+processes (default ``os.cpu_count()``), whose workers ignore Ctrl-C so that only
+this process handles it; ``scheduler="tcp://HOST:PORT"`` submits the tasks to a
+Dask distributed cluster (``pip install 'slungload[cluster]'``). On the cluster
+every task has its own key; a task whose worker is lost is re-run by Dask on
+another worker, so tasks must be idempotent (pure functions of their arguments).
+Start workers with one thread each (``dask worker HOST:PORT --nthreads 1
+--nworkers N``): the compiled loop holds the GIL.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import uuid
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, TypeVar
+
+from slungload.errors import ConfigError
+
+__all__ = ["check_workers", "default_workers", "iter_unordered", "map_chunks"]
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+def default_workers() -> int:
+    """The default number of local worker processes: ``os.cpu_count()`` (at least 1)."""
+    return max(1, os.cpu_count() or 1)
+
+
+def check_workers(workers: int | None) -> int:
+    """``workers`` validated (None -> :func:`default_workers`)."""
+    if workers is None:
+        return default_workers()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ConfigError(f"workers must be a whole number >= 1, got {workers!r}")
+    return workers
+
+
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C is for the parent, which stops the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and end the workers without waiting for running tasks."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    terminate = getattr(pool, "terminate_workers", None)  # Python >= 3.14
+    if terminate is not None:
+        terminate()
+        return
+    for proc in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(Exception):
+            proc.terminate()
+
+
+def _iter_local(
+    fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], workers: int, window: int
+) -> Iterator[R]:
+    if workers == 1:
+        for args in tasks:
+            yield fn(*args)
+        return
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    finished = False
+    try:
+        pending: set[Future[R]] = set()
+        for args in tasks:
+            pending.add(pool.submit(fn, *args))
+            if len(pending) >= window:
+                break
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                result = fut.result()
+                del fut
+                for args in tasks:  # refill: one new task per finished one
+                    pending.add(pool.submit(fn, *args))
+                    break
+                yield result
+        finished = True
+    finally:
+        if finished:
+            pool.shutdown(wait=True)
+        else:  # Ctrl-C, an exception, or the consumer stopped early
+            _stop_pool(pool)
+
+
+def _iter_dask(
+    fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], scheduler: str, window: int | None
+) -> Iterator[R]:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:  # pragma: no cover - dask is in the [cluster] and [test] extras
+        raise ConfigError(
+            "--scheduler needs dask.distributed: pip install 'slungload[cluster]'"
+        ) from None
+    try:
+        client = Client(scheduler, set_as_default=False)
+    except OSError as exc:
+        raise ConfigError(f"cannot connect to the Dask scheduler at {scheduler}: {exc}") from None
+    token = uuid.uuid4().hex[:12]
+    name = getattr(fn, "__name__", "task")
+    count = 0
+    futures: set[Any] = set()
+    try:
+        if window is None:
+            threads = sum(w.get("nthreads", 1) for w in client.scheduler_info()["workers"].values())
+            window = max(4, 2 * threads)
+
+        def submit(args: tuple[Any, ...]) -> Any:
+            nonlocal count
+            fut = client.submit(fn, *args, key=f"slungload-{name}-{token}-{count}")
+            count += 1
+            futures.add(fut)
+            return fut
+
+        ac = as_completed()
+        for args in tasks:
+            ac.add(submit(args))
+            if count >= window:
+                break
+        for fut in ac:
+            result = fut.result()  # a lost worker's task is re-run by the scheduler
+            futures.discard(fut)
+            fut.release()
+            del fut
+            for args in tasks:
+                ac.add(submit(args))
+                break
+            yield result
+    finally:
+        if futures:
+            with contextlib.suppress(Exception):
+                client.cancel(list(futures))
+        with contextlib.suppress(Exception):
+            client.close()
+
+
+def iter_unordered(
+    fn: Callable[..., R],
+    tasks: Iterable[tuple[Any, ...]],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    window: int | None = None,
+) -> Iterator[R]:
+    """Run ``fn(*args)`` for every ``args`` of ``tasks``; yield results as they finish.
+
+    Parameters
+    ----------
+    fn : callable
+        A top-level (picklable) function unless ``workers == 1``; pure, so that a
+        task re-run after a lost worker gives the same result.
+    tasks : iterable of tuple
+        Argument tuples, consumed lazily (at most ``window`` tasks are in flight).
+    workers : int, optional
+        Local processes (default ``os.cpu_count()``; 1 runs in this process).
+        Ignored when ``scheduler`` is given.
+    scheduler : str, optional
+        Address of a Dask scheduler, ``"tcp://HOST:PORT"``.
+    window : int, optional
+        Tasks in flight at once (default twice the workers or Dask threads, at least 4
+        on Dask).
+
+    Yields
+    ------
+    object
+        ``fn(*args)`` in completion order (not the order of ``tasks``).
+
+    Notes
+    -----
+    Stopping the iteration early (Ctrl-C, an exception, or ``close()``) cancels the
+    tasks not yet finished and ends the local worker processes.
+    """
+    it = iter(tasks)
+    if scheduler is not None:
+        return _iter_dask(fn, it, scheduler, window)
+    n = check_workers(workers)
+    return _iter_local(fn, it, n, window if window is not None else 2 * n)
+
+
+def _apply_chunk(fn: Callable[[T], R], start: int, items: Sequence[T]) -> tuple[int, list[R]]:
+    return start, [fn(item) for item in items]
+
+
+def map_chunks(
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+) -> list[R]:
+    """``[fn(item) for item in items]``, evaluated in parallel in chunks of items per task.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(item) -> result``; top-level and picklable (with its items and results)
+        unless ``workers == 1``.
+    items : sequence
+        The inputs, e.g. an optimiser's population.
+    scheduler : str, optional
+        Dask scheduler address ``"tcp://HOST:PORT"``; local processes when None.
+    workers : int, optional
+        Local processes (default ``os.cpu_count()``).
+    chunk_size : int, optional
+        Items per task (default: about four tasks per local worker, 16 tasks on Dask).
+
+    Returns
+    -------
+    list
+        The results in the order of ``items``; they do not depend on the backend,
+        the number of workers or the chunk size when ``fn`` is deterministic.
+
+    Examples
+    --------
+    >>> map_chunks(abs, [-1, 2, -3], workers=1)
+    [1, 2, 3]
+    """
+    items = list(items)
+    if not items:
+        return []
+    n_workers = 4 if scheduler is not None else check_workers(workers)  # cluster size unknown
+    if chunk_size is None:
+        chunk_size = max(1, -(-len(items) // (4 * n_workers)))
+    elif isinstance(chunk_size, bool) or not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ConfigError(f"chunk_size must be a whole number >= 1, got {chunk_size!r}")
+    tasks = (
+        (fn, start, items[start : start + chunk_size]) for start in range(0, len(items), chunk_size)
+    )
+    out: list[Any] = [None] * len(items)
+    for start, results in iter_unordered(_apply_chunk, tasks, workers=workers, scheduler=scheduler):
+        out[start : start + len(results)] = results
+    return out

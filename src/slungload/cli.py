@@ -27,6 +27,9 @@ def build_parser() -> argparse.ArgumentParser:
     from slungload import cli_fuzzy
 
     cli_fuzzy.register(sub)
+    from slungload import cli_sweep
+
+    cli_sweep.register(sub)
     from slungload import cli_studies
 
     cli_studies.register(sub)

@@ -1,0 +1,96 @@
+"""``slungload sweep SPEC.toml``: batch Monte Carlo into one Parquet file (see docs/sweeps.md)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``sweep`` command to ``sub``."""
+    p = sub.add_parser(
+        "sweep",
+        help="a grid or random sample of runs, one Parquet row of metrics per run",
+        description="Run every run of a sweep spec (a grid or a random sample over scenario "
+        "fields) in parallel and write one row per run (parameters, status, metrics) to a "
+        "Parquet file, as runs finish. Ctrl-C stops and keeps the finished runs. Results do "
+        "not depend on --workers, --chunk-size or --scheduler.",
+    )
+    p.add_argument("spec", help="sweep spec TOML file (see docs/sweeps.md)")
+    p.add_argument(
+        "--out", default=None, help="Parquet file to write (default: results/<spec name>.parquet)"
+    )
+    p.add_argument(
+        "--workers",
+        type=_positive_int,
+        default=None,
+        help="local worker processes (default: the number of CPUs; 1 runs in this process)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="URL",
+        help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786 (needs slungload[cluster])",
+    )
+    p.add_argument(
+        "--chunk-size", type=_positive_int, default=None, help="runs per task (default: automatic)"
+    )
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output file")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--dry-run", action="store_true", help="check the spec, print the run count and stop"
+    )
+    p.set_defaults(handler=_cmd_sweep)
+
+
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from slungload.sweep import SweepInterrupted, SweepPlan, load_spec, run_sweep
+
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else Path("results") / f"{Path(args.spec).stem}.parquet"
+    if args.dry_run:
+        plan = SweepPlan.from_spec(spec)
+        fields = ", ".join(p.field for p in spec.parameter) or "(none)"
+        print(f"{plan.n_runs} runs ({spec.mode}) over {fields}; first run: {plan.values(0)[0]}")
+        return 0
+    where = f"on {args.scheduler}" if args.scheduler else "locally"
+    if not args.quiet:
+        _say(f"sweep {args.spec}: {spec.n_runs} runs {where} -> {out}")
+    try:
+        summary = run_sweep(
+            spec,
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            overwrite=args.overwrite,
+            progress=not args.quiet,
+            chunk_size=args.chunk_size,
+        )
+    except SweepInterrupted as exc:
+        s = exc.summary
+        _say(f"slungload sweep: interrupted; {s.written} of {s.runs} runs kept in {s.out}")
+        return 130
+    ok = summary.written - summary.failed
+    print(
+        f"{summary.written} runs in {summary.wall_time:.1f} s ({summary.runs_per_second:.2f} "
+        f"runs/s): {ok} completed, {summary.failed} failed or stopped early"
+    )
+    if summary.traces_dir is not None:
+        print(f"traces written to {summary.traces_dir}/")
+    print(f"results written to {summary.out}")
+    return 0

@@ -1,0 +1,491 @@
+"""The error contract (docs/errors.md): every bad input, on the command line and in Python.
+
+Each case is a file (or files) written to a temporary folder and a command line.
+On the command line: exit status 2, one or two lines on stderr naming the file,
+the field (or line) and what is allowed, and no traceback. Through the Python
+API: a :class:`slungload.errors.SlungloadError` (a ``ValueError``) with the
+same words.
+"""
+
+from __future__ import annotations
+
+import os
+from importlib import resources
+from pathlib import Path
+
+import pytest
+
+from slungload import fuzzy
+from slungload._io import atomic_folder, check_output_folder
+from slungload.cli import main
+from slungload.errors import ConfigError, FisError, OutputError, SlungloadError
+from slungload.fuzzy.fis import fis_text
+from slungload.sim.scenario import load_scenario
+
+PAPER_FIS = fis_text(fuzzy.paper_tuner())
+PAPER_TUNER_TOML = (
+    resources.files("slungload").joinpath("data", "paper_tuner.toml").read_text(encoding="utf-8")
+)
+FUZZY = 'controller.kind = "fuzzy-pid"\n'
+
+
+def _fis(old: str, new: str) -> str:
+    assert old in PAPER_FIS, old
+    return PAPER_FIS.replace(old, new, 1)
+
+
+def _tuner(old: str, new: str) -> str:
+    assert old in PAPER_TUNER_TOML, old
+    return PAPER_TUNER_TOML.replace(old, new, 1)
+
+
+# (id, files {name: text}, scenario file name, words the message must hold)
+SCENARIO_CASES = [
+    ("unknown key", {"s.toml": "[plant]\nmass = 1.0\n"}, ["plant.mass", "unknown key", "M, m, l"]),
+    ("misspelt key", {"s.toml": "[limits]\ntilt_mx = 0.3\n"}, ["limits.tilt_mx", "tilt_max"]),
+    ("unknown top key", {"s.toml": "durations = 3.0\n"}, ["durations", "did you mean 'duration'"]),
+    ("string for number", {"s.toml": '[plant]\nM = "1.8"\n'}, ["plant.M", "must be a number"]),
+    ("bool for number", {"s.toml": "[plant]\nl = true\n"}, ["plant.l", "must be a number"]),
+    (
+        "number for bool",
+        {"s.toml": "[controller]\nswing_enabled = 1\n"},
+        ["swing_enabled", "true or false"],
+    ),
+    ("float seed", {"s.toml": "seed = 1.5\n"}, ["seed", "whole number"]),
+    ("negative seed", {"s.toml": "seed = -1\n"}, ["seed", "greater than or equal to 0"]),
+    ("table for number", {"s.toml": "[duration]\nx = 1\n"}, ["duration", "number"]),
+    ("number for table", {"s.toml": "plant = 3\n"}, ["plant", "must be a table"]),
+    ("nan", {"s.toml": "[plant]\nm = nan\n"}, ["plant.m", "finite"]),
+    ("inf", {"s.toml": "duration = inf\n"}, ["duration", "finite"]),
+    (
+        "nan in a vector",
+        {"s.toml": '[trajectory]\nkind = "hover"\nposition = [0, 0, nan]\n'},
+        ["trajectory.position.2", "finite"],
+    ),
+    (
+        "short vector",
+        {"s.toml": '[trajectory]\nkind = "hover"\nposition = [0, 0]\n'},
+        ["trajectory.position", "too few values"],
+    ),
+    (
+        "long vector",
+        {"s.toml": '[trajectory]\nkind = "hover"\nposition = [0, 0, 1, 2]\n'},
+        ["trajectory.position", "at most 3"],
+    ),
+    ("zero mass", {"s.toml": "[plant]\nM = 0.0\n"}, ["plant.M", "greater than 0"]),
+    ("negative load mass", {"s.toml": "[plant]\nm = -0.2\n"}, ["plant.m", "greater than 0"]),
+    ("negative cable", {"s.toml": "[plant]\nl = -0.3\n"}, ["plant.l", "greater than 0"]),
+    ("zero inertia", {"s.toml": "[plant]\nIz = 0\n"}, ["plant.Iz", "greater than 0"]),
+    ("zero time step", {"s.toml": "[simulation]\ndt = 0.0\n"}, ["simulation.dt", "greater than 0"]),
+    ("negative duration", {"s.toml": "duration = -1.0\n"}, ["duration", "greater than 0"]),
+    (
+        "duration not a whole number of periods",
+        {"s.toml": "duration = 1.0005\n"},
+        ["duration", "whole multiple", "inner_period"],
+    ),
+    ("absurd duration", {"s.toml": "duration = 1e9\n"}, ["duration", "samples", "at most"]),
+    (
+        "control period not a multiple of dt",
+        {"s.toml": "[simulation]\ndt = 0.0007\n"},
+        ["controller.inner_period", "whole multiple", "simulation.dt"],
+    ),
+    (
+        "outer period not a multiple",
+        {"s.toml": "[controller]\nouter_period = 0.0015\n"},
+        ["controller.outer_period", "whole multiple", "inner_period"],
+    ),
+    (
+        "thrust limit below hover",
+        {"s.toml": "[limits]\nthrust_max_ratio = 0.5\n"},
+        ["limits.thrust_max_ratio", "greater than 1"],
+    ),
+    (
+        "tilt limit past 90 deg",
+        {"s.toml": "[limits]\ntilt_max_deg = 95\n"},
+        ["limits.tilt_max", "below 90 deg", "95 deg"],
+    ),
+    (
+        "zero output limit",
+        {"s.toml": "[controller.x]\noutput_limit = 0.0\n"},
+        ["controller.x.output_limit", "greater than 0"],
+    ),
+    (
+        "degrees as text",
+        {"s.toml": '[limits]\ntilt_max_deg = "35"\n'},
+        ["limits.tilt_max_deg", "degrees"],
+    ),
+    (
+        "rad and deg",
+        {"s.toml": "[initial]\nalpha = 0.1\nalpha_deg = 3\n"},
+        ["initial.alpha", "not both"],
+    ),
+    (
+        "initial swing beyond its limit",
+        {"s.toml": "[initial]\nbeta_deg = 88\n"},
+        ["initial.beta", "beta_max"],
+    ),
+    (
+        "initial tilt beyond its limit",
+        {"s.toml": "[initial]\ntheta_deg = 86\n"},
+        ["initial.theta", "attitude_max"],
+    ),
+    (
+        "unknown controller",
+        {"s.toml": '[controller]\nkind = "lqr"\n'},
+        ["controller.kind", "'pid' or 'fuzzy-pid'", "lqr"],
+    ),
+    (
+        "unknown channel controller",
+        {"s.toml": '[controller.z]\nkind = "mpc"\n'},
+        ["controller.z.kind", "fuzzy-pid"],
+    ),
+    (
+        "unknown trajectory",
+        {"s.toml": '[trajectory]\nkind = "spiral"\n'},
+        ["trajectory.kind", "spiral", "helix, hover, step, figure8, waypoints"],
+    ),
+    (
+        "key of another trajectory",
+        {"s.toml": '[trajectory]\nkind = "hover"\nradius = 2.0\n'},
+        ["trajectory.radius", "unknown key", "position"],
+    ),
+    (
+        "no waypoints",
+        {"s.toml": '[trajectory]\nkind = "waypoints"\npoints = []\n'},
+        ["trajectory.points", "at least 1"],
+    ),
+    (
+        "unknown integrator",
+        {"s.toml": '[simulation]\nintegrator = "euler"\n'},
+        ["simulation.integrator", "'rk4' or 'solve_ivp'"],
+    ),
+    (
+        "integrator the engine lacks",
+        {"s.toml": '[simulation]\nintegrator = "solve_ivp"\n'},
+        ["simulation", 'engine = "python"'],
+    ),
+    (
+        "unknown engine",
+        {"s.toml": '[simulation]\nengine = "gpu"\n'},
+        ["simulation.engine", "'compiled' or 'python'"],
+    ),
+    (
+        "unknown slack policy",
+        {"s.toml": '[simulation]\non_slack = "ignore"\n'},
+        ["simulation.on_slack", "'flag' or 'stop'"],
+    ),
+    ("base_dir in a file", {"s.toml": 'base_dir = "/"\n'}, ["base_dir", "unknown key"]),
+    ("malformed toml", {"s.toml": "duration = = 3\n"}, ["malformed TOML", "line 1"]),
+    ("not utf-8", {"s.toml": b"name = '\xff\xfe'\n"}, ["cannot read scenario file"]),
+    ("missing file", {}, ["no such scenario file", "paper"]),
+    ("folder as file", {"s.toml/x": ""}, ["cannot read scenario file"]),
+    # the fuzzy tuner a scenario names is read on load: its errors name both files
+    (
+        "tuner missing",
+        {"s.toml": FUZZY + 'controller.tuner = "nope.fis"\n'},
+        ["controller.tuner", "nope.fis", "no such file"],
+    ),
+    (
+        "tuner of unknown type",
+        {"s.toml": FUZZY + 'controller.tuner = "t.json"\n', "t.json": "{}"},
+        ["controller.tuner", ".toml", ".fis"],
+    ),
+    (
+        "fis malformed",
+        {"s.toml": FUZZY + 'controller.tuner = "t.fis"\n', "t.fis": "[System]\nName='x'\n"},
+        ["controller.tuner", "t.fis", "lacks Type"],
+    ),
+    (
+        "fis unknown section",
+        {"s.toml": FUZZY + 'controller.tuner = "t.fis"\n', "t.fis": _fis("[Rules]", "[Rulez]")},
+        ["t.fis:", "unknown section", "[Rules]"],
+    ),
+    (
+        "fis sugeno",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.fis"\n',
+            "t.fis": _fis("Type='mamdani'", "Type='sugeno'"),
+        },
+        ["t.fis:3", "only 'mamdani'"],
+    ),
+    (
+        "fis params out of order",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.fis"\n',
+            "t.fis": _fis("MF2='NM':'trimf',[-3 -2 -1]", "MF2='NM':'trimf',[-1 -2 -3]"),
+        },
+        ["t.fis:19", "a <= b <= c"],
+    ),
+    (
+        "fis universe reversed",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.fis"\n',
+            "t.fis": _fis("Range=[-3 3]", "Range=[3 -3]"),
+        },
+        ["t.fis", "min < max"],
+    ),
+    (
+        "fis rule index out of range",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.fis"\n',
+            "t.fis": _fis("1 1, 7 1 5 (1) : 1", "1 9, 7 1 5 (1) : 1"),
+        },
+        ["t.fis:", "out of range", "1..7"],
+    ),
+    (
+        "fis rule count",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.fis"\n',
+            "t.fis": _fis("NumRules=49", "NumRules=48"),
+        },
+        ["t.fis:7", "NumRules=48", "49 rules"],
+    ),
+    (
+        "fis unknown mf",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.fis"\n',
+            "t.fis": _fis("'NM':'trimf'", "'NM':'cosmf'"),
+        },
+        ["t.fis:19", "cosmf", "allowed: trimf"],
+    ),
+    (
+        "toml tuner malformed",
+        {"s.toml": FUZZY + 'controller.tuner = "t.toml"\n', "t.toml": "[system\n"},
+        ["controller.tuner", "t.toml", "not valid TOML"],
+    ),
+    (
+        "tuner table too short",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.toml"\n',
+            "t.toml": _tuner('  "ZO ZO NM NM NM NB NB",  # e = PB\n', ""),
+        },
+        ["t.toml", "rule_tables[0].table", "needs 7 rows"],
+    ),
+    (
+        "tuner row too long",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.toml"\n',
+            "t.toml": _tuner('"PB PB PM PM PS ZO ZO"', '"PB PB PM PM PS ZO ZO ZO"'),
+        },
+        ["rule_tables[0].table[0]", "needs 7 words"],
+    ),
+    (
+        "tuner unknown label",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.toml"\n',
+            "t.toml": _tuner('"PB PB PM PM PS ZO ZO"', '"PB PB PM PM PS ZO XL"'),
+        },
+        ["rule_tables[0].table[0] column 7", "no set 'XL'", "NB, NM"],
+    ),
+    (
+        "tuner params out of order",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.toml"\n',
+            "t.toml": _tuner("params = [-3.0, -2.0, -1.0]", "params = [-1.0, -2.0, -3.0]"),
+        },
+        ["t.toml", "term_sets.seven.terms[1]", "a <= b <= c"],
+    ),
+    (
+        "tuner universe reversed",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.toml"\n',
+            "t.toml": _tuner(
+                'name = "dKd"\nuniverse = [-5.0, 5.0]', 'name = "dKd"\nuniverse = [5.0, -5.0]'
+            ),
+        },
+        ["outputs[2].universe", "min < max"],
+    ),
+    (
+        "tuner unknown key",
+        {
+            "s.toml": FUZZY + 'controller.tuner = "t.toml"\n',
+            "t.toml": _tuner("[system]\n", "[system]\nspeed = 3\n"),
+        },
+        ["t.toml", "system", "speed", "allowed"],
+    ),
+]
+
+
+def _write(tmp: Path, files: dict[str, str | bytes]) -> None:
+    for name, text in files.items():
+        p = tmp / name
+        p.parent.mkdir(parents=True, exist_ok=True)
+        if isinstance(text, bytes):
+            p.write_bytes(text)
+        else:
+            p.write_text(text, encoding="utf-8")
+
+
+def _run(argv: list[str], capsys) -> tuple[int, str, str]:
+    code = main(argv)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _assert_contract(code: int, err: str, words: list[str]) -> None:
+    assert code == 2, err
+    assert "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert 1 <= len(lines) <= 2, err
+    for w in words:
+        assert w in err, (w, err)
+
+
+@pytest.mark.parametrize(
+    ("files", "words"), [c[1:] for c in SCENARIO_CASES], ids=[c[0] for c in SCENARIO_CASES]
+)
+def test_bad_scenario_on_the_command_line(tmp_path, capsys, files, words):
+    _write(tmp_path, files)
+    scenario = tmp_path / "s.toml"
+    out = tmp_path / "out"
+    code, _, err = _run(["run", str(scenario), "--out", str(out)], capsys)
+    _assert_contract(code, err, [str(scenario), *words])
+    assert err.startswith("slungload run: error: ")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("files", "words"), [c[1:] for c in SCENARIO_CASES], ids=[c[0] for c in SCENARIO_CASES]
+)
+def test_bad_scenario_through_the_api(tmp_path, files, words):
+    _write(tmp_path, files)
+    scenario = tmp_path / "s.toml"
+    with pytest.raises(SlungloadError) as info:
+        load_scenario(scenario)
+    assert isinstance(info.value, ValueError)
+    msg = str(info.value)
+    assert msg.startswith(str(scenario)), msg
+    for w in words:
+        assert w in msg, (w, msg)
+
+
+# the tuner on its own: ``slungload fuzzy ...`` and fuzzy.read_fis / fuzzy.paper_tuner(path)
+TUNER_CASES = [c for c in SCENARIO_CASES if "controller.tuner" in str(c[1].get("s.toml", ""))]
+
+
+@pytest.mark.parametrize(
+    ("files", "words"), [c[1:] for c in TUNER_CASES], ids=[c[0] for c in TUNER_CASES]
+)
+def test_bad_tuner_on_the_command_line(tmp_path, capsys, files, words):
+    _write(tmp_path, files)
+    name = next((n for n in files if n != "s.toml"), "nope.fis")
+    code, _, err = _run(["fuzzy", "eval", "0.5", "0.5", "--tuner", str(tmp_path / name)], capsys)
+    words = [w for w in words if w != "controller.tuner" and "no such file" not in w]
+    _assert_contract(code, err, words)
+
+
+@pytest.mark.parametrize(
+    ("files", "words"), [c[1:] for c in TUNER_CASES], ids=[c[0] for c in TUNER_CASES]
+)
+def test_bad_tuner_through_the_api(tmp_path, files, words):
+    _write(tmp_path, files)
+    name = next((n for n in files if n != "s.toml"), None)
+    if name is None or not name.endswith((".fis", ".toml")):
+        pytest.skip("the readers take .fis or .toml files")
+    reader = fuzzy.read_fis if name.endswith(".fis") else fuzzy.paper_tuner
+    with pytest.raises(FisError if name.endswith(".fis") else ConfigError) as info:
+        reader(tmp_path / name)
+    assert isinstance(info.value, ValueError)
+    for w in (w for w in words if w != "controller.tuner"):
+        assert w in str(info.value), (w, str(info.value))
+
+
+def test_missing_tuner_files_through_the_api(tmp_path):
+    with pytest.raises(FisError, match=r"nope\.fis: cannot read"):
+        fuzzy.read_fis(tmp_path / "nope.fis")
+    with pytest.raises(ConfigError, match=r"nope\.toml: cannot read"):
+        fuzzy.paper_tuner(tmp_path / "nope.toml")
+
+
+# ---------------------------------------------------------------- output folders
+def _out_cases(tmp: Path) -> list[tuple[list[str], list[str]]]:
+    (tmp / "exists").mkdir()
+    (tmp / "exists" / "keep.txt").write_text("old results")
+    (tmp / "a_file").write_text("x")
+    return [
+        (["--out", str(tmp / "exists")], ["exists", "--overwrite"]),
+        (["--out", str(tmp / "a_file")], ["a_file", "not a folder"]),
+        (["--out", str(tmp / "a_file" / "sub")], ["a_file", "is not a folder"]),
+        (["--out", str(tmp / "a_file"), "--overwrite"], ["a_file", "not a folder"]),
+        (["--out", "/proc/slungload-cannot-write"], ["/proc", "cannot create output folder"]),
+    ]
+
+
+@pytest.mark.parametrize("case", range(5))
+def test_output_folder_that_cannot_be_written(tmp_path, capsys, case):
+    args, words = _out_cases(tmp_path)[case]
+    code, _, err = _run(["run", "paper", *args], capsys)
+    _assert_contract(code, err, words)
+    assert "running" not in err  # refused before the run, not after it
+    assert (tmp_path / "exists" / "keep.txt").read_text() == "old results"
+    assert (tmp_path / "a_file").read_text() == "x"
+
+
+def test_output_folder_errors_through_the_api(tmp_path):
+    (tmp_path / "exists").mkdir()
+    (tmp_path / "f").write_text("x")
+    for folder, words in (
+        (tmp_path / "exists", "pass --overwrite"),
+        (tmp_path / "f", "not a folder"),
+        (tmp_path / "f" / "sub", "is not a folder"),
+        (Path("/proc/slungload-cannot-write"), "cannot create output folder"),
+    ):
+        with pytest.raises(OutputError, match=words):
+            check_output_folder(folder)
+        with pytest.raises(OutputError, match=words), atomic_folder(folder):
+            pytest.fail("atomic_folder must refuse before yielding")
+    assert issubclass(OutputError, ValueError)
+
+
+# ---------------------------------------------------------------- the command line itself
+def test_usage_errors_exit_2_without_traceback(capsys):
+    code, _, err = _run(["run", "paper", "--controller", "lqr"], capsys)
+    assert code == 2 and "invalid choice: 'lqr'" in err and "Traceback" not in err
+    code, _, err = _run(["nosuchcommand"], capsys)
+    assert code == 2 and "invalid choice" in err
+    assert main(["--help"]) == 0
+
+
+@pytest.mark.parametrize("where", ["first", "last"])
+def test_debug_shows_the_traceback(tmp_path, where):
+    bad = tmp_path / "s.toml"
+    bad.write_text("[plant]\nM = -1.0\n")
+    argv = ["run", str(bad), "--out", str(tmp_path / "o")]
+    argv = ["--debug", *argv] if where == "first" else [*argv, "--debug"]
+    with pytest.raises(ConfigError, match=r"plant\.M"):
+        main(argv)
+
+
+def test_several_problems_fit_in_two_lines(tmp_path, capsys):
+    bad = tmp_path / "s.toml"
+    bad.write_text("[plant]\nM = -1.0\nm = -1.0\nl = -1.0\nIx = nan\n")
+    code, _, err = _run(["run", str(bad), "--out", str(tmp_path / "o")], capsys)
+    _assert_contract(code, err, ["plant.M", "3 more problems", "'plant.m'", "'plant.Ix'"])
+
+
+def test_internal_errors_are_reported_as_bugs(tmp_path, capsys, monkeypatch):
+    import slungload.experiment
+
+    def boom(_scenario):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(slungload.experiment, "simulate", boom)
+    code, _, err = _run(["run", "paper", "--out", str(tmp_path / "o")], capsys)
+    assert code == 3
+    assert "internal error: ZeroDivisionError: a bug" in err and "--debug" in err
+    assert "Traceback" not in err
+    with pytest.raises(ZeroDivisionError):
+        main(["--debug", "run", "paper", "--out", str(tmp_path / "o")])
+
+
+def test_unreadable_file(tmp_path, capsys):
+    p = tmp_path / "s.toml"
+    p.write_text("duration = 3.0\n")
+    p.chmod(0)
+    try:
+        if os.access(p, os.R_OK):
+            pytest.skip("running as root: permissions do not stop reading")
+        code, _, err = _run(["run", str(p), "--out", str(tmp_path / "o")], capsys)
+        _assert_contract(code, err, [str(p), "cannot read scenario file", "Permission denied"])
+    finally:
+        p.chmod(0o644)

@@ -98,17 +98,24 @@ def versions() -> dict[str, str]:
 
 def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     """All figures of a run (position, swing, control effort), JSON-ready."""
-    t = record.t
+    # a run stopped by a failed check ends with a row holding only the offending state
+    ok = np.all(np.isfinite(record.data[:, : len(record.labels)]), axis=1)
+    t = record.t[ok]
     if t.size < 2:
         return {}
+    data = record.data[ok]
+    cols = lambda names: data[:, [record.labels.index(n) for n in names]]  # noqa: E731
+    # the steady figures average over the last 10 s, or the last half of a shorter record
+    window = min(m.DEFAULT_WINDOW, 0.5 * (t[-1] - t[0]))
     p = scenario.plant
     return m.all_metrics(
         t,
-        record.columns(("x", "y", "z")),
-        record.columns(("x_ref", "y_ref", "z_ref")),
-        record.columns(("alpha", "beta")),
-        record.columns(("U1", "U2", "U3", "U4")),
+        cols(("x", "y", "z")),
+        cols(("x_ref", "y_ref", "z_ref")),
+        cols(("alpha", "beta")),
+        cols(("U1", "U2", "U3", "U4")),
         (p.M + p.m) * p.g,
+        window=window,
     )
 
 

@@ -157,3 +157,84 @@ TABLE_AT_NODES_ATOL = 1e-12
 # scenarios while still catching a wrong table (a 1 % error gives ~1e-2 m).
 TABLE_CLOSED_LOOP_POS_ATOL = 1e-4
 TABLE_CLOSED_LOOP_ANGLE_ATOL = 1e-3
+
+# ---- the cascade and the closed loop (tests/unit/test_cascade.py,
+# ---- tests/integration/test_closed_loop.py)
+# Decoupling (Ux, Uy, Uz, psi) -> (U1, phi_d, theta_d) and back through the plant's
+# thrust map: about 20 float64 operations (sqrt, asin, atan2, sin, cos, each within
+# an ulp) on forces up to 40 N, tilts <= 35 deg (asin well conditioned); error
+# relative to |F|. Measured worst 5.8e-16 over 500 random forces; 1e-13 ~ 500 eps.
+CASCADE_DECOUPLING_ATOL_REL = 1e-13
+# Hand-computed limit, moment and compensation cases: a handful of operations on
+# O(1..40) numbers; values that are zero by hand compared with this atol (N, rad).
+CASCADE_HAND_RTOL = 1e-12
+CASCADE_HAND_ATOL = 1e-12
+# Swing-energy rate from a central difference of model.swing_energy along
+# model.dynamics, step h = 1e-6: truncation h^2 E''' / 6 ~ 1e-13 relative,
+# round-off eps E / (h dE/dt) ~ 2e-16 * 0.01 / (1e-6 * 0.1) = 2e-11. Measured
+# <= 7.5e-12 against the hand rate -(m l Mt / M) kd w^2; 1e-9 keeps a 100x margin.
+SWING_POWER_RTOL = 1e-9
+# Open loop (hover thrust, no moments) from a 10 deg swing: the relative motion is
+# a pendulum, so each period's peak of swing_energy is (M + m) / M times the
+# initial energy. Sampling the peak at 1 ms misses it by at most
+# (omega_s dt / 2)^2 = (6.03 * 5e-4)^2 = 9e-6 relative; RK4 error ~1e-9.
+# Measured 2.8e-7; 2e-5 still catches a wrong reduced mass (10 %).
+OPEN_LOOP_SWING_ENVELOPE_RTOL = 2e-5
+# Hover equilibrium from rest at the set point: every error, rate and integral is
+# exactly zero, so U1 = Mt g and the state stays 0 up to round-off. Measured: 0.
+HOVER_EQUILIBRIUM_RTOL = 1e-12
+HOVER_EQUILIBRIUM_ATOL = 1e-12
+# Hover with an initial alpha = beta = 10 deg (cable tilt 14.1 deg): the 2 % band of
+# settling-time practice, reached after six swing periods (6 s). Measured 0.42 %
+# (PID) and 0.29 % (fuzzy PID); the swing-off run is still at ~30 % then, the
+# undamped plant at 100 %.
+HOVER_SWING_SETTLED_FRACTION = 0.02
+# ... and the UAV back at its set point in the last second of 12 s: the catch
+# moves it up to 0.17-0.19 m (bounded by the cable length l = 0.3 m); integral
+# action makes the steady error zero, so 1 cm (6 % of the excursion, l / 30)
+# proves return, not a held offset. Measured 3.8 mm (PID), 3.9 mm (fuzzy PID).
+HOVER_HOLD_ATOL = 0.01
+# Vertical channel with a 2.5 % wrong nominal mass: the late decay rate against
+# the slowest root of s^3 + rho (kd s^2 + kp s + ki). The 100 Hz outer loop (zero-
+# order hold, a delay of T / 2 = 5 ms) shifts the roots by O(|s| T / 2), at most
+# 1.4 rad/s * 5 ms = 0.7 %; the faster pair has decayed by e^(-1.37 * 15) ~ 1e-9.
+# Measured 0.18 %.
+VERTICAL_RATE_RTOL = 0.01
+# ... and at 25 s U1 against the TRUE weight (M + m) g, out_z against the hand
+# integral g (1 / rho - 1): the slowest mode is down to e^(-0.263 * 25) = 1.4e-3
+# of its start. Measured 3.7e-6 (U1) and 1.5e-4 (out_z); the nominal weight the
+# controller believes in is 2.5 % off, 25x outside.
+HOVER_MISMATCH_RTOL = 1e-3
+# Helix tracking error after the 30 s transient. Steady sources, estimated: the
+# swing loop's response to the steady cone (|u| = sqrt(kp^2 + (kd w)^2) * 9.2 mrad
+# = 7.2e-3 m/s^2 rotating at w = 0.3 rad/s, times the position loop's
+# |s / (s^3 + kd s^2 + kp s + ki)| = 0.38 there: 2.7 mm; measured 3.6 mm with
+# constant yaw) and the attitude loop's lag (kd / kp = 0.1 s) behind the yaw
+# oscillation psi = cos t (force direction error ~ 0.1 rad of the 0.18 N
+# horizontal force: ~3 mm). Measured 7.2 mm (PID), 6.9 mm (fuzzy PID).
+HELIX_TRACKING_ATOL = 0.01
+# Steady cable tilt on the helix against the cone atan(R w^2 / g) = 0.5271 deg
+# (R = r + l sin(tilt), the load's circle). Mean over four whole yaw periods: the
+# UAV's radius is off by at most the 7 mm tracking error (0.7 %). Measured 0.06 %.
+HELIX_TILT_MEAN_RTOL = 0.01
+# Every sample after 30 s: the yaw oscillation makes the tilt ripple by
+# delta a / g with delta a the yaw-induced force error (~9e-3 m/s^2, as above):
+# up to 0.05 deg. Measured 0.016 deg for both controllers.
+HELIX_TILT_BAND_ATOL_DEG = 0.05
+# The two controllers' mean tilts: both track within 7 mm, so their circles
+# differ by < 1e-2 in radius at worst; the mean cone by far less. Measured 1.9e-5.
+HELIX_TILT_CONTROLLER_RTOL = 2e-3
+# Helix with constant yaw: nothing periodic but the circle, so the tilt equals
+# atan(R w^2 / g) with the load radius R taken from the run; after 25 s the
+# slowest transient is down to e^(-0.263 * 25) = 1.4e-3. Measured 6.8e-5.
+HELIX_CONSTANT_YAW_TILT_RTOL = 1e-3
+# Recorded fuzzy gains against K0 +- scale * max|dK| (max over a 121 x 121 grid
+# that contains the corners where the seed tuner attains it, see TUNER_BOUND_RTOL):
+# the bound itself is exact to round-off; relative to max(bound, 1).
+FUZZY_GAIN_BOUND_RTOL = 1e-9
+# Damping ratios of the linearised channels: at the tuner's rest point (Kd lowered
+# by 1.67 scale_kd) every channel keeps zeta >= 0.5 (overshoot <= 16 %); measured
+# minimum 0.549 (swing). At any corner of the gain box zeta >= 0.4 (overshoot
+# <= 25 %); measured minimum 0.471 (swing, kd at its lowest).
+FIXED_POINT_MIN_DAMPING = 0.5
+GAIN_BOX_MIN_DAMPING = 0.4

@@ -695,6 +695,10 @@ def check_tuner(scenario: Scenario, source: str = "<scenario>") -> None:
     except SlungloadError as exc:
         text = str(exc).removeprefix("controller.tuner: ")
         raise type(exc)(f"{source}: field 'controller.tuner': {text}") from None
+    except UnicodeDecodeError:  # the tuner readers let this through (see docs/errors.md)
+        raise ConfigError(
+            f"{source}: field 'controller.tuner': {scenario.tuner_path()}: not a UTF-8 text file"
+        ) from None
 
 
 def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:

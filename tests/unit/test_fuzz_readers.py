@@ -1,0 +1,454 @@
+"""Bounded fuzzing of the readers: scenario TOML, tuner TOML and MATLAB ``.fis``.
+
+Arbitrary text and bytes, and structured mutations of valid files (a line
+dropped, duplicated or cut; a token or value replaced by another type, NaN,
+inf, a huge or negative number; a table replaced by a value). Whatever the
+input, a reader either returns or raises one of our errors
+(:class:`slungload.errors.SlungloadError`, a ``ValueError``): never another
+exception. Bounded (``max_examples``) so it runs in CI in seconds.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+import pytest
+import tomli_w
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from slungload import fuzzy
+from slungload.errors import SlungloadError
+from slungload.fuzzy.fis import fis_text
+from slungload.sim.scenario import load_scenario, scenario_from_dict, scenario_to_toml
+
+FUZZ = settings(
+    max_examples=150,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+    derandomize=True,  # the same cases on every run: CI failures reproduce
+)
+
+PAPER_FIS = fis_text(fuzzy.paper_tuner())
+PAPER_TUNER_TOML = (
+    resources.files("slungload").joinpath("data", "paper_tuner.toml").read_text(encoding="utf-8")
+)
+PAPER_SCENARIO_TOML = (
+    resources.files("slungload").joinpath("data", "paper.toml").read_text(encoding="utf-8")
+)
+PAPER_TUNER = tomllib.loads(PAPER_TUNER_TOML)
+PAPER_SCENARIO = tomllib.loads(PAPER_SCENARIO_TOML)
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("fuzz")
+
+
+# Crashes the fuzzers found in code this test does not own, each pinned by a strict
+# xfail test below. Until they are fixed the broad fuzz tests tolerate exactly these
+# (exception type, module) pairs; remove a pair when its xfail test starts passing.
+KNOWN_BUGS: tuple[tuple[type[BaseException], str], ...] = (
+    (UnicodeDecodeError, "fuzzy/tuner.py"),  # load_engine: non-UTF-8 file
+    (TypeError, "fuzzy/tuner.py"),  # engine_from_dict: a list/dict where a name is expected
+    (AttributeError, "fuzzy/tuner.py"),  # engine_from_dict: a value where a table is expected
+    (ValueError, "fuzzy/tuner.py"),  # engine_from_dict: float(weight) of a string
+    (TypeError, "fuzzy/membership.py"),  # make_mf: a list/dict as the mf name
+    (OverflowError, "fuzzy/fis.py"),  # read_fis: int(inf) for NumInputs=inf etc.
+)
+
+
+def _known(exc: BaseException) -> bool:
+    import traceback
+
+    frames = [f.filename for f in traceback.extract_tb(exc.__traceback__)]
+    ours = [f for f in frames if "slungload" in f and "tests" not in f]
+    return bool(ours) and any(
+        isinstance(exc, typ) and ours[-1].endswith(mod) for typ, mod in KNOWN_BUGS
+    )
+
+
+def _only_our_errors(fn, *args) -> None:
+    try:
+        fn(*args)
+    except SlungloadError:
+        pass
+    except Exception as exc:
+        if not _known(exc):
+            raise
+
+
+# ------------------------------------------------------------------ strategies
+SPECIAL_NUMBERS = st.sampled_from(
+    [0, -1, 1, 2**63 - 1, -(2**63), 0.0, -0.0, 1e308, -1e308, 5e-324, math.inf, -math.inf, math.nan]
+)
+TOML_SCALARS = st.one_of(
+    st.booleans(),
+    st.integers(min_value=-(2**63), max_value=2**63 - 1),
+    st.floats(allow_nan=True, allow_infinity=True),
+    SPECIAL_NUMBERS,
+    st.text(max_size=12),
+    st.sampled_from(["NB", "ZO", "PB", "not NB", "-", "trimf", "gaussmf", "e", "ec", "dKp", ""]),
+)
+TOML_VALUES = st.recursive(
+    TOML_SCALARS,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=3)
+    ),
+    max_leaves=8,
+)
+FIS_TOKENS = st.one_of(
+    st.sampled_from(
+        [
+            "",
+            "0",
+            "-1",
+            "1e309",
+            "nan",
+            "inf",
+            "-inf",
+            "[",
+            "]",
+            "[1 2]",
+            "[]",
+            "'",
+            "''",
+            "'x'",
+            ":",
+            ",",
+            "(",
+            ")",
+            "=",
+            "[System]",
+            "[Input9]",
+            "[Rules]",
+            "1.5",
+            "99",
+        ]
+    ),
+    st.text(max_size=6),
+)
+
+
+def _paths(data, prefix=()):
+    """Every path (tuple of keys / indices) into a nested dict/list, the root first."""
+    yield prefix
+    if isinstance(data, dict):
+        for k, v in data.items():
+            yield from _paths(v, (*prefix, k))
+    elif isinstance(data, list):
+        for i, v in enumerate(data):
+            yield from _paths(v, (*prefix, i))
+
+
+def _replace(data, path, value):
+    out = copy.deepcopy(data)
+    if not path:
+        return value
+    node = out
+    for p in path[:-1]:
+        node = node[p]
+    node[path[-1]] = value
+    return out
+
+
+def _delete(data, path):
+    out = copy.deepcopy(data)
+    node = out
+    for p in path[:-1]:
+        node = node[p]
+    del node[path[-1]]
+    return out
+
+
+@st.composite
+def mutated(draw, base):
+    """``base`` (a parsed TOML document) with one to three random changes."""
+    data = base
+    for _ in range(draw(st.integers(1, 3))):
+        paths = list(_paths(data))[1:]  # not the root: a TOML document is always a table
+        if not paths:
+            break
+        path = draw(st.sampled_from(paths))
+        action = draw(st.sampled_from(["replace", "delete", "add"]))
+        if action == "delete":
+            data = _delete(data, path)
+        elif action == "add":
+            node = data
+            for p in path:
+                node = node[p]
+            if isinstance(node, dict):
+                key = draw(st.text(max_size=8))
+                data = _replace(data, (*path, key), draw(TOML_VALUES))
+            elif isinstance(node, list):
+                data = _replace(data, path, [*node, draw(TOML_VALUES)])
+        else:
+            data = _replace(data, path, draw(TOML_VALUES))
+    return data
+
+
+@st.composite
+def mutated_lines(draw, text):
+    """``text`` with one to three line-level changes: drop, duplicate, cut, retoken."""
+    lines = text.splitlines()
+    for _ in range(draw(st.integers(1, 3))):
+        if not lines:
+            lines = [draw(st.text(max_size=20))]
+            continue
+        i = draw(st.integers(0, len(lines) - 1))
+        action = draw(st.sampled_from(["drop", "dup", "cut", "token", "swap", "insert"]))
+        line = lines[i]
+        if action == "drop":
+            del lines[i]
+        elif action == "dup":
+            lines.insert(i, line)
+        elif action == "cut":
+            lines[i] = line[: draw(st.integers(0, len(line)))]
+        elif action == "token":
+            parts = [p for p in _split_tokens(line)]
+            if parts:
+                k = draw(st.integers(0, len(parts) - 1))
+                parts[k] = draw(FIS_TOKENS)
+            lines[i] = "".join(parts)
+        elif action == "swap":
+            j = draw(st.integers(0, len(lines) - 1))
+            lines[i], lines[j] = lines[j], lines[i]
+        else:
+            lines.insert(i, draw(st.text(max_size=30)))
+    return "\n".join(lines) + draw(st.sampled_from(["\n", "", "\r\n"]))
+
+
+def _split_tokens(line: str) -> list[str]:
+    """Split into runs of word characters and single other characters, keeping all."""
+    out, word = [], ""
+    for ch in line:
+        if ch.isalnum() or ch in ".-+_":
+            word += ch
+        else:
+            if word:
+                out.append(word)
+                word = ""
+            out.append(ch)
+    if word:
+        out.append(word)
+    return out
+
+
+# ------------------------------------------------------------------ .fis
+@FUZZ
+@given(text=st.text(max_size=300))
+def test_read_fis_arbitrary_text(folder, text):
+    p = folder / "t.fis"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(fuzzy.read_fis, p)
+
+
+@FUZZ
+@given(data=st.binary(max_size=300))
+def test_read_fis_arbitrary_bytes(folder, data):
+    p = folder / "b.fis"
+    p.write_bytes(data)
+    _only_our_errors(fuzzy.read_fis, p)
+
+
+@FUZZ
+@given(text=mutated_lines(PAPER_FIS))
+def test_read_fis_mutated_file(folder, text):
+    p = folder / "m.fis"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(fuzzy.read_fis, p)
+
+
+# ------------------------------------------------------------------ tuner TOML
+@FUZZ
+@given(text=st.text(max_size=300))
+def test_tuner_toml_arbitrary_text(folder, text):
+    p = folder / "t.toml"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(fuzzy.load_engine, p)
+    _only_our_errors(fuzzy.paper_tuner, p)
+
+
+@FUZZ
+@given(data=st.binary(max_size=300))
+def test_tuner_toml_arbitrary_bytes(folder, data):
+    p = folder / "b.toml"
+    p.write_bytes(data)
+    _only_our_errors(fuzzy.load_engine, p)
+
+
+@FUZZ
+@given(text=mutated_lines(PAPER_TUNER_TOML))
+def test_tuner_toml_mutated_lines(folder, text):
+    p = folder / "ml.toml"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(fuzzy.load_engine, p)
+
+
+@FUZZ
+@given(data=mutated(PAPER_TUNER))
+def test_tuner_toml_mutated_structure(data):
+    _only_our_errors(fuzzy.engine_from_dict, data, "fuzz.toml")
+
+
+# ------------------------------------------------------------------ scenario TOML
+@FUZZ
+@given(text=st.text(max_size=300))
+def test_scenario_arbitrary_text(folder, text):
+    p = folder / "s.toml"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(load_scenario, p)
+
+
+@FUZZ
+@given(data=st.binary(max_size=300))
+def test_scenario_arbitrary_bytes(folder, data):
+    p = folder / "sb.toml"
+    p.write_bytes(data)
+    _only_our_errors(load_scenario, p)
+
+
+@FUZZ
+@given(text=mutated_lines(PAPER_SCENARIO_TOML))
+def test_scenario_mutated_lines(folder, text):
+    p = folder / "sl.toml"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(load_scenario, p)
+
+
+@FUZZ
+@given(data=mutated(PAPER_SCENARIO))
+def test_scenario_mutated_structure(data):
+    try:
+        s = scenario_from_dict(data, "fuzz.toml")
+    except SlungloadError:
+        return  # nothing else may come out: no _known() here
+    # what validates must also save and load back equal
+    assert scenario_from_dict(tomllib.loads(scenario_to_toml(s))) == s
+
+
+@FUZZ
+@given(data=mutated(PAPER_SCENARIO))
+def test_scenario_mutated_structure_through_a_file(folder, data):
+    p = folder / "sm.toml"
+    try:
+        text = tomli_w.dumps(data)
+    except (TypeError, ValueError):
+        return  # not representable in TOML (a non-table root)
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(load_scenario, p)
+
+
+# ------------------------------------------------------------------ found by fuzzing
+# Each a crash (an exception that is not a SlungloadError) in src/slungload/fuzzy/,
+# reported to its owner; strict xfail, so a fix turns it into a failure to remove
+# the marker (and the matching KNOWN_BUGS entry).
+def _free_tuner(**changes) -> dict:
+    """A one-input, one-output tuner with free-form rules, with ``changes`` applied."""
+    term = {"name": "A", "mf": "trimf", "params": [-1, 0, 1]}
+    data = {
+        "inputs": [{"name": "e", "universe": [-1, 1], "terms": [dict(term)]}],
+        "outputs": [{"name": "u", "universe": [-1, 1], "terms": [dict(term)]}],
+        "rules": [{"if": {"e": "A"}, "then": {"u": "A"}}],
+    }
+    for path, value in changes.items():
+        node = data
+        keys = [int(k) if k.isdigit() else k for k in path.split("__")]
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    return data
+
+
+TUNER_DICT_CRASHES = [
+    pytest.param(_replace(PAPER_TUNER, ("term_sets",), []), id="term_sets-a-list"),
+    pytest.param(
+        _replace(PAPER_TUNER, ("rule_tables", 0, "output"), {}), id="table-output-a-table"
+    ),
+    pytest.param(_replace(PAPER_TUNER, ("rule_tables", 0, "rows"), []), id="table-rows-a-list"),
+    pytest.param(
+        _replace(PAPER_TUNER, ("term_sets", "seven", "terms", 0, "mf"), []), id="mf-name-a-list"
+    ),
+    pytest.param(_free_tuner(rules__0__if="e"), id="rule-if-a-string"),
+    pytest.param(_free_tuner(rules__0__then=3), id="rule-then-a-number"),
+    pytest.param(_free_tuner(rules__0__if__e=5), id="rule-set-a-number"),
+    pytest.param(_free_tuner(rules__0__weight="abc"), id="rule-weight-a-string"),
+    pytest.param(_free_tuner(rules__0__weight=[]), id="rule-weight-a-list"),
+    pytest.param(_free_tuner(rules__0__connective=[]), id="rule-connective-a-list"),
+]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="engine_from_dict lets TypeError, AttributeError, ValueError out (tuner.py, membership.py)",
+)
+@pytest.mark.parametrize("data", TUNER_DICT_CRASHES)
+def test_found_tuner_dict_crashes(data):
+    with pytest.raises(SlungloadError):
+        fuzzy.engine_from_dict(data, "t.toml")
+
+
+@pytest.mark.xfail(strict=True, reason="load_engine lets UnicodeDecodeError out (fuzzy/tuner.py)")
+def test_found_tuner_file_not_utf8(folder):
+    p = folder / "latin1.toml"
+    p.write_bytes(b"\x80")
+    with pytest.raises(SlungloadError, match=r"latin1\.toml"):
+        fuzzy.load_engine(p)
+
+
+@pytest.mark.xfail(strict=True, reason="read_fis: _int('inf') raises OverflowError (fuzzy/fis.py)")
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ("NumInputs=2", "NumInputs=inf"),
+        ("NumMFs=7", "NumMFs=1e400"),
+        ("1 1, 7 1 5 (1) : 1", "1 inf, 7 1 5 (1) : 1"),
+        ("1 1, 7 1 5 (1) : 1", "1 1, 7 1 5 (1) : inf"),
+    ],
+)
+def test_found_fis_infinite_integers(folder, old, new):
+    p = folder / "inf.fis"
+    p.write_text(PAPER_FIS.replace(old, new, 1), encoding="utf-8")
+    with pytest.raises(SlungloadError, match=r"inf\.fis:\d+"):
+        fuzzy.read_fis(p)
+
+
+@pytest.mark.xfail(
+    strict=True, reason="a universe wider than the largest float is accepted; NaN out"
+)
+def test_found_universe_whose_width_overflows(folder):
+    text = PAPER_FIS.replace("Range=[-5 5]", "Range=[-1.7e308 1.7e308]", 1)
+    p = folder / "wide.fis"
+    p.write_text(text, encoding="utf-8")
+    with pytest.raises(SlungloadError, match=r"wide\.fis"):
+        fuzzy.read_fis(p)
+
+
+@pytest.mark.xfail(
+    strict=True, reason="no upper bound on system.resolution: MemoryError at evaluate"
+)
+def test_found_resolution_without_bound():
+    data = _replace(PAPER_TUNER, ("system", "resolution"), 10**9)
+    with pytest.raises(SlungloadError, match="resolution"):
+        fuzzy.engine_from_dict(data, "t.toml")
+
+
+@pytest.mark.xfail(
+    strict=True, reason="a term set scaled to a huge universe: message lacks the file"
+)
+def test_found_scaled_set_error_names_the_file():
+    data = _replace(PAPER_TUNER, ("inputs", 0, "universe"), [-1e308, 1e308])
+    with pytest.raises(SlungloadError, match=r"^t\.toml: "):
+        fuzzy.engine_from_dict(data, "t.toml")
+
+
+def test_scenario_with_a_non_utf8_tuner_is_our_error(folder):
+    (folder / "bin.toml").write_bytes(b"\x80\x81")
+    s = folder / "uses_bin.toml"
+    s.write_text('controller.kind = "fuzzy-pid"\ncontroller.tuner = "bin.toml"\n')
+    with pytest.raises(SlungloadError, match=r"controller\.tuner.*not a UTF-8"):
+        load_scenario(s)

@@ -384,7 +384,7 @@ TUNER_DICT_CRASHES = [
 
 @pytest.mark.xfail(
     strict=True,
-    reason="engine_from_dict lets TypeError, AttributeError, ValueError out (tuner.py, membership.py)",
+    reason="engine_from_dict lets TypeError, AttributeError, ValueError out of tuner.py",
 )
 @pytest.mark.parametrize("data", TUNER_DICT_CRASHES)
 def test_found_tuner_dict_crashes(data):

@@ -130,11 +130,15 @@ def _iter_dask(
             futures.add(fut)
             return fut
 
-        ac = as_completed()
+        first = []
         for args in tasks:
-            ac.add(submit(args))
+            first.append(submit(args))
             if count >= window:
                 break
+        if not first:
+            return
+        ac = as_completed(first, loop=client.loop)
+        del first
         for fut in ac:
             result = fut.result()  # a lost worker's task is re-run by the scheduler
             futures.discard(fut)

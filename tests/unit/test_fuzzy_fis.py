@@ -161,6 +161,11 @@ BAD = [
     ("Range=[0 30]", "Range=[30 0]", "[Output1]", "min < max"),
     ("[Rules]", "[Rulez]", "[Rulez]", "unknown section"),
     ("Name='food'", "Label='food'", "Label=", "unknown key 'Label'"),
+    ("NumInputs=2", "NumInputs=inf", "NumInputs=inf", "NumInputs must be an integer"),
+    ("NumMFs=2", "NumMFs=1e400", "NumMFs=1e400", "NumMFs must be an integer"),
+    ("3 2, 3 (1) : 2", "3 inf, 3 (1) : 2", "3 inf", "must be an integer"),
+    ("3 2, 3 (1) : 2", "3 2, 3 (1) : inf", "3 2, 3 (1) : inf", "must be an integer"),
+    ("Range=[0 30]", "Range=[-1.7e308 1.7e308]", "[Output1]", "finite width"),
 ]
 
 

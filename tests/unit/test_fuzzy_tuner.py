@@ -1,5 +1,6 @@
 """The seed's gain tuner: its data file, set shapes, rule tables, bounds and symmetries."""
 
+import copy
 import math
 import tomllib
 from importlib import resources
@@ -313,3 +314,64 @@ def test_unreadable_and_invalid_toml(tmp_path):
 def test_data_file_ships_in_the_package():
     path = Path(str(resources.files("slungload").joinpath("data", "paper_tuner.toml")))
     assert path.is_file()
+
+
+def _free(**over):
+    term = {"name": "A", "mf": "trimf", "params": [-1, 0, 1]}
+    rule = {"if": {"e": "A"}, "then": {"u": "A"}, **over}
+    return {
+        "inputs": [{"name": "e", "universe": [-1, 1], "terms": [dict(term)]}],
+        "outputs": [{"name": "u", "universe": [-1, 1], "terms": [dict(term)]}],
+        "rules": [rule],
+    }
+
+
+@pytest.mark.parametrize(
+    ("data", "fragment"),
+    [
+        ({**_free(), "term_sets": []}, "term_sets: must be a table"),
+        ({**_free(), "rules": {}}, "rules: must be an array of tables"),
+        (_free(weight="abc"), r"rules\[0\].weight: must be a number"),
+        (_free(weight=[]), r"rules\[0\].weight: must be a number"),
+        (_free(connective=[]), r"rules\[0\].connective: must be 'and' or 'or'"),
+        (_free(**{"if": "e"}), r"rules\[0\].if: must be a non-empty table"),
+        (_free(then=3), r"rules\[0\].then: must be a non-empty table"),
+        (_free(**{"if": {"e": 5}}), r"rules\[0\].if.e: must be a string"),
+    ],
+)
+def test_wrong_types_in_a_tuner_are_config_errors(data, fragment):
+    with pytest.raises(ConfigError, match=fragment):
+        load_from_dict(data)
+
+
+def load_from_dict(data):
+    from slungload.fuzzy import engine_from_dict
+
+    return engine_from_dict(data, "t.toml")
+
+
+def test_wrong_types_in_the_shipped_layout():
+    ref = tomllib.loads(
+        resources.files("slungload").joinpath("data", "paper_tuner.toml").read_text()
+    )
+    for path, value, fragment in (
+        (("rule_tables", 0, "output"), {}, r"rule_tables\[0\].output: must be a string"),
+        (("rule_tables", 0, "rows"), [], r"rule_tables\[0\].rows: must be a string"),
+        (("term_sets", "seven", "terms", 0, "mf"), [], r"terms\[0\].mf: must be a string"),
+        (("system", "resolution"), 10**9, "resolution must be from 3 to 100001"),
+        (("inputs", 0, "universe"), [-1e308, 1e308], r"^t\.toml: inputs\[0\].universe: .*width"),
+    ):
+        data = copy.deepcopy(ref)
+        node = data
+        for k in path[:-1]:
+            node = node[k]
+        node[path[-1]] = value
+        with pytest.raises(ConfigError, match=fragment):
+            load_from_dict(data)
+
+
+def test_non_utf8_file(tmp_path):
+    p = tmp_path / "latin1.toml"
+    p.write_bytes(b"name = '\xe9'\n")
+    with pytest.raises(ConfigError, match=r"latin1\.toml: not a UTF-8 text file"):
+        paper_tuner(p)

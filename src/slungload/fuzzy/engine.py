@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 __all__ = ["FuzzyEngine"]
 
 _CHUNK = 2048  # points per numpy block: bounds memory at (chunk, resolution) arrays
+MAX_RESOLUTION = 100_001  # output grid points; the packed engine holds ~28 rows of each
 
 
 def _check_choice(field: str, value: str, allowed: Sequence[str]) -> None:
@@ -48,7 +49,8 @@ class FuzzyEngine:
     aggregation : {"max", "sum", "probor"}
     defuzzification : {"centroid", "bisector", "mom", "som", "lom"}
     resolution : int
-        Number of points of each output universe's discretisation (default 1001).
+        Number of points of each output universe's discretisation (default 1001;
+        3 to ``MAX_RESOLUTION`` = 100001).
     activation_threshold : float
         Rules whose firing strength is below this value do not fire (default 0:
         every rule with a positive strength fires). fuzzylite uses 1e-6 (its
@@ -86,6 +88,8 @@ class FuzzyEngine:
     activation_threshold: float = 0.0
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or "\n" in self.name:
+            raise ConfigError(f"the engine name must be a one-line string, got {self.name!r}")
         object.__setattr__(self, "inputs", tuple(self.inputs))
         object.__setattr__(self, "outputs", tuple(self.outputs))
         object.__setattr__(self, "rules", tuple(self.rules))
@@ -97,8 +101,10 @@ class FuzzyEngine:
         _check_choice("centroid_rule", self.centroid_rule, norms.CENTROID_RULES)
         if isinstance(self.resolution, bool) or not isinstance(self.resolution, int | np.integer):
             raise ConfigError(f"resolution must be an integer, got {self.resolution!r}")
-        if self.resolution < 3:
-            raise ConfigError(f"resolution must be at least 3 points, got {self.resolution}")
+        if not 3 <= self.resolution <= MAX_RESOLUTION:
+            raise ConfigError(
+                f"resolution must be from 3 to {MAX_RESOLUTION} points, got {self.resolution}"
+            )
         object.__setattr__(self, "resolution", int(self.resolution))
         thr = self.activation_threshold
         if isinstance(thr, bool) or not isinstance(thr, int | float) or not 0.0 <= thr < 1.0:

@@ -20,6 +20,7 @@ Numbers are written with Python's shortest round-trip representation, so
 
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 
@@ -45,7 +46,7 @@ def _num(token: str) -> float:
 
 def _int(token: str, what: str) -> int:
     v = float(token)
-    if v != int(v):
+    if not math.isfinite(v) or v != int(v):
         raise ValueError(f"{what} must be an integer, got {token!r}")
     return int(v)
 

@@ -326,6 +326,8 @@ def make_mf(kind: str, params: ArrayLike, where: str = "") -> MembershipFunction
 
     """
     prefix = f"{where}: " if where else ""
+    if not isinstance(kind, str):
+        raise ConfigError(f"{prefix}the membership function name must be a string, got {kind!r}")
     cls = MF_CLASSES.get(kind)
     if cls is None:
         raise ConfigError(

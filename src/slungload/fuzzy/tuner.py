@@ -23,6 +23,7 @@ format (it is commented). In short:
 
 from __future__ import annotations
 
+import math
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -60,9 +61,18 @@ def _universe(source: str, field: str, value: Any) -> tuple[float, float]:
         or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
     ):
         raise _err(source, field, f"must be [min, max] (two numbers), got {value!r}")
-    if not value[0] < value[1]:
+    lo, hi = float(value[0]), float(value[1])
+    if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(hi - lo)):
+        raise _err(source, field, f"needs finite min, max and width, got {value!r}")
+    if not lo < hi:
         raise _err(source, field, f"needs min < max, got {value!r}")
-    return float(value[0]), float(value[1])
+    return lo, hi
+
+
+def _name(source: str, field: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise _err(source, field, f"must be a string, got {value!r}")
+    return value
 
 
 def _terms(source: str, field: str, items: Any) -> list[Term]:
@@ -73,6 +83,8 @@ def _terms(source: str, field: str, items: Any) -> list[Term]:
         f = f"{field}[{k}]"
         if not isinstance(item, dict) or set(item) != {"name", "mf", "params"}:
             raise _err(source, f, f"must be {{name, mf, params}}, got {item!r}")
+        _name(source, f"{f}.name", item["name"])
+        _name(source, f"{f}.mf", item["mf"])
         mf = make_mf(item["mf"], item["params"], where=f"{source}: {f} (set {item['name']!r})")
         try:
             out.append(Term(item["name"], mf))
@@ -104,7 +116,12 @@ def _variables(source: str, section: str, data: dict, sets: dict) -> list[Variab
                     f"unknown term set {spec!r}; defined: {', '.join(sets) or 'none'}",
                 )
             src_u, src_terms = sets[spec]
-            terms = [Term(t.name, t.mf.scaled(src_u, universe)) for t in src_terms]
+            try:
+                terms = [Term(t.name, t.mf.scaled(src_u, universe)) for t in src_terms]
+            except (ConfigError, ArithmeticError) as exc:
+                raise _err(
+                    source, f"{f}.terms", f"term set {spec!r} scaled to {universe}: {exc}"
+                ) from None
         else:
             terms = _terms(source, f"{f}.terms", spec)
         try:
@@ -114,9 +131,9 @@ def _variables(source: str, section: str, data: dict, sets: dict) -> list[Variab
     return out
 
 
-def _index(source: str, field: str, var: Variable, word: str) -> int:
+def _index(source: str, field: str, var: Variable, word: Any) -> int:
     neg = False
-    w = word.strip()
+    w = _name(source, field, word).strip()
     if w.startswith("not "):
         neg, w = True, w[4:].strip()
     if w not in var.term_names:
@@ -155,6 +172,10 @@ def engine_from_dict(data: dict[str, Any], source: str = "<dict>") -> FuzzyEngin
         raise _err(
             source, "system", f"unknown keys {sorted(bad)}; allowed: {', '.join(_SYSTEM_KEYS)}"
         )
+    for key, kind in (("term_sets", dict), ("rule_tables", list), ("rules", list)):
+        if key in data and not isinstance(data[key], kind):
+            what = "a table" if kind is dict else "an array of tables"
+            raise _err(source, key, f"must be {what}, got {type(data[key]).__name__}")
     sets: dict[str, tuple[tuple[float, float], list[Term]]] = {}
     for name, spec in data.get("term_sets", {}).items():
         f = f"term_sets.{name}"
@@ -191,6 +212,8 @@ def engine_from_dict(data: dict[str, Any], source: str = "<dict>") -> FuzzyEngin
         f = f"rule_tables[{k}]"
         if not isinstance(tab, dict) or set(tab) != {"output", "rows", "columns", "table"}:
             raise _err(source, f, "must have exactly output, rows, columns, table")
+        for key in ("output", "rows", "columns"):
+            _name(source, f"{f}.{key}", tab[key])
         if tab["output"] not in out_by_name:
             raise _err(
                 source,
@@ -243,14 +266,21 @@ def engine_from_dict(data: dict[str, Any], source: str = "<dict>") -> FuzzyEngin
                 f,
                 "needs if = {input = set}, then = {output = set}; optional weight, connective",
             )
+        for key in ("if", "then"):
+            if not isinstance(item[key], dict) or not item[key]:
+                raise _err(source, f"{f}.{key}", "must be a non-empty table {variable = set}")
+        weight = item.get("weight", 1.0)
+        if isinstance(weight, bool) or not isinstance(weight, int | float):
+            raise _err(source, f"{f}.weight", f"must be a number in [0, 1], got {weight!r}")
+        conn = item.get("connective", "and")
+        if conn not in ("and", "or"):
+            raise _err(source, f"{f}.connective", f"must be 'and' or 'or', got {conn!r}")
         ante = [0] * len(inputs)
         for name, word in item["if"].items():
             if name not in in_by_name:
                 raise _err(source, f"{f}.if", f"unknown input {name!r}")
             i, var = in_by_name[name]
             ante[i] = _index(source, f"{f}.if.{name}", var, word)
-        weight = item.get("weight", 1.0)
-        conn = item.get("connective", "and")
         for name, word in item["then"].items():
             if name not in out_by_name:
                 raise _err(source, f"{f}.then", f"unknown output {name!r}")
@@ -284,6 +314,8 @@ def load_engine(path: str | Path) -> FuzzyEngine:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{p}: not a UTF-8 text file (byte {exc.start})") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -58,9 +58,10 @@ class Variable:
             raise ConfigError(
                 f"variable {self.name!r}: universe must be [min, max], got {self.universe!r}"
             ) from None
-        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(hi - lo) and lo < hi):
             raise ConfigError(
-                f"variable {self.name!r}: universe needs finite min < max, got [{lo}, {hi}]"
+                f"variable {self.name!r}: universe needs finite min < max with a finite width, "
+                f"got [{lo}, {hi}]"
             )
         object.__setattr__(self, "universe", (lo, hi))
         terms = tuple(self.terms)

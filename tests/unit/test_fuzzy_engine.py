@@ -5,6 +5,8 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numba import njit
 
 from slungload.errors import ConfigError
@@ -23,6 +25,7 @@ from slungload.fuzzy import (
     ZShape,
     evaluate_packed,
     evaluate_packed_n,
+    make_mf,
 )
 from slungload.fuzzy.defuzzify import defuzzify, quadrature_weights
 from tests.tolerances import FUZZY_HAND_ATOL, FUZZY_ROUNDOFF_ATOL
@@ -322,3 +325,80 @@ def test_engine_is_immutable_and_validated():
         eng.replace(rules=(Rule((4,), (1,)),))
     with pytest.raises(ConfigError, match="resolution"):
         eng.replace(resolution=2)
+
+
+# ------------------------------------------------------------------ random engines
+_MF_DRAW = {
+    "trimf": lambda r: sorted(r[:3]),
+    "trapmf": lambda r: sorted(r[:4]),
+    "gaussmf": lambda r: [abs(r[0]) / 4 + 0.05, r[1]],
+    "gbellmf": lambda r: [abs(r[0]) / 4 + 0.05, abs(r[1]) + 0.5, r[2]],
+    "sigmf": lambda r: [r[0] * 4, r[1]],
+    "smf": lambda r: [min(r[:2]), max(r[:2]) + 0.1],
+}
+
+
+@st.composite
+def random_engines(draw):
+    def var(name):
+        n = draw(st.integers(1, 4))
+        terms = []
+        for k in range(n):
+            kind = draw(st.sampled_from(sorted(_MF_DRAW)))
+            raw = draw(st.lists(st.floats(-1.5, 1.5), min_size=4, max_size=4))
+            p = _MF_DRAW[kind](raw)
+            if kind in ("trimf", "trapmf") and p[0] == p[-1]:
+                p[-1] += 0.5
+            terms.append(Term(f"T{k}", make_mf(kind, p)))
+        return Variable(name, (-1.0, 1.0), tuple(terms))
+
+    ins = (var("a"), var("b"))
+    outs = (var("u"), var("v"))
+    rules = []
+    for _ in range(draw(st.integers(1, 6))):
+        ante = [draw(st.integers(-len(v.terms), len(v.terms))) for v in ins]
+        cons = [draw(st.integers(-len(v.terms), len(v.terms))) for v in outs]
+        if not any(ante):
+            ante[0] = 1
+        if not any(cons):
+            cons[0] = 1
+        rules.append(
+            Rule(
+                tuple(ante),
+                tuple(cons),
+                draw(st.floats(0, 1)),
+                draw(st.sampled_from(["and", "or"])),
+            )
+        )
+    return FuzzyEngine(
+        "random",
+        ins,
+        outs,
+        tuple(rules),
+        and_method=draw(st.sampled_from(["min", "prod"])),
+        or_method=draw(st.sampled_from(["max", "probor"])),
+        implication=draw(st.sampled_from(["min", "prod"])),
+        aggregation=draw(st.sampled_from(["max", "sum", "probor"])),
+        defuzzification=draw(st.sampled_from(["centroid", "bisector", "mom", "som", "lom"])),
+        resolution=draw(st.integers(3, 301)),
+        centroid_rule=draw(st.sampled_from(["trapezoid", "sum", "midpoint"])),
+    )
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    eng=random_engines(),
+    x=st.lists(st.tuples(st.floats(-2, 2), st.floats(-2, 2)), min_size=1, max_size=8),
+)
+def test_random_engines_stay_in_universe_and_single_equals_batch(eng, x):
+    pts = np.array(x)
+    batch = eng.evaluate([pts[:, 0], pts[:, 1]])
+    packed = eng.compiled()
+    out = np.empty(2)
+    for k, (a, b) in enumerate(pts):
+        evaluate_packed(packed, a, b, out)
+        for o, name in enumerate(eng.output_names):
+            assert out[o] == batch[name][k]
+    for name in eng.output_names:
+        lo, hi = eng.variable(name).universe
+        assert np.all((batch[name] >= lo) & (batch[name] <= hi))

@@ -435,7 +435,9 @@ class SweepPlan:
         src = self.spec.source
         for k, p in enumerate(self.spec.parameter):
             if p.values is not None:
-                candidates = p.values if self.spec.mode == "random" else p.grid_values()
+                candidates = p.values
+            elif self.spec.mode == "grid":
+                candidates = self.grid_values(p)
             else:
                 candidates = [self._draw_range(p, None, p.low), self._draw_range(p, None, p.high)]
             for v in candidates:
@@ -464,6 +466,13 @@ class SweepPlan:
             return float(math.exp(rng.uniform(math.log(p.low), math.log(p.high))))
         return float(rng.uniform(p.low, p.high))
 
+    def grid_values(self, p: Parameter) -> list[Any]:
+        """The grid values of ``p`` (whole numbers for an integer field such as ``seed``)."""
+        values = p.grid_values()
+        if p.values is None and self._is_integer_field(p):
+            return [round(v) for v in values]
+        return values
+
     def values(self, i: int) -> tuple[dict[str, Any], int]:
         """Run ``i``'s parameter values ``{field: value}`` and its scenario seed."""
         if not 0 <= i < self.n_runs:
@@ -473,7 +482,7 @@ class SweepPlan:
         values: dict[str, Any] = {}
         if self.spec.mode == "grid":
             rest = i
-            grids = [p.grid_values() for p in self.spec.parameter]
+            grids = [self.grid_values(p) for p in self.spec.parameter]
             for p, g in zip(reversed(self.spec.parameter), reversed(grids), strict=True):
                 rest, j = divmod(rest, len(g))
                 values[p.field] = g[j]
@@ -775,6 +784,7 @@ def run_sweep(
         traces_dir.mkdir(parents=True)
     writer = _Writer(out, schema, traces_dir, n)
     tasks = ((plan, range(s, min(s + size, n))) for s in range(0, n, size))
+    n_workers = min(n_workers, -(-n // size))  # no idle processes for a small sweep
     start = time.perf_counter()
     state = "failed"
     bar = _progress_bar(n, progress)

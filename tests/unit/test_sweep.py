@@ -205,6 +205,14 @@ def test_seed_as_parameter_draws_whole_numbers():
     assert plan.values(3)[0]["seed"] == plan.values(3)[1] == plan.scenario(3).seed
 
 
+def test_integer_field_on_a_grid_from_low_high_num_takes_whole_numbers(tmp_path):
+    spec = _spec(parameter=[{"field": "seed", "low": 0, "high": 5, "num": 3}])
+    plan = SweepPlan.from_spec(spec)
+    assert [plan.values(i)[1] for i in range(3)] == [0, 2, 5]  # round(2.5) == 2
+    run_sweep(spec, tmp_path / "s.parquet", workers=1, runner=fake_runner)
+    assert [r["seed"] for r in _rows(tmp_path / "s.parquet")] == [0, 2, 5]
+
+
 # --- running: fake runners ------------------------------------------------------------
 
 

@@ -238,3 +238,10 @@ FUZZY_GAIN_BOUND_RTOL = 1e-9
 # <= 25 %); measured minimum 0.471 (swing, kd at its lowest).
 FIXED_POINT_MIN_DAMPING = 0.5
 GAIN_BOX_MIN_DAMPING = 0.4
+
+# The exact (closed-form) centroid against the trapezoid rule at resolutions 1001,
+# 10001, 100001: the grid's error is second order, so each tenfold refinement must
+# shrink the difference about 100x (the constant varies with where the kinks fall in
+# their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
+# of the exact value, which would stall the ratio near 1 at fine resolution.
+EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0

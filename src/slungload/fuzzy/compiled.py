@@ -60,7 +60,9 @@ class PackedEngine(NamedTuple):
     ``o`` is a set (or its complement) sampled on the grid: ``out_mf[o, s]``,
     nonzero only on ``slot_lo[o, s]:slot_hi[o, s]``. ``out_z`` (n_outputs, R) are
     the grids, ``quad`` (R,) the quadrature weights, ``default`` the value when
-    nothing fires, ``threshold`` (1,) the activation threshold.
+    nothing fires, ``threshold`` (1,) the activation threshold. ``meta[8]`` is 1 for
+    the exact centroid, which evaluates the output sets from ``out_code`` and
+    ``out_par`` (n_outputs, n_sets[, 4]) instead of the samples.
     """
 
     meta: np.ndarray
@@ -82,6 +84,8 @@ class PackedEngine(NamedTuple):
     quad: np.ndarray
     default: np.ndarray
     threshold: np.ndarray
+    out_code: np.ndarray
+    out_par: np.ndarray
 
 
 def pack(engine: FuzzyEngine) -> PackedEngine:
@@ -97,6 +101,7 @@ def pack(engine: FuzzyEngine) -> PackedEngine:
             norms.method_code("implication", engine.implication),
             norms.method_code("aggregation", engine.aggregation),
             norms.method_code("defuzzification", engine.defuzzification),
+            int(engine.centroid_rule == "exact"),
         ],
         dtype=np.int64,
     )
@@ -122,6 +127,12 @@ def pack(engine: FuzzyEngine) -> PackedEngine:
             if idx != 0:
                 cons[r, o] = abs(idx) - 1 + (max_terms if idx < 0 else 0)
     n_slots = np.full(n_out, 2 * max_terms, dtype=np.int64)
+    out_code = np.full((n_out, max_terms), -1, dtype=np.int64)
+    out_par = np.zeros((n_out, max_terms, 4))
+    for o, var in enumerate(engine.outputs):
+        for k, t in enumerate(var.terms):
+            out_code[o, k] = t.mf.code
+            out_par[o, k, : len(t.mf.params)] = t.mf.params
     out_mf = np.zeros((n_out, 2 * max_terms, R))
     slot_lo = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
     slot_hi = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
@@ -152,6 +163,8 @@ def pack(engine: FuzzyEngine) -> PackedEngine:
         quad=engine._quadrature.copy(),
         default=np.array([0.5 * (v.universe[0] + v.universe[1]) for v in engine.outputs]),
         threshold=np.array([engine.activation_threshold]),
+        out_code=out_code,
+        out_par=out_par,
     )
 
 
@@ -307,7 +320,146 @@ def _defuzz(method: int, z: np.ndarray, q: np.ndarray, acc: np.ndarray, default:
 
 
 @njit(cache=True)
-def _kernel(p, x, out, mu, w, slotw, acc):
+def _slot_value(p, o, s, wk, imp_c, z) -> float:
+    """IMP(wk, f_s(z)) for output set slot ``s`` (a complement if s >= n_sets)."""
+    nt = p.out_code.shape[1]
+    k = s % nt
+    f = _mf(p.out_code[o, k], p.out_par[o, k], z)
+    if s >= nt:
+        f = 1.0 - f
+    if imp_c == 0:
+        return f if f < wk else wk
+    return wk * f
+
+
+@njit(cache=True)
+def _sort(a, n):
+    for i in range(1, n):
+        v = a[i]
+        j = i - 1
+        while j >= 0 and a[j] > v:
+            a[j + 1] = a[j]
+            j -= 1
+        a[j + 1] = v
+
+
+@njit(cache=True)
+def _add_kinks(p, o, s, level, lo, hi, kinks, n) -> int:
+    """Append set ``s``'s corners and where it crosses ``level`` (clip points) in (lo, hi)."""
+    nt = p.out_code.shape[1]
+    k = s % nt
+    par = p.out_par[o, k]
+    npar = 3 if p.out_code[o, k] == M.CODE_TRIMF else 4
+    t = level if s < nt else 1.0 - level
+    a, b = par[0], par[1]
+    c, d = par[npar - 2], par[npar - 1]
+    for z in (a, b, c, d, a + t * (b - a), d - t * (d - c)):
+        if lo < z < hi:
+            kinks[n] = z
+            n += 1
+    return n
+
+
+@njit(cache=True)
+def _exact_centroid(p, o, w, slotw, kinks, cross, default) -> float:
+    """Centroid of the aggregated set in closed form (triangular/trapezoidal sets).
+
+    Between consecutive kinks (set corners and clip points) every implied set
+    is linear; its end values come from two interior points (linear
+    extrapolation, exact up to round-off). With max aggregation the upper
+    envelope of these lines is split further where two of them cross; on each
+    final piece the aggregated set is linear and its area and moment integrate
+    exactly (trapezoid area, centroid of a trapezoid).
+    """
+    lo, hi = p.out_z[o, 0], p.out_z[o, p.out_z.shape[1] - 1]
+    imp_c, agg_c = p.meta[5], p.meta[6]
+    n_rules = p.weight.size
+    nk = 0
+    kinks[nk] = lo
+    kinks[nk + 1] = hi
+    nk = 2
+    n_lines = 0
+    if agg_c == 0:
+        for s in range(p.n_slots[o]):
+            if slotw[s] > 0.0:
+                nk = _add_kinks(p, o, s, slotw[s], lo, hi, kinks, nk)
+                n_lines += 1
+    else:
+        for r in range(n_rules):
+            s = p.cons[r, o]
+            if s >= 0 and w[r] > 0.0:
+                nk = _add_kinks(p, o, s, w[r], lo, hi, kinks, nk)
+                n_lines += 1
+    _sort(kinks, nk)
+    area = 0.0
+    moment = 0.0
+    for i in range(nk - 1):
+        u, v = kinks[i], kinks[i + 1]
+        h = v - u
+        if not h > 0.0:
+            continue
+        m1, m2 = u + h / 3.0, v - h / 3.0
+        if agg_c == 1:  # sum: the aggregated set is linear on [u, v]
+            f1 = 0.0
+            f2 = 0.0
+            for r in range(n_rules):
+                s = p.cons[r, o]
+                if s >= 0 and w[r] > 0.0:
+                    f1 += _slot_value(p, o, s, w[r], imp_c, m1)
+                    f2 += _slot_value(p, o, s, w[r], imp_c, m2)
+            fu, fv = 2.0 * f1 - f2, 2.0 * f2 - f1
+            area += 0.5 * h * (fu + fv)
+            moment += h * (u * (2.0 * fu + fv) + v * (fu + 2.0 * fv)) / 6.0
+            continue
+        # max: lines (value at u, value at v) of the fired sets, kept in `cross`'s tail
+        nl = 0
+        base = cross.size - 2 * p.n_slots[o]
+        for s in range(p.n_slots[o]):
+            if slotw[s] > 0.0:
+                f1 = _slot_value(p, o, s, slotw[s], imp_c, m1)
+                f2 = _slot_value(p, o, s, slotw[s], imp_c, m2)
+                cross[base + 2 * nl] = 2.0 * f1 - f2
+                cross[base + 2 * nl + 1] = 2.0 * f2 - f1
+                nl += 1
+        # crossing points of pairs of lines inside (u, v)
+        nc = 0
+        cross[nc] = u
+        nc += 1
+        for a in range(nl):
+            for b in range(a + 1, nl):
+                du = cross[base + 2 * a] - cross[base + 2 * b]
+                dv = cross[base + 2 * a + 1] - cross[base + 2 * b + 1]
+                if (du < 0.0 < dv) or (dv < 0.0 < du):
+                    z = u + h * du / (du - dv)
+                    if u < z < v and nc < base:
+                        cross[nc] = z
+                        nc += 1
+        cross[nc] = v
+        nc += 1
+        _sort(cross, nc)
+        prev_z = u
+        prev_f = 0.0
+        for a in range(nl):
+            prev_f = max(prev_f, cross[base + 2 * a])
+        for c in range(1, nc):
+            z = cross[c]
+            t = (z - u) / h
+            f = 0.0
+            for a in range(nl):
+                fa, fb = cross[base + 2 * a], cross[base + 2 * a + 1]
+                f = max(f, fa + (fb - fa) * t)
+            hz = z - prev_z
+            if hz > 0.0:
+                area += 0.5 * hz * (prev_f + f)
+                moment += hz * (prev_z * (2.0 * prev_f + f) + z * (prev_f + 2.0 * f)) / 6.0
+            prev_z, prev_f = z, f
+    if area > 0.0:
+        return min(max(moment / area, lo), hi)
+    return default
+
+
+@njit(cache=True)
+def _kernel(p, x, out, mu, w, slotw, acc, kinks, cross):
     n_in = p.meta[0]
     n_out = p.meta[1]
     and_c, or_c, imp_c, agg_c, dfz = p.meta[3], p.meta[4], p.meta[5], p.meta[6], p.meta[7]
@@ -366,7 +518,9 @@ def _kernel(p, x, out, mu, w, slotw, acc):
                     continue
                 fired = True
                 _agg_rule(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s], imp_c, agg_c)
-        if fired:
+        if fired and p.meta[8] == 1:
+            out[o] = _exact_centroid(p, o, w, slotw, kinks, cross, p.default[o])
+        elif fired:
             out[o] = _defuzz(dfz, p.out_z[o], p.quad, acc, p.default[o])
         else:
             out[o] = p.default[o]
@@ -378,14 +532,19 @@ def _scratch(p):
     w = np.empty(p.weight.size)
     slotw = np.empty(p.out_mf.shape[1])
     acc = np.empty(p.meta[2])
-    return mu, w, slotw, acc
+    n = 1 if p.meta[8] == 0 else 2 + 10 * max(p.out_mf.shape[1], p.weight.size)
+    kinks = np.empty(n)
+    # crossing points (up to S*(S-1)/2 + 2) then 2*S line values, S = number of slots
+    n_s = p.out_mf.shape[1]
+    cross = np.empty(1 if p.meta[8] == 0 else n_s * n_s + 2 + 2 * n_s)
+    return mu, w, slotw, acc, kinks, cross
 
 
 @njit(cache=True)
 def evaluate_packed_n(p, x, out):
     """Evaluate packed engine ``p`` at inputs ``x`` (n_inputs,), writing ``out`` (n_outputs,)."""
-    mu, w, slotw, acc = _scratch(p)
-    _kernel(p, x, out, mu, w, slotw, acc)
+    mu, w, slotw, acc, kinks, cross = _scratch(p)
+    _kernel(p, x, out, mu, w, slotw, acc, kinks, cross)
 
 
 @njit(cache=True)
@@ -407,13 +566,13 @@ def evaluate_packed(p, e, ec, out):
     x = np.empty(2)
     x[0] = e
     x[1] = ec
-    mu, w, slotw, acc = _scratch(p)
-    _kernel(p, x, out, mu, w, slotw, acc)
+    mu, w, slotw, acc, kinks, cross = _scratch(p)
+    _kernel(p, x, out, mu, w, slotw, acc, kinks, cross)
 
 
 @njit(cache=True)
 def evaluate_batch(p, xs, ys):
     """Evaluate at every row of ``xs`` (N, n_inputs), writing rows of ``ys`` (N, n_outputs)."""
-    mu, w, slotw, acc = _scratch(p)
+    mu, w, slotw, acc, kinks, cross = _scratch(p)
     for k in range(xs.shape[0]):
-        _kernel(p, xs[k], ys[k], mu, w, slotw, acc)
+        _kernel(p, xs[k], ys[k], mu, w, slotw, acc, kinks, cross)

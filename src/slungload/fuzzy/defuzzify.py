@@ -34,7 +34,7 @@ F = NDArray[np.float64]
 def quadrature_weights(resolution: int, rule: str) -> F:
     """Weights ``q`` of the centroid sums: ``"trapezoid"`` halves the two ends, else ones."""
     q = np.ones(resolution)
-    if rule == "trapezoid":
+    if rule in ("trapezoid", "exact"):
         q[0] = q[-1] = 0.5
     return q
 

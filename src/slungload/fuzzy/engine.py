@@ -55,12 +55,15 @@ class FuzzyEngine:
         Rules whose firing strength is below this value do not fire (default 0:
         every rule with a positive strength fires). fuzzylite uses 1e-6 (its
         ``macheps``); set it to reproduce fuzzylite exactly.
-    centroid_rule : {"trapezoid", "sum", "midpoint"}
+    centroid_rule : {"trapezoid", "sum", "midpoint", "exact"}
         How the centroid integrals are discretised: ``"trapezoid"`` (default;
         ``resolution`` points including both ends, ends weighted 1/2),
-        ``"sum"`` (same points, plain sum: MATLAB and simpful) or
-        ``"midpoint"`` (``resolution`` cell centres: fuzzylite). The other
-        defuzzifiers use the same grid.
+        ``"sum"`` (same points, plain sum: MATLAB and simpful),
+        ``"midpoint"`` (``resolution`` cell centres: fuzzylite) or ``"exact"``
+        (the integrals of the piecewise-linear aggregated set in closed form;
+        needs triangular/trapezoidal output sets, max or sum aggregation and
+        centroid defuzzification, and runs in the compiled backend only). The
+        other defuzzifiers use the grid of ``"trapezoid"``.
 
     Notes
     -----
@@ -118,6 +121,16 @@ class FuzzyEngine:
             raise ConfigError(f"duplicate variable names {sorted(dup)}")
         if not self.rules:
             raise ConfigError("a fuzzy engine needs at least one rule")
+        if self.centroid_rule == "exact":
+            kinds = {t.mf.matlab_name for v in self.outputs for t in v.terms}
+            if not kinds <= {"trimf", "trapmf"} or self.aggregation == "probor":
+                raise ConfigError(
+                    "centroid_rule 'exact' needs triangular or trapezoidal output sets and max "
+                    f"or sum aggregation; got sets {sorted(kinds)}, aggregation "
+                    f"{self.aggregation!r}"
+                )
+            if self.defuzzification != "centroid":
+                raise ConfigError("centroid_rule 'exact' applies to centroid defuzzification")
         for k, rule in enumerate(self.rules, start=1):
             self._check_rule(k, rule)
 
@@ -259,6 +272,8 @@ class FuzzyEngine:
             y = np.empty((x.shape[0], len(self.outputs)))
             evaluate_batch(self.compiled(), x, y)
         elif backend == "numpy":
+            if self.centroid_rule == "exact":
+                raise ValueError("centroid_rule 'exact' runs in the compiled backend only")
             y = np.empty((x.shape[0], len(self.outputs)))
             for start in range(0, x.shape[0], _CHUNK):
                 y[start : start + _CHUNK] = self._evaluate_numpy(x[start : start + _CHUNK])

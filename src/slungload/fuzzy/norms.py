@@ -32,7 +32,7 @@ OR_METHODS: dict[str, Op] = {"max": np.maximum, "probor": _probor}
 IMPLICATION: dict[str, Op] = {"min": np.minimum, "prod": np.multiply}
 AGGREGATION: dict[str, Op] = {"max": np.maximum, "sum": np.add, "probor": _probor}
 DEFUZZIFIERS: tuple[str, ...] = ("centroid", "bisector", "mom", "som", "lom")
-CENTROID_RULES: tuple[str, ...] = ("trapezoid", "sum", "midpoint")
+CENTROID_RULES: tuple[str, ...] = ("trapezoid", "sum", "midpoint", "exact")
 
 # Integer codes of the compiled evaluator.
 _CODES = {

@@ -129,6 +129,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="constant wind force on the UAV along +x, N (default: 0,1,2)")  # fmt: skip
     r.add_argument("--gusts", type=_float_list, default=None,
                    help="gust force std on the UAV per axis, N (default: 0)")  # fmt: skip
+    r.add_argument("--margin", type=float, default=0.0,
+                   help="relative margin a win needs (default: 0, strictly lower)")  # fmt: skip
     r.add_argument("--controller-knows-load", action="store_true",
                    help="let the controller's nominal model take each load mass")  # fmt: skip
     _add_common(r, "results/robustness")
@@ -194,6 +196,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         workers=args.workers,
         duration=args.duration,
         controller_knows_load=args.controller_knows_load,
+        margin=args.margin,
         progress=_say,
     )
     write_robustness(study, args.out, overwrite=args.overwrite)
@@ -219,6 +222,13 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="repeat the comparison over a grid of fuzzy-tuner settings and report, per "
         "metric, the share where fuzzy PID beats PID (with a heat map)",
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=0.0,
+        help="with --sensitivity: a win needs a figure lower by more than this fraction "
+        "(default: 0, strictly lower)",
     )
     _add_common(parser, None)
 
@@ -295,7 +305,12 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
     n = len(grid.points())
     _say(f"sensitivity: {n} fuzzy PID settings against {len(grid.base_gain)} PID runs ...")
     study = run_sensitivity(
-        scenario, grid, workers=args.workers, duration=args.duration, progress=_say
+        scenario,
+        grid,
+        workers=args.workers,
+        duration=args.duration,
+        margin=args.margin,
+        progress=_say,
     )
     write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")

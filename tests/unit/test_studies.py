@@ -443,3 +443,25 @@ def test_compare_extras_only_act_when_asked(tmp_path):
         cli_studies.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path)]))
     with pytest.raises(SystemExit):
         p.parse_args(["--tuned", "x", "--sensitivity"])
+
+
+def test_margin_turns_small_differences_into_ties():
+    assert common.outcome(1.0, 0.995) == "fuzzy"
+    assert common.outcome(1.0, 0.995, margin=0.01) == "tie"
+    assert common.outcome(1.0, 0.98, margin=0.01) == "fuzzy"
+    assert common.outcome(0.98, 1.0, margin=0.01) == "pid"
+    assert common.outcome(math.inf, 5.0, margin=0.5) == "fuzzy"
+    assert common.outcome(math.inf, math.inf) == "tie"
+    with pytest.raises(ConfigError, match="margin"):
+        common.check_margin(1.5)
+
+
+def test_sensitivity_with_a_margin_has_fewer_decided_pairs(paper):
+    grid = sensitivity.SensitivityGrid(output_scale=(0.5, 2.0), quantisation=(1.0,),
+                                       base_gain=(1.0,), error_sign=(1.0,))  # fmt: skip
+    strict = sensitivity.run_sensitivity(paper, grid, runner=fake_runner, workers=1)
+    loose = sensitivity.run_sensitivity(paper, grid, runner=fake_runner, workers=1, margin=0.5)
+    assert loose.margin == 0.5
+    for m, s in strict.shares.items():
+        assert loose.shares[m]["ties"] >= s["ties"]
+        assert loose.shares[m]["fuzzy_wins"] <= s["fuzzy_wins"]

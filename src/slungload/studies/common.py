@@ -208,11 +208,19 @@ def figure_value(row: Mapping[str, Any], metric: str) -> float:
     return math.inf if math.isnan(v) else v
 
 
-def outcome(pid: float, fuzzy: float) -> str:
-    """``"fuzzy"`` if fuzzy PID's figure is strictly lower, ``"pid"`` if higher, else ``"tie"``."""
-    if fuzzy < pid:
+def outcome(pid: float, fuzzy: float, margin: float = 0.0) -> str:
+    """Which controller's figure is lower: ``"fuzzy"``, ``"pid"`` or ``"tie"``.
+
+    A controller wins when its figure is below the other's by more than ``margin``
+    times the larger of the two magnitudes (``margin = 0``: strictly lower wins);
+    equal figures, and two infinite ones, tie. A finite figure beats an infinite one.
+    """
+    if math.isinf(pid) or math.isinf(fuzzy):
+        return "tie" if pid == fuzzy else ("fuzzy" if fuzzy < pid else "pid")
+    gap = margin * max(abs(pid), abs(fuzzy))
+    if fuzzy < pid - gap:
         return "fuzzy"
-    if pid < fuzzy:
+    if pid < fuzzy - gap:
         return "pid"
     return "tie"
 
@@ -222,14 +230,22 @@ def pairwise(
     fuzzy_row: Mapping[str, Any],
     metrics: Sequence[str],
     key: Mapping[str, Any] | None = None,
+    margin: float = 0.0,
 ) -> list[dict[str, Any]]:
-    """One row per metric: ``{**key, metric, pid, fuzzy_pid, winner}``."""
+    """One row per metric: ``{**key, metric, pid, fuzzy_pid, winner}`` (see :func:`outcome`)."""
     out = []
     for metric in metrics:
         p, f = figure_value(pid_row, metric), figure_value(fuzzy_row, metric)
         out.append({**(key or {}), "metric": metric, "pid": p, "fuzzy_pid": f,
-                    "winner": outcome(p, f)})  # fmt: skip
+                    "winner": outcome(p, f, margin)})  # fmt: skip
     return out
+
+
+def check_margin(margin: float) -> float:
+    """``margin`` validated: a fraction in [0, 1)."""
+    if not (isinstance(margin, int | float) and 0.0 <= margin < 1.0):
+        raise ConfigError(f"margin must be a fraction in [0, 1), got {margin!r}")
+    return float(margin)
 
 
 def win_shares(pairs: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, float]]:

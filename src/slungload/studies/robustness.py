@@ -34,6 +34,7 @@ from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     Progress,
     Runner,
+    check_margin,
     compared_metrics,
     pairwise,
     revalidated,
@@ -129,6 +130,7 @@ class RobustnessStudy:
     rows: list[dict[str, Any]]
     pairs: list[dict[str, Any]]
     shares: dict[str, dict[str, float]]
+    margin: float = 0.0
 
     def table(self) -> str:
         """Per metric, the share of conditions fuzzy PID wins (Markdown)."""
@@ -143,6 +145,7 @@ def run_robustness(
     workers: int | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
+    margin: float = 0.0,
     controller_knows_load: bool = False,
     controllers: Sequence[str] = ("pid", "fuzzy-pid"),
     progress: Progress | None = None,
@@ -161,6 +164,9 @@ def run_robustness(
         Override of the simulated time, s.
     swing_weight : float
         ``w`` of the reported cost, m/rad.
+    margin : float
+        A win needs a figure lower by more than this fraction (default 0: strictly
+        lower); see :func:`slungload.studies.common.outcome`.
     controller_knows_load : bool
         False (default): the controller's nominal load mass stays the scenario's.
 
@@ -171,6 +177,7 @@ def run_robustness(
         condition and :func:`~slungload.studies.common.summarise`'s figures.
     """
     grid = grid or RobustnessGrid()
+    margin = check_margin(margin)
     conditions = grid.conditions()
     keys, scenarios = [], []
     for cond in conditions:
@@ -187,8 +194,8 @@ def run_robustness(
         by = {(r["controller"], *(r[k] for k in CONDITION_KEYS)): r for r in rows}
         for cond in conditions:
             c = tuple(cond[k] for k in CONDITION_KEYS)
-            pairs += pairwise(by[("pid", *c)], by[("fuzzy-pid", *c)], metrics, cond)
-    return RobustnessStudy(grid, rows, pairs, win_shares(pairs))
+            pairs += pairwise(by[("pid", *c)], by[("fuzzy-pid", *c)], metrics, cond, margin)
+    return RobustnessStudy(grid, rows, pairs, win_shares(pairs), margin)
 
 
 _MD_COLUMNS = (
@@ -215,7 +222,8 @@ def write_robustness(study: RobustnessStudy, folder: str | Path, overwrite: bool
             "",
             f"Load masses {list(study.grid.masses)} kg, cables {list(study.grid.cables)} m, "
             f"constant wind on the UAV along +x {list(study.grid.winds)} N, "
-            f"gusts on the UAV (std per axis) {list(study.grid.gusts)} N.",
+            f"gusts on the UAV (std per axis) {list(study.grid.gusts)} N. A win needs a "
+            f"figure lower by more than {study.margin:.0%}.",
             "",
             "## Share of conditions where fuzzy PID beats PID",
             "",

@@ -43,6 +43,7 @@ from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     Progress,
     Runner,
+    check_margin,
     compared_metrics,
     pairwise,
     rows_csv,
@@ -219,6 +220,8 @@ class SensitivityStudy:
         ``winner`` (``"fuzzy"``, ``"pid"`` or ``"tie"``).
     shares : dict
         Per metric ``{"n", "fuzzy_wins", "pid_wins", "ties", "share"}``.
+    margin : float
+        The relative margin a win needed.
     """
 
     grid: SensitivityGrid
@@ -226,6 +229,7 @@ class SensitivityStudy:
     fuzzy_rows: list[dict[str, Any]]
     pairs: list[dict[str, Any]]
     shares: dict[str, dict[str, float]]
+    margin: float = 0.0
 
     @property
     def metrics(self) -> list[str]:
@@ -255,6 +259,7 @@ def run_sensitivity(
     workers: int | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
+    margin: float = 0.0,
     progress: Progress | None = None,
 ) -> SensitivityStudy:
     """Compare PID and fuzzy PID at every point of ``grid`` (default 54 points, 57 runs).
@@ -270,6 +275,9 @@ def run_sensitivity(
         Override of the simulated time, s.
     swing_weight : float
         ``w`` of the compared cost, m/rad.
+    margin : float
+        A win needs a figure lower by more than this fraction (default 0: strictly
+        lower); see :func:`slungload.studies.common.outcome`.
 
     Returns
     -------
@@ -278,6 +286,7 @@ def run_sensitivity(
     from slungload.studies.common import revalidated
 
     grid = grid or SensitivityGrid()
+    margin = check_margin(margin)
     if duration is not None:
         scenario = revalidated(scenario, {"duration": duration}, "sensitivity --duration")
     points = grid.points()
@@ -301,8 +310,8 @@ def run_sensitivity(
     pid_by_gain = {r["base_gain"]: r for r in pid_rows}
     pairs: list[dict[str, Any]] = []
     for p, row in zip(points, fuzzy_rows, strict=True):
-        pairs += pairwise(pid_by_gain[p["base_gain"]], row, metrics, p)
-    return SensitivityStudy(grid, pid_rows, fuzzy_rows, pairs, win_shares(pairs))
+        pairs += pairwise(pid_by_gain[p["base_gain"]], row, metrics, p, margin)
+    return SensitivityStudy(grid, pid_rows, fuzzy_rows, pairs, win_shares(pairs), margin)
 
 
 def write_sensitivity(
@@ -335,7 +344,8 @@ def write_sensitivity(
             f"Output-scale multipliers {list(g.output_scale)}, quantisation multipliers "
             f"{list(g.quantisation)}, base-gain multipliers {list(g.base_gain)}, error signs "
             f"{list(g.error_sign)} on channels {', '.join(g.channels)}: "
-            f"{len(study.fuzzy_rows)} fuzzy PID runs against {len(study.pid_rows)} PID runs.",
+            f"{len(study.fuzzy_rows)} fuzzy PID runs against {len(study.pid_rows)} PID runs. "
+            f"A win needs a figure lower by more than {study.margin:.0%}.",
             "",
             study.table(),
             "",

@@ -91,6 +91,12 @@ def check_output_folder(folder: str | Path, overwrite: bool = False) -> None:
         raise OutputError(f"{folder}: cannot create output folder: {parent} is not a folder")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputError(f"{folder}: cannot create output folder: {parent} is not writable")
+    try:  # the only sure test (read-only file systems, root, ACLs): make a folder there
+        os.rmdir(tempfile.mkdtemp(prefix=".slungload-check.", dir=parent))
+    except OSError as exc:
+        raise OutputError(
+            f"{folder}: cannot create output folder in {parent}: {_why(exc)}"
+        ) from None
 
 
 @contextlib.contextmanager

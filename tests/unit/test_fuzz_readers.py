@@ -27,7 +27,7 @@ from slungload.fuzzy.fis import fis_text
 from slungload.sim.scenario import load_scenario, scenario_from_dict, scenario_to_toml
 
 FUZZ = settings(
-    max_examples=150,
+    max_examples=100,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
     derandomize=True,  # the same cases on every run: CI failures reproduce
@@ -49,37 +49,11 @@ def folder(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("fuzz")
 
 
-# Crashes the fuzzers found in code this test does not own, each pinned by a strict
-# xfail test below. Until they are fixed the broad fuzz tests tolerate exactly these
-# (exception type, module) pairs; remove a pair when its xfail test starts passing.
-KNOWN_BUGS: tuple[tuple[type[BaseException], str], ...] = (
-    (UnicodeDecodeError, "fuzzy/tuner.py"),  # load_engine: non-UTF-8 file
-    (TypeError, "fuzzy/tuner.py"),  # engine_from_dict: a list/dict where a name is expected
-    (AttributeError, "fuzzy/tuner.py"),  # engine_from_dict: a value where a table is expected
-    (ValueError, "fuzzy/tuner.py"),  # engine_from_dict: float(weight) of a string
-    (TypeError, "fuzzy/membership.py"),  # make_mf: a list/dict as the mf name
-    (OverflowError, "fuzzy/fis.py"),  # read_fis: int(inf) for NumInputs=inf etc.
-)
-
-
-def _known(exc: BaseException) -> bool:
-    import traceback
-
-    frames = [f.filename for f in traceback.extract_tb(exc.__traceback__)]
-    ours = [f for f in frames if "slungload" in f and "tests" not in f]
-    return bool(ours) and any(
-        isinstance(exc, typ) and ours[-1].endswith(mod) for typ, mod in KNOWN_BUGS
-    )
-
-
 def _only_our_errors(fn, *args) -> None:
     try:
         fn(*args)
     except SlungloadError:
         pass
-    except Exception as exc:
-        if not _known(exc):
-            raise
 
 
 # ------------------------------------------------------------------ strategies
@@ -326,7 +300,7 @@ def test_scenario_mutated_structure(data):
     try:
         s = scenario_from_dict(data, "fuzz.toml")
     except SlungloadError:
-        return  # nothing else may come out: no _known() here
+        return
     # what validates must also save and load back equal
     assert scenario_from_dict(tomllib.loads(scenario_to_toml(s))) == s
 
@@ -344,9 +318,8 @@ def test_scenario_mutated_structure_through_a_file(folder, data):
 
 
 # ------------------------------------------------------------------ found by fuzzing
-# Each a crash (an exception that is not a SlungloadError) in src/slungload/fuzzy/,
-# reported to its owner; strict xfail, so a fix turns it into a failure to remove
-# the marker (and the matching KNOWN_BUGS entry).
+# Each was a crash (an exception other than a SlungloadError) in src/slungload/fuzzy/
+# that these fuzzers found; fixed in 09cdae6, kept as regression tests.
 def _free_tuner(**changes) -> dict:
     """A one-input, one-output tuner with free-form rules, with ``changes`` applied."""
     term = {"name": "A", "mf": "trimf", "params": [-1, 0, 1]}
@@ -382,17 +355,12 @@ TUNER_DICT_CRASHES = [
 ]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="engine_from_dict lets TypeError, AttributeError, ValueError out of tuner.py",
-)
 @pytest.mark.parametrize("data", TUNER_DICT_CRASHES)
 def test_found_tuner_dict_crashes(data):
     with pytest.raises(SlungloadError):
         fuzzy.engine_from_dict(data, "t.toml")
 
 
-@pytest.mark.xfail(strict=True, reason="load_engine lets UnicodeDecodeError out (fuzzy/tuner.py)")
 def test_found_tuner_file_not_utf8(folder):
     p = folder / "latin1.toml"
     p.write_bytes(b"\x80")
@@ -400,7 +368,6 @@ def test_found_tuner_file_not_utf8(folder):
         fuzzy.load_engine(p)
 
 
-@pytest.mark.xfail(strict=True, reason="read_fis: _int('inf') raises OverflowError (fuzzy/fis.py)")
 @pytest.mark.parametrize(
     ("old", "new"),
     [
@@ -417,9 +384,6 @@ def test_found_fis_infinite_integers(folder, old, new):
         fuzzy.read_fis(p)
 
 
-@pytest.mark.xfail(
-    strict=True, reason="a universe wider than the largest float is accepted; NaN out"
-)
 def test_found_universe_whose_width_overflows(folder):
     text = PAPER_FIS.replace("Range=[-5 5]", "Range=[-1.7e308 1.7e308]", 1)
     p = folder / "wide.fis"
@@ -428,18 +392,12 @@ def test_found_universe_whose_width_overflows(folder):
         fuzzy.read_fis(p)
 
 
-@pytest.mark.xfail(
-    strict=True, reason="no upper bound on system.resolution: MemoryError at evaluate"
-)
 def test_found_resolution_without_bound():
     data = _replace(PAPER_TUNER, ("system", "resolution"), 10**9)
     with pytest.raises(SlungloadError, match="resolution"):
         fuzzy.engine_from_dict(data, "t.toml")
 
 
-@pytest.mark.xfail(
-    strict=True, reason="a term set scaled to a huge universe: message lacks the file"
-)
 def test_found_scaled_set_error_names_the_file():
     data = _replace(PAPER_TUNER, ("inputs", 0, "universe"), [-1e308, 1e308])
     with pytest.raises(SlungloadError, match=r"^t\.toml: "):

@@ -47,6 +47,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--chunk-size", type=_positive_int, default=None, help="runs per task (default: automatic)"
     )
     p.add_argument("--overwrite", action="store_true", help="replace an existing output file")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the runs of an existing (interrupted) output file and run only the rest",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
         "--dry-run", action="store_true", help="check the spec, print the run count and stop"
@@ -80,15 +85,19 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             overwrite=args.overwrite,
             progress=not args.quiet,
             chunk_size=args.chunk_size,
+            resume=args.resume,
         )
     except SweepInterrupted as exc:
         s = exc.summary
         _say(f"slungload sweep: interrupted; {s.written} of {s.runs} runs kept in {s.out}")
         return 130
     ok = summary.written - summary.failed
+    if summary.kept:
+        print(f"kept {summary.kept} runs from the earlier file")
+    ran = summary.written - summary.kept
     print(
-        f"{summary.written} runs in {summary.wall_time:.1f} s ({summary.runs_per_second:.2f} "
-        f"runs/s): {ok} completed, {summary.failed} failed or stopped early"
+        f"{ran} runs in {summary.wall_time:.1f} s ({summary.runs_per_second:.2f} runs/s); "
+        f"in the file: {ok} completed, {summary.failed} failed or stopped early"
     )
     if summary.traces_dir is not None:
         print(f"traces written to {summary.traces_dir}/")

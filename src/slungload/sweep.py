@@ -615,6 +615,31 @@ class _Writer:
         self.tmp = Path(tmp)
         self._pq = pq.ParquetWriter(self.tmp, schema)
 
+    def copy_from(self, path: Path) -> int:
+        """Copy the rows of an earlier (interrupted) file of the same sweep; count them."""
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+
+        try:
+            old = pq.ParquetFile(path)
+        except (OSError, ValueError, pa.ArrowException) as exc:
+            raise ConfigError(f"{path}: cannot resume from it: {exc}") from None
+        if not old.schema_arrow.remove_metadata().equals(self.schema.remove_metadata()):
+            raise ConfigError(f"{path}: its columns are not this sweep's; cannot resume")
+        copied = 0
+        for batch in old.iter_batches(batch_size=ROW_GROUP_ROWS):
+            runs = batch.column("run").to_numpy()
+            keep = ~self.done[runs]
+            self.done[runs] = True
+            batch = batch.filter(pa.array(keep))
+            if batch.num_rows:
+                status = batch.column("status").to_pylist()
+                self.failed += sum(s != "completed" for s in status)
+                self._pq.write_table(pa.Table.from_batches([batch], schema=self.schema))
+                copied += batch.num_rows
+        self.written += copied
+        return copied
+
     def add(self, output: RunOutput) -> int:
         """Buffer the chunk's new rows (a re-run chunk's duplicates are dropped); count them."""
         from slungload._io import write_bytes_atomic
@@ -651,6 +676,13 @@ class _Writer:
             self._pq.write_table(pa.Table.from_pylist(rows, schema=self.schema))
             self._buffer = []
 
+    def discard(self) -> None:
+        """Close and remove the temporary file (nothing is renamed into place)."""
+        with contextlib.suppress(Exception):
+            self._pq.close()
+        with contextlib.suppress(OSError):
+            self.tmp.unlink()
+
     def close(self, state: str) -> None:
         """Flush, record ``state`` (complete, interrupted, failed) and rename into place."""
         try:
@@ -677,11 +709,14 @@ class SweepSummary:
     wall_time: float
     state: str
     traces_dir: Path | None = None
+    kept: int = 0
+    """Rows copied from the earlier file when resuming (included in ``written``)."""
 
     @property
     def runs_per_second(self) -> float:
-        """Finished runs per second of wall time."""
-        return self.written / self.wall_time if self.wall_time > 0 else math.nan
+        """Runs finished by this call per second of wall time."""
+        done = self.written - self.kept
+        return done / self.wall_time if self.wall_time > 0 else math.nan
 
 
 class SweepInterrupted(KeyboardInterrupt):
@@ -701,11 +736,18 @@ def default_chunk_size(n_runs: int, workers: int, record_traces: bool) -> int:
     return max(1, min(32, -(-n_runs // (8 * workers))))
 
 
-def _check_out(out: Path, overwrite: bool, traces_dir: Path | None) -> None:
+def _check_out(out: Path, overwrite: bool, traces_dir: Path | None, resume: bool) -> None:
     if out.exists() and out.is_dir():
         raise ConfigError(f"{out}: output path is a folder; give a .parquet file name")
+    if resume:
+        if overwrite:
+            raise ConfigError("give either resume (keep the finished runs) or overwrite, not both")
+        return
     if out.exists() and not overwrite:
-        raise ConfigError(f"{out}: output file exists; pass --overwrite to replace it")
+        raise ConfigError(
+            f"{out}: output file exists; pass --overwrite to replace it "
+            "(or --resume to run only the runs it lacks)"
+        )
     if traces_dir is not None and traces_dir.exists() and not overwrite:
         raise ConfigError(f"{traces_dir}: traces folder exists; pass --overwrite to replace it")
     try:
@@ -725,6 +767,7 @@ def run_sweep(
     chunk_size: int | None = None,
     runner: Runner | None = None,
     callback: Callable[[int, int], None] | None = None,
+    resume: bool = False,
 ) -> SweepSummary:
     """Run every run of a sweep and stream one row per run into a Parquet file.
 
@@ -750,6 +793,9 @@ def run_sweep(
         and picklable for worker processes.
     callback : callable, optional
         ``callback(done, total)`` after each chunk is written (runs written so far).
+    resume : bool
+        If ``out`` exists (e.g. from an interrupted sweep of the same spec), keep its
+        rows and run only the runs it lacks; the new file holds both.
 
     Returns
     -------
@@ -769,7 +815,10 @@ def run_sweep(
     plan = SweepPlan.from_spec(spec, runner)
     out = Path(out)
     traces_dir = out.with_name(out.stem + ".traces") if spec.record_traces else None
-    _check_out(out, overwrite, traces_dir)
+    _check_out(out, overwrite, traces_dir, resume)
+    resume_from = out if resume and out.exists() else None
+    if resume_from is not None:
+        _check_same_sweep(resume_from, plan)
     n = plan.n_runs
     n_workers = 1 if scheduler is not None else cluster.check_workers(workers)
     size = chunk_size or spec.chunk_size
@@ -779,15 +828,21 @@ def run_sweep(
         raise ConfigError(f"chunk_size must be a whole number >= 1, got {size!r}")
     schema = result_schema(plan)
     if traces_dir is not None:
-        if traces_dir.exists():
+        if traces_dir.exists() and resume_from is None:
             shutil.rmtree(traces_dir)
-        traces_dir.mkdir(parents=True)
+        traces_dir.mkdir(parents=True, exist_ok=True)
     writer = _Writer(out, schema, traces_dir, n)
-    tasks = ((plan, range(s, min(s + size, n))) for s in range(0, n, size))
-    n_workers = min(n_workers, -(-n // size))  # no idle processes for a small sweep
     start = time.perf_counter()
     state = "failed"
-    bar = _progress_bar(n, progress)
+    try:
+        kept = writer.copy_from(resume_from) if resume_from is not None else 0
+    except BaseException:
+        writer.discard()
+        raise
+    todo = np.flatnonzero(~writer.done)
+    tasks = ((plan, todo[s : s + size].tolist()) for s in range(0, todo.size, size))
+    n_workers = max(1, min(n_workers, -(-todo.size // size)))  # no idle processes
+    bar = _progress_bar(n, progress, initial=kept)
     results: Iterator[RunOutput] = cluster.iter_unordered(
         run_chunk, tasks, workers=n_workers, scheduler=scheduler
     )
@@ -809,20 +864,44 @@ def run_sweep(
             bar.close()
         writer.close(state)
     summary = SweepSummary(
-        out, n, writer.written, writer.failed, time.perf_counter() - start, state, traces_dir
+        out, n, writer.written, writer.failed, time.perf_counter() - start, state, traces_dir, kept
     )
     if state == "interrupted":
         raise SweepInterrupted(summary)
     return summary
 
 
-def _progress_bar(total: int, enabled: bool) -> Any:
+def _check_same_sweep(path: Path, plan: SweepPlan) -> None:
+    """Refuse to resume from a file written by another spec."""
+    try:
+        meta = sweep_metadata(path)
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{path}: cannot resume from it: {exc}") from None
+    old = meta.get("slungload.sweep.spec")
+    if old is None:
+        raise ConfigError(f"{path}: not a slungload sweep file; cannot resume from it")
+    ignore = ("chunk_size", "name", "description")
+    a = {k: v for k, v in json.loads(old).items() if k not in ignore}
+    b = {k: v for k, v in plan.spec.model_dump(mode="json").items() if k not in ignore}
+    base_now = result_schema(plan).metadata[b"slungload.sweep.base_scenario"].decode()
+    if meta.get("slungload.sweep.base_scenario") != base_now:
+        a["base scenario"], b["base scenario"] = 0, 1
+    if a != b:
+        diff = sorted(k for k in a.keys() | b.keys() if a.get(k) != b.get(k))
+        raise ConfigError(
+            f"{path}: written by a different sweep spec (differs in: {', '.join(diff)}); "
+            "cannot resume from it"
+        )
+
+
+def _progress_bar(total: int, enabled: bool, initial: int = 0) -> Any:
     if not enabled:
         return None
     from tqdm import tqdm
 
     return tqdm(
         total=total,
+        initial=initial,
         unit="run",
         desc="sweep",
         file=sys.stderr,

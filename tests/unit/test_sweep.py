@@ -296,6 +296,35 @@ def test_ctrl_c_keeps_a_valid_file_of_the_finished_runs(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.parquet", "s.parquet"]  # no temp
 
 
+def test_resume_runs_only_the_missing_runs_and_equals_an_uninterrupted_sweep(tmp_path):
+    out = tmp_path / "s.parquet"
+    with pytest.raises(SweepInterrupted):
+        run_sweep(_fake_spec(), out, workers=1, runner=InterruptAfter(7))
+    counting = InterruptAfter(10**6)
+    summary = run_sweep(_fake_spec(), out, workers=1, runner=counting, resume=True)
+    assert (summary.kept, summary.written, summary.state) == (7, 20, "complete")
+    assert counting.calls == 13  # the 7 finished runs were not run again
+    run_sweep(_fake_spec(), tmp_path / "ref.parquet", workers=1, runner=fake_runner)
+    assert_rows_equal(_rows(out), _rows(tmp_path / "ref.parquet"))
+    assert sweep_metadata(out)["slungload.sweep.state"] == "complete"
+
+
+def test_resume_refuses_a_file_of_another_sweep(tmp_path):
+    out = tmp_path / "s.parquet"
+    run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
+    with pytest.raises(ConfigError, match=r"different sweep spec .*samples"):
+        run_sweep(_fake_spec(21), out, workers=1, runner=fake_runner, resume=True)
+    other_base = _spec(
+        mode="random", samples=20, overrides={"duration": 11.0},
+        parameter=[{"field": "plant.m", "low": 0.1, "high": 0.5}],
+    )  # fmt: skip
+    with pytest.raises(ConfigError, match=r"differs in: .*overrides"):
+        run_sweep(other_base, out, workers=1, runner=fake_runner, resume=True)
+    with pytest.raises(ConfigError, match="not both"):
+        run_sweep(_fake_spec(), out, workers=1, resume=True, overwrite=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.parquet"]  # no temp files left
+
+
 def test_ctrl_c_from_the_cli_exits_130_and_says_what_was_kept(tmp_path, monkeypatch, capsys):
     import slungload.sweep as sweep_mod
 

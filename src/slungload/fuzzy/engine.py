@@ -251,8 +251,9 @@ class FuzzyEngine:
         backend : {"compiled", "numpy"}
             ``"compiled"`` (default) runs the numba kernel over the points;
             ``"numpy"`` is an independent pure-numpy implementation, vectorised
-            over the points, used as a cross-check. Both compute the same
-            discretised inference (no lookup table, no interpolation).
+            over the points, used as a cross-check (not for ``centroid_rule="exact"``).
+            Both compute the full inference at every point (no lookup table, no
+            interpolation).
 
         Returns
         -------
@@ -279,7 +280,10 @@ class FuzzyEngine:
                 y[start : start + _CHUNK] = self._evaluate_numpy(x[start : start + _CHUNK])
         else:
             raise ValueError(f"backend must be 'compiled' or 'numpy', got {backend!r}")
-        return {name: y[:, k].reshape(shape) for k, name in enumerate(self.output_names)}
+        return {
+            name: np.ascontiguousarray(y[:, k]).reshape(shape)
+            for k, name in enumerate(self.output_names)
+        }
 
     def firing_strengths(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
         """Return the firing strength of every rule at points ``x`` (N, n_inputs): (N, n_rules)."""

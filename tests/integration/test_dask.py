@@ -9,7 +9,6 @@ with a deadline.
 """
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -48,7 +47,6 @@ def _dask(*args):
         [sys.executable, "-m", "dask", *args],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
-        env={**os.environ, "PYTHONPATH": os.getcwd()},  # the workers import tests' runner too
     )
 
 

@@ -439,7 +439,13 @@ class SweepPlan:
             elif self.spec.mode == "grid":
                 candidates = self.grid_values(p)
             else:
-                candidates = [self._draw_range(p, None, p.low), self._draw_range(p, None, p.high)]
+                assert p.low is not None and p.high is not None
+                if self._is_integer_field(p) and math.ceil(p.low) > math.floor(p.high):
+                    raise ConfigError(
+                        f"{src}: parameter[{k}] {p.field}: an integer field needs a whole "
+                        f"number between low ({p.low}) and high ({p.high})"
+                    )
+                candidates = self._bounds(p)
             for v in candidates:
                 where = f"{src}: parameter[{k}] {p.field} = {v!r}"
                 try:
@@ -455,11 +461,16 @@ class SweepPlan:
         v = _resolved_value(self.base_data, p.field)
         return p.field == "seed" or (isinstance(v, int) and not isinstance(v, bool))
 
-    def _draw_range(self, p: Parameter, rng: np.random.Generator | None, fixed: Any = None) -> Any:
+    def _bounds(self, p: Parameter) -> list[Any]:
+        """The smallest and largest value a random draw of ``p`` can take."""
+        assert p.low is not None and p.high is not None
+        if self._is_integer_field(p):
+            return [math.ceil(p.low), math.floor(p.high)]
+        return [float(p.low), float(p.high)]
+
+    def _draw_range(self, p: Parameter, rng: np.random.Generator) -> Any:
         assert p.low is not None and p.high is not None
         integer = self._is_integer_field(p)
-        if rng is None:  # a bound, for validation
-            return math.floor(fixed) if integer else float(fixed)
         if integer:
             return int(rng.integers(math.ceil(p.low), math.floor(p.high), endpoint=True))
         if p.distribution == "loguniform":

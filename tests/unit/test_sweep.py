@@ -203,6 +203,10 @@ def test_seed_as_parameter_draws_whole_numbers():
     seeds = [plan.values(i)[1] for i in range(20)]
     assert set(seeds) <= {0, 1, 2, 3} and all(isinstance(s, int) for s in seeds)
     assert plan.values(3)[0]["seed"] == plan.values(3)[1] == plan.scenario(3).seed
+    with pytest.raises(ConfigError, match="needs a whole number between"):
+        SweepPlan.from_spec(
+            _spec(mode="random", samples=2, parameter=[{"field": "seed", "low": 0.2, "high": 0.8}])
+        )
 
 
 def test_integer_field_on_a_grid_from_low_high_num_takes_whole_numbers(tmp_path):

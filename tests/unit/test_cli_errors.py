@@ -489,3 +489,115 @@ def test_unreadable_file(tmp_path, capsys):
         _assert_contract(code, err, [str(p), "cannot read scenario file", "Permission denied"])
     finally:
         p.chmod(0o644)
+
+
+# ---------------------------------------------------------------- sweep specs
+SWEEP_CASES = [
+    ("misspelt key", 'modes = "grid"\n', ["field 'modes'", "unknown key"]),
+    (
+        "misspelt parameter key",
+        '[[parameter]]\nfeild = "plant.m"\nvalues = [0.1]\n',
+        ["parameter[0].feild", "unknown key"],
+    ),
+    (
+        "unknown scenario field",
+        '[[parameter]]\nfield = "plant.mass"\nvalues = [0.1]\n',
+        ["plant.mass", "unknown key", "M, m, l"],
+    ),
+    (
+        "value out of its domain",
+        '[[parameter]]\nfield = "plant.m"\nvalues = [-0.1, 0.2]\n',
+        ["plant.m", "greater than 0", "-0.1"],
+    ),
+    (
+        "string for a number",
+        '[[parameter]]\nfield = "plant.m"\nvalues = ["heavy"]\n',
+        ["plant.m", "must be a number"],
+    ),
+    (
+        "unknown trajectory",
+        '[[parameter]]\nfield = "trajectory.kind"\nvalues = ["spiral"]\n',
+        ["trajectory.kind", "spiral", "helix"],
+    ),
+    (
+        "degrees past 90",
+        '[[parameter]]\nfield = "limits.tilt_max_deg"\nvalues = [95]\n',
+        ["limits.tilt_max", "below 90 deg"],
+    ),
+    (
+        "low above high",
+        'mode = "random"\nsamples = 3\n[[parameter]]\nfield = "plant.m"\nlow = 0.5\nhigh = 0.1\n',
+        ["plant.m", "low (0.5) must not exceed high (0.1)"],
+    ),
+    (
+        "nan bound",
+        '[[parameter]]\nfield = "plant.m"\nlow = nan\nhigh = 1.0\nnum = 3\n',
+        ["parameter[0].low", "finite"],
+    ),
+    ("unknown mode", 'mode = "grd"\n', ["field 'mode'", "'grid' or 'random'"]),
+    (
+        "no samples",
+        'mode = "random"\nsamples = 0\n',
+        ["field 'samples'", "greater than or equal to 1"],
+    ),
+    (
+        "missing base",
+        'base = "nope.toml"\n',
+        ["base scenario", "nope.toml", "no such scenario file"],
+    ),
+    ("bad override", "[overrides]\nduration = -1.0\n", ["duration", "greater than 0"]),
+    ("malformed toml", "mode = = 1\n", ["malformed TOML", "line 1"]),
+]
+
+
+@pytest.mark.parametrize(
+    ("text", "words"), [c[1:] for c in SWEEP_CASES], ids=[c[0] for c in SWEEP_CASES]
+)
+def test_bad_sweep_spec_on_the_command_line(tmp_path, capsys, text, words):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(text, encoding="utf-8")
+    out = tmp_path / "out.parquet"
+    code, _, err = _run(["sweep", str(spec), "--out", str(out), "--workers", "1"], capsys)
+    _assert_contract(code, err, [str(spec), *words])
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "words"), [c[1:] for c in SWEEP_CASES], ids=[c[0] for c in SWEEP_CASES]
+)
+def test_bad_sweep_spec_through_the_api(tmp_path, text, words):
+    from slungload.sweep import SweepPlan, load_spec
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(text, encoding="utf-8")
+    with pytest.raises(SlungloadError) as info:
+        SweepPlan.from_spec(load_spec(spec))
+    for w in [str(spec), *words]:
+        assert w in str(info.value), (w, str(info.value))
+
+
+def test_missing_sweep_spec(tmp_path, capsys):
+    code, _, err = _run(["sweep", str(tmp_path / "nope.toml"), "--dry-run"], capsys)
+    _assert_contract(code, err, ["nope.toml", "no such sweep spec file"])
+
+
+@pytest.mark.xfail(strict=True, reason="sweep.py: samples = true is taken as 1 (bool for int)")
+def test_sweep_samples_must_not_be_a_boolean(tmp_path):
+    from slungload.sweep import load_spec
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text('mode = "random"\nsamples = true\n')
+    with pytest.raises(SlungloadError, match="samples"):
+        load_spec(spec)
+
+
+@pytest.mark.xfail(strict=True, reason="sweep.py: a random range with low == high is accepted")
+def test_sweep_range_needs_low_below_high(tmp_path):
+    from slungload.sweep import load_spec
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        'mode = "random"\nsamples = 3\n[[parameter]]\nfield = "plant.m"\nlow = 0.5\nhigh = 0.5\n'
+    )
+    with pytest.raises(SlungloadError, match="low"):
+        load_spec(spec)

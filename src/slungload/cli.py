@@ -67,7 +67,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
             f"overshoot {v['overshoot']:.4f} m"
         )
     if result.slack_intervals:
-        _say(f"warning: the cable went slack in {len(result.slack_intervals)} interval(s)")
+        (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
+        more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""
+        _say(
+            f"warning: the cable went slack (tension <= 0) from t = {a:.3f} s to {b:.3f} s{more}; "
+            'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there)'
+        )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")
     return 0 if result.ok else 1

@@ -65,7 +65,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from slungload import __version__
-from slungload.errors import ConfigError, SlungloadError
+from slungload.errors import ConfigError, OutputError, SlungloadError
 from slungload.sim.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
 
 __all__ = [
@@ -621,7 +621,10 @@ class _Writer:
         self.failed = 0
         self._buffer: list[dict[str, Any]] = []
         self._width = max(6, len(str(n_runs - 1)))
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".tmp", dir=out.parent)
+        except OSError as exc:
+            raise OutputError(f"{out}: cannot write here: {exc.strerror or exc}") from None
         os.close(fd)
         self.tmp = Path(tmp)
         self._pq = pq.ParquetWriter(self.tmp, schema)
@@ -703,6 +706,9 @@ class _Writer:
                 {"slungload.sweep.state": state, "slungload.sweep.rows": str(self.written)}
             )
             self._pq.close()
+            umask = os.umask(0o022)
+            os.umask(umask)
+            os.chmod(self.tmp, 0o666 & ~umask)  # not mkstemp's private 0600
             os.replace(self.tmp, self.out)
 
 
@@ -749,22 +755,24 @@ def default_chunk_size(n_runs: int, workers: int, record_traces: bool) -> int:
 
 def _check_out(out: Path, overwrite: bool, traces_dir: Path | None, resume: bool) -> None:
     if out.exists() and out.is_dir():
-        raise ConfigError(f"{out}: output path is a folder; give a .parquet file name")
+        raise OutputError(f"{out}: output path is a folder; give a .parquet file name")
     if resume:
         if overwrite:
             raise ConfigError("give either resume (keep the finished runs) or overwrite, not both")
         return
     if out.exists() and not overwrite:
-        raise ConfigError(
+        raise OutputError(
             f"{out}: output file exists; pass --overwrite to replace it "
             "(or --resume to run only the runs it lacks)"
         )
     if traces_dir is not None and traces_dir.exists() and not overwrite:
-        raise ConfigError(f"{traces_dir}: traces folder exists; pass --overwrite to replace it")
+        raise OutputError(f"{traces_dir}: traces folder exists; pass --overwrite to replace it")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ConfigError(f"{out}: cannot create its folder: {exc.strerror or exc}") from None
+        raise OutputError(f"{out}: cannot create its folder: {exc.strerror or exc}") from None
+    if not os.access(out.parent, os.W_OK):
+        raise OutputError(f"{out}: its folder is not writable")
 
 
 def run_sweep(
@@ -815,7 +823,9 @@ def run_sweep(
     Raises
     ------
     ConfigError
-        A bad spec, scenario field or output path (before anything runs).
+        A bad spec or scenario field (before anything runs).
+    OutputError
+        ``out`` exists (without ``overwrite`` or ``resume``) or cannot be written.
     SweepInterrupted
         Ctrl-C: the file was closed and holds every finished run.
     """

@@ -15,7 +15,7 @@ import pytest
 
 from slungload import cluster
 from slungload.cli import main
-from slungload.errors import ConfigError, SlungloadError
+from slungload.errors import ConfigError, OutputError, SlungloadError
 from slungload.experiment import flat_metrics, load_timeseries, simulate
 from slungload.sweep import (
     NOT_REPRODUCIBLE,
@@ -349,11 +349,14 @@ def test_ctrl_c_from_the_cli_exits_130_and_says_what_was_kept(tmp_path, monkeypa
 def test_existing_output_is_not_replaced_without_overwrite(tmp_path):
     out = tmp_path / "s.parquet"
     out.write_bytes(b"keep me")
-    with pytest.raises(ConfigError, match="pass --overwrite"):
+    with pytest.raises(OutputError, match="pass --overwrite"):
         run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner)
     assert out.read_bytes() == b"keep me"
     run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner, overwrite=True)
     assert pq.read_table(out).num_rows == 3
+    umask = os.umask(0o022)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's 0600
 
 
 # --- running: real simulations --------------------------------------------------------

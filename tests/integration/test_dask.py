@@ -18,6 +18,7 @@ import pytest
 
 pytest.importorskip("distributed", reason="dask.distributed is not installed (the [test] extra)")
 
+from slungload import cluster
 from slungload.sweep import run_sweep, spec_from_dict
 from tests.unit.test_sweep import _rows, assert_rows_equal
 
@@ -107,6 +108,12 @@ def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(
         dask_rows, local_rows = _rows(tmp_path / "dask.parquet"), _rows(tmp_path / "local.parquet")
         assert [r["run"] for r in dask_rows] == list(range(40))
         assert_rows_equal(dask_rows, local_rows)
+
+        # the tuner's path: a population evaluated in chunks on the cluster, in order
+        items = [-3, 1, -4, 1, -5, 9, -2, 6]
+        assert cluster.map_chunks(abs, items, scheduler=address, chunk_size=3) == list(
+            map(abs, items)
+        )
     finally:
         for p in reversed(procs):
             if p.poll() is None:

@@ -566,11 +566,12 @@ def _describe(err: Mapping[str, Any]) -> tuple[str, str]:
         msg = "must be a table (e.g. [section] or {key = value, ...})"
     elif typ == "missing" and raw and isinstance(raw[-1], int):
         raw, msg = raw[:-1], "too few values (a fixed-length list; see docs/scenario.md)"
+        show_got = False
     elif typ in ("too_long", "too_short"):
         ctx = err.get("ctx", {})
         bound = ctx.get("max_length") if typ == "too_long" else ctx.get("min_length")
         word = "at most" if typ == "too_long" else "at least"
-        msg = f"must have {word} {bound} values, got {ctx.get('actual_length')}"
+        msg = f"must have {word} {bound} value(s), got {ctx.get('actual_length')}"
         show_got = False
     elif typ in ("value_error", "assertion_error"):
         msg = msg.removeprefix("Value error, ").removeprefix("Assertion failed, ")
@@ -583,7 +584,11 @@ def _describe(err: Mapping[str, Any]) -> tuple[str, str]:
     if len(raw) >= 2 and raw[0] == "trajectory" and raw[1] in _TRAJECTORY_BY_KIND:
         raw = [raw[0], *raw[2:]]
     loc = ".".join(str(p) for p in raw)
-    if show_got and got is not None and not isinstance(got, dict | list | tuple):
+    if show_got and isinstance(got, Mapping):
+        msg += " (got a table)"
+    elif show_got and isinstance(got, list | tuple):
+        msg += " (got a list)"
+    elif show_got and got is not None:
         msg += f" (got {got!r})"
     return loc, msg
 
@@ -661,8 +666,14 @@ def load_scenario(
             raise ConfigError(
                 f"{path}: no such scenario file (built-in names: {', '.join(BUILTIN_SCENARIOS)})"
             ) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise ConfigError(f"{path}: cannot read scenario file: {exc}") from None
+        except OSError as exc:
+            why = exc.strerror or str(exc)
+            raise ConfigError(f"{path}: cannot read scenario file: {why}") from None
+        except UnicodeDecodeError as exc:
+            raise ConfigError(
+                f"{path}: cannot read scenario file: not UTF-8 text "
+                f"(byte 0x{exc.object[exc.start]:02x} at offset {exc.start})"
+            ) from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

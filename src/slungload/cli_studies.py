@@ -239,6 +239,9 @@ def handle_compare_extras(args: argparse.Namespace) -> int | None:
         return _compare_tuned(args)
     if getattr(args, "sensitivity", False):
         return _compare_sensitivity(args)
+    given = [f"--{k}" for k in ("workers", "duration", "margin") if getattr(args, k, None)]
+    if given:
+        raise SlungloadError(f"{' and '.join(given)} only apply with --tuned or --sensitivity")
     return None
 
 

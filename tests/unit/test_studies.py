@@ -443,6 +443,8 @@ def test_compare_extras_only_act_when_asked(tmp_path):
         cli_studies.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path)]))
     with pytest.raises(SystemExit):
         p.parse_args(["--tuned", "x", "--sensitivity"])
+    with pytest.raises(SlungloadError, match="only apply with"):
+        cli_studies.handle_compare_extras(p.parse_args(["--duration", "5"]))
 
 
 def test_margin_turns_small_differences_into_ties():

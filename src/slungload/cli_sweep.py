@@ -68,8 +68,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.spec).stem}.parquet"
+    plan = SweepPlan.from_spec(spec)  # every field checked before anything is printed or run
     if args.dry_run:
-        plan = SweepPlan.from_spec(spec)
         fields = ", ".join(p.field for p in spec.parameter) or "(none)"
         print(f"{plan.n_runs} runs ({spec.mode}) over {fields}; first run: {plan.values(0)[0]}")
         return 0

@@ -53,7 +53,7 @@ def fake_error(scenario) -> float:
     for ch in ("x", "z", "alpha"):
         g = getattr(c, ch)
         for k in ("kp", "kd"):
-            e += math.log(g.__getattribute__(k) / _TARGET[k]) ** 2
+            e += math.log(getattr(g, k) / _TARGET[k]) ** 2
     if c.kind == "fuzzy-pid":
         e += math.log(c.x.ke / 2.0) ** 2 + 0.1 * math.log(1.0 + c.x.scale_kp)
     return e

@@ -298,6 +298,8 @@ class TuneResult:
         Simulated time of each tuning run, s.
     swing_weight : float
         ``w`` of the cost, m/rad.
+    start_scenario : Scenario
+        The starting point (``controller`` on every channel, the scenario's gains).
     """
 
     controller: str
@@ -314,7 +316,7 @@ class TuneResult:
     budget: int
     duration: float
     swing_weight: float
-    start_scenario: Scenario = field(repr=False, default=None)  # type: ignore[assignment]
+    start_scenario: Scenario = field(repr=False)
 
     @property
     def n_simulations(self) -> int:

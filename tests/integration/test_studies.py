@@ -14,7 +14,7 @@ from slungload.sim.scenario import load_scenario
 from slungload.studies import common, robustness, sensitivity, tuning
 from tests import tolerances as tol
 
-SHORT = 10.0  # s: the shortest run the metrics accept (their final window is 10 s)
+SHORT = 10.0  # s: short, and still as long as the metrics' final window (10 s)
 
 
 @pytest.fixture(scope="module")

@@ -97,13 +97,20 @@ def _register_compare(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--no-ablation", action="store_true", help="skip the runs without the swing loop"
     )
+    from slungload import cli_studies
+
+    cli_studies.add_compare_arguments(p)
     p.set_defaults(handler=_cmd_compare)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
+    from slungload import cli_studies
     from slungload.compare import run_comparison, write_comparison
     from slungload.sim.scenario import load_scenario
 
+    rc = cli_studies.handle_compare_extras(args)
+    if rc is not None:
+        return rc
     scenario = load_scenario(args.scenario)
     _check_out(args.out, args.overwrite)
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=_say)

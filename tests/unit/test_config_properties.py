@@ -237,3 +237,20 @@ def test_degrees_are_radians_or_an_error(data, deg):
         assert not (0 < deg < 90)
         return
     assert s.limits.tilt_max == math.radians(deg)
+
+
+def test_numpy_numbers_are_numbers_but_text_and_booleans_are_not():
+    import numpy as np
+
+    s = scenario_from_dict(
+        {"seed": np.int64(3), "plant": {"m": np.float32(0.25), "l": np.float64(1)}}
+    )
+    assert (s.seed, s.plant.m, s.plant.l) == (3, 0.25, 1.0)
+    for bad in ({"seed": np.bool_(True)}, {"plant": {"m": np.bool_(True)}}, {"plant": {"m": b"1"}}):
+        with pytest.raises(ConfigError):
+            scenario_from_dict(bad)
+
+
+def test_a_trajectory_table_without_kind_is_the_helix():
+    s = scenario_from_dict({"trajectory": {"radius": 2.0}})
+    assert (s.trajectory.kind, s.trajectory.radius) == ("helix", 2.0)

@@ -601,3 +601,32 @@ def test_sweep_range_needs_low_below_high(tmp_path):
     )
     with pytest.raises(SlungloadError, match="low"):
         load_spec(spec)
+
+
+def _one_run_has_a_bug(scenario):
+    from slungload.sweep import simulate_for_sweep
+
+    if scenario.plant.m == 0.2:
+        raise ZeroDivisionError("a bug that only this run meets")
+    return simulate_for_sweep(scenario)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="sweep.py SweepPlan.row catches only SlungloadError: one run's bug ends the sweep",
+)
+def test_a_sweep_survives_a_run_that_raises(tmp_path):
+    import pyarrow.parquet as pq
+
+    from slungload.sweep import run_sweep
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        '[overrides]\nduration = 0.05\n[[parameter]]\nfield = "plant.m"\nvalues = [0.1, 0.2, 0.3]\n'
+    )
+    out = tmp_path / "out.parquet"
+    run_sweep(spec, out, workers=1, runner=_one_run_has_a_bug)
+    rows = pq.read_table(out).to_pydict()
+    status = dict(zip(rows["plant.m"], rows["status"], strict=True))
+    assert status[0.1] == status[0.3] == "completed"
+    assert status[0.2] != "completed"

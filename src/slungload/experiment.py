@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import csv
+import hashlib
 import io
 import json
 import math
@@ -25,7 +26,7 @@ from slungload.sim.build import build_run
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.simulator import ExitStatus, RunRecord, run_closed_loop
 
-DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w")
+DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
 
 
 @dataclass(frozen=True)
@@ -96,6 +97,21 @@ def versions() -> dict[str, str]:
     return out
 
 
+def tuner_fingerprint(scenario: Scenario) -> dict[str, str]:
+    """The tuner a run used: its reference and the SHA-256 of the file (so edits show)."""
+    ref = scenario.tuner_path()
+    if ref == "paper":
+        from importlib import resources
+
+        data = resources.files("slungload.data").joinpath("paper_tuner.toml").read_bytes()
+    else:
+        try:
+            data = Path(ref).read_bytes()
+        except OSError:
+            return {"tuner": ref, "sha256": "unreadable"}
+    return {"tuner": ref, "sha256": hashlib.sha256(data).hexdigest()}
+
+
 def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     """All figures of a run (position, swing, control effort), JSON-ready."""
     # a run stopped by a failed check ends with a row holding only the offending state
@@ -152,7 +168,12 @@ def simulate(scenario: Scenario | str | Path) -> Result:
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     record = run_record(scenario)
-    meta = {"versions": versions(), "seed": scenario.seed, "platform": platform.platform()}
+    meta = {
+        "versions": versions(),
+        "seed": scenario.seed,
+        "platform": platform.platform(),
+        "tuner": tuner_fingerprint(scenario),
+    }
     return Result(
         t=record.t,
         data=record.data,

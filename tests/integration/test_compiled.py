@@ -140,3 +140,12 @@ def test_table_mode_needs_the_compiled_engine():
         load_scenario(
             "paper", overrides={"simulation": {"engine": "python", "fuzzy_inference": "table"}}
         )
+
+
+def test_runaway_swing_rate_stops_the_run_in_both_loops():
+    # a load whirling at 200 rad/s is outside any sane flight: rate_max (100 rad/s) stops it
+    over = {"duration": 2.0, "trajectory": {"kind": "hover"}, "initial": {"alphad": 200.0}}
+    c, r = _both("pid", over)
+    assert c.status == r.status == ExitStatus.DIVERGED
+    assert c.reason == r.reason
+    assert "alphad" in c.reason and "rate_max" in c.reason

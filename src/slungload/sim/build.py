@@ -190,6 +190,7 @@ def build_run(scenario: Scenario) -> RunSetup:
             position_error_max=sim.position_error_max,
             attitude_max=sim.attitude_max,
             stop_on_slack=sim.on_slack == "stop",
+            rate_max=sim.rate_max,
         ),
         integrator=sim.integrator,
         gusts=gusts,

@@ -223,6 +223,7 @@ def closed_loop(
     u1 = 0.0
     phi_d = theta_d = psi_d = 0.0
     beta_max, attitude_max, pos_err_max, stop_on_slack = safety[0], safety[1], safety[2], safety[3]
+    rate_max = safety[4]
     dt_in = control_period
     status = 0
     n_rec = 0
@@ -486,6 +487,10 @@ def closed_loop(
         if bad == 0 and (abs(x[3]) > attitude_max or abs(x[4]) > attitude_max):
             bad = 1
         if bad == 0:
+            for i in range(11, 16):
+                if abs(x[i]) > rate_max:
+                    bad = 1
+        if bad == 0:
             _reference(traj_kind, traj_par, traj_pts, t + control_period, ref)
             dxp, dyp, dzp = ref[0] - x[0], ref[1] - x[1], ref[2] - x[2]
             if math.sqrt(dxp * dxp + dyp * dyp + dzp * dzp) > pos_err_max:
@@ -577,7 +582,13 @@ def run_compiled(scenario: Scenario) -> RunRecord:
     motor_decay = math.exp(-setup.dt / tau) if tau > 0 else 0.0
     s: SafetyLimits = setup.safety
     safety = np.array(
-        [s.beta_max, s.attitude_max, s.position_error_max, 1.0 if s.stop_on_slack else 0.0]
+        [
+            s.beta_max,
+            s.attitude_max,
+            s.position_error_max,
+            1.0 if s.stop_on_slack else 0.0,
+            s.rate_max,
+        ]
     )
     steps = round(setup.control_period / setup.dt)
     n_control = round(setup.duration / setup.control_period)

@@ -225,7 +225,7 @@ TrajectoryConfig = Annotated[
 class SimulationConfig(_Strict):
     """Integration settings and the checks that stop a run."""
 
-    angle_fields: ClassVar[tuple[str, ...]] = ("beta_max", "attitude_max")
+    angle_fields: ClassVar[tuple[str, ...]] = ("beta_max", "attitude_max", "rate_max")
     dt: PosFloat = 0.001
     integrator: Literal["rk4", "solve_ivp"] = "rk4"
     engine: Literal["compiled", "python"] = "compiled"
@@ -233,6 +233,7 @@ class SimulationConfig(_Strict):
     beta_max: PosFloat = math.radians(85.0)
     attitude_max: PosFloat = math.radians(85.0)
     position_error_max: PosFloat = 100.0
+    rate_max: PosFloat = 100.0
     on_slack: Literal["flag", "stop"] = "flag"
 
     @model_validator(mode="after")

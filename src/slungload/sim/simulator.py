@@ -107,12 +107,15 @@ class SafetyLimits:
         Largest |roll| or |pitch|, rad (the Euler form is singular at 90 deg pitch).
     stop_on_slack : bool
         Stop when the cable tension drops to zero or below; otherwise only flag it.
+    rate_max : float
+        Largest |angular rate| of the attitude and swing angles, rad/s.
     """
 
     beta_max: float = math.radians(85.0)
     position_error_max: float = 100.0
     attitude_max: float = math.radians(85.0)
     stop_on_slack: bool = False
+    rate_max: float = 100.0
 
 
 class Controller(Protocol):
@@ -335,7 +338,9 @@ def run_closed_loop(
                 u_act = u + (u_act - u) * decay
                 rhs = _rhs_factory(p, u_act, f_uav, f_load)
             if integrator == "rk4":
-                x = _rk4(rhs, tj, x, dt)
+                # a diverging state may overflow; the check after the step reports it
+                with np.errstate(over="ignore", invalid="ignore"):
+                    x = _rk4(rhs, tj, x, dt)
             else:
                 sol = solve_ivp(rhs, (tj, tj + dt), x, method="DOP853", rtol=1e-10, atol=1e-12)
                 x = sol.y[:, -1].copy()
@@ -356,25 +361,32 @@ def _check_state(
 ) -> tuple[ExitStatus, str] | None:
     """Return ``(status, reason)`` if ``x`` left the model's domain, else None."""
     if not np.all(np.isfinite(x)):
-        names = [STATE_NAMES[i] for i in np.flatnonzero(~np.isfinite(x))]
-        return ExitStatus.DIVERGED, f"state not finite at t = {t:.3f} s: {', '.join(names)}"
+        bad = ", ".join(f"{STATE_NAMES[i]} = {x[i]}" for i in np.flatnonzero(~np.isfinite(x)))
+        return ExitStatus.DIVERGED, f"state not finite at t = {t:.3f} s: {bad}"
     if abs(x[IBETA]) > safety.beta_max:
         return ExitStatus.SINGULAR_SWING, (
-            f"|beta| = {math.degrees(abs(x[IBETA])):.1f} deg exceeds "
-            f"{math.degrees(safety.beta_max):.1f} deg at t = {t:.3f} s "
+            f"|beta| = {math.degrees(abs(x[IBETA])):.4g} deg exceeds simulation.beta_max = "
+            f"{math.degrees(safety.beta_max):.4g} deg at t = {t:.3f} s "
             "(the swing parametrisation is singular at 90 deg)"
         )
     for i, name in ((3, "phi"), (4, "theta")):
         if abs(x[i]) > safety.attitude_max:
             return ExitStatus.DIVERGED, (
-                f"|{name}| = {math.degrees(abs(x[i])):.1f} deg exceeds "
-                f"{math.degrees(safety.attitude_max):.1f} deg at t = {t:.3f} s"
+                f"|{name}| = {math.degrees(abs(x[i])):.4g} deg exceeds simulation.attitude_max = "
+                f"{math.degrees(safety.attitude_max):.4g} deg at t = {t:.3f} s"
+            )
+    for i in range(11, 16):
+        if abs(x[i]) > safety.rate_max:
+            return ExitStatus.DIVERGED, (
+                f"|{STATE_NAMES[i]}| = {abs(x[i]):.4g} rad/s exceeds simulation.rate_max = "
+                f"{safety.rate_max:.4g} rad/s at t = {t:.3f} s"
             )
     ref = trajectory.reference(t)[0]
     err = math.dist(ref, (x[0], x[1], x[2]))
     if err > safety.position_error_max:
         return ExitStatus.DIVERGED, (
-            f"UAV is {err:.1f} m from its reference at t = {t:.3f} s "
-            f"(limit {safety.position_error_max:.1f} m)"
+            f"UAV at ({x[0]:.4g}, {x[1]:.4g}, {x[2]:.4g}) m is {err:.4g} m from its reference "
+            f"({ref[0]:.4g}, {ref[1]:.4g}, {ref[2]:.4g}) m at t = {t:.3f} s "
+            f"(simulation.position_error_max = {safety.position_error_max:.4g} m)"
         )
     return None

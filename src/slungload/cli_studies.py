@@ -108,6 +108,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="weight of the swing ITAE in the cost, m/rad (default: 1)")  # fmt: skip
     p.add_argument("--span", type=float, default=4.0,
                    help="each gain multiplier lies in [1/span, span] (default: 4)")  # fmt: skip
+    p.add_argument("--scheduler", metavar="URL", default=None,
+                   help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     _add_common(p, "results/tune")
     p.set_defaults(handler=_cmd_tune)
 
@@ -159,6 +161,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             span=args.span,
             population=args.population,
             progress=_say,
+            scheduler=args.scheduler,
         )
     write_tuning(results, args.out, overwrite=args.overwrite)
     for kind, res in results.items():

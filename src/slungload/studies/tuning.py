@@ -244,8 +244,16 @@ class _Objective:
 class _RecordingMap:
     """A map-like for ``differential_evolution(workers=...)`` that records every evaluation."""
 
-    def __init__(self, pool: Any, population: int, generations: int, progress: Progress | None):
+    def __init__(
+        self,
+        pool: Any,
+        population: int,
+        generations: int,
+        progress: Progress | None,
+        scheduler: str | None = None,
+    ):
         self.pool = pool
+        self.scheduler = scheduler
         self.population = population
         self.generations = generations
         self.progress = progress
@@ -254,7 +262,14 @@ class _RecordingMap:
 
     def __call__(self, func: Any, iterable: Any) -> list[float]:
         xs = [np.array(x, dtype=float) for x in iterable]
-        ys = list(map(func, xs)) if self.pool is None else list(self.pool.map(func, xs))
+        if self.scheduler is not None:
+            from slungload.cluster import map_chunks
+
+            ys = map_chunks(func, xs, scheduler=self.scheduler, chunk_size=1)
+        elif self.pool is None:
+            ys = list(map(func, xs))
+        else:
+            ys = list(self.pool.map(func, xs))
         self.x += xs
         self.f += [float(y) for y in ys]
         if self.progress is not None:
@@ -388,6 +403,7 @@ def tune(
     span: float = DEFAULT_SPAN,
     population: int | None = None,
     progress: Progress | None = None,
+    scheduler: str | None = None,
 ) -> TuneResult:
     """Tune ``controller``'s gains on ``scenario`` by seeded differential evolution.
 
@@ -418,6 +434,10 @@ def tune(
         Force the population size (see :func:`de_schedule`).
     progress : callable, optional
         Called with a line of text after each generation.
+    scheduler : str, optional
+        Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
+        evaluated on the cluster (one task per member) instead of local processes. The
+        result is the same as with local workers.
 
     Returns
     -------
@@ -453,8 +473,8 @@ def tune(
     )
     init = lo + lhs.random(pop) * (hi - lo)
     objective = _Objective(evaluated_scenario, space, runner, float(swing_weight))
-    with executor(n_workers, pop) as pool:
-        mapper = _RecordingMap(pool, pop, gens, progress)
+    with executor(n_workers if scheduler is None else 1, pop) as pool:
+        mapper = _RecordingMap(pool, pop, gens, progress, scheduler)
         differential_evolution(
             objective,
             space.bounds,

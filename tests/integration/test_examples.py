@@ -1,0 +1,27 @@
+"""Every script in examples/ runs to completion and prints what it promises."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("*.py"))
+EXPECTED = {
+    "fis_round_trip.py": "completed",
+    "hover_swing.py": "fuzzy-pid",
+    "python_control_linearisation.py": "6.0277",
+}
+
+
+def test_every_example_is_listed():
+    assert {p.name for p in EXAMPLES} == set(EXPECTED)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("script", EXAMPLES, ids=lambda p: p.name)
+def test_example_runs(script):
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                         timeout=600)  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    assert EXPECTED[script.name] in out.stdout

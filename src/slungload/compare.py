@@ -130,11 +130,9 @@ class Comparison:
 
     def ablation_table(self) -> str:
         """Swing figures with and without the swing channels."""
-        rows = {}
-        for k, r in self.results.items():
-            rows[f"{k}"] = r
+        rows = {LABELS.get(k, k): r for k, r in self.results.items()}
         for k, r in self.ablation.items():
-            rows[f"{k}, no swing loop"] = r
+            rows[f"{LABELS.get(k, k)}, no swing loop"] = r
         lines = [
             f"{'run':28s} {'alpha peak':>11s} {'beta peak':>10s} {'alpha rms':>10s} "
             f"{'beta rms':>9s}  (deg)"
@@ -142,7 +140,7 @@ class Comparison:
         for k, r in rows.items():
             s = r.metrics["swing"]
             lines.append(
-                f"{LABELS.get(k, k):28s} {math.degrees(s['alpha']['peak']):11.3f} "
+                f"{k:28s} {math.degrees(s['alpha']['peak']):11.3f} "
                 f"{math.degrees(s['beta']['peak']):10.3f} {math.degrees(s['alpha']['rms']):10.3f} "
                 f"{math.degrees(s['beta']['rms']):9.3f}"
             )

@@ -411,9 +411,22 @@ class SweepPlan:
     def from_spec(cls, spec: SweepSpec, runner: Runner | None = None) -> SweepPlan:
         """Load the base scenario, apply ``controller`` and ``overrides``, check every field."""
         src = spec.source
+        overrides = dict(spec.overrides)
+        controller = spec.controller
+        ctrl = overrides.get("controller")
+        if isinstance(ctrl, Mapping) and "kind" in ctrl:
+            # load_scenario's deep merge would replace the whole [controller] table (gains
+            # and all) when its kind changes; a kind in the overrides means `controller`
+            if controller is not None and controller != ctrl["kind"]:
+                raise ConfigError(
+                    f"{src}: controller = {controller!r} and overrides.controller.kind = "
+                    f"{ctrl['kind']!r} disagree"
+                )
+            controller = ctrl["kind"]
+            overrides["controller"] = {k: v for k, v in ctrl.items() if k != "kind"}
         try:
             base = load_scenario(
-                spec.base_path(), controller=spec.controller, overrides=spec.overrides or None
+                spec.base_path(), controller=controller, overrides=overrides or None
             )
         except ConfigError as exc:
             raise ConfigError(f"{src}: base scenario (with [overrides]): {exc}") from None

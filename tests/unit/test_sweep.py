@@ -121,6 +121,16 @@ def test_bad_overrides_and_base_name_the_spec(tmp_path):
         SweepPlan.from_spec(spec_from_dict({"base": "nope.toml"}, "s.toml", str(tmp_path)))
 
 
+def test_controller_kind_in_overrides_keeps_the_gains():
+    plan = SweepPlan.from_spec(_spec(overrides={**SHORT, "controller": {"kind": "fuzzy-pid"}}))
+    sc = plan.scenario(0)
+    assert sc.controller.channel_kind("x") == "fuzzy-pid" and sc.controller.x.kp == 2.5
+    with pytest.raises(ConfigError, match="disagree"):
+        SweepPlan.from_spec(
+            _spec(controller="pid", overrides={"controller": {"kind": "fuzzy-pid"}})
+        )
+
+
 def test_load_spec_reads_toml_and_resolves_base_next_to_it(tmp_path):
     (tmp_path / "scen.toml").write_text("duration = 10.5\n[plant]\nm = 0.3\n")
     (tmp_path / "s.toml").write_text(

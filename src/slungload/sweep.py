@@ -25,10 +25,11 @@ Every run is reduced to one row: ``run`` (its index), one column per parameter
 (named by its ``field``), ``seed`` (the run's scenario seed), ``status``,
 ``reason``, ``t_end`` (simulated time reached, s), the flattened metrics of
 :func:`slungload.experiment.flat_metrics` and ``wall_time`` (s; the only column
-that is not reproducible). A run that raises a
-:class:`~slungload.errors.SlungloadError`, or whose scenario is invalid for that
-combination, is a row with status ``"error"`` and the message as ``reason``;
-a run that stops early keeps its status (``"diverged"``, ...). The sweep goes on.
+that is not reproducible). A run that raises (a
+:class:`~slungload.errors.SlungloadError`, an invalid combination of values, or a
+bug met by that run only) is a row with status ``"error"`` and the message as
+``reason``; a run that stops early keeps its status (``"diverged"``, ...). The
+sweep goes on; only Ctrl-C (or a lost local worker process) stops it.
 
 Determinism: run ``i`` depends only on the spec and ``i``. Its random parameter
 values and its scenario seed come from ``numpy.random.SeedSequence(seed,
@@ -56,6 +57,7 @@ import tempfile
 import time
 import tomllib
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import BrokenExecutor
 from dataclasses import dataclass, field
 from functools import lru_cache
 from pathlib import Path
@@ -114,7 +116,7 @@ class Parameter(_Strict):
     values: list[Scalar | list[float]] | None = Field(default=None, min_length=1)
     low: float | None = None
     high: float | None = None
-    num: int | None = Field(default=None, ge=1)
+    num: int | None = Field(default=None, ge=1, strict=True)
     distribution: Literal["uniform", "loguniform"] = "uniform"
 
     @model_validator(mode="after")
@@ -129,6 +131,11 @@ class Parameter(_Strict):
                 raise ValueError("give both low and high")
             if not self.low <= self.high:
                 raise ValueError(f"low ({self.low}) must not exceed high ({self.high})")
+            if self.low == self.high:
+                raise ValueError(
+                    f"low and high are both {self.low}; a range needs low < high "
+                    f"(for a fixed value use values = [{self.low}] or [overrides])"
+                )
             if self.distribution == "loguniform" and self.low <= 0:
                 raise ValueError(f"loguniform needs low > 0, got {self.low}")
         if self.num is not None and not has_range:
@@ -175,13 +182,13 @@ class SweepSpec(_Strict):
     base: str = "paper"
     controller: Literal["pid", "fuzzy-pid"] | None = None
     mode: Literal["grid", "random"] = "grid"
-    samples: int | None = Field(default=None, ge=1)
-    seed: int = Field(default=0, ge=0)
+    samples: int | None = Field(default=None, ge=1, strict=True)  # strict: true is not 1
+    seed: int = Field(default=0, ge=0, strict=True)
     seeds: Literal["per-run", "base"] = "per-run"
     parameter: list[Parameter] = []
     overrides: dict[str, Any] = {}
-    record_traces: bool = False
-    chunk_size: int | None = Field(default=None, ge=1)
+    record_traces: bool = Field(default=False, strict=True)
+    chunk_size: int | None = Field(default=None, ge=1, strict=True)
     # where the spec came from (messages) and where `base` is resolved; not part of the spec
     source: str = Field(default="<dict>", exclude=True)
     base_dir: str | None = Field(default=None, exclude=True)
@@ -555,6 +562,13 @@ class SweepPlan:
             result = (self.runner or simulate_for_sweep)(scenario)
         except SlungloadError as exc:
             row.update(status="error", reason=str(exc))
+        except Exception as exc:  # a bug met by this run only: record it, go on
+            row.update(
+                status="error",
+                reason=f"internal error (a bug in slungload; please report it): "
+                f"{type(exc).__name__}: {exc}",
+            )
+            result = None
         else:
             status = result.status
             row["status"] = str(getattr(status, "value", status))
@@ -868,6 +882,7 @@ def run_sweep(
     writer = _Writer(out, schema, traces_dir, n)
     start = time.perf_counter()
     state = "failed"
+    lost_worker = False
     try:
         kept = writer.copy_from(resume_from) if resume_from is not None else 0
     except BaseException:
@@ -893,10 +908,17 @@ def run_sweep(
         state = "complete"
     except KeyboardInterrupt:
         state = "interrupted"
+    except BrokenExecutor:
+        lost_worker = True
     finally:
         if bar is not None:
             bar.close()
         writer.close(state)
+    if lost_worker:
+        raise SlungloadError(
+            f"a worker process died (killed, or out of memory); the {writer.written} finished "
+            f"runs are in {out}; run again with --resume (resume=True) for the rest"
+        )
     summary = SweepSummary(
         out, n, writer.written, writer.failed, time.perf_counter() - start, state, traces_dir, kept
     )

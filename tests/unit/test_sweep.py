@@ -79,6 +79,9 @@ BAD_SPECS = [
     ({"parameter": [{"field": "plant..m", "values": [0.1]}]}, "dotted path"),
     ({"parameter": [{"field": "status", "values": [0.1]}]}, "not a scenario field"),
     ({"colour": "red"}, "unknown key"),
+    ({"mode": "random", "samples": True}, "field 'samples'"),  # not taken as 1
+    ({"mode": "random", "samples": 2, "parameter": [{"field": "plant.m", "low": 1, "high": 1}]},
+     "a range needs low < high"),
 ]  # fmt: skip
 
 
@@ -280,6 +283,22 @@ def test_failing_runs_are_recorded_and_the_sweep_goes_on(tmp_path):
         else:
             assert r["status"] == "completed" and r["position.x.rmse"] == r["plant.m"] * 0.3
     assert summary.failed == sum(r["status"] != "completed" for r in rows)
+
+
+def buggy_runner(scenario):
+    if scenario.plant.m > 0.4:
+        raise ZeroDivisionError("a bug only heavy loads meet")
+    return fake_runner(scenario)
+
+
+def test_a_bug_in_one_run_is_recorded_and_the_sweep_goes_on(tmp_path):
+    run_sweep(_fake_spec(), tmp_path / "s.parquet", workers=1, runner=buggy_runner)
+    rows = _rows(tmp_path / "s.parquet")
+    assert len(rows) == 20
+    heavy = [r for r in rows if r["plant.m"] > 0.4]
+    assert heavy and all(r["status"] == "error" for r in heavy)
+    assert all(r["reason"].startswith("internal error") for r in heavy)
+    assert all("ZeroDivisionError: a bug only heavy loads meet" in r["reason"] for r in heavy)
 
 
 def test_invalid_combination_is_a_failed_run_not_a_crash(tmp_path):

@@ -581,7 +581,6 @@ def test_missing_sweep_spec(tmp_path, capsys):
     _assert_contract(code, err, ["nope.toml", "no such sweep spec file"])
 
 
-@pytest.mark.xfail(strict=True, reason="sweep.py: samples = true is taken as 1 (bool for int)")
 def test_sweep_samples_must_not_be_a_boolean(tmp_path):
     from slungload.sweep import load_spec
 
@@ -591,7 +590,6 @@ def test_sweep_samples_must_not_be_a_boolean(tmp_path):
         load_spec(spec)
 
 
-@pytest.mark.xfail(strict=True, reason="sweep.py: a random range with low == high is accepted")
 def test_sweep_range_needs_low_below_high(tmp_path):
     from slungload.sweep import load_spec
 
@@ -611,10 +609,6 @@ def _one_run_has_a_bug(scenario):
     return simulate_for_sweep(scenario)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="sweep.py SweepPlan.row catches only SlungloadError: one run's bug ends the sweep",
-)
 def test_a_sweep_survives_a_run_that_raises(tmp_path):
     import pyarrow.parquet as pq
 

@@ -99,3 +99,13 @@ def test_errors_are_value_errors():
     assert issubclass(ConfigError, ValueError)
     with pytest.raises(ValueError):
         Scenario.model_validate({"duration": -1.0})
+
+
+def test_overriding_the_controller_kind_keeps_the_gains():
+    s = load_scenario("paper", overrides={"controller": {"kind": "fuzzy-pid"}})
+    base = load_scenario("paper")
+    assert s.controller.kind == "fuzzy-pid"
+    assert s.controller.x == base.controller.x
+    # a trajectory of another kind replaces the table instead of merging into it
+    h = load_scenario("paper", overrides={"trajectory": {"kind": "hover"}})
+    assert h.trajectory.kind == "hover" and h.trajectory.position == (0.0, 0.0, 0.0)

@@ -713,17 +713,22 @@ def check_tuner(scenario: Scenario, source: str = "<scenario>") -> None:
         ) from None
 
 
+_VARIANT_TABLES = ("trajectory",)
+
+
 def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
     """Recursively merge ``update`` into a copy of ``base``.
 
-    A table whose ``kind`` changes (e.g. ``trajectory``) is replaced, not merged:
-    the fields of one kind mean nothing to another.
+    A ``trajectory`` table whose ``kind`` changes is replaced, not merged: the fields
+    of one kind of trajectory mean nothing to another. (Other tables with a ``kind``,
+    such as ``controller``, are merged: there ``kind`` is one setting among many.)
     """
     out = dict(base)
     for k, v in update.items():
         old = out.get(k)
         if (
-            isinstance(v, Mapping)
+            k in _VARIANT_TABLES
+            and isinstance(v, Mapping)
             and isinstance(old, Mapping)
             and "kind" in v
             and v["kind"] != old.get("kind")

@@ -11,6 +11,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from slungload._argtypes import nonneg_int, positive_float, positive_int
 from slungload.errors import SlungloadError
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
@@ -18,36 +19,6 @@ CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
 
 def _say(msg: str) -> None:
     print(msg, file=sys.stderr, flush=True)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
-
-
-def _nonneg_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
-
-
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
-    if not (v > 0 and v != float("inf")):
-        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
-    return v
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -72,13 +43,13 @@ def _add_common(p: argparse.ArgumentParser, default_out: str | None) -> None:
         p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="worker processes (default: the number of CPUs); results do not depend on it",
     )
     p.add_argument(
         "--duration",
-        type=_positive_float,
+        type=positive_float,
         default=None,
         help="simulated time of each run, s (default: the scenario's; shorter is faster)",
     )
@@ -99,10 +70,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--controller", choices=CONTROLLER_CHOICES, default="both",
                    help="which controller to tune (default: both)")  # fmt: skip
-    p.add_argument("--budget", type=_positive_int, default=200,
+    p.add_argument("--budget", type=positive_int, default=200,
                    help="simulations per controller, exactly (default: 200)")  # fmt: skip
-    p.add_argument("--seed", type=_nonneg_int, default=0, help="random seed (default: 0)")
-    p.add_argument("--population", type=_positive_int, default=None,
+    p.add_argument("--seed", type=nonneg_int, default=0, help="random seed (default: 0)")
+    p.add_argument("--population", type=positive_int, default=None,
                    help="population, divides the budget (default: near sqrt(budget))")  # fmt: skip
     p.add_argument("--swing-weight", type=float, default=1.0,
                    help="weight of the swing ITAE in the cost, m/rad (default: 1)")  # fmt: skip

@@ -6,15 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
-    return v
+from slungload._argtypes import positive_int
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=positive_int,
         default=None,
         help="local worker processes (default: the number of CPUs; 1 runs in this process)",
     )
@@ -44,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="run on a Dask cluster, e.g. tcp://10.0.0.5:8786 (needs slungload[cluster])",
     )
     p.add_argument(
-        "--chunk-size", type=_positive_int, default=None, help="runs per task (default: automatic)"
+        "--chunk-size", type=positive_int, default=None, help="runs per task (default: automatic)"
     )
     p.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     p.add_argument(

@@ -24,13 +24,13 @@ from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.sim.build import build_run
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
-from slungload.sim.simulator import ExitStatus, RunRecord, run_closed_loop
+from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord, run_closed_loop
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
 
 
 @dataclass(frozen=True)
-class Result:
+class Result(LabelledColumns):
     """The outcome of one run.
 
     Attributes
@@ -69,17 +69,6 @@ class Result:
     def ok(self) -> bool:
         """True when the run completed."""
         return self.status is ExitStatus.COMPLETED
-
-    def __getitem__(self, name: str) -> NDArray[np.float64]:
-        """Column ``name`` of :attr:`data`."""
-        try:
-            return self.data[:, self.labels.index(name)]
-        except ValueError:
-            raise KeyError(f"no signal {name!r}; available: {', '.join(self.labels)}") from None
-
-    def columns(self, names: tuple[str, ...] | list[str]) -> NDArray[np.float64]:
-        """Columns ``names``, shape (N, len(names))."""
-        return self.data[:, [self.labels.index(n) for n in names]]
 
     def save(self, folder: str | Path, overwrite: bool = False, csv_every: int = 10) -> Path:
         """Write the run to ``folder`` atomically; see :func:`save_result`."""

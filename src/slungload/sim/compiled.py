@@ -158,11 +158,12 @@ def _rk4(p, u, wind, x, dt, k1, k2, k3, k4, tmp, tw, acc):
 
 
 @njit(cache=True)
-def _channel(
-    c, r, y, dt, rdot, ydot, kind, g0, scale, ke, kec, lim, packed, e_rng, integ, gains, dk,
-    use_table, tab, tab_geo,
-):  # fmt: skip
-    """One PID / fuzzy-PID step of channel c; same arithmetic as control.pid / fuzzy_pid."""
+def _channel(c, r, y, dt, rdot, ydot, chp):
+    """One PID / fuzzy-PID step of channel c; same arithmetic as control.pid / fuzzy_pid.
+
+    ``chp`` bundles the channels' settings and state (see ``closed_loop``).
+    """
+    kind, g0, scale, ke, kec, lim, packed, e_rng, integ, gains, dk, use_table, tab, tab_geo = chp
     e = r - y
     de = rdot - ydot
     kp, ki, kd = g0[c, 0], g0[c, 1], g0[c, 2]
@@ -207,6 +208,7 @@ def closed_loop(
     integ = np.zeros(8)
     gains = g0.copy()
     dk = np.zeros(3)
+    chp = (kind, g0, scale, ke, kec, lim, packed, e_rng, integ, gains, dk, use_table, tab, tab_geo)
     outs = np.zeros(8)
     ref = np.zeros(12)
     k1 = np.empty(16)
@@ -236,117 +238,12 @@ def closed_loop(
             wk[i] = wind[i] + gusts[k, i] if has_gust else wind[i]
         # ---- controller (CascadeController.update) ----
         if k % outer_every == 0:
-            ax = _channel(
-                _CH_X,
-                ref[0],
-                y[0],
-                outer_period,
-                ref[3],
-                y[8],
-                kind,
-                g0,
-                scale,
-                ke,
-                kec,
-                lim,
-                packed,
-                e_rng,
-                integ,
-                gains,
-                dk,
-                use_table,
-                tab,
-                tab_geo,
-            )
-            ay = _channel(
-                _CH_Y,
-                ref[1],
-                y[1],
-                outer_period,
-                ref[4],
-                y[9],
-                kind,
-                g0,
-                scale,
-                ke,
-                kec,
-                lim,
-                packed,
-                e_rng,
-                integ,
-                gains,
-                dk,
-                use_table,
-                tab,
-                tab_geo,
-            )
-            az = _channel(
-                _CH_Z,
-                ref[2],
-                y[2],
-                outer_period,
-                ref[5],
-                y[10],
-                kind,
-                g0,
-                scale,
-                ke,
-                kec,
-                lim,
-                packed,
-                e_rng,
-                integ,
-                gains,
-                dk,
-                use_table,
-                tab,
-                tab_geo,
-            )
+            ax = _channel(_CH_X, ref[0], y[0], outer_period, ref[3], y[8], chp)
+            ay = _channel(_CH_Y, ref[1], y[1], outer_period, ref[4], y[9], chp)
+            az = _channel(_CH_Z, ref[2], y[2], outer_period, ref[5], y[10], chp)
             if swing_enabled:
-                ua = _channel(
-                    _CH_ALPHA,
-                    0.0,
-                    y[6],
-                    outer_period,
-                    0.0,
-                    y[14],
-                    kind,
-                    g0,
-                    scale,
-                    ke,
-                    kec,
-                    lim,
-                    packed,
-                    e_rng,
-                    integ,
-                    gains,
-                    dk,
-                    use_table,
-                    tab,
-                    tab_geo,
-                )
-                ub = _channel(
-                    _CH_BETA,
-                    0.0,
-                    y[7],
-                    outer_period,
-                    0.0,
-                    y[15],
-                    kind,
-                    g0,
-                    scale,
-                    ke,
-                    kec,
-                    lim,
-                    packed,
-                    e_rng,
-                    integ,
-                    gains,
-                    dk,
-                    use_table,
-                    tab,
-                    tab_geo,
-                )
+                ua = _channel(_CH_ALPHA, 0.0, y[6], outer_period, 0.0, y[14], chp)
+                ub = _channel(_CH_BETA, 0.0, y[7], outer_period, 0.0, y[15], chp)
             else:
                 ua = 0.0
                 ub = 0.0
@@ -365,72 +262,9 @@ def closed_loop(
             theta_d = math.atan2(fx * cpsi + fy * spsi, fz)
             psi_d = ref[9]
         pr, qr, rr = y[11], y[12], y[13]
-        a_phi = _channel(
-            _CH_PHI,
-            phi_d,
-            y[3],
-            dt_in,
-            0.0,
-            pr,
-            kind,
-            g0,
-            scale,
-            ke,
-            kec,
-            lim,
-            packed,
-            e_rng,
-            integ,
-            gains,
-            dk,
-            use_table,
-            tab,
-            tab_geo,
-        )
-        a_theta = _channel(
-            _CH_THETA,
-            theta_d,
-            y[4],
-            dt_in,
-            0.0,
-            qr,
-            kind,
-            g0,
-            scale,
-            ke,
-            kec,
-            lim,
-            packed,
-            e_rng,
-            integ,
-            gains,
-            dk,
-            use_table,
-            tab,
-            tab_geo,
-        )
-        a_psi = _channel(
-            _CH_PSI,
-            psi_d,
-            y[5],
-            dt_in,
-            ref[10],
-            rr,
-            kind,
-            g0,
-            scale,
-            ke,
-            kec,
-            lim,
-            packed,
-            e_rng,
-            integ,
-            gains,
-            dk,
-            use_table,
-            tab,
-            tab_geo,
-        )
+        a_phi = _channel(_CH_PHI, phi_d, y[3], dt_in, 0.0, pr, chp)
+        a_theta = _channel(_CH_THETA, theta_d, y[4], dt_in, 0.0, qr, chp)
+        a_psi = _channel(_CH_PSI, psi_d, y[5], dt_in, ref[10], rr, chp)
         outs[3], outs[4], outs[5] = a_phi, a_theta, a_psi
         u2 = (Ix * a_phi - qr * rr * (Iy - Iz)) / L
         u3 = (Iy * a_theta - pr * rr * (Iz - Ix)) / L

@@ -27,7 +27,7 @@ from slungload.model.dynamics import (
     translational_accelerations,
 )
 from slungload.model.params import Params
-from slungload.sim.integrators import INTEGRATORS
+from slungload.sim.integrators import INTEGRATORS, rk4_step
 from slungload.sim.trajectories import Trajectory
 
 ZERO3 = (0.0, 0.0, 0.0)
@@ -148,8 +148,26 @@ SIGNAL_NAMES: tuple[str, ...] = (
 """Column labels of the recorded time series, in order."""
 
 
+class LabelledColumns:
+    """Column access by label for time-first records with ``data`` and ``labels``."""
+
+    data: NDArray[np.float64]
+    labels: tuple[str, ...]
+
+    def __getitem__(self, name: str) -> NDArray[np.float64]:
+        """Column ``name`` of :attr:`data`."""
+        try:
+            return self.data[:, self.labels.index(name)]
+        except ValueError:
+            raise KeyError(f"no signal {name!r}; available: {', '.join(self.labels)}") from None
+
+    def columns(self, names: tuple[str, ...] | list[str]) -> NDArray[np.float64]:
+        """Columns ``names`` of :attr:`data`, shape (N, len(names))."""
+        return self.data[:, [self.labels.index(n) for n in names]]
+
+
 @dataclass(frozen=True)
-class RunRecord:
+class RunRecord(LabelledColumns):
     """Time-first arrays of one run.
 
     Attributes
@@ -172,17 +190,6 @@ class RunRecord:
     reason: str = ""
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
     labels: tuple[str, ...] = SIGNAL_NAMES
-
-    def __getitem__(self, name: str) -> NDArray[np.float64]:
-        """Column ``name`` of :attr:`data`."""
-        try:
-            return self.data[:, self.labels.index(name)]
-        except ValueError:
-            raise KeyError(f"no signal {name!r}; available: {', '.join(self.labels)}") from None
-
-    def columns(self, names: tuple[str, ...] | list[str]) -> NDArray[np.float64]:
-        """Columns ``names`` of :attr:`data`, shape (N, len(names))."""
-        return self.data[:, [self.labels.index(n) for n in names]]
 
 
 def _rhs_factory(
@@ -212,14 +219,6 @@ def _rhs_factory(
         return dx.copy()
 
     return rhs
-
-
-def _rk4(f: Callable, t: float, x: NDArray, dt: float) -> NDArray:
-    k1 = f(t, x)
-    k2 = f(t + 0.5 * dt, x + (0.5 * dt) * k1)
-    k3 = f(t + 0.5 * dt, x + (0.5 * dt) * k2)
-    k4 = f(t + dt, x + dt * k3)
-    return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
 
 
 def run_closed_loop(
@@ -340,7 +339,7 @@ def run_closed_loop(
             if integrator == "rk4":
                 # a diverging state may overflow; the check after the step reports it
                 with np.errstate(over="ignore", invalid="ignore"):
-                    x = _rk4(rhs, tj, x, dt)
+                    x = rk4_step(rhs, tj, x, dt)
             else:
                 sol = solve_ivp(rhs, (tj, tj + dt), x, method="DOP853", rtol=1e-10, atol=1e-12)
                 x = sol.y[:, -1].copy()

@@ -21,13 +21,13 @@ import contextlib
 import csv
 import io
 import math
-import os
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
+from slungload.cluster import check_workers
 from slungload.errors import ConfigError, SlungloadError
 from slungload.metrics import itae
 
@@ -51,18 +51,6 @@ EXTRA_FIGURES = ("steady thrust (N)", "steady pitch (deg)", "steady roll (deg)")
 NOT_COMPARED = ("status", "reason", *EXTRA_FIGURES)
 
 
-def default_workers() -> int:
-    """The default number of worker processes: ``os.cpu_count()`` (at least 1)."""
-    return max(1, os.cpu_count() or 1)
-
-
-def check_workers(workers: int | None) -> int:
-    """``workers`` validated (None -> :func:`default_workers`)."""
-    if workers is None:
-        return default_workers()
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ConfigError(f"workers must be a whole number >= 1, got {workers!r}")
-    return workers
 
 
 def _run_ok(result: Any) -> bool:

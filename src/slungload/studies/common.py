@@ -51,8 +51,6 @@ EXTRA_FIGURES = ("steady thrust (N)", "steady pitch (deg)", "steady roll (deg)")
 NOT_COMPARED = ("status", "reason", *EXTRA_FIGURES)
 
 
-
-
 def _run_ok(result: Any) -> bool:
     ok = getattr(result, "ok", None)
     if ok is not None:

@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 from slungload import __version__
+from slungload._cli_common import check_out, report_comparison, say
 from slungload.errors import SlungloadError
 
 Handler = Callable[[argparse.Namespace], int]
@@ -36,10 +37,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _say(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
 def _register_run(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="simulate one scenario and save its results")
     p.add_argument("scenario", help='a scenario TOML file, or "paper" (built in)')
@@ -56,8 +53,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, controller=args.controller)
-    _check_out(args.out, args.overwrite)
-    _say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
+    check_out(args.out, args.overwrite)
+    say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
     result.save(args.out, overwrite=args.overwrite)
     pm = result.metrics.get("position", {})
@@ -69,20 +66,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if result.slack_intervals:
         (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
         more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""
-        _say(
+        say(
             f"warning: the cable went slack (tension <= 0) from t = {a:.3f} s to {b:.3f} s{more}; "
             'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there)'
         )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")
     return 0 if result.ok else 1
-
-
-def _check_out(out: str, overwrite: bool) -> None:
-    """Fail before a long run if ``out`` could not be written at its end (OutputError)."""
-    from slungload._io import check_output_folder
-
-    check_output_folder(out, overwrite)
 
 
 def _register_compare(sub: argparse._SubParsersAction) -> None:
@@ -112,18 +102,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     if rc is not None:
         return rc
     scenario = load_scenario(args.scenario)
-    _check_out(args.out, args.overwrite)
-    comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=_say)
+    check_out(args.out, args.overwrite)
+    comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
     write_comparison(comparison, args.out, overwrite=args.overwrite)
-    print(comparison.table())
-    if comparison.ablation:
-        print()
-        print(comparison.ablation_table())
-    for k, r in comparison.results.items():
-        if not r.ok:
-            _say(f"warning: {k} run ended early: {r.reason}")
-    print(f"\nfigures, metrics and time series written to {args.out}/")
-    return 0 if all(r.ok for r in comparison.results.values()) else 1
+    return report_comparison(comparison, args.out)
 
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -163,28 +145,28 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SlungloadError as exc:
         if debug:
             raise
-        _say(f"{prefix}: error: {exc}")
+        say(f"{prefix}: error: {exc}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         if debug:
             raise
-        _say(f"{prefix}: interrupted; results written so far are complete, none half-written")
+        say(f"{prefix}: interrupted; results written so far are complete, none half-written")
         return EXIT_INTERRUPTED
     except OSError as exc:  # an output the library writes directly (figures, ...)
         if debug:
             raise
         where = f"{exc.filename}: " if exc.filename else ""
-        _say(f"{prefix}: error: {where}{exc.strerror or exc}")
+        say(f"{prefix}: error: {where}{exc.strerror or exc}")
         return EXIT_BAD_INPUT
     except MemoryError:
         if debug:
             raise
-        _say(f"{prefix}: error: out of memory (shorten the run or lengthen its sampling period)")
+        say(f"{prefix}: error: out of memory (shorten the run or lengthen its sampling period)")
         return EXIT_RUN_FAILED
     except Exception as exc:
         if debug:
             raise
-        _say(
+        say(
             f"{prefix}: internal error: {type(exc).__name__}: {exc}\n"
             "this is a bug in slungload; rerun with --debug for the traceback and report it"
         )

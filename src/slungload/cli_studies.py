@@ -8,17 +8,19 @@ See ``docs/studies.md``.
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from slungload._argtypes import nonneg_int, positive_float, positive_int
+from slungload._cli_common import (
+    check_out,
+    nonneg_int,
+    positive_float,
+    positive_int,
+    report_comparison,
+    say,
+)
 from slungload.errors import SlungloadError
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
-
-
-def _say(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -28,13 +30,6 @@ def _float_list(text: str) -> tuple[float, ...]:
         raise argparse.ArgumentTypeError(
             f"must be comma-separated numbers (e.g. 0.1,0.2), got {text!r}"
         ) from None
-
-
-def _check_out(out: str, overwrite: bool) -> None:
-    """Fail before any simulation if ``out`` cannot be written (exists, not a folder, ...)."""
-    from slungload._io import check_output_folder
-
-    check_output_folder(out, overwrite)
 
 
 def _add_common(p: argparse.ArgumentParser, default_out: str | None) -> None:
@@ -115,12 +110,12 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     from slungload.studies.tuning import de_schedule, tune, write_tuning
 
     scenario = load_scenario(args.scenario)
-    _check_out(args.out, args.overwrite)
+    check_out(args.out, args.overwrite)
     pop, gens = de_schedule(args.budget, args.population)
     kinds = ("pid", "fuzzy-pid") if args.controller == "both" else (args.controller,)
     results = {}
     for kind in kinds:
-        _say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1} ...")
+        say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1} ...")
         results[kind] = tune(
             scenario,
             kind,
@@ -131,7 +126,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             swing_weight=args.swing_weight,
             span=args.span,
             population=args.population,
-            progress=_say,
+            progress=say,
             scheduler=args.scheduler,
         )
     write_tuning(results, args.out, overwrite=args.overwrite)
@@ -154,7 +149,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from slungload.studies.robustness import RobustnessGrid, run_robustness, write_robustness
 
     scenario = load_scenario(args.scenario)
-    _check_out(args.out, args.overwrite)
+    check_out(args.out, args.overwrite)
     d = RobustnessGrid()
     grid = RobustnessGrid(
         masses=args.masses or d.masses,
@@ -163,7 +158,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         gusts=args.gusts or d.gusts,
     )
     n = len(grid.conditions())
-    _say(f"robustness: {n} conditions x 2 controllers = {2 * n} runs ...")
+    say(f"robustness: {n} conditions x 2 controllers = {2 * n} runs ...")
     study = run_robustness(
         scenario,
         grid,
@@ -171,13 +166,13 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         duration=args.duration,
         controller_knows_load=args.controller_knows_load,
         margin=args.margin,
-        progress=_say,
+        progress=say,
     )
     write_robustness(study, args.out, overwrite=args.overwrite)
     print(study.table())
     failed = sum(r["status"] != "completed" for r in study.rows)
     if failed:
-        _say(f"warning: {failed} of {len(study.rows)} runs did not complete")
+        say(f"warning: {failed} of {len(study.rows)} runs did not complete")
     print(f"\ntables written to {args.out}/")
     return 0
 
@@ -220,8 +215,7 @@ def handle_compare_extras(args: argparse.Namespace) -> int | None:
 
 
 def _compare_tuned(args: argparse.Namespace) -> int:
-    from slungload.compare import Comparison, write_comparison
-    from slungload.experiment import simulate
+    from slungload.compare import compare_scenarios, write_comparison
     from slungload.sim.scenario import load_scenario
     from slungload.studies.common import revalidated
     from slungload.studies.tuning import tuned_filename
@@ -246,30 +240,12 @@ def _compare_tuned(args: argparse.Namespace) -> int:
         if args.duration is not None:
             s = revalidated(s, {"duration": args.duration}, "compare --duration")
         scenarios[kind] = s
-    _check_out(args.out, args.overwrite)
-    results, ablation = {}, {}
-    for kind, s in scenarios.items():
-        _say(f"running tuned {kind} ...")
-        results[kind] = simulate(s)
-    if not args.no_ablation:
-        for kind, s in scenarios.items():
-            _say(f"running tuned {kind} without the swing loop ...")
-            off = s.model_copy(
-                update={"controller": s.controller.model_copy(update={"swing_enabled": False})}
-            )
-            ablation[kind] = simulate(off)
-    comparison = Comparison(results, ablation)
+    check_out(args.out, args.overwrite)
+    comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
     write_comparison(comparison, args.out, overwrite=args.overwrite)
-    print("tuned against tuned (same optimiser, budget and cost)")
-    print(comparison.table())
-    if ablation:
-        print()
-        print(comparison.ablation_table())
-    for k, r in results.items():
-        if not r.ok:
-            _say(f"warning: tuned {k} run ended early: {r.reason}")
-    print(f"\nfigures, metrics and time series written to {args.out}/")
-    return 0 if all(r.ok for r in results.values()) else 1
+    return report_comparison(
+        comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
+    )
 
 
 def _compare_sensitivity(args: argparse.Namespace) -> int:
@@ -277,17 +253,17 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
     from slungload.studies.sensitivity import SensitivityGrid, run_sensitivity, write_sensitivity
 
     scenario = load_scenario(args.scenario)
-    _check_out(args.out, args.overwrite)
+    check_out(args.out, args.overwrite)
     grid = SensitivityGrid()
     n = len(grid.points())
-    _say(f"sensitivity: {n} fuzzy PID settings against {len(grid.base_gain)} PID runs ...")
+    say(f"sensitivity: {n} fuzzy PID settings against {len(grid.base_gain)} PID runs ...")
     study = run_sensitivity(
         scenario,
         grid,
         workers=args.workers,
         duration=args.duration,
         margin=args.margin,
-        progress=_say,
+        progress=say,
     )
     write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")

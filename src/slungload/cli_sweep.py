@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
-from slungload._argtypes import positive_int
+from slungload._cli_common import positive_int, say
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,10 +50,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_cmd_sweep)
 
 
-def _say(msg: str) -> None:
-    print(msg, file=sys.stderr, flush=True)
-
-
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from slungload.sweep import SweepInterrupted, SweepPlan, load_spec, run_sweep
 
@@ -67,7 +62,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         return 0
     where = f"on {args.scheduler}" if args.scheduler else "locally"
     if not args.quiet:
-        _say(f"sweep {args.spec}: {spec.n_runs} runs {where} -> {out}")
+        say(f"sweep {args.spec}: {spec.n_runs} runs {where} -> {out}")
     try:
         summary = run_sweep(
             spec,
@@ -81,7 +76,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         )
     except SweepInterrupted as exc:
         s = exc.summary
-        _say(f"slungload sweep: interrupted; {s.written} of {s.runs} runs kept in {s.out}")
+        say(f"slungload sweep: interrupted; {s.written} of {s.runs} runs kept in {s.out}")
         return 130
     ok = summary.written - summary.failed
     if summary.kept:

@@ -147,27 +147,39 @@ class Comparison:
         return "\n".join(lines)
 
 
+def without_swing_loop(scenario: Scenario) -> Scenario:
+    """A copy of ``scenario`` with the swing compensation switched off (the ablation)."""
+    ctrl = scenario.controller.model_copy(update={"swing_enabled": False})
+    return scenario.model_copy(update={"controller": ctrl})
+
+
+def compare_scenarios(
+    scenarios: Mapping[str, Scenario],
+    ablation: bool = True,
+    progress: Callable[[str], None] | None = None,
+) -> Comparison:
+    """Fly each ``{controller kind: scenario}`` (and each without its swing loop)."""
+    say = progress or (lambda _msg: None)
+    results: dict[str, Result] = {}
+    abl: dict[str, Result] = {}
+    for kind, s in scenarios.items():
+        say(f"running {LABELS.get(kind, kind)} ...")
+        results[kind] = simulate(s)
+    if ablation:
+        for kind, s in scenarios.items():
+            say(f"running {LABELS.get(kind, kind)} without the swing loop ...")
+            abl[kind] = simulate(without_swing_loop(s))
+    return Comparison(results, abl)
+
+
 def run_comparison(
     scenario: Scenario,
     ablation: bool = True,
     progress: Callable[[str], None] | None = None,
 ) -> Comparison:
     """Fly ``scenario`` with PID and with fuzzy PID on every channel (and without swing loops)."""
-    say = progress or (lambda _msg: None)
-    results: dict[str, Result] = {}
-    abl: dict[str, Result] = {}
-    for kind in ("pid", "fuzzy-pid"):
-        say(f"running {LABELS[kind]} ...")
-        results[kind] = simulate(scenario.with_controller(kind))
-    if ablation:
-        for kind in ("pid", "fuzzy-pid"):
-            say(f"running {LABELS[kind]} without the swing loop ...")
-            s = scenario.with_controller(kind)
-            s = s.model_copy(
-                update={"controller": s.controller.model_copy(update={"swing_enabled": False})}
-            )
-            abl[kind] = simulate(s)
-    return Comparison(results, abl)
+    kinds = ("pid", "fuzzy-pid")
+    return compare_scenarios({k: scenario.with_controller(k) for k in kinds}, ablation, progress)
 
 
 def write_comparison(comparison: Comparison, folder: str | Path, overwrite: bool = False) -> Path:

@@ -1,0 +1,64 @@
+"""Pieces shared by the command-line modules: argparse types, stderr messages, reports."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+
+def say(msg: str) -> None:
+    """Progress and warnings go to stderr, so stdout holds only the results."""
+    print(msg, file=sys.stderr, flush=True)
+
+
+def check_out(out: str, overwrite: bool) -> None:
+    """Fail before a long run if ``out`` could not be written at its end (OutputError)."""
+    from slungload._io import check_output_folder
+
+    check_output_folder(out, overwrite)
+
+
+def report_comparison(comparison: Any, out: str, header: str | None = None) -> int:
+    """Print a comparison's tables and warnings; exit status 0 if every run completed."""
+    if header:
+        print(header)
+    print(comparison.table())
+    if comparison.ablation:
+        print()
+        print(comparison.ablation_table())
+    for k, r in comparison.results.items():
+        if not r.ok:
+            say(f"warning: {k} run ended early: {r.reason}")
+    print(f"\nfigures, metrics and time series written to {out}/")
+    return 0 if all(r.ok for r in comparison.results.values()) else 1
+
+
+def positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    return v
+
+
+def nonneg_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+    if v < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
+    return v
+
+
+def positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not (v > 0 and v != float("inf")):
+        raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
+    return v

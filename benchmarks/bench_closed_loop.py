@@ -16,7 +16,7 @@ import sys
 import tempfile
 import time
 
-import numpy as np
+from bench_fuzzy import best_of, skfuzzy_system
 
 from slungload.control.fuzzy_pid import FuzzyPID
 from slungload.control.pid import PIDGains
@@ -24,15 +24,6 @@ from slungload.experiment import run_record
 from slungload.sim.build import build_run
 from slungload.sim.scenario import load_scenario
 from slungload.sim.simulator import run_closed_loop
-
-
-def best_of(fn, repeats):
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def scenario(kind, duration, inference="exact", engine="compiled"):
@@ -86,27 +77,10 @@ class SkfuzzyPID(FuzzyPID):
 
 
 def skfuzzy_simulation(engine):
-    """A scikit-fuzzy ControlSystemSimulation of ``engine`` (trimf/gaussmf sets, AND rules)."""
-    import skfuzzy as skf
+    """A scikit-fuzzy ControlSystemSimulation of ``engine`` (601-point input universes)."""
     from skfuzzy import control as ctrl
 
-    def mf(m, x):
-        p = m.params
-        return skf.trimf(x, list(p)) if m.matlab_name == "trimf" else skf.gaussmf(x, p[1], p[0])
-
-    ins = [ctrl.Antecedent(np.linspace(*v.universe, 601), v.name) for v in engine.inputs]
-    outs = [ctrl.Consequent(np.linspace(*v.universe, engine.resolution), v.name)
-            for v in engine.outputs]  # fmt: skip
-    for sv, v in zip(ins + outs, engine.inputs + engine.outputs, strict=True):
-        for t in v.terms:
-            sv[t.name] = mf(t.mf, sv.universe)
-    rules = []
-    for r in engine.rules:
-        a, b = (ins[k][engine.inputs[k].term_names[r.antecedent[k] - 1]] for k in (0, 1))
-        picks = zip(outs, engine.outputs, r.consequent, strict=True)
-        cons = tuple(o[v.term_names[c - 1]] for o, v, c in picks)
-        rules.append(ctrl.Rule(a & b, cons))
-    return ctrl.ControlSystemSimulation(ctrl.ControlSystem(rules))
+    return ctrl.ControlSystemSimulation(skfuzzy_system(engine, input_points=601))
 
 
 def skfuzzy_loop_seconds(duration):

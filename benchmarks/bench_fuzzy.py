@@ -80,13 +80,12 @@ def _sk_mf(skf, mf, x):
     return skf.trimf(x, list(p)) if mf.matlab_name == "trimf" else skf.gaussmf(x, p[1], p[0])
 
 
-def bench_skfuzzy(tuner, x, repeats):
-    try:
-        import skfuzzy as skf
-        from skfuzzy import control as ctrl
-    except ImportError:
-        return {}
-    ins = [ctrl.Antecedent(np.linspace(*v.universe, 1001), v.name) for v in tuner.inputs]
+def skfuzzy_system(tuner, input_points=1001):
+    """scikit-fuzzy's ControlSystem for ``tuner`` (trimf/gaussmf sets, AND rules)."""
+    import skfuzzy as skf
+    from skfuzzy import control as ctrl
+
+    ins = [ctrl.Antecedent(np.linspace(*v.universe, input_points), v.name) for v in tuner.inputs]
     outs = [
         ctrl.Consequent(np.linspace(*v.universe, tuner.resolution), v.name) for v in tuner.outputs
     ]
@@ -101,7 +100,15 @@ def bench_skfuzzy(tuner, x, repeats):
             for o, v, c in zip(outs, tuner.outputs, r.consequent, strict=True)
         )
         rules.append(ctrl.Rule(a & b, cons))
-    system = ctrl.ControlSystem(rules)
+    return ctrl.ControlSystem(rules)
+
+
+def bench_skfuzzy(tuner, x, repeats):
+    try:
+        from skfuzzy import control as ctrl
+    except ImportError:
+        return {}
+    system = skfuzzy_system(tuner)
     # cache=False: skfuzzy otherwise returns stored results for repeated inputs
     sim = ctrl.ControlSystemSimulation(system, cache=False)
     k = 20

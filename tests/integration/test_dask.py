@@ -8,6 +8,7 @@ rows of the in-process sweep, run for run. No sleeps: every wait polls a conditi
 with a deadline.
 """
 
+import contextlib
 import json
 import signal
 import subprocess
@@ -59,8 +60,12 @@ def _wait_for(condition, what):
         time.sleep(0.05)  # polling a subprocess's state, not a timing crutch
 
 
-@pytest.mark.slow
-def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(tmp_path):
+@contextlib.contextmanager
+def local_cluster(tmp_path, n_workers):
+    """A ``dask scheduler`` and ``n_workers`` ``dask worker`` processes on 127.0.0.1.
+
+    Yields ``(address, worker processes)``; everything is torn down on exit.
+    """
     from distributed import Client
 
     scheduler_file = tmp_path / "scheduler.json"
@@ -81,12 +86,26 @@ def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(
                 "worker", address, "--host", "127.0.0.1", "--nthreads", "1", "--no-nanny",
                 "--no-dashboard", "--name", f"w{k}",
             )
-            for k in range(2)
+            for k in range(n_workers)
         ]  # fmt: skip
         procs += workers
         with Client(address, set_as_default=False) as client:
-            client.wait_for_workers(2, timeout=STARTUP_TIMEOUT)
+            client.wait_for_workers(n_workers, timeout=STARTUP_TIMEOUT)
+        yield address, workers
+    finally:
+        for p in reversed(procs):
+            if p.poll() is None:
+                p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                p.kill()
 
+
+@pytest.mark.slow
+def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(tmp_path):
+    with local_cluster(tmp_path, 2) as (address, workers):
         killed = []
 
         def kill_one_worker(done, total):
@@ -114,13 +133,3 @@ def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(
         assert cluster.map_chunks(abs, items, scheduler=address, chunk_size=3) == list(
             map(abs, items)
         )
-    finally:
-        for p in reversed(procs):
-            if p.poll() is None:
-                p.terminate()
-        for p in procs:
-            try:
-                p.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()

@@ -22,6 +22,7 @@ from numpy.typing import NDArray
 from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
+from slungload.control.interface import Controller
 from slungload.sim.build import build_run
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord, run_closed_loop
@@ -103,8 +104,9 @@ def tuner_fingerprint(scenario: Scenario) -> dict[str, str]:
 
 def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     """All figures of a run (position, swing, control effort), JSON-ready."""
-    # a run stopped by a failed check ends with a row holding only the offending state
-    ok = np.all(np.isfinite(record.data[:, : len(record.labels)]), axis=1)
+    # a run stopped by a failed check ends with a row holding only the offending state;
+    # the diagnostic columns (out_*, gains) are NaN for controllers that have none
+    ok = np.all(np.isfinite(record.data[:, : record.labels.index("U4") + 1]), axis=1)
     t = record.t[ok]
     if t.size < 2:
         return {}
@@ -124,13 +126,22 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     )
 
 
-def run_record(scenario: Scenario) -> RunRecord:
-    """The raw time series of one run, by the scenario's engine (compiled or Python reference)."""
-    if scenario.simulation.engine == "compiled":
+def run_record(scenario: Scenario, controller: Controller | None = None) -> RunRecord:
+    """The raw time series of one run.
+
+    The scenario's built-in cascade runs on its engine (compiled or Python
+    reference); a controller object, or a scenario's ``kind = "python"``
+    controller, is called from Python.
+    """
+    if (
+        controller is None
+        and scenario.controller.kind != "python"
+        and scenario.simulation.engine == "compiled"
+    ):
         from slungload.sim.compiled import run_compiled
 
         return run_compiled(scenario)
-    setup = build_run(scenario)
+    setup = build_run(scenario, controller)
     return run_closed_loop(
         setup.params,
         setup.controller,
@@ -147,22 +158,40 @@ def run_record(scenario: Scenario) -> RunRecord:
     )
 
 
-def simulate(scenario: Scenario | str | Path) -> Result:
+def simulate(scenario: Scenario | str | Path, controller: Controller | None = None) -> Result:
     """Run one scenario (a :class:`Scenario`, a TOML path or a built-in name).
 
+    Parameters
+    ----------
+    scenario : Scenario, str or Path
+        The plant, trajectory, disturbances, duration and checks (and the
+        controller, unless one is given).
+    controller : Controller, optional
+        Any object with ``inner_period``, ``reset()`` and ``update(t, measurement,
+        reference) -> [U1, U2, U3, U4]`` (:mod:`slungload.control.interface`); it
+        replaces the scenario's controller. Its results are recorded, checked and
+        saved like a built-in's, but the saved ``scenario.toml`` reproduces the run
+        only where the scenario names the class (``[controller] kind = "python"``).
+
+    Notes
+    -----
     The run stops early (``status`` not COMPLETED, ``reason`` set) when the
-    state diverges, the swing approaches its singularity, or the cable goes
-    slack with ``simulation.on_slack = "stop"``.
+    state diverges, the swing approaches its singularity, the cable goes
+    slack with ``simulation.on_slack = "stop"``, or the controller raises or
+    returns an unusable command (``controller_error``).
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    record = run_record(scenario)
+    record = run_record(scenario, controller)
     meta = {
         "versions": versions(),
         "seed": scenario.seed,
         "platform": platform.platform(),
         "tuner": tuner_fingerprint(scenario),
     }
+    if controller is not None:
+        cls = type(controller)
+        meta["controller"] = f"{cls.__module__}:{cls.__qualname__} (object given to simulate)"
     return Result(
         t=record.t,
         data=record.data,

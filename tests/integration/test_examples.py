@@ -10,6 +10,7 @@ EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("*.py"))
 EXPECTED = {
     "fis_round_trip.py": "completed",
     "hover_swing.py": "fuzzy-pid",
+    "own_controller.py": "0.01 deg at t = 10 s",
     "python_control_linearisation.py": "6.0277",
 }
 

@@ -188,6 +188,11 @@ class CascadeController:
         self.attitude_ref = np.zeros(3)
         self.thrust = 0.0
 
+    @property
+    def inner_period(self) -> float:
+        """Time between two calls of :meth:`update`, s."""
+        return self.config.inner_period
+
     def reset(self) -> None:
         """Reset every channel and the rate counter."""
         for ch in self.channels.values():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -18,8 +19,9 @@ from slungload.control.cascade import (
     VehicleConstants,
 )
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
+from slungload.control.interface import Controller
 from slungload.control.pid import PID, PIDConfig, PIDGains
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
 from slungload.sim.scenario import ChannelConfig, Scenario
@@ -99,6 +101,64 @@ def cascade_config(scenario: Scenario) -> CascadeConfig:
     )
 
 
+def controller_class(ref: str) -> type:
+    """The class named ``"package.module:Name"`` (``controller.class`` of a scenario)."""
+    module_name, _, attr = ref.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as exc:  # any failure to import is the user's file, not ours
+        raise ConfigError(
+            f"controller.class: cannot import module {module_name!r} of {ref!r} "
+            f"({type(exc).__name__}: {exc}); is it installed or on PYTHONPATH?"
+        ) from None
+    obj = module
+    for part in attr.split("."):
+        obj = getattr(obj, part, None)
+        if obj is None:
+            raise ConfigError(f"controller.class: module {module_name!r} has no {attr!r}")
+    if not isinstance(obj, type):
+        raise ConfigError(f"controller.class: {ref!r} is not a class")
+    return obj
+
+
+def build_python_controller(scenario: Scenario) -> Controller:
+    """The user's controller named by ``[controller] kind = "python"``, built with its options."""
+    ctrl = scenario.controller
+    assert ctrl.class_path is not None  # the schema requires it for kind = "python"
+    cls = controller_class(ctrl.class_path)
+    options = dict(ctrl.options or {})
+    factory = getattr(cls, "from_scenario", None)
+    try:
+        obj = factory(scenario, **options) if callable(factory) else cls(**options)
+    except SlungloadError:
+        raise
+    except Exception as exc:
+        raise ConfigError(
+            f"controller.options: building {ctrl.class_path} with {options!r} failed "
+            f"({type(exc).__name__}: {exc})"
+        ) from None
+    check_controller(obj, scenario.simulation.dt, ctrl.class_path)
+    return obj
+
+
+def check_controller(obj: object, dt: float, name: str) -> None:
+    """Refuse an object the simulator cannot call, with a message naming what is missing."""
+    missing = [m for m in ("reset", "update") if not callable(getattr(obj, m, None))]
+    if missing:
+        raise ConfigError(f"controller {name}: has no method(s) {', '.join(missing)}")
+    period = getattr(obj, "inner_period", None)
+    if isinstance(period, bool) or not isinstance(period, int | float) or not period > 0:
+        raise ConfigError(
+            f"controller {name}: inner_period must be a positive number of seconds, got {period!r}"
+        )
+    ratio = period / dt
+    if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+        raise ConfigError(
+            f"controller {name}: inner_period ({period!r} s) must be a whole multiple of "
+            f"simulation.dt ({dt!r} s)"
+        )
+
+
 def build_controller(scenario: Scenario) -> CascadeController:
     """The eight-channel cascade of the scenario, each channel a PID or a fuzzy PID."""
     ctrl = scenario.controller
@@ -109,16 +169,19 @@ def build_controller(scenario: Scenario) -> CascadeController:
     return CascadeController(cascade_config(scenario), channels)
 
 
-def random_sequences(scenario: Scenario) -> tuple[np.ndarray | None, np.ndarray | None]:
+def random_sequences(
+    scenario: Scenario, period: float | None = None
+) -> tuple[np.ndarray | None, np.ndarray | None]:
     """Gust forces (N+1, 6) and sensor noise (N+1, 16) per control period, from the seed.
 
     ``None`` where the scenario switches them off. Gusts: per axis a first-order
     Gauss-Markov process ``g_{k+1} = a g_k + s sqrt(1 - a^2) w_k``, ``a = exp(-T/tau)``,
     started in its stationary distribution, so ``std(g) = s`` at every step. The two
     sequences come from independent child streams of ``numpy.random.SeedSequence(seed)``:
-    switching one on does not change the other.
+    switching one on does not change the other. ``period`` is the controller's
+    (default: the scenario's ``controller.inner_period``), s.
     """
-    period = scenario.controller.inner_period
+    period = scenario.controller.inner_period if period is None else period
     n = round(scenario.duration / period) + 1
     gust_seed, noise_seed = np.random.SeedSequence(scenario.seed).spawn(2)
     dist, sens = scenario.disturbance, scenario.sensors
@@ -146,7 +209,7 @@ class RunSetup:
     """Everything :func:`~slungload.sim.simulator.run_closed_loop` takes."""
 
     params: Params
-    controller: CascadeController
+    controller: CascadeController | Controller
     trajectory: Trajectory
     x0: np.ndarray
     duration: float
@@ -166,24 +229,35 @@ class RunSetup:
         return x + self.sensor_noise[round(t / self.control_period)]
 
 
-def build_run(scenario: Scenario) -> RunSetup:
-    """All the objects of one run of ``scenario``."""
+def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSetup:
+    """All the objects of one run of ``scenario``.
+
+    ``controller`` replaces the scenario's own (which is built otherwise: the
+    cascade, or the user's class for ``kind = "python"``).
+    """
     sim, dist = scenario.simulation, scenario.disturbance
-    gusts, noise = random_sequences(scenario)
+    if controller is not None:
+        check_controller(controller, sim.dt, type(controller).__name__)
+    elif scenario.controller.kind == "python":
+        controller = build_python_controller(scenario)
+    else:
+        controller = build_controller(scenario)
+    period = float(controller.inner_period)
+    gusts, noise = random_sequences(scenario, period)
     wind: Disturbance | None = None
     if gusts is not None:
         constant = (*dist.wind_force_uav, *dist.wind_force_load)
-        wind = ForceSequence(constant, gusts, scenario.controller.inner_period)
+        wind = ForceSequence(constant, gusts, period)
     elif any(dist.wind_force_uav) or any(dist.wind_force_load):
         wind = ConstantWind(tuple(dist.wind_force_uav), tuple(dist.wind_force_load))
     return RunSetup(
         params=scenario.plant.params(),
-        controller=build_controller(scenario),
+        controller=controller,
         trajectory=scenario.trajectory_object(),
         x0=scenario.initial.vector(),
         duration=scenario.duration,
         dt=sim.dt,
-        control_period=scenario.controller.inner_period,
+        control_period=period,
         disturbance=wind,
         safety=SafetyLimits(
             beta_max=sim.beta_max,

@@ -312,9 +312,19 @@ class VehicleNominal(_Strict):
 
 
 class ControllerConfig(_Strict):
-    """The eight-channel cascade."""
+    """The eight-channel cascade, or a controller of the user's (``kind = "python"``).
 
-    kind: Literal["pid", "fuzzy-pid"] = "pid"
+    With ``kind = "python"``, ``class`` names it as ``"package.module:Name"`` and the
+    ``[controller.options]`` table is passed to ``Name.from_scenario(scenario, **options)``
+    where the class has that method, else to ``Name(**options)``
+    (``docs/controllers.md``); the channel tables are then unused.
+    """
+
+    model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
+
+    kind: Literal["pid", "fuzzy-pid", "python"] = "pid"
+    class_path: Text | None = Field(default=None, alias="class")
+    options: dict[str, Any] | None = None
     tuner: Text = "paper"
     swing_enabled: Bool = True
     outer_period: PosFloat = 0.01
@@ -336,6 +346,20 @@ class ControllerConfig(_Strict):
             raise ValueError(
                 f"@outer_period: must be a whole multiple of controller.inner_period "
                 f"({self.inner_period!r} s), got {self.outer_period!r} s"
+            )
+        return self
+
+    @model_validator(mode="after")
+    def _python_class(self) -> ControllerConfig:
+        if self.kind == "python":
+            if not self.class_path or ":" not in self.class_path:
+                raise ValueError(
+                    '@class: kind = "python" needs class = "package.module:Name", got '
+                    f"{self.class_path!r}"
+                )
+        elif self.class_path is not None or self.options:
+            raise ValueError(
+                f'@kind: class and options are for kind = "python", but kind is {self.kind!r}'
             )
         return self
 

@@ -19,8 +19,10 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import solve_ivp
 
 from slungload.control.cascade import CHANNELS
+from slungload.control.interface import Controller
 from slungload.model.dynamics import (
     IBETA,
+    INPUT_NAMES,
     N_STATES,
     STATE_NAMES,
     thrust_world,
@@ -28,7 +30,7 @@ from slungload.model.dynamics import (
 )
 from slungload.model.params import Params
 from slungload.sim.integrators import INTEGRATORS, rk4_step
-from slungload.sim.trajectories import Trajectory
+from slungload.sim.trajectories import ReferencePoint, Trajectory
 
 ZERO3 = (0.0, 0.0, 0.0)
 
@@ -40,7 +42,7 @@ class ExitStatus(enum.Enum):
     DIVERGED = "diverged"
     SINGULAR_SWING = "singular_swing"
     SLACK_CABLE = "slack_cable"
-    INTERRUPTED = "interrupted"
+    CONTROLLER_ERROR = "controller_error"
 
 
 class Disturbance(Protocol):
@@ -116,24 +118,6 @@ class SafetyLimits:
     attitude_max: float = math.radians(85.0)
     stop_on_slack: bool = False
     rate_max: float = 100.0
-
-
-class Controller(Protocol):
-    """What the simulator needs of a controller."""
-
-    outputs: NDArray[np.float64]
-
-    def reset(self) -> None:
-        """Clear controller memory."""
-        ...
-
-    def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
-        """Return the input ``[U1, U2, U3, U4]`` (N)."""
-        ...
-
-    def gains(self) -> NDArray[np.float64]:
-        """Gains used last, shape (8, 3)."""
-        ...
 
 
 SIGNAL_NAMES: tuple[str, ...] = (
@@ -296,11 +280,16 @@ def run_closed_loop(
     lag = motor_time_constant > 0.0
     decay = math.exp(-dt / motor_time_constant) if lag else 0.0
     u_act = np.array([p.hover_thrust, 0.0, 0.0, 0.0])
+    outputs = getattr(controller, "outputs", None)
+    gains = getattr(controller, "gains", None)
     for k in range(n_control + 1):
         t = times[k]
         ref = trajectory.reference(t)
-        y = measure(t, x) if measure is not None else x
-        u = controller.update(t, y, ref)
+        y = measure(t, x) if measure is not None else x.copy()
+        u, failure = _command(controller, t, y, ref)
+        if failure:
+            status, reason = ExitStatus.CONTROLLER_ERROR, failure
+            break
         f_uav, f_load = disturbance.forces(t, x) if disturbance is not None else (ZERO3, ZERO3)
         applied = u_act if lag else u
         Fw = thrust_world(float(applied[0]), x[3], x[4], x[5])
@@ -312,8 +301,10 @@ def run_closed_loop(
         row[19:22] = ref[1]
         row[22] = ref[3]
         row[23:27] = u
-        row[27:35] = controller.outputs
-        row[35:59] = controller.gains().ravel()
+        if outputs is not None:
+            row[27:35] = outputs
+        if gains is not None:
+            row[35:59] = gains().ravel()
         row[59] = tension
         sa, ca, sb, cb = math.sin(x[6]), math.cos(x[6]), math.sin(x[7]), math.cos(x[7])
         row[60:63] = (x[0] + p.l * sb, x[1] - p.l * sa * cb, x[2] - p.l * ca * cb)
@@ -353,6 +344,27 @@ def run_closed_loop(
     if slack_start is not None:
         slack.append((slack_start, float(times[n_rec - 1])))
     return RunRecord(times[:n_rec].copy(), data[:n_rec].copy(), status, reason, slack)
+
+
+def _command(
+    controller: Controller, t: float, y: NDArray, ref: ReferencePoint
+) -> tuple[NDArray, str]:
+    """The controller's command at ``t`` and ``""``, or ``(zeros, why it is unusable)``."""
+    name = type(controller).__name__
+    try:
+        raw = controller.update(t, y, ref)
+        u = np.asarray(raw, dtype=float).reshape(-1)
+    except Exception as exc:  # a user's controller may raise anything; the run reports it
+        return np.zeros(4), f"{name}.update raised {type(exc).__name__}: {exc} at t = {t:.3f} s"
+    if u.shape != (4,):
+        return np.zeros(4), (
+            f"{name}.update returned {u.size} value(s) at t = {t:.3f} s; "
+            "it must return 4: [U1, U2, U3, U4]"
+        )
+    if not np.all(np.isfinite(u)):
+        bad = ", ".join(f"{INPUT_NAMES[i]} = {u[i]}" for i in np.flatnonzero(~np.isfinite(u)))
+        return np.zeros(4), f"{name}.update returned a non-finite command at t = {t:.3f} s: {bad}"
+    return u, ""
 
 
 def _check_state(

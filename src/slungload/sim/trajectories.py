@@ -9,20 +9,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import NamedTuple, Protocol
+from typing import Protocol
 
 import numpy as np
 
-
-class ReferencePoint(NamedTuple):
-    """The reference at one instant; vectors are ``(x, y, z)`` tuples, SI units."""
-
-    position: tuple[float, float, float]
-    velocity: tuple[float, float, float]
-    acceleration: tuple[float, float, float]
-    yaw: float
-    yaw_rate: float
-    yaw_acceleration: float
+from slungload.control.interface import ReferencePoint
 
 
 class Trajectory(Protocol):

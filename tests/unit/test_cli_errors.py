@@ -132,7 +132,7 @@ SCENARIO_CASES = [
     (
         "unknown controller",
         {"s.toml": '[controller]\nkind = "lqr"\n'},
-        ["controller.kind", "'pid' or 'fuzzy-pid'", "lqr"],
+        ["controller.kind", "'pid', 'fuzzy-pid' or 'python'", "lqr"],
     ),
     (
         "unknown channel controller",

@@ -5,7 +5,23 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
-from typing import Any
+from typing import Any, NamedTuple
+
+from slungload.conventions import TABLE1
+from slungload.errors import ConfigError
+
+
+class PlantPacked(NamedTuple):
+    """:class:`Params` as the compiled kernels take it (same fields, same units)."""
+
+    M: float
+    m: float
+    l: float
+    L: float
+    Ix: float
+    Iy: float
+    Iz: float
+    g: float
 
 
 @dataclass(frozen=True)
@@ -30,27 +46,27 @@ class Params:
         Gravitational acceleration, m/s^2 (acts along -z of the inertial frame).
     """
 
-    M: float = 1.8
-    m: float = 0.2
-    l: float = 0.3
-    L: float = 0.2
-    Ix: float = 0.03
-    Iy: float = 0.03
-    Iz: float = 0.04
-    g: float = 9.81
+    M: float = TABLE1["M"]
+    m: float = TABLE1["m"]
+    l: float = TABLE1["l"]
+    L: float = TABLE1["L"]
+    Ix: float = TABLE1["Ix"]
+    Iy: float = TABLE1["Iy"]
+    Iz: float = TABLE1["Iz"]
+    g: float = TABLE1["g"]
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(
+                raise ConfigError(
                     f"Params.{f.name} must be a real number, got {type(value).__name__}"
                 )
             # g = 0 is allowed: the conservation checks switch gravity off.
             lower_ok = value >= 0 if f.name == "g" else value > 0
             if not math.isfinite(value) or not lower_ok:
                 allowed = "finite and >= 0" if f.name == "g" else "finite and > 0"
-                raise ValueError(f"Params.{f.name} must be {allowed}, got {value!r}")
+                raise ConfigError(f"Params.{f.name} must be {allowed}, got {value!r}")
 
     @property
     def total_mass(self) -> float:
@@ -67,6 +83,10 @@ class Params:
         """Small-oscillation swing frequency at hover, rad/s: sqrt((M + m) g / (M l))."""
         return math.sqrt((self.M + self.m) * self.g / (self.M * self.l))
 
+    def packed(self) -> PlantPacked:
+        """The parameters as the compiled kernels take them."""
+        return PlantPacked(*(float(getattr(self, f.name)) for f in fields(self)))
+
     def to_dict(self) -> dict[str, float]:
         """Return the parameters as a plain ``{name: value}`` dict."""
         return {f.name: float(getattr(self, f.name)) for f in fields(self)}
@@ -80,7 +100,7 @@ def as_params(params: Params | Mapping[str, Any] | None) -> Params:
 
     Raises
     ------
-    ValueError
+    ConfigError
         If a dict names a field that :class:`Params` does not have.
     """
     if params is None:
@@ -90,11 +110,11 @@ def as_params(params: Params | Mapping[str, Any] | None) -> Params:
     if isinstance(params, Mapping):
         unknown = sorted(set(params) - set(PARAM_NAMES))
         if unknown:
-            raise ValueError(
+            raise ConfigError(
                 f"unknown plant parameter(s) {unknown}; allowed: {', '.join(PARAM_NAMES)}"
             )
         return replace(DEFAULT_PARAMS, **params)
-    raise ValueError(f"params must be None, Params or a dict, got {type(params).__name__}")
+    raise ConfigError(f"params must be None, Params or a dict, got {type(params).__name__}")
 
 
 DEFAULT_PARAMS = Params()

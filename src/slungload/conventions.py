@@ -1,0 +1,51 @@
+"""Conventions defined once: state order and indices, inputs, channels, Table 1.
+
+Everything else imports these names; ``docs/conventions.md`` explains them (frames,
+Euler angles, the load kinematics, the sign of each swing angle).
+
+State order (16), units m, rad, m/s, rad/s::
+
+    x = [x, y, z, phi, theta, psi, alpha, beta,
+         xd, yd, zd, phid, thetad, psid, alphad, betad]
+
+Input order (4): ``[U1, U2, U3, U4]``, the total thrust along body z (N) and the
+roll, pitch and yaw moments divided by the arm length ``L`` (N).
+"""
+
+from __future__ import annotations
+
+STATE_NAMES: tuple[str, ...] = (
+    "x", "y", "z", "phi", "theta", "psi", "alpha", "beta",
+    "xd", "yd", "zd", "phid", "thetad", "psid", "alphad", "betad",
+)  # fmt: skip
+"""Names of the 16 state components, in order."""
+
+STATE_UNITS: tuple[str, ...] = ("m",) * 3 + ("rad",) * 5 + ("m/s",) * 3 + ("rad/s",) * 5
+"""SI unit of each state component."""
+
+N_STATES = 16
+IX, IY, IZ, IPHI, ITHETA, IPSI, IALPHA, IBETA = range(8)
+IVX, IVY, IVZ, IP, IQ, IR, IALPHAD, IBETAD = range(8, 16)
+
+INPUT_NAMES: tuple[str, ...] = ("U1", "U2", "U3", "U4")
+"""Names of the 4 inputs, in order."""
+N_INPUTS = 4
+
+CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
+"""The eight control channels of the cascade, in the order outputs and gains are recorded."""
+OUTER_CHANNELS: tuple[str, ...] = ("x", "y", "z", "alpha", "beta")
+INNER_CHANNELS: tuple[str, ...] = ("phi", "theta", "psi")
+CH_X, CH_Y, CH_Z, CH_PHI, CH_THETA, CH_PSI, CH_ALPHA, CH_BETA = range(8)
+
+TABLE1: dict[str, float] = {
+    "M": 1.8,
+    "m": 0.2,
+    "l": 0.3,
+    "L": 0.2,
+    "Ix": 0.03,
+    "Iy": 0.03,
+    "Iz": 0.04,
+    "g": 9.81,
+}
+"""Table 1 of Che et al.: UAV mass M (kg), load mass m (kg), cable length l (m), arm
+length L (m), moments of inertia Ix, Iy, Iz (kg m^2), gravitational acceleration g (m/s^2)."""

@@ -119,10 +119,6 @@ TUNER_EULER_MACLAURIN_ATOL = 1e-10
 TUNER_SYMMETRY_ATOL = 1e-11
 
 # --- compiled closed loop (tests/integration/test_compiled.py) ---
-# The compiled loop runs the reference loop's arithmetic in the same order; only
-# libm and LLVM code generation may differ in the last bit, and a closed loop
-# amplifies that at most mildly over seconds. 1e-9 is the bound.
-COMPILED_VS_REFERENCE_ATOL = 1e-9
 
 # --- random disturbances (tests/unit/test_disturbances.py) ---
 # Sample statistics of N = 200,000 draws: the standard error of a sample standard

@@ -17,6 +17,10 @@ class ConfigError(SlungloadError):
     """A scenario, sweep or tuner file (or dict) has a bad field."""
 
 
+class InputError(SlungloadError):
+    """A library function was given a bad argument (wrong shape or count, NaN, unknown name)."""
+
+
 class FisError(SlungloadError):
     """A MATLAB ``.fis`` file is malformed or uses what the engine does not support."""
 

@@ -23,9 +23,9 @@ from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
-from slungload.sim.build import build_run
+from slungload.sim.run import run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
-from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord, run_closed_loop
+from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
 
@@ -123,38 +123,6 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
         cols(("U1", "U2", "U3", "U4")),
         (p.M + p.m) * p.g,
         window=window,
-    )
-
-
-def run_record(scenario: Scenario, controller: Controller | None = None) -> RunRecord:
-    """The raw time series of one run.
-
-    The scenario's built-in cascade runs on its engine (compiled or Python
-    reference); a controller object, or a scenario's ``kind = "python"``
-    controller, is called from Python.
-    """
-    if (
-        controller is None
-        and scenario.controller.kind != "python"
-        and scenario.simulation.engine == "compiled"
-    ):
-        from slungload.sim.compiled import run_compiled
-
-        return run_compiled(scenario)
-    setup = build_run(scenario, controller)
-    return run_closed_loop(
-        setup.params,
-        setup.controller,
-        setup.trajectory,
-        setup.x0,
-        setup.duration,
-        dt=setup.dt,
-        control_period=setup.control_period,
-        disturbance=setup.disturbance,
-        safety=setup.safety,
-        integrator=setup.integrator,
-        measure=setup.measure if setup.sensor_noise is not None else None,
-        motor_time_constant=setup.motor_time_constant,
     )
 
 

@@ -1,12 +1,16 @@
-"""The compiled closed loop reproduces the readable reference loop, run for run."""
+"""The compiled loop and the Python loop give the same records, bit for bit.
+
+Both skeletons (``sim/loop.py``) run the same kernels; the Python one calls the
+cascade as an object, as it calls any user controller, so this holds the two paths
+together: a difference would be a bug in one skeleton.
+"""
 
 import numpy as np
 import pytest
 
-from slungload.experiment import run_record
+from slungload.sim.run import run_record
 from slungload.sim.scenario import load_scenario
 from slungload.sim.simulator import ExitStatus
-from tests.tolerances import COMPILED_VS_REFERENCE_ATOL
 
 CASES = {
     "helix-pid": ("pid", {"duration": 6.0}),
@@ -47,7 +51,7 @@ CASES = {
             "actuators": {"motor_time_constant": 0.02},
         },
     ),
-    "figure8-step": ("pid", {"duration": 3.0, "trajectory": {"kind": "figure8", "omega": 1.0}}),
+    "figure8": ("pid", {"duration": 3.0, "trajectory": {"kind": "figure8", "omega": 1.0}}),
     "slack-flagged": (
         "pid",
         {
@@ -82,7 +86,7 @@ def test_compiled_equals_reference(case):
     assert c.status == r.status == ExitStatus.COMPLETED
     assert c.data.shape == r.data.shape
     np.testing.assert_array_equal(c.t, r.t)
-    np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)
+    np.testing.assert_array_equal(c.data, r.data)
     assert c.slack_intervals == r.slack_intervals
 
 
@@ -99,7 +103,7 @@ def test_compiled_stops_where_the_reference_stops():
     assert c.status == r.status == ExitStatus.SINGULAR_SWING
     assert c.reason == r.reason
     np.testing.assert_array_equal(c.t, r.t)
-    np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)
+    np.testing.assert_array_equal(c.data, r.data)
 
 
 def test_compiled_slack_stop_matches_reference():
@@ -115,7 +119,7 @@ def test_compiled_slack_stop_matches_reference():
     c, r = _both("pid", over)
     assert c.status == r.status == ExitStatus.SLACK_CABLE
     assert c.reason == r.reason
-    np.testing.assert_allclose(c.data, r.data, rtol=0, atol=COMPILED_VS_REFERENCE_ATOL)
+    np.testing.assert_array_equal(c.data, r.data)
 
 
 def test_table_mode_stays_close_to_exact_mode():

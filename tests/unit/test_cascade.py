@@ -2,8 +2,8 @@
 
 Every check compares the cascade against something it does not compute itself:
 the plant's thrust map and attitude equations (``slungload.model``), hand-computed
-limit cases, and the plant's own swing energy. Channels are replaced by stubs whose
-outputs the test sets, so each check isolates one piece of the cascade; the
+limit cases, and the plant's own swing energy. Channels are replaced by PIDs pinned
+to outputs the test sets, so each check isolates one piece of the cascade; the
 closed-loop energy test at the end uses the real channels of the paper scenario.
 """
 
@@ -21,10 +21,12 @@ from slungload.control.cascade import (
     Limits,
     VehicleConstants,
 )
+from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.model import Params, dynamics, swing_energy, thrust_world
-from slungload.sim.build import build_channel, build_run
+from slungload.sim.build import build_channel, build_controller
+from slungload.sim.run import run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_from_dict
-from slungload.sim.simulator import ExitStatus, RunRecord, run_closed_loop
+from slungload.sim.simulator import ExitStatus, RunRecord
 from tests.tolerances import (
     CASCADE_DECOUPLING_ATOL_REL,
     CASCADE_HAND_ATOL,
@@ -39,40 +41,24 @@ MT, G = VEH.total_mass, VEH.g
 HOVER_REF = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0)
 
 
-class StubChannel:
-    """A Channel whose output the test sets; it records every call."""
+def pinned(value: float = 0.0) -> PID:
+    """A channel whose output is exactly ``value`` whatever it sees.
 
-    def __init__(self, value: float = 0.0) -> None:
-        self.value = value
-        self.calls: list[tuple] = []
-        self.p_term = self.i_term = self.d_term = 0.0
-
-    def reset(self) -> None:
-        self.calls.clear()
-
-    def update(self, reference, measurement, dt, reference_rate=None, measurement_rate=None):
-        self.calls.append((reference, measurement, dt, reference_rate, measurement_rate))
-        return self.value() if callable(self.value) else self.value
-
-
-class NegatedChannel:
-    """Wraps a real channel and flips the sign of its output (emulates a sign error)."""
-
-    def __init__(self, inner) -> None:
-        self.inner = inner
-        self.p_term = self.i_term = self.d_term = 0.0
-
-    def reset(self) -> None:
-        self.inner.reset()
-
-    def update(self, *args, **kwargs):
-        return -self.inner.update(*args, **kwargs)
+    A PID with zero gains outputs 0, clipped into its output limits: limits that
+    start (or end) at ``value`` make that clip ``value`` exactly. This isolates one
+    piece of the cascade as a stub would, with the channel kernel the cascade runs.
+    """
+    if value == 0.0:
+        return PID(PIDConfig(PIDGains(0.0, 0.0, 0.0)))
+    delta = abs(value)
+    limits = (value, value + delta) if value > 0 else (value - delta, value)
+    return PID(PIDConfig(PIDGains(0.0, 0.0, 0.0), output_limits=limits))
 
 
 def _cascade(values=None, config=None, **channels):
-    """A cascade whose channels are stubs returning ``values[name]`` (default 0)."""
+    """A cascade whose channels output ``values[name]`` (default 0), or the ones given."""
     values = values or {}
-    chans = {c: StubChannel(values.get(c, 0.0)) for c in CHANNELS}
+    chans = {c: pinned(values.get(c, 0.0)) for c in CHANNELS}
     chans.update(channels)
     return CascadeController(config or CascadeConfig(vehicle=VEH, limits=LIM), chans), chans
 
@@ -118,8 +104,7 @@ def test_decoupling_reproduces_commanded_force_through_plant_thrust_map():
         scale = CASCADE_DECOUPLING_ATOL_REL * mag
         # no limit active: the force is passed through untouched
         np.testing.assert_allclose(ctrl.force, f, rtol=0, atol=scale)
-        phi_d, theta_d, psi_d = ctrl.attitude_ref
-        assert psi_d == yaw_ref
+        phi_d, theta_d = ctrl.attitude_ref
         # the plant's thrust map, at the MEASURED yaw the decoupling used
         np.testing.assert_allclose(
             thrust_world(ctrl.thrust, phi_d, theta_d, psi), ctrl.force, rtol=0, atol=scale
@@ -143,7 +128,7 @@ def test_tilt_limit_cuts_horizontal_force_at_35_deg():
     )
     np.testing.assert_allclose(
         ctrl.attitude_ref,
-        [0.0, math.radians(35.0), 0.0],
+        [0.0, math.radians(35.0)],
         rtol=CASCADE_HAND_RTOL,
         atol=CASCADE_HAND_ATOL,
     )
@@ -160,7 +145,7 @@ def test_tilt_limit_keeps_direction_of_horizontal_force():
     assert math.hypot(fx, fy) == pytest.approx(
         MT * G * math.tan(math.radians(35.0)), rel=CASCADE_HAND_RTOL
     )
-    phi_d, theta_d, _ = ctrl.attitude_ref
+    phi_d, theta_d = ctrl.attitude_ref
     assert _tilt(phi_d, theta_d) == pytest.approx(math.radians(35.0), rel=CASCADE_HAND_RTOL)
 
 
@@ -187,7 +172,7 @@ def test_vertical_force_above_thrust_max_is_clipped_and_leaves_no_horizontal_for
     u = ctrl.update(0.0, _state(), HOVER_REF)
     np.testing.assert_allclose(ctrl.force, [0.0, 0.0, LIM.thrust_max], atol=CASCADE_HAND_ATOL)
     assert u[0] == pytest.approx(LIM.thrust_max, rel=CASCADE_HAND_RTOL)
-    np.testing.assert_allclose(ctrl.attitude_ref[:2], 0.0, atol=CASCADE_HAND_ATOL)
+    np.testing.assert_allclose(ctrl.attitude_ref, 0.0, atol=CASCADE_HAND_ATOL)
 
 
 def test_thrust_is_never_negative():
@@ -200,7 +185,7 @@ def test_thrust_is_never_negative():
     u = ctrl.update(0.0, _state(), HOVER_REF)
     assert u[0] >= 0.0
     assert u[0] <= 1e-5 * MT * G
-    phi_d, theta_d, _ = ctrl.attitude_ref
+    phi_d, theta_d = ctrl.attitude_ref
     assert _tilt(phi_d, theta_d) <= LIM.tilt_max * (1.0 + CASCADE_HAND_RTOL)
 
 
@@ -209,54 +194,69 @@ def test_thrust_is_never_negative():
 # --------------------------------------------------------------------------- #
 
 
+def p_only(kp: float = 1.0, ki: float = 0.0, kd: float = 0.0) -> PID:
+    return PID(PIDConfig(PIDGains(kp, ki, kd)))
+
+
 def test_outer_loop_runs_every_outer_every_call_and_holds_output():
-    """outer 10 ms / inner 1 ms: the outer channels run on calls 0, 10, 20 and hold."""
-    counter = {"n": 0}
+    """outer 10 ms / inner 1 ms: the outer channels run on calls 0, 10, 20 and hold.
 
-    def ramp() -> float:
-        counter["n"] += 1
-        return float(counter["n"])  # a different output at each outer update
-
-    ctrl, ch = _cascade({"x": ramp})
+    x is a P channel (kp = 1) whose reference moves at every call: the force it asks
+    for changes only at the outer updates. phi is a P channel whose measurement moves
+    at every call: its output changes at every call.
+    """
+    ctrl, _ = _cascade(x=p_only(), phi=p_only())
     assert ctrl.config.outer_every == 10
-    thrusts, forces = [], []
+    thrusts, forces, phis = [], [], []
     for k in range(25):
-        ctrl.update(k * 1e-3, _state(), HOVER_REF)
+        ref = ((0.01 * k, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0)
+        ctrl.update(k * 1e-3, _state(phi=-0.001 * k), ref)
         thrusts.append(ctrl.thrust)
-        forces.append(ctrl.force[0])
-    for name in ("x", "y", "z", "alpha", "beta"):
-        assert len(ch[name].calls) == 3, name
-        assert all(c[2] == ctrl.config.outer_period for c in ch[name].calls)
-    for name in ("phi", "theta", "psi"):
-        assert len(ch[name].calls) == 25, name
-        assert all(c[2] == ctrl.config.inner_period for c in ch[name].calls)
-    # held between outer updates: Ux = Mt * (update number)
-    expected = [MT * (k // 10 + 1) for k in range(25)]
+        forces.append(float(ctrl.force[0]))
+        phis.append(float(ctrl.outputs[CHANNELS.index("phi")]))
+    # held between outer updates: Ux = Mt * (reference at the last outer update)
+    expected = [MT * 0.1 * (k // 10) for k in range(25)]
     np.testing.assert_allclose(forces, expected, rtol=CASCADE_HAND_RTOL)
     for k in range(25):
         assert thrusts[k] == thrusts[10 * (k // 10)]
+    # the inner loop every call: e_phi = phi_d - phi, phi_d = 0 (no lateral force)
+    np.testing.assert_allclose(phis, [0.001 * k for k in range(25)], rtol=CASCADE_HAND_RTOL)
     # reset restarts the count: the next call runs the outer loop again
     ctrl.reset()
-    ctrl.update(0.0, _state(), HOVER_REF)
-    assert len(ch["x"].calls) == 1
+    ref = ((0.07, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0)
+    ctrl.update(0.0, _state(), ref)
+    assert ctrl.force[0] == pytest.approx(MT * 0.07, rel=CASCADE_HAND_RTOL)
 
 
-def test_channels_see_the_right_measurements_and_rates():
-    """Each channel gets (reference, measurement, dt, reference rate, measured rate)."""
-    ctrl, ch = _cascade()
-    y = np.arange(1.0, 17.0) / 10.0  # every state component distinct
-    ref = ((0.5, -0.5, 2.0), (0.1, 0.2, 0.3), (0.0, 0.0, 0.0), 0.7, 0.05, 0.0)
+@pytest.mark.parametrize("gains", [(1.0, 0.0, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0)])
+def test_channels_see_the_right_measurements_rates_and_periods(gains):
+    """P channels output r - y, D channels rdot - ydot, I channels (r - y) dt.
+
+    Every channel is the same PID with gains ``gains``; outputs small enough that no
+    limit acts. The swing references are 0; the attitude references come from the
+    outer loop (read back from the cascade).
+    """
+    ctrl, _ = _cascade(**{c: p_only(*gains) for c in CHANNELS})
+    y = np.arange(1.0, 17.0) / 1000.0  # every state component distinct
+    ref = ((0.005, -0.005, 0.02), (0.001, 0.002, 0.003), (0.0, 0.0, 0.0), 0.007, 0.0005, 0.0)
     ctrl.update(0.0, y, ref)
     outer, inner = ctrl.config.outer_period, ctrl.config.inner_period
-    assert ch["x"].calls[0] == (0.5, y[0], outer, 0.1, y[8])
-    assert ch["y"].calls[0] == (-0.5, y[1], outer, 0.2, y[9])
-    assert ch["z"].calls[0] == (2.0, y[2], outer, 0.3, y[10])
-    assert ch["alpha"].calls[0] == (0.0, y[6], outer, 0.0, y[14])
-    assert ch["beta"].calls[0] == (0.0, y[7], outer, 0.0, y[15])
-    phi_d, theta_d, _ = ctrl.attitude_ref
-    assert ch["phi"].calls[0] == (phi_d, y[3], inner, 0.0, y[11])
-    assert ch["theta"].calls[0] == (theta_d, y[4], inner, 0.0, y[12])
-    assert ch["psi"].calls[0] == (0.7, y[5], inner, 0.05, y[13])
+    phi_d, theta_d = ctrl.attitude_ref
+    wiring = {  # channel: (reference, measurement, period, reference rate, measured rate)
+        "x": (0.005, y[0], outer, 0.001, y[8]),
+        "y": (-0.005, y[1], outer, 0.002, y[9]),
+        "z": (0.02, y[2], outer, 0.003, y[10]),
+        "alpha": (0.0, y[6], outer, 0.0, y[14]),
+        "beta": (0.0, y[7], outer, 0.0, y[15]),
+        "phi": (phi_d, y[3], inner, 0.0, y[11]),
+        "theta": (theta_d, y[4], inner, 0.0, y[12]),
+        "psi": (0.007, y[5], inner, 0.0005, y[13]),
+    }
+    kp, ki, kd = gains
+    for c, (r, meas, dt, rdot, ydot) in wiring.items():
+        expected = kp * (r - meas) + ki * (r - meas) * dt + kd * (rdot - ydot)
+        got = ctrl.outputs[CHANNELS.index(c)]
+        assert got == pytest.approx(expected, rel=1e-12, abs=1e-15), c
 
 
 # --------------------------------------------------------------------------- #
@@ -334,10 +334,13 @@ def test_swing_compensation_sign_with_stub_position_channels(kind):
 
 
 def test_swing_off_leaves_horizontal_force_alone():
-    ctrl, ch = _cascade(config=CascadeConfig(vehicle=VEH, limits=LIM, swing_enabled=False))
+    cfg = CascadeConfig(vehicle=VEH, limits=LIM, swing_enabled=False)
+    ctrl, _ = _cascade(config=cfg, **_paper_swing_channels("pid"))
     ctrl.update(0.0, _state(alpha=0.1, beta=0.2, alphad=0.5, betad=-0.5), HOVER_REF)
     np.testing.assert_allclose(ctrl.force, [0.0, 0.0, MT * G], atol=CASCADE_HAND_ATOL)
-    assert not ch["alpha"].calls and not ch["beta"].calls
+    swing = [CHANNELS.index("alpha"), CHANNELS.index("beta")]
+    assert np.all(ctrl.outputs[swing] == 0.0)
+    assert np.all(ctrl.memory.channels.started[swing] == 0)  # never stepped
 
 
 @pytest.mark.parametrize("kind", ["pid", "fuzzy-pid"])
@@ -366,7 +369,7 @@ def test_swing_force_removes_swing_energy_in_the_plant(kind, rates):
     if kind == "pid":
         assert kd_alpha == kd_beta == 2.0
     assert kd_alpha > 0.0 and kd_beta > 0.0
-    x[3], x[4], x[5] = ctrl.attitude_ref  # attitude tracked
+    x[3], x[4] = ctrl.attitude_ref  # attitude tracked (yaw reference 0)
     xdot = dynamics(0.0, x, u, p)
     h = 1e-6
     rate = (swing_energy(x + h * xdot, p) - swing_energy(x - h * xdot, p)) / (2 * h)
@@ -394,7 +397,7 @@ def _hover_swing_scenario(swing_enabled: bool = True) -> Scenario:
 class OpenLoop:
     """Constant hover thrust (M + m) g and zero moments: the UAV and load left to themselves."""
 
-    outputs = np.zeros(len(CHANNELS))
+    inner_period = 0.001
 
     def __init__(self, thrust: float) -> None:
         self.thrust = thrust
@@ -405,34 +408,37 @@ class OpenLoop:
     def update(self, t, measurement, reference):
         return np.array([self.thrust, 0.0, 0.0, 0.0])
 
-    def gains(self):
-        return np.full((len(CHANNELS), 3), np.nan)
+
+class FlippedSwing:
+    """The cascade with the swing measurements negated: its swing term changes sign.
+
+    The swing channels' reference is 0 and their law is odd in (angle, rate) (PID with
+    symmetric limits, no clamp active), so negating alpha, beta and their rates
+    negates exactly their outputs; nothing else reads the swing angles.
+    """
+
+    def __init__(self, cascade: CascadeController) -> None:
+        self.cascade = cascade
+        self.inner_period = cascade.inner_period
+
+    def reset(self) -> None:
+        self.cascade.reset()
+
+    def update(self, t, measurement, reference):
+        y = np.array(measurement, dtype=float)
+        y[[6, 7, 14, 15]] *= -1.0
+        return self.cascade.update(t, y, reference)
 
 
 def _run(variant: str) -> tuple[RunRecord, Scenario]:
     sc = _hover_swing_scenario(swing_enabled=variant != "off")
-    s = build_run(sc)
-    ctrl = s.controller
+    ctrl = build_controller(sc)
     assert ctrl.config.swing_enabled is (variant != "off")
     if variant == "flipped":
-        chans = dict(ctrl.channels)
-        chans["alpha"] = NegatedChannel(chans["alpha"])
-        chans["beta"] = NegatedChannel(chans["beta"])
-        ctrl = CascadeController(ctrl.config, chans)
+        ctrl = FlippedSwing(ctrl)
     elif variant == "open":
-        ctrl = OpenLoop(s.params.hover_thrust)
-    rec = run_closed_loop(
-        s.params,
-        ctrl,
-        s.trajectory,
-        s.x0,
-        s.duration,
-        dt=s.dt,
-        control_period=s.control_period,
-        safety=s.safety,
-        motor_time_constant=s.motor_time_constant,
-    )
-    return rec, sc
+        ctrl = OpenLoop(sc.plant.params().hover_thrust)
+    return run_record(sc, ctrl), sc
 
 
 def _envelope(rec: RunRecord, p: Params) -> np.ndarray:

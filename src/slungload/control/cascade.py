@@ -28,42 +28,73 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
-CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
-"""The eight control channels, in the order outputs and gains are recorded."""
+from slungload._jit import njit
+from slungload.control.channel import (
+    KIND_FUZZY,
+    ChannelBank,
+    ChannelMemory,
+    TunerPacked,
+    channel_law,
+    channel_rates,
+    new_memory,
+    reset_memory,
+    stack_banks,
+    tuned_gains,
+)
+from slungload.control.interface import ReferencePoint
+from slungload.conventions import (
+    CH_ALPHA,
+    CH_BETA,
+    CH_PHI,
+    CH_PSI,
+    CH_THETA,
+    CH_X,
+    CH_Y,
+    CH_Z,
+    CHANNELS,
+    IALPHA,
+    IALPHAD,
+    IBETA,
+    IBETAD,
+    INNER_CHANNELS,
+    IP,
+    IPHI,
+    IPSI,
+    IQ,
+    IR,
+    ITHETA,
+    IVX,
+    IX,
+    OUTER_CHANNELS,
+    TABLE1,
+)
+from slungload.errors import InputError
 
-OUTER_CHANNELS: tuple[str, ...] = ("x", "y", "z", "alpha", "beta")
-INNER_CHANNELS: tuple[str, ...] = ("phi", "theta", "psi")
-
-# indices into the 16-state measurement (same order as the plant state)
-_X, _Y, _Z, _PHI, _THETA, _PSI, _ALPHA, _BETA = range(8)
-_VX, _VY, _VZ, _P, _Q, _R, _ALPHAD, _BETAD = range(8, 16)
+__all__ = [
+    "CHANNELS", "INNER_CHANNELS", "OUTER_CHANNELS", "CascadeConfig", "CascadeController",
+    "CascadeMemory", "CascadePacked", "Channel", "Limits", "VehicleConstants",
+    "allocate_thrust", "attitude_moments", "cascade_step", "new_cascade_memory",
+    "pack_cascade", "reset_cascade_memory",
+]  # fmt: skip
 
 
 class Channel(Protocol):
-    """A single-input single-output controller: :class:`~slungload.control.pid.PID` or fuzzy PID."""
+    """A channel of the cascade: :class:`~slungload.control.pid.PID` or fuzzy PID.
 
-    p_term: float
-    i_term: float
-    d_term: float
+    The cascade runs its channels through their packed settings (``bank``, a
+    one-channel :class:`~slungload.control.channel.ChannelBank`), in one kernel.
+    """
+
+    bank: ChannelBank
+    tuner_packed: TunerPacked
 
     def reset(self) -> None:
         """Clear integrator and derivative memory."""
-        ...
-
-    def update(
-        self,
-        reference: float,
-        measurement: float,
-        dt: float,
-        reference_rate: float | None = None,
-        measurement_rate: float | None = None,
-    ) -> float:
-        """Return the control output for one period ``dt`` (s)."""
         ...
 
 
@@ -83,12 +114,12 @@ class VehicleConstants:
         Moments of inertia, kg m^2.
     """
 
-    total_mass: float = 2.0
-    g: float = 9.81
-    L: float = 0.2
-    Ix: float = 0.03
-    Iy: float = 0.03
-    Iz: float = 0.04
+    total_mass: float = TABLE1["M"] + TABLE1["m"]
+    g: float = TABLE1["g"]
+    L: float = TABLE1["L"]
+    Ix: float = TABLE1["Ix"]
+    Iy: float = TABLE1["Iy"]
+    Iz: float = TABLE1["Iz"]
 
 
 @dataclass(frozen=True)
@@ -105,13 +136,13 @@ class Limits:
         Largest roll, pitch or yaw moment magnitude, N m.
     """
 
-    thrust_max: float = 2.0 * 2.0 * 9.81
+    thrust_max: float = 2.0 * (TABLE1["M"] + TABLE1["m"]) * TABLE1["g"]
     tilt_max: float = math.radians(35.0)
     moment_max: float = 2.0
 
     def __post_init__(self) -> None:
         if not (self.thrust_max > 0 and 0 < self.tilt_max < math.pi / 2 and self.moment_max > 0):
-            raise ValueError(
+            raise InputError(
                 "limits must satisfy thrust_max > 0, 0 < tilt_max < 90 deg, moment_max > 0; "
                 f"got {self}"
             )
@@ -149,10 +180,153 @@ class CascadeConfig:
     def __post_init__(self) -> None:
         ratio = self.outer_period / self.inner_period
         if not (self.inner_period > 0 and ratio >= 1 and abs(ratio - round(ratio)) < 1e-9):
-            raise ValueError(
+            raise InputError(
                 "outer_period must be a whole multiple (>= 1) of inner_period, got "
                 f"{self.outer_period!r} and {self.inner_period!r}"
             )
+
+
+class CascadePacked(NamedTuple):
+    """A cascade as :func:`cascade_step` takes it (read-only by convention).
+
+    ``vehicle`` = [total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)];
+    ``limits`` = [thrust_max (N), tilt_max (rad), moment_max (N m)]; the outer loop
+    runs every ``outer_every`` calls with period ``outer_period`` (s), the attitude
+    loop every call with ``inner_period`` (s); ``channels`` holds the eight channels
+    in :data:`~slungload.conventions.CHANNELS` order and ``tuner`` the tuner of its
+    fuzzy channels.
+    """
+
+    vehicle: NDArray[np.float64]
+    limits: NDArray[np.float64]
+    outer_every: int
+    outer_period: float
+    inner_period: float
+    swing_enabled: bool
+    channels: ChannelBank
+    tuner: TunerPacked
+
+
+class CascadeMemory(NamedTuple):
+    """What :func:`cascade_step` keeps between calls.
+
+    The channels' memory, the held outer-loop results ``held`` = [U1 (N), phi_d
+    (rad), theta_d (rad)], the force ``force`` (3, N), the call counter ``count``
+    and scratch ``work`` (4, 8) for the channels' references and measurements.
+    """
+
+    channels: ChannelMemory
+    held: NDArray[np.float64]
+    force: NDArray[np.float64]
+    count: NDArray[np.int64]
+    work: NDArray[np.float64]
+
+
+@njit(cache=True)
+def allocate_thrust(veh, lim, acc_ref, ax, ay, az, ua, ub, psi, force, held):  # type: ignore[no-untyped-def]
+    """Turn the outer channels' accelerations into thrust and roll/pitch references.
+
+    ``acc_ref`` (3) is the reference acceleration (m/s^2) fed forward; ``ax, ay, az``
+    the position channels' and ``ua, ub`` the swing channels' outputs (m/s^2);
+    ``psi`` the measured yaw (rad). Writes the force (N) into ``force`` (3) and
+    ``[U1, phi_d, theta_d]`` into ``held`` (N, rad, rad). The signs of the swing
+    compensation are derived in the module docstring.
+    """
+    mt, g = veh[0], veh[1]
+    thrust_max, tilt_max = lim[0], lim[1]
+    fx = mt * (acc_ref[0] + ax - ub)
+    fy = mt * (acc_ref[1] + ay + ua)
+    fz = mt * (acc_ref[2] + g + az)
+    # thrust >= 0 and <= max; vertical force has priority over horizontal, and the
+    # horizontal part is cut to the tilt limit
+    fz = min(max(fz, 1e-6 * mt * g), thrust_max)
+    h = math.hypot(fx, fy)
+    h_max = min(fz * math.tan(tilt_max), math.sqrt(max(thrust_max**2 - fz * fz, 0.0)))
+    if h > h_max:
+        fx, fy = fx * h_max / h, fy * h_max / h
+    force[0], force[1], force[2] = fx, fy, fz
+    u1 = math.sqrt(fx * fx + fy * fy + fz * fz)
+    cpsi, spsi = math.cos(psi), math.sin(psi)
+    held[0] = u1
+    held[1] = math.asin(max(-1.0, min(1.0, (fx * spsi - fy * cpsi) / u1)))
+    held[2] = math.atan2(fx * cpsi + fy * spsi, fz)
+
+
+@njit(cache=True)
+def attitude_moments(veh, lim, a_phi, a_theta, a_psi, p, q, r, yaw_acc, u):  # type: ignore[no-untyped-def]
+    """Write ``U2, U3, U4`` (N) into ``u[1:4]`` from the attitude channels' outputs.
+
+    ``a_*`` are angular accelerations (rad/s^2), ``p, q, r`` the measured rates
+    (rad/s), ``yaw_acc`` the reference yaw acceleration fed forward (rad/s^2). The
+    gyroscopic terms of the paper's attitude equations are cancelled with the
+    nominal inertias; each moment is cut to ``moment_max``.
+    """
+    L, Ix, Iy, Iz = veh[2], veh[3], veh[4], veh[5]
+    u_max = lim[2] / L
+    u2 = (Ix * a_phi - q * r * (Iy - Iz)) / L
+    u3 = (Iy * a_theta - p * r * (Iz - Ix)) / L
+    u4 = (Iz * (yaw_acc + a_psi) - p * q * (Ix - Iy)) / L
+    u[1] = min(max(u2, -u_max), u_max)
+    u[2] = min(max(u3, -u_max), u_max)
+    u[3] = min(max(u4, -u_max), u_max)
+
+
+OUTER_INDICES = np.array([CH_X, CH_Y, CH_Z, CH_ALPHA, CH_BETA], dtype=np.int64)
+INNER_INDICES = np.array([CH_PHI, CH_THETA, CH_PSI], dtype=np.int64)
+
+
+@njit(cache=True, inline="always")
+def _channels(bank, tuner, mem, which, r, y, rdot, ydot, dt):  # type: ignore[no-untyped-def]
+    """Step the channels ``which`` with references ``r`` and measurements ``y``.
+
+    ``r``, ``y`` and their rates ``rdot``, ``ydot`` are indexed by channel; ``dt`` is
+    the period (s); the outputs land in ``mem.output``.
+    """
+    kind = bank.kind
+    for c in which:
+        e = r[c] - y[c]
+        de = channel_rates(bank, mem, c, rdot[c] - ydot[c], -ydot[c], dt)
+        if kind[c] == KIND_FUZZY:
+            tuned_gains(bank, tuner, mem, c, e, de)
+        channel_law(bank, mem, c, e, dt)
+
+
+@njit(cache=True, inline="always")
+def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
+    """One call of the cascade; writes ``u`` (4) = [U1, U2, U3, U4], N.
+
+    ``y`` (16) is the measurement, ``ref`` (12) the reference sample in
+    :data:`~slungload.sim.trajectories.REFERENCE_SIZE` order. The outer loop
+    (position and swing) runs on every ``outer_every``-th call, starting with the
+    first, and its results are held in between; the attitude loop runs every call.
+    The yaw reference is sampled here, at the attitude loop's rate.
+    """
+    bank, cm = cp.channels, mem.channels
+    veh, lim = cp.vehicle, cp.limits
+    r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
+    if mem.count[0] % cp.outer_every == 0:
+        # references, measurements and their rates of x, y, z; the swing references are 0
+        for i in range(3):
+            r[i], m[i], rd[i], md[i] = ref[i], y[IX + i], ref[3 + i], y[IVX + i]
+        r[CH_ALPHA], m[CH_ALPHA], rd[CH_ALPHA], md[CH_ALPHA] = 0.0, y[IALPHA], 0.0, y[IALPHAD]
+        r[CH_BETA], m[CH_BETA], rd[CH_BETA], md[CH_BETA] = 0.0, y[IBETA], 0.0, y[IBETAD]
+        which = OUTER_INDICES if cp.swing_enabled else OUTER_INDICES[:3]
+        _channels(bank, cp.tuner, cm, which, r, m, rd, md, cp.outer_period)
+        out = cm.output
+        allocate_thrust(
+            veh, lim, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA], out[CH_BETA],
+            y[IPSI], mem.force, mem.held,
+        )  # fmt: skip
+    mem.count[0] += 1
+    r[CH_PHI], m[CH_PHI], rd[CH_PHI], md[CH_PHI] = mem.held[1], y[IPHI], 0.0, y[IP]
+    r[CH_THETA], m[CH_THETA], rd[CH_THETA], md[CH_THETA] = mem.held[2], y[ITHETA], 0.0, y[IQ]
+    r[CH_PSI], m[CH_PSI], rd[CH_PSI], md[CH_PSI] = ref[9], y[IPSI], ref[10], y[IR]
+    _channels(bank, cp.tuner, cm, INNER_INDICES, r, m, rd, md, cp.inner_period)
+    out = cm.output
+    u[0] = mem.held[0]
+    attitude_moments(
+        veh, lim, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR], ref[11], u
+    )
 
 
 class CascadeController:
@@ -163,9 +337,10 @@ class CascadeController:
     config : CascadeConfig
         Structure, rates, limits.
     channels : mapping of str to Channel
-        One controller per name in :data:`CHANNELS`. Position and swing channels
-        output accelerations (m/s^2), attitude channels angular accelerations
-        (rad/s^2); the cascade multiplies by mass or inertia.
+        One :class:`~slungload.control.pid.PID` or fuzzy PID per name in
+        :data:`CHANNELS`. Position and swing channels output accelerations (m/s^2),
+        attitude channels angular accelerations (rad/s^2); the cascade multiplies by
+        mass or inertia. The fuzzy channels must share one tuner.
 
     Notes
     -----
@@ -173,71 +348,62 @@ class CascadeController:
     ``outer_every``-th call, starting with the first, and its outputs are held
     in between. The attitude loops cancel the gyroscopic terms of the simplified
     attitude equations with the nominal inertias and feed the yaw reference's
-    acceleration forward.
+    acceleration forward. :meth:`update` runs :func:`cascade_step`, the kernel of
+    the compiled loop, on :meth:`packed`.
     """
 
     def __init__(self, config: CascadeConfig, channels: Mapping[str, Channel]) -> None:
         missing = [c for c in CHANNELS if c not in channels]
         if missing:
-            raise ValueError(f"cascade needs a controller for every channel; missing {missing}")
+            raise InputError(f"cascade needs a controller for every channel; missing {missing}")
         self.config = config
         self.channels = {c: channels[c] for c in CHANNELS}
-        self._k = 0
-        self.outputs = np.zeros(len(CHANNELS))
-        self.force = np.zeros(3)
-        self.attitude_ref = np.zeros(3)
-        self.thrust = 0.0
+        chans = [self.channels[c] for c in CHANNELS]
+        fuzzy = [ch.tuner_packed for ch in chans if ch.bank.kind[0] == KIND_FUZZY]
+        if any(t is not fuzzy[0] for t in fuzzy):
+            raise InputError("the fuzzy channels of one cascade must share one tuner")
+        tuner = fuzzy[0] if fuzzy else chans[0].tuner_packed
+        self._packed = pack_cascade(config, stack_banks([ch.bank for ch in chans]), tuner)
+        self.memory = new_cascade_memory(self._packed)
+        self._u = np.zeros(4)
+        self._ref = np.zeros(12)
+
+    def packed(self) -> CascadePacked:
+        """The cascade as :func:`cascade_step` and the compiled loop take it."""
+        return self._packed
 
     @property
     def inner_period(self) -> float:
         """Time between two calls of :meth:`update`, s."""
         return self.config.inner_period
 
+    @property
+    def outputs(self) -> NDArray[np.float64]:
+        """Each channel's last output, shape (8,), :data:`CHANNELS` order."""
+        return self.memory.channels.output
+
+    @property
+    def force(self) -> NDArray[np.float64]:
+        """The force the outer loop asked for, inertial frame, N, shape (3,)."""
+        return self.memory.force
+
+    @property
+    def thrust(self) -> float:
+        """Total thrust U1 of the last outer step, N."""
+        return float(self.memory.held[0])
+
+    @property
+    def attitude_ref(self) -> NDArray[np.float64]:
+        """Roll and pitch references of the last outer step, rad, shape (2,)."""
+        return self.memory.held[1:3]
+
     def reset(self) -> None:
         """Reset every channel and the rate counter."""
-        for ch in self.channels.values():
-            ch.reset()
-        self._k = 0
-        self.outputs[:] = 0.0
-        self.force[:] = 0.0
-        self.attitude_ref[:] = 0.0
-        self.thrust = 0.0
+        reset_cascade_memory(self._packed, self.memory)
 
-    def _outer(self, y: NDArray[np.float64], ref: tuple, dt: float) -> None:
-        cfg = self.config
-        veh, lim = cfg.vehicle, cfg.limits
-        pos, vel, acc, yaw_ref = ref[0], ref[1], ref[2], ref[3]
-        ch, out = self.channels, self.outputs
-        ax = ch["x"].update(pos[0], y[_X], dt, vel[0], y[_VX])
-        ay = ch["y"].update(pos[1], y[_Y], dt, vel[1], y[_VY])
-        az = ch["z"].update(pos[2], y[_Z], dt, vel[2], y[_VZ])
-        if cfg.swing_enabled:
-            ua = ch["alpha"].update(0.0, y[_ALPHA], dt, 0.0, y[_ALPHAD])
-            ub = ch["beta"].update(0.0, y[_BETA], dt, 0.0, y[_BETAD])
-        else:
-            ua = ub = 0.0
-        out[0], out[1], out[2], out[6], out[7] = ax, ay, az, ua, ub
-        mt = veh.total_mass
-        fx = mt * (acc[0] + ax - ub)
-        fy = mt * (acc[1] + ay + ua)
-        fz = mt * (acc[2] + veh.g + az)
-        # Thrust >= 0 and <= max; vertical force has priority over horizontal, and
-        # the horizontal part is cut to the tilt limit.
-        fz = min(max(fz, 1e-6 * mt * veh.g), lim.thrust_max)
-        h = math.hypot(fx, fy)
-        h_max = min(fz * math.tan(lim.tilt_max), math.sqrt(max(lim.thrust_max**2 - fz * fz, 0.0)))
-        if h > h_max:
-            fx, fy = fx * h_max / h, fy * h_max / h
-        self.force[:] = (fx, fy, fz)
-        u1 = math.sqrt(fx * fx + fy * fy + fz * fz)
-        psi = y[_PSI]
-        cpsi, spsi = math.cos(psi), math.sin(psi)
-        phi_d = math.asin(max(-1.0, min(1.0, (fx * spsi - fy * cpsi) / u1)))
-        theta_d = math.atan2(fx * cpsi + fy * spsi, fz)
-        self.attitude_ref[:] = (phi_d, theta_d, yaw_ref)
-        self.thrust = u1
-
-    def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
+    def update(
+        self, t: float, measurement: NDArray[np.float64], reference: ReferencePoint
+    ) -> NDArray[np.float64]:
         """Return ``u = [U1, U2, U3, U4]`` (N) for this inner period.
 
         Parameters
@@ -249,38 +415,46 @@ class CascadeController:
         reference : ReferencePoint
             Reference (position, velocity, acceleration, yaw, yaw rate, yaw acceleration).
         """
-        cfg = self.config
-        y = measurement
-        if self._k % cfg.outer_every == 0:
-            self._outer(y, reference, cfg.outer_period)
-        self._k += 1
-        dt = cfg.inner_period
-        veh, lim, ch, out = cfg.vehicle, cfg.limits, self.channels, self.outputs
-        phi_d, theta_d, psi_d = self.attitude_ref
-        p, q, r = y[_P], y[_Q], y[_R]
-        a_phi = ch["phi"].update(phi_d, y[_PHI], dt, 0.0, p)
-        a_theta = ch["theta"].update(theta_d, y[_THETA], dt, 0.0, q)
-        a_psi = ch["psi"].update(psi_d, y[_PSI], dt, reference[4], r)
-        out[3], out[4], out[5] = a_phi, a_theta, a_psi
-        L = veh.L
-        u_max = lim.moment_max / L
-        u2 = (veh.Ix * a_phi - q * r * (veh.Iy - veh.Iz)) / L
-        u3 = (veh.Iy * a_theta - p * r * (veh.Iz - veh.Ix)) / L
-        u4 = (veh.Iz * (reference[5] + a_psi) - p * q * (veh.Ix - veh.Iy)) / L
-        return np.array(
-            [
-                self.thrust,
-                min(max(u2, -u_max), u_max),
-                min(max(u3, -u_max), u_max),
-                min(max(u4, -u_max), u_max),
-            ]
-        )
+        ref = self._ref
+        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
+        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        y = np.ascontiguousarray(measurement, dtype=np.float64)
+        cascade_step(self._packed, self.memory, y, ref, self._u)
+        return self._u.copy()
 
     def gains(self) -> NDArray[np.float64]:
         """Gains each channel used last, shape (8, 3): rows :data:`CHANNELS`, cols (kp, ki, kd)."""
-        g = np.full((len(CHANNELS), 3), np.nan)
-        for i, c in enumerate(CHANNELS):
-            used = getattr(self.channels[c], "gains", None)
-            if used is not None:
-                g[i] = (used.kp, used.ki, used.kd)
-        return g
+        return self.memory.channels.used.copy()
+
+
+def pack_cascade(config: CascadeConfig, channels: ChannelBank, tuner: TunerPacked) -> CascadePacked:
+    """``config``, the channels' bank and their tuner as :func:`cascade_step` takes them."""
+    v, lim = config.vehicle, config.limits
+    return CascadePacked(
+        vehicle=np.array([v.total_mass, v.g, v.L, v.Ix, v.Iy, v.Iz]),
+        limits=np.array([lim.thrust_max, lim.tilt_max, lim.moment_max]),
+        outer_every=config.outer_every,
+        outer_period=config.outer_period,
+        inner_period=config.inner_period,
+        swing_enabled=config.swing_enabled,
+        channels=channels,
+        tuner=tuner,
+    )
+
+
+def new_cascade_memory(cp: CascadePacked) -> CascadeMemory:
+    """Fresh memory for the cascade ``cp`` (as after a reset)."""
+    return CascadeMemory(
+        new_memory(cp.channels), np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64),
+        np.zeros((4, len(CHANNELS))),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def reset_cascade_memory(cp, mem):  # type: ignore[no-untyped-def]
+    """Forget everything: channel memories, held outer results, the call counter."""
+    reset_memory(cp.channels, mem.channels)
+    for i in range(3):
+        mem.held[i] = 0.0
+        mem.force[i] = 0.0
+    mem.count[0] = 0

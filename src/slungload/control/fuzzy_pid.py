@@ -21,16 +21,18 @@ from functools import lru_cache
 
 import numpy as np
 
-from slungload.control.pid import PID, PIDConfig, PIDGains
+from slungload.control.channel import (
+    INFERENCE_MODES,
+    KIND_FUZZY,
+    ChannelBank,
+    TunerPacked,
+    pack_tuner,
+)
+from slungload.control.pid import PID, PIDConfig, PIDGains, pid_bank
 from slungload.errors import ConfigError
-from slungload.fuzzy import FuzzyEngine, evaluate_packed, paper_tuner
+from slungload.fuzzy import FuzzyEngine, paper_tuner
 
 __all__ = ["FuzzyPID", "FuzzyPIDConfig"]
-
-
-@lru_cache(maxsize=1)
-def _default_tuner() -> FuzzyEngine:
-    return paper_tuner()
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,9 @@ class FuzzyPIDConfig:
     tuner : FuzzyEngine, optional
         Two inputs (e, ec) and three outputs (dKp, dKi, dKd, in that order);
         ``None`` uses :func:`slungload.fuzzy.paper_tuner`.
+    inference : {"exact", "table"}
+        Exact Mamdani inference every step, or bilinear interpolation in the
+        tuner's query table (:mod:`slungload.fuzzy.table`).
 
     """
 
@@ -60,8 +65,14 @@ class FuzzyPIDConfig:
     scale_ki: float
     scale_kd: float
     tuner: FuzzyEngine | None = None
+    inference: str = "exact"
 
     def __post_init__(self) -> None:
+        if self.inference not in INFERENCE_MODES:
+            raise ConfigError(
+                f"FuzzyPIDConfig.inference must be one of {', '.join(INFERENCE_MODES)}, "
+                f"got {self.inference!r}"
+            )
         if not isinstance(self.pid, PIDConfig):
             raise ConfigError(f"FuzzyPIDConfig.pid must be a PIDConfig, got {self.pid!r}")
         g = self.pid.gains
@@ -93,17 +104,27 @@ class FuzzyPID(PID):
     (``reset``, ``update``, ``p_term``, ``i_term``, ``d_term``, ``gains``,
     ``error``, ``error_rate``), plus ``e_q``, ``ec_q`` (the tuner's inputs)
     and ``delta_gains`` (the physical corrections ``scale * dK`` of the last step).
+    The step is :func:`slungload.control.channel.channel_update`.
     """
 
     def __init__(self, config: FuzzyPIDConfig) -> None:
         if not isinstance(config, FuzzyPIDConfig):
             raise ConfigError(f"FuzzyPID needs a FuzzyPIDConfig, got {config!r}")
         self.fuzzy_config = config
-        self.tuner = config.tuner if config.tuner is not None else _default_tuner()
-        self._packed = self.tuner.compiled()
-        (self._e_lo, self._e_hi), (self._ec_lo, self._ec_hi) = self.tuner.input_universes
-        self._dk = np.zeros(3)
+        self.tuner = config.tuner if config.tuner is not None else paper_tuner()
         super().__init__(config.pid)
+
+    def _bank(self) -> ChannelBank:
+        c = self.fuzzy_config
+        return pid_bank(c.pid)._replace(
+            kind=np.array([KIND_FUZZY], dtype=np.int64),
+            ke=np.array([c.ke]),
+            kec=np.array([c.kec]),
+            scale=np.array([[c.scale_kp, c.scale_ki, c.scale_kd]]),
+        )
+
+    def _tuner(self) -> TunerPacked:
+        return packed_tuner(self.tuner, self.fuzzy_config.inference)
 
     def reset(self) -> None:
         """Forget the integral, the derivative history and the diagnostics."""
@@ -112,16 +133,16 @@ class FuzzyPID(PID):
         self.ec_q = 0.0
         self.delta_gains = PIDGains(0.0, 0.0, 0.0)
 
-    def _select_gains(self, error: float, error_rate: float) -> PIDGains:
-        c = self.fuzzy_config
-        self.e_q = min(max(c.ke * error, self._e_lo), self._e_hi)
-        self.ec_q = min(max(c.kec * error_rate, self._ec_lo), self._ec_hi)
-        evaluate_packed(self._packed, self.e_q, self.ec_q, self._dk)
-        dkp, dki, dkd = (float(v) for v in self._dk)
+    def _gains_used(self) -> PIDGains:
+        mem, c = self.memory, self.fuzzy_config
+        self.e_q, self.ec_q = (float(v) for v in mem.quantised[0])
+        dkp, dki, dkd = (float(v) for v in mem.dk)
         self.delta_gains = PIDGains(c.scale_kp * dkp, c.scale_ki * dki, c.scale_kd * dkd)
-        g0 = c.pid.gains
-        return PIDGains(
-            max(g0.kp + self.delta_gains.kp, 0.0),
-            max(g0.ki + self.delta_gains.ki, 0.0),
-            max(g0.kd + self.delta_gains.kd, 0.0),
-        )
+        kp, ki, kd = (float(v) for v in mem.used[0])
+        return PIDGains(kp, ki, kd)
+
+
+@lru_cache(maxsize=16)
+def packed_tuner(tuner: FuzzyEngine, inference: str) -> TunerPacked:
+    """``tuner`` packed for the channel kernel, one object per (tuner, inference mode)."""
+    return pack_tuner(tuner, inference)

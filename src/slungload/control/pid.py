@@ -18,11 +18,23 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Literal
 
-from slungload.errors import ConfigError
+import numpy as np
 
-__all__ = ["PID", "PIDConfig", "PIDGains"]
+from slungload.control.channel import (
+    KIND_PID,
+    ChannelBank,
+    TunerPacked,
+    channel_update,
+    new_memory,
+    pack_tuner,
+    reset_memory,
+)
+from slungload.errors import ConfigError, InputError
+
+__all__ = ["PID", "PIDConfig", "PIDGains", "pid_bank"]
 
 _INF = math.inf
 
@@ -135,6 +147,9 @@ class PID:
 
     Notes
     -----
+    The step is :func:`slungload.control.channel.channel_update`, the kernel the
+    cascade and the compiled loop run too.
+
     Derivative. With ``measurement_rate`` given, the rates are used exactly:
     de/dt = ``reference_rate - measurement_rate`` (``reference_rate`` defaults
     to 0) and the measurement-side derivative is ``-measurement_rate``.
@@ -154,10 +169,22 @@ class PID:
         if not isinstance(config, PIDConfig):
             raise ConfigError(f"{type(self).__name__} needs a PIDConfig, got {config!r}")
         self.config = config
+        self.bank = self._bank()
+        self.tuner_packed = self._tuner()
+        self.memory = new_memory(self.bank)
         self.reset()
+
+    def _bank(self) -> ChannelBank:
+        """The settings as a one-channel bank; the fuzzy PID extends it."""
+        return pid_bank(self.config)
+
+    def _tuner(self) -> TunerPacked:
+        """The tuner the kernel is given: unused by a PID; the fuzzy PID's own."""
+        return default_tuner_packed()
 
     def reset(self) -> None:
         """Forget the integral, the derivative history and the diagnostics."""
+        reset_memory(self.bank, self.memory)
         self.p_term = 0.0
         self.i_term = 0.0
         self.d_term = 0.0
@@ -167,18 +194,6 @@ class PID:
         self.output = 0.0
         self._prev_error: float | None = None
         self._prev_measurement: float | None = None
-        self._filt_error_rate: float | None = None
-        self._filt_meas_rate: float | None = None
-
-    def _select_gains(self, error: float, error_rate: float) -> PIDGains:
-        """Gains of this step; the fuzzy PID overrides this."""
-        return self.config.gains
-
-    def _filter(self, prev: float | None, raw: float, dt: float) -> float:
-        tau = self.config.derivative_filter_tau
-        if tau == 0.0 or prev is None:
-            return raw
-        return prev + dt / (tau + dt) * (raw - prev)
 
     def update(
         self,
@@ -210,7 +225,7 @@ class PID:
         y = _finite("measurement", measurement)
         dt = _finite("dt", dt)
         if dt <= 0.0:
-            raise ValueError(f"dt must be > 0 s, got {dt}")
+            raise InputError(f"dt must be > 0 s, got {dt}")
         e = r - y
         if measurement_rate is not None:
             ydot = _finite("measurement_rate", measurement_rate)
@@ -218,30 +233,41 @@ class PID:
             raw_de = rdot - ydot
             raw_dm = -ydot
         elif reference_rate is not None:
-            raise ValueError("reference_rate given without measurement_rate; give both or neither")
+            raise InputError("reference_rate given without measurement_rate; give both or neither")
         else:
             raw_de = 0.0 if self._prev_error is None else (e - self._prev_error) / dt
             raw_dm = 0.0 if self._prev_measurement is None else -(y - self._prev_measurement) / dt
-        de = self._filter(self._filt_error_rate, raw_de, dt)
-        dm = self._filter(self._filt_meas_rate, raw_dm, dt)
-        self._filt_error_rate, self._filt_meas_rate = de, dm
         self._prev_error, self._prev_measurement = e, y
-
-        gains = self._select_gains(e, de)
-        cfg = self.config
-        p = gains.kp * e
-        d = gains.kd * (de if cfg.derivative_on == "error" else dm)
-        increment = gains.ki * e * dt
-        i_lo, i_hi = cfg.integral_limits
-        u_lo, u_hi = cfg.output_limits
-        candidate = min(max(self.i_term + increment, i_lo), i_hi)
-        u_free = p + candidate + d
-        if (u_free > u_hi and increment > 0.0) or (u_free < u_lo and increment < 0.0):
-            candidate = min(max(self.i_term, i_lo), i_hi)  # hold: no integration into saturation
-        u = min(max(p + candidate + d, u_lo), u_hi)
-
-        self.p_term, self.i_term, self.d_term = p, candidate, d
-        self.gains = gains
-        self.error, self.error_rate = e, de
+        mem = self.memory
+        u = float(channel_update(self.bank, self.tuner_packed, mem, 0, e, raw_de, raw_dm, dt))
+        mem = self.memory
+        self.p_term, self.i_term, self.d_term = (float(v) for v in mem.terms[0])
+        self.gains = self._gains_used()
+        self.error, self.error_rate = e, float(mem.rates[0, 0])
         self.output = u
         return u
+
+    def _gains_used(self) -> PIDGains:
+        return self.config.gains
+
+
+def pid_bank(config: PIDConfig) -> ChannelBank:
+    """``config`` as a one-channel :class:`~slungload.control.channel.ChannelBank` (a PID)."""
+    g = config.gains
+    (i_lo, i_hi), (u_lo, u_hi) = config.integral_limits, config.output_limits
+    return ChannelBank(
+        kind=np.array([KIND_PID], dtype=np.int64),
+        gains=np.array([[g.kp, g.ki, g.kd]]),
+        limits=np.array([[i_lo, i_hi, u_lo, u_hi]]),
+        on_measurement=np.array([int(config.derivative_on == "measurement")], dtype=np.int64),
+        tau=np.array([config.derivative_filter_tau]),
+        ke=np.ones(1),
+        kec=np.ones(1),
+        scale=np.zeros((1, 3)),
+    )
+
+
+@lru_cache(maxsize=1)
+def default_tuner_packed() -> TunerPacked:
+    """The paper tuner, exact: what a bank without fuzzy channels carries (unused)."""
+    return pack_tuner()

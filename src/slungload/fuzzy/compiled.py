@@ -1,7 +1,7 @@
 """Compiled (numba) evaluation of a :class:`~slungload.fuzzy.engine.FuzzyEngine`.
 
 :meth:`FuzzyEngine.compiled` packs an engine into a :class:`PackedEngine`, a
-named tuple of numpy arrays (numba passes it to ``@njit`` code as one
+named tuple of read-only numpy arrays (numba passes it to ``@njit`` code as one
 argument). :func:`evaluate_packed` evaluates one point of a two-input engine
 (such as the gain tuner) and writes the outputs into a caller-owned array, so a
 compiled closed loop calls it with no Python in the way::
@@ -34,18 +34,14 @@ loop over many points used by ``engine.evaluate``.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
+from slungload._jit import njit
 from slungload.fuzzy import membership as M
-from slungload.fuzzy import norms
 
-if TYPE_CHECKING:
-    from slungload.fuzzy.engine import FuzzyEngine
-
-__all__ = ["PackedEngine", "evaluate_batch", "evaluate_packed", "evaluate_packed_n", "pack"]
+__all__ = ["PackedEngine", "evaluate_batch", "evaluate_packed", "evaluate_packed_n"]
 
 
 class PackedEngine(NamedTuple):
@@ -86,86 +82,6 @@ class PackedEngine(NamedTuple):
     threshold: np.ndarray
     out_code: np.ndarray
     out_par: np.ndarray
-
-
-def pack(engine: FuzzyEngine) -> PackedEngine:
-    """Pack ``engine`` into arrays for the compiled evaluator."""
-    n_in, n_out, R = len(engine.inputs), len(engine.outputs), engine.resolution
-    meta = np.array(
-        [
-            n_in,
-            n_out,
-            R,
-            norms.method_code("and", engine.and_method),
-            norms.method_code("or", engine.or_method),
-            norms.method_code("implication", engine.implication),
-            norms.method_code("aggregation", engine.aggregation),
-            norms.method_code("defuzzification", engine.defuzzification),
-            int(engine.centroid_rule == "exact"),
-        ],
-        dtype=np.int64,
-    )
-    in_start = np.zeros(n_in + 1, dtype=np.int64)
-    codes, pars = [], []
-    for i, var in enumerate(engine.inputs):
-        in_start[i + 1] = in_start[i] + len(var.terms)
-        for t in var.terms:
-            codes.append(t.mf.code)
-            p = list(t.mf.params) + [0.0] * (4 - len(t.mf.params))
-            pars.append(p)
-    n_rules = len(engine.rules)
-    ante = np.full((n_rules, n_in), -1, dtype=np.int64)
-    ante_not = np.zeros((n_rules, n_in), dtype=np.int64)
-    cons = np.full((n_rules, n_out), -1, dtype=np.int64)
-    max_terms = max(len(v.terms) for v in engine.outputs)
-    for r, rule in enumerate(engine.rules):
-        for i, idx in enumerate(rule.antecedent):
-            if idx != 0:
-                ante[r, i] = in_start[i] + abs(idx) - 1
-                ante_not[r, i] = int(idx < 0)
-        for o, idx in enumerate(rule.consequent):
-            if idx != 0:
-                cons[r, o] = abs(idx) - 1 + (max_terms if idx < 0 else 0)
-    n_slots = np.full(n_out, 2 * max_terms, dtype=np.int64)
-    out_code = np.full((n_out, max_terms), -1, dtype=np.int64)
-    out_par = np.zeros((n_out, max_terms, 4))
-    for o, var in enumerate(engine.outputs):
-        for k, t in enumerate(var.terms):
-            out_code[o, k] = t.mf.code
-            out_par[o, k, : len(t.mf.params)] = t.mf.params
-    out_mf = np.zeros((n_out, 2 * max_terms, R))
-    slot_lo = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
-    slot_hi = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
-    for o, sampled in enumerate(engine._sampled_outputs):
-        for k in range(sampled.shape[0]):
-            for s, row in ((k, sampled[k]), (max_terms + k, 1.0 - sampled[k])):
-                out_mf[o, s] = row
-                nz = np.flatnonzero(row)
-                if nz.size:
-                    slot_lo[o, s], slot_hi[o, s] = nz[0], nz[-1] + 1
-    return PackedEngine(
-        meta=meta,
-        in_lo=np.array([v.universe[0] for v in engine.inputs]),
-        in_hi=np.array([v.universe[1] for v in engine.inputs]),
-        in_start=in_start,
-        mf_code=np.array(codes, dtype=np.int64),
-        mf_par=np.array(pars, dtype=np.float64).reshape(-1, 4),
-        ante=ante,
-        ante_not=ante_not,
-        rule_or=np.array([int(r.connective == "or") for r in engine.rules], dtype=np.int64),
-        weight=np.array([r.weight for r in engine.rules]),
-        cons=cons,
-        n_slots=n_slots,
-        out_mf=out_mf,
-        slot_lo=slot_lo,
-        slot_hi=slot_hi,
-        out_z=np.ascontiguousarray(np.stack(engine.output_grids)),
-        quad=engine._quadrature.copy(),
-        default=np.array([0.5 * (v.universe[0] + v.universe[1]) for v in engine.outputs]),
-        threshold=np.array([engine.activation_threshold]),
-        out_code=out_code,
-        out_par=out_par,
-    )
 
 
 @njit(cache=True)

@@ -5,19 +5,17 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, InputError
 from slungload.fuzzy import norms
+from slungload.fuzzy.compiled import PackedEngine, evaluate_batch
 from slungload.fuzzy.defuzzify import defuzzify, quadrature_weights
 from slungload.fuzzy.rules import Rule
 from slungload.fuzzy.variables import Variable, output_grid
-
-if TYPE_CHECKING:
-    from slungload.fuzzy.compiled import PackedEngine
 
 __all__ = ["FuzzyEngine"]
 
@@ -206,7 +204,7 @@ class FuzzyEngine:
             unknown = set(inputs) - set(self.input_names)
             missing = [n for n in self.input_names if n not in inputs]
             if unknown or missing:
-                raise ValueError(
+                raise InputError(
                     f"inputs must be exactly {list(self.input_names)}; "
                     f"missing {missing}, unknown {sorted(unknown)}"
                 )
@@ -214,7 +212,7 @@ class FuzzyEngine:
         else:
             values = list(inputs)  # type: ignore[arg-type]
             if len(values) != len(self.inputs):
-                raise ValueError(
+                raise InputError(
                     f"expected {len(self.inputs)} inputs {list(self.input_names)}, "
                     f"got {len(values)}"
                 )
@@ -231,7 +229,7 @@ class FuzzyEngine:
                 for n, a in zip(self.input_names, arrays, strict=True)
                 if not np.all(np.isfinite(a))
             ]
-            raise ValueError(f"inputs {bad} contain NaN or infinite values")
+            raise InputError(f"inputs {bad} contain NaN or infinite values")
         return np.ascontiguousarray(x), shape
 
     def evaluate(
@@ -262,24 +260,22 @@ class FuzzyEngine:
 
         Raises
         ------
-        ValueError
+        InputError
             Wrong input names or count, or non-finite values.
 
         """
         x, shape = self._as_matrix(inputs)
         if backend == "compiled":
-            from slungload.fuzzy.compiled import evaluate_batch
-
             y = np.empty((x.shape[0], len(self.outputs)))
             evaluate_batch(self.compiled(), x, y)
         elif backend == "numpy":
             if self.centroid_rule == "exact":
-                raise ValueError("centroid_rule 'exact' runs in the compiled backend only")
+                raise InputError("centroid_rule 'exact' runs in the compiled backend only")
             y = np.empty((x.shape[0], len(self.outputs)))
             for start in range(0, x.shape[0], _CHUNK):
                 y[start : start + _CHUNK] = self._evaluate_numpy(x[start : start + _CHUNK])
         else:
-            raise ValueError(f"backend must be 'compiled' or 'numpy', got {backend!r}")
+            raise InputError(f"backend must be 'compiled' or 'numpy', got {backend!r}")
         return {
             name: np.ascontiguousarray(y[:, k]).reshape(shape)
             for k, name in enumerate(self.output_names)
@@ -349,16 +345,18 @@ class FuzzyEngine:
     def compiled(self) -> PackedEngine:
         """Return the engine packed into arrays for :func:`slungload.fuzzy.evaluate_packed`.
 
-        The result is cached on the engine (its arrays must not be modified).
+        The result is cached on the engine and shared by everything that uses it, so
+        its arrays are read-only.
         See :mod:`slungload.fuzzy.compiled` for how a numba loop calls it.
         """
         return self._packed
 
     @cached_property
     def _packed(self) -> PackedEngine:
-        from slungload.fuzzy.compiled import pack
-
-        return pack(self)
+        packed = _pack(self)
+        for array in packed:
+            array.flags.writeable = False
+        return packed
 
     # --------------------------------------------------------------- utilities
     def replace(self, **changes: Any) -> FuzzyEngine:
@@ -366,3 +364,83 @@ class FuzzyEngine:
         from dataclasses import replace
 
         return replace(self, **changes)
+
+
+def _pack(engine: FuzzyEngine) -> PackedEngine:
+    """Pack ``engine`` into arrays for the compiled evaluator."""
+    n_in, n_out, R = len(engine.inputs), len(engine.outputs), engine.resolution
+    meta = np.array(
+        [
+            n_in,
+            n_out,
+            R,
+            norms.method_code("and", engine.and_method),
+            norms.method_code("or", engine.or_method),
+            norms.method_code("implication", engine.implication),
+            norms.method_code("aggregation", engine.aggregation),
+            norms.method_code("defuzzification", engine.defuzzification),
+            int(engine.centroid_rule == "exact"),
+        ],
+        dtype=np.int64,
+    )
+    in_start = np.zeros(n_in + 1, dtype=np.int64)
+    codes, pars = [], []
+    for i, var in enumerate(engine.inputs):
+        in_start[i + 1] = in_start[i] + len(var.terms)
+        for t in var.terms:
+            codes.append(t.mf.code)
+            p = list(t.mf.params) + [0.0] * (4 - len(t.mf.params))
+            pars.append(p)
+    n_rules = len(engine.rules)
+    ante = np.full((n_rules, n_in), -1, dtype=np.int64)
+    ante_not = np.zeros((n_rules, n_in), dtype=np.int64)
+    cons = np.full((n_rules, n_out), -1, dtype=np.int64)
+    max_terms = max(len(v.terms) for v in engine.outputs)
+    for r, rule in enumerate(engine.rules):
+        for i, idx in enumerate(rule.antecedent):
+            if idx != 0:
+                ante[r, i] = in_start[i] + abs(idx) - 1
+                ante_not[r, i] = int(idx < 0)
+        for o, idx in enumerate(rule.consequent):
+            if idx != 0:
+                cons[r, o] = abs(idx) - 1 + (max_terms if idx < 0 else 0)
+    n_slots = np.full(n_out, 2 * max_terms, dtype=np.int64)
+    out_code = np.full((n_out, max_terms), -1, dtype=np.int64)
+    out_par = np.zeros((n_out, max_terms, 4))
+    for o, var in enumerate(engine.outputs):
+        for k, t in enumerate(var.terms):
+            out_code[o, k] = t.mf.code
+            out_par[o, k, : len(t.mf.params)] = t.mf.params
+    out_mf = np.zeros((n_out, 2 * max_terms, R))
+    slot_lo = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
+    slot_hi = np.zeros((n_out, 2 * max_terms), dtype=np.int64)
+    for o, sampled in enumerate(engine._sampled_outputs):
+        for k in range(sampled.shape[0]):
+            for s, row in ((k, sampled[k]), (max_terms + k, 1.0 - sampled[k])):
+                out_mf[o, s] = row
+                nz = np.flatnonzero(row)
+                if nz.size:
+                    slot_lo[o, s], slot_hi[o, s] = nz[0], nz[-1] + 1
+    return PackedEngine(
+        meta=meta,
+        in_lo=np.array([v.universe[0] for v in engine.inputs]),
+        in_hi=np.array([v.universe[1] for v in engine.inputs]),
+        in_start=in_start,
+        mf_code=np.array(codes, dtype=np.int64),
+        mf_par=np.array(pars, dtype=np.float64).reshape(-1, 4),
+        ante=ante,
+        ante_not=ante_not,
+        rule_or=np.array([int(r.connective == "or") for r in engine.rules], dtype=np.int64),
+        weight=np.array([r.weight for r in engine.rules]),
+        cons=cons,
+        n_slots=n_slots,
+        out_mf=out_mf,
+        slot_lo=slot_lo,
+        slot_hi=slot_hi,
+        out_z=np.ascontiguousarray(np.stack(engine.output_grids)),
+        quad=engine._quadrature.copy(),
+        default=np.array([0.5 * (v.universe[0] + v.universe[1]) for v in engine.outputs]),
+        threshold=np.array([engine.activation_threshold]),
+        out_code=out_code,
+        out_par=out_par,
+    )

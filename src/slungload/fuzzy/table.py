@@ -18,13 +18,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numba import njit
 
+from slungload._jit import cache_dir, njit
 from slungload.fuzzy.engine import FuzzyEngine
 
 DEFAULT_TABLE_RESOLUTION = 1201
@@ -102,15 +101,6 @@ def engine_key(engine: FuzzyEngine, resolution: int) -> str:
         default=repr,
     )
     return hashlib.sha256(text.encode()).hexdigest()[:24]
-
-
-def cache_dir() -> Path:
-    """Where tables are cached: ``$SLUNGLOAD_CACHE_DIR`` or ``~/.cache/slungload``."""
-    env = os.environ.get("SLUNGLOAD_CACHE_DIR")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "slungload"
 
 
 def cached_table(

@@ -29,35 +29,62 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from slungload._jit import njit
+from slungload.conventions import (
+    IALPHA,
+    IALPHAD,
+    IBETA,
+    IBETAD,
+    INPUT_NAMES,
+    N_INPUTS,
+    N_STATES,
+    STATE_NAMES,
+    STATE_UNITS,
+)
 from slungload.model.params import Params, as_params
 
-STATE_NAMES: tuple[str, ...] = (
-    "x", "y", "z", "phi", "theta", "psi", "alpha", "beta",
-    "xd", "yd", "zd", "phid", "thetad", "psid", "alphad", "betad",
-)  # fmt: skip
-"""Names of the 16 state components, in order."""
-
-STATE_UNITS: tuple[str, ...] = ("m",) * 3 + ("rad",) * 5 + ("m/s",) * 3 + ("rad/s",) * 5
-"""SI unit of each state component."""
-
-INPUT_NAMES: tuple[str, ...] = ("U1", "U2", "U3", "U4")
-"""Names of the 4 inputs, in order."""
-
-N_STATES = 16
-N_INPUTS = 4
-IX, IY, IZ, IPHI, ITHETA, IPSI, IALPHA, IBETA = range(8)
-IVX, IVY, IVZ, IP, IQ, IR, IALPHAD, IBETAD = range(8, 16)
+__all__ = [
+    "INPUT_NAMES",
+    "N_INPUTS",
+    "N_STATES",
+    "STATE_NAMES",
+    "STATE_UNITS",
+    "RK4Work",
+    "cable_direction",
+    "cable_direction_kernel",
+    "cable_tension",
+    "derivative_kernel",
+    "dynamics",
+    "dynamics_with_forces",
+    "linear_momentum",
+    "load_position",
+    "load_positions_kernel",
+    "load_velocity",
+    "mechanical_energy",
+    "rk4_kernel",
+    "rk4_work",
+    "swing_energy",
+    "thrust_world",
+    "thrust_world_kernel",
+    "translational_accelerations",
+    "translational_kernel",
+]  # fmt: skip
 
 ZERO3 = (0.0, 0.0, 0.0)
 
+# ----------------------------------------------------------------------------- kernels
+# Each law of the plant once, compiled; the Python functions below and the simulation
+# loop both call these.
 
-def thrust_world(U1: float, phi: float, theta: float, psi: float) -> tuple[float, float, float]:
-    """Total thrust ``U1`` (N) along body z, expressed in the inertial frame (N).
+
+@njit(cache=True)
+def thrust_world_kernel(U1, phi, theta, psi):  # type: ignore[no-untyped-def]
+    """The thrust ``U1`` (N) along body z in the inertial frame, ``(Tx, Ty, Tz)`` (N).
 
     Z-Y-X Euler angles (yaw psi, pitch theta, roll phi), rad.
     """
@@ -69,6 +96,137 @@ def thrust_world(U1: float, phi: float, theta: float, psi: float) -> tuple[float
         U1 * (cphi * sth * spsi - sphi * cpsi),
         U1 * cphi * cth,
     )
+
+
+@njit(cache=True)
+def translational_kernel(p, alpha, beta, alphad, betad, Fx, Fy, Fz, fx, fy, fz, out):  # type: ignore[no-untyped-def]
+    """Write ``(xdd, ydd, zdd, alphadd, betadd, tension)`` into ``out[0:6]``.
+
+    ``p`` is a :class:`~slungload.model.params.PlantPacked`; ``(Fx, Fy, Fz)`` the
+    non-gravity, non-cable force on the UAV and ``(fx, fy, fz)`` on the load, inertial
+    frame, N. The derivation is in :func:`translational_accelerations`.
+    """
+    M, m, l, g = p.M, p.m, p.l, p.g
+    sa, ca = math.sin(alpha), math.cos(alpha)
+    sb, cb = math.sin(beta), math.cos(beta)
+    Gx, Gy, Gz = Fx / M - fx / m, Fy / M - fy / m, Fz / M - fz / m
+    # G . n_alpha / cos(beta) and G . n_beta
+    G_a = -ca * Gy + sa * Gz
+    G_b = cb * Gx + sa * sb * Gy + ca * sb * Gz
+    alphadd = 2.0 * (sb / cb) * alphad * betad - G_a / (l * cb)
+    betadd = -sb * cb * alphad * alphad - G_b / l
+    # second derivative of n, term by term of the kinematics
+    a2 = alphad * alphad
+    b2 = betad * betad
+    ab = alphad * betad
+    nxdd = cb * betadd - sb * b2
+    nydd = -ca * cb * alphadd + sa * sb * betadd + sa * cb * (a2 + b2) + 2.0 * ca * sb * ab
+    nzdd = sa * cb * alphadd + ca * sb * betadd + ca * cb * (a2 + b2) - 2.0 * sa * sb * ab
+    Mt = M + m
+    out[0] = (Fx + fx - m * l * nxdd) / Mt
+    out[1] = (Fy + fy - m * l * nydd) / Mt
+    out[2] = (Fz + fz - m * l * nzdd) / Mt - g
+    out[3] = alphadd
+    out[4] = betadd
+    # tension from the radial component: n . n_dd = -|n_d|^2
+    G_n = sb * Gx - sa * cb * Gy - ca * cb * Gz
+    out[5] = (M * m / Mt) * (l * (cb * cb * a2 + b2) - G_n)
+
+
+@njit(cache=True)
+def derivative_kernel(p, u, forces, s, dx, acc):  # type: ignore[no-untyped-def]
+    """Write ``dx/dt`` of state ``s`` (16) into ``dx`` (16).
+
+    ``u`` (4): ``[U1, U2, U3, U4]``, N. ``forces`` (6): disturbance forces on the UAV
+    (0:3) and on the load (3:6), inertial frame, N. ``acc`` (6) receives the output
+    of :func:`translational_kernel` (the cable tension, N, in ``acc[5]``). The
+    attitude equations are the paper's simplified Euler-angle form, which treats
+    Euler-angle rates as body rates.
+    """
+    tx, ty, tz = thrust_world_kernel(u[0], s[3], s[4], s[5])
+    translational_kernel(
+        p, s[6], s[7], s[14], s[15], tx + forces[0], ty + forces[1], tz + forces[2],
+        forces[3], forces[4], forces[5], acc,
+    )  # fmt: skip
+    pd, qd, rd = s[11], s[12], s[13]
+    for i in range(8):
+        dx[i] = s[8 + i]
+    dx[8] = acc[0]
+    dx[9] = acc[1]
+    dx[10] = acc[2]
+    dx[11] = (p.L * u[1] + qd * rd * (p.Iy - p.Iz)) / p.Ix
+    dx[12] = (p.L * u[2] + pd * rd * (p.Iz - p.Ix)) / p.Iy
+    dx[13] = (p.L * u[3] + pd * qd * (p.Ix - p.Iy)) / p.Iz
+    dx[14] = acc[3]
+    dx[15] = acc[4]
+
+
+class RK4Work(NamedTuple):
+    """Scratch memory of :func:`rk4_kernel`: the four stages, the stage state, ``acc``."""
+
+    k1: NDArray[np.float64]
+    k2: NDArray[np.float64]
+    k3: NDArray[np.float64]
+    k4: NDArray[np.float64]
+    tmp: NDArray[np.float64]
+    acc: NDArray[np.float64]
+
+
+def rk4_work() -> RK4Work:
+    """Fresh scratch memory for :func:`rk4_kernel`."""
+    z = np.zeros
+    return RK4Work(z(N_STATES), z(N_STATES), z(N_STATES), z(N_STATES), z(N_STATES), z(6))
+
+
+@njit(cache=True)
+def rk4_kernel(p, u, forces, x, dt, work):  # type: ignore[no-untyped-def]
+    """Advance ``x`` (16) in place by one classical Runge-Kutta step of ``dt`` (s).
+
+    Input ``u`` and ``forces`` are held over the step (zero-order hold); arguments as
+    :func:`derivative_kernel`; ``work`` is a :class:`RK4Work`.
+    """
+    k1, k2, k3, k4, tmp, acc = work.k1, work.k2, work.k3, work.k4, work.tmp, work.acc
+    derivative_kernel(p, u, forces, x, k1, acc)
+    for i in range(16):
+        tmp[i] = x[i] + (0.5 * dt) * k1[i]
+    derivative_kernel(p, u, forces, tmp, k2, acc)
+    for i in range(16):
+        tmp[i] = x[i] + (0.5 * dt) * k2[i]
+    derivative_kernel(p, u, forces, tmp, k3, acc)
+    for i in range(16):
+        tmp[i] = x[i] + dt * k3[i]
+    derivative_kernel(p, u, forces, tmp, k4, acc)
+    for i in range(16):
+        x[i] = x[i] + (dt / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True)
+def cable_direction_kernel(alpha, beta):  # type: ignore[no-untyped-def]
+    """The unit vector from the UAV to the load, ``(nx, ny, nz)``; angles in rad."""
+    sb, cb = math.sin(beta), math.cos(beta)
+    return sb, -math.sin(alpha) * cb, -math.cos(alpha) * cb
+
+
+@njit(cache=True)
+def load_positions_kernel(states, l, out):  # type: ignore[no-untyped-def]
+    """Write the load position (m) of each row of ``states`` (N, 16) into ``out`` (N, 3)."""
+    for k in range(states.shape[0]):
+        nx, ny, nz = cable_direction_kernel(states[k, 6], states[k, 7])
+        out[k, 0] = states[k, 0] + l * nx
+        out[k, 1] = states[k, 1] + l * ny
+        out[k, 2] = states[k, 2] + l * nz
+
+
+# ----------------------------------------------------------------------------- Python faces
+
+
+def thrust_world(U1: float, phi: float, theta: float, psi: float) -> tuple[float, float, float]:
+    """Total thrust ``U1`` (N) along body z, expressed in the inertial frame (N).
+
+    Z-Y-X Euler angles (yaw psi, pitch theta, roll phi), rad.
+    """
+    tx, ty, tz = thrust_world_kernel(float(U1), float(phi), float(theta), float(psi))
+    return float(tx), float(ty), float(tz)
 
 
 def translational_accelerations(
@@ -113,43 +271,14 @@ def translational_accelerations(
     balance ``(M + m) r_dd + m l n_dd = F + f_load - (M + m) g e_z`` the
     translation. This equals the Lagrangian derivation in ``tools/derive_model.py``.
     """
-    M, m, l, g = p.M, p.m, p.l, p.g
-    sa, ca = math.sin(alpha), math.cos(alpha)
-    sb, cb = math.sin(beta), math.cos(beta)
-    Fx, Fy, Fz = force_uav
-    fx, fy, fz = force_load
-    Gx, Gy, Gz = Fx / M - fx / m, Fy / M - fy / m, Fz / M - fz / m
-    # G . n_alpha / cos(beta) and G . n_beta
-    G_a = -ca * Gy + sa * Gz
-    G_b = cb * Gx + sa * sb * Gy + ca * sb * Gz
-    alphadd = 2.0 * (sb / cb) * alphad * betad - G_a / (l * cb)
-    betadd = -sb * cb * alphad * alphad - G_b / l
-    # second derivative of n, term by term of the kinematics
-    a2 = alphad * alphad
-    b2 = betad * betad
-    ab = alphad * betad
-    nxdd = cb * betadd - sb * b2
-    nydd = -ca * cb * alphadd + sa * sb * betadd + sa * cb * (a2 + b2) + 2.0 * ca * sb * ab
-    nzdd = sa * cb * alphadd + ca * sb * betadd + ca * cb * (a2 + b2) - 2.0 * sa * sb * ab
-    Mt = M + m
-    xdd = (Fx + fx - m * l * nxdd) / Mt
-    ydd = (Fy + fy - m * l * nydd) / Mt
-    zdd = (Fz + fz - m * l * nzdd) / Mt - g
-    # tension from the radial component: n . n_dd = -|n_d|^2
-    G_n = sb * Gx - sa * cb * Gy - ca * cb * Gz
-    tension = (M * m / Mt) * (l * (cb * cb * a2 + b2) - G_n)
+    out = np.empty(6)
+    (Fx, Fy, Fz), (fx, fy, fz) = (float(v) for v in force_uav), (float(v) for v in force_load)
+    translational_kernel(
+        p.packed(), float(alpha), float(beta), float(alphad), float(betad),
+        Fx, Fy, Fz, fx, fy, fz, out,
+    )  # fmt: skip
+    xdd, ydd, zdd, alphadd, betadd, tension = (float(v) for v in out)
     return xdd, ydd, zdd, alphadd, betadd, tension
-
-
-def _rotational_accelerations(
-    phid: float, thetad: float, psid: float, U2: float, U3: float, U4: float, p: Params
-) -> tuple[float, float, float]:
-    """The paper's simplified attitude equations, rad/s^2."""
-    return (
-        (p.L * U2 + thetad * psid * (p.Iy - p.Iz)) / p.Ix,
-        (p.L * U3 + phid * psid * (p.Iz - p.Ix)) / p.Iy,
-        (p.L * U4 + phid * thetad * (p.Ix - p.Iy)) / p.Iz,
-    )
 
 
 def dynamics_with_forces(
@@ -181,20 +310,11 @@ def dynamics_with_forces(
         ``dx/dt``.
     """
     p = as_params(params)
-    s = np.asarray(x, dtype=float)
-    U1, U2, U3, U4 = (float(v) for v in np.asarray(u, dtype=float)[:4])
-    phi, theta, psi = float(s[IPHI]), float(s[ITHETA]), float(s[IPSI])
-    Tx, Ty, Tz = thrust_world(U1, phi, theta, psi)
-    F = (Tx + force_uav[0], Ty + force_uav[1], Tz + force_uav[2])
-    xdd, ydd, zdd, add, bdd, _ = translational_accelerations(
-        float(s[IALPHA]), float(s[IBETA]), float(s[IALPHAD]), float(s[IBETAD]), F, force_load, p
-    )
-    pdd, tdd, sdd = _rotational_accelerations(
-        float(s[IP]), float(s[IQ]), float(s[IR]), U2, U3, U4, p
-    )
+    s = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(N_STATES))
     dx = np.empty(N_STATES)
-    dx[:8] = s[8:]
-    dx[8:] = (xdd, ydd, zdd, pdd, tdd, sdd, add, bdd)
+    forces = np.array([*force_uav, *force_load], dtype=float)
+    u4 = np.asarray(u, dtype=float).reshape(-1)[:N_INPUTS].copy()
+    derivative_kernel(p.packed(), u4, forces, s, dx, np.empty(6))
     return dx
 
 
@@ -236,8 +356,7 @@ def dynamics(
 
 def cable_direction(alpha: float, beta: float) -> NDArray[np.float64]:
     """Unit vector from the UAV to the load for swing angles ``alpha``, ``beta`` (rad)."""
-    sa, ca, sb, cb = math.sin(alpha), math.cos(alpha), math.sin(beta), math.cos(beta)
-    return np.array([sb, -sa * cb, -ca * cb])
+    return np.array(cable_direction_kernel(float(alpha), float(beta)))
 
 
 def load_position(x: ArrayLike, params: Params | Mapping[str, Any] | None = None) -> NDArray:
@@ -256,9 +375,10 @@ def load_position(x: ArrayLike, params: Params | Mapping[str, Any] | None = None
     """
     p = as_params(params)
     s = np.asarray(x, dtype=float)
-    a, b = s[..., IALPHA], s[..., IBETA]
-    n = np.stack([np.sin(b), -np.sin(a) * np.cos(b), -np.cos(a) * np.cos(b)], axis=-1)
-    return s[..., 0:3] + p.l * n
+    rows = np.ascontiguousarray(s.reshape(-1, N_STATES))
+    out = np.empty((rows.shape[0], 3))
+    load_positions_kernel(rows, p.l, out)
+    return out.reshape((*s.shape[:-1], 3))
 
 
 def load_velocity(x: ArrayLike, params: Params | Mapping[str, Any] | None = None) -> NDArray:
@@ -295,12 +415,12 @@ def cable_tension(
         Disturbance forces on UAV and load, inertial frame, N.
     """
     p = as_params(params)
-    s = np.asarray(x, dtype=float)
-    Tx, Ty, Tz = thrust_world(float(u[0]), float(s[IPHI]), float(s[ITHETA]), float(s[IPSI]))
-    F = (Tx + force_uav[0], Ty + force_uav[1], Tz + force_uav[2])
-    return translational_accelerations(
-        float(s[IALPHA]), float(s[IBETA]), float(s[IALPHAD]), float(s[IBETAD]), F, force_load, p
-    )[5]
+    s = np.ascontiguousarray(np.asarray(x, dtype=float).reshape(N_STATES))
+    forces = np.array([*force_uav, *force_load], dtype=float)
+    u4 = np.asarray(u, dtype=float).reshape(-1)[:N_INPUTS].copy()
+    acc = np.empty(6)
+    derivative_kernel(p.packed(), u4, forces, s, np.empty(N_STATES), acc)
+    return float(acc[5])
 
 
 def mechanical_energy(x: ArrayLike, params: Params | Mapping[str, Any] | None = None) -> NDArray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -24,8 +25,9 @@ from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
+from slungload.sim.loop import RunPacked
 from slungload.sim.scenario import ChannelConfig, Scenario
-from slungload.sim.simulator import ConstantWind, Disturbance, ForceSequence, SafetyLimits
+from slungload.sim.simulator import SafetyLimits
 from slungload.sim.trajectories import Trajectory
 
 
@@ -56,8 +58,10 @@ def pid_config(ch: ChannelConfig) -> PIDConfig:
     )
 
 
-def build_channel(kind: str, ch: ChannelConfig, tuner_ref: str) -> Channel:
-    """A PID or a fuzzy PID for one channel."""
+def build_channel(
+    kind: str, ch: ChannelConfig, tuner_ref: str, inference: str = "exact"
+) -> Channel:
+    """A PID or a fuzzy PID for one channel (``inference``: the tuner's, exact or table)."""
     if kind == "pid":
         return PID(pid_config(ch))
     return FuzzyPID(
@@ -69,6 +73,7 @@ def build_channel(kind: str, ch: ChannelConfig, tuner_ref: str) -> Channel:
             scale_ki=ch.scale_ki,
             scale_kd=ch.scale_kd,
             tuner=load_tuner(tuner_ref),
+            inference=inference,
         )
     )
 
@@ -163,8 +168,10 @@ def build_controller(scenario: Scenario) -> CascadeController:
     """The eight-channel cascade of the scenario, each channel a PID or a fuzzy PID."""
     ctrl = scenario.controller
     tuner_ref = scenario.tuner_path()
+    inference = scenario.simulation.fuzzy_inference
     channels = {
-        c: build_channel(ctrl.channel_kind(c), getattr(ctrl, c), tuner_ref) for c in CHANNELS
+        c: build_channel(ctrl.channel_kind(c), getattr(ctrl, c), tuner_ref, inference)
+        for c in CHANNELS
     }
     return CascadeController(cascade_config(scenario), channels)
 
@@ -206,7 +213,31 @@ def random_sequences(
 
 @dataclass(frozen=True)
 class RunSetup:
-    """Everything :func:`~slungload.sim.simulator.run_closed_loop` takes."""
+    """Everything one run needs: the built objects and the run's settings.
+
+    Attributes
+    ----------
+    params : Params
+        The true plant (the controller has its own nominal knowledge).
+    controller : CascadeController or Controller
+        What flies it.
+    trajectory : Trajectory
+        The reference.
+    x0 : ndarray, shape (16,)
+        Initial state, plant order, SI units.
+    duration, dt, control_period : float
+        Simulated time, plant step and controller period, s.
+    wind : ndarray, shape (6,)
+        Steady force on the UAV (0:3) and the load (3:6), inertial frame, N.
+    safety : SafetyLimits
+        When a run is stopped.
+    integrator : {"rk4", "solve_ivp"}
+        Plant integrator (solve_ivp: the Python loop only, a reference).
+    gusts, sensor_noise : ndarray or None
+        Per-period gust forces (N + 1, 6; N) and sensor noise (N + 1, 16).
+    motor_time_constant : float
+        First-order lag of the applied input behind the command, s (0: none).
+    """
 
     params: Params
     controller: CascadeController | Controller
@@ -215,18 +246,33 @@ class RunSetup:
     duration: float
     dt: float
     control_period: float
-    disturbance: Disturbance | None
+    wind: np.ndarray
     safety: SafetyLimits
     integrator: str
     gusts: np.ndarray | None = None
     sensor_noise: np.ndarray | None = None
     motor_time_constant: float = 0.0
 
-    def measure(self, t: float, x: np.ndarray) -> np.ndarray:
-        """The controller's measurement: the state plus this period's sensor noise."""
-        if self.sensor_noise is None:
-            return x
-        return x + self.sensor_noise[round(t / self.control_period)]
+    def packed(self) -> RunPacked:
+        """The run's settings as the loop's kernels take them."""
+        steps = round(self.control_period / self.dt)
+        n_control = round(self.duration / self.control_period)
+        tau = self.motor_time_constant
+        return RunPacked(
+            n_control=n_control,
+            steps=steps,
+            dt=float(self.dt),
+            period=float(self.control_period),
+            x0=np.ascontiguousarray(self.x0, dtype=float),
+            wind=np.ascontiguousarray(self.wind, dtype=float),
+            has_gust=self.gusts is not None,
+            gusts=self.gusts if self.gusts is not None else np.zeros((1, 6)),
+            has_noise=self.sensor_noise is not None,
+            noise=self.sensor_noise if self.sensor_noise is not None else np.zeros((1, 16)),
+            motor_decay=math.exp(-self.dt / tau) if tau > 0 else 0.0,
+            hover_thrust=self.params.hover_thrust,
+            safety=self.safety.packed(),
+        )
 
 
 def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSetup:
@@ -244,12 +290,6 @@ def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSe
         controller = build_controller(scenario)
     period = float(controller.inner_period)
     gusts, noise = random_sequences(scenario, period)
-    wind: Disturbance | None = None
-    if gusts is not None:
-        constant = (*dist.wind_force_uav, *dist.wind_force_load)
-        wind = ForceSequence(constant, gusts, period)
-    elif any(dist.wind_force_uav) or any(dist.wind_force_load):
-        wind = ConstantWind(tuple(dist.wind_force_uav), tuple(dist.wind_force_load))
     return RunSetup(
         params=scenario.plant.params(),
         controller=controller,
@@ -258,7 +298,7 @@ def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSe
         duration=scenario.duration,
         dt=sim.dt,
         control_period=period,
-        disturbance=wind,
+        wind=np.array([*dist.wind_force_uav, *dist.wind_force_load], dtype=float),
         safety=SafetyLimits(
             beta_max=sim.beta_max,
             position_error_max=sim.position_error_max,

@@ -9,11 +9,28 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
+from numpy.typing import NDArray
 
+from slungload._jit import njit
 from slungload.control.interface import ReferencePoint
+from slungload.errors import InputError
+
+REFERENCE_SIZE = 12
+"""Length of a reference sample: position (3), velocity (3), acceleration (3), yaw,
+yaw rate, yaw acceleration; the order of :class:`ReferencePoint`, flattened."""
+
+HELIX, HOVER, STEP, FIGURE8, WAYPOINTS = range(5)
+
+
+class TrajectoryPacked(NamedTuple):
+    """A trajectory as :func:`reference_kernel` takes it: kind code, parameters, points (n, 3)."""
+
+    kind: int
+    par: NDArray[np.float64]
+    points: NDArray[np.float64]
 
 
 class Trajectory(Protocol):
@@ -24,8 +41,93 @@ class Trajectory(Protocol):
         ...
 
 
+@njit(cache=True)
+def reference_kernel(tr, t, out):  # type: ignore[no-untyped-def]
+    """Write the reference of trajectory ``tr`` at ``t`` (s) into ``out`` (12).
+
+    The order is :data:`REFERENCE_SIZE`'s; the formulas are those of the classes below.
+    """
+    par = tr.par
+    for i in range(REFERENCE_SIZE):
+        out[i] = 0.0
+    if tr.kind == HELIX:  # radius, omega, climb_rate, z0, yaw_amplitude, yaw_omega
+        r, w, c, z0, a, wy = par[0], par[1], par[2], par[3], par[4], par[5]
+        cw, sw = math.cos(w * t), math.sin(w * t)
+        cy, sy = math.cos(wy * t), math.sin(wy * t)
+        out[0], out[1], out[2] = r * cw, r * sw, z0 + c * t
+        out[3], out[4], out[5] = -r * w * sw, r * w * cw, c
+        out[6], out[7], out[8] = -r * w * w * cw, -r * w * w * sw, 0.0
+        out[9], out[10], out[11] = a * cy, -a * wy * sy, -a * wy * wy * cy
+    elif tr.kind == HOVER:  # x, y, z, yaw
+        out[0], out[1], out[2], out[9] = par[0], par[1], par[2], par[3]
+    elif tr.kind == STEP:  # start (3), end (3), t_step, yaw
+        off = 3 if t >= par[6] else 0
+        out[0], out[1], out[2] = par[off], par[off + 1], par[off + 2]
+        out[9] = par[7]
+    elif tr.kind == FIGURE8:  # amplitude, omega, height, centre x, centre y, yaw
+        a, w = par[0], par[1]
+        s1, c1 = math.sin(w * t), math.cos(w * t)
+        s2, c2 = math.sin(2 * w * t), math.cos(2 * w * t)
+        out[0], out[1], out[2] = par[3] + a * s1, par[4] + 0.5 * a * s2, par[2]
+        out[3], out[4] = a * w * c1, a * w * c2
+        out[6], out[7] = -a * w * w * s1, -2.0 * a * w * w * s2
+        out[9] = par[5]
+    else:  # waypoints: segment_time, yaw; points (n, 3)
+        pts = tr.points
+        T = par[0]
+        out[9] = par[1]
+        n = pts.shape[0]
+        k = int(t // T) if t > 0 else 0
+        if k >= n - 1:
+            out[0], out[1], out[2] = pts[n - 1, 0], pts[n - 1, 1], pts[n - 1, 2]
+        else:
+            s = (t - k * T) / T
+            # minimum-jerk blend h(s) = 10 s^3 - 15 s^4 + 6 s^5 and its derivatives
+            h = s**3 * (10 - 15 * s + 6 * s * s)
+            hd = 30 * s * s * (1 - s) ** 2 / T
+            hdd = 60 * s * (1 - s) * (1 - 2 * s) / (T * T)
+            for i in range(3):
+                d = pts[k + 1, i] - pts[k, i]
+                out[i] = pts[k, i] + h * d
+                out[3 + i] = hd * d
+                out[6 + i] = hdd * d
+
+
+def reference_point(sample: NDArray[np.float64]) -> ReferencePoint:
+    """A :class:`ReferencePoint` from a 12-sample of :func:`reference_kernel`."""
+    v = [float(x) for x in sample]
+    return ReferencePoint(
+        (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]), v[9], v[10], v[11]
+    )
+
+
+class _Sampled:
+    """``reference(t)`` through :func:`reference_kernel` for a class with ``packed()``."""
+
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
+        raise NotImplementedError
+
+    def reference(self, t: float) -> ReferencePoint:
+        """Reference at time ``t`` (s)."""
+        out = np.empty(REFERENCE_SIZE)
+        reference_kernel(self.packed(), float(t), out)
+        return reference_point(out)
+
+
+_NO_POINTS = np.zeros((1, 3))
+
+
+def _packed(
+    kind: int, par: list[float], points: NDArray[np.float64] = _NO_POINTS
+) -> TrajectoryPacked:
+    return TrajectoryPacked(
+        kind, np.array(par, dtype=float), np.ascontiguousarray(points, dtype=float)
+    )
+
+
 @dataclass(frozen=True)
-class Helix:
+class Helix(_Sampled):
     """Helix; by default the paper's eq. (20).
 
     x = r cos(w t), y = r sin(w t), z = z0 + c t, psi = A cos(wy t).
@@ -53,24 +155,16 @@ class Helix:
     yaw_amplitude: float = 1.0
     yaw_omega: float = 1.0
 
-    def reference(self, t: float) -> ReferencePoint:
-        """Reference at time ``t`` (s)."""
-        r, w = self.radius, self.omega
-        c, s = math.cos(w * t), math.sin(w * t)
-        a, wy = self.yaw_amplitude, self.yaw_omega
-        cy, sy = math.cos(wy * t), math.sin(wy * t)
-        return ReferencePoint(
-            (r * c, r * s, self.z0 + self.climb_rate * t),
-            (-r * w * s, r * w * c, self.climb_rate),
-            (-r * w * w * c, -r * w * w * s, 0.0),
-            a * cy,
-            -a * wy * sy,
-            -a * wy * wy * cy,
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
+        return _packed(
+            HELIX,
+            [self.radius, self.omega, self.climb_rate, self.z0, self.yaw_amplitude, self.yaw_omega],
         )
 
 
 @dataclass(frozen=True)
-class Hover:
+class Hover(_Sampled):
     """Hold a fixed point and yaw.
 
     Attributes
@@ -84,14 +178,13 @@ class Hover:
     position: tuple[float, float, float] = (0.0, 0.0, 0.0)
     yaw: float = 0.0
 
-    def reference(self, t: float) -> ReferencePoint:
-        """Reference at time ``t`` (s)."""
-        p = tuple(float(v) for v in self.position)
-        return ReferencePoint(p, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), self.yaw, 0.0, 0.0)  # type: ignore[arg-type]
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
+        return _packed(HOVER, [*self.position, self.yaw])
 
 
 @dataclass(frozen=True)
-class Step:
+class Step(_Sampled):
     """Jump from ``start`` to ``end`` at ``t_step``; the derivatives are zero.
 
     Attributes
@@ -109,15 +202,13 @@ class Step:
     t_step: float = 1.0
     yaw: float = 0.0
 
-    def reference(self, t: float) -> ReferencePoint:
-        """Reference at time ``t`` (s)."""
-        p = self.end if t >= self.t_step else self.start
-        zero = (0.0, 0.0, 0.0)
-        return ReferencePoint(tuple(map(float, p)), zero, zero, self.yaw, 0.0, 0.0)  # type: ignore[arg-type]
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
+        return _packed(STEP, [*self.start, *self.end, self.t_step, self.yaw])
 
 
 @dataclass(frozen=True)
-class FigureEight:
+class FigureEight(_Sampled):
     """Lemniscate of Gerono at constant height: x = a sin(w t), y = (a/2) sin(2 w t).
 
     Attributes
@@ -140,23 +231,13 @@ class FigureEight:
     center: tuple[float, float] = (0.0, 0.0)
     yaw: float = 0.0
 
-    def reference(self, t: float) -> ReferencePoint:
-        """Reference at time ``t`` (s)."""
-        a, w = self.amplitude, self.omega
-        s1, c1 = math.sin(w * t), math.cos(w * t)
-        s2, c2 = math.sin(2 * w * t), math.cos(2 * w * t)
-        return ReferencePoint(
-            (self.center[0] + a * s1, self.center[1] + 0.5 * a * s2, self.height),
-            (a * w * c1, a * w * c2, 0.0),
-            (-a * w * w * s1, -2.0 * a * w * w * s2, 0.0),
-            self.yaw,
-            0.0,
-            0.0,
-        )
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
+        return _packed(FIGURE8, [self.amplitude, self.omega, self.height, *self.center, self.yaw])
 
 
 @dataclass(frozen=True)
-class Waypoints:
+class Waypoints(_Sampled):
     """Minimum-jerk (quintic) segments through waypoints, at rest at each one.
 
     Attributes
@@ -177,35 +258,14 @@ class Waypoints:
     def __post_init__(self) -> None:
         pts = np.asarray(self.points, dtype=float)
         if pts.ndim != 2 or pts.shape[1] != 3 or pts.shape[0] < 1:
-            raise ValueError(f"waypoints must be a list of [x, y, z], got shape {pts.shape}")
+            raise InputError(f"waypoints must be a list of [x, y, z], got shape {pts.shape}")
         if not self.segment_time > 0:
-            raise ValueError(f"segment_time must be > 0, got {self.segment_time!r}")
+            raise InputError(f"segment_time must be > 0, got {self.segment_time!r}")
         object.__setattr__(self, "_array", pts)
 
-    def reference(self, t: float) -> ReferencePoint:
-        """Reference at time ``t`` (s)."""
-        pts = self._array
-        T = self.segment_time
-        k = int(t // T) if t > 0 else 0
-        if k >= len(pts) - 1:
-            p = tuple(map(float, pts[-1]))
-            zero = (0.0, 0.0, 0.0)
-            return ReferencePoint(p, zero, zero, self.yaw, 0.0, 0.0)  # type: ignore[arg-type]
-        s = (t - k * T) / T
-        # minimum-jerk blend h(s) = 10 s^3 - 15 s^4 + 6 s^5 and its derivatives
-        h = s**3 * (10 - 15 * s + 6 * s * s)
-        hd = 30 * s * s * (1 - s) ** 2 / T
-        hdd = 60 * s * (1 - s) * (1 - 2 * s) / (T * T)
-        d = pts[k + 1] - pts[k]
-        pos = pts[k] + h * d
-        return ReferencePoint(
-            tuple(map(float, pos)),  # type: ignore[arg-type]
-            tuple(map(float, hd * d)),  # type: ignore[arg-type]
-            tuple(map(float, hdd * d)),  # type: ignore[arg-type]
-            self.yaw,
-            0.0,
-            0.0,
-        )
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
+        return _packed(WAYPOINTS, [self.segment_time, self.yaw], self._array)
 
 
 TRAJECTORIES: dict[str, type] = {

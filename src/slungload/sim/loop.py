@@ -1,0 +1,376 @@
+"""The closed loop, built of compiled kernels: sample, control, record, advance, check.
+
+Two skeletons share every kernel. :func:`closed_loop` is compiled whole and flies
+the built-in cascade (:func:`~slungload.control.cascade.cascade_step`);
+:func:`python_loop` calls any controller object from Python between the same
+kernels, so the plant still steps in compiled code. Per controller period ``k``
+(time ``t = k * period``):
+
+1. the reference at ``t``, the measurement (state plus that period's sensor noise)
+   and the disturbance forces (steady wind plus that period's gust) are sampled;
+2. the controller returns ``u = [U1, U2, U3, U4]``;
+3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`); a slack cable stops
+   the run here when the scenario says so;
+4. the plant advances ``steps`` RK4 steps of ``dt`` with ``u`` held (or the motor
+   lag's applied input, updated each step), and the next period is sampled;
+5. the state is checked (:func:`check_state`); a failed check records the offending
+   state in row ``k + 1`` and stops the run.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.integrate import solve_ivp
+
+from slungload._jit import njit
+from slungload.control.cascade import cascade_step
+from slungload.control.interface import Controller
+from slungload.conventions import CHANNELS, INPUT_NAMES, N_STATES, STATE_NAMES
+from slungload.model.dynamics import (
+    RK4Work,
+    cable_direction_kernel,
+    derivative_kernel,
+    dynamics_with_forces,
+    rk4_kernel,
+    rk4_work,
+)
+from slungload.model.params import PlantPacked
+from slungload.sim.trajectories import (
+    REFERENCE_SIZE,
+    TrajectoryPacked,
+    reference_kernel,
+    reference_point,
+)
+
+SIGNAL_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("state", STATE_NAMES),
+    ("reference", ("x_ref", "y_ref", "z_ref", "xd_ref", "yd_ref", "zd_ref", "psi_ref")),
+    ("input", INPUT_NAMES),
+    ("output", tuple(f"out_{c}" for c in CHANNELS)),
+    ("gains", tuple(f"{k}_{c}" for c in CHANNELS for k in ("kp", "ki", "kd"))),
+    ("tension", ("tension",)),
+    ("load", ("x_load", "y_load", "z_load")),
+)
+"""The recorded signals, group by group: the one declaration of the record's columns.
+
+``state`` the 16 states; ``reference`` the reference position (m), velocity (m/s)
+and yaw (rad); ``input`` U1..U4 (N); ``output`` each channel's output (m/s^2 or
+rad/s^2; NaN for a controller without channels); ``gains`` the gains each channel
+used; ``tension`` the cable tension (N); ``load`` the load's position (m)."""
+
+SIGNAL_NAMES: tuple[str, ...] = tuple(n for _, names in SIGNAL_GROUPS for n in names)
+"""Column labels of the recorded time series, in order."""
+
+
+def _slices() -> dict[str, slice]:
+    out, start = {}, 0
+    for group, names in SIGNAL_GROUPS:
+        out[group] = slice(start, start + len(names))
+        start += len(names)
+    return out
+
+
+SIGNAL_SLICES: dict[str, slice] = _slices()
+"""Columns of each group of :data:`SIGNAL_GROUPS`."""
+
+COL_REF = SIGNAL_SLICES["reference"].start
+COL_INPUT = SIGNAL_SLICES["input"].start
+COL_OUTPUT = SIGNAL_SLICES["output"].start
+COL_GAINS = SIGNAL_SLICES["gains"].start
+COL_TENSION = SIGNAL_SLICES["tension"].start
+COL_LOAD = SIGNAL_SLICES["load"].start
+N_SIGNALS = len(SIGNAL_NAMES)
+
+# status codes of the kernels; simulator.ExitStatus names them
+RUNNING, COMPLETED, DIVERGED, SINGULAR_SWING, SLACK_CABLE = -1, 0, 1, 2, 3
+# which check failed (check_state)
+CHECK_OK, CHECK_NOT_FINITE, CHECK_BETA, CHECK_ATTITUDE, CHECK_RATE, CHECK_POSITION = range(6)
+
+
+class SafetyPacked(NamedTuple):
+    """The safety limits as the kernels take them (see ``simulator.SafetyLimits``)."""
+
+    beta_max: float
+    attitude_max: float
+    position_error_max: float
+    stop_on_slack: bool
+    rate_max: float
+
+
+class RunPacked(NamedTuple):
+    """Everything about one run but the plant, the trajectory and the controller.
+
+    ``n_control`` controller periods of ``period`` (s), each ``steps`` plant steps of
+    ``dt`` (s); initial state ``x0`` (16); steady disturbance forces ``wind`` (6: UAV,
+    load; N); per-period gusts ``gusts`` (n_control + 1, 6; N) and sensor noise
+    ``noise`` (n_control + 1, 16), used where ``has_gust`` / ``has_noise``; the motor
+    lag's per-step ``motor_decay`` = exp(-dt / tau) (0: no lag) starting from
+    ``hover_thrust`` (N); ``safety``.
+    """
+
+    n_control: int
+    steps: int
+    dt: float
+    period: float
+    x0: NDArray[np.float64]
+    wind: NDArray[np.float64]
+    has_gust: bool
+    gusts: NDArray[np.float64]
+    has_noise: bool
+    noise: NDArray[np.float64]
+    motor_decay: float
+    hover_thrust: float
+    safety: SafetyPacked
+
+
+class LoopMemory(NamedTuple):
+    """The loop's working state.
+
+    Plant state ``x``, measurement ``y``, command ``u``, applied input ``applied``,
+    forces ``forces`` (6), reference sample ``ref`` (12), derivative ``dx`` and the
+    RK4 scratch ``work``.
+    """
+
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    u: NDArray[np.float64]
+    applied: NDArray[np.float64]
+    forces: NDArray[np.float64]
+    ref: NDArray[np.float64]
+    dx: NDArray[np.float64]
+    work: RK4Work
+
+
+def new_loop_memory() -> LoopMemory:
+    """Fresh working memory for one run."""
+    z = lambda n: np.zeros(n)  # noqa: E731
+    return LoopMemory(z(N_STATES), z(N_STATES), z(4), z(4), z(6), z(REFERENCE_SIZE), z(N_STATES),
+                      rk4_work())  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def check_state(x, ref, safety):  # type: ignore[no-untyped-def]
+    """Which check ``x`` fails (``CHECK_*``; ``CHECK_OK`` none), ``ref`` the reference.
+
+    In order: a component not finite, |beta| > beta_max (the swing angles are singular
+    at 90 deg), |phi| or |theta| > attitude_max, an angular rate (attitude or swing)
+    beyond rate_max, the UAV farther than position_error_max from its reference.
+    """
+    for i in range(N_STATES):
+        if not math.isfinite(x[i]):
+            return CHECK_NOT_FINITE
+    if abs(x[7]) > safety.beta_max:
+        return CHECK_BETA
+    if abs(x[3]) > safety.attitude_max or abs(x[4]) > safety.attitude_max:
+        return CHECK_ATTITUDE
+    for i in range(11, 16):
+        if abs(x[i]) > safety.rate_max:
+            return CHECK_RATE
+    dx, dy, dz = ref[0] - x[0], ref[1] - x[1], ref[2] - x[2]
+    if math.sqrt(dx * dx + dy * dy + dz * dz) > safety.position_error_max:
+        return CHECK_POSITION
+    return CHECK_OK
+
+
+@njit(cache=True, inline="always")
+def sample_period(run, traj, mem, k):  # type: ignore[no-untyped-def]
+    """Sample period ``k``: reference, measurement, disturbance forces."""
+    # arrays are taken out of the tuples once: each access to a tuple's array costs a
+    # reference count, which in a loop costs more than the arithmetic
+    x, y, forces, wind = mem.x, mem.y, mem.forces, run.wind
+    reference_kernel(traj, k * run.period, mem.ref)
+    if run.has_noise:
+        noise = run.noise
+        for i in range(N_STATES):
+            y[i] = x[i] + noise[k, i]
+    else:
+        for i in range(N_STATES):
+            y[i] = x[i]
+    if run.has_gust:
+        gusts = run.gusts
+        for i in range(6):
+            forces[i] = wind[i] + gusts[k, i]
+    else:
+        for i in range(6):
+            forces[i] = wind[i]
+
+
+@njit(cache=True, inline="always")
+def start_run(run, traj, mem):  # type: ignore[no-untyped-def]
+    """Set the initial state (and the motors at hover) and sample period 0."""
+    for i in range(N_STATES):
+        mem.x[i] = run.x0[i]
+    mem.applied[0] = run.hover_thrust
+    for i in range(1, 4):
+        mem.applied[i] = 0.0
+    sample_period(run, traj, mem, 0)
+
+
+@njit(cache=True, inline="always")
+def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """Write row ``k`` of ``data`` for the command in ``mem.u``; return a status code.
+
+    ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
+    ``COMPLETED`` after the last period, else ``RUNNING``.
+    """
+    x, u, ref, acc = mem.x, mem.u, mem.ref, mem.work.acc
+    lag = run.motor_decay > 0.0
+    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
+    tension = acc[5]
+    row = data[k]
+    for i in range(N_STATES):
+        row[i] = x[i]
+    for i in range(6):
+        row[COL_REF + i] = ref[i]
+    row[COL_REF + 6] = ref[9]
+    for i in range(4):
+        row[COL_INPUT + i] = u[i]
+    for c in range(8):
+        row[COL_OUTPUT + c] = outputs[c]
+        for j in range(3):
+            row[COL_GAINS + 3 * c + j] = gains[c, j]
+    row[COL_TENSION] = tension
+    nx, ny, nz = cable_direction_kernel(x[6], x[7])
+    row[COL_LOAD] = x[0] + plant.l * nx
+    row[COL_LOAD + 1] = x[1] + plant.l * ny
+    row[COL_LOAD + 2] = x[2] + plant.l * nz
+    if tension <= 0.0 and run.safety.stop_on_slack:
+        return SLACK_CABLE
+    if k == run.n_control:
+        return COMPLETED
+    return RUNNING
+
+
+@njit(cache=True, inline="always")
+def advance_period(run, plant, mem):  # type: ignore[no-untyped-def]
+    """Integrate the plant over one controller period with the command held."""
+    x, u, applied, forces, work = mem.x, mem.u, mem.applied, mem.forces, mem.work
+    decay, dt = run.motor_decay, run.dt
+    for _ in range(run.steps):
+        if decay > 0.0:
+            for i in range(4):
+                applied[i] = u[i] + (applied[i] - u[i]) * decay
+            rk4_kernel(plant, applied, forces, x, dt, work)
+        else:
+            rk4_kernel(plant, u, forces, x, dt, work)
+
+
+@njit(cache=True, inline="always")
+def after_advance(run, traj, mem, k, data):  # type: ignore[no-untyped-def]
+    """Sample period ``k + 1`` and check the state; return ``(status, rows recorded)``."""
+    sample_period(run, traj, mem, k + 1)
+    x = mem.x
+    check = check_state(x, mem.ref, run.safety)
+    if check == CHECK_OK:
+        return RUNNING, k + 1
+    for i in range(N_STATES):
+        data[k + 1, i] = x[i]
+    return (SINGULAR_SWING if check == CHECK_BETA else DIVERGED), k + 2
+
+
+@njit(cache=True, inline="always")
+def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """Steps 3 to 5 of the module docstring; return ``(status, rows recorded)``."""
+    status = record_period(run, plant, mem, k, outputs, gains, data)
+    if status != RUNNING:
+        return status, k + 1
+    advance_period(run, plant, mem)
+    return after_advance(run, traj, mem, k, data)
+
+
+@njit(cache=True)
+def closed_loop(run, plant, traj, cascade, cascade_memory, mem, data):  # type: ignore[no-untyped-def]
+    """The whole run with the built-in cascade, compiled; return ``(rows, status)``."""
+    start_run(run, traj, mem)
+    channels = cascade_memory.channels
+    rows = 0
+    for k in range(run.n_control + 1):
+        cascade_step(cascade, cascade_memory, mem.y, mem.ref, mem.u)
+        status, rows = finish_period(run, plant, traj, mem, k, channels.output, channels.used, data)
+        if status != RUNNING:
+            return rows, status
+    return rows, COMPLETED
+
+
+def python_loop(
+    run: RunPacked,
+    plant: PlantPacked,
+    traj: TrajectoryPacked,
+    controller: Controller,
+    data: NDArray[np.float64],
+    integrator: str = "rk4",
+) -> tuple[int, int, str]:
+    """The whole run with any controller, called from Python; the plant steps compiled.
+
+    ``integrator = "solve_ivp"`` integrates each plant step with scipy's DOP853
+    (rtol 1e-10) instead of RK4, as a reference. Returns ``(rows, status, reason)``;
+    status ``-2`` is a controller error, with the reason.
+    """
+    mem = new_loop_memory()
+    start_run(run, traj, mem)
+    outputs = getattr(controller, "outputs", None)
+    gains = getattr(controller, "gains", None)
+    no_outputs, no_gains = np.full(8, np.nan), np.full((8, 3), np.nan)
+    controller.reset()
+    for k in range(run.n_control + 1):
+        t = k * run.period
+        u, failure = command(controller, t, mem.y.copy(), reference_point(mem.ref))
+        if failure:
+            return k, CONTROLLER_ERROR, failure
+        mem.u[:] = u
+        out = np.asarray(outputs, dtype=float) if outputs is not None else no_outputs
+        g = np.asarray(gains(), dtype=float) if gains is not None else no_gains
+        status = record_period(run, plant, mem, k, out, g, data)
+        if status != RUNNING:
+            return k + 1, status, ""
+        if integrator == "rk4":
+            advance_period(run, plant, mem)
+        else:
+            _advance_solve_ivp(run, plant, mem, t)
+        status, rows = after_advance(run, traj, mem, k, data)
+        if status != RUNNING:
+            return rows, status, ""
+    return run.n_control + 1, COMPLETED, ""
+
+
+CONTROLLER_ERROR = -2
+
+
+def _advance_solve_ivp(run: RunPacked, plant: PlantPacked, mem: LoopMemory, t: float) -> None:
+    from slungload.model.params import Params
+
+    params = Params(*plant)
+    f_uav, f_load = tuple(mem.forces[:3]), tuple(mem.forces[3:])
+    for j in range(run.steps):
+        if run.motor_decay > 0.0:
+            mem.applied[:] = mem.u + (mem.applied - mem.u) * run.motor_decay
+        u = mem.applied.copy() if run.motor_decay > 0.0 else mem.u.copy()
+        tj = t + j * run.dt
+        sol = solve_ivp(
+            lambda _t, s, u=u: dynamics_with_forces(_t, s, u, f_uav, f_load, params),  # type: ignore[misc]
+            (tj, tj + run.dt), mem.x, method="DOP853", rtol=1e-10, atol=1e-12,
+        )  # fmt: skip
+        mem.x[:] = sol.y[:, -1]
+
+
+def command(controller: Controller, t: float, y: NDArray, ref: object) -> tuple[NDArray, str]:
+    """The controller's command at ``t`` and ``""``, or ``(zeros, why it is unusable)``."""
+    name = type(controller).__name__
+    try:
+        raw = controller.update(t, y, ref)  # type: ignore[arg-type]
+        u = np.asarray(raw, dtype=float).reshape(-1)
+    except Exception as exc:  # a user's controller may raise anything; the run reports it
+        return np.zeros(4), f"{name}.update raised {type(exc).__name__}: {exc} at t = {t:.3f} s"
+    if u.shape != (4,):
+        return np.zeros(4), (
+            f"{name}.update returned {u.size} value(s) at t = {t:.3f} s; "
+            "it must return 4: [U1, U2, U3, U4]"
+        )
+    if not np.all(np.isfinite(u)):
+        bad = ", ".join(f"{INPUT_NAMES[i]} = {u[i]}" for i in np.flatnonzero(~np.isfinite(u)))
+        return np.zeros(4), f"{name}.update returned a non-finite command at t = {t:.3f} s: {bad}"
+    return u, ""

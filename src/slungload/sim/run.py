@@ -1,0 +1,69 @@
+"""One run of a scenario: build it, fly it on the right loop, return its record."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from slungload.control.cascade import CascadeController, new_cascade_memory
+from slungload.control.interface import Controller
+from slungload.sim.build import RunSetup, build_run
+from slungload.sim.loop import (
+    COL_TENSION,
+    N_SIGNALS,
+    closed_loop,
+    new_loop_memory,
+    python_loop,
+)
+from slungload.sim.scenario import Scenario
+from slungload.sim.simulator import (
+    STATUS_BY_CODE,
+    ExitStatus,
+    RunRecord,
+    failure_reason,
+    slack_intervals,
+)
+
+__all__ = ["fly", "run_record"]
+
+
+def run_record(scenario: Scenario, controller: Controller | None = None) -> RunRecord:
+    """The raw record of one run of ``scenario`` (``controller`` replaces its own).
+
+    The built-in cascade runs compiled whole (``simulation.engine = "compiled"``, the
+    default) or through the Python loop (``"python"``); any other controller is called
+    from Python, between the same compiled plant kernels.
+    """
+    setup = build_run(scenario, controller)
+    compiled = (
+        controller is None
+        and scenario.simulation.engine == "compiled"
+        and isinstance(setup.controller, CascadeController)
+    )
+    return fly(setup, compiled)
+
+
+def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
+    """Fly ``setup``; ``compiled`` runs a built-in cascade in the compiled loop."""
+    run = setup.packed()
+    plant = setup.params.packed()
+    traj = setup.trajectory.packed()
+    data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
+    ctrl = setup.controller
+    if compiled and isinstance(ctrl, CascadeController) and setup.integrator == "rk4":
+        cascade = ctrl.packed()
+        rows, code = closed_loop(
+            run, plant, traj, cascade, new_cascade_memory(cascade), new_loop_memory(), data
+        )
+        reason = ""
+    else:
+        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator)
+    t = np.arange(rows) * run.period
+    data = data[:rows].copy()
+    status = STATUS_BY_CODE[int(code)]
+    if status is ExitStatus.SLACK_CABLE:
+        reason = f"cable went slack (tension {data[-1, COL_TENSION]:.3g} N) at t = {t[-1]:.3f} s"
+    elif status not in (ExitStatus.COMPLETED, ExitStatus.CONTROLLER_ERROR):
+        ref = setup.trajectory.reference(float(t[-1])).position
+        bad = failure_reason(float(t[-1]), data[-1, :16], np.array(ref), setup.safety)
+        reason = bad[1] if bad is not None else f"stopped at t = {t[-1]:.3f} s"
+    return RunRecord(t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]))

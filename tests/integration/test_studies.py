@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from slungload import cli_studies
+from slungload.cli import compare as cli_compare
 from slungload.cli import main
 from slungload.experiment import simulate
 from slungload.sim.scenario import load_scenario
@@ -106,11 +106,11 @@ def test_cli_tune_then_compare_tuned(tmp_path, capsys):
     p.add_argument("--out")
     p.add_argument("--overwrite", action="store_true")
     p.add_argument("--no-ablation", action="store_true")
-    cli_studies.add_compare_arguments(p)
+    cli_compare.add_compare_arguments(p)
     compared = tmp_path / "c"
     tuned = ["--tuned", str(out), "--duration", str(SHORT), "--no-ablation"]
     args = p.parse_args([*tuned, "--out", str(compared)])
-    assert cli_studies.handle_compare_extras(args) == 0
+    assert cli_compare.handle_compare_extras(args) == 0
     summary = json.loads((compared / "metrics.json").read_text())
     assert set(summary["ours"]) == {"pid", "fuzzy-pid"}
     assert "tuned against tuned" in capsys.readouterr().out

@@ -11,7 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from slungload import cli_studies
+from slungload.cli import compare as cli_compare
 from slungload.cli import main
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import paper_tuner
@@ -430,21 +430,21 @@ def _compare_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results")
     p.add_argument("--overwrite", action="store_true")
     p.add_argument("--no-ablation", action="store_true")
-    cli_studies.add_compare_arguments(p)
+    cli_compare.add_compare_arguments(p)
     return p
 
 
 def test_compare_extras_only_act_when_asked(tmp_path):
     p = _compare_parser()
-    assert cli_studies.handle_compare_extras(p.parse_args([])) is None
+    assert cli_compare.handle_compare_extras(p.parse_args([])) is None
     with pytest.raises(SlungloadError, match="no such folder"):
-        cli_studies.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path / "none")]))
+        cli_compare.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path / "none")]))
     with pytest.raises(SlungloadError, match=r"tuned_pid\.toml"):
-        cli_studies.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path)]))
+        cli_compare.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path)]))
     with pytest.raises(SystemExit):
         p.parse_args(["--tuned", "x", "--sensitivity"])
     with pytest.raises(SlungloadError, match="only apply with"):
-        cli_studies.handle_compare_extras(p.parse_args(["--duration", "5"]))
+        cli_compare.handle_compare_extras(p.parse_args(["--duration", "5"]))
 
 
 def test_margin_turns_small_differences_into_ties():

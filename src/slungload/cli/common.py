@@ -35,6 +35,7 @@ def report_comparison(comparison: Any, out: str, header: str | None = None) -> i
 
 
 def positive_int(text: str) -> int:
+    """Argparse type: a whole number >= 1."""
     try:
         v = int(text)
     except ValueError:
@@ -45,6 +46,7 @@ def positive_int(text: str) -> int:
 
 
 def nonneg_int(text: str) -> int:
+    """Argparse type: a whole number >= 0."""
     try:
         v = int(text)
     except ValueError:
@@ -55,6 +57,7 @@ def nonneg_int(text: str) -> int:
 
 
 def positive_float(text: str) -> float:
+    """Argparse type: a finite number > 0."""
     try:
         v = float(text)
     except ValueError:
@@ -62,3 +65,22 @@ def positive_float(text: str) -> float:
     if not (v > 0 and v != float("inf")):
         raise argparse.ArgumentTypeError(f"must be finite and > 0, got {text!r}")
     return v
+
+
+def add_study_options(p: argparse.ArgumentParser, default_out: str | None) -> None:
+    """Add ``--workers`` and ``--duration`` (and ``--out``/``--overwrite`` if ``default_out``)."""
+    if default_out is not None:
+        p.add_argument("--out", default=default_out, help=f"output folder (default: {default_out})")
+        p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
+    p.add_argument(
+        "--workers",
+        type=positive_int,
+        default=None,
+        help="worker processes (default: the number of CPUs); results do not depend on it",
+    )
+    p.add_argument(
+        "--duration",
+        type=positive_float,
+        default=None,
+        help="simulated time of each run, s (default: the scenario's; shorter is faster)",
+    )

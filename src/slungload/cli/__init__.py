@@ -1,4 +1,8 @@
-"""The ``slungload`` command line. ``main(argv) -> int``; exit status 2 on bad input."""
+"""The ``slungload`` command line. ``main(argv) -> int``; exit status 2 on bad input.
+
+One module per command, each with ``register(subparsers)``; :data:`COMMANDS` lists them
+in the order ``slungload --help`` shows them, so a new command is one module plus one entry.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +11,15 @@ import sys
 from collections.abc import Callable, Sequence
 
 from slungload import __version__
-from slungload._cli_common import check_out, report_comparison, say
+from slungload.cli import compare, fuzzy, robustness, sweep, tune
+from slungload.cli import run as run_command
+from slungload.cli.common import say
 from slungload.errors import SlungloadError
 
 Handler = Callable[[argparse.Namespace], int]
+
+COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness)
+"""The command modules, each with ``register(subparsers)``, in ``--help`` order."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -23,89 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show the Python traceback on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    _register_run(sub)
-    _register_compare(sub)
-    from slungload import cli_fuzzy
-
-    cli_fuzzy.register(sub)
-    from slungload import cli_sweep
-
-    cli_sweep.register(sub)
-    from slungload import cli_studies
-
-    cli_studies.register(sub)
+    for command in COMMANDS:
+        command.register(sub)
     return parser
-
-
-def _register_run(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("run", help="simulate one scenario and save its results")
-    p.add_argument("scenario", help='a scenario TOML file, or "paper" (built in)')
-    p.add_argument(
-        "--controller", choices=("pid", "fuzzy-pid"), help="put this controller on every channel"
-    )
-    p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
-    p.set_defaults(handler=_cmd_run)
-
-
-def _cmd_run(args: argparse.Namespace) -> int:
-    from slungload.experiment import simulate
-    from slungload.sim.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario, controller=args.controller)
-    check_out(args.out, args.overwrite)
-    say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
-    result = simulate(scenario)
-    result.save(args.out, overwrite=args.overwrite)
-    pm = result.metrics.get("position", {})
-    for ax, v in pm.items():
-        print(
-            f"{ax}: settling time {v['settling_time']:.3f} s, RMSE {v['rmse']:.4f} m, "
-            f"overshoot {v['overshoot']:.4f} m"
-        )
-    if result.slack_intervals:
-        (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
-        more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""
-        say(
-            f"warning: the cable went slack (tension <= 0) from t = {a:.3f} s to {b:.3f} s{more}; "
-            'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there)'
-        )
-    print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
-    print(f"results written to {args.out}")
-    return 0 if result.ok else 1
-
-
-def _register_compare(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser(
-        "compare", help="the paper's experiment: PID against fuzzy PID, figures and table"
-    )
-    p.add_argument(
-        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
-    )
-    p.add_argument("--out", default="results", help="output folder (default: results)")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
-    p.add_argument(
-        "--no-ablation", action="store_true", help="skip the runs without the swing loop"
-    )
-    from slungload import cli_studies
-
-    cli_studies.add_compare_arguments(p)
-    p.set_defaults(handler=_cmd_compare)
-
-
-def _cmd_compare(args: argparse.Namespace) -> int:
-    from slungload import cli_studies
-    from slungload.compare import run_comparison, write_comparison
-    from slungload.sim.scenario import load_scenario
-
-    rc = cli_studies.handle_compare_extras(args)
-    if rc is not None:
-        return rc
-    scenario = load_scenario(args.scenario)
-    check_out(args.out, args.overwrite)
-    comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite)
-    return report_comparison(comparison, args.out)
 
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130

@@ -1,4 +1,4 @@
-"""``slungload fuzzy ...`` subcommands (export, surface, sets, eval). Owned by the fuzzy work."""
+"""``slungload fuzzy ...`` subcommands (export, surface, sets, eval)."""
 
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload._cli_common import positive_int, say
+from slungload.cli.common import positive_int, say
 
 
 def register(sub: argparse._SubParsersAction) -> None:

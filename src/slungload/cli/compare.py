@@ -1,0 +1,139 @@
+"""``slungload compare``: PID against fuzzy PID, and its ``--tuned``/``--sensitivity`` forms.
+
+``add_compare_arguments(parser)`` and ``handle_compare_extras(args)`` hold the two
+study forms (see ``docs/studies.md``); ``register(sub)`` adds the command.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from slungload.cli.common import add_study_options, check_out, report_comparison, say
+from slungload.errors import SlungloadError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``compare`` command to ``sub``."""
+    p = sub.add_parser(
+        "compare", help="the paper's experiment: PID against fuzzy PID, figures and table"
+    )
+    p.add_argument(
+        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
+    )
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
+    p.add_argument(
+        "--no-ablation", action="store_true", help="skip the runs without the swing loop"
+    )
+    add_compare_arguments(p)
+    p.set_defaults(handler=_cmd_compare)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from slungload.compare import run_comparison, write_comparison
+    from slungload.sim.scenario import load_scenario
+
+    rc = handle_compare_extras(args)
+    if rc is not None:
+        return rc
+    scenario = load_scenario(args.scenario)
+    check_out(args.out, args.overwrite)
+    comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
+    write_comparison(comparison, args.out, overwrite=args.overwrite)
+    return report_comparison(comparison, args.out)
+
+
+def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--tuned DIR``, ``--sensitivity``, ``--workers`` and ``--duration`` to ``compare``."""
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument(
+        "--tuned",
+        metavar="DIR",
+        help="compare tuned against tuned: DIR/tuned_pid.toml and DIR/tuned_fuzzy_pid.toml "
+        "(written by slungload tune)",
+    )
+    g.add_argument(
+        "--sensitivity",
+        action="store_true",
+        help="repeat the comparison over a grid of fuzzy-tuner settings and report, per "
+        "metric, the share where fuzzy PID beats PID (with a heat map)",
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=0.0,
+        help="with --sensitivity: a win needs a figure lower by more than this fraction "
+        "(default: 0, strictly lower)",
+    )
+    add_study_options(parser, None)
+
+
+def handle_compare_extras(args: argparse.Namespace) -> int | None:
+    """Run ``compare --tuned`` or ``compare --sensitivity``; None when neither was given."""
+    if getattr(args, "tuned", None):
+        return _compare_tuned(args)
+    if getattr(args, "sensitivity", False):
+        return _compare_sensitivity(args)
+    given = [f"--{k}" for k in ("workers", "duration", "margin") if getattr(args, k, None)]
+    if given:
+        raise SlungloadError(f"{' and '.join(given)} only apply with --tuned or --sensitivity")
+    return None
+
+
+def _compare_tuned(args: argparse.Namespace) -> int:
+    from slungload.compare import compare_scenarios, write_comparison
+    from slungload.sim.scenario import load_scenario
+    from slungload.studies.common import revalidated
+    from slungload.studies.tuning import tuned_filename
+
+    if args.scenario != "paper":
+        raise SlungloadError(
+            f"give either a scenario ({args.scenario!r}) or --tuned DIR, not both: "
+            "the tuned scenarios are in DIR"
+        )
+    folder = Path(args.tuned)
+    if not folder.is_dir():
+        raise SlungloadError(f"{folder}: no such folder (write one with slungload tune --out)")
+    scenarios = {}
+    for kind in ("pid", "fuzzy-pid"):
+        path = folder / tuned_filename(kind)
+        if not path.exists():
+            raise SlungloadError(
+                f"{path}: missing; --tuned needs both tuned_pid.toml and tuned_fuzzy_pid.toml "
+                "(slungload tune --controller both)"
+            )
+        s = load_scenario(path, controller=kind)
+        if args.duration is not None:
+            s = revalidated(s, {"duration": args.duration}, "compare --duration")
+        scenarios[kind] = s
+    check_out(args.out, args.overwrite)
+    comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
+    write_comparison(comparison, args.out, overwrite=args.overwrite)
+    return report_comparison(
+        comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
+    )
+
+
+def _compare_sensitivity(args: argparse.Namespace) -> int:
+    from slungload.sim.scenario import load_scenario
+    from slungload.studies.sensitivity import SensitivityGrid, run_sensitivity, write_sensitivity
+
+    scenario = load_scenario(args.scenario)
+    check_out(args.out, args.overwrite)
+    grid = SensitivityGrid()
+    n = len(grid.points())
+    say(f"sensitivity: {n} fuzzy PID settings against {len(grid.base_gain)} PID runs ...")
+    study = run_sensitivity(
+        scenario,
+        grid,
+        workers=args.workers,
+        duration=args.duration,
+        margin=args.margin,
+        progress=say,
+    )
+    write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
+    print("share of the grid where fuzzy PID beats PID, per metric")
+    print(study.table())
+    print(f"\ntables and heat map written to {args.out}/")
+    return 0

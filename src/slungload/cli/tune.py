@@ -1,0 +1,78 @@
+"""``slungload tune SCENARIO``: tune PID and fuzzy PID alike (see docs/studies.md)."""
+
+from __future__ import annotations
+
+import argparse
+
+from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+
+CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``tune`` command to ``sub``."""
+    p = sub.add_parser(
+        "tune",
+        help="tune PID and fuzzy PID with the same optimiser, budget and cost",
+        description="Tune the PID gains, and separately the fuzzy PID's K0, ke, kec and "
+        "output scales, by seeded differential evolution with the same budget of "
+        "simulations and the same cost (ITAE of the position error plus weighted swing "
+        "ITAE). Writes tuned_pid.toml, tuned_fuzzy_pid.toml and tuning.json.",
+    )
+    p.add_argument(
+        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
+    )
+    p.add_argument("--controller", choices=CONTROLLER_CHOICES, default="both",
+                   help="which controller to tune (default: both)")  # fmt: skip
+    p.add_argument("--budget", type=positive_int, default=200,
+                   help="simulations per controller, exactly (default: 200)")  # fmt: skip
+    p.add_argument("--seed", type=nonneg_int, default=0, help="random seed (default: 0)")
+    p.add_argument("--population", type=positive_int, default=None,
+                   help="population, divides the budget (default: near sqrt(budget))")  # fmt: skip
+    p.add_argument("--swing-weight", type=float, default=1.0,
+                   help="weight of the swing ITAE in the cost, m/rad (default: 1)")  # fmt: skip
+    p.add_argument("--span", type=float, default=4.0,
+                   help="each gain multiplier lies in [1/span, span] (default: 4)")  # fmt: skip
+    p.add_argument("--scheduler", metavar="URL", default=None,
+                   help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
+    add_study_options(p, "results/tune")
+    p.set_defaults(handler=_cmd_tune)
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from slungload.sim.scenario import load_scenario
+    from slungload.studies.tuning import de_schedule, tune, write_tuning
+
+    scenario = load_scenario(args.scenario)
+    check_out(args.out, args.overwrite)
+    pop, gens = de_schedule(args.budget, args.population)
+    kinds = ("pid", "fuzzy-pid") if args.controller == "both" else (args.controller,)
+    results = {}
+    for kind in kinds:
+        say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1} ...")
+        results[kind] = tune(
+            scenario,
+            kind,
+            args.budget,
+            args.seed,
+            args.workers,
+            duration=args.duration,
+            swing_weight=args.swing_weight,
+            span=args.span,
+            population=args.population,
+            progress=say,
+            scheduler=args.scheduler,
+        )
+    write_tuning(results, args.out, overwrite=args.overwrite)
+    for kind, res in results.items():
+        print(
+            f"{kind}: cost {res.start_cost:.6g} -> {res.cost:.6g} "
+            f"({res.n_simulations} simulations of {res.duration:g} s)"
+        )
+        for name, mult in res.multipliers.items():
+            print(f"  {name:10s} x {mult:.4g}")
+    print(
+        f"tuned scenarios written to {args.out}/ "
+        f"(compare them: slungload compare --tuned {args.out})"
+    )
+    return 0

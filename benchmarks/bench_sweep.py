@@ -40,8 +40,8 @@ def bench_spec(runs: int, duration: float | None = None):
         "samples": runs,
         "seed": 2026,
         "parameter": [
-            {"field": "plant.m", "low": 0.05, "high": 0.5},
-            {"field": "plant.l", "low": 0.2, "high": 1.0},
+            {"field": "plant.load_mass", "low": 0.05, "high": 0.5},
+            {"field": "plant.cable_length", "low": 0.2, "high": 1.0},
             {"field": "disturbance.wind_force_uav.0", "low": -2.0, "high": 2.0},
             {"field": "disturbance.wind_force_uav.1", "low": -2.0, "high": 2.0},
         ],

@@ -112,7 +112,7 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     cols = lambda names: data[:, [record.labels.index(n) for n in names]]  # noqa: E731
     # the steady figures average over the last 10 s, or the last half of a shorter record
     window = min(m.DEFAULT_WINDOW, 0.5 * (t[-1] - t[0]))
-    p = scenario.plant
+    p = scenario.plant.params()
     return m.all_metrics(
         t,
         cols(("x", "y", "z")),

@@ -163,7 +163,7 @@ def test_vertical_channel_with_wrong_nominal_mass_settles_on_true_weight():
         trajectory=HOVER,
         initial={"z": 0.5},
         duration=25.0,
-        controller={"nominal": {"m": 0.15}},
+        controller={"nominal": {"load_mass": 0.15}},
     )
     rec = _run(sc)
     _assert_completed(rec)
@@ -251,7 +251,7 @@ def test_helix_with_constant_yaw_has_exactly_the_physics_cone():
     _assert_completed(rec)
     steady = rec.t >= 25.0
     radius_load = np.hypot(rec["x_load"], rec["y_load"])[steady]
-    omega, g = sc.trajectory.omega, sc.plant.g
+    omega, g = sc.trajectory.omega, sc.plant.gravity
     expected = np.degrees(np.arctan(radius_load * omega**2 / g))
     np.testing.assert_allclose(_tilt_deg(rec)[steady], expected, rtol=HELIX_CONSTANT_YAW_TILT_RTOL)
 

@@ -35,8 +35,8 @@ def _spec():
             "seed": 5,
             "overrides": {"duration": 10.5, "disturbance": {"gust_std_uav": 0.3}},
             "parameter": [
-                {"field": "plant.m", "low": 0.1, "high": 0.5},
-                {"field": "plant.l", "low": 0.2, "high": 1.0},
+                {"field": "plant.load_mass", "low": 0.1, "high": 0.5},
+                {"field": "plant.cable_length", "low": 0.2, "high": 1.0},
                 {"field": "disturbance.wind_force_uav.0", "low": 0.0, "high": 2.0},
             ],
         },

@@ -55,7 +55,7 @@ def test_robustness_steady_thrust_carries_the_weight_and_the_wind(hover_study):
     """Hovering with wind F on the UAV: thrust = hypot((M + m) g, F), pitch = -atan(F / W)."""
     hover, study = hover_study
     assert len(study.rows) == 2 * 8
-    M, g = hover.plant.M, hover.plant.g
+    M, g = hover.plant.uav_mass, hover.plant.gravity
     for r in study.rows:
         assert r["status"] == "completed"
         weight = (M + r["load mass (kg)"]) * g

@@ -41,11 +41,27 @@ def _tuner(old: str, new: str) -> str:
 
 # (id, files {name: text}, scenario file name, words the message must hold)
 SCENARIO_CASES = [
-    ("unknown key", {"s.toml": "[plant]\nmass = 1.0\n"}, ["plant.mass", "unknown key", "M, m, l"]),
+    (
+        "unknown key",
+        {"s.toml": "[plant]\nmass = 1.0\n"},
+        [
+            "plant.mass",
+            "unknown key",
+            "uav_mass (UAV body mass M, kg); load_mass (load mass m, kg)",
+        ],
+    ),
     ("misspelt key", {"s.toml": "[limits]\ntilt_mx = 0.3\n"}, ["limits.tilt_mx", "tilt_max"]),
     ("unknown top key", {"s.toml": "durations = 3.0\n"}, ["durations", "did you mean 'duration'"]),
-    ("string for number", {"s.toml": '[plant]\nM = "1.8"\n'}, ["plant.M", "must be a number"]),
-    ("bool for number", {"s.toml": "[plant]\nl = true\n"}, ["plant.l", "must be a number"]),
+    (
+        "string for number",
+        {"s.toml": '[plant]\nuav_mass = "1.8"\n'},
+        ["plant.uav_mass", "must be a number"],
+    ),
+    (
+        "bool for number",
+        {"s.toml": "[plant]\ncable_length = true\n"},
+        ["plant.cable_length", "must be a number"],
+    ),
     (
         "number for bool",
         {"s.toml": "[controller]\nswing_enabled = 1\n"},
@@ -55,7 +71,7 @@ SCENARIO_CASES = [
     ("negative seed", {"s.toml": "seed = -1\n"}, ["seed", "greater than or equal to 0"]),
     ("table for number", {"s.toml": "[duration]\nx = 1\n"}, ["duration", "number"]),
     ("number for table", {"s.toml": "plant = 3\n"}, ["plant", "must be a table"]),
-    ("nan", {"s.toml": "[plant]\nm = nan\n"}, ["plant.m", "finite"]),
+    ("nan", {"s.toml": "[plant]\nload_mass = nan\n"}, ["plant.load_mass", "finite"]),
     ("inf", {"s.toml": "duration = inf\n"}, ["duration", "finite"]),
     (
         "nan in a vector",
@@ -72,10 +88,26 @@ SCENARIO_CASES = [
         {"s.toml": '[trajectory]\nkind = "hover"\nposition = [0, 0, 1, 2]\n'},
         ["trajectory.position", "at most 3"],
     ),
-    ("zero mass", {"s.toml": "[plant]\nM = 0.0\n"}, ["plant.M", "greater than 0"]),
-    ("negative load mass", {"s.toml": "[plant]\nm = -0.2\n"}, ["plant.m", "greater than 0"]),
-    ("negative cable", {"s.toml": "[plant]\nl = -0.3\n"}, ["plant.l", "greater than 0"]),
-    ("zero inertia", {"s.toml": "[plant]\nIz = 0\n"}, ["plant.Iz", "greater than 0"]),
+    (
+        "zero mass",
+        {"s.toml": "[plant]\nuav_mass = 0.0\n"},
+        ["plant.uav_mass", "greater than 0"],
+    ),
+    (
+        "negative load mass",
+        {"s.toml": "[plant]\nload_mass = -0.2\n"},
+        ["plant.load_mass", "greater than 0"],
+    ),
+    (
+        "negative cable",
+        {"s.toml": "[plant]\ncable_length = -0.3\n"},
+        ["plant.cable_length", "greater than 0"],
+    ),
+    (
+        "zero inertia",
+        {"s.toml": "[plant]\ninertia_z = 0\n"},
+        ["plant.inertia_z", "greater than 0"],
+    ),
     ("zero time step", {"s.toml": "[simulation]\ndt = 0.0\n"}, ["simulation.dt", "greater than 0"]),
     ("negative duration", {"s.toml": "duration = -1.0\n"}, ["duration", "greater than 0"]),
     (
@@ -359,7 +391,7 @@ def test_bad_scenario_through_the_api(tmp_path, files, words):
         assert w in msg, (w, msg)
 
 
-# the tuner on its own: ``slungload fuzzy ...`` and fuzzy.read_fis / fuzzy.paper_tuner(path)
+# the tuner on its own: ``slungload fuzzy ...`` and fuzzy.read_fis / fuzzy.load_engine(path)
 TUNER_CASES = [c for c in SCENARIO_CASES if "controller.tuner" in str(c[1].get("s.toml", ""))]
 
 
@@ -382,7 +414,7 @@ def test_bad_tuner_through_the_api(tmp_path, files, words):
     name = next((n for n in files if n != "s.toml"), None)
     if name is None or not name.endswith((".fis", ".toml")):
         pytest.skip("the readers take .fis or .toml files")
-    reader = fuzzy.read_fis if name.endswith(".fis") else fuzzy.paper_tuner
+    reader = fuzzy.read_fis if name.endswith(".fis") else fuzzy.load_engine
     with pytest.raises(FisError if name.endswith(".fis") else ConfigError) as info:
         reader(tmp_path / name)
     assert isinstance(info.value, ValueError)
@@ -394,7 +426,7 @@ def test_missing_tuner_files_through_the_api(tmp_path):
     with pytest.raises(FisError, match=r"nope\.fis: cannot read"):
         fuzzy.read_fis(tmp_path / "nope.fis")
     with pytest.raises(ConfigError, match=r"nope\.toml: cannot read"):
-        fuzzy.paper_tuner(tmp_path / "nope.toml")
+        fuzzy.load_engine(tmp_path / "nope.toml")
 
 
 # ---------------------------------------------------------------- output folders
@@ -449,18 +481,22 @@ def test_usage_errors_exit_2_without_traceback(capsys):
 @pytest.mark.parametrize("where", ["first", "last"])
 def test_debug_shows_the_traceback(tmp_path, where):
     bad = tmp_path / "s.toml"
-    bad.write_text("[plant]\nM = -1.0\n")
+    bad.write_text("[plant]\nuav_mass = -1.0\n")
     argv = ["run", str(bad), "--out", str(tmp_path / "o")]
     argv = ["--debug", *argv] if where == "first" else [*argv, "--debug"]
-    with pytest.raises(ConfigError, match=r"plant\.M"):
+    with pytest.raises(ConfigError, match=r"plant\.uav_mass"):
         main(argv)
 
 
 def test_several_problems_fit_in_two_lines(tmp_path, capsys):
     bad = tmp_path / "s.toml"
-    bad.write_text("[plant]\nM = -1.0\nm = -1.0\nl = -1.0\nIx = nan\n")
+    bad.write_text(
+        "[plant]\nuav_mass = -1.0\nload_mass = -1.0\ncable_length = -1.0\ninertia_x = nan\n"
+    )
     code, _, err = _run(["run", str(bad), "--out", str(tmp_path / "o")], capsys)
-    _assert_contract(code, err, ["plant.M", "3 more problems", "'plant.m'", "'plant.Ix'"])
+    _assert_contract(
+        code, err, ["plant.uav_mass", "3 more problems", "'plant.load_mass'", "'plant.inertia_x'"]
+    )
 
 
 def test_internal_errors_are_reported_as_bugs(tmp_path, capsys, monkeypatch):
@@ -496,23 +532,23 @@ SWEEP_CASES = [
     ("misspelt key", 'modes = "grid"\n', ["field 'modes'", "unknown key"]),
     (
         "misspelt parameter key",
-        '[[parameter]]\nfeild = "plant.m"\nvalues = [0.1]\n',
+        '[[parameter]]\nfeild = "plant.load_mass"\nvalues = [0.1]\n',
         ["parameter[0].feild", "unknown key"],
     ),
     (
         "unknown scenario field",
         '[[parameter]]\nfield = "plant.mass"\nvalues = [0.1]\n',
-        ["plant.mass", "unknown key", "M, m, l"],
+        ["plant.mass", "unknown key", "uav_mass (UAV body mass M, kg)"],
     ),
     (
         "value out of its domain",
-        '[[parameter]]\nfield = "plant.m"\nvalues = [-0.1, 0.2]\n',
-        ["plant.m", "greater than 0", "-0.1"],
+        '[[parameter]]\nfield = "plant.load_mass"\nvalues = [-0.1, 0.2]\n',
+        ["plant.load_mass", "greater than 0", "-0.1"],
     ),
     (
         "string for a number",
-        '[[parameter]]\nfield = "plant.m"\nvalues = ["heavy"]\n',
-        ["plant.m", "must be a number"],
+        '[[parameter]]\nfield = "plant.load_mass"\nvalues = ["heavy"]\n',
+        ["plant.load_mass", "must be a number"],
     ),
     (
         "unknown trajectory",
@@ -526,12 +562,13 @@ SWEEP_CASES = [
     ),
     (
         "low above high",
-        'mode = "random"\nsamples = 3\n[[parameter]]\nfield = "plant.m"\nlow = 0.5\nhigh = 0.1\n',
-        ["plant.m", "low (0.5) must not exceed high (0.1)"],
+        'mode = "random"\nsamples = 3\n[[parameter]]\nfield = "plant.load_mass"\n'
+        "low = 0.5\nhigh = 0.1\n",
+        ["plant.load_mass", "low (0.5) must not exceed high (0.1)"],
     ),
     (
         "nan bound",
-        '[[parameter]]\nfield = "plant.m"\nlow = nan\nhigh = 1.0\nnum = 3\n',
+        '[[parameter]]\nfield = "plant.load_mass"\nlow = nan\nhigh = 1.0\nnum = 3\n',
         ["parameter[0].low", "finite"],
     ),
     ("unknown mode", 'mode = "grd"\n', ["field 'mode'", "'grid' or 'random'"]),
@@ -595,7 +632,8 @@ def test_sweep_range_needs_low_below_high(tmp_path):
 
     spec = tmp_path / "spec.toml"
     spec.write_text(
-        'mode = "random"\nsamples = 3\n[[parameter]]\nfield = "plant.m"\nlow = 0.5\nhigh = 0.5\n'
+        'mode = "random"\nsamples = 3\n[[parameter]]\nfield = "plant.load_mass"\n'
+        "low = 0.5\nhigh = 0.5\n"
     )
     with pytest.raises(SlungloadError, match="low"):
         load_spec(spec)
@@ -604,7 +642,7 @@ def test_sweep_range_needs_low_below_high(tmp_path):
 def _one_run_has_a_bug(scenario):
     from slungload.sweep import simulate_for_sweep
 
-    if scenario.plant.m == 0.2:
+    if scenario.plant.load_mass == 0.2:
         raise ZeroDivisionError("a bug that only this run meets")
     return simulate_for_sweep(scenario)
 
@@ -616,11 +654,12 @@ def test_a_sweep_survives_a_run_that_raises(tmp_path):
 
     spec = tmp_path / "spec.toml"
     spec.write_text(
-        '[overrides]\nduration = 0.05\n[[parameter]]\nfield = "plant.m"\nvalues = [0.1, 0.2, 0.3]\n'
+        '[overrides]\nduration = 0.05\n[[parameter]]\nfield = "plant.load_mass"\n'
+        "values = [0.1, 0.2, 0.3]\n"
     )
     out = tmp_path / "out.parquet"
     run_sweep(spec, out, workers=1, runner=_one_run_has_a_bug)
     rows = pq.read_table(out).to_pydict()
-    status = dict(zip(rows["plant.m"], rows["status"], strict=True))
+    status = dict(zip(rows["plant.load_mass"], rows["status"], strict=True))
     assert status[0.1] == status[0.3] == "completed"
     assert status[0.2] != "completed"

@@ -22,6 +22,9 @@ from hypothesis import strategies as st
 from slungload.errors import ConfigError
 from slungload.sim.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
 
+PLANT_KEYS = (
+    "uav_mass", "load_mass", "cable_length", "arm_length", "inertia_x", "inertia_y", "inertia_z",
+)  # fmt: skip
 PROPS = settings(
     max_examples=80,
     deadline=None,
@@ -83,8 +86,7 @@ def scenarios(draw) -> dict:
         "description": draw(text),
         "duration": duration,
         "seed": draw(st.integers(0, 2**63 - 1)),
-        "plant": {k: draw(positive) for k in ("M", "m", "l", "L", "Ix", "Iy", "Iz")}
-        | {"g": draw(nonneg)},
+        "plant": {k: draw(positive) for k in PLANT_KEYS} | {"gravity": draw(nonneg)},
         "initial": {k: draw(small_angle) for k in ("phi", "theta", "alpha", "beta")}
         | {k: draw(finite) for k in ("x", "y", "z", "psi", "xd", "betad")},
         "trajectory": draw(trajectories()),
@@ -106,7 +108,8 @@ def scenarios(draw) -> dict:
             "inner_period": inner,
             "outer_period": outer,
             "nominal": {
-                k: draw(positive) for k in draw(st.sets(st.sampled_from(["M", "m", "Ix"])))
+                k: draw(positive)
+                for k in draw(st.sets(st.sampled_from(["uav_mass", "load_mass", "inertia_x"])))
             },
             **{c: draw(channels()) for c in draw(st.sets(st.sampled_from(["x", "z", "beta"])))},
         },
@@ -150,12 +153,13 @@ def test_valid_scenarios_round_trip_through_toml_exactly(folder, data):
 
 # (dotted path, kind of domain) of fields to break
 FIELDS = [
-    *(f"plant.{k}" for k in ("M", "m", "l", "L", "Ix", "Iy", "Iz")),
+    *(f"plant.{k}" for k in PLANT_KEYS),
     "duration", "simulation.dt", "simulation.position_error_max", "limits.moment_max",
     "controller.inner_period", "disturbance.gust_tau", "controller.x.ke", "controller.beta.kec",
 ]  # fmt: skip
 NONNEG_FIELDS = [
-    "plant.g", "controller.x.kp", "controller.z.ki", "controller.psi.kd", "sensors.noise_position",
+    "plant.gravity", "controller.x.kp", "controller.z.ki", "controller.psi.kd",
+    "sensors.noise_position",
     "disturbance.gust_std_uav", "actuators.motor_time_constant", "controller.alpha.scale_kp",
     "trajectory.t_step",
 ]  # fmt: skip
@@ -243,10 +247,17 @@ def test_numpy_numbers_are_numbers_but_text_and_booleans_are_not():
     import numpy as np
 
     s = scenario_from_dict(
-        {"seed": np.int64(3), "plant": {"m": np.float32(0.25), "l": np.float64(1)}}
+        {
+            "seed": np.int64(3),
+            "plant": {"load_mass": np.float32(0.25), "cable_length": np.float64(1)},
+        }
     )
-    assert (s.seed, s.plant.m, s.plant.l) == (3, 0.25, 1.0)
-    for bad in ({"seed": np.bool_(True)}, {"plant": {"m": np.bool_(True)}}, {"plant": {"m": b"1"}}):
+    assert (s.seed, s.plant.load_mass, s.plant.cable_length) == (3, 0.25, 1.0)
+    for bad in (
+        {"seed": np.bool_(True)},
+        {"plant": {"load_mass": np.bool_(True)}},
+        {"plant": {"load_mass": b"1"}},
+    ):
         with pytest.raises(ConfigError):
             scenario_from_dict(bad)
 

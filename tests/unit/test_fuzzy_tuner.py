@@ -241,14 +241,14 @@ def test_shipped_file_is_the_default_and_loads_by_path(tmp_path, tuner):
     ref = resources.files("slungload").joinpath("data", "paper_tuner.toml")
     p = tmp_path / "mine.toml"
     p.write_text(ref.read_text(encoding="utf-8"), encoding="utf-8")
-    assert paper_tuner(p) == tuner
+    assert load_engine(p) == tuner
 
 
 def test_user_file_changes_the_tuner(tmp_path):
     ref = resources.files("slungload").joinpath("data", "paper_tuner.toml").read_text()
     p = tmp_path / "wide.toml"
     p.write_text(ref.replace("params = [0.6, -3.0]", "params = [1.2, -3.0]"))
-    t = paper_tuner(p)
+    t = load_engine(p)
     assert t.variable("dKi").terms[0].mf.sigma == pytest.approx(0.2)
 
 
@@ -298,17 +298,17 @@ def test_bad_files_name_file_and_field(tmp_path, old, new, fragment):
     p = tmp_path / "bad.toml"
     p.write_text(ref.replace(old, new, 1))
     with pytest.raises(ConfigError, match=fragment) as info:
-        paper_tuner(p)
+        load_engine(p)
     assert str(p) in str(info.value)
 
 
 def test_unreadable_and_invalid_toml(tmp_path):
     with pytest.raises(ConfigError, match="cannot read"):
-        paper_tuner(tmp_path / "missing.toml")
+        load_engine(tmp_path / "missing.toml")
     p = tmp_path / "x.toml"
     p.write_text("[system\n")
     with pytest.raises(ConfigError, match="not valid TOML"):
-        paper_tuner(p)
+        load_engine(p)
 
 
 def test_data_file_ships_in_the_package():
@@ -374,4 +374,4 @@ def test_non_utf8_file(tmp_path):
     p = tmp_path / "latin1.toml"
     p.write_bytes(b"name = '\xe9'\n")
     with pytest.raises(ConfigError, match=r"latin1\.toml: not a UTF-8 text file"):
-        paper_tuner(p)
+        load_engine(p)

@@ -58,10 +58,10 @@ def test_degrees_are_converted_at_the_edge():
 @pytest.mark.parametrize(
     ("data", "words"),
     [
-        ({"plant": {"M": -1.0}}, ["plant.M", "greater than 0"]),
+        ({"plant": {"uav_mass": -1.0}}, ["plant.uav_mass", "greater than 0"]),
         ({"plant": {"mass": 1.0}}, ["plant.mass", "unknown key"]),
-        ({"plant": {"l": "long"}}, ["plant.l", "number"]),
-        ({"plant": {"m": math.nan}}, ["plant.m", "finite"]),
+        ({"plant": {"cable_length": "long"}}, ["plant.cable_length", "number"]),
+        ({"plant": {"load_mass": math.nan}}, ["plant.load_mass", "finite"]),
         ({"duration": math.inf}, ["duration", "finite"]),
         ({"simulation": {"dt": 0.0}}, ["simulation.dt", "greater than 0"]),
         ({"simulation": {"integrator": "euler"}}, ["simulation.integrator", "rk4"]),

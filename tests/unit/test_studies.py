@@ -251,9 +251,11 @@ def test_robustness_grid_shape_and_conditions(paper):
     assert len(study.rows) == len(seen) == 2 * 75
     for row, s in zip(study.rows, seen, strict=True):
         assert s.controller.kind == row["controller"]
-        assert s.plant.m == row["load mass (kg)"] and s.plant.l == row["cable (m)"]
+        assert s.plant.load_mass == row["load mass (kg)"]
+        assert s.plant.cable_length == row["cable (m)"]
         assert s.disturbance.wind_force_uav == (row["wind x (N)"], 0.0, 0.0)
-        assert s.controller.nominal.m == paper.plant.m  # the controller is unchanged
+        # the controller is unchanged
+        assert s.controller.nominal.load_mass == paper.plant.load_mass
         assert s.controller.x == paper.controller.x
     assert {r["load mass (kg)"] for r in study.rows} == {0.05, 0.1, 0.2, 0.35, 0.5}
     assert list(study.shares) == ["cost"]  # the fake runs have no headline figures

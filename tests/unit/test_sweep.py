@@ -61,26 +61,28 @@ def assert_rows_equal(rows_a, rows_b):
 
 # --- spec validation ------------------------------------------------------------------
 
+LOAD = "plant.load_mass"  # a swept field of the examples below
+
 BAD_SPECS = [
     ({"mode": "random"}, "needs samples"),
     ({"samples": 3}, "samples goes with mode = \"random\""),
     ({"mode": "sobol"}, "field 'mode'"),
-    ({"parameter": [{"field": "plant.m", "values": [1.0], "low": 0.1, "high": 1}]}, "not both"),
-    ({"mode": "random", "samples": 2, "parameter": [{"field": "plant.m", "low": 2, "high": 1}]},
+    ({"parameter": [{"field": LOAD, "values": [1.0], "low": 0.1, "high": 1}]}, "not both"),
+    ({"mode": "random", "samples": 2, "parameter": [{"field": LOAD, "low": 2, "high": 1}]},
      "must not exceed"),
     ({"mode": "random", "samples": 2,
-      "parameter": [{"field": "plant.m", "low": 0, "high": 1, "distribution": "loguniform"}]},
+      "parameter": [{"field": LOAD, "low": 0, "high": 1, "distribution": "loguniform"}]},
      "loguniform needs low > 0"),
-    ({"parameter": [{"field": "plant.m", "values": [0.1]}, {"field": "plant.m", "values": [1]}]},
+    ({"parameter": [{"field": LOAD, "values": [0.1]}, {"field": LOAD, "values": [1]}]},
      "swept twice"),
-    ({"parameter": [{"field": "plant.m", "values": [0.1, "heavy"]}]}, "share one type"),
-    ({"parameter": [{"field": "plant.m", "low": 0.1, "high": 1.0}]}, "grid mode needs values"),
-    ({"parameter": [{"field": "plant.m", "value": [0.1]}]}, "unknown key"),
+    ({"parameter": [{"field": LOAD, "values": [0.1, "heavy"]}]}, "share one type"),
+    ({"parameter": [{"field": LOAD, "low": 0.1, "high": 1.0}]}, "grid mode needs values"),
+    ({"parameter": [{"field": LOAD, "value": [0.1]}]}, "unknown key"),
     ({"parameter": [{"field": "plant..m", "values": [0.1]}]}, "dotted path"),
     ({"parameter": [{"field": "status", "values": [0.1]}]}, "not a scenario field"),
     ({"colour": "red"}, "unknown key"),
     ({"mode": "random", "samples": True}, "field 'samples'"),  # not taken as 1
-    ({"mode": "random", "samples": 2, "parameter": [{"field": "plant.m", "low": 1, "high": 1}]},
+    ({"mode": "random", "samples": 2, "parameter": [{"field": LOAD, "low": 1, "high": 1}]},
      "a range needs low < high"),
 ]  # fmt: skip
 
@@ -94,15 +96,17 @@ def test_bad_spec_is_rejected_naming_file_and_field(data, message):
 
 def test_spec_error_names_the_parameter_field():
     with pytest.raises(ConfigError) as exc:
-        spec_from_dict({"parameter": [{"field": "plant.m", "values": [1.0], "low": 1}]}, "s.toml")
-    assert "parameter[0] (plant.m)" in str(exc.value)
+        spec_from_dict(
+            {"parameter": [{"field": "plant.load_mass", "values": [1.0], "low": 1}]}, "s.toml"
+        )
+    assert "parameter[0] (plant.load_mass)" in str(exc.value)
 
 
 BAD_FIELDS = [
     ({"field": "plant.mass", "values": [0.1]}, "plant.mass", "unknown key"),
-    ({"field": "plant.m", "values": [0.2, -1.0]}, "plant.m = -1.0", "greater than 0"),
+    ({"field": LOAD, "values": [0.2, -1.0]}, "plant.load_mass = -1.0", "greater than 0"),
     ({"field": "disturbance.wind_force_uav.3", "values": [1.0]}, "out of range", "length 3"),
-    ({"field": "plant.m.0", "values": [1.0]}, "not a vector", "plant.m"),
+    ({"field": "plant.load_mass.0", "values": [1.0]}, "not a vector", "plant.load_mass"),
     ({"field": "trajectory.kind", "values": ["spiral"]}, "trajectory", "allowed"),
 ]  # fmt: skip
 
@@ -118,8 +122,8 @@ def test_bad_scenario_field_is_found_before_the_sweep(param, where, message):
 
 
 def test_bad_overrides_and_base_name_the_spec(tmp_path):
-    with pytest.raises(ConfigError, match=r"test.toml: base scenario .*plant.m"):
-        SweepPlan.from_spec(_spec(overrides={"plant": {"m": -1}}))
+    with pytest.raises(ConfigError, match=r"test.toml: base scenario .*plant.load_mass"):
+        SweepPlan.from_spec(_spec(overrides={"plant": {"load_mass": -1}}))
     with pytest.raises(ConfigError, match="no such scenario file"):
         SweepPlan.from_spec(spec_from_dict({"base": "nope.toml"}, "s.toml", str(tmp_path)))
 
@@ -135,13 +139,13 @@ def test_controller_kind_in_overrides_keeps_the_gains():
 
 
 def test_load_spec_reads_toml_and_resolves_base_next_to_it(tmp_path):
-    (tmp_path / "scen.toml").write_text("duration = 10.5\n[plant]\nm = 0.3\n")
+    (tmp_path / "scen.toml").write_text("duration = 10.5\n[plant]\nload_mass = 0.3\n")
     (tmp_path / "s.toml").write_text(
-        'base = "scen.toml"\n[[parameter]]\nfield = "plant.l"\nvalues = [0.3, 0.6]\n'
+        'base = "scen.toml"\n[[parameter]]\nfield = "plant.cable_length"\nvalues = [0.3, 0.6]\n'
     )
     plan = SweepPlan.from_spec(load_spec(tmp_path / "s.toml"))
     sc = plan.scenario(1)
-    assert (sc.plant.m, sc.plant.l, sc.duration) == (0.3, 0.6, 10.5)
+    assert (sc.plant.load_mass, sc.plant.cable_length, sc.duration) == (0.3, 0.6, 10.5)
     (tmp_path / "bad.toml").write_text("mode = \n")
     with pytest.raises(ConfigError, match=r"bad\.toml: malformed TOML"):
         load_spec(tmp_path / "bad.toml")
@@ -155,7 +159,7 @@ def test_load_spec_reads_toml_and_resolves_base_next_to_it(tmp_path):
 def test_grid_runs_every_combination_last_parameter_fastest():
     spec = _spec(
         parameter=[
-            {"field": "plant.m", "values": [0.1, 0.2]},
+            {"field": "plant.load_mass", "values": [0.1, 0.2]},
             {"field": "controller.x.kp", "low": 1.0, "high": 3.0, "num": 3},
         ]
     )
@@ -164,7 +168,7 @@ def test_grid_runs_every_combination_last_parameter_fastest():
     got = [tuple(plan.values(i)[0].values()) for i in range(6)]
     assert got == [(m, kp) for m in (0.1, 0.2) for kp in (1.0, 2.0, 3.0)]
     sc = plan.scenario(5)
-    assert sc.plant.m == 0.2 and sc.controller.x.kp == 3.0
+    assert sc.plant.load_mass == 0.2 and sc.controller.x.kp == 3.0
     assert sc.controller.y.kp == 2.5  # untouched fields keep the base's values
 
 
@@ -191,8 +195,8 @@ def test_fields_set_degrees_vector_components_seed_and_kind():
 
 def test_random_sample_is_deterministic_and_does_not_depend_on_the_sample_size():
     params = [
-        {"field": "plant.m", "low": 0.1, "high": 0.5},
-        {"field": "plant.l", "low": 0.2, "high": 2.0, "distribution": "loguniform"},
+        {"field": "plant.load_mass", "low": 0.1, "high": 0.5},
+        {"field": "plant.cable_length", "low": 0.2, "high": 2.0, "distribution": "loguniform"},
         {"field": "disturbance.wind_force_uav.0", "values": [0.0, 1.0, 2.0]},
     ]
     small = SweepPlan.from_spec(_spec(mode="random", samples=5, seed=7, parameter=params))
@@ -201,8 +205,8 @@ def test_random_sample_is_deterministic_and_does_not_depend_on_the_sample_size()
     assert [small.values(i) for i in range(5)] == [large.values(i) for i in range(5)]
     assert [small.values(i) for i in range(5)] != [other.values(i) for i in range(5)]
     vals = [large.values(i) for i in range(50)]
-    m = [v["plant.m"] for v, _ in vals]
-    ell = [v["plant.l"] for v, _ in vals]
+    m = [v["plant.load_mass"] for v, _ in vals]
+    ell = [v["plant.cable_length"] for v, _ in vals]
     assert all(0.1 <= x <= 0.5 for x in m) and all(0.2 <= x <= 2.0 for x in ell)
     assert {v["disturbance.wind_force_uav.0"] for v, _ in vals} == {0.0, 1.0, 2.0}
     seeds = [s for _, s in vals]
@@ -235,14 +239,16 @@ def test_integer_field_on_a_grid_from_low_high_num_takes_whole_numbers(tmp_path)
 
 def fake_runner(scenario):
     """A run in microseconds: one metric that is a function of the plant, no simulation."""
-    if scenario.plant.m > 0.45:
-        raise SlungloadError(f"too heavy: m = {scenario.plant.m}")
-    status = "diverged" if scenario.plant.m > 0.35 else "completed"
+    if scenario.plant.load_mass > 0.45:
+        raise SlungloadError(f"too heavy: m = {scenario.plant.load_mass}")
+    status = "diverged" if scenario.plant.load_mass > 0.35 else "completed"
     return SimpleNamespace(
         status=status,
         reason="went away" if status == "diverged" else "",
         t=np.array([0.0, scenario.duration]),
-        metrics={"position": {"x": {"rmse": scenario.plant.m * scenario.plant.l}}},
+        metrics={
+            "position": {"x": {"rmse": scenario.plant.load_mass * scenario.plant.cable_length}}
+        },
     )
 
 
@@ -263,7 +269,7 @@ def _fake_spec(samples=20):
     return _spec(
         mode="random",
         samples=samples,
-        parameter=[{"field": "plant.m", "low": 0.1, "high": 0.5}],
+        parameter=[{"field": "plant.load_mass", "low": 0.1, "high": 0.5}],
     )
 
 
@@ -275,18 +281,18 @@ def test_failing_runs_are_recorded_and_the_sweep_goes_on(tmp_path):
     by_status = {r["status"] for r in rows}
     assert by_status == {"completed", "diverged", "error"}
     for r in rows:
-        if r["plant.m"] > 0.45:
+        if r["plant.load_mass"] > 0.45:
             assert r["status"] == "error" and r["reason"].startswith("too heavy")
             assert r["position.x.rmse"] is None
-        elif r["plant.m"] > 0.35:
+        elif r["plant.load_mass"] > 0.35:
             assert r["status"] == "diverged" and r["reason"] == "went away"
         else:
-            assert r["status"] == "completed" and r["position.x.rmse"] == r["plant.m"] * 0.3
+            assert r["status"] == "completed" and r["position.x.rmse"] == r["plant.load_mass"] * 0.3
     assert summary.failed == sum(r["status"] != "completed" for r in rows)
 
 
 def buggy_runner(scenario):
-    if scenario.plant.m > 0.4:
+    if scenario.plant.load_mass > 0.4:
         raise ZeroDivisionError("a bug only heavy loads meet")
     return fake_runner(scenario)
 
@@ -295,7 +301,7 @@ def test_a_bug_in_one_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     run_sweep(_fake_spec(), tmp_path / "s.parquet", workers=1, runner=buggy_runner)
     rows = _rows(tmp_path / "s.parquet")
     assert len(rows) == 20
-    heavy = [r for r in rows if r["plant.m"] > 0.4]
+    heavy = [r for r in rows if r["plant.load_mass"] > 0.4]
     assert heavy and all(r["status"] == "error" for r in heavy)
     assert all(r["reason"].startswith("internal error") for r in heavy)
     assert all("ZeroDivisionError: a bug only heavy loads meet" in r["reason"] for r in heavy)
@@ -349,7 +355,7 @@ def test_resume_refuses_a_file_of_another_sweep(tmp_path):
         run_sweep(_fake_spec(21), out, workers=1, runner=fake_runner, resume=True)
     other_base = _spec(
         mode="random", samples=20, overrides={"duration": 11.0},
-        parameter=[{"field": "plant.m", "low": 0.1, "high": 0.5}],
+        parameter=[{"field": "plant.load_mass", "low": 0.1, "high": 0.5}],
     )  # fmt: skip
     with pytest.raises(ConfigError, match=r"differs in: .*overrides"):
         run_sweep(other_base, out, workers=1, runner=fake_runner, resume=True)
@@ -368,7 +374,7 @@ def test_ctrl_c_from_the_cli_exits_130_and_says_what_was_kept(tmp_path, monkeypa
         lambda spec, out, **kw: real(spec, out, workers=1, runner=InterruptAfter(3)),
     )
     spec = tmp_path / "s.toml"
-    spec.write_text('mode = "random"\nsamples = 9\n[[parameter]]\nfield = "plant.m"\n'
+    spec.write_text('mode = "random"\nsamples = 9\n[[parameter]]\nfield = "plant.load_mass"\n'
                     "low = 0.1\nhigh = 0.3\n")  # fmt: skip
     assert main(["sweep", str(spec), "--out", str(tmp_path / "o.parquet"), "--quiet"]) == 130
     assert "3 of 9 runs kept" in capsys.readouterr().err
@@ -402,8 +408,8 @@ def _real_spec(samples=8, **kw):
             "sensors": {"noise_position": 0.01},
         },
         parameter=[
-            {"field": "plant.m", "low": 0.1, "high": 0.5},
-            {"field": "plant.l", "low": 0.2, "high": 1.0},
+            {"field": "plant.load_mass", "low": 0.1, "high": 0.5},
+            {"field": "plant.cable_length", "low": 0.2, "high": 1.0},
             {"field": "disturbance.wind_force_uav.0", "low": 0.0, "high": 2.0},
         ],
         **kw,
@@ -426,7 +432,12 @@ def test_parquet_holds_the_parameters_status_and_metrics_of_each_run(tmp_path):
     summary = run_sweep(spec, out, workers=1)
     table = pq.read_table(out)
     names = table.column_names
-    assert names[:4] == ["run", "plant.m", "plant.l", "disturbance.wind_force_uav.0"]
+    assert names[:4] == [
+        "run",
+        "plant.load_mass",
+        "plant.cable_length",
+        "disturbance.wind_force_uav.0",
+    ]
     assert names[4:8] == ["seed", "status", "reason", "t_end"]
     assert names[8:-1] == list(metric_names()) and names[-1] == "wall_time"
     assert str(table.schema.field("seed").type) == "int64"
@@ -453,15 +464,15 @@ def test_cli_sweep_writes_the_file_and_reports(tmp_path, capsys):
     spec = tmp_path / "grid.toml"
     spec.write_text(
         'base = "paper"\n[overrides]\nduration = 10.5\n'
-        '[[parameter]]\nfield = "plant.m"\nvalues = [0.1, 0.3]\n'
+        '[[parameter]]\nfield = "plant.load_mass"\nvalues = [0.1, 0.3]\n'
     )
     out = tmp_path / "r.parquet"
     assert main(["sweep", str(spec), "--dry-run"]) == 0
-    assert "2 runs (grid) over plant.m" in capsys.readouterr().out
+    assert "2 runs (grid) over plant.load_mass" in capsys.readouterr().out
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--quiet"]) == 0
     text = capsys.readouterr().out
     assert "2 runs in" in text and "2 completed" in text and str(out) in text
-    assert [r["plant.m"] for r in _rows(out)] == [0.1, 0.3]
+    assert [r["plant.load_mass"] for r in _rows(out)] == [0.1, 0.3]
     assert main(["sweep", str(spec), "--out", str(out), "--quiet"]) == 2  # exists
     assert "pass --overwrite" in capsys.readouterr().err
     assert main(["sweep", str(tmp_path / "missing.toml"), "--quiet"]) == 2

@@ -8,17 +8,10 @@ from pathlib import Path
 from slungload.errors import ConfigError
 
 
-def _load(path: str | None):
-    from slungload.fuzzy import paper_tuner, read_fis
+def _load(ref: str | None):
+    from slungload.fuzzy import load_tuner
 
-    if path is None:
-        return paper_tuner()
-    p = Path(path)
-    if p.suffix.lower() == ".fis":
-        return read_fis(p)
-    if p.suffix.lower() == ".toml":
-        return paper_tuner(p)
-    raise ConfigError(f"{path}: --tuner must be a .toml or .fis file")
+    return load_tuner("paper" if ref is None else ref)
 
 
 def _out(path: str, suffix: str) -> Path:

@@ -17,6 +17,7 @@ from slungload.fuzzy.compiled import (
 )
 from slungload.fuzzy.engine import FuzzyEngine
 from slungload.fuzzy.fis import read_fis, write_fis
+from slungload.fuzzy.loader import load_tuner
 from slungload.fuzzy.membership import (
     Bell,
     Gaussian,
@@ -60,6 +61,7 @@ __all__ = [
     "evaluate_packed",
     "evaluate_packed_n",
     "load_engine",
+    "load_tuner",
     "make_mf",
     "paper_tuner",
     "read_fis",

@@ -323,24 +323,20 @@ def load_engine(path: str | Path) -> FuzzyEngine:
     return engine_from_dict(data, source=str(p))
 
 
-def paper_tuner(path: str | Path | None = None) -> FuzzyEngine:
-    """Return the seed paper's fuzzy gain tuner (section 2.2), or a user's tuner file.
+def paper_tuner() -> FuzzyEngine:
+    """Return the seed paper's fuzzy gain tuner (section 2.2).
 
-    Parameters
-    ----------
-    path : str or Path, optional
-        A TOML file in the format of the shipped ``slungload/data/paper_tuner.toml``.
-        ``None`` (default) loads the shipped file: inputs ``e``, ``ec`` on
-        [-3, 3]; outputs ``dKp`` on [-3, 3], ``dKi`` on [-0.5, 0.5], ``dKd`` on
-        [-5, 5]; seven sets each; 49 rules; min/max Mamdani; centroid on 1001 points.
+    The shipped ``slungload/data/paper_tuner.toml``: inputs ``e``, ``ec`` on
+    [-3, 3]; outputs ``dKp`` on [-3, 3], ``dKi`` on [-0.5, 0.5], ``dKd`` on
+    [-5, 5]; seven sets each; 49 rules; min/max Mamdani; centroid on 1001 points.
+    A user's tuner file: :func:`load_engine` (TOML) or
+    :func:`~slungload.fuzzy.load_tuner` (any reference).
 
     Returns
     -------
     FuzzyEngine
 
     """
-    if path is not None:
-        return load_engine(path)
     ref = resources.files("slungload").joinpath("data", "paper_tuner.toml")
     return engine_from_dict(
         tomllib.loads(ref.read_text(encoding="utf-8")), source="paper_tuner.toml"

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 from scipy.signal import lfilter
@@ -19,29 +17,11 @@ from slungload.control.cascade import (
 )
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
 from slungload.control.pid import PID, PIDConfig, PIDGains
-from slungload.errors import ConfigError
-from slungload.fuzzy import FuzzyEngine
+from slungload.fuzzy import load_tuner
 from slungload.model.params import Params
 from slungload.sim.scenario import ChannelConfig, Scenario
 from slungload.sim.simulator import ConstantWind, Disturbance, ForceSequence, SafetyLimits
 from slungload.sim.trajectories import Trajectory
-
-
-@lru_cache(maxsize=8)
-def load_tuner(ref: str) -> FuzzyEngine:
-    """The fuzzy tuner named by a scenario: ``"paper"`` or a .toml / .fis path (cached)."""
-    from slungload import fuzzy
-
-    if ref == "paper":
-        return fuzzy.paper_tuner()
-    path = Path(ref)
-    if not path.exists():
-        raise ConfigError(f'controller.tuner: no such file {ref!r} (or use "paper")')
-    if path.suffix.lower() == ".fis":
-        return fuzzy.read_fis(path)
-    if path.suffix.lower() == ".toml":
-        return fuzzy.paper_tuner(path)
-    raise ConfigError(f'controller.tuner: {ref!r} must be "paper", a .toml or a .fis file')
 
 
 def pid_config(ch: ChannelConfig) -> PIDConfig:
@@ -76,17 +56,17 @@ def cascade_config(scenario: Scenario) -> CascadeConfig:
     plant, ctrl, lim = scenario.plant, scenario.controller, scenario.limits
     nom = {k: v for k, v in ctrl.nominal.model_dump().items() if v is not None}
     merged = {**plant.model_dump(), **nom}
-    total_mass = merged["M"] + merged["m"]
+    total_mass = merged["uav_mass"] + merged["load_mass"]
     vehicle = VehicleConstants(
         total_mass=total_mass,
-        g=merged["g"],
-        L=merged["L"],
-        Ix=merged["Ix"],
-        Iy=merged["Iy"],
-        Iz=merged["Iz"],
+        g=merged["gravity"],
+        L=merged["arm_length"],
+        Ix=merged["inertia_x"],
+        Iy=merged["inertia_y"],
+        Iz=merged["inertia_z"],
     )
     limits = Limits(
-        thrust_max=lim.thrust_max_ratio * total_mass * merged["g"],
+        thrust_max=lim.thrust_max_ratio * total_mass * merged["gravity"],
         tilt_max=lim.tilt_max,
         moment_max=lim.moment_max,
     )

@@ -106,16 +106,17 @@ def condition_scenario(
 ) -> Scenario:
     """``scenario`` with ``controller`` on every channel, flown in ``condition``."""
     base = scenario.with_controller(controller)
-    nominal_m = base.controller.nominal.m if base.controller.nominal.m is not None else base.plant.m
+    nominal = base.controller.nominal.load_mass
+    nominal_m = nominal if nominal is not None else base.plant.load_mass
     overrides: dict[str, Any] = {
-        "plant": {"m": condition["load mass (kg)"], "l": condition["cable (m)"]},
+        "plant": {"load_mass": condition["load mass (kg)"], "cable_length": condition["cable (m)"]},
         "disturbance": {
             "wind_force_uav": [condition["wind x (N)"], 0.0, 0.0],
             "gust_std_uav": condition["gust std (N)"],
         },
     }
     if not controller_knows_load:
-        overrides["controller"] = {"nominal": {"m": nominal_m}}
+        overrides["controller"] = {"nominal": {"load_mass": nominal_m}}
     if duration is not None:
         overrides["duration"] = duration
     label = ", ".join(f"{k} = {v:g}" for k, v in condition.items())

@@ -1,0 +1,230 @@
+"""Reading and writing scenario files: TOML in (validated), commented TOML out."""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from collections.abc import Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from slungload.errors import ConfigError, SlungloadError
+from slungload.sim.scenario.messages import format_validation_error, model_at
+from slungload.sim.scenario.schema import CHANNELS, Scenario, unit_of
+
+BUILTIN_SCENARIOS = ("paper",)
+
+
+def scenario_from_dict(
+    data: Mapping[str, Any], source: str = "<dict>", base_dir: str | None = None
+) -> Scenario:
+    """Validate ``data`` into a :class:`Scenario`; raise ConfigError naming ``source`` and field."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(
+            f"{source}: a scenario must be a table of keys, got {type(data).__name__}"
+        )
+    if "base_dir" in data:
+        raise ConfigError(
+            f"{source}: field 'base_dir': unknown key (set by the loader, not a file)"
+        )
+    try:
+        return Scenario.model_validate({**data, "base_dir": base_dir})
+    except ValidationError as exc:
+        raise ConfigError(format_validation_error(exc, source, Scenario)) from None
+
+
+def load_scenario(
+    path_or_name: str | Path = "paper",
+    controller: str | None = None,
+    overrides: Mapping[str, Any] | None = None,
+) -> Scenario:
+    """Load a scenario from a TOML file, or a built-in one by name.
+
+    Parameters
+    ----------
+    path_or_name : str or Path
+        ``"paper"`` (the paper's experiment, built in) or a path to a TOML file.
+    controller : {"pid", "fuzzy-pid"}, optional
+        Put this controller kind on every channel.
+    overrides : mapping, optional
+        Nested dict merged into the file's data before validation, e.g.
+        ``{"plant": {"load_mass": 0.5}}``.
+
+    Raises
+    ------
+    ConfigError
+        Missing or unreadable file, malformed TOML, or a field that fails validation.
+    """
+    name = str(path_or_name)
+    if name in BUILTIN_SCENARIOS and not Path(name).exists():
+        text = resources.files("slungload.data").joinpath(f"{name}.toml").read_text()
+        source, base = f"built-in scenario '{name}'", None
+    else:
+        path = Path(name)
+        source, base = str(path), str(path.resolve().parent)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise ConfigError(
+                f"{path}: no such scenario file (built-in names: {', '.join(BUILTIN_SCENARIOS)})"
+            ) from None
+        except OSError as exc:
+            why = exc.strerror or str(exc)
+            raise ConfigError(f"{path}: cannot read scenario file: {why}") from None
+        except UnicodeDecodeError as exc:
+            raise ConfigError(
+                f"{path}: cannot read scenario file: not UTF-8 text "
+                f"(byte 0x{exc.object[exc.start]:02x} at offset {exc.start})"
+            ) from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: malformed TOML: {exc}") from None
+    if overrides:
+        data = deep_merge(data, overrides)
+    scenario = scenario_from_dict(data, source, base)
+    if controller is not None:
+        scenario = scenario.with_controller(controller)
+    check_tuner(scenario, source)
+    return scenario
+
+
+def check_tuner(scenario: Scenario, source: str = "<scenario>") -> None:
+    """Read the fuzzy tuner of ``scenario`` now if a channel uses it, so a bad file fails on load.
+
+    Raises
+    ------
+    SlungloadError
+        The tuner file is missing or malformed; the message names ``source``,
+        ``controller.tuner`` and the tuner file (with its line for ``.fis``).
+    """
+    from slungload.fuzzy import load_tuner
+
+    ctrl = scenario.controller
+    if not any(ctrl.channel_kind(c) == "fuzzy-pid" for c in CHANNELS):
+        return
+    try:
+        load_tuner(scenario.tuner_path())
+    except SlungloadError as exc:
+        raise type(exc)(f"{source}: field 'controller.tuner': {exc}") from None
+
+
+_VARIANT_TABLES = ("trajectory",)
+
+
+def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
+    """Recursively merge ``update`` into a copy of ``base``.
+
+    A ``trajectory`` table whose ``kind`` changes is replaced, not merged: the fields
+    of one kind of trajectory mean nothing to another. (Other tables with a ``kind``,
+    such as ``controller``, are merged: there ``kind`` is one setting among many.)
+    """
+    out = dict(base)
+    for k, v in update.items():
+        old = out.get(k)
+        if (
+            k in _VARIANT_TABLES
+            and isinstance(v, Mapping)
+            and isinstance(old, Mapping)
+            and "kind" in v
+            and v["kind"] != old.get("kind")
+        ):
+            out[k] = dict(v)
+        elif isinstance(v, Mapping) and isinstance(old, Mapping):
+            out[k] = deep_merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+HEADER = (
+    "# A slungload scenario (docs/scenario.md). Units SI, angles in radians (any angle\n"
+    "# key may instead be written NAME_deg, in degrees). Load it with slungload run FILE.\n"
+)
+
+
+def scenario_to_toml(scenario: Scenario) -> str:
+    """The scenario as TOML that :func:`load_scenario` reads back to an equal scenario.
+
+    Every key carries a comment with its meaning and unit (from the schema).
+    """
+    data = scenario.to_dict()
+    if scenario.controller.tuner != "paper":
+        # relative paths are relative to the scenario's folder: write the resolved
+        # path, so the copy in a results folder finds the same tuner file
+        data["controller"]["tuner"] = str(Path(scenario.tuner_path()).absolute())
+    lines = [HEADER.rstrip("\n")]
+    _write_table(lines, data, [], Scenario)
+    return "\n".join(lines) + "\n"
+
+
+def _write_table(
+    lines: list[str], table: Mapping[str, Any], path: list[str], model: type[BaseModel] | None
+) -> None:
+    """Append ``table`` (values first, then its sub-tables) with a comment on each key."""
+    values = {k: v for k, v in table.items() if not isinstance(v, Mapping)}
+    tables = {k: v for k, v in table.items() if isinstance(v, Mapping)}
+    if path and values:
+        lines.append("")
+        lines.append(f"[{'.'.join(path)}]" + _comment(_parent_info(path)))
+    for key, value in values.items():
+        info = model.model_fields.get(key) if model is not None else None
+        note = _comment(info, channel_units(path))
+        angles = getattr(model, "angle_fields", ())
+        if note and isinstance(value, float) and value != 0 and key in angles:
+            unit = unit_of(info).replace("rad", "deg")
+            note += f" (= {math.degrees(value):.6g} {unit})"
+        lines.append(f"{key} = {_inline(value)}{note}")
+    for key, sub in tables.items():
+        sub_path = [*path, key]
+        sub_model = model_at(Scenario, _tagged(sub_path, sub))
+        if not _has_values(sub):
+            lines.append("")
+            lines.append(f"[{'.'.join(sub_path)}]" + _comment(_parent_info(sub_path)))
+        _write_table(lines, sub, sub_path, sub_model)
+
+
+def _inline(value: Any) -> str:
+    """``value`` as an inline TOML value (arrays on one line; floats exact)."""
+    import tomli_w
+
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(_inline(v) for v in value) + "]"
+    return tomli_w.dumps({"v": value}).removeprefix("v = ").rstrip("\n")
+
+
+def _tagged(path: list[str], table: Mapping[str, Any]) -> list[Any]:
+    """``path`` as a pydantic location: a discriminated table is followed by its tag."""
+    return [*path, table["kind"]] if path == ["trajectory"] and "kind" in table else path
+
+
+def _has_values(table: Mapping[str, Any]) -> bool:
+    return any(not isinstance(v, Mapping) for v in table.values())
+
+
+def _parent_info(path: list[str]) -> Any:
+    model = model_at(Scenario, path[:-1])
+    return model.model_fields.get(path[-1]) if model is not None else None
+
+
+def channel_units(path: list[str]) -> dict[str, str]:
+    """``{"out": ..., "err": ...}`` of the controller channel at ``path`` ({} elsewhere)."""
+    if len(path) == 2 and path[0] == "controller" and path[1] in CHANNELS:
+        out = "(rad/s^2)" if path[1] in ("phi", "theta", "psi") else "(m/s^2)"
+        err = "m" if path[1] in ("x", "y", "z") else "rad"
+        return {"out": out, "err": err}
+    return {}
+
+
+def _comment(info: Any, units: Mapping[str, str] | None = None) -> str:
+    """``  # meaning, unit`` of a field (empty if the field is unknown)."""
+    if info is None or not info.description:
+        return ""
+    unit = unit_of(info)
+    if units and unit:
+        unit = re.sub(r"\b(out|err)\b", lambda m: units[m.group(1)], unit)
+    return f"  # {info.description}" + (f", {unit}" if unit and unit != "1" else "")

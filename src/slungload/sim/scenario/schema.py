@@ -1,0 +1,593 @@
+"""The scenario schema: every table and key of a scenario file, with its meaning and unit.
+
+Each field carries its meaning (``description``) and unit (``unit`` in
+``json_schema_extra``); the unknown-key message, the comments of written scenario
+files and the field table of ``docs/scenario.md`` are all read from here.
+
+Plant and nominal keys are descriptive (``cable_length``, ``arm_length`` ...); the
+paper's symbols (``l``, ``L`` ...) name them in descriptions and in
+:class:`slungload.model.Params`. A file that still uses a symbol as a key is refused
+with a message that says what to rename it to (:data:`PLANT_RENAMES`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Annotated, Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
+
+from slungload.errors import ConfigError
+from slungload.model.dynamics import STATE_NAMES
+from slungload.model.params import Params
+from slungload.sim import trajectories as traj
+
+MAX_SAMPLES = 10_000_000
+"""Largest number of recorded samples (``duration / controller.inner_period``) of one run.
+
+Each sample is a row of ~60 float64 values, so this bounds a run's memory at ~5 GB."""
+
+SEED_MAX = 2**63 - 1  # TOML integers are 64-bit
+
+
+def _number(value: Any) -> Any:
+    """Refuse what pydantic's lax mode would turn into a number: booleans and strings."""
+    if isinstance(value, bool | np.bool_):
+        raise ValueError(f"must be a number, got the boolean {value!r}")
+    if isinstance(value, str | bytes):
+        raise ValueError(f"must be a number, got the string {value!r} (write numbers unquoted)")
+    return value
+
+
+def _whole(value: Any) -> Any:
+    """Accept whole numbers only (not 1.0, not true)."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
+        raise ValueError(f"must be a whole number (an integer), got {value!r}")
+    return int(value)
+
+
+def _boolean(value: Any) -> Any:
+    """Accept true or false only (not 1, not "yes")."""
+    if not isinstance(value, bool | np.bool_):
+        raise ValueError(f"must be true or false, got {value!r}")
+    return bool(value)
+
+
+def _text(value: Any) -> Any:
+    """Accept valid Unicode strings only."""
+    if not isinstance(value, str):
+        raise ValueError(f"must be a string, got {value!r}")
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        raise ValueError("must be valid Unicode text (it holds a lone surrogate)") from None
+    return value
+
+
+_Num = BeforeValidator(_number)
+PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Num]
+NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Num]
+Finite = Annotated[float, Field(allow_inf_nan=False), _Num]
+Limit = Annotated[float, Field(gt=0, allow_inf_nan=True), _Num]  # inf = no limit; NaN fails gt
+Vec3 = tuple[Finite, Finite, Finite]
+Bool = Annotated[bool, BeforeValidator(_boolean)]
+Text = Annotated[str, BeforeValidator(_text)]
+
+CONTROLLER_KINDS = ("pid", "fuzzy-pid")
+CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
+ANGLE_STATES = ("phi", "theta", "psi", "alpha", "beta", "phid", "thetad", "psid", "alphad", "betad")
+
+
+def field(default: Any, meaning: str, unit: str = "", **kw: Any) -> Any:
+    """A field with its ``meaning`` and ``unit`` (read by messages, docs and written files)."""
+    return Field(default, description=meaning, json_schema_extra={"unit": unit}, **kw)
+
+
+def unit_of(info: Any) -> str:
+    """The unit recorded by :func:`field` on a pydantic ``FieldInfo`` ('' if none)."""
+    extra = info.json_schema_extra
+    return str(extra.get("unit", "")) if isinstance(extra, dict) else ""
+
+
+class _Strict(BaseModel):
+    """Frozen, no unknown keys, no NaN; angle fields also as ``NAME_deg``; old names refused."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    # names of fields that are angles (rad) and may be written as <name>_deg in files
+    angle_fields: ClassVar[tuple[str, ...]] = ()
+    # keys of earlier versions -> the key that replaced them (refused with that advice)
+    renamed: ClassVar[Mapping[str, str]] = {}
+
+    @model_validator(mode="before")
+    @classmethod
+    def _degrees(cls, data: Any) -> Any:
+        if not isinstance(data, Mapping):
+            return data
+        old = [k for k in data if k in cls.renamed]
+        if old:
+            raise ValueError(_rename_advice(cls, old))
+        out = dict(data)
+        angles = cls.angle_fields
+        for key in list(out):
+            if key.endswith("_deg") and key[:-4] in angles:
+                stem = key[:-4]
+                if stem in out:
+                    raise ValueError(f"@{stem}: give either {stem} (rad) or {key} (deg), not both")
+                value = out.pop(key)
+                if isinstance(value, bool) or not isinstance(value, int | float):
+                    raise ValueError(f"@{key}: must be a number of degrees, got {value!r}")
+                try:
+                    out[stem] = math.radians(float(value))
+                except OverflowError:
+                    raise ValueError(f"@{key}: {value!r} is too large") from None
+        return out
+
+
+def _rename_advice(model: type[_Strict], old: list[str]) -> str:
+    """The message for keys of an earlier version: what to rename each to, with its meaning."""
+    parts = []
+    for k in old:
+        new = model.renamed[k]
+        info = model.model_fields[new]
+        unit = unit_of(info)
+        parts.append(f"{k} -> {new} ({info.description}{', ' + unit if unit else ''})")
+    return (
+        "the paper's symbols are no longer keys (l and L were easy to mix up); rename "
+        + "; ".join(parts)
+    )
+
+
+# ------------------------------------------------------------------------------- plant
+PLANT_RENAMES = {
+    "M": "uav_mass",
+    "m": "load_mass",
+    "l": "cable_length",
+    "L": "arm_length",
+    "Ix": "inertia_x",
+    "Iy": "inertia_y",
+    "Iz": "inertia_z",
+    "g": "gravity",
+}
+"""Paper symbol (as in :class:`slungload.model.Params`) -> scenario key, ``[plant]`` and
+``[controller.nominal]``."""
+
+
+class PlantConfig(_Strict):
+    """Plant parameters, Table 1 by default; :meth:`params` gives the model's symbols."""
+
+    renamed: ClassVar[Mapping[str, str]] = PLANT_RENAMES
+    uav_mass: PosFloat = field(1.8, "UAV body mass M", "kg")
+    load_mass: PosFloat = field(0.2, "load mass m", "kg")
+    cable_length: PosFloat = field(0.3, "cable length l, suspension point to load", "m")
+    arm_length: PosFloat = field(0.2, "arm length L, body centre to rotor", "m")
+    inertia_x: PosFloat = field(0.03, "UAV moment of inertia Ix about body x", "kg m^2")
+    inertia_y: PosFloat = field(0.03, "UAV moment of inertia Iy about body y", "kg m^2")
+    inertia_z: PosFloat = field(0.04, "UAV moment of inertia Iz about body z", "kg m^2")
+    gravity: NonNegFloat = field(9.81, "gravitational acceleration g", "m/s^2")
+
+    def params(self) -> Params:
+        """The plant parameters as :class:`~slungload.model.Params` (the paper's symbols)."""
+        return Params(**{sym: getattr(self, key) for sym, key in PLANT_RENAMES.items()})
+
+
+class InitialState(_Strict):
+    """Initial state; components left out are zero. Angles rad (or ``*_deg``)."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ANGLE_STATES
+    x: Finite = field(0.0, "UAV position x", "m")
+    y: Finite = field(0.0, "UAV position y", "m")
+    z: Finite = field(0.0, "UAV position z (up)", "m")
+    phi: Finite = field(0.0, "roll angle", "rad")
+    theta: Finite = field(0.0, "pitch angle", "rad")
+    psi: Finite = field(0.0, "yaw angle", "rad")
+    alpha: Finite = field(0.0, "swing angle alpha (docs/conventions.md)", "rad")
+    beta: Finite = field(0.0, "swing angle beta (docs/conventions.md)", "rad")
+    xd: Finite = field(0.0, "UAV velocity x", "m/s")
+    yd: Finite = field(0.0, "UAV velocity y", "m/s")
+    zd: Finite = field(0.0, "UAV velocity z", "m/s")
+    phid: Finite = field(0.0, "roll rate", "rad/s")
+    thetad: Finite = field(0.0, "pitch rate", "rad/s")
+    psid: Finite = field(0.0, "yaw rate", "rad/s")
+    alphad: Finite = field(0.0, "swing rate of alpha", "rad/s")
+    betad: Finite = field(0.0, "swing rate of beta", "rad/s")
+
+    def vector(self) -> np.ndarray:
+        """The state vector, shape (16,), plant state order."""
+        return np.array([getattr(self, n) for n in STATE_NAMES], dtype=float)
+
+
+# -------------------------------------------------------------------------- trajectories
+class HelixConfig(_Strict):
+    """The paper's helix, eq. (20), by default."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("yaw_amplitude",)
+    kind: Literal["helix"] = field("helix", "trajectory kind")
+    radius: PosFloat = field(1.0, "helix radius", "m")
+    omega: Finite = field(0.3, "angular rate around the helix axis", "rad/s")
+    climb_rate: Finite = field(0.4, "vertical speed", "m/s")
+    z0: Finite = field(3.0, "height at t = 0", "m")
+    yaw_amplitude: Finite = field(1.0, "yaw reference amplitude, psi = A cos(w t)", "rad")
+    yaw_omega: Finite = field(1.0, "yaw reference angular frequency", "rad/s")
+
+
+class HoverConfig(_Strict):
+    """Hold a point."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("yaw",)
+    kind: Literal["hover"] = field("hover", "trajectory kind")
+    position: Vec3 = field((0.0, 0.0, 0.0), "point to hold [x, y, z]", "m")
+    yaw: Finite = field(0.0, "yaw reference", "rad")
+
+
+class StepConfig(_Strict):
+    """A position step."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("yaw",)
+    kind: Literal["step"] = field("step", "trajectory kind")
+    start: Vec3 = field((0.0, 0.0, 0.0), "position before the step [x, y, z]", "m")
+    end: Vec3 = field((1.0, 1.0, 1.0), "position after the step [x, y, z]", "m")
+    t_step: NonNegFloat = field(1.0, "time of the step", "s")
+    yaw: Finite = field(0.0, "yaw reference", "rad")
+
+
+class FigureEightConfig(_Strict):
+    """A figure-eight at constant height."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("yaw",)
+    kind: Literal["figure8"] = field("figure8", "trajectory kind")
+    amplitude: PosFloat = field(1.0, "half-width of the figure eight", "m")
+    omega: Finite = field(0.5, "angular rate of the figure eight", "rad/s")
+    height: Finite = field(1.0, "constant height z", "m")
+    center: tuple[Finite, Finite] = field((0.0, 0.0), "centre [x, y]", "m")
+    yaw: Finite = field(0.0, "yaw reference", "rad")
+
+
+class WaypointsConfig(_Strict):
+    """Minimum-jerk segments through waypoints."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("yaw",)
+    kind: Literal["waypoints"] = field("waypoints", "trajectory kind")
+    points: tuple[Vec3, ...] = field(
+        ((0.0, 0.0, 1.0), (1.0, 0.0, 1.0)), "waypoints [[x, y, z], ...]", "m", min_length=1
+    )
+    segment_time: PosFloat = field(5.0, "time of each minimum-jerk segment", "s")
+    yaw: Finite = field(0.0, "yaw reference", "rad")
+
+
+TrajectoryConfig = Annotated[
+    HelixConfig | HoverConfig | StepConfig | FigureEightConfig | WaypointsConfig,
+    Field(discriminator="kind"),
+]
+TRAJECTORY_BY_KIND: dict[str, type[_Strict]] = {
+    "helix": HelixConfig,
+    "hover": HoverConfig,
+    "step": StepConfig,
+    "figure8": FigureEightConfig,
+    "waypoints": WaypointsConfig,
+}
+
+
+# ------------------------------------------------------------------------ run settings
+class SimulationConfig(_Strict):
+    """Integration settings and the checks that stop a run."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("beta_max", "attitude_max", "rate_max")
+    dt: PosFloat = field(0.001, "plant integration step", "s")
+    integrator: Literal["rk4", "solve_ivp"] = field(
+        "rk4", '"rk4", or "solve_ivp" (DOP853 over each step; needs engine = "python")'
+    )
+    engine: Literal["compiled", "python"] = field(
+        "compiled", '"compiled" (numba closed loop) or "python" (the readable reference)'
+    )
+    fuzzy_inference: Literal["exact", "table"] = field(
+        "exact",
+        '"exact" (Mamdani centroid every step) or "table" (precomputed, bilinear; compiled)',
+    )
+    beta_max: PosFloat = field(
+        math.radians(85.0), "stop when |beta| exceeds it (singular at 90 deg)", "rad"
+    )
+    attitude_max: PosFloat = field(
+        math.radians(85.0), "stop when |roll| or |pitch| exceeds it", "rad"
+    )
+    position_error_max: PosFloat = field(
+        100.0, "stop when the UAV is this far from its reference", "m"
+    )
+    rate_max: PosFloat = field(100.0, "stop when an attitude or swing rate exceeds it", "rad/s")
+    on_slack: Literal["flag", "stop"] = field(
+        "flag", 'slack cable: "flag" (record the intervals) or "stop" the run'
+    )
+
+    @model_validator(mode="after")
+    def _engine(self) -> SimulationConfig:
+        if self.engine == "compiled" and self.integrator != "rk4":
+            raise ValueError(
+                'the compiled engine integrates with RK4 only; use engine = "python" '
+                'for integrator = "solve_ivp"'
+            )
+        if self.engine == "python" and self.fuzzy_inference == "table":
+            raise ValueError(
+                'fuzzy_inference = "table" needs engine = "compiled" '
+                "(the Python reference path evaluates the tuner exactly)"
+            )
+        return self
+
+    @field_validator("beta_max", "attitude_max")
+    @classmethod
+    def _below_90(cls, v: float) -> float:
+        if v >= math.pi / 2:
+            raise ValueError(
+                f"must be below 90 deg (the parametrisation is singular there), "
+                f"got {math.degrees(v):.6g} deg"
+            )
+        return v
+
+
+class LimitsConfig(_Strict):
+    """Airframe limits: thrust in [0, thrust_max_ratio * (M + m) g], tilt, moments."""
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("tilt_max",)
+    thrust_max_ratio: Annotated[float, Field(gt=1, allow_inf_nan=False), _Num] = field(
+        2.0, "largest thrust over the hover thrust (M + m) g", "1"
+    )
+    tilt_max: PosFloat = field(math.radians(35.0), "largest commanded tilt", "rad")
+    moment_max: PosFloat = field(2.0, "largest roll, pitch or yaw moment", "N m")
+
+    @field_validator("tilt_max")
+    @classmethod
+    def _tilt(cls, v: float) -> float:
+        if v >= math.pi / 2:
+            raise ValueError(f"must be below 90 deg, got {math.degrees(v):.6g} deg")
+        return v
+
+
+# ---------------------------------------------------------------------------- control
+CHANNEL_UNITS = "out: m/s^2 on x y z alpha beta, rad/s^2 on phi theta psi; err: m or rad"
+"""The units of a channel's gains: ``out`` its output, ``err`` its error."""
+
+
+class ChannelConfig(_Strict):
+    """One channel: PID gains, limits, and the fuzzy PID's quantisation and output scales.
+
+    Position and swing channels output accelerations (m/s^2), attitude channels
+    angular accelerations (rad/s^2). ``ke`` and ``kec`` map the physical error and
+    its rate into the tuner's universe; ``scale_k*`` map the tuner's outputs to
+    physical gain corrections: ``Kp = max(Kp0 + scale_kp * dKp, 0)``.
+    """
+
+    kind: Literal["pid", "fuzzy-pid"] | None = field(
+        None, 'this channel\'s controller, "pid" or "fuzzy-pid" (default: controller.kind)'
+    )
+    kp: NonNegFloat = field(0.0, "proportional gain (fuzzy PID: base Kp0)", "out/err")
+    ki: NonNegFloat = field(0.0, "integral gain (fuzzy PID: base Ki0)", "out/(err s)")
+    kd: NonNegFloat = field(0.0, "derivative gain (fuzzy PID: base Kd0)", "out s/err")
+    output_limit: Limit = field(math.inf, "symmetric limit of the output (inf: none)", "out")
+    integral_limit: Limit = field(
+        math.inf, "symmetric clamp of the stored integral term (inf: none)", "out"
+    )
+    ke: PosFloat = field(1.0, "fuzzy PID: error -> tuner input e", "1/err")
+    kec: PosFloat = field(1.0, "fuzzy PID: error rate -> tuner input ec", "s/err")
+    scale_kp: NonNegFloat = field(0.0, "fuzzy PID: Kp change per unit of tuner dKp", "out/err")
+    scale_ki: NonNegFloat = field(0.0, "fuzzy PID: Ki change per unit of tuner dKi", "out/(err s)")
+    scale_kd: NonNegFloat = field(0.0, "fuzzy PID: Kd change per unit of tuner dKd", "out s/err")
+
+
+class VehicleNominal(_Strict):
+    """The controller's nominal plant knowledge; each field defaults to the true plant's."""
+
+    renamed: ClassVar[Mapping[str, str]] = {k: v for k, v in PLANT_RENAMES.items() if k != "l"}
+    uav_mass: PosFloat | None = field(None, "UAV body mass M the controller assumes", "kg")
+    load_mass: PosFloat | None = field(None, "load mass m the controller assumes", "kg")
+    arm_length: PosFloat | None = field(None, "arm length L the controller assumes", "m")
+    inertia_x: PosFloat | None = field(None, "inertia Ix the controller assumes", "kg m^2")
+    inertia_y: PosFloat | None = field(None, "inertia Iy the controller assumes", "kg m^2")
+    inertia_z: PosFloat | None = field(None, "inertia Iz the controller assumes", "kg m^2")
+    gravity: NonNegFloat | None = field(None, "gravity g the controller assumes", "m/s^2")
+
+
+class ControllerConfig(_Strict):
+    """The eight-channel cascade."""
+
+    kind: Literal["pid", "fuzzy-pid"] = field(
+        "pid", '"pid" or "fuzzy-pid" on every channel (a channel may override it)'
+    )
+    tuner: Text = field(
+        "paper", 'fuzzy tuner: "paper" or a .toml / .fis file (relative to the scenario file)'
+    )
+    swing_enabled: Bool = field(True, "false switches the swing compensation off")
+    outer_period: PosFloat = field(
+        0.01, "period of the position and swing loops (a multiple of inner_period)", "s"
+    )
+    inner_period: PosFloat = field(
+        0.001, "period of the attitude loops (a multiple of simulation.dt)", "s"
+    )
+    nominal: VehicleNominal = field(VehicleNominal(), "the controller's model of the vehicle")
+    x: ChannelConfig = field(ChannelConfig(), "x position channel (outputs m/s^2)")
+    y: ChannelConfig = field(ChannelConfig(), "y position channel (outputs m/s^2)")
+    z: ChannelConfig = field(ChannelConfig(), "z position channel (outputs m/s^2)")
+    phi: ChannelConfig = field(ChannelConfig(), "roll channel (outputs rad/s^2)")
+    theta: ChannelConfig = field(ChannelConfig(), "pitch channel (outputs rad/s^2)")
+    psi: ChannelConfig = field(ChannelConfig(), "yaw channel (outputs rad/s^2)")
+    alpha: ChannelConfig = field(ChannelConfig(), "swing channel alpha (outputs m/s^2)")
+    beta: ChannelConfig = field(ChannelConfig(), "swing channel beta (outputs m/s^2)")
+
+    @model_validator(mode="after")
+    def _rates(self) -> ControllerConfig:
+        ratio = self.outer_period / self.inner_period
+        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(
+                f"@outer_period: must be a whole multiple of controller.inner_period "
+                f"({self.inner_period!r} s), got {self.outer_period!r} s"
+            )
+        return self
+
+    def channel_kind(self, name: str) -> str:
+        """The controller kind of channel ``name`` (its own, else the default)."""
+        return getattr(self, name).kind or self.kind
+
+
+# ------------------------------------------------------------------ disturbances, sensors
+class DisturbanceConfig(_Strict):
+    """External forces on UAV and load, inertial frame; none by default.
+
+    A constant wind force plus gusts: per axis a first-order Gauss-Markov process
+    (Dryden-like low-pass filtered white noise) of standard deviation ``gust_std_*``
+    (N) and correlation time ``gust_tau`` (s), sampled every controller period from
+    the scenario's seed.
+    """
+
+    wind_force_uav: Vec3 = field((0.0, 0.0, 0.0), "constant force on the UAV [x, y, z]", "N")
+    wind_force_load: Vec3 = field((0.0, 0.0, 0.0), "constant force on the load [x, y, z]", "N")
+    gust_std_uav: NonNegFloat = field(0.0, "gust force std on the UAV, per axis", "N")
+    gust_std_load: NonNegFloat = field(0.0, "gust force std on the load, per axis", "N")
+    gust_tau: PosFloat = field(1.0, "gust correlation time (first-order Gauss-Markov)", "s")
+
+
+class SensorConfig(_Strict):
+    """White Gaussian noise on the measured state (standard deviations); none by default.
+
+    Drawn every controller period from the scenario's seed; the controller sees
+    ``x + noise``, the plant is unaffected.
+    """
+
+    angle_fields: ClassVar[tuple[str, ...]] = (
+        "noise_attitude", "noise_swing", "noise_rate", "noise_swing_rate",
+    )  # fmt: skip
+    noise_position: NonNegFloat = field(0.0, "noise std of x, y, z", "m")
+    noise_velocity: NonNegFloat = field(0.0, "noise std of the velocities", "m/s")
+    noise_attitude: NonNegFloat = field(0.0, "noise std of roll, pitch, yaw", "rad")
+    noise_rate: NonNegFloat = field(0.0, "noise std of the attitude rates", "rad/s")
+    noise_swing: NonNegFloat = field(0.0, "noise std of the swing angles", "rad")
+    noise_swing_rate: NonNegFloat = field(0.0, "noise std of the swing rates", "rad/s")
+
+    def std_vector(self) -> np.ndarray:
+        """Standard deviation per state component, shape (16,), plant state order."""
+        return np.array(
+            [self.noise_position] * 3 + [self.noise_attitude] * 3 + [self.noise_swing] * 2
+            + [self.noise_velocity] * 3 + [self.noise_rate] * 3 + [self.noise_swing_rate] * 2
+        )  # fmt: skip
+
+
+class ActuatorConfig(_Strict):
+    """First-order lag of the rotors on every input U1..U4; off (0 s) by default."""
+
+    motor_time_constant: NonNegFloat = field(0.0, "first-order lag of U1..U4 (0: none)", "s")
+
+
+# --------------------------------------------------------------------------- scenario
+class Scenario(_Strict):
+    """Everything one run needs."""
+
+    name: Text = field("custom", "label of the scenario")
+    description: Text = field("", "free text")
+    duration: PosFloat = field(60.0, "simulated time", "s")
+    seed: Annotated[int, Field(ge=0, le=SEED_MAX), BeforeValidator(_whole)] = field(
+        0, "random seed of sensor noise and gusts (where enabled)"
+    )
+    plant: PlantConfig = field(PlantConfig(), "plant parameters (Table 1)")
+    initial: InitialState = field(InitialState(), "initial state")
+    trajectory: TrajectoryConfig = field(HelixConfig(), "reference trajectory")
+    simulation: SimulationConfig = field(SimulationConfig(), "integration and stop checks")
+    limits: LimitsConfig = field(LimitsConfig(), "airframe limits")
+    controller: ControllerConfig = field(ControllerConfig(), "the cascade controller")
+    disturbance: DisturbanceConfig = field(DisturbanceConfig(), "wind and gusts")
+    sensors: SensorConfig = field(SensorConfig(), "measurement noise")
+    actuators: ActuatorConfig = field(ActuatorConfig(), "rotor dynamics")
+    # where relative paths (the tuner file) are resolved; not written back
+    base_dir: str | None = Field(default=None, exclude=True)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _trajectory_kind(cls, data: Any) -> Any:
+        # [trajectory] without kind is the default helix (docs/scenario.md)
+        if isinstance(data, Mapping):
+            tr = data.get("trajectory")
+            if isinstance(tr, Mapping) and "kind" not in tr:
+                return {**data, "trajectory": {"kind": "helix", **tr}}
+        return data
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        ctrl, sim = self.controller, self.simulation
+        ratio = ctrl.inner_period / sim.dt
+        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+            raise ValueError(
+                f"@controller.inner_period: must be a whole multiple of simulation.dt "
+                f"({sim.dt!r} s), got {ctrl.inner_period!r} s"
+            )
+        if self.duration < ctrl.outer_period:
+            raise ValueError(
+                f"@duration: must be at least one controller.outer_period "
+                f"({ctrl.outer_period!r} s), got {self.duration!r} s"
+            )
+        samples = self.duration / ctrl.inner_period
+        if abs(samples - round(samples)) > 1e-9 * max(1.0, samples):
+            raise ValueError(
+                f"@duration: must be a whole multiple of controller.inner_period "
+                f"({ctrl.inner_period!r} s), got {self.duration!r} s"
+            )
+        if samples > MAX_SAMPLES:
+            raise ValueError(
+                f"@duration: {self.duration!r} s at controller.inner_period "
+                f"{ctrl.inner_period!r} s is {samples:.3g} samples; at most {MAX_SAMPLES:,} "
+                "fit in memory (shorten the run or lengthen the period)"
+            )
+        if abs(self.initial.beta) >= sim.beta_max:
+            raise ValueError(
+                f"@initial.beta: must be within simulation.beta_max "
+                f"({math.degrees(sim.beta_max):.1f} deg), got "
+                f"{math.degrees(self.initial.beta):.1f} deg"
+            )
+        for name in ("phi", "theta"):
+            v = getattr(self.initial, name)
+            if abs(v) >= sim.attitude_max:
+                raise ValueError(
+                    f"@initial.{name}: must be within simulation.attitude_max "
+                    f"({math.degrees(sim.attitude_max):.1f} deg), got {math.degrees(v):.1f} deg"
+                )
+        return self
+
+    def with_controller(self, kind: str) -> Scenario:
+        """A copy with every channel's controller kind set to ``kind`` (pid or fuzzy-pid)."""
+        if kind not in CONTROLLER_KINDS:
+            raise ConfigError(
+                f"unknown controller {kind!r}; allowed: {', '.join(CONTROLLER_KINDS)}"
+            )
+        channels = {
+            c: getattr(self.controller, c).model_copy(update={"kind": None}) for c in CHANNELS
+        }
+        ctrl = self.controller.model_copy(update={"kind": kind, **channels})
+        return self.model_copy(update={"controller": ctrl})
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as plain data (TOML-ready: no None values)."""
+        return _drop_none(self.model_dump(mode="python"))
+
+    def tuner_path(self) -> str:
+        """The tuner reference: ``"paper"`` or an absolute path to a .toml/.fis file."""
+        from pathlib import Path
+
+        t = self.controller.tuner
+        if t == "paper":
+            return t
+        p = Path(t)
+        if not p.is_absolute() and self.base_dir is not None:
+            p = Path(self.base_dir) / p
+        return str(p)
+
+    def trajectory_object(self) -> traj.Trajectory:
+        """The reference trajectory this scenario flies."""
+        cfg = self.trajectory.model_dump()
+        kind = cfg.pop("kind")
+        return traj.TRAJECTORIES[kind](**cfg)
+
+
+def _drop_none(d: Any) -> Any:
+    """``d`` without the None values of its dicts (TOML has no null)."""
+    if isinstance(d, dict):
+        return {k: _drop_none(v) for k, v in d.items() if v is not None}
+    if isinstance(d, list | tuple):
+        return [_drop_none(v) for v in d]
+    return d

@@ -28,7 +28,7 @@ import time
 from pathlib import Path
 
 from slungload.experiment import simulate
-from slungload.sweep import SweepPlan, read_results, run_sweep, spec_from_dict
+from slungload.studies.sweep import SweepPlan, read_results, run_sweep, spec_from_dict
 
 
 def bench_spec(runs: int, duration: float | None = None):

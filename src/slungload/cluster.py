@@ -1,6 +1,6 @@
 """Where batches of work run: in this process, on local worker processes, or on Dask.
 
-Two entry points, shared by the sweep (:mod:`slungload.sweep`) and the tuner:
+Two entry points, shared by the sweep (:mod:`slungload.studies.sweep`) and the tuner:
 
 * :func:`iter_unordered` streams ``fn(*args)`` over tasks, yielding each result as
   soon as its task finishes (completion order), with a bounded number of tasks in

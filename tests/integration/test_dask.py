@@ -20,7 +20,7 @@ import pytest
 pytest.importorskip("distributed", reason="dask.distributed is not installed (the [test] extra)")
 
 from slungload import cluster
-from slungload.sweep import run_sweep, spec_from_dict
+from slungload.studies.sweep import run_sweep, spec_from_dict
 from tests.unit.test_sweep import _rows, assert_rows_equal
 
 STARTUP_TIMEOUT = 60.0  # s, scheduler file and two workers registered

@@ -603,7 +603,7 @@ def test_bad_sweep_spec_on_the_command_line(tmp_path, capsys, text, words):
     ("text", "words"), [c[1:] for c in SWEEP_CASES], ids=[c[0] for c in SWEEP_CASES]
 )
 def test_bad_sweep_spec_through_the_api(tmp_path, text, words):
-    from slungload.sweep import SweepPlan, load_spec
+    from slungload.studies.sweep import SweepPlan, load_spec
 
     spec = tmp_path / "spec.toml"
     spec.write_text(text, encoding="utf-8")
@@ -619,7 +619,7 @@ def test_missing_sweep_spec(tmp_path, capsys):
 
 
 def test_sweep_samples_must_not_be_a_boolean(tmp_path):
-    from slungload.sweep import load_spec
+    from slungload.studies.sweep import load_spec
 
     spec = tmp_path / "spec.toml"
     spec.write_text('mode = "random"\nsamples = true\n')
@@ -628,7 +628,7 @@ def test_sweep_samples_must_not_be_a_boolean(tmp_path):
 
 
 def test_sweep_range_needs_low_below_high(tmp_path):
-    from slungload.sweep import load_spec
+    from slungload.studies.sweep import load_spec
 
     spec = tmp_path / "spec.toml"
     spec.write_text(
@@ -640,7 +640,7 @@ def test_sweep_range_needs_low_below_high(tmp_path):
 
 
 def _one_run_has_a_bug(scenario):
-    from slungload.sweep import simulate_for_sweep
+    from slungload.studies.sweep import simulate_for_sweep
 
     if scenario.plant.load_mass == 0.2:
         raise ZeroDivisionError("a bug that only this run meets")
@@ -650,7 +650,7 @@ def _one_run_has_a_bug(scenario):
 def test_a_sweep_survives_a_run_that_raises(tmp_path):
     import pyarrow.parquet as pq
 
-    from slungload.sweep import run_sweep
+    from slungload.studies.sweep import run_sweep
 
     spec = tmp_path / "spec.toml"
     spec.write_text(

@@ -17,7 +17,7 @@ from slungload import cluster
 from slungload.cli import main
 from slungload.errors import ConfigError, OutputError, SlungloadError
 from slungload.experiment import flat_metrics, load_timeseries, simulate
-from slungload.sweep import (
+from slungload.studies.sweep import (
     NOT_REPRODUCIBLE,
     SweepInterrupted,
     SweepPlan,
@@ -365,7 +365,7 @@ def test_resume_refuses_a_file_of_another_sweep(tmp_path):
 
 
 def test_ctrl_c_from_the_cli_exits_130_and_says_what_was_kept(tmp_path, monkeypatch, capsys):
-    import slungload.sweep as sweep_mod
+    import slungload.studies.sweep as sweep_mod
 
     real = sweep_mod.run_sweep
     monkeypatch.setattr(

@@ -51,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from slungload.sweep import SweepInterrupted, SweepPlan, load_spec, run_sweep
+    from slungload.studies.sweep import SweepInterrupted, SweepPlan, load_spec, run_sweep
 
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.spec).stem}.parquet"

@@ -88,7 +88,9 @@ def unknown_key_message(root: type[BaseModel], loc: Loc, docs: str) -> str:
         return f"unknown key (see {docs} for the allowed keys)"
     keys = [k for k, info in model.model_fields.items() if not info.exclude]
     degs = [f"{k}_deg" for k in getattr(model, "angle_fields", ())]
-    close = difflib.get_close_matches(str(loc[-1]), keys + degs, n=1)
+    word = str(loc[-1])
+    close = [k for k in keys if k.startswith(word)][:1] if len(word) >= 3 else []
+    close = close or difflib.get_close_matches(word, keys + degs, n=1)
     hint = f"did you mean '{close[0]}'? " if close else ""
     allowed = "; ".join(describe_keys(model))
     if degs:
@@ -137,6 +139,8 @@ def describe_error(
     elif typ == "missing" and raw and isinstance(raw[-1], int):
         raw, msg = raw[:-1], f"too few values (a fixed-length list; see {docs})"
         show_got = False
+    elif typ == "missing":
+        msg, show_got = "missing: this key is required", False
     elif typ in ("too_long", "too_short"):
         ctx = err.get("ctx", {})
         bound = ctx.get("max_length") if typ == "too_long" else ctx.get("min_length")

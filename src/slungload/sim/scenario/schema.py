@@ -134,9 +134,11 @@ def _rename_advice(model: type[_Strict], old: list[str]) -> str:
         info = model.model_fields[new]
         unit = unit_of(info)
         parts.append(f"{k} -> {new} ({info.description}{', ' + unit if unit else ''})")
+    note = "; the cable length is cable_length" if "L" in old and "l" not in old else ""
     return (
         "the paper's symbols are no longer keys (l and L were easy to mix up); rename "
         + "; ".join(parts)
+        + note
     )
 
 

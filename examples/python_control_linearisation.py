@@ -1,7 +1,20 @@
-"""The plant in python-control: linearise at hover and read off the swing frequency."""
+"""The plant in python-control: linearise at hover and read off the swing frequency.
 
-import control
+Needs python-control, an optional dependency: pip install 'slungload[linear]'
+(or, from a clone, pip install -e '.[linear]').
+"""
+
+import sys
+
 import numpy as np
+
+try:
+    import control
+except ModuleNotFoundError:
+    sys.exit(
+        "this example needs python-control: pip install 'slungload[linear]' "
+        "(from a clone: pip install -e '.[linear]')"
+    )
 
 from slungload.model import Params, dynamics
 

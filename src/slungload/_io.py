@@ -83,7 +83,7 @@ def check_output_folder(folder: str | Path, overwrite: bool = False) -> None:
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"{folder}: output path exists and is not a folder")
     if folder.exists() and not overwrite:
-        raise OutputError(f"{folder}: output folder exists; pass --overwrite to replace it")
+        raise OutputError(f"{folder}: output folder exists; pass overwrite=True to replace it")
     parent = folder.absolute().parent
     while not parent.exists():
         parent = parent.parent

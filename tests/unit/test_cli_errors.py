@@ -457,7 +457,7 @@ def test_output_folder_errors_through_the_api(tmp_path):
     (tmp_path / "exists").mkdir()
     (tmp_path / "f").write_text("x")
     for folder, words in (
-        (tmp_path / "exists", "pass --overwrite"),
+        (tmp_path / "exists", "pass overwrite=True"),
         (tmp_path / "f", "not a folder"),
         (tmp_path / "f" / "sub", "is not a folder"),
         (Path("/proc/slungload-cannot-write"), "cannot create output folder"),

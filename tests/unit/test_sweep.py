@@ -384,7 +384,7 @@ def test_ctrl_c_from_the_cli_exits_130_and_says_what_was_kept(tmp_path, monkeypa
 def test_existing_output_is_not_replaced_without_overwrite(tmp_path):
     out = tmp_path / "s.parquet"
     out.write_bytes(b"keep me")
-    with pytest.raises(OutputError, match="pass --overwrite"):
+    with pytest.raises(OutputError, match=r"pass overwrite=True to replace it \(or resume=True"):
         run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner)
     assert out.read_bytes() == b"keep me"
     run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner, overwrite=True)
@@ -474,7 +474,7 @@ def test_cli_sweep_writes_the_file_and_reports(tmp_path, capsys):
     assert "2 runs in" in text and "2 completed" in text and str(out) in text
     assert [r["plant.load_mass"] for r in _rows(out)] == [0.1, 0.3]
     assert main(["sweep", str(spec), "--out", str(out), "--quiet"]) == 2  # exists
-    assert "pass --overwrite" in capsys.readouterr().err
+    assert "pass --overwrite to replace it (or --resume" in capsys.readouterr().err
     assert main(["sweep", str(tmp_path / "missing.toml"), "--quiet"]) == 2
 
 

@@ -34,7 +34,28 @@ def build_parser() -> argparse.ArgumentParser:
     sub.required = True
     for command in COMMANDS:
         command.register(sub)
+    _remember_parsers(parser)
     return parser
+
+
+def _remember_parsers(parser: argparse.ArgumentParser) -> None:
+    """Give each (sub)command parser a ``command_parser`` default: itself, for its usage errors."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                child.set_defaults(command_parser=child)
+                _remember_parsers(child)
+
+
+API_WORDS = {"overwrite=True": "--overwrite", "resume=True": "--resume"}
+"""Library messages name keyword arguments; on the command line they are these options."""
+
+
+def _cli_words(message: str) -> str:
+    """``message`` with the Python API's keyword arguments worded as command-line options."""
+    for api, option in API_WORDS.items():
+        message = message.replace(f"pass {api}", f"pass {option}").replace(api, option)
+    return message
 
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -62,7 +83,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv, debug = _split_debug(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args, extra = parser.parse_known_args(argv)
+        if extra:  # reported with the usage of the command they were given to
+            target = getattr(args, "command_parser", parser)
+            target.error(f"unrecognized arguments: {' '.join(extra)}")
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     debug = debug or bool(getattr(args, "debug", False))
@@ -74,7 +98,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SlungloadError as exc:
         if debug:
             raise
-        say(f"{prefix}: error: {exc}")
+        say(f"{prefix}: error: {_cli_words(str(exc))}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         if debug:

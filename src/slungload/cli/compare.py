@@ -16,7 +16,13 @@ from slungload.errors import SlungloadError
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``compare`` command to ``sub``."""
     p = sub.add_parser(
-        "compare", help="the paper's experiment: PID against fuzzy PID, figures and table"
+        "compare",
+        help="the paper's experiment: PID against fuzzy PID, figures and table",
+        description="Fly a scenario (default: the paper's experiment) with PID and with fuzzy "
+        "PID on every channel, and again without the swing loop (the ablation), and write "
+        "the figures, the comparison table, metrics and time series. --tuned DIR compares "
+        "the scenarios slungload tune wrote; --sensitivity repeats the comparison over a "
+        "grid of fuzzy-tuner settings. See docs/studies.md.",
     )
     p.add_argument(
         "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'

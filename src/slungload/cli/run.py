@@ -1,18 +1,37 @@
-"""``slungload run SCENARIO``: simulate one scenario and save its results."""
+"""``slungload run SCENARIO``: simulate one scenario, save its results and figures."""
 
 from __future__ import annotations
 
 import argparse
+import math
+from pathlib import Path
+from typing import Any
 
-from slungload.cli.common import check_out, say
+from slungload.cli.common import check_out, positive_float, say
+
+FIGURES = ("trajectory_3d.png", "position.png", "swing.png", "tracking_errors.png")
+"""The figures ``run`` writes (plus ``fuzzy_gains.png`` when a channel is a fuzzy PID)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``run`` command to ``sub``."""
-    p = sub.add_parser("run", help="simulate one scenario and save its results")
+    p = sub.add_parser(
+        "run",
+        help="simulate one scenario and save its results",
+        description="Simulate one scenario and write its results folder: the exact scenario "
+        "(scenario.toml, which reruns bit for bit), metrics, time series, metadata and "
+        "figures (3-D trajectory, position, swing angles, tracking errors; fuzzy gains for "
+        "a fuzzy PID). Prints the position and swing figures. See docs/scenario.md.",
+    )
     p.add_argument("scenario", help='a scenario TOML file, or "paper" (built in)')
     p.add_argument(
         "--controller", choices=("pid", "fuzzy-pid"), help="put this controller on every channel"
+    )
+    p.add_argument(
+        "--duration",
+        type=positive_float,
+        default=None,
+        help="simulated time, s (default: the scenario's)",
     )
     p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
@@ -20,20 +39,20 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from slungload.experiment import simulate
+    from slungload._io import atomic_folder
+    from slungload.experiment import simulate, write_run_files
     from slungload.sim.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario, controller=args.controller)
+    overrides = {"duration": args.duration} if args.duration is not None else None
+    scenario = load_scenario(args.scenario, controller=args.controller, overrides=overrides)
     check_out(args.out, args.overwrite)
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
-    result.save(args.out, overwrite=args.overwrite)
-    pm = result.metrics.get("position", {})
-    for ax, v in pm.items():
-        print(
-            f"{ax}: settling time {v['settling_time']:.3f} s, RMSE {v['rmse']:.4f} m, "
-            f"overshoot {v['overshoot']:.4f} m"
-        )
+    with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
+        write_run_files(result, tmp)
+        write_run_figures(result, tmp)
+    for line in summary_lines(result.metrics):
+        print(line)
     if result.slack_intervals:
         (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
         more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""
@@ -44,3 +63,56 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")
     return 0 if result.ok else 1
+
+
+def summary_lines(metrics: dict[str, Any]) -> list[str]:
+    """The run's figures: settling, RMSE, overshoot per axis; swing peak and steady, deg."""
+    lines = []
+    for ax, v in metrics.get("position", {}).items():
+        lines.append(
+            f"{ax}: settling time {v['settling_time']:.3f} s, RMSE {v['rmse']:.4f} m, "
+            f"overshoot {v['overshoot']:.4f} m"
+        )
+    swing = metrics.get("swing", {})
+    for name in ("alpha", "beta"):
+        if name in swing:
+            v = swing[name]
+            lines.append(
+                f"{name}: peak swing {math.degrees(v['peak']):.3f} deg, steady swing "
+                f"{math.degrees(v['steady']):.3f} deg (steady peak "
+                f"{math.degrees(v['steady_peak']):.3f} deg)"
+            )
+    return lines
+
+
+def write_run_figures(result: Any, folder: Path) -> list[Path]:
+    """Write the figures of one run into ``folder`` (:data:`FIGURES`); return their paths."""
+    from slungload.plots import flight
+
+    scenario = result.scenario
+    ctrl = scenario.controller
+    kinds = {ctrl.channel_kind(c) for c in flight.CHANNELS}
+    runs = {f"{scenario.name} ({', '.join(sorted(kinds))})": result}
+    figs = dict(
+        zip(
+            FIGURES,
+            (
+                flight.trajectory_3d(runs),
+                flight.position_responses(runs),
+                flight.swing_responses(runs),
+                flight.tracking_errors(runs),
+            ),
+            strict=True,
+        )
+    )
+    if "fuzzy-pid" in kinds:
+        base = {
+            c: (getattr(ctrl, c).kp, getattr(ctrl, c).ki, getattr(ctrl, c).kd)
+            for c in flight.CHANNELS
+        }
+        figs["fuzzy_gains.png"] = flight.fuzzy_gains(result, base)
+    paths = []
+    for name, fig in figs.items():
+        flight.save_figure(fig, Path(folder) / name)
+        paths.append(Path(folder) / name)
+    return paths

@@ -76,7 +76,7 @@ def describe_keys(model: type[BaseModel]) -> list[str]:
         if info.exclude:
             continue
         unit = unit_of(info)
-        meaning = ", ".join(p for p in (info.description, unit) if p)
+        meaning = ", ".join(p for p in (info.description, unit) if p and p != "1")
         out.append(f"{name} ({meaning})" if meaning else name)
     return out
 

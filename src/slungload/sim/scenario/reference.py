@@ -38,7 +38,7 @@ def _default(model: type[BaseModel], name: str, info: Any) -> str:
             return "`inf`"
         text = f"`{value:.6g}`"
         if name in getattr(model, "angle_fields", ()) and value != 0:
-            text += f" ({math.degrees(value):.6g} deg)"
+            text += f" ({math.degrees(value):.6g} {unit_of(info).replace('rad', 'deg')})"
         return text
     return f"`{value}`"
 
@@ -59,9 +59,8 @@ def _rows(model: type[BaseModel], table: str) -> list[str]:
             key += f" or `{name}_deg`"
         unit = unit_of(info)
         unit = "" if unit == "1" else unit
-        rows.append(
-            f"| {table} | {key} | {_default(model, name, info)} | {unit} | {info.description} |"
-        )
+        meaning = (info.description or "").replace("|", "\\|")
+        rows.append(f"| {table} | {key} | {_default(model, name, info)} | {unit} | {meaning} |")
         table = ""
     return rows
 

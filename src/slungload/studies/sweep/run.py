@@ -70,11 +70,11 @@ def _check_out(out: Path, overwrite: bool, traces_dir: Path | None, resume: bool
         return
     if out.exists() and not overwrite:
         raise OutputError(
-            f"{out}: output file exists; pass --overwrite to replace it "
-            "(or --resume to run only the runs it lacks)"
+            f"{out}: output file exists; pass overwrite=True to replace it "
+            "(or resume=True to run only the runs it lacks)"
         )
     if traces_dir is not None and traces_dir.exists() and not overwrite:
-        raise OutputError(f"{traces_dir}: traces folder exists; pass --overwrite to replace it")
+        raise OutputError(f"{traces_dir}: traces folder exists; pass overwrite=True to replace it")
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -198,7 +198,7 @@ def run_sweep(
     if lost_worker:
         raise SlungloadError(
             f"a worker process died (killed, or out of memory); the {writer.written} finished "
-            f"runs are in {out}; run again with --resume (resume=True) for the rest"
+            f"runs are in {out}; run again with resume=True for the rest"
         )
     summary = SweepSummary(
         out, n, writer.written, writer.failed, time.perf_counter() - start, state, traces_dir, kept

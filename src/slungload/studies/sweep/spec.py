@@ -112,7 +112,7 @@ def value_kind(v: Any) -> str:
 
 
 class SweepSpec(_Strict):
-    """A sweep: base scenario, mode, parameters; see the module docstring and docs/sweeps.md."""
+    """A sweep: base scenario, mode, parameters (see docs/sweeps.md)."""
 
     name: str = Field(default="sweep", description="label of the sweep")
     description: str = Field(default="", description="free text")

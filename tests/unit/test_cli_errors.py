@@ -207,6 +207,22 @@ SCENARIO_CASES = [
         ["simulation.on_slack", "'flag' or 'stop'"],
     ),
     ("base_dir in a file", {"s.toml": 'base_dir = "/"\n'}, ["base_dir", "unknown key"]),
+    # files of earlier versions: the paper's symbols as keys, refused with what to rename
+    (
+        "a paper symbol as a key",
+        {"s.toml": "[plant]\nL = 1.0\n"},
+        ["field 'plant'", "rename L -> arm_length", "the cable length is cable_length"],
+    ),
+    (
+        "several symbols",
+        {"s.toml": "[plant]\nM = 1.0\nl = 0.5\n"},
+        ["rename M -> uav_mass (UAV body mass M, kg)", "l -> cable_length (cable length l"],
+    ),
+    (
+        "a symbol in the nominal model",
+        {"s.toml": "[controller.nominal]\nm = 0.3\n"},
+        ["field 'controller.nominal'", "rename m -> load_mass"],
+    ),
     ("malformed toml", {"s.toml": "duration = = 3\n"}, ["malformed TOML", "line 1"]),
     ("not utf-8", {"s.toml": b"name = '\xff\xfe'\n"}, ["cannot read scenario file"]),
     ("missing file", {}, ["no such scenario file", "paper"]),

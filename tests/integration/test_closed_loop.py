@@ -126,7 +126,7 @@ def test_hover_holds_position_and_damps_initial_swing(controller):
     """
     rec = _hover_swing(controller)
     _assert_completed(rec)
-    p = load_scenario("paper").plant
+    p = load_scenario("paper").plant.params()
     tilt = _tilt_deg(rec)
     initial_tilt = math.degrees(math.acos(math.cos(math.radians(10.0)) ** 2))
     assert tilt[0] == pytest.approx(initial_tilt, rel=HOVER_EQUILIBRIUM_RTOL)
@@ -142,7 +142,7 @@ def test_hover_equilibrium_thrust_is_total_weight(controller):
     sc = _scenario(controller, trajectory=HOVER, initial={}, duration=1.0)
     rec = _run(sc)
     _assert_completed(rec)
-    p = sc.plant
+    p = sc.plant.params()
     np.testing.assert_allclose(rec["U1"], (p.M + p.m) * p.g, rtol=HOVER_EQUILIBRIUM_RTOL)
     np.testing.assert_allclose(rec.columns(("U2", "U3", "U4")), 0.0, atol=HOVER_EQUILIBRIUM_ATOL)
     np.testing.assert_allclose(rec.data[:, :16], 0.0, atol=HOVER_EQUILIBRIUM_ATOL)
@@ -167,7 +167,7 @@ def test_vertical_channel_with_wrong_nominal_mass_settles_on_true_weight():
     )
     rec = _run(sc)
     _assert_completed(rec)
-    p, zc = sc.plant, sc.controller.z
+    p, zc = sc.plant.params(), sc.controller.z
     rho = (p.M + 0.15) / (p.M + p.m)
     sigma = -max(np.roots([1.0, rho * zc.kd, rho * zc.kp, rho * zc.ki]).real)
     t, z = rec.t, rec["z"]
@@ -219,7 +219,7 @@ def test_paper_helix_steady_cable_tilt_is_the_physics_cone_for_both_controllers(
     the yaw oscillation causes averages out; every sample stays in a band.
     """
     sc = load_scenario("paper")
-    traj, p = sc.trajectory, sc.plant
+    traj, p = sc.trajectory, sc.plant.params()
     cone = math.degrees(_steady_cone_tilt(traj.radius, traj.omega, p.g, p.l))
     assert math.degrees(math.atan(0.09 / 9.81)) < cone < 0.528
     means = []
@@ -329,7 +329,7 @@ def _characteristic(channel: str, kp: float, ki: float, kd: float) -> list[float
     if channel in ATTITUDE_CHANNELS:
         assert ki == 0.0
         return [1.0, kd, kp]
-    p = load_scenario("paper").plant
+    p = load_scenario("paper").plant.params()
     c = (p.M + p.m) / (p.M * p.l)
     assert ki == 0.0
     return [1.0, c * kd, c * (p.g + kp)]

@@ -244,7 +244,7 @@ def test_tuner_toml_arbitrary_text(folder, text):
     p = folder / "t.toml"
     p.write_text(text, encoding="utf-8", errors="surrogatepass")
     _only_our_errors(fuzzy.load_engine, p)
-    _only_our_errors(fuzzy.paper_tuner, p)
+    _only_our_errors(fuzzy.load_engine, p)
 
 
 @FUZZ

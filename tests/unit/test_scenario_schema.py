@@ -211,7 +211,7 @@ def test_the_table_covers_every_key_with_a_meaning_and_floats_with_a_unit():
     table = ref.field_table()
     for label, model in ref._tables(ref.Scenario, ""):
         for name, info in model.model_fields.items():
-            if info.exclude or ref._submodel(info.annotation) is not None:
+            if info.exclude or ref.submodel_of(info.annotation) is not None:
                 continue
             assert info.description, (label, name)
             if "float" in str(info.annotation) or "Finite" in str(info.annotation):

@@ -19,7 +19,7 @@ from slungload.sim.scenario.schema import unit_of
 Loc = list[Any]
 
 
-def _variants(info: Any) -> dict[str, type[BaseModel]] | None:
+def union_variants(info: Any) -> dict[str, type[BaseModel]] | None:
     """``{tag: model}`` of a discriminated-union field, else None."""
     if not info.discriminator:
         return None
@@ -30,12 +30,12 @@ def _variants(info: Any) -> dict[str, type[BaseModel]] | None:
     return out
 
 
-def _submodel(annotation: Any) -> type[BaseModel] | None:
+def submodel_of(annotation: Any) -> type[BaseModel] | None:
     """The model class of a field's annotation (``Model``, ``Model | None``, ``list[Model]``)."""
     if isinstance(annotation, type) and issubclass(annotation, BaseModel):
         return annotation
     for arg in get_args(annotation):
-        found = _submodel(arg)
+        found = submodel_of(arg)
         if found is not None:
             return found
     return None
@@ -59,12 +59,12 @@ def model_at(root: type[BaseModel], path: Sequence[Any]) -> type[BaseModel] | No
         info = model.model_fields.get(str(key))
         if info is None:
             return None
-        variants = _variants(info)
+        variants = union_variants(info)
         if variants is not None:
             model = variants.get(str(path[i + 1])) if i + 1 < len(path) else None
             i += 2
             continue
-        model = _submodel(info.annotation)
+        model = submodel_of(info.annotation)
         i += 1
     return model
 
@@ -128,7 +128,7 @@ def describe_error(
         msg = msg.replace("Input should be", "allowed:")
     elif typ == "union_tag_invalid":
         info = _union_info(root, raw)
-        kinds = ", ".join(_variants(info) or {}) if info is not None else ""
+        kinds = ", ".join(union_variants(info) or {}) if info is not None else ""
         msg, raw, show_got = (
             f"unknown kind {err.get('ctx', {}).get('tag')!r}; allowed: {kinds}",
             [*raw, "kind"],
@@ -184,7 +184,7 @@ def _drop_tags(root: type[BaseModel], raw: Loc) -> Loc:
         key = raw[i]
         out.append(key)
         info = model.model_fields.get(str(key)) if model is not None else None
-        variants = _variants(info) if info is not None else None
+        variants = union_variants(info) if info is not None else None
         if variants is not None and i + 1 < len(raw) and str(raw[i + 1]) in variants:
             model = variants[str(raw[i + 1])]
             i += 2
@@ -192,7 +192,7 @@ def _drop_tags(root: type[BaseModel], raw: Loc) -> Loc:
         if isinstance(key, int):
             i += 1
             continue
-        model = _submodel(info.annotation) if info is not None else None
+        model = submodel_of(info.annotation) if info is not None else None
         i += 1
     return out
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
@@ -569,8 +570,6 @@ class Scenario(_Strict):
 
     def tuner_path(self) -> str:
         """The tuner reference: ``"paper"`` or an absolute path to a .toml/.fis file."""
-        from pathlib import Path
-
         t = self.controller.tuner
         if t == "paper":
             return t

@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from slungload import cli_studies
+from slungload.cli import compare as cli_compare
 from slungload.cli import main
 from slungload.experiment import simulate
 from slungload.sim.scenario import load_scenario
@@ -55,7 +55,7 @@ def test_robustness_steady_thrust_carries_the_weight_and_the_wind(hover_study):
     """Hovering with wind F on the UAV: thrust = hypot((M + m) g, F), pitch = -atan(F / W)."""
     hover, study = hover_study
     assert len(study.rows) == 2 * 8
-    M, g = hover.plant.M, hover.plant.g
+    M, g = hover.plant.uav_mass, hover.plant.gravity
     for r in study.rows:
         assert r["status"] == "completed"
         weight = (M + r["load mass (kg)"]) * g
@@ -106,11 +106,11 @@ def test_cli_tune_then_compare_tuned(tmp_path, capsys):
     p.add_argument("--out")
     p.add_argument("--overwrite", action="store_true")
     p.add_argument("--no-ablation", action="store_true")
-    cli_studies.add_compare_arguments(p)
+    cli_compare.add_compare_arguments(p)
     compared = tmp_path / "c"
     tuned = ["--tuned", str(out), "--duration", str(SHORT), "--no-ablation"]
     args = p.parse_args([*tuned, "--out", str(compared)])
-    assert cli_studies.handle_compare_extras(args) == 0
+    assert cli_compare.handle_compare_extras(args) == 0
     summary = json.loads((compared / "metrics.json").read_text())
     assert set(summary["ours"]) == {"pid", "fuzzy-pid"}
     assert "tuned against tuned" in capsys.readouterr().out

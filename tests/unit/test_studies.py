@@ -11,7 +11,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from slungload import cli_studies
+from slungload.cli import compare as cli_compare
 from slungload.cli import main
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import paper_tuner
@@ -251,9 +251,11 @@ def test_robustness_grid_shape_and_conditions(paper):
     assert len(study.rows) == len(seen) == 2 * 75
     for row, s in zip(study.rows, seen, strict=True):
         assert s.controller.kind == row["controller"]
-        assert s.plant.m == row["load mass (kg)"] and s.plant.l == row["cable (m)"]
+        assert s.plant.load_mass == row["load mass (kg)"]
+        assert s.plant.cable_length == row["cable (m)"]
         assert s.disturbance.wind_force_uav == (row["wind x (N)"], 0.0, 0.0)
-        assert s.controller.nominal.m == paper.plant.m  # the controller is unchanged
+        # the controller is unchanged
+        assert s.controller.nominal.load_mass == paper.plant.load_mass
         assert s.controller.x == paper.controller.x
     assert {r["load mass (kg)"] for r in study.rows} == {0.05, 0.1, 0.2, 0.35, 0.5}
     assert list(study.shares) == ["cost"]  # the fake runs have no headline figures
@@ -430,21 +432,21 @@ def _compare_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results")
     p.add_argument("--overwrite", action="store_true")
     p.add_argument("--no-ablation", action="store_true")
-    cli_studies.add_compare_arguments(p)
+    cli_compare.add_compare_arguments(p)
     return p
 
 
 def test_compare_extras_only_act_when_asked(tmp_path):
     p = _compare_parser()
-    assert cli_studies.handle_compare_extras(p.parse_args([])) is None
+    assert cli_compare.handle_compare_extras(p.parse_args([])) is None
     with pytest.raises(SlungloadError, match="no such folder"):
-        cli_studies.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path / "none")]))
+        cli_compare.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path / "none")]))
     with pytest.raises(SlungloadError, match=r"tuned_pid\.toml"):
-        cli_studies.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path)]))
+        cli_compare.handle_compare_extras(p.parse_args(["--tuned", str(tmp_path)]))
     with pytest.raises(SystemExit):
         p.parse_args(["--tuned", "x", "--sensitivity"])
     with pytest.raises(SlungloadError, match="only apply with"):
-        cli_studies.handle_compare_extras(p.parse_args(["--duration", "5"]))
+        cli_compare.handle_compare_extras(p.parse_args(["--duration", "5"]))
 
 
 def test_margin_turns_small_differences_into_ties():

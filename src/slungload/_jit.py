@@ -44,4 +44,4 @@ def source_key(root: Path | None = None) -> str:
 
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
-    numba.config.CACHE_DIR = str(cache_dir() / f"numba-{source_key()}")
+    setattr(numba.config, "CACHE_DIR", str(cache_dir() / f"numba-{source_key()}"))  # noqa: B010

@@ -61,6 +61,17 @@ CASES = {
         },
     ),
     "step": ("fuzzy-pid", {"duration": 3.0, "trajectory": {"kind": "step", "t_step": 0.5}}),
+    "derivative-options": (
+        "fuzzy-pid",
+        {
+            "duration": 3.0,
+            "trajectory": {"kind": "step", "t_step": 0.5},
+            "controller": {
+                "x": {"derivative_on": "measurement", "derivative_filter_tau": 0.05},
+                "phi": {"derivative_filter_tau": 0.005},
+            },
+        },
+    ),
     "rates": (
         "fuzzy-pid",
         {

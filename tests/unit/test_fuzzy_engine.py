@@ -57,7 +57,11 @@ def test_centroid_matlab_documentation_example():
     x = np.round(np.arange(-100, 101) * 0.1, 12)
     mf = Trapezoid(-10, -8, -4, 7)(x)
     assert _dz("centroid", x, mf, "sum") == pytest.approx(-3.2857, abs=5e-5)
-    assert -23 / 7 == pytest.approx(-3.2857, abs=5e-5)
+    # on a fine grid the trapezoid rule approaches the exact centroid: its error on the
+    # quadratic x * mu is about 17 h^2 / 12 / 10.5 = 1.3e-7 at h = 1e-3
+    fine = np.linspace(-10.0, 10.0, 20001)
+    exact = _dz("centroid", fine, Trapezoid(-10, -8, -4, 7)(fine), "trapezoid")
+    assert exact == pytest.approx(-23 / 7, abs=1e-6)
 
 
 def test_bisector_and_maxima_by_hand():

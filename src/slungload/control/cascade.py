@@ -211,14 +211,14 @@ class CascadeMemory(NamedTuple):
     """What :func:`cascade_step` keeps between calls.
 
     The channels' memory, the held outer-loop results ``held`` = [U1 (N), phi_d
-    (rad), theta_d (rad)], the force ``force`` (3, N), the call counter ``count``
+    (rad), theta_d (rad)], the force ``force`` (3, N), the call counter ``calls``
     and scratch ``work`` (4, 8) for the channels' references and measurements.
     """
 
     channels: ChannelMemory
     held: NDArray[np.float64]
     force: NDArray[np.float64]
-    count: NDArray[np.int64]
+    calls: NDArray[np.int64]
     work: NDArray[np.float64]
 
 
@@ -304,7 +304,7 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
     bank, cm = cp.channels, mem.channels
     veh, lim = cp.vehicle, cp.limits
     r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
-    if mem.count[0] % cp.outer_every == 0:
+    if mem.calls[0] % cp.outer_every == 0:
         # references, measurements and their rates of x, y, z; the swing references are 0
         for i in range(3):
             r[i], m[i], rd[i], md[i] = ref[i], y[IX + i], ref[3 + i], y[IVX + i]
@@ -317,7 +317,7 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
             veh, lim, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA], out[CH_BETA],
             y[IPSI], mem.force, mem.held,
         )  # fmt: skip
-    mem.count[0] += 1
+    mem.calls[0] += 1
     r[CH_PHI], m[CH_PHI], rd[CH_PHI], md[CH_PHI] = mem.held[1], y[IPHI], 0.0, y[IP]
     r[CH_THETA], m[CH_THETA], rd[CH_THETA], md[CH_THETA] = mem.held[2], y[ITHETA], 0.0, y[IQ]
     r[CH_PSI], m[CH_PSI], rd[CH_PSI], md[CH_PSI] = ref[9], y[IPSI], ref[10], y[IR]
@@ -457,4 +457,4 @@ def reset_cascade_memory(cp, mem):  # type: ignore[no-untyped-def]
     for i in range(3):
         mem.held[i] = 0.0
         mem.force[i] = 0.0
-    mem.count[0] = 0
+    mem.calls[0] = 0

@@ -62,10 +62,13 @@ class Controller(Protocol):
     ----------
     inner_period : float
         Time between two calls of :meth:`update`, s; a whole multiple of the
-        scenario's ``simulation.dt``.
+        scenario's ``simulation.dt`` (an attribute or a property).
     """
 
-    inner_period: float
+    @property
+    def inner_period(self) -> float:
+        """Time between two calls of :meth:`update`, s."""
+        ...
 
     def reset(self) -> None:
         """Forget all memory (integrators, filters, counters): called before each run."""

@@ -297,7 +297,8 @@ class FuzzyEngine:
                 if idx < 0:
                     deg = 1.0 - deg
                 acc = deg if acc is None else op(acc, deg)
-            w[:, r] = rule.weight * acc
+            # a rule with no input term fires fully (it is refused when built, see Rule)
+            w[:, r] = rule.weight * (1.0 if acc is None else acc)
         if self.activation_threshold > 0.0:
             w[w < self.activation_threshold] = 0.0
         return w

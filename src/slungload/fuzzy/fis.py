@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import re
 from pathlib import Path
+from typing import Any
 
 from slungload.errors import ConfigError, FisError
 from slungload.fuzzy import norms
@@ -105,7 +106,7 @@ def read_fis(
     return _parse(text, str(p), options)
 
 
-def _parse(text: str, src: str, options: dict) -> FuzzyEngine:
+def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
     system: dict[str, tuple[int, str]] = {}
     variables: dict[tuple[str, int], dict] = {}
     rule_lines: list[tuple[int, str]] = []
@@ -196,7 +197,7 @@ def _parse(text: str, src: str, options: dict) -> FuzzyEngine:
             raise fail(ln, f"Type={typ!r} is not supported; only 'mamdani'")
         ln, v = sys_get("Name", "'fis'")
         name = _string(v)
-        methods = {}
+        methods: dict[str, Any] = {}
         for key, field, table in (
             ("AndMethod", "and_method", norms.AND_METHODS),
             ("OrMethod", "or_method", norms.OR_METHODS),

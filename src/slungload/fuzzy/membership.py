@@ -73,8 +73,11 @@ class MembershipFunction:
             object.__setattr__(self, f.name, float(value))
         self._validate()
 
-    def _validate(self) -> None:  # pragma: no cover - overridden
-        pass
+    def _validate(self) -> None:
+        """Check the relations between the parameters (finiteness is checked already).
+
+        Sets whose parameters may take any finite values keep this empty check.
+        """
 
     @property
     def params(self) -> tuple[float, ...]:

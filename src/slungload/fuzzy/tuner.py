@@ -125,7 +125,7 @@ def _variables(source: str, section: str, data: dict, sets: dict) -> list[Variab
         else:
             terms = _terms(source, f"{f}.terms", spec)
         try:
-            out.append(Variable(name, universe, tuple(terms)))
+            out.append(Variable(str(name), universe, tuple(terms)))
         except ConfigError as exc:
             raise _err(source, f, str(exc)) from None
     return out

@@ -35,7 +35,8 @@ def pid_config(ch: ChannelConfig) -> PIDConfig:
         gains=PIDGains(ch.kp, ch.ki, ch.kd),
         output_limits=(-ch.output_limit, ch.output_limit),
         integral_limits=(-ch.integral_limit, ch.integral_limit),
-        derivative_on="error",
+        derivative_on=ch.derivative_on,
+        derivative_filter_tau=ch.derivative_filter_tau,
     )
 
 
@@ -97,7 +98,7 @@ def controller_class(ref: str) -> type:
             f"controller.class: cannot import module {module_name!r} of {ref!r} "
             f"({type(exc).__name__}: {exc}); is it installed or on PYTHONPATH?"
         ) from None
-    obj = module
+    obj: object = module
     for part in attr.split("."):
         obj = getattr(obj, part, None)
         if obj is None:
@@ -263,17 +264,19 @@ def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSe
     cascade, or the user's class for ``kind = "python"``).
     """
     sim, dist = scenario.simulation, scenario.disturbance
+    ctrl: CascadeController | Controller
     if controller is not None:
         check_controller(controller, sim.dt, type(controller).__name__)
+        ctrl = controller
     elif scenario.controller.kind == "python":
-        controller = build_python_controller(scenario)
+        ctrl = build_python_controller(scenario)
     else:
-        controller = build_controller(scenario)
-    period = float(controller.inner_period)
+        ctrl = build_controller(scenario)
+    period = float(ctrl.inner_period)
     gusts, noise = random_sequences(scenario, period)
     return RunSetup(
         params=scenario.plant.params(),
-        controller=controller,
+        controller=ctrl,
         trajectory=scenario.trajectory_object(),
         x0=scenario.initial.vector(),
         duration=scenario.duration,

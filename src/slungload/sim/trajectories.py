@@ -34,10 +34,14 @@ class TrajectoryPacked(NamedTuple):
 
 
 class Trajectory(Protocol):
-    """Anything with ``reference(t) -> ReferencePoint``."""
+    """A reference: ``reference(t) -> ReferencePoint``, and its kernel form ``packed()``."""
 
     def reference(self, t: float) -> ReferencePoint:
         """Reference at time ``t`` (s)."""
+        ...
+
+    def packed(self) -> TrajectoryPacked:
+        """The trajectory as :func:`reference_kernel` takes it."""
         ...
 
 

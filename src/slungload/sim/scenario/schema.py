@@ -375,6 +375,14 @@ class ChannelConfig(_Strict):
     scale_kp: NonNegFloat = field(0.0, "fuzzy PID: Kp change per unit of tuner dKp", "out/err")
     scale_ki: NonNegFloat = field(0.0, "fuzzy PID: Ki change per unit of tuner dKi", "out/(err s)")
     scale_kd: NonNegFloat = field(0.0, "fuzzy PID: Kd change per unit of tuner dKd", "out s/err")
+    derivative_on: Literal["error", "measurement"] = field(
+        "error",
+        "the derivative term acts on the error rate, or on minus the measured rate "
+        '("measurement": no kick when the reference jumps)',
+    )
+    derivative_filter_tau: NonNegFloat = field(
+        0.0, "time constant of a first-order low-pass on the rates (0: none)", "s"
+    )
 
 
 class VehicleNominal(_Strict):

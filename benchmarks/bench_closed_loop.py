@@ -1,5 +1,6 @@
-"""Closed-loop speed: compiled loop (exact and table fuzzy modes) against the reference loop
-and against the same loop with scikit-fuzzy doing the fuzzy inference.
+"""Closed-loop speed: the compiled loop (PID, fuzzy PID exact and table), the Python loop
+flying the same cascade as an object and a user's own controller, and where the time of
+``slungload.simulate`` goes.
 
 Run: ``python benchmarks/bench_closed_loop.py`` (about two minutes; ``--quick`` for less).
 Every figure is measured in this one run, side by side; the ratios are what matter on a
@@ -14,16 +15,17 @@ import platform
 import subprocess
 import sys
 import tempfile
-import time
+from pathlib import Path
 
-from bench_fuzzy import best_of, skfuzzy_system
+from bench_fuzzy import best_of
 
-from slungload.control.fuzzy_pid import FuzzyPID
-from slungload.control.pid import PIDGains
-from slungload.experiment import run_record
-from slungload.sim.build import build_run
+from slungload.experiment import compute_metrics, simulate
+from slungload.sim.build import build_controller, build_run
+from slungload.sim.run import fly, run_record
 from slungload.sim.scenario import load_scenario
-from slungload.sim.simulator import run_closed_loop
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "examples"))
+from own_controller import HoverPD
 
 
 def scenario(kind, duration, inference="exact", engine="compiled"):
@@ -40,7 +42,7 @@ def scenario(kind, duration, inference="exact", engine="compiled"):
 def first_call_seconds(cache_dir):
     """Wall time of a fresh process's first fuzzy-PID run (import excluded), given a cache."""
     code = (
-        "import time; from slungload.experiment import run_record;"
+        "import time; from slungload.sim.run import run_record;"
         "from slungload.sim.scenario import load_scenario as L;"
         "s = L('paper', controller='fuzzy-pid', overrides={'duration': 1.0});"
         "t = time.perf_counter(); run_record(s); print(time.perf_counter() - t)"
@@ -50,50 +52,6 @@ def first_call_seconds(cache_dir):
     if out.returncode != 0:
         raise RuntimeError(out.stderr)
     return float(out.stdout.strip().splitlines()[-1])
-
-
-class SkfuzzyPID(FuzzyPID):
-    """The fuzzy PID as a user would write it today: scikit-fuzzy infers the gain corrections."""
-
-    def __init__(self, config, sim):
-        super().__init__(config)
-        self._sim = sim
-
-    def _select_gains(self, error, error_rate):
-        c = self.fuzzy_config
-        self.e_q = min(max(c.ke * error, self._e_lo), self._e_hi)
-        self.ec_q = min(max(c.kec * error_rate, self._ec_lo), self._ec_hi)
-        sim = self._sim
-        sim.input["e"] = self.e_q
-        sim.input["ec"] = self.ec_q
-        sim.compute()
-        dkp, dki, dkd = (float(sim.output[n]) for n in ("dKp", "dKi", "dKd"))
-        g0 = c.pid.gains
-        return PIDGains(
-            max(g0.kp + c.scale_kp * dkp, 0.0),
-            max(g0.ki + c.scale_ki * dki, 0.0),
-            max(g0.kd + c.scale_kd * dkd, 0.0),
-        )
-
-
-def skfuzzy_simulation(engine):
-    """A scikit-fuzzy ControlSystemSimulation of ``engine`` (601-point input universes)."""
-    from skfuzzy import control as ctrl
-
-    return ctrl.ControlSystemSimulation(skfuzzy_system(engine, input_points=601))
-
-
-def skfuzzy_loop_seconds(duration):
-    s = scenario("fuzzy-pid", duration, engine="python")
-    setup = build_run(s)
-    cascade = setup.controller
-    sim = skfuzzy_simulation(cascade.channels["x"].tuner)
-    for name, ch in list(cascade.channels.items()):
-        cascade.channels[name] = SkfuzzyPID(ch.fuzzy_config, sim)
-    t0 = time.perf_counter()
-    run_closed_loop(setup.params, cascade, setup.trajectory, setup.x0, setup.duration,
-                    setup.dt, setup.control_period)  # fmt: skip
-    return time.perf_counter() - t0
 
 
 def machine():
@@ -134,22 +92,46 @@ def main() -> None:
     for k, w in wall.items():
         print(f"{k:30s}: {w:7.3f} s per run   {60.0 / w:8.0f}x real time")
 
-    ref_dur = 2.0 if args.quick else 5.0
-    ref = best_of(lambda: run_record(scenario("fuzzy-pid", ref_dur, engine="python")), 1)
-    ref_per_s = ref / ref_dur
-    sk_dur = 0.02 if args.quick else 0.05
-    sk_per_s = skfuzzy_loop_seconds(sk_dur) / sk_dur
-    exact_per_s = wall["fuzzy PID, compiled, exact"] / 60.0
-    table_per_s = wall["fuzzy PID, compiled, table"] / 60.0
-    print(f"\nfuzzy PID, Python reference loop ({ref_dur:g} s horizon): "
-          f"{ref_per_s:8.3f} s per simulated s")  # fmt: skip
-    print(f"fuzzy PID, scikit-fuzzy inference ({sk_dur:g} s horizon): "
-          f"{sk_per_s:8.1f} s per simulated s")  # fmt: skip
-    print("\nratios (per simulated second, same run):")
-    print(f"  compiled exact vs Python reference : {ref_per_s / exact_per_s:10.0f}x faster")
-    print(f"  compiled table vs Python reference : {ref_per_s / table_per_s:10.0f}x faster")
-    print(f"  compiled exact vs scikit-fuzzy loop: {sk_per_s / exact_per_s:10.0f}x faster")
-    print(f"  compiled table vs scikit-fuzzy loop: {sk_per_s / table_per_s:10.0f}x faster")
+    pid = runs["PID, compiled"]
+    setup = build_run(pid)
+    loop_s = best_of(lambda: fly(setup), reps)
+    record = fly(setup)
+    metrics_s = best_of(lambda: compute_metrics(record, pid), reps)
+    simulate_s = best_of(lambda: simulate(pid), reps)
+    print("\nwhere slungload.simulate's time goes (PID, 60 s):")
+    print(f"  the loop                 : {loop_s:7.3f} s")
+    print(f"  the metrics              : {metrics_s:7.3f} s")
+    print(f"  build, metadata, the rest: {simulate_s - loop_s - metrics_s:7.3f} s")
+    print(f"  simulate, all            : {simulate_s:7.3f} s   {60.0 / simulate_s:8.0f}x real time")
+
+    dur = 5.0 if args.quick else 20.0
+    py_pid = scenario("pid", dur)
+    py_fuzzy = scenario("fuzzy-pid", dur)
+    hover = load_scenario("paper", overrides={"duration": dur,
+                          "trajectory": {"kind": "hover", "position": [0.0, 0.0, 3.0]},
+                          "initial": {"z": 3.0}})  # fmt: skip
+    per_s = {
+        "PID, compiled": wall["PID, compiled"] / 60.0,
+        "fuzzy PID, compiled, exact": wall["fuzzy PID, compiled, exact"] / 60.0,
+        "PID cascade object, Python loop": best_of(
+            lambda: run_record(py_pid, build_controller(py_pid)), 1) / dur,
+        "fuzzy PID cascade object, Python loop": best_of(
+            lambda: run_record(py_fuzzy, build_controller(py_fuzzy)), 1) / dur,
+        "user controller (examples/own_controller.py)": best_of(
+            lambda: run_record(hover, HoverPD()), 1) / dur,
+    }  # fmt: skip
+    print(f"\nper simulated second ({dur:g} s horizons for the Python loop):")
+    for k, v in per_s.items():
+        print(f"  {k:45s}: {v * 1e3:8.2f} ms   {1.0 / v:8.0f}x real time")
+    print("\nratios (same run):")
+    print(
+        "  compiled vs Python loop, PID      : "
+        f"{per_s['PID cascade object, Python loop'] / per_s['PID, compiled']:8.1f}x"
+    )
+    print(
+        "  compiled vs Python loop, fuzzy PID: "
+        f"{per_s['fuzzy PID cascade object, Python loop'] / per_s['fuzzy PID, compiled, exact']:8.1f}x"
+    )
 
 
 if __name__ == "__main__":

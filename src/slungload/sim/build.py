@@ -7,7 +7,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal import lfilter
 
 from slungload.control.cascade import (
     CHANNELS,
@@ -176,6 +175,8 @@ def random_sequences(
     dist, sens = scenario.disturbance, scenario.sensors
     gusts = None
     if dist.gust_std_uav > 0 or dist.gust_std_load > 0:
+        from scipy.signal import lfilter  # imported here: scipy.signal costs ~1 s to import
+
         rng = np.random.default_rng(gust_seed)
         sigma = np.array([dist.gust_std_uav] * 3 + [dist.gust_std_load] * 3)
         a = np.exp(-period / dist.gust_tau)

@@ -58,7 +58,8 @@ def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
     else:
         rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator)
     t = np.arange(rows) * run.period
-    data = data[:rows].copy()
+    if rows < data.shape[0]:
+        data = data[:rows].copy()
     status = STATUS_BY_CODE[int(code)]
     if status is ExitStatus.SLACK_CABLE:
         reason = f"cable went slack (tension {data[-1, COL_TENSION]:.3g} N) at t = {t[-1]:.3f} s"

@@ -123,19 +123,17 @@ STATUS_BY_CODE = {
 
 
 def slack_intervals(t: NDArray, tension: NDArray) -> list[tuple[float, float]]:
-    """Intervals (s) where ``tension`` <= 0, each closed at the first sample that is not."""
-    out: list[tuple[float, float]] = []
-    start = None
-    for ti, ten in zip(t.tolist(), tension.tolist(), strict=True):
-        if ten <= 0.0:
-            if start is None:
-                start = ti
-        elif start is not None:
-            out.append((start, ti))
-            start = None
-    if start is not None:
-        out.append((start, float(t[-1])))
-    return out
+    """Intervals (s) where ``tension`` <= 0, each closed at the first sample that is not.
+
+    An interval still open at the end closes at the last sample.
+    """
+    slack = np.asarray(tension) <= 0.0
+    if not slack.any():
+        return []
+    edges = np.diff(slack.astype(np.int8), prepend=0, append=0)
+    starts = np.flatnonzero(edges == 1)
+    ends = np.minimum(np.flatnonzero(edges == -1), t.size - 1)
+    return [(float(t[a]), float(t[b])) for a, b in zip(starts, ends, strict=True)]
 
 
 def failure_reason(

@@ -16,7 +16,15 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.experiment import Result, _json_ready, simulate, write_run_files
+from slungload.experiment import (
+    DEFAULT_CSV_RATE_HZ,
+    DEFAULT_RATE_HZ,
+    Result,
+    _json_ready,
+    simulate,
+    write_run_files,
+)
+from slungload.metrics import tidy
 from slungload.sim.scenario import Scenario
 
 PAPER_FIGURES: dict[str, dict[str, float]] = {
@@ -65,12 +73,68 @@ def headline(result: Result) -> dict[str, float]:
         out[f"{ax} ITAE (m s^2)"] = pm[ax]["itae"]
     eff = result.metrics.get("effort", {})
     for k, v in eff.items():
-        out[f"effort {k}"] = v
+        out[f"effort {k} (N s)"] = v
     return out
+
+
+EXPERIMENT_FIELDS = ("plant", "initial", "trajectory", "duration", "disturbance", "sensors",
+                     "actuators", "limits", "simulation")  # fmt: skip
+"""What makes a scenario the paper's experiment: everything but the controller (and names)."""
+
+
+def differences_from_paper(scenario: Scenario) -> list[str]:
+    """The fields of :data:`EXPERIMENT_FIELDS` in which ``scenario`` differs from ``paper``.
+
+    Empty when ``scenario`` flies the paper's experiment (Table 1 plant, the eq. (20)
+    helix, 60 s, no wind, no noise), whatever its gains: the only case where the
+    paper's figures belong beside ours. Dotted names, e.g. ``["plant.m", "duration"]``.
+    """
+    from slungload.sim.scenario import load_scenario
+
+    ours, paper = scenario.to_dict(), load_scenario("paper").to_dict()
+    out: list[str] = []
+
+    def walk(a: Any, b: Any, path: str) -> None:
+        if isinstance(a, dict) and isinstance(b, dict):
+            for k in sorted(set(a) | set(b), key=str):
+                walk(a.get(k), b.get(k), f"{path}.{k}" if path else str(k))
+        elif a != b:
+            out.append(path)
+
+    for name in EXPERIMENT_FIELDS:
+        walk(ours.get(name), paper.get(name), name)
+    return out
+
+
+def is_paper_experiment(scenario: Scenario) -> bool:
+    """True when ``scenario`` is the paper's experiment (see :func:`differences_from_paper`)."""
+    return not differences_from_paper(scenario)
+
+
+def paper_columns(results: Mapping[str, Result]) -> bool:
+    """Whether the paper's figures go beside these runs: every run is the paper's experiment."""
+    return all(is_paper_experiment(r.scenario) for r in results.values())
+
+
+def paper_note(results: Mapping[str, Result]) -> str:
+    """One line saying whose experiment the table shows (empty for the paper's own)."""
+    diffs: list[str] = []
+    for r in results.values():
+        diffs += [d for d in differences_from_paper(r.scenario) if d not in diffs]
+    if not diffs:
+        return ""
+    shown = ", ".join(diffs[:6]) + (f" and {len(diffs) - 6} more" if len(diffs) > 6 else "")
+    return (
+        f"the paper's figures are not shown: this is not the paper's experiment "
+        f"(it differs in {shown})"
+    )
 
 
 def _fmt(v: float | None) -> str:
     if v is None:
+        return "-"
+    v = tidy(v)
+    if math.isnan(v):
         return "-"
     if math.isinf(v):
         return "never"
@@ -79,8 +143,14 @@ def _fmt(v: float | None) -> str:
     return f"{v:.3g}"
 
 
-def comparison_table(results: Mapping[str, Result], paper: bool = True) -> str:
-    """A plain-text table: one row per figure, columns ours and (where known) the paper's."""
+def comparison_table(results: Mapping[str, Result], paper: bool | None = None) -> str:
+    """A plain-text table: one row per figure, columns ours and (where known) the paper's.
+
+    ``paper=None`` (default) shows the paper's columns only when every run is the
+    paper's experiment (:func:`paper_columns`); the paper's are labelled "paper's
+    experiment".
+    """
+    paper = paper_columns(results) if paper is None else paper
     heads = {k: headline(r) for k, r in results.items()}
     names = list(next(iter(heads.values())))
     cols: list[tuple[str, Callable[[str], float | None]]] = []
@@ -97,8 +167,12 @@ def comparison_table(results: Mapping[str, Result], paper: bool = True) -> str:
     return "\n".join(lines)
 
 
-def table_markdown(results: Mapping[str, Result], paper: bool = True) -> str:
-    """The comparison table in Markdown (for the README and ``comparison.md``)."""
+def table_markdown(results: Mapping[str, Result], paper: bool | None = None) -> str:
+    """The comparison table in Markdown (for the README and ``comparison.md``).
+
+    ``paper`` as in :func:`comparison_table`.
+    """
+    paper = paper_columns(results) if paper is None else paper
     heads = {k: headline(r) for k, r in results.items()}
     names = list(next(iter(heads.values())))
     header = ["figure"]
@@ -125,8 +199,12 @@ class Comparison:
     ablation: dict[str, Result]
 
     def table(self) -> str:
-        """Our figures beside the paper's, as text."""
+        """Our figures, beside the paper's when this is the paper's experiment, as text."""
         return comparison_table(self.results)
+
+    def paper_note(self) -> str:
+        """Why the paper's figures are not shown (empty when they are); see :func:`paper_note`."""
+        return paper_note(self.results)
 
     def ablation_table(self) -> str:
         """Swing figures with and without the swing channels."""
@@ -182,18 +260,64 @@ def run_comparison(
     return compare_scenarios({k: scenario.with_controller(k) for k in kinds}, ablation, progress)
 
 
-def write_comparison(comparison: Comparison, folder: str | Path, overwrite: bool = False) -> Path:
-    """Write figures, tables, metrics, time series and scenarios of a comparison to ``folder``."""
+def split_unit(figure: str) -> tuple[str, str]:
+    """``"x settling time (s)"`` -> ``("x settling time", "s")``; no unit -> ``(figure, "")``."""
+    if figure.endswith(")") and " (" in figure:
+        name, _, unit = figure[:-1].rpartition(" (")
+        return name, unit
+    return figure, ""
+
+
+def summary_csv(summary: Mapping[str, Any]) -> str:
+    """``metrics.csv`` of a comparison: ``run,figure,value,unit`` (tidied values)."""
+    from slungload.metrics import format_value
+
+    rows = ["run,figure,value,unit"]
+    for section, sfx in (("ours", ""), ("ablation", "_no_swing")):
+        for k, h in summary.get(section, {}).items():
+            for n, v in h.items():
+                name, unit = split_unit(n)
+                rows.append(f"{k}{sfx},{name},{format_value(v)},{unit}")
+    return "\n".join(rows) + "\n"
+
+
+def _tidy_all(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {k: _tidy_all(v) for k, v in obj.items()}
+    if isinstance(obj, float):
+        return tidy(obj)
+    return obj
+
+
+def write_comparison(
+    comparison: Comparison,
+    folder: str | Path,
+    overwrite: bool = False,
+    *,
+    rate_hz: float | None = DEFAULT_RATE_HZ,
+    timeseries: bool = True,
+    csv_rate_hz: float | None = DEFAULT_CSV_RATE_HZ,
+) -> Path:
+    """Write figures, tables, metrics, time series and scenarios of a comparison to ``folder``.
+
+    ``rate_hz``, ``timeseries`` and ``csv_rate_hz`` are those of
+    :func:`slungload.experiment.save_result`. The figures are drawn from the
+    records at ``rate_hz`` (at most 100 Hz: a 60 s line of 6,000 points is finer
+    than any screen); the metrics are those of the full-rate records.
+    """
     from slungload.plots import flight
 
     folder = Path(folder)
     res = comparison.results
-    runs = {LABELS[k]: r for k, r in res.items()}
+    save = {"rate_hz": rate_hz, "timeseries": timeseries, "csv_rate_hz": csv_rate_hz}
+    plot_rate = DEFAULT_RATE_HZ if rate_hz is None else min(rate_hz, DEFAULT_RATE_HZ)
+    drawn = {k: r.decimated(plot_rate) for k, r in res.items()}
+    runs = {LABELS[k]: r for k, r in drawn.items()}
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for k, r in res.items():
-            write_run_files(r, tmp, tag=k.replace("-", "_"))
+            write_run_files(r, tmp, tag=k.replace("-", "_"), **save)
         for k, r in comparison.ablation.items():
-            write_run_files(r, tmp, tag=f"{k.replace('-', '_')}_no_swing")
+            write_run_files(r, tmp, tag=f"{k.replace('-', '_')}_no_swing", **save)
         figs = {
             "fig4_trajectory_3d.png": flight.trajectory_3d(runs),
             "fig5_position.png": flight.position_responses(runs),
@@ -206,30 +330,34 @@ def write_comparison(comparison: Comparison, folder: str | Path, overwrite: bool
                 c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
                 for c in flight.CHANNELS
             }
-            figs["fuzzy_gains.png"] = flight.fuzzy_gains(res["fuzzy-pid"], base)
+            figs["fuzzy_gains.png"] = flight.fuzzy_gains(drawn["fuzzy-pid"], base)
         if comparison.ablation:
             abl_runs = {
                 **runs,
-                **{f"{LABELS[k]}, no swing loop": r for k, r in comparison.ablation.items()},
+                **{
+                    f"{LABELS[k]}, no swing loop": r.decimated(plot_rate)
+                    for k, r in comparison.ablation.items()
+                },
             }
             figs["ablation_swing.png"] = flight.swing_responses(abl_runs)
         for name, fig in figs.items():
             flight.save_figure(fig, tmp / name)
-        summary: dict[str, Any] = {
-            "ours": {k: headline(r) for k, r in res.items()},
-            "paper": PAPER_FIGURES,
-            "status": {k: {"status": r.status.value, "reason": r.reason} for k, r in res.items()},
+        summary: dict[str, Any] = {"ours": {k: headline(r) for k, r in res.items()}}
+        if paper_columns(res):
+            summary["paper"] = PAPER_FIGURES
+        else:
+            summary["paper_not_shown"] = comparison.paper_note()
+        summary["status"] = {
+            k: {"status": r.status.value, "reason": r.reason} for k, r in res.items()
         }
         if comparison.ablation:
             summary["ablation"] = {k: headline(r) for k, r in comparison.ablation.items()}
+        summary = _tidy_all(summary)
         write_text_atomic(tmp / "metrics.json", json.dumps(_json_ready(summary), indent=2) + "\n")
-        flat_rows = ["run,figure,value"]
-        for k, h in summary["ours"].items():
-            flat_rows += [f"{k},{n},{v!r}" for n, v in h.items()]
-        for k, h in summary.get("ablation", {}).items():
-            flat_rows += [f"{k}_no_swing,{n},{v!r}" for n, v in h.items()]
-        write_text_atomic(tmp / "metrics.csv", "\n".join(flat_rows) + "\n")
+        write_text_atomic(tmp / "metrics.csv", summary_csv(summary))
         md = table_markdown(res)
+        if comparison.paper_note():
+            md = f"({comparison.paper_note()})\n\n" + md
         if comparison.ablation:
             md += "\n\nAblation (swing loop off):\n\n```\n" + comparison.ablation_table() + "\n```"
         write_text_atomic(tmp / "comparison.md", md + "\n")

@@ -5,7 +5,7 @@
 
 from __future__ import annotations
 
-import csv
+import dataclasses
 import hashlib
 import io
 import json
@@ -22,11 +22,18 @@ from numpy.typing import NDArray
 from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
+from slungload.errors import ConfigError
 from slungload.sim.build import build_run
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord, run_closed_loop
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
+
+DEFAULT_RATE_HZ: float = 100.0
+"""Rate at which time series are saved by default, Hz (metrics use every sample)."""
+
+DEFAULT_CSV_RATE_HZ: float = 10.0
+"""Rate of the spreadsheet copy ``timeseries_<rate>hz.csv``, Hz."""
 
 
 @dataclass(frozen=True)
@@ -70,9 +77,33 @@ class Result(LabelledColumns):
         """True when the run completed."""
         return self.status is ExitStatus.COMPLETED
 
-    def save(self, folder: str | Path, overwrite: bool = False, csv_every: int = 10) -> Path:
-        """Write the run to ``folder`` atomically; see :func:`save_result`."""
-        return save_result(self, folder, overwrite=overwrite, csv_every=csv_every)
+    def save(
+        self,
+        folder: str | Path,
+        overwrite: bool = False,
+        *,
+        rate_hz: float | None = DEFAULT_RATE_HZ,
+        timeseries: bool = True,
+        csv_rate_hz: float | None = DEFAULT_CSV_RATE_HZ,
+    ) -> Path:
+        """Write the run to ``folder`` atomically; see :func:`save_result`.
+
+        By default the time series are saved at 100 Hz (Parquet, float32) with a
+        10 Hz CSV copy; ``rate_hz=None`` saves every sample (float64),
+        ``timeseries=False`` none.
+        """
+        return save_result(
+            self,
+            folder,
+            overwrite=overwrite,
+            rate_hz=rate_hz,
+            timeseries=timeseries,
+            csv_rate_hz=csv_rate_hz,
+        )
+
+    def decimated(self, rate_hz: float | None) -> Result:
+        """The run with its time series kept at ``rate_hz``; see :func:`decimated`."""
+        return decimated(self, rate_hz)
 
 
 def versions() -> dict[str, str]:
@@ -189,7 +220,7 @@ def _json_ready(obj: Any) -> Any:
 
 
 def flat_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, float]:
-    """``{"position.x.settling_time": 3.2, ...}`` from the nested metrics dict."""
+    """``{"position.x.settling_time": 3.2, ...}`` from the nested metrics dict (SI units)."""
     out: dict[str, float] = {}
     for k, v in metrics.items():
         key = f"{prefix}{k}"
@@ -200,54 +231,270 @@ def flat_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, float]:
     return out
 
 
+def metrics_at_the_edge(metrics: dict[str, Any]) -> list[tuple[str, float, str]]:
+    """Every figure of ``metrics`` as ``(name, value, unit)`` in the units the tables use.
+
+    Angles go to degrees, everything else stays SI; values are rounded to
+    their meaningful precision (:func:`slungload.metrics.tidy`). The unit of each
+    figure comes from :func:`slungload.metrics.metric_unit`.
+    """
+    rows = []
+    for name, v in flat_metrics(metrics).items():
+        value, unit = m.to_display(v, m.metric_unit(name))
+        rows.append((name, value, unit))
+    return rows
+
+
+def metrics_json(metrics: dict[str, Any]) -> str:
+    """``metrics.json`` text: the nested figures, each key suffixed with its unit.
+
+    ``{"position": {"x": {"settling_time_s": 7.59, "rmse_m": ...}}, "swing":
+    {"alpha": {"peak_deg": 4.53, ...}}, "effort": {"U1_N_s": ...}}``; angles in
+    degrees (as in every table), the rest SI, numbers to their meaningful precision.
+    """
+    out: dict[str, Any] = {}
+    for name, value, unit in metrics_at_the_edge(metrics):
+        *path, leaf = name.split(".")
+        node = out
+        for part in path:
+            node = node.setdefault(part, {})
+        node[f"{leaf}_{m.unit_suffix(unit)}" if unit else leaf] = value
+    return json.dumps(_json_ready(out), indent=2) + "\n"
+
+
+def metrics_csv(metrics: dict[str, Any]) -> str:
+    """``metrics.csv`` text: ``metric,value,unit``, one row per figure, units as in the tables."""
+    rows = "".join(f"{n},{m.format_value(v)},{u}\n" for n, v, u in metrics_at_the_edge(metrics))
+    return "metric,value,unit\n" + rows
+
+
+_CHANNEL_UNITS = {  # (error unit, output unit) of each cascade channel
+    **{c: ("m", "m/s^2") for c in ("x", "y", "z")},
+    **{c: ("rad", "rad/s^2") for c in ("phi", "theta", "psi")},
+    **{c: ("rad", "m/s^2") for c in ("alpha", "beta")},
+}
+
+
+def _gain_unit(kind: str, channel: str) -> str:
+    err, out = _CHANNEL_UNITS[channel]
+    per = {"kp": f"({err})", "ki": f"({err} s)", "kd": f"({err}/s)"}[kind]
+    return f"({out})/{per}"
+
+
+def signal_units(labels: tuple[str, ...]) -> dict[str, str]:
+    """SI unit of every recorded signal (and ``t``), by label.
+
+    States as in :data:`slungload.model.dynamics.STATE_UNITS`; references m, m/s,
+    rad; ``U1..U4`` N (``U2..U4`` are moments divided by the arm length);
+    ``out_<channel>`` the channel's output (m/s^2 or rad/s^2); ``kp/ki/kd_<channel>``
+    output per error, per error-second, per error-rate; tension N; load position m.
+    """
+    from slungload.model.dynamics import STATE_NAMES, STATE_UNITS
+
+    known = dict(zip(STATE_NAMES, STATE_UNITS, strict=True))
+    known |= {"t": "s", "x_ref": "m", "y_ref": "m", "z_ref": "m", "xd_ref": "m/s",
+              "yd_ref": "m/s", "zd_ref": "m/s", "psi_ref": "rad", "tension": "N",
+              "x_load": "m", "y_load": "m", "z_load": "m"}  # fmt: skip
+    known |= {f"U{j}": "N" for j in range(1, 5)}
+    out: dict[str, str] = {"t": "s"}
+    for label in labels:
+        head, _, channel = label.partition("_")
+        if label in known:
+            out[label] = known[label]
+        elif head == "out" and channel in _CHANNEL_UNITS:
+            out[label] = _CHANNEL_UNITS[channel][1]
+        elif head in ("kp", "ki", "kd") and channel in _CHANNEL_UNITS:
+            out[label] = _gain_unit(head, channel)
+        else:
+            out[label] = ""
+    return out
+
+
+def decimation(result: Result, rate_hz: float | None) -> int:
+    """Keep every ``k``-th recorded sample to save at ``rate_hz``; 1 for the full rate.
+
+    The record holds one sample per ``controller.inner_period``; ``rate_hz`` must
+    divide its rate (1 kHz for the paper: 500, 250, 200, 100, 50 ... Hz), or be
+    None (or at least the record's rate) for every sample.
+
+    Raises
+    ------
+    ConfigError
+        If ``rate_hz`` is not positive or does not divide the record's rate.
+    """
+    if rate_hz is None:
+        return 1
+    period = float(result.scenario.controller.inner_period)
+    if not (isinstance(rate_hz, int | float) and math.isfinite(rate_hz) and rate_hz > 0):
+        raise ConfigError(
+            f"rate_hz must be a number > 0 (Hz) or None (every sample), got {rate_hz!r}"
+        )
+    ratio = 1.0 / (float(rate_hz) * period)
+    if ratio <= 1.0 + 1e-9:
+        return 1
+    k = round(ratio)
+    if abs(ratio - k) > 1e-6 * ratio:
+        full = 1.0 / period
+        allowed = ", ".join(f"{full / j:g}" for j in (1, 2, 4, 5, 10, 20) if full / j >= 1)
+        raise ConfigError(
+            f"rate_hz = {rate_hz:g} Hz does not divide the record's rate of {full:g} Hz "
+            f"(one sample per controller.inner_period = {period:g} s); allowed: {full:g}/k Hz, "
+            f"e.g. {allowed}, or None for every sample"
+        )
+    return k
+
+
+def _kept_rows(n: int, every: int) -> NDArray[np.intp]:
+    """Indices ``0, k, 2k, ...`` plus the last row (where an early stop is recorded)."""
+    idx = np.arange(0, n, max(1, every))
+    if n and idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    return idx
+
+
+def decimated(result: Result, rate_hz: float | None) -> Result:
+    """``result`` with its time series kept at ``rate_hz`` (every k-th sample, plus the last).
+
+    The metrics are not recomputed: they stay those of the full-rate record.
+    """
+    k = decimation(result, rate_hz)
+    if k == 1:
+        return result
+    idx = _kept_rows(result.t.size, k)
+    return dataclasses.replace(result, t=result.t[idx], data=result.data[idx])
+
+
 def timeseries_csv(result: Result, every: int = 1) -> str:
-    """The recorded signals as CSV text (header ``t`` plus :attr:`Result.labels`)."""
+    """The recorded signals as CSV text: ``t`` and :attr:`Result.labels`, SI units.
+
+    Values are written with 7 significant digits (float32 precision, far below
+    any figure's resolution); every ``every``-th sample.
+    """
+    idx = _kept_rows(result.t.size, every)
+    block = np.column_stack([result.t[idx], result.data[idx]])
     buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(("t", *result.labels))
-    for i in range(0, result.t.size, max(1, every)):
-        w.writerow((repr(float(result.t[i])), *(repr(float(v)) for v in result.data[i])))
-    return buf.getvalue()
+    buf.write(",".join(("t", *result.labels)) + "\n")
+    np.savetxt(buf, block, fmt="%.7g", delimiter=",")
+    return buf.getvalue().replace("-0,", "0,").replace("nan", "NaN")
+
+
+def timeseries_parquet(result: Result, every: int = 1) -> bytes:
+    """The recorded signals as a zstd-compressed Parquet file (bytes).
+
+    Columns ``t`` (float64, s) and one per label. At the full rate (``every = 1``)
+    every column is float64, bit for bit the run's record; decimated records are
+    stored as float32 (7 significant digits: 2 micrometres at 30 m, 2e-8 rad;
+    the metrics come from the full-rate float64 record). The schema metadata holds
+    ``units`` (JSON, label -> SI unit), ``rate_hz`` and ``decimation``.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    idx = _kept_rows(result.t.size, every)
+    dtype = np.float64 if every == 1 else np.float32
+    cols = {"t": result.t[idx]}
+    data = result.data[idx]
+    for j, label in enumerate(result.labels):
+        cols[label] = data[:, j].astype(dtype)
+    rate = 1.0 / (float(result.scenario.controller.inner_period) * every)
+    meta = {
+        "units": json.dumps(signal_units(result.labels)),
+        "rate_hz": repr(rate),
+        "decimation": str(every),
+        "dtype": np.dtype(dtype).name,
+    }
+    table = pa.table(cols).replace_schema_metadata(meta)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression="zstd", compression_level=9)
+    return sink.getvalue().to_pybytes()
 
 
 def save_result(
-    result: Result, folder: str | Path, overwrite: bool = False, csv_every: int = 10
+    result: Result,
+    folder: str | Path,
+    overwrite: bool = False,
+    *,
+    rate_hz: float | None = DEFAULT_RATE_HZ,
+    timeseries: bool = True,
+    csv_rate_hz: float | None = DEFAULT_CSV_RATE_HZ,
 ) -> Path:
     """Write a run into ``folder``, atomically.
 
     Files: ``scenario.toml`` (the exact resolved scenario: ``slungload run
-    folder/scenario.toml`` reproduces the run bit for bit), ``metrics.json``,
-    ``metrics.csv``, ``timeseries.npz`` (every sample, float64),
-    ``timeseries.csv`` (every ``csv_every``-th sample), ``metadata.json``
-    (status, reason, slack intervals, versions, seed).
+    folder/scenario.toml`` reproduces the run bit for bit), ``metrics.json``
+    and ``metrics.csv`` (every figure with its unit, angles in degrees),
+    ``metadata.json`` (status, reason, slack intervals, versions, seed, and the
+    saved time series' rate, file names and signal units), and, unless
+    ``timeseries=False``, ``timeseries.parquet`` (at ``rate_hz``; see
+    :func:`timeseries_parquet`) and ``timeseries_<csv rate>hz.csv`` (at
+    ``csv_rate_hz``; None: no CSV).
+
+    Parameters
+    ----------
+    result : Result
+        The run.
+    folder : str or Path
+        Output folder; it must not exist unless ``overwrite``.
+    overwrite : bool
+        Replace an existing folder.
+    rate_hz : float or None
+        Rate of the saved time series, Hz (default 100: every outer-loop
+        update of the paper scenario); None saves every recorded sample, float64.
+    timeseries : bool
+        False writes no time series (scenario, metrics and metadata only).
+    csv_rate_hz : float or None
+        Rate of the CSV copy, Hz (default 10); None writes no CSV.
     """
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:
-        write_run_files(result, tmp, csv_every=csv_every)
+        write_run_files(
+            result, tmp, rate_hz=rate_hz, timeseries=timeseries, csv_rate_hz=csv_rate_hz
+        )
     return folder
 
 
-def write_run_files(result: Result, folder: Path, csv_every: int = 10, tag: str = "") -> None:
-    """Write one run's files into an existing ``folder`` (names suffixed with ``tag``)."""
+def _hz_name(rate: float) -> str:
+    return f"{rate:g}".replace(".", "p") + "hz"
+
+
+def write_run_files(
+    result: Result,
+    folder: Path,
+    tag: str = "",
+    *,
+    rate_hz: float | None = DEFAULT_RATE_HZ,
+    timeseries: bool = True,
+    csv_rate_hz: float | None = DEFAULT_CSV_RATE_HZ,
+) -> None:
+    """Write one run's files into an existing ``folder`` (names suffixed with ``tag``).
+
+    The arguments after ``tag`` are those of :func:`save_result`.
+    """
     sfx = f"_{tag}" if tag else ""
+    every = decimation(result, rate_hz)
+    csv_every = decimation(result, csv_rate_hz) if csv_rate_hz is not None else None
     write_text_atomic(folder / f"scenario{sfx}.toml", scenario_to_toml(result.scenario))
-    write_text_atomic(
-        folder / f"metrics{sfx}.json", json.dumps(_json_ready(result.metrics), indent=2) + "\n"
-    )
-    flat = flat_metrics(result.metrics)
-    write_text_atomic(
-        folder / f"metrics{sfx}.csv",
-        "metric,value\n" + "".join(f"{k},{v!r}\n" for k, v in flat.items()),
-    )
-    buf = io.BytesIO()
-    np.savez_compressed(buf, t=result.t, data=result.data, labels=np.array(result.labels))
-    write_bytes_atomic(folder / f"timeseries{sfx}.npz", buf.getvalue())
-    write_text_atomic(folder / f"timeseries{sfx}.csv", timeseries_csv(result, csv_every))
+    write_text_atomic(folder / f"metrics{sfx}.json", metrics_json(result.metrics))
+    write_text_atomic(folder / f"metrics{sfx}.csv", metrics_csv(result.metrics))
+    full_rate = 1.0 / float(result.scenario.controller.inner_period)
+    saved: dict[str, Any] = {"saved": bool(timeseries)}
+    if timeseries:
+        name = f"timeseries{sfx}.parquet"
+        write_bytes_atomic(folder / name, timeseries_parquet(result, every))
+        saved |= {"file": name, "rate_hz": full_rate / every, "decimation": every,
+                  "dtype": "float64" if every == 1 else "float32"}  # fmt: skip
+        if csv_every is not None:
+            csv_name = f"timeseries{sfx}_{_hz_name(full_rate / csv_every)}.csv"
+            write_text_atomic(folder / csv_name, timeseries_csv(result, csv_every))
+            saved |= {"csv": csv_name, "csv_rate_hz": full_rate / csv_every}
+        saved["units"] = signal_units(result.labels)
+    saved["recorded_rate_hz"] = full_rate
     meta = {
         **result.metadata,
         "status": result.status.value,
         "reason": result.reason,
         "slack_intervals": result.slack_intervals,
+        "timeseries": saved,
     }
     write_text_atomic(
         folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n"
@@ -255,6 +502,22 @@ def write_run_files(result: Result, folder: Path, csv_every: int = 10, tag: str 
 
 
 def load_timeseries(path: str | Path) -> tuple[NDArray, NDArray, tuple[str, ...]]:
-    """Read ``timeseries.npz``: ``(t, data, labels)``."""
-    with np.load(path) as z:
-        return z["t"], z["data"], tuple(str(s) for s in z["labels"])
+    """Read saved time series: ``(t, data, labels)``, data as float64.
+
+    ``path`` is a ``timeseries.parquet`` file, a results folder holding one, or
+    a ``.npz`` file of the older format (and of sweep traces).
+    """
+    path = Path(path)
+    if path.is_dir():
+        path = path / "timeseries.parquet"
+    if path.suffix == ".npz":
+        with np.load(path) as z:
+            return z["t"], z["data"], tuple(str(s) for s in z["labels"])
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(path)
+    names = tuple(table.column_names)
+    t = table.column("t").to_numpy()
+    labels = tuple(n for n in names if n != "t")
+    data = np.column_stack([table.column(n).to_numpy().astype(np.float64) for n in labels])
+    return t, data, labels

@@ -42,8 +42,10 @@ __all__ = [
     "all_metrics",
     "cable_tilt",
     "control_effort",
+    "format_value",
     "iae",
     "itae",
+    "metric_unit",
     "overshoot",
     "overshoot_percent",
     "peak_abs",
@@ -56,6 +58,9 @@ __all__ = [
     "steady_swing_peak",
     "swing_metrics",
     "swing_response_time",
+    "tidy",
+    "to_display",
+    "unit_suffix",
 ]
 
 DEFAULT_BAND_REL: float = 0.02
@@ -881,3 +886,92 @@ def all_metrics(
     if u is not None and u_hover is not None:
         out["effort"] = control_effort(tt, u, u_hover)
     return out
+
+
+# --------------------------------------------------------------------------- #
+# Units and precision at the edges (files, tables)
+# --------------------------------------------------------------------------- #
+
+SIGNIFICANT_DIGITS: int = 6
+"""Significant digits of a figure written to a file (far above any figure's resolution)."""
+
+ROUND_OFF: float = 1e-12
+"""Magnitude, in the figure's display unit, below which a figure is written as 0.
+
+Double round-off on quantities of order 1 is about 1e-16; no figure of a run
+(m, s, deg, N s) is physically meaningful at 1e-12.
+"""
+
+_FIGURE_UNITS = {
+    "position": {"settling_time": "s", "overshoot": "m", "overshoot_percent": "%",
+                 "rmse": "m", "iae": "m s", "itae": "m s^2", "steady_state_error": "m"},
+    "swing": {"peak": "rad", "steady": "rad", "steady_peak": "rad", "response_time": "s",
+              "rms": "rad"},
+    "effort": {f"U{j}": "N s" for j in range(1, 5)},
+}  # fmt: skip
+
+
+def metric_unit(name: str) -> str:
+    """SI unit of a flat figure name of :func:`all_metrics` (``"swing.alpha.peak"`` -> ``"rad"``).
+
+    Raises
+    ------
+    SlungloadError
+        If ``name`` is not a figure of :func:`all_metrics`.
+    """
+    parts = name.split(".")
+    table = _FIGURE_UNITS.get(parts[0], {})
+    unit = table.get(parts[-1]) if len(parts) in (2, 3) else None
+    if unit is None:
+        raise SlungloadError(
+            f"no figure {name!r}; figures are position.AXIS.NAME "
+            f"({', '.join(_FIGURE_UNITS['position'])}), swing.ANGLE.NAME "
+            f"({', '.join(_FIGURE_UNITS['swing'])}), effort.U1 .. effort.U4"
+        )
+    return unit
+
+
+def tidy(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
+    """``value`` rounded to ``digits`` significant digits, round-off below :data:`ROUND_OFF` to 0.
+
+    ``inf`` and ``nan`` pass through; ``-0.0`` becomes ``0.0``.
+
+    Examples
+    --------
+    >>> tidy(3.1710000000000003), tidy(-2.355e-19), tidy(-0.0)
+    (3.171, 0.0, 0.0)
+    """
+    v = float(value)
+    if not math.isfinite(v):
+        return v
+    if abs(v) < ROUND_OFF:
+        return 0.0
+    return float(f"{v:.{digits}g}") + 0.0
+
+
+def to_display(value: float, unit: str) -> tuple[float, str]:
+    """A figure in the unit of the tables: radians to degrees, the rest as is; tidied.
+
+    ``(value, "rad")`` -> ``(degrees, "deg")``; ``(value, "rad/s")`` -> ``(deg/s)``.
+    """
+    v = float(value)
+    if unit == "rad":
+        v, unit = math.degrees(v), "deg"
+    elif unit == "rad/s":
+        v, unit = math.degrees(v), "deg/s"
+    return tidy(v), unit
+
+
+def format_value(value: float) -> str:
+    """A tidied figure as text: ``inf``, ``-inf``, ``nan`` or the shortest repr."""
+    v = tidy(value)
+    if math.isnan(v):
+        return "nan"
+    if math.isinf(v):
+        return "inf" if v > 0 else "-inf"
+    return repr(v)
+
+
+def unit_suffix(unit: str) -> str:
+    """A unit as a key suffix: ``"m s^2"`` -> ``"m_s2"``, ``"%"`` -> ``"percent"``."""
+    return unit.replace("%", "percent").replace("^", "").replace("/", "_per_").replace(" ", "_")

@@ -245,3 +245,15 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
+
+# --- saved results (tests/unit/test_results.py) ---
+# The CSV copy of a time series writes each value with 7 significant digits
+# ("%.7g"): the relative rounding error is at most 0.5e-6 of the value.
+TIMESERIES_CSV_RTOL = 5e-7
+# A Parquet file's overhead beyond its raw column bytes (schema, metadata with the
+# units map, page headers): measured 9 kB for 65 columns; 64 kB bounds it.
+PARQUET_OVERHEAD_BYTES = 65536
+# Steady z error of a PID whose integrator sits at its clamp, against
+# (a_needed - integral_limit) / kp: the final-window mean still carries the helix's
+# residual tracking error (a few mm on the nominal run), so 1 cm.
+CLAMPED_STEADY_ERROR_ATOL = 0.01

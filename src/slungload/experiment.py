@@ -405,7 +405,8 @@ def timeseries_parquet(result: Result, every: int = 1) -> bytes:
     }
     table = pa.table(cols).replace_schema_metadata(meta)
     sink = pa.BufferOutputStream()
-    pq.write_table(table, sink, compression="zstd", compression_level=9)
+    # no dictionary pages: float signals rarely repeat, and zstd packs constant columns
+    pq.write_table(table, sink, compression="zstd", compression_level=9, use_dictionary=False)
     return sink.getvalue().to_pybytes()
 
 

@@ -6,8 +6,8 @@ import math
 import pytest
 
 from slungload.cli import main
-from slungload.compare import PAPER_FIGURES, headline, run_comparison, write_comparison
 from slungload.sim.scenario import load_scenario, scenario_to_toml
+from slungload.studies.compare import PAPER_FIGURES, headline, run_comparison, write_comparison
 
 PNG = b"\x89PNG\r\n\x1a\n"
 FIGURES = ("fig4_trajectory_3d.png", "fig5_position.png", "fig6_swing.png",
@@ -59,10 +59,13 @@ def test_written_folder(comparison, tmp_path):
         assert (out / name).read_bytes()[:8] == PNG, name
     summary = json.loads((out / "metrics.json").read_text())
     assert set(summary["ours"]) == {"pid", "fuzzy-pid"}
-    assert summary["paper"] == PAPER_FIGURES
+    # a 6 s run is not the paper's experiment: its figures are not put beside ours
+    assert "paper" not in summary and "duration" in summary["paper_not_shown"]
+    assert set(PAPER_FIGURES["pid"]) <= set(summary["ours"]["pid"])
     for tag in ("pid", "fuzzy_pid", "pid_no_swing", "fuzzy_pid_no_swing"):
         assert (out / f"scenario_{tag}.toml").exists()
-        assert (out / f"timeseries_{tag}.npz").exists()
+        assert (out / f"timeseries_{tag}.parquet").exists()
+        assert (out / f"timeseries_{tag}_10hz.csv").exists()
     assert "| x settling time (s) |" in (out / "comparison.md").read_text()
 
 
@@ -72,7 +75,8 @@ def test_cli_compare_writes_and_refuses_to_overwrite(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["compare", str(scenario), "--out", str(out), "--no-ablation"]) == 0
     printed = capsys.readouterr().out
-    assert "PID (paper)" in printed and "fuzzy PID (ours)" in printed
+    assert "fuzzy PID (ours)" in printed and "PID (paper)" not in printed
+    assert "not the paper's experiment (it differs in duration)" in printed
     assert (out / "fig5_position.png").exists()
     before = sorted(p.name for p in out.iterdir())
     assert main(["compare", str(scenario), "--out", str(out)]) == 2

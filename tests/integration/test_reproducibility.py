@@ -87,12 +87,12 @@ def test_a_results_folder_reruns_bit_for_bit(tmp_path, capsys, controller):
     assert main(["run", str(scenario), "--out", str(first), *args]) == 0
     assert main(["run", str(first / "scenario.toml"), "--out", str(second)]) == 0
     capsys.readouterr()
-    t1, d1, l1 = load_timeseries(first / "timeseries.npz")
-    t2, d2, l2 = load_timeseries(second / "timeseries.npz")
+    t1, d1, l1 = load_timeseries(first / "timeseries.parquet")
+    t2, d2, l2 = load_timeseries(second / "timeseries.parquet")
     assert l1 == l2
     assert t1.tobytes() == t2.tobytes() and d1.tobytes() == d2.tobytes()
     assert t1[-1] == pytest.approx(SHORT)
-    for name in ("scenario.toml", "metrics.json", "metrics.csv", "timeseries.csv"):
+    for name in ("scenario.toml", "metrics.json", "metrics.csv", "timeseries_10hz.csv"):
         assert (first / name).read_bytes() == (second / name).read_bytes(), name
     # the saved scenario is the resolved one: it loads to the very scenario that ran
     ran = load_scenario(scenario, controller=controller)
@@ -106,7 +106,7 @@ def test_a_results_folder_holds_what_reproduces_it(tmp_path, capsys):
     assert main(["run", str(scenario), "--out", str(out)]) == 0
     capsys.readouterr()
     names = {p.name for p in out.iterdir()}
-    assert {"scenario.toml", "metadata.json", "metrics.json", "timeseries.npz"} <= names
+    assert {"scenario.toml", "metadata.json", "metrics.json", "timeseries.parquet"} <= names
     meta = json.loads((out / "metadata.json").read_text())
     assert meta["seed"] == 0
     assert meta["versions"]["slungload"] == __version__
@@ -130,7 +130,7 @@ def test_a_relative_tuner_file_still_resolves_from_the_results_folder(tmp_path, 
     assert main(argv) == 0
     assert main(["run", str(first / "scenario.toml"), "--out", str(second)]) == 0
     capsys.readouterr()
-    a, b = load_timeseries(first / "timeseries.npz"), load_timeseries(second / "timeseries.npz")
+    a, b = load_timeseries(first), load_timeseries(second)
     assert a[1].tobytes() == b[1].tobytes()
 
 

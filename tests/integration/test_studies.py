@@ -114,3 +114,26 @@ def test_cli_tune_then_compare_tuned(tmp_path, capsys):
     summary = json.loads((compared / "metrics.json").read_text())
     assert set(summary["ours"]) == {"pid", "fuzzy-pid"}
     assert "tuned against tuned" in capsys.readouterr().out
+
+
+def test_a_clamped_z_integrator_leaves_the_steady_error_the_physics_predicts(paper):
+    """m = 0.5 kg against a nominal 0.2 kg: z needs a_z = dm g / (M + m_nom) = 1.47 m/s^2.
+
+    With the scenario's clamp (0.5 m/s^2) the PID holds only 0.5 of it, and the rest
+    comes from the proportional term: steady error (a_z - 0.5) / kp = 0.324 m. With the
+    limits sized for the grid the integrator carries it all and the error vanishes.
+    """
+    grid = robustness.RobustnessGrid()
+    cond = {"load mass (kg)": 0.5, "cable (m)": 0.3, "wind x (N)": 0.0, "gust std (N)": 0.0}
+    a_z = (0.5 - 0.2) * paper.plant.g / (paper.plant.M + 0.2)
+    kp = paper.controller.z.kp
+    clamp = paper.controller.z.integral_limit
+    errors = {}
+    for mode in ("scenario", "sized"):
+        limits = robustness.integral_limits(paper, grid, mode)
+        s = robustness.condition_scenario(paper, "pid", cond, 30.0, limits=limits)
+        errors[mode] = simulate(s).metrics["position"]["z"]["steady_state_error"]
+    assert errors["scenario"] == pytest.approx(
+        (a_z - clamp) / kp, abs=tol.CLAMPED_STEADY_ERROR_ATOL
+    )
+    assert errors["sized"] < tol.CLAMPED_STEADY_ERROR_ATOL

@@ -203,7 +203,7 @@ def test_same_seed_same_result_regardless_of_workers(paper):
     assert not np.array_equal(a.history, d.history)
 
 
-def test_duration_override_is_for_tuning_only(paper):
+def test_the_tuned_scenario_has_the_duration_that_was_tuned(paper):
     seen = []
 
     def runner(s):
@@ -212,7 +212,18 @@ def test_duration_override_is_for_tuning_only(paper):
 
     res = tuning.tune(paper, "pid", 10, workers=1, runner=runner, duration=12.0)
     assert set(seen) == {12.0}
-    assert res.duration == 12.0 and res.scenario.duration == paper.duration
+    # compare --tuned must fly what was tuned: the written scenario keeps the 12 s
+    assert res.duration == 12.0 and res.scenario.duration == 12.0
+
+
+def test_progress_counts_the_initial_population_then_each_generation(paper):
+    lines: list[str] = []
+    tuning.tune(paper, "pid", 20, workers=1, runner=fake_runner, progress=lines.append)
+    pop, gens = tuning.de_schedule(20)
+    assert (pop, gens) == (5, 3)  # 20 = 5 x (3 + 1): four populations, three generations
+    stages = [line.split(":")[0] for line in lines]
+    assert stages == ["initial population", "generation 1/3", "generation 2/3", "generation 3/3"]
+    assert lines[-1].endswith("after 20 simulations")
 
 
 def test_write_tuning_round_trips(paper, tmp_path):
@@ -254,7 +265,9 @@ def test_robustness_grid_shape_and_conditions(paper):
         assert s.plant.m == row["load mass (kg)"] and s.plant.l == row["cable (m)"]
         assert s.disturbance.wind_force_uav == (row["wind x (N)"], 0.0, 0.0)
         assert s.controller.nominal.m == paper.plant.m  # the controller is unchanged
-        assert s.controller.x == paper.controller.x
+        # ... but for its position integral limits, sized for the grid (same everywhere)
+        assert s.controller.x == paper.controller.x.model_copy(update={"integral_limit": 1.5})
+        assert s.controller.z.integral_limit == study.integral_limits["z"]
     assert {r["load mass (kg)"] for r in study.rows} == {0.05, 0.1, 0.2, 0.35, 0.5}
     assert list(study.shares) == ["cost"]  # the fake runs have no headline figures
     assert len(study.pairs) == 75 * len(study.shares)
@@ -265,6 +278,50 @@ def test_robustness_rejects_bad_levels():
         robustness.RobustnessGrid(masses=(0.1, -0.2))
     with pytest.raises(ConfigError, match="gusts"):
         robustness.RobustnessGrid(gusts=(-1.0,))
+
+
+_COND = {"load mass (kg)": 0.5, "cable (m)": 0.3, "wind x (N)": 2.0, "gust std (N)": 0.0}
+
+
+def test_steady_corrections_follow_from_the_force_balance(paper):
+    g, big_m, m_nom = paper.plant.g, paper.plant.M, paper.plant.m  # 9.81, 1.8, 0.2
+    need = robustness.steady_correction(paper, _COND)
+    assert need["z"] == pytest.approx((0.5 - m_nom) * g / (big_m + m_nom), rel=1e-12)
+    assert need["x"] == pytest.approx(2.0 / (big_m + m_nom), rel=1e-12)
+    assert need["y"] == 0.0
+    knows = robustness.steady_correction(paper, _COND, controller_knows_load=True)
+    assert knows["z"] == pytest.approx(0.0, abs=1e-12)
+    assert knows["x"] == pytest.approx(2.0 / (big_m + 0.5), rel=1e-12)
+
+
+def test_integral_limits_sized_for_the_grid_and_where_the_scenarios_bind(paper):
+    grid = robustness.RobustnessGrid()
+    own = robustness.integral_limits(paper, grid, "scenario")
+    assert own == {"x": 0.5, "y": 0.5, "z": 0.5}
+    sized = robustness.integral_limits(paper, grid)
+    assert sized["x"] == pytest.approx(0.5 + 2.0 / 2.0, rel=1e-12)
+    assert sized["y"] == 0.5
+    assert sized["z"] == pytest.approx(0.5 + 0.3 * 9.81 / 2.0, rel=1e-12)
+    assert robustness.clamp_bound_conditions(paper, grid, sized) == []
+    # by hand: z binds at m = 0.05, 0.35, 0.5 kg (|dm| g / 2 kg = 0.74, 0.74, 1.47 m/s^2
+    # > 0.5), not at 0.1 kg (0.49); x binds at 2 N (1.0 > 0.5), 1 N sits on the clamp.
+    # 3 masses x 5 cables x 3 winds + 2 masses x 5 cables x 1 wind = 55 of 75
+    bound = robustness.clamp_bound_conditions(paper, grid, own)
+    assert len(bound) == 55
+    s = robustness.condition_scenario(paper, "pid", _COND, limits=sized)
+    assert s.controller.z.integral_limit == sized["z"] and s.controller.x.integral_limit == 1.5
+    with pytest.raises(ConfigError, match="integral_limits must be one of sized, scenario"):
+        robustness.integral_limits(paper, grid, "none")
+
+
+def test_the_robustness_headline_says_when_a_limit_drives_it(paper):
+    grid = robustness.RobustnessGrid(masses=(0.05, 0.2), cables=(0.3,), winds=(0.0,))
+    sized = robustness.run_robustness(paper, grid, runner=fake_runner, workers=1)
+    assert "sized for the grid" in sized.headline() and "No limit binds" in sized.headline()
+    kept = robustness.run_robustness(paper, grid, runner=fake_runner, workers=1, limits="scenario")
+    assert "driven by these limits: in 1 of 2 conditions (50%) the z integrator" in (
+        kept.headline()
+    )
 
 
 def test_write_robustness(paper, tmp_path):

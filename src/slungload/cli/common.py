@@ -23,6 +23,9 @@ def report_comparison(comparison: Any, out: str, header: str | None = None) -> i
     """Print a comparison's tables and warnings; exit status 0 if every run completed."""
     if header:
         print(header)
+    note = comparison.paper_note() if hasattr(comparison, "paper_note") else ""
+    if note:
+        print(f"({note})")
     print(comparison.table())
     if comparison.ablation:
         print()
@@ -84,3 +87,33 @@ def add_study_options(p: argparse.ArgumentParser, default_out: str | None) -> No
         default=None,
         help="simulated time of each run, s (default: the scenario's; shorter is faster)",
     )
+
+
+def add_save_options(p: argparse.ArgumentParser) -> None:
+    """Add ``--rate HZ``, ``--full-rate``, ``--no-timeseries`` and ``--csv-rate HZ``."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--rate", type=positive_float, default=100.0, metavar="HZ",
+                   help="save the time series at this rate, Hz (default: 100; metrics always "
+                   "use every sample)")  # fmt: skip
+    g.add_argument("--full-rate", action="store_true",
+                   help="save every sample (float64, bit for bit, 10x larger)")  # fmt: skip
+    g.add_argument("--no-timeseries", action="store_true",
+                   help="save no time series (scenario, metrics, metadata, figures)")  # fmt: skip
+    p.add_argument("--csv-rate", type=positive_float, default=10.0, metavar="HZ",
+                   help="rate of the CSV copy of the time series, Hz (default: 10)")  # fmt: skip
+
+
+def save_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The keyword arguments of ``Result.save`` / ``write_comparison`` from ``add_save_options``."""
+    return {
+        "rate_hz": None if getattr(args, "full_rate", False) else getattr(args, "rate", 100.0),
+        "timeseries": not getattr(args, "no_timeseries", False),
+        "csv_rate_hz": getattr(args, "csv_rate", 10.0),
+    }
+
+
+def add_scheduler_option(p: argparse.ArgumentParser) -> None:
+    """Add ``--scheduler URL``: run the study's simulations on a Dask cluster."""
+    p.add_argument("--scheduler", metavar="URL", default=None,
+                   help="run the simulations on a Dask cluster (tcp://HOST:PORT); "
+                   "--workers is then ignored")  # fmt: skip

@@ -9,7 +9,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload.cli.common import add_study_options, check_out, report_comparison, say
+from slungload.cli.common import (
+    add_save_options,
+    add_scheduler_option,
+    add_study_options,
+    check_out,
+    report_comparison,
+    save_options,
+    say,
+)
 from slungload.errors import SlungloadError
 
 
@@ -27,12 +35,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--no-ablation", action="store_true", help="skip the runs without the swing loop"
     )
     add_compare_arguments(p)
+    add_save_options(p)
     p.set_defaults(handler=_cmd_compare)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from slungload.compare import run_comparison, write_comparison
     from slungload.sim.scenario import load_scenario
+    from slungload.studies.compare import run_comparison, write_comparison
 
     rc = handle_compare_extras(args)
     if rc is not None:
@@ -40,7 +49,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite)
+    write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
     return report_comparison(comparison, args.out)
 
 
@@ -67,6 +76,7 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
         "(default: 0, strictly lower)",
     )
     add_study_options(parser, None)
+    add_scheduler_option(parser)
 
 
 def handle_compare_extras(args: argparse.Namespace) -> int | None:
@@ -75,16 +85,18 @@ def handle_compare_extras(args: argparse.Namespace) -> int | None:
         return _compare_tuned(args)
     if getattr(args, "sensitivity", False):
         return _compare_sensitivity(args)
-    given = [f"--{k}" for k in ("workers", "duration", "margin") if getattr(args, k, None)]
+    given = [
+        f"--{k}" for k in ("workers", "duration", "margin", "scheduler") if getattr(args, k, None)
+    ]
     if given:
         raise SlungloadError(f"{' and '.join(given)} only apply with --tuned or --sensitivity")
     return None
 
 
 def _compare_tuned(args: argparse.Namespace) -> int:
-    from slungload.compare import compare_scenarios, write_comparison
     from slungload.sim.scenario import load_scenario
     from slungload.studies.common import revalidated
+    from slungload.studies.compare import compare_scenarios, write_comparison
     from slungload.studies.tuning import tuned_filename
 
     if args.scenario != "paper":
@@ -109,7 +121,7 @@ def _compare_tuned(args: argparse.Namespace) -> int:
         scenarios[kind] = s
     check_out(args.out, args.overwrite)
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite)
+    write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
     )
@@ -131,6 +143,7 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
         duration=args.duration,
         margin=args.margin,
         progress=say,
+        scheduler=args.scheduler,
     )
     write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")

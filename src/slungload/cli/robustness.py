@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_study_options, check_out, say
+from slungload.cli.common import add_scheduler_option, add_study_options, check_out, say
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -40,7 +40,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="relative margin a win needs (default: 0, strictly lower)")  # fmt: skip
     r.add_argument("--controller-knows-load", action="store_true",
                    help="let the controller's nominal model take each load mass")  # fmt: skip
+    r.add_argument("--integral-limits", choices=("sized", "scenario"), default="sized",
+                   help="position integral limits: sized for the grid's loads and winds "
+                   "(default) or the scenario's as they are")  # fmt: skip
     add_study_options(r, "results/robustness")
+    add_scheduler_option(r)
     r.set_defaults(handler=_cmd_robustness)
 
 
@@ -67,8 +71,12 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         controller_knows_load=args.controller_knows_load,
         margin=args.margin,
         progress=say,
+        limits=args.integral_limits,
+        scheduler=args.scheduler,
     )
     write_robustness(study, args.out, overwrite=args.overwrite)
+    print(study.headline())
+    print()
     print(study.table())
     failed = sum(r["status"] != "completed" for r in study.rows)
     if failed:

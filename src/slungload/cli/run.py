@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import check_out, say
+from slungload.cli.common import add_save_options, check_out, save_options, say
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -16,6 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
+    add_save_options(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -27,7 +28,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     check_out(args.out, args.overwrite)
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
-    result.save(args.out, overwrite=args.overwrite)
+    result.save(args.out, overwrite=args.overwrite, **save_options(args))
     pm = result.metrics.get("position", {})
     for ax, v in pm.items():
         print(

@@ -1,5 +1,7 @@
 """Studies built on many runs: fair tuning, robustness grids, sensitivity of the claim.
 
+* :mod:`~slungload.studies.compare`: the paper's experiment, PID against fuzzy PID
+  (``slungload compare``).
 * :mod:`~slungload.studies.tuning`: tune PID and fuzzy PID with the same optimiser,
   budget and cost (``slungload tune``).
 * :mod:`~slungload.studies.robustness`: both controllers, unchanged, over load mass,
@@ -11,42 +13,29 @@ Every study takes a ``runner`` (default :func:`slungload.experiment.simulate`) a
 ``workers`` count; results do not depend on ``workers``. See ``docs/studies.md``.
 """
 
-from slungload.studies.common import Runner, run_summaries, summarise, tracking_cost, win_shares
-from slungload.studies.robustness import RobustnessGrid, run_robustness, write_robustness
-from slungload.studies.sensitivity import (
-    SensitivityGrid,
-    SensitivityStudy,
-    mirrored_tuner,
-    run_sensitivity,
-    write_sensitivity,
-)
-from slungload.studies.tuning import (
-    ParameterSpace,
-    TuneResult,
-    de_schedule,
-    parameter_space,
-    tune,
-    write_tuning,
-)
+from __future__ import annotations
 
-__all__ = [
-    "ParameterSpace",
-    "RobustnessGrid",
-    "Runner",
-    "SensitivityGrid",
-    "SensitivityStudy",
-    "TuneResult",
-    "de_schedule",
-    "mirrored_tuner",
-    "parameter_space",
-    "run_robustness",
-    "run_sensitivity",
-    "run_summaries",
-    "summarise",
-    "tracking_cost",
-    "tune",
-    "win_shares",
-    "write_robustness",
-    "write_sensitivity",
-    "write_tuning",
-]
+import importlib
+from typing import Any
+
+_WHERE = {
+    "Runner": "common", "run_summaries": "common", "summarise": "common",
+    "tracking_cost": "common", "win_shares": "common",
+    "RobustnessGrid": "robustness", "run_robustness": "robustness",
+    "write_robustness": "robustness",
+    "SensitivityGrid": "sensitivity", "SensitivityStudy": "sensitivity",
+    "mirrored_tuner": "sensitivity", "run_sensitivity": "sensitivity",
+    "write_sensitivity": "sensitivity",
+    "ParameterSpace": "tuning", "TuneResult": "tuning", "de_schedule": "tuning",
+    "parameter_space": "tuning", "tune": "tuning", "write_tuning": "tuning",
+    "Comparison": "compare", "run_comparison": "compare", "write_comparison": "compare",
+}  # fmt: skip
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str) -> Any:
+    # lazy, so that ``slungload compare`` does not import the optimiser of ``tune``
+    if name in _WHERE:
+        return getattr(importlib.import_module(f"slungload.studies.{_WHERE[name]}"), name)
+    raise AttributeError(f"module 'slungload.studies' has no attribute {name!r}")

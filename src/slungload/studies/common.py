@@ -100,13 +100,13 @@ def _steady_mean(t: np.ndarray, x: np.ndarray, window: float) -> float:
 def summarise(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dict[str, Any]:
     """One run as a flat row: status, cost, the headline figures and steady thrust and tilt.
 
-    The headline figures are those of :func:`slungload.compare.headline` (settling
+    The headline figures are those of :func:`slungload.studies.compare.headline` (settling
     times, swing peaks, response times, steady swing, overshoot, RMSE, ITAE, effort;
     lower is better for every one). ``steady thrust (N)`` and ``steady pitch/roll
     (deg)`` are means of ``U1``, ``theta`` and ``phi`` over the final
     :data:`STEADY_WINDOW` s (or the whole run if shorter).
     """
-    from slungload.compare import headline
+    from slungload.studies.compare import headline
 
     status = getattr(result.status, "value", str(result.status))
     row: dict[str, Any] = {
@@ -134,6 +134,10 @@ def _summary_task(task: tuple[Runner, Any, float]) -> dict[str, Any]:
     return summarise(result, swing_weight)
 
 
+def _indexed_summary(index: int, task: tuple[Runner, Any, float]) -> tuple[int, dict[str, Any]]:
+    return index, _summary_task(task)
+
+
 @contextlib.contextmanager
 def executor(workers: int, tasks: int) -> Iterator[Executor | None]:
     """A process pool of ``min(workers, tasks)`` processes, or None for serial work."""
@@ -145,30 +149,52 @@ def executor(workers: int, tasks: int) -> Iterator[Executor | None]:
         yield pool
 
 
+def progress_bar(total: int, desc: str) -> Any:
+    """A tqdm bar with an ETA on stderr when it is a terminal; a silent counter otherwise."""
+    import sys
+
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(),
+                dynamic_ncols=True, leave=False)  # fmt: skip
+
+
 def run_summaries(
     scenarios: Sequence[Any],
     runner: Runner | None = None,
     workers: int | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     progress: Progress | None = None,
+    *,
+    scheduler: str | None = None,
+    desc: str = "runs",
 ) -> list[dict[str, Any]]:
     """Run every scenario and return its :func:`summarise` row, in the order given.
 
-    Runs go to ``workers`` processes (``runner`` and the scenarios must pickle:
-    a top-level function); the rows do not depend on ``workers``.
+    Runs go through :func:`slungload.cluster.iter_unordered`: ``workers`` local
+    processes, or the Dask cluster at ``scheduler`` (``runner`` and the scenarios
+    must pickle: a top-level function). The rows do not depend on where they ran.
+    On a terminal a progress bar with an ETA is shown; ``progress`` (if given) gets
+    one line per finished run.
     """
+    from slungload.cluster import iter_unordered
+
     if runner is None:
         from slungload.experiment import simulate
 
         runner = simulate
     n_workers = check_workers(workers)
-    tasks = [(runner, s, swing_weight) for s in scenarios]
-    rows: list[dict[str, Any]] = []
-    with executor(n_workers, len(tasks)) as pool:
-        results = map(_summary_task, tasks) if pool is None else pool.map(_summary_task, tasks)
-        for k, row in enumerate(results, start=1):
-            rows.append(row)
-            if progress is not None:
+    tasks = [(i, (runner, s, swing_weight)) for i, s in enumerate(scenarios)]
+    rows: list[dict[str, Any]] = [{} for _ in tasks]
+    with progress_bar(len(tasks), desc) as bar:
+        done = iter_unordered(
+            _indexed_summary, tasks, workers=min(n_workers, max(1, len(tasks))),
+            scheduler=scheduler,
+        )  # fmt: skip
+        for k, (i, row) in enumerate(done, start=1):
+            rows[i] = row
+            bar.update(1)
+            if progress is not None and bar.disable:  # no bar: one line per run instead
                 progress(f"run {k}/{len(tasks)}: {row['status']}, cost {row['cost']:.4g}")
     return rows
 

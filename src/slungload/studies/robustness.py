@@ -16,6 +16,18 @@ and reports every run's figures and, per figure, in what share of the
 conditions fuzzy PID beats PID. The controllers are unchanged: their nominal
 model (``[controller.nominal]``) keeps the scenario's load mass, so the cascade
 does not learn the new mass (``controller_knows_load=True`` lets it).
+
+Integral limits. An unknown load mass ``dm`` needs a steady vertical correction
+``a_z = dm g / (M + m_nom)`` from the z integrator, and a constant force ``F`` a
+horizontal one ``F / (M + m_nom)`` (the cascade turns accelerations into forces
+with its nominal total mass). A clamp below that leaves a steady error
+``(a - limit) / kp`` for either controller alike, and the study would measure
+the clamp. By default (``integral_limits="sized"``) each position channel's
+``integral_limit`` is the scenario's plus the largest steady correction any
+condition of the grid needs (:func:`steady_corrections`), the same for every
+condition and both controllers: a controller designed for the payload range.
+``integral_limits="scenario"`` keeps the scenario's limits; the study's headline
+then counts the conditions in which a clamp binds.
 """
 
 from __future__ import annotations
@@ -23,7 +35,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -47,13 +59,23 @@ from slungload.studies.common import (
 
 __all__ = [
     "CONDITION_KEYS",
+    "INTEGRAL_LIMIT_MODES",
     "RobustnessGrid",
     "RobustnessStudy",
+    "clamp_bound_conditions",
+    "integral_limits",
     "run_robustness",
+    "steady_correction",
+    "steady_corrections",
     "write_robustness",
 ]
 
 CONDITION_KEYS = ("load mass (kg)", "cable (m)", "wind x (N)", "gust std (N)")
+
+INTEGRAL_LIMIT_MODES = ("sized", "scenario")
+"""``sized``: position integral limits sized for the grid; ``scenario``: as in the scenario."""
+
+POSITION_CHANNELS = ("x", "y", "z")
 
 
 def _check_levels(name: str, values: Sequence[float], positive: bool) -> tuple[float, ...]:
@@ -97,16 +119,115 @@ class RobustnessGrid:
         ]
 
 
+def _nominal_mass(scenario: Scenario) -> float:
+    """The controller's nominal load mass, kg (the plant's unless ``[controller.nominal]``)."""
+    nominal = scenario.controller.nominal.m
+    return float(nominal if nominal is not None else scenario.plant.m)
+
+
+def steady_correction(
+    scenario: Scenario, condition: dict[str, float], controller_knows_load: bool = False
+) -> dict[str, float]:
+    """Steady acceleration each position integrator must hold in ``condition``, m/s^2.
+
+    At rest on the reference the cascade commands the force ``M_t (g e_z + a)`` with
+    its nominal total mass ``M_t = M + m_nom``; the plant needs ``(M + m) g e_z - F``
+    with ``F`` the constant external force (wind on the UAV and on the load). So the
+    integrators must supply ``a = ((m - m_nom) g e_z - F) / M_t``: per axis
+    ``|a_x| = |F_x| / M_t``, ``|a_y| = |F_y| / M_t`` and
+    ``|a_z| = |((M + m) g - F_z) / M_t - g_nom|``, which is ``|(m - m_nom) g - F_z| / M_t``
+    when the controller's nominal ``M`` and ``g`` (``[controller.nominal]``) are the plant's.
+
+    Returns
+    -------
+    dict[str, float]
+        ``{"x": |a_x|, "y": |a_y|, "z": |a_z|}``, m/s^2.
+    """
+    nom = scenario.controller.nominal
+    big_m = float(nom.M if nom.M is not None else scenario.plant.M)
+    g = float(nom.g if nom.g is not None else scenario.plant.g)
+    m = condition["load mass (kg)"]
+    m_nom = m if controller_knows_load else _nominal_mass(scenario)
+    mt = big_m + m_nom
+    f_load = scenario.disturbance.wind_force_load
+    force = (condition["wind x (N)"] + f_load[0], f_load[1], f_load[2])
+    plant_weight = (scenario.plant.M + m) * scenario.plant.g
+    return {
+        "x": abs(force[0]) / mt,
+        "y": abs(force[1]) / mt,
+        "z": abs((plant_weight - force[2]) / mt - g),
+    }
+
+
+def steady_corrections(
+    scenario: Scenario, grid: RobustnessGrid, controller_knows_load: bool = False
+) -> dict[str, float]:
+    """The largest :func:`steady_correction` over the grid, per position axis, m/s^2."""
+    out = dict.fromkeys(POSITION_CHANNELS, 0.0)
+    for cond in grid.conditions():
+        for axis, a in steady_correction(scenario, cond, controller_knows_load).items():
+            out[axis] = max(out[axis], a)
+    return out
+
+
+def integral_limits(
+    scenario: Scenario,
+    grid: RobustnessGrid,
+    mode: str = "sized",
+    controller_knows_load: bool = False,
+) -> dict[str, float]:
+    """The position channels' ``integral_limit`` the study flies, m/s^2.
+
+    ``"sized"``: the scenario's limit plus the largest steady correction of the grid
+    (so every condition keeps the headroom the scenario gives its own flight);
+    ``"scenario"``: the scenario's limits unchanged.
+    """
+    if mode not in INTEGRAL_LIMIT_MODES:
+        raise ConfigError(
+            f"integral_limits must be one of {', '.join(INTEGRAL_LIMIT_MODES)}, got {mode!r}"
+        )
+    own = {c: float(getattr(scenario.controller, c).integral_limit) for c in POSITION_CHANNELS}
+    if mode == "scenario":
+        return own
+    need = steady_corrections(scenario, grid, controller_knows_load)
+    return {c: own[c] + need[c] for c in POSITION_CHANNELS}
+
+
+def clamp_bound_conditions(
+    scenario: Scenario,
+    grid: RobustnessGrid,
+    limits: dict[str, float],
+    controller_knows_load: bool = False,
+) -> list[dict[str, Any]]:
+    """Conditions whose steady correction exceeds a limit: ``{**condition, "axes": [...]}``.
+
+    In these the steady error is set by the clamp, ``(a - limit) / kp``, not by
+    either controller.
+    """
+    out = []
+    for cond in grid.conditions():
+        need = steady_correction(scenario, cond, controller_knows_load)
+        axes = [c for c in POSITION_CHANNELS if need[c] > limits[c] * (1 + 1e-12)]
+        if axes:
+            out.append({**cond, "axes": axes})
+    return out
+
+
 def condition_scenario(
     scenario: Scenario,
     controller: str,
     condition: dict[str, float],
     duration: float | None = None,
     controller_knows_load: bool = False,
+    limits: dict[str, float] | None = None,
 ) -> Scenario:
-    """``scenario`` with ``controller`` on every channel, flown in ``condition``."""
+    """``scenario`` with ``controller`` on every channel, flown in ``condition``.
+
+    ``limits`` (``{channel: integral_limit}``, m/s^2) replaces the position channels'
+    integral limits (see :func:`integral_limits`).
+    """
     base = scenario.with_controller(controller)
-    nominal_m = base.controller.nominal.m if base.controller.nominal.m is not None else base.plant.m
+    nominal_m = _nominal_mass(base)
     overrides: dict[str, Any] = {
         "plant": {"m": condition["load mass (kg)"], "l": condition["cable (m)"]},
         "disturbance": {
@@ -114,8 +235,13 @@ def condition_scenario(
             "gust_std_uav": condition["gust std (N)"],
         },
     }
+    ctrl: dict[str, Any] = {}
     if not controller_knows_load:
-        overrides["controller"] = {"nominal": {"m": nominal_m}}
+        ctrl["nominal"] = {"m": nominal_m}
+    for c, v in (limits or {}).items():
+        ctrl[c] = {"integral_limit": v}
+    if ctrl:
+        overrides["controller"] = ctrl
     if duration is not None:
         overrides["duration"] = duration
     label = ", ".join(f"{k} = {v:g}" for k, v in condition.items())
@@ -131,10 +257,40 @@ class RobustnessStudy:
     pairs: list[dict[str, Any]]
     shares: dict[str, dict[str, float]]
     margin: float = 0.0
+    limits_mode: str = "sized"
+    integral_limits: dict[str, float] = field(default_factory=dict)
+    scenario_limits: dict[str, float] = field(default_factory=dict)
+    clamp_bound: list[dict[str, Any]] = field(default_factory=list)
 
     def table(self) -> str:
         """Per metric, the share of conditions fuzzy PID wins (Markdown)."""
         return shares_markdown(self.shares)
+
+    def headline(self) -> str:
+        """What the study's numbers rest on: the integral limits, and where a clamp binds."""
+        lim = ", ".join(f"{c} {v:.3g}" for c, v in self.integral_limits.items())
+        n = len(self.grid.conditions())
+        if self.limits_mode == "sized":
+            own = ", ".join(f"{c} {v:.3g}" for c, v in self.scenario_limits.items())
+            text = (
+                f"Position integral limits sized for the grid: {lim} m/s^2 (the scenario's "
+                f"{own} plus the largest steady correction a condition needs, "
+                f"dm g / (M + m_nom) on z and F / (M + m_nom) for a constant force F)."
+            )
+        else:
+            text = f"Position integral limits as in the scenario: {lim} m/s^2."
+        if self.clamp_bound:
+            k = len(self.clamp_bound)
+            axes = sorted({a for c in self.clamp_bound for a in c["axes"]})
+            text += (
+                f" The conclusion is driven by these limits: in {k} of {n} conditions "
+                f"({k / n:.0%}) the {'/'.join(axes)} integrator cannot hold the steady "
+                "correction, so both controllers keep a steady error set by the clamp, "
+                "not by their tuning."
+            )
+        else:
+            text += f" No limit binds in steady state in any of the {n} conditions."
+        return text
 
 
 def run_robustness(
@@ -149,6 +305,8 @@ def run_robustness(
     controller_knows_load: bool = False,
     controllers: Sequence[str] = ("pid", "fuzzy-pid"),
     progress: Progress | None = None,
+    limits: str = "sized",
+    scheduler: str | None = None,
 ) -> RobustnessStudy:
     """Fly every controller of ``controllers`` in every condition of ``grid``.
 
@@ -169,6 +327,15 @@ def run_robustness(
         lower); see :func:`slungload.studies.common.outcome`.
     controller_knows_load : bool
         False (default): the controller's nominal load mass stays the scenario's.
+    controllers : sequence of str
+        The controller kinds flown.
+    progress : callable, optional
+        Called with a line of text after every run.
+    limits : {"sized", "scenario"}
+        Position integral limits: sized for the grid (default) or the scenario's;
+        see :func:`integral_limits`.
+    scheduler : str, optional
+        Dask scheduler ``tcp://HOST:PORT`` (see :mod:`slungload.cluster`).
 
     Returns
     -------
@@ -178,15 +345,22 @@ def run_robustness(
     """
     grid = grid or RobustnessGrid()
     margin = check_margin(margin)
+    own = integral_limits(scenario, grid, "scenario")
+    flown = integral_limits(scenario, grid, limits, controller_knows_load)
     conditions = grid.conditions()
     keys, scenarios = [], []
     for cond in conditions:
         for kind in controllers:
             keys.append({"controller": kind, **cond})
             scenarios.append(
-                condition_scenario(scenario, kind, cond, duration, controller_knows_load)
-            )
-    summaries = run_summaries(scenarios, runner, workers, swing_weight, progress)
+                condition_scenario(
+                    scenario, kind, cond, duration, controller_knows_load,
+                    flown if limits == "sized" else None,
+                )
+            )  # fmt: skip
+    summaries = run_summaries(
+        scenarios, runner, workers, swing_weight, progress, scheduler=scheduler, desc="robustness"
+    )
     rows = [{**k, **s} for k, s in zip(keys, summaries, strict=True)]
     pairs: list[dict[str, Any]] = []
     if {"pid", "fuzzy-pid"} <= set(controllers):
@@ -195,7 +369,8 @@ def run_robustness(
         for cond in conditions:
             c = tuple(cond[k] for k in CONDITION_KEYS)
             pairs += pairwise(by[("pid", *c)], by[("fuzzy-pid", *c)], metrics, cond, margin)
-    return RobustnessStudy(grid, rows, pairs, win_shares(pairs), margin)
+    bound = clamp_bound_conditions(scenario, grid, flown, controller_knows_load)
+    return RobustnessStudy(grid, rows, pairs, win_shares(pairs), margin, limits, flown, own, bound)
 
 
 _MD_COLUMNS = (
@@ -224,6 +399,8 @@ def write_robustness(study: RobustnessStudy, folder: str | Path, overwrite: bool
             f"constant wind on the UAV along +x {list(study.grid.winds)} N, "
             f"gusts on the UAV (std per axis) {list(study.grid.gusts)} N. A win needs a "
             f"figure lower by more than {study.margin:.0%}.",
+            "",
+            study.headline(),
             "",
             "## Share of conditions where fuzzy PID beats PID",
             "",

@@ -261,6 +261,7 @@ def run_sensitivity(
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     margin: float = 0.0,
     progress: Progress | None = None,
+    scheduler: str | None = None,
 ) -> SensitivityStudy:
     """Compare PID and fuzzy PID at every point of ``grid`` (default 54 points, 57 runs).
 
@@ -278,6 +279,10 @@ def run_sensitivity(
     margin : float
         A win needs a figure lower by more than this fraction (default 0: strictly
         lower); see :func:`slungload.studies.common.outcome`.
+    progress : callable, optional
+        Called with a line of text after every run (when no progress bar is shown).
+    scheduler : str, optional
+        Dask scheduler ``tcp://HOST:PORT`` (see :mod:`slungload.cluster`).
 
     Returns
     -------
@@ -300,7 +305,10 @@ def run_sensitivity(
         fz_scen = [
             point_scenario(scenario, "fuzzy-pid", p, grid.channels, mirrored) for p in points
         ]
-        summaries = run_summaries(pid_scen + fz_scen, runner, workers, swing_weight, progress)
+        summaries = run_summaries(
+            pid_scen + fz_scen, runner, workers, swing_weight, progress,
+            scheduler=scheduler, desc="sensitivity",
+        )  # fmt: skip
     pid_rows = [
         {"base_gain": g, **s}
         for g, s in zip(grid.base_gain, summaries[: len(pid_scen)], strict=True)

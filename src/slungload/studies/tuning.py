@@ -259,6 +259,7 @@ class _RecordingMap:
         self.progress = progress
         self.x: list[NDArray[np.float64]] = []
         self.f: list[float] = []
+        self.bar: Any = None  # a progress bar (tqdm) updated per population, if set
 
     def __call__(self, func: Any, iterable: Any) -> list[float]:
         xs = [np.array(x, dtype=float) for x in iterable]
@@ -272,12 +273,13 @@ class _RecordingMap:
             ys = list(self.pool.map(func, xs))
         self.x += xs
         self.f += [float(y) for y in ys]
-        if self.progress is not None:
-            gen = len(self.f) // self.population - 1
-            self.progress(
-                f"generation {gen}/{self.generations}: best cost {min(self.f):.6g} "
-                f"after {len(self.f)} simulations"
-            )
+        if self.bar is not None:
+            self.bar.update(len(xs))
+            self.bar.set_postfix_str(f"best cost {min(self.f):.4g}", refresh=False)
+        if self.progress is not None and (self.bar is None or self.bar.disable):
+            gen = len(self.f) // self.population - 1  # 0: the initial population
+            stage = "initial population" if gen == 0 else f"generation {gen}/{self.generations}"
+            self.progress(f"{stage}: best cost {min(self.f):.6g} after {len(self.f)} simulations")
         return ys
 
 
@@ -307,7 +309,8 @@ class TuneResult:
     evaluated : ndarray, shape (budget, n)
         The log10 multipliers of every simulation.
     scenario : Scenario
-        The tuned scenario (the starting scenario's duration, tuned gains).
+        The tuned scenario: tuned gains, and the duration the tuning runs flew
+        (``duration`` when given), so that it reruns exactly what was tuned.
     seed, budget : int
     duration : float
         Simulated time of each tuning run, s.
@@ -425,7 +428,7 @@ def tune(
         must pickle when ``workers > 1``.
     duration : float, optional
         Simulated time of each tuning run, s (default the scenario's); the tuned
-        scenario keeps the scenario's own duration.
+        scenario has this duration too (``compare --tuned`` flies what was tuned).
     swing_weight : float
         ``w`` of the cost, m/rad.
     span : float
@@ -433,7 +436,8 @@ def tune(
     population : int, optional
         Force the population size (see :func:`de_schedule`).
     progress : callable, optional
-        Called with a line of text after each generation.
+        Called with a line of text after the initial population and after each
+        generation (when no progress bar is shown, i.e. stderr is not a terminal).
     scheduler : str, optional
         Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
         evaluated on the cluster (one task per member) instead of local processes. The
@@ -473,8 +477,14 @@ def tune(
     )
     init = lo + lhs.random(pop) * (hi - lo)
     objective = _Objective(evaluated_scenario, space, runner, float(swing_weight))
-    with executor(n_workers if scheduler is None else 1, pop) as pool:
+    from slungload.studies.common import progress_bar
+
+    with (
+        executor(n_workers if scheduler is None else 1, pop) as pool,
+        progress_bar(budget, f"tuning {controller}") as bar,
+    ):
         mapper = _RecordingMap(pool, pop, gens, progress, scheduler)
+        mapper.bar = bar
         differential_evolution(
             objective,
             space.bounds,
@@ -494,7 +504,9 @@ def tune(
         raise SlungloadError(f"tuning ran {history.size} simulations, expected {budget}")
     best = int(np.argmin(history))
     x_best = evaluated[best]
-    tuned = space.apply(start, x_best)
+    # the tuned scenario is the one evaluated (its --duration too): compare --tuned
+    # then flies exactly what was tuned
+    tuned = space.apply(evaluated_scenario, x_best)
     tuned = tuned.model_copy(
         update={
             "name": f"{start.name}-tuned-{controller}",

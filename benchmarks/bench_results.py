@@ -1,0 +1,105 @@
+"""Results: a warm ``slungload compare`` end to end, its simulations alone, and saving.
+
+Run: ``python benchmarks/bench_results.py [--before-src OLD/src] [--repeats 3]``.
+
+Measured in this one run, side by side:
+
+* the four simulations of ``slungload compare`` (PID, fuzzy PID, both without the
+  swing loop), in this process: the floor of a warm ``compare``;
+* ``Result.save`` of one fuzzy PID run: every sample as float64 (``rate_hz=None``,
+  the size of the old format) against the default (100 Hz, float32 Parquet, 10 Hz
+  CSV), time and bytes;
+* a warm ``slungload compare`` in a fresh process, wall time and size of the folder
+  it writes, for this source tree and, with ``--before-src``, an older one (e.g. a
+  ``git worktree`` of the commit before, its ``src`` folder), runs alternated.
+
+The ratio that matters: warm ``compare`` over its simulations (goal: at most 2).
+Not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from bench_fuzzy import best_of
+
+from slungload.experiment import simulate
+from slungload.sim.scenario import load_scenario
+from slungload.studies.compare import without_swing_loop
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+
+def folder_bytes(folder: Path) -> int:
+    return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
+
+
+def cli_compare(src: Path, out: Path) -> float:
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    code = "import sys; from slungload.cli import main; sys.exit(main(sys.argv[1:]))"
+    t0 = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-c", code, "compare", "--out", str(out), "--overwrite"],
+        env=env,
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before-src", type=Path, help="src folder of the version to compare with")
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    print(f"python {platform.python_version()}, {os.cpu_count()} CPUs; best of {args.repeats}")
+
+    scen = {k: load_scenario("paper", controller=k) for k in ("pid", "fuzzy-pid")}
+    runs = [*scen.values(), *(without_swing_loop(s) for s in scen.values())]
+    for s in runs:  # warm the numba cache and the imports
+        simulate(s)
+    sims = best_of(lambda: [simulate(s) for s in runs], args.repeats)
+    print(f"simulations of compare (4 runs of 60 s), in process: {sims:.2f} s")
+
+    result = simulate(scen["fuzzy-pid"])
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, opts in (
+            ("every sample, float64", {"rate_hz": None, "csv_rate_hz": 100.0}),
+            ("default: 100 Hz float32 Parquet + 10 Hz CSV", {}),
+            ("no time series", {"timeseries": False}),
+        ):
+            out = Path(tmp) / "run"
+            sec = best_of(lambda o=opts, d=out: result.save(d, overwrite=True, **o), args.repeats)
+            print(f"Result.save, {label}: {sec:.3f} s, {folder_bytes(out) / 1e6:.2f} MB")
+
+        trees = [("this tree", SRC)]
+        if args.before_src is not None:
+            trees.insert(0, ("before", args.before_src.resolve()))
+        walls: dict[str, list[float]] = {name: [] for name, _ in trees}
+        sizes: dict[str, int] = {}
+        for name, src in trees:  # warm each tree's numba cache and bytecode
+            cli_compare(src, Path(tmp) / name)
+        for _ in range(args.repeats):
+            for name, src in trees:
+                walls[name].append(cli_compare(src, Path(tmp) / name))
+                sizes[name] = folder_bytes(Path(tmp) / name)
+        for name, _ in trees:
+            w = min(walls[name])
+            print(
+                f"warm slungload compare, {name}: {w:.2f} s (median "
+                f"{statistics.median(walls[name]):.2f} s) = {w / sims:.2f}x its simulations; "
+                f"results folder {sizes[name] / 1e6:.1f} MB"
+            )
+
+
+if __name__ == "__main__":
+    main()

@@ -1,6 +1,7 @@
 """Where batches of work run: in this process, on local worker processes, or on Dask.
 
-Two entry points, shared by the sweep (:mod:`slungload.sweep`) and the tuner:
+Two entry points, shared by the sweep (:mod:`slungload.sweep`), the tuner and the
+robustness and sensitivity studies (through :func:`slungload.studies.common.run_summaries`):
 
 * :func:`iter_unordered` streams ``fn(*args)`` over tasks, yielding each result as
   soon as its task finishes (completion order), with a bounded number of tasks in

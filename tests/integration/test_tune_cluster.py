@@ -20,3 +20,16 @@ def test_tuning_on_a_dask_cluster_equals_local_tuning(tmp_path):
     assert len(remote.history) == len(local.history) == 10
     assert remote.history.tolist() == local.history.tolist()
     assert remote.gains() == local.gains()
+
+
+@pytest.mark.slow
+def test_robustness_on_a_dask_cluster_equals_local(tmp_path):
+    from slungload.studies.robustness import RobustnessGrid, run_robustness
+
+    scenario = load_scenario("paper", overrides={"duration": 1.0})
+    grid = RobustnessGrid(masses=(0.1, 0.5), cables=(0.3,), winds=(0.0, 2.0))
+    local = run_robustness(scenario, grid, workers=1)
+    with local_cluster(tmp_path, 1) as (address, _):
+        remote = run_robustness(scenario, grid, scheduler=address)
+    assert len(remote.rows) == len(local.rows) == 8
+    assert remote.rows == local.rows  # same runs, same order, bit for bit

@@ -260,6 +260,18 @@ def run_comparison(
     return compare_scenarios({k: scenario.with_controller(k) for k in kinds}, ablation, progress)
 
 
+def draw_figures(jobs: list[tuple[str, str, tuple[Any, ...]]], folder: Path) -> None:
+    """Draw ``(file name, slungload.plots.flight function, args)`` jobs into ``folder``.
+
+    One figure at a time, so only one is in memory. (Two forked drawing processes
+    were tried: on the shared 2-core machine they were no faster.)
+    """
+    from slungload.plots import flight
+
+    for name, function, args in jobs:
+        flight.save_figure(getattr(flight, function)(*args), folder / name)
+
+
 def split_unit(figure: str) -> tuple[str, str]:
     """``"x settling time (s)"`` -> ``("x settling time", "s")``; no unit -> ``(figure, "")``."""
     if figure.endswith(")") and " (" in figure:
@@ -318,19 +330,19 @@ def write_comparison(
             write_run_files(r, tmp, tag=k.replace("-", "_"), **save)
         for k, r in comparison.ablation.items():
             write_run_files(r, tmp, tag=f"{k.replace('-', '_')}_no_swing", **save)
-        figs = {
-            "fig4_trajectory_3d.png": flight.trajectory_3d(runs),
-            "fig5_position.png": flight.position_responses(runs),
-            "fig6_swing.png": flight.swing_responses(runs),
-            "tracking_errors.png": flight.tracking_errors(runs),
-        }
+        jobs: list[tuple[str, str, tuple[Any, ...]]] = [
+            ("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
+            ("fig5_position.png", "position_responses", (runs,)),
+            ("fig6_swing.png", "swing_responses", (runs,)),
+            ("tracking_errors.png", "tracking_errors", (runs,)),
+        ]
         if "fuzzy-pid" in res:
             sc = res["fuzzy-pid"].scenario.controller
             base = {
                 c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
                 for c in flight.CHANNELS
             }
-            figs["fuzzy_gains.png"] = flight.fuzzy_gains(drawn["fuzzy-pid"], base)
+            jobs.append(("fuzzy_gains.png", "fuzzy_gains", (drawn["fuzzy-pid"], base)))
         if comparison.ablation:
             abl_runs = {
                 **runs,
@@ -339,9 +351,8 @@ def write_comparison(
                     for k, r in comparison.ablation.items()
                 },
             }
-            figs["ablation_swing.png"] = flight.swing_responses(abl_runs)
-        for name, fig in figs.items():
-            flight.save_figure(fig, tmp / name)
+            jobs.append(("ablation_swing.png", "swing_responses", (abl_runs,)))
+        draw_figures(jobs, tmp)
         summary: dict[str, Any] = {"ours": {k: headline(r) for k, r in res.items()}}
         if paper_columns(res):
             summary["paper"] = PAPER_FIGURES

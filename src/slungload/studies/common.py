@@ -274,9 +274,9 @@ def win_shares(pairs: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, float]
 
 def _cell(v: Any) -> str:
     if isinstance(v, float):
-        if math.isinf(v):
-            return "inf" if v > 0 else "-inf"
-        return repr(v)
+        from slungload.metrics import format_value
+
+        return format_value(v)  # 6 significant digits, no round-off noise, no -0
     return str(v)
 
 

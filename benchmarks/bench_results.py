@@ -67,8 +67,6 @@ def main() -> None:
     runs = [*scen.values(), *(without_swing_loop(s) for s in scen.values())]
     for s in runs:  # warm the numba cache and the imports
         simulate(s)
-    sims = best_of(lambda: [simulate(s) for s in runs], args.repeats)
-    print(f"simulations of compare (4 runs of 60 s), in process: {sims:.2f} s")
 
     result = simulate(scen["fuzzy-pid"])
     with tempfile.TemporaryDirectory() as tmp:
@@ -88,10 +86,14 @@ def main() -> None:
         sizes: dict[str, int] = {}
         for name, src in trees:  # warm each tree's numba cache and bytecode
             cli_compare(src, Path(tmp) / name)
-        for _ in range(args.repeats):
+        sim_times = []
+        for _ in range(args.repeats):  # interleaved, so that the load of the machine is shared
+            sim_times.append(best_of(lambda: [simulate(s) for s in runs], 1))
             for name, src in trees:
                 walls[name].append(cli_compare(src, Path(tmp) / name))
                 sizes[name] = folder_bytes(Path(tmp) / name)
+        sims = min(sim_times)
+        print(f"simulations of compare (4 runs of 60 s), in process: {sims:.2f} s")
         for name, _ in trees:
             w = min(walls[name])
             print(

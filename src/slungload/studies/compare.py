@@ -8,6 +8,7 @@ time series and the exact scenarios into one folder.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -82,6 +83,13 @@ EXPERIMENT_FIELDS = ("plant", "initial", "trajectory", "duration", "disturbance"
 """What makes a scenario the paper's experiment: everything but the controller (and names)."""
 
 
+@functools.cache
+def _paper_dict() -> dict[str, Any]:
+    from slungload.sim.scenario import load_scenario
+
+    return load_scenario("paper").to_dict()
+
+
 def differences_from_paper(scenario: Scenario) -> list[str]:
     """The fields of :data:`EXPERIMENT_FIELDS` in which ``scenario`` differs from ``paper``.
 
@@ -89,9 +97,7 @@ def differences_from_paper(scenario: Scenario) -> list[str]:
     helix, 60 s, no wind, no noise), whatever its gains: the only case where the
     paper's figures belong beside ours. Dotted names, e.g. ``["plant.m", "duration"]``.
     """
-    from slungload.sim.scenario import load_scenario
-
-    ours, paper = scenario.to_dict(), load_scenario("paper").to_dict()
+    ours, paper = scenario.to_dict(), _paper_dict()
     out: list[str] = []
 
     def walk(a: Any, b: Any, path: str) -> None:

@@ -339,12 +339,13 @@ def signal_units(labels: tuple[str, ...]) -> dict[str, str]:
     return out
 
 
-def decimation(result: Result, rate_hz: float | None) -> int:
+def decimation(result: Result | Scenario, rate_hz: float | None) -> int:
     """Keep every ``k``-th recorded sample to save at ``rate_hz``; 1 for the full rate.
 
     The record holds one sample per ``controller.inner_period``; ``rate_hz`` must
     divide its rate (1 kHz for the paper: 500, 250, 200, 100, 50 ... Hz), or be
-    None (or at least the record's rate) for every sample.
+    None (or at least the record's rate) for every sample. Takes a result or the
+    scenario (to check a rate before the run).
 
     Raises
     ------
@@ -353,7 +354,8 @@ def decimation(result: Result, rate_hz: float | None) -> int:
     """
     if rate_hz is None:
         return 1
-    period = float(result.scenario.controller.inner_period)
+    scenario = result if isinstance(result, Scenario) else result.scenario
+    period = float(scenario.controller.inner_period)
     if not (isinstance(rate_hz, int | float) and math.isfinite(rate_hz) and rate_hz > 0):
         raise ConfigError(
             f"rate_hz must be a number > 0 (Hz) or None (every sample), got {rate_hz!r}"

@@ -222,3 +222,13 @@ def test_paper_columns_only_for_the_paper_experiment(result):
     both = {"pid": own, "fuzzy-pid": own}
     assert "PID (paper)" in comparison_table(both) and paper_note(both) == ""
     assert "effort U1 (N s)" in comparison_table(both)
+
+
+def test_the_cli_refuses_a_bad_rate_before_running(tmp_path, capsys):
+    from slungload.cli import main
+
+    out = tmp_path / "out"
+    assert main(["run", "paper", "--rate", "300", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "slungload run: error: rate_hz = 300 Hz does not divide" in err
+    assert "running" not in err and not out.exists()  # refused before the 60 s run

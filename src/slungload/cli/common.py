@@ -103,8 +103,16 @@ def add_save_options(p: argparse.ArgumentParser) -> None:
                    help="rate of the CSV copy of the time series, Hz (default: 10)")  # fmt: skip
 
 
-def save_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The keyword arguments of ``Result.save`` / ``write_comparison`` from ``add_save_options``."""
+def save_options(args: argparse.Namespace, scenario: Any = None) -> dict[str, Any]:
+    """The keyword arguments of ``Result.save`` / ``write_comparison`` from ``add_save_options``.
+
+    With ``scenario``, the rates are checked against its record rate first (before a run).
+    """
+    if scenario is not None:
+        from slungload.experiment import decimation
+
+        decimation(scenario, None if getattr(args, "full_rate", False) else args.rate)
+        decimation(scenario, args.csv_rate)
     return {
         "rate_hz": None if getattr(args, "full_rate", False) else getattr(args, "rate", 100.0),
         "timeseries": not getattr(args, "no_timeseries", False),

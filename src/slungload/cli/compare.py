@@ -48,6 +48,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         return rc
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
+    save_options(args, scenario)  # a bad --rate is refused before the runs
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
     write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
     return report_comparison(comparison, args.out)

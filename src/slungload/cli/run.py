@@ -26,6 +26,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario, controller=args.controller)
     check_out(args.out, args.overwrite)
+    save_options(args, scenario)  # a bad --rate is refused before the run
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
     result.save(args.out, overwrite=args.overwrite, **save_options(args))

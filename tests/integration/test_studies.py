@@ -125,7 +125,8 @@ def test_a_clamped_z_integrator_leaves_the_steady_error_the_physics_predicts(pap
     """
     grid = robustness.RobustnessGrid()
     cond = {"load mass (kg)": 0.5, "cable (m)": 0.3, "wind x (N)": 0.0, "gust std (N)": 0.0}
-    a_z = (0.5 - 0.2) * paper.plant.g / (paper.plant.M + 0.2)
+    p = paper.plant.params()
+    a_z = (0.5 - 0.2) * p.g / (p.M + 0.2)
     kp = paper.controller.z.kp
     clamp = paper.controller.z.integral_limit
     errors = {}

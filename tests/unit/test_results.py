@@ -35,7 +35,7 @@ def built_result(n: int = 2001, rng: np.random.Generator | None = None) -> Resul
     else:
         data = rng.standard_normal((n, len(SIGNAL_NAMES)))
     col = SIGNAL_NAMES.index
-    p = scenario.plant
+    p = scenario.plant.params()
     data[:, col("alpha")] = AMPLITUDE * np.sin(2 * np.pi * t)
     data[:, col("U1")] = (p.M + p.m) * p.g + EXCESS
     data[:, col("U2")] = data[:, col("U3")] = data[:, col("U4")] = 0.0
@@ -204,8 +204,9 @@ def test_the_paper_experiment_is_recognised_whatever_the_gains():
     assert differences_from_paper(paper.with_controller("fuzzy-pid")) == []
     tuned = load_scenario("paper", overrides={"controller": {"x": {"kp": 9.0}}})
     assert differences_from_paper(tuned) == []
-    heavy = load_scenario("paper", overrides={"plant": {"m": 0.5}, "duration": 20.0})
-    assert set(differences_from_paper(heavy)) == {"plant.m", "duration"}
+    key = "load_mass" if "load_mass" in type(paper.plant).model_fields else "m"  # schema names
+    heavy = load_scenario("paper", overrides={"plant": {key: 0.5}, "duration": 20.0})
+    assert set(differences_from_paper(heavy)) == {f"plant.{key}", "duration"}
 
 
 def test_paper_columns_only_for_the_paper_experiment(result):

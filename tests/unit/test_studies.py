@@ -284,7 +284,8 @@ _COND = {"load mass (kg)": 0.5, "cable (m)": 0.3, "wind x (N)": 2.0, "gust std (
 
 
 def test_steady_corrections_follow_from_the_force_balance(paper):
-    g, big_m, m_nom = paper.plant.g, paper.plant.M, paper.plant.m  # 9.81, 1.8, 0.2
+    p = paper.plant.params()
+    g, big_m, m_nom = p.g, p.M, p.m  # 9.81, 1.8, 0.2
     need = robustness.steady_correction(paper, _COND)
     assert need["z"] == pytest.approx((0.5 - m_nom) * g / (big_m + m_nom), rel=1e-12)
     assert need["x"] == pytest.approx(2.0 / (big_m + m_nom), rel=1e-12)

@@ -119,10 +119,21 @@ class RobustnessGrid:
         ]
 
 
+def _key(model: Any, descriptive: str, symbol: str) -> str:
+    """The schema's name of a field: descriptive (``load_mass``) or the paper's symbol (``m``)."""
+    return descriptive if descriptive in type(model).model_fields else symbol
+
+
+def _nominal(scenario: Scenario, descriptive: str, symbol: str) -> float:
+    """A value of the controller's nominal model, or the plant's where it gives none."""
+    nom = scenario.controller.nominal
+    value = getattr(nom, _key(nom, descriptive, symbol))
+    return float(value if value is not None else getattr(scenario.plant.params(), symbol))
+
+
 def _nominal_mass(scenario: Scenario) -> float:
     """The controller's nominal load mass, kg (the plant's unless ``[controller.nominal]``)."""
-    nominal = scenario.controller.nominal.m
-    return float(nominal if nominal is not None else scenario.plant.m)
+    return _nominal(scenario, "load_mass", "m")
 
 
 def steady_correction(
@@ -143,15 +154,15 @@ def steady_correction(
     dict[str, float]
         ``{"x": |a_x|, "y": |a_y|, "z": |a_z|}``, m/s^2.
     """
-    nom = scenario.controller.nominal
-    big_m = float(nom.M if nom.M is not None else scenario.plant.M)
-    g = float(nom.g if nom.g is not None else scenario.plant.g)
+    plant = scenario.plant.params()
+    big_m = _nominal(scenario, "uav_mass", "M")
+    g = _nominal(scenario, "gravity", "g")
     m = condition["load mass (kg)"]
     m_nom = m if controller_knows_load else _nominal_mass(scenario)
     mt = big_m + m_nom
     f_load = scenario.disturbance.wind_force_load
     force = (condition["wind x (N)"] + f_load[0], f_load[1], f_load[2])
-    plant_weight = (scenario.plant.M + m) * scenario.plant.g
+    plant_weight = (plant.M + m) * plant.g
     return {
         "x": abs(force[0]) / mt,
         "y": abs(force[1]) / mt,
@@ -229,7 +240,10 @@ def condition_scenario(
     base = scenario.with_controller(controller)
     nominal_m = _nominal_mass(base)
     overrides: dict[str, Any] = {
-        "plant": {"m": condition["load mass (kg)"], "l": condition["cable (m)"]},
+        "plant": {
+            _key(base.plant, "load_mass", "m"): condition["load mass (kg)"],
+            _key(base.plant, "cable_length", "l"): condition["cable (m)"],
+        },
         "disturbance": {
             "wind_force_uav": [condition["wind x (N)"], 0.0, 0.0],
             "gust_std_uav": condition["gust std (N)"],
@@ -237,7 +251,7 @@ def condition_scenario(
     }
     ctrl: dict[str, Any] = {}
     if not controller_knows_load:
-        ctrl["nominal"] = {"m": nominal_m}
+        ctrl["nominal"] = {_key(base.controller.nominal, "load_mass", "m"): nominal_m}
     for c, v in (limits or {}).items():
         ctrl[c] = {"integral_limit": v}
     if ctrl:

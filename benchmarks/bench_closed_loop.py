@@ -110,6 +110,9 @@ def main() -> None:
     hover = load_scenario("paper", overrides={"duration": dur,
                           "trajectory": {"kind": "hover", "position": [0.0, 0.0, 3.0]},
                           "initial": {"z": 3.0}})  # fmt: skip
+    for warm in (py_pid, py_fuzzy):  # compile the kernels the Python loop calls
+        run_record(warm.model_copy(update={"duration": 0.1}), build_controller(warm))
+    run_record(hover.model_copy(update={"duration": 0.1}), HoverPD())
     per_s = {
         "PID, compiled": wall["PID, compiled"] / 60.0,
         "fuzzy PID, compiled, exact": wall["fuzzy PID, compiled, exact"] / 60.0,
@@ -124,14 +127,9 @@ def main() -> None:
     for k, v in per_s.items():
         print(f"  {k:45s}: {v * 1e3:8.2f} ms   {1.0 / v:8.0f}x real time")
     print("\nratios (same run):")
-    print(
-        "  compiled vs Python loop, PID      : "
-        f"{per_s['PID cascade object, Python loop'] / per_s['PID, compiled']:8.1f}x"
-    )
-    print(
-        "  compiled vs Python loop, fuzzy PID: "
-        f"{per_s['fuzzy PID cascade object, Python loop'] / per_s['fuzzy PID, compiled, exact']:8.1f}x"
-    )
+    for kind, compiled in (("PID", "PID, compiled"), ("fuzzy PID", "fuzzy PID, compiled, exact")):
+        ratio = per_s[f"{kind} cascade object, Python loop"] / per_s[compiled]
+        print(f"  compiled vs Python loop, {kind:9s}: {ratio:8.1f}x")
 
 
 if __name__ == "__main__":

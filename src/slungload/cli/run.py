@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from slungload.cli.common import check_out, positive_float, say
+from slungload.cli.common import add_save_options, check_out, positive_float, save_options, say
 
 FIGURES = ("trajectory_3d.png", "position.png", "swing.png", "tracking_errors.png")
 """The figures ``run`` writes (plus ``fuzzy_gains.png`` when a channel is a fuzzy PID)."""
@@ -35,6 +35,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
+    add_save_options(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -46,10 +47,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     overrides = {"duration": args.duration} if args.duration is not None else None
     scenario = load_scenario(args.scenario, controller=args.controller, overrides=overrides)
     check_out(args.out, args.overwrite)
+    save_options(args, scenario)  # a bad --rate is refused before the run
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
     with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
-        write_run_files(result, tmp)
+        write_run_files(result, tmp, **save_options(args))
         write_run_figures(result, tmp)
     for line in summary_lines(result.metrics):
         print(line)

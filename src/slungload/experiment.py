@@ -12,6 +12,7 @@ import json
 import math
 import platform
 from dataclasses import dataclass, field
+from functools import lru_cache
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 from typing import Any
@@ -109,13 +110,19 @@ class Result(LabelledColumns):
 
 def versions() -> dict[str, str]:
     """Versions of slungload, Python and the runtime dependencies."""
+    return dict(_versions())
+
+
+@lru_cache(maxsize=1)
+def _versions() -> tuple[tuple[str, str], ...]:
+    # read once per process: parsing the packages' metadata costs ~30 ms a run
     out = {"slungload": __version__, "python": platform.python_version()}
     for name in DEPENDENCIES:
         try:
             out[name] = importlib_metadata.version(name.replace("_", "-"))
         except importlib_metadata.PackageNotFoundError:
             out[name] = "not installed"
-    return out
+    return tuple(out.items())
 
 
 def tuner_fingerprint(scenario: Scenario) -> dict[str, str]:

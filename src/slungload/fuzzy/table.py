@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from slungload._jit import cache_dir, njit
+from slungload.errors import InputError
 from slungload.fuzzy.engine import FuzzyEngine
 
 DEFAULT_TABLE_RESOLUTION = 1201
@@ -76,9 +77,9 @@ class QueryTable:
 def build_table(engine: FuzzyEngine, resolution: int = DEFAULT_TABLE_RESOLUTION) -> QueryTable:
     """Evaluate ``engine`` (two inputs) exactly on a ``resolution``-point grid per input."""
     if len(engine.inputs) != 2:
-        raise ValueError(f"a query table needs a two-input engine, got {engine.input_names}")
+        raise InputError(f"a query table needs a two-input engine, got {engine.input_names}")
     if resolution < 2:
-        raise ValueError(f"table resolution must be >= 2, got {resolution}")
+        raise InputError(f"table resolution must be >= 2, got {resolution}")
     (lo0, hi0), (lo1, hi1) = engine.input_universes
     g0 = np.linspace(lo0, hi0, resolution)
     g1 = np.linspace(lo1, hi1, resolution)

@@ -247,8 +247,8 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
             if sorted(sec["mfs"]) != list(range(1, nmf + 1)):
                 raise fail(ln, f"{head} NumMFs={nmf} but defines MF{sorted(sec['mfs'])}")
             terms = []
-            for k in range(1, nmf + 1):
-                mln, tname, ttype, tpar = sec["mfs"][k]
+            for j in range(1, nmf + 1):
+                mln, tname, ttype, tpar = sec["mfs"][j]
                 try:
                     params = [_num(t) for t in tpar.replace(",", " ").split()]
                     mf = make_mf(ttype, params, where=f"{head} set {tname!r}")

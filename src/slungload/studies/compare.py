@@ -13,6 +13,7 @@ import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -149,6 +150,10 @@ def _fmt(v: float | None) -> str:
     return f"{v:.3g}"
 
 
+def _lookup(figures: Mapping[str, float | None], name: str) -> float | None:
+    return figures.get(name)
+
+
 def comparison_table(results: Mapping[str, Result], paper: bool | None = None) -> str:
     """A plain-text table: one row per figure, columns ours and (where known) the paper's.
 
@@ -161,9 +166,9 @@ def comparison_table(results: Mapping[str, Result], paper: bool | None = None) -
     names = list(next(iter(heads.values())))
     cols: list[tuple[str, Callable[[str], float | None]]] = []
     for k in results:
-        cols.append((f"{LABELS.get(k, k)} (ours)", lambda n, k=k: heads[k].get(n)))
+        cols.append((f"{LABELS.get(k, k)} (ours)", partial(_lookup, heads[k])))
         if paper and k in PAPER_FIGURES:
-            cols.append((f"{LABELS.get(k, k)} (paper)", lambda n, k=k: PAPER_FIGURES[k].get(n)))
+            cols.append((f"{LABELS.get(k, k)} (paper)", partial(_lookup, PAPER_FIGURES[k])))
     w0 = max(len(n) for n in names)
     widths = [max(len(h), 8) for h, _ in cols]
     lines = ["  ".join([" " * w0, *(h.rjust(w) for (h, _), w in zip(cols, widths, strict=True))])]
@@ -327,7 +332,11 @@ def write_comparison(
 
     folder = Path(folder)
     res = comparison.results
-    save = {"rate_hz": rate_hz, "timeseries": timeseries, "csv_rate_hz": csv_rate_hz}
+    save: dict[str, Any] = {
+        "rate_hz": rate_hz,
+        "timeseries": timeseries,
+        "csv_rate_hz": csv_rate_hz,
+    }
     plot_rate = DEFAULT_RATE_HZ if rate_hz is None else min(rate_hz, DEFAULT_RATE_HZ)
     drawn = {k: r.decimated(plot_rate) for k, r in res.items()}
     runs = {LABELS[k]: r for k, r in drawn.items()}

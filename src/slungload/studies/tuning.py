@@ -146,11 +146,11 @@ class ParameterSpace:
                         f"({', '.join(self.names)}) needs a positive starting value"
                     )
 
-    def multipliers(self, u: Sequence[float]) -> dict[str, float]:
+    def multipliers(self, u: Sequence[float] | NDArray[np.float64]) -> dict[str, float]:
         """``{name: 10**u_i}``."""
         return {p.name: float(10.0 ** float(v)) for p, v in zip(self.parameters, u, strict=True)}
 
-    def apply(self, scenario: Scenario, u: Sequence[float]) -> Scenario:
+    def apply(self, scenario: Scenario, u: Sequence[float] | NDArray[np.float64]) -> Scenario:
         """``scenario`` with every searched value multiplied by ``10**u_i``."""
         if len(u) != len(self.parameters):
             raise ConfigError(f"expected {len(self.parameters)} parameters, got {len(u)}")

@@ -1,124 +1,389 @@
 """Figures of closed-loop runs: the paper's Figs. 4-6, fuzzy gains and tracking errors.
 
-Each function takes runs as a mapping ``{label: result}``, where a result is
-anything with ``.t`` (s) and ``result[name]`` giving a recorded signal (see
+Each function takes runs as a mapping ``{label: run}``, where a run is anything
+with ``.t`` (s) and ``run[name]`` giving a recorded signal (see
 :data:`slungload.sim.simulator.SIGNAL_NAMES`). Angles are plotted in degrees.
 Colours follow the paper: desired black, PID blue, fuzzy PID red (in Fig. 4:
 UAV blue, load red).
+
+Multi-panel figures take ``fig=None`` (a ``Figure`` or ``SubFigure`` to draw
+into; a new constrained-layout ``Figure`` when None) and return the figure.
+Figs. 5 and 6 add a panel that zooms on the start-up transient (0-3 s by
+default), where the controllers differ most.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
-CONTROLLER_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
+CONTROLLER_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown")
 CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
+CHANNEL_LABELS = {
+    "x": "x",
+    "y": "y",
+    "z": "z",
+    "phi": "roll φ",
+    "theta": "pitch θ",
+    "psi": "yaw ψ",
+    "alpha": "swing α",
+    "beta": "swing β",
+}
+"""Legend names of the control channels (physical meaning plus the paper's symbol)."""
+
+POSITION_LABELS = {
+    "x": "x position (m)",
+    "y": "y position (m)",
+    "z": "altitude z (m)",
+}
+SWING_LABELS = {
+    "alpha": "swing α, y-z plane (deg)",
+    "beta": "swing β, towards x (deg)",
+}
+TRANSIENT = (0.0, 3.0)
+"""Default start-up window (s) shown zoomed in Figs. 5 and 6."""
+
+FORMATS = ("png", "pdf", "svg")
+"""File formats :func:`save_figure` writes (pdf and svg are vector)."""
 
 
-def _figure(**kwargs: Any) -> Any:
+def new_figure(**kwargs: Any) -> Any:
+    """A ``matplotlib.figure.Figure`` not attached to pyplot (nothing to close)."""
     from matplotlib.figure import Figure
 
+    kwargs.setdefault("layout", "constrained")
     return Figure(**kwargs)
 
 
-def trajectory_3d(runs: Mapping[str, Any]) -> Any:
-    """The paper's Fig. 4: desired path (black), UAV (blue) and load (red), one panel per run."""
-    fig = _figure(figsize=(5.5 * len(runs), 5.0), layout="constrained")
+def _target(fig: Any, figsize: tuple[float, float]) -> Any:
+    return new_figure(figsize=figsize) if fig is None else fig
+
+
+def _root(fig: Any) -> Any:
+    """The top-level ``Figure`` of a figure or subfigure."""
+    return getattr(fig, "figure", None) or fig
+
+
+def _colours(runs: Mapping[str, Any]) -> list[str]:
+    return [CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)] for i in range(len(runs))]
+
+
+def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) -> Any:
+    """The paper's Fig. 4: desired path (black), UAV (blue) and load (red), one panel per run.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{label: run}`` with the ``x, y, z`` (m), ``x_ref...`` and ``x_load...`` signals.
+    fig : Figure or SubFigure, optional
+        Where to draw; a new figure when None.
+    title : bool
+        Put the run's label above each panel.
+    """
+    from matplotlib.ticker import MaxNLocator
+
+    fig = _target(fig, (5.2 * len(runs), 5.0))
     for i, (label, r) in enumerate(runs.items()):
         ax = fig.add_subplot(1, len(runs), i + 1, projection="3d")
-        ax.plot(r["x_ref"], r["y_ref"], r["z_ref"], color="black", lw=1.2, label="desired")
-        ax.plot(r["x"], r["y"], r["z"], color="tab:blue", lw=1.0, label="UAV")
-        ax.plot(r["x_load"], r["y_load"], r["z_load"], color="tab:red", lw=0.8, label="load")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
-        ax.set_zlabel("z (m)")
-        ax.set_title(f"Spatial trajectory: {label}")
-        ax.legend(loc="upper left")
+        ax.plot(r["x_ref"], r["y_ref"], r["z_ref"], color="black", lw=1.6, label="desired (UAV)")
+        ax.plot(r["x"], r["y"], r["z"], color="tab:blue", lw=0.9, label="UAV")
+        ax.plot(r["x_load"], r["y_load"], r["z_load"], color="tab:red", lw=0.7, label="load")
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(4))
+        ax.tick_params(labelsize=8, pad=1)
+        ax.set_xlabel("x (m)", labelpad=2)
+        ax.set_ylabel("y (m)", labelpad=2)
+        ax.set_zlabel("altitude z (m)", labelpad=2)
+        ax.set_box_aspect(None, zoom=0.85)
+        if title:
+            ax.set_title(label)
+        if i == 0:
+            ax.legend(loc="upper left", fontsize="small")
     return fig
 
 
-def position_responses(runs: Mapping[str, Any]) -> Any:
-    """The paper's Fig. 5: x, y, z against time; desired black, one colour per run."""
-    fig = _figure(figsize=(8.0, 8.0), layout="constrained")
-    axes = fig.subplots(3, 1, sharex=True)
+def _time_panels(
+    fig: Any,
+    names: tuple[str, ...],
+    transient: tuple[float, float] | None,
+) -> tuple[list[Any], list[Any]]:
+    """Rows of (full run, zoomed start-up) axes; the zoom column is empty without transient."""
+    if transient is None:
+        axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)
+        return [a[0] for a in axes], []
+    axes = fig.subplots(
+        len(names), 2, sharex="col", squeeze=False, gridspec_kw={"width_ratios": (3.0, 1.2)}
+    )
+    return [a[0] for a in axes], [a[1] for a in axes]
+
+
+def _zoom_limits(ax: Any, lines: list[tuple[np.ndarray, np.ndarray]], window: tuple) -> None:
+    """Fit the y range of ``ax`` to the samples of ``lines`` inside the time ``window``."""
+    lo, hi = np.inf, -np.inf
+    for t, y in lines:
+        sel = (t >= window[0]) & (t <= window[1]) & np.isfinite(y)
+        if np.any(sel):
+            lo, hi = min(lo, float(np.min(y[sel]))), max(hi, float(np.max(y[sel])))
+    if np.isfinite(lo):
+        pad = 0.06 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.05
+        ax.set_ylim(lo - pad, hi + pad)
+    ax.set_xlim(*window)
+
+
+def _response_figure(
+    runs: Mapping[str, Any],
+    series: Mapping[str, tuple[str, Any]],
+    reference: bool,
+    fig: Any,
+    figsize: tuple[float, float],
+    transient: tuple[float, float] | None,
+    title: str | None,
+) -> Any:
+    fig = _target(fig, figsize)
+    names = tuple(series)
+    full, zoom = _time_panels(fig, names, transient)
+    colours = _colours(runs)
     first = next(iter(runs.values()))
-    for ax, name in zip(axes, ("x", "y", "z"), strict=True):
-        ax.plot(first.t, first[f"{name}_ref"], color="black", lw=1.2, label="desired")
-        for (label, r), c in zip(runs.items(), CONTROLLER_COLOURS, strict=False):
-            ax.plot(r.t, r[name], color=c, lw=1.0, label=label)
-        ax.set_ylabel(f"{name} (m)")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="best")
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("UAV position response")
+    for row, name in enumerate(names):
+        ylabel, convert = series[name]
+        drawn: list[tuple[np.ndarray, np.ndarray]] = []
+        targets = [full[row], *([zoom[row]] if zoom else [])]
+        for ax in targets:
+            if reference:
+                ax.plot(first.t, convert(first[f"{name}_ref"]), color="black", lw=1.3,
+                        label="desired")  # fmt: skip
+            for (label, r), c in zip(runs.items(), colours, strict=True):
+                ax.plot(r.t, convert(r[name]), color=c, lw=1.0, label=label)
+            ax.grid(True, alpha=0.3)
+        if zoom:
+            if reference:
+                drawn.append((first.t, convert(first[f"{name}_ref"])))
+            drawn += [(r.t, convert(r[name])) for r in runs.values()]
+            _zoom_limits(zoom[row], drawn, transient)
+            full[row].axvspan(*transient, color="0.85", alpha=0.5, lw=0, zorder=0)
+        full[row].set_ylabel(ylabel)
+    full[0].legend(loc="best", fontsize="small")
+    full[-1].set_xlabel("time t (s)")
+    if zoom:
+        zoom[0].set_title(f"start-up, {transient[0]:g}-{transient[1]:g} s", fontsize="medium")
+        zoom[-1].set_xlabel("time t (s)")
+    if title:
+        fig.suptitle(title)
     return fig
 
 
-def swing_responses(runs: Mapping[str, Any]) -> Any:
-    """The paper's Fig. 6: swing angles alpha and beta (deg) against time, one colour per run."""
-    fig = _figure(figsize=(8.0, 6.0), layout="constrained")
-    axes = fig.subplots(2, 1, sharex=True)
-    for ax, name in zip(axes, ("alpha", "beta"), strict=True):
-        for (label, r), c in zip(runs.items(), CONTROLLER_COLOURS, strict=False):
-            ax.plot(r.t, np.degrees(r[name]), color=c, lw=1.0, label=label)
-        ax.set_ylabel(f"{name} (deg)")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="best")
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("Load swing angles")
-    return fig
+def _identity(v: np.ndarray) -> np.ndarray:
+    return v
 
 
-def tracking_errors(runs: Mapping[str, Any]) -> Any:
-    """Tracking errors ``reference - position`` (m) per axis, one colour per run."""
-    fig = _figure(figsize=(8.0, 7.0), layout="constrained")
+def position_responses(
+    runs: Mapping[str, Any],
+    fig: Any = None,
+    transient: tuple[float, float] | None = TRANSIENT,
+    title: str | None = "UAV position response",
+) -> Any:
+    """The paper's Fig. 5: x, y, z (m) against time; desired black, one colour per run.
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{label: run}``.
+    fig : Figure or SubFigure, optional
+        Where to draw; a new figure when None.
+    transient : (float, float) or None
+        Time window (s) of the zoomed start-up column; None for no zoom.
+    title : str or None
+        Figure title; None for none (a caption in the paper instead).
+    """
+    series = {n: (POSITION_LABELS[n], _identity) for n in ("x", "y", "z")}
+    return _response_figure(runs, series, True, fig, (9.0, 7.5), transient, title)
+
+
+def swing_responses(
+    runs: Mapping[str, Any],
+    fig: Any = None,
+    transient: tuple[float, float] | None = TRANSIENT,
+    title: str | None = "Load swing angles",
+) -> Any:
+    """The paper's Fig. 6: swing angles alpha and beta (deg) against time, one colour per run.
+
+    Parameters are those of :func:`position_responses`.
+    """
+    series = {n: (SWING_LABELS[n], np.degrees) for n in ("alpha", "beta")}
+    return _response_figure(runs, series, False, fig, (9.0, 5.5), transient, title)
+
+
+def tracking_errors(
+    runs: Mapping[str, Any], fig: Any = None, title: str | None = "Tracking errors"
+) -> Any:
+    """Tracking errors ``reference - position`` (m) per axis, symmetric log scale, per run."""
+    fig = _target(fig, (8.0, 7.0))
     axes = fig.subplots(3, 1, sharex=True)
     for ax, name in zip(axes, ("x", "y", "z"), strict=True):
-        for (label, r), c in zip(runs.items(), CONTROLLER_COLOURS, strict=False):
-            ax.plot(r.t, r[f"{name}_ref"] - r[name], color=c, lw=1.0, label=label)
-        ax.set_ylabel(f"e_{name} (m)")
+        for (label, r), c in zip(runs.items(), _colours(runs), strict=True):
+            ax.plot(r.t, r[f"{name}_ref"] - r[name], color=c, lw=0.9, label=label)
+        ax.set_ylabel(f"error {name}_ref - {name} (m)")
         ax.set_yscale("symlog", linthresh=1e-3)
         ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="best")
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("Tracking errors (symmetric log scale)")
+    axes[0].legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("time t (s)")
+    if title:
+        fig.suptitle(f"{title} (symmetric log scale, linear within ±1 mm)")
     return fig
 
 
-def fuzzy_gains(result: Any, base_gains: Mapping[str, tuple[float, float, float]]) -> Any:
+GAIN_STYLES = {
+    "x": ("tab:blue", "-"),
+    "y": ("tab:orange", "-"),
+    "z": ("tab:green", "-"),
+    "phi": ("tab:red", "--"),
+    "theta": ("tab:purple", "--"),
+    "psi": ("tab:brown", ":"),
+    "alpha": ("tab:pink", "-."),
+    "beta": ("tab:gray", "-."),
+}
+"""Colour and dash per channel in :func:`fuzzy_gains` (told apart without colour too)."""
+GAIN_GROUPS = ("position and swing channels", "attitude channels")
+
+
+def fuzzy_gains(
+    run: Any,
+    base_gains: Mapping[str, tuple[float, float, float]],
+    fig: Any = None,
+    title: str | None = "Fuzzy-corrected gains relative to the base gains",
+) -> Any:
     """Gains ``K / K0`` of each channel over time (the fuzzy tuner's corrections).
 
     Parameters
     ----------
-    result
+    run
         A run with the ``kp_<channel>``, ``ki_<channel>``, ``kd_<channel>`` signals.
     base_gains : mapping
         ``{channel: (kp0, ki0, kd0)}``; channels whose base gain is 0 are skipped.
+    fig : Figure or SubFigure, optional
+        Where to draw; a new figure when None.
+    title : str or None
+        Figure title.
+
+    Notes
+    -----
+    The attitude gains chatter from one sample to the next (the yaw gain by about
+    +-0.6 % at the sampling rate); drawn sample by sample such a trace paints a
+    solid band over the others. Each trace is therefore drawn as its mean over
+    short windows (line) and its min-max range within each window (shaded, see
+    :func:`envelope`), the attitude channels in their own column, each with its
+    own dash, the busiest lowest.
     """
-    fig = _figure(figsize=(8.0, 8.0), layout="constrained")
-    axes = fig.subplots(3, 1, sharex=True)
-    for j, (ax, k) in enumerate(zip(axes, ("kp", "ki", "kd"), strict=True)):
-        for c in CHANNELS:
-            k0 = base_gains.get(c, (0.0, 0.0, 0.0))[j]
-            if k0 > 0:
-                ax.plot(result.t, result[f"{k}_{c}"] / k0, lw=0.9, label=c)
-        ax.set_ylabel(f"{k.upper()[0]}{k[1]} / {k.upper()[0]}{k[1]}0")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", ncol=4, fontsize="small")
-    axes[-1].set_xlabel("t (s)")
-    fig.suptitle("Fuzzy-corrected gains relative to the base gains")
+    fig = _target(fig, (10.0, 7.5))
+    axes = fig.subplots(3, 2, sharex=True, squeeze=False)
+    groups = (("x", "y", "z", "alpha", "beta"), ("phi", "theta", "psi"))
+    for col, (group, heading) in enumerate(zip(groups, GAIN_GROUPS, strict=True)):
+        for j, k in enumerate(("kp", "ki", "kd")):
+            ax = axes[j][col]
+            traces = []
+            for c in group:
+                k0 = base_gains.get(c, (0.0, 0.0, 0.0))[j]
+                if k0 > 0:
+                    ratio = run[f"{k}_{c}"] / k0
+                    traces.append((float(np.sum(np.abs(np.diff(ratio)))), c, ratio))
+            # the busiest trace lowest, so it cannot hide the calmer ones
+            rank = {c: i for i, (_, c, _) in enumerate(sorted(traces, key=lambda v: -v[0]))}
+            for _, c, ratio in traces:
+                colour, dash = GAIN_STYLES[c]
+                tm, lo, hi, mean = envelope(run.t, ratio)
+                z = 2 + rank[c] / 10
+                ax.fill_between(tm, lo, hi, color=colour, alpha=0.25, lw=0, zorder=z)
+                ax.plot(tm, mean, color=colour, ls=dash, lw=0.9, label=CHANNEL_LABELS[c],
+                        zorder=z)  # fmt: skip
+            sym = f"{k[0].upper()}{k[1]}"
+            ax.set_ylabel(f"{sym} / {sym}0 (-)")
+            ax.grid(True, alpha=0.3)
+            if traces:
+                ax.legend(loc="upper right", fontsize="x-small", ncol=len(traces))
+            else:
+                ax.text(0.5, 0.5, f"no channel with {sym}0 > 0", transform=ax.transAxes,
+                        ha="center", va="center", color="0.4")  # fmt: skip
+        axes[0][col].set_title(heading, fontsize="medium")
+        axes[-1][col].set_xlabel("time t (s)")
+    if title:
+        fig.suptitle(title)
     return fig
 
 
-def save_figure(fig: Any, path: Any, dpi: int = 120) -> None:
-    """Save ``fig`` as PNG to ``path`` atomically (temporary file, then rename)."""
+def envelope(
+    t: np.ndarray, y: np.ndarray, windows: int = 600
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Window-wise time, minimum, maximum and mean of ``y(t)`` over ``windows`` equal slices.
+
+    Shorter signals are returned as they are (min = max = mean = y).
+
+    Returns
+    -------
+    t_mid, lo, hi, mean : ndarray, shape (min(windows, N),)
+    """
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    if t.size <= windows:
+        return t, y, y, y
+    edges = np.linspace(0, t.size, windows + 1).astype(int)
+    parts = [slice(a, b) for a, b in itertools.pairwise(edges)]
+    return (
+        np.array([0.5 * (t[p][0] + t[p][-1]) for p in parts]),
+        np.array([np.min(y[p]) for p in parts]),
+        np.array([np.max(y[p]) for p in parts]),
+        np.array([np.mean(y[p]) for p in parts]),
+    )
+
+
+def figure_bytes(fig: Any, fmt: str = "png", dpi: float = 150) -> bytes:
+    """Render ``fig`` as ``fmt`` (png, pdf or svg); ``dpi`` sets the resolution of PNG.
+
+    PDF and SVG are vector (text kept as text in SVG, fonts embedded as Type 42 in
+    PDF); ``dpi`` then only applies to rasterised parts such as 3-D surfaces.
+    """
     import io
+
+    if fmt not in FORMATS:
+        raise ValueError(f"figure format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    import matplotlib
+
+    buf = io.BytesIO()
+    rc = {"svg.fonttype": "none", "pdf.fonttype": 42}
+    with matplotlib.rc_context(rc):
+        _root(fig).savefig(buf, format=fmt, dpi=dpi, metadata=_metadata(fmt))
+    return buf.getvalue()
+
+
+def _metadata(fmt: str) -> dict[str, Any]:
+    # no creation date: the same run gives the same file, bit for bit
+    if fmt == "pdf":
+        return {"CreationDate": None}
+    if fmt == "svg":
+        return {"Date": None}
+    if fmt == "png":
+        return {"Software": None}
+    return {}
+
+
+def save_figure(fig: Any, path: Any, dpi: float = 150, fmt: str | None = None) -> None:
+    """Save ``fig`` to ``path`` atomically (temporary file, then rename).
+
+    Parameters
+    ----------
+    fig : Figure
+    path : str or Path
+        Target file; its suffix gives the format unless ``fmt`` is given.
+    dpi : float
+        Resolution, dots per inch (PNG; rasterised parts of PDF/SVG).
+    fmt : {"png", "pdf", "svg"}, optional
+        File format; default from the suffix of ``path``.
+    """
+    from pathlib import Path
 
     from slungload._io import write_bytes_atomic
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    write_bytes_atomic(path, buf.getvalue())
+    path = Path(path)
+    fmt = fmt or path.suffix.lstrip(".").lower() or "png"
+    write_bytes_atomic(path, figure_bytes(fig, fmt, dpi))

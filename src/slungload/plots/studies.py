@@ -1,8 +1,9 @@
-"""Figures of the studies: tuning convergence, the sensitivity heat map, robustness shares.
+"""Figures of the studies: tuning convergence, share heat maps, sweeps.
 
-matplotlib is imported inside the functions; each returns a ``Figure`` and never
-calls ``show()``. Colours follow the comparison figures: PID blue, fuzzy PID red
-(in the heat maps, red cells are where fuzzy PID wins, blue where PID wins).
+These functions draw the arrays they are given; building those arrays from a
+study lives with the studies (:mod:`slungload.studies.figures`). Colours follow
+the comparison figures: PID blue, fuzzy PID red (in the share heat maps, red
+cells are where fuzzy PID wins, blue where PID wins).
 """
 
 from __future__ import annotations
@@ -12,38 +13,40 @@ from typing import Any
 
 import numpy as np
 
+from slungload.plots.flight import new_figure
+
 _COLOURS = {"pid": "tab:blue", "fuzzy-pid": "tab:red"}
 _LABELS = {"pid": "PID", "fuzzy-pid": "fuzzy PID"}
-_FACTOR_LABELS = {
-    "output_scale": "scale x",
-    "quantisation": "ke, kec x",
-    "base_gain": "K0 x",
-    "error_sign": "sign",
-}
 
 
-def _figure(**kwargs: Any) -> Any:
-    from matplotlib.figure import Figure
+def _axes(ax: Any, figsize: tuple[float, float]) -> tuple[Any, Any]:
+    if ax is None:
+        fig = new_figure(figsize=figsize)
+        return fig, fig.add_subplot()
+    return ax.figure, ax
 
-    return Figure(**kwargs)
 
-
-def tuning_history(results: Mapping[str, Any]) -> Any:
+def tuning_history(histories: Mapping[str, Any], ax: Any = None) -> Any:
     """Best cost so far against the number of simulations, one line per tuned controller.
 
-    ``results`` maps a controller kind to a :class:`~slungload.studies.tuning.TuneResult`.
+    Parameters
+    ----------
+    histories : mapping
+        ``{controller kind: costs in evaluation order}`` (a sequence of float, or an
+        object with a ``history`` attribute such as a tuning result).
+    ax : Axes, optional
+        Where to draw; a new figure when None.
     """
-    fig = _figure(figsize=(6.5, 4.0), layout="constrained")
-    ax = fig.add_subplot()
-    for kind, res in results.items():
-        h = np.asarray(res.history)
+    fig, ax = _axes(ax, (6.5, 4.0))
+    for kind, res in histories.items():
+        h = np.asarray(getattr(res, "history", res), dtype=float)
         n = np.arange(1, h.size + 1)
         colour = _COLOURS.get(kind)
         ax.plot(n, np.minimum.accumulate(h), color=colour, label=f"{_LABELS.get(kind, kind)}: best")
         ax.plot(n, h, ".", color=colour, alpha=0.25, ms=3)
     ax.set_yscale("log")
     ax.set_xlabel("simulations")
-    ax.set_ylabel("cost J (ITAE + w ITAE swing)")
+    ax.set_ylabel("cost J = ITAE + w ITAE swing (m s²)")
     ax.set_title("Tuning: same optimiser, budget and cost")
     ax.grid(True, alpha=0.3)
     ax.legend()
@@ -54,18 +57,20 @@ def share_heatmap(
     values: np.ndarray,
     rows: Sequence[str],
     columns: Sequence[str],
-    title: str,
+    title: str | None,
     ax: Any = None,
+    colorbar_label: str = "share where fuzzy PID beats PID",
 ) -> Any:
-    """A heat map of shares in [0, 1] (``values`` shape ``(len(rows), len(columns))``)."""
-    if ax is None:
-        fig = _figure(figsize=(1.0 + 0.75 * len(columns), 1.2 + 0.32 * len(rows)),
-                      layout="constrained")  # fmt: skip
-        ax = fig.add_subplot()
-    else:
-        fig = ax.figure
+    """A heat map of shares in [0, 1] (``values`` shape ``(len(rows), len(columns))``).
+
+    Each cell is written as a percentage; NaN cells (no data) are left blank.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.shape != (len(rows), len(columns)):
+        raise ValueError(f"values has shape {values.shape}, expected ({len(rows)}, {len(columns)})")
+    fig, ax = _axes(ax, (2.8 + 0.62 * len(columns), 1.6 + 0.34 * len(rows)))
     im = ax.imshow(values, cmap="RdBu_r", vmin=0.0, vmax=1.0, aspect="auto")
-    ax.set_xticks(range(len(columns)), columns, rotation=45, ha="right")
+    ax.set_xticks(range(len(columns)), columns, rotation=40, ha="right", rotation_mode="anchor")
     ax.set_yticks(range(len(rows)), rows)
     for i in range(values.shape[0]):
         for j in range(values.shape[1]):
@@ -73,54 +78,93 @@ def share_heatmap(
             if np.isfinite(v):
                 ax.text(j, i, f"{v:.0%}", ha="center", va="center", fontsize=7,
                         color="white" if abs(v - 0.5) > 0.35 else "black")  # fmt: skip
-    ax.set_title(title)
-    fig.colorbar(im, ax=ax, label="share where fuzzy PID beats PID", shrink=0.6)
+    if title:
+        ax.set_title(title)
+    fig.colorbar(im, ax=ax, label=colorbar_label, shrink=0.8)
     return fig
 
 
-def sensitivity_heatmap(study: Any, ax: Any = None) -> Any:
-    """Per metric (rows), the share of grid points where fuzzy PID beats PID.
+def sweep_scatter(
+    x: np.ndarray,
+    y: np.ndarray,
+    xlabel: str,
+    ylabel: str,
+    failed: np.ndarray | None = None,
+    ax: Any = None,
+    title: str | None = None,
+) -> Any:
+    """A metric (y) against one swept parameter (x): one dot per run, failed runs as crosses.
 
-    The first column is the whole grid; the others restrict it to one level of one
-    factor (output-scale, quantisation and base-gain multipliers, error sign).
-    ``study`` is a :class:`~slungload.studies.sensitivity.SensitivityStudy`.
+    Parameters
+    ----------
+    x, y : ndarray, shape (N,)
+        Parameter and metric of each run (units in the labels).
+    xlabel, ylabel : str
+        Axis labels with units.
+    failed : ndarray of bool, shape (N,), optional
+        Runs that did not complete, drawn as crosses at the bottom of the axis.
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    title : str, optional
     """
-    from slungload.studies.sensitivity import FACTORS
+    fig, ax = _axes(ax, (6.5, 4.2))
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    bad = np.zeros(x.shape, bool) if failed is None else np.asarray(failed, bool)
+    good = ~bad & np.isfinite(y)
+    ax.plot(x[good], y[good], "o", ms=3.5, alpha=0.6, color="tab:blue", label="completed")
+    if np.any(bad):
+        floor = np.nanmin(y[good]) if np.any(good) else 0.0
+        ax.plot(x[bad], np.full(int(bad.sum()), floor), "x", color="tab:red", label="failed")
+        ax.legend(fontsize="small")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if title:
+        ax.set_title(title)
+    return fig
 
-    metrics = study.metrics
-    marg = study.marginal_shares()
-    cols = ["whole grid"]
-    data = [[study.shares[m]["share"] for m in metrics]]
-    for f in FACTORS:
-        for level, shares in marg[f].items():
-            lab = f"{_FACTOR_LABELS[f]} {level:+g}" if f == "error_sign" else (
-                f"{_FACTOR_LABELS[f]}{level:g}")  # fmt: skip
-            cols.append(lab)
-            data.append([shares.get(m, np.nan) for m in metrics])
-    values = np.array(data, dtype=float).T
-    n = len(study.fuzzy_rows)
-    return share_heatmap(values, metrics, cols, f"Fuzzy PID vs PID over {n} tuner settings", ax)
 
+def sweep_heatmap(
+    grid: np.ndarray,
+    x_levels: Sequence[float],
+    y_levels: Sequence[float],
+    xlabel: str,
+    ylabel: str,
+    zlabel: str,
+    ax: Any = None,
+    title: str | None = None,
+) -> Any:
+    """A metric over two swept parameters on a grid (mean over runs that share a cell).
 
-def robustness_heatmap(study: Any, ax: Any = None) -> Any:
-    """Per metric, the share of conditions where fuzzy PID beats PID, overall and per level.
-
-    ``study`` is a :class:`~slungload.studies.robustness.RobustnessStudy`.
+    Parameters
+    ----------
+    grid : ndarray, shape (len(y_levels), len(x_levels))
+        The metric per cell; NaN where no run completed.
+    x_levels, y_levels : sequence of float
+        The parameter levels along the columns and rows.
+    xlabel, ylabel, zlabel : str
+        Labels (with units) of the two parameters and of the metric.
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    title : str, optional
     """
-    from slungload.studies.common import win_shares
-    from slungload.studies.robustness import CONDITION_KEYS
-
-    metrics = list(study.shares)
-    cols = ["all"]
-    data = [[study.shares[m]["share"] for m in metrics]]
-    g = study.grid
-    levels = dict(zip(CONDITION_KEYS, (g.masses, g.cables, g.winds, g.gusts), strict=True))
-    for key, values in levels.items():
-        if len(values) < 2:
-            continue
-        for v in values:
-            sub = win_shares([p for p in study.pairs if p[key] == v])
-            cols.append(f"{key.split(' (')[0]} {v:g}")
-            data.append([sub.get(m, {}).get("share", np.nan) for m in metrics])
-    arr = np.array(data, dtype=float).T
-    return share_heatmap(arr, metrics, cols, "Fuzzy PID vs PID, unchanged, over conditions", ax)
+    grid = np.asarray(grid, dtype=float)
+    fig, ax = _axes(ax, (2.8 + 0.55 * len(x_levels), 1.8 + 0.4 * len(y_levels)))
+    im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+    ax.set_xticks(range(len(x_levels)), [f"{v:.3g}" for v in x_levels],
+                  rotation=40, ha="right", rotation_mode="anchor")  # fmt: skip
+    ax.set_yticks(range(len(y_levels)), [f"{v:.3g}" for v in y_levels])
+    finite = grid[np.isfinite(grid)]
+    mid = 0.5 * (finite.min() + finite.max()) if finite.size else 0.0
+    for i in range(grid.shape[0]):
+        for j in range(grid.shape[1]):
+            v = grid[i, j]
+            txt = "-" if not np.isfinite(v) else f"{v:.3g}"
+            ax.text(j, i, txt, ha="center", va="center", fontsize=7,
+                    color="black" if np.isfinite(v) and v > mid else "white")  # fmt: skip
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title:
+        ax.set_title(title)
+    fig.colorbar(im, ax=ax, label=zlabel, shrink=0.8)
+    return fig

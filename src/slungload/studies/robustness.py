@@ -211,7 +211,8 @@ def write_robustness(study: RobustnessStudy, folder: str | Path, overwrite: bool
     With both controllers flown, also ``robustness_heatmap.png`` (per metric, the share
     of conditions fuzzy PID wins, overall and per level of each varied quantity).
     """
-    from slungload.plots import flight, studies
+    from slungload.plots import flight
+    from slungload.studies import figures as studies
 
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:

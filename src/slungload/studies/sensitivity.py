@@ -327,7 +327,8 @@ def write_sensitivity(
     ``sensitivity_heatmap.png`` and, given ``scenario``, ``tuner_mirrored.toml``
     (the tuner the ``error_sign = -1`` runs used).
     """
-    from slungload.plots import flight, studies
+    from slungload.plots import flight
+    from slungload.studies import figures as studies
 
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:

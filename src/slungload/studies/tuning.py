@@ -538,7 +538,8 @@ def write_tuning(
     ``slungload run``; ``slungload compare --tuned FOLDER`` flies both),
     ``tuning.json``, ``tuning.png`` (best cost against simulations).
     """
-    from slungload.plots import flight, studies
+    from slungload.plots import flight
+    from slungload.studies import figures as studies
 
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:

@@ -178,9 +178,13 @@ def read_results(folder: str | Path) -> ResultsFolder:
     if not path.is_dir():
         raise ConfigError(f"{path}: no such folder (write one with slungload run, compare, ...)")
     runs: dict[str, SavedRun] = {}
-    found = sorted(path.glob("timeseries*.npz"), key=lambda p: (p.stem.endswith("no_swing"), p))
-    order = {"timeseries_pid": 0, "timeseries_fuzzy_pid": 1}
-    found.sort(key=lambda p: (p.stem.endswith("no_swing"), order.get(p.stem, 2), p.stem))
+    order = {"pid": 0, "fuzzy_pid": 1}
+
+    def rank(p: Path) -> tuple[bool, int, str]:
+        tag = p.stem.removeprefix("timeseries").lstrip("_")
+        return tag.endswith("no_swing"), order.get(tag.removesuffix("_no_swing"), 2), tag
+
+    found = sorted(path.glob("timeseries*.npz"), key=rank)
     for npz in found:
         tag = npz.stem.removeprefix("timeseries").lstrip("_")
         runs[tag] = _read_run(path, tag, npz)

@@ -1,0 +1,412 @@
+"""The interactive report: one self-contained HTML file of plotly figures (opens offline).
+
+:func:`report_html` draws what it is given (runs as ``{label: run}`` with ``.t`` and
+``run[name]``, tables as rows, arrays for surfaces and maps) into one HTML page
+with plotly.js embedded once, so the file needs no network. Time series of one
+kind share their time axis inside a figure, so zooming one panel zooms all of
+them (linked zoom). Needs the ``report`` extra (plotly).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from slungload.plots.flight import (
+    CHANNEL_LABELS,
+    CHANNELS,
+    CONTROLLER_COLOURS,
+    POSITION_LABELS,
+    SWING_LABELS,
+    envelope,
+)
+
+MAX_POINTS = 6000
+"""Samples per trace in the report (a 60 s run at 1 kHz is drawn at every 10th sample)."""
+
+
+@dataclass(frozen=True)
+class Surface:
+    """One control surface: ``z[i, j]`` is the output at ``(x[i], y[j])``."""
+
+    name: str
+    x: np.ndarray
+    y: np.ndarray
+    z: np.ndarray
+    x_label: str
+    y_label: str
+
+
+@dataclass(frozen=True)
+class ShareMap:
+    """A heat map of shares in [0, 1], rows = metrics, columns = grid levels."""
+
+    title: str
+    values: np.ndarray
+    rows: Sequence[str]
+    columns: Sequence[str]
+
+
+@dataclass(frozen=True)
+class ReportContent:
+    """What a report shows; every part but ``title`` is optional.
+
+    Attributes
+    ----------
+    title : str
+    runs : mapping
+        ``{label: run}``: trajectories and time series.
+    metrics : list of (str, dict)
+        Rows ``(figure name, {column: value})`` of the metrics table.
+    gains : mapping
+        ``{label: (run, {channel: (kp0, ki0, kd0)})}`` of runs with fuzzy gains.
+    surfaces : list of Surface
+    maps : list of ShareMap
+    tables : mapping
+        ``{heading: rows}`` shown as plain tables (the arena table, ...).
+    notes : list of str
+        Paragraphs shown under the title.
+    trajectory_runs : mapping
+        The runs drawn in 3-D (default: ``runs``).
+    """
+
+    title: str
+    runs: Mapping[str, Any] = field(default_factory=dict)
+    metrics: list[tuple[str, dict[str, Any]]] = field(default_factory=list)
+    gains: Mapping[str, tuple[Any, Mapping[str, tuple[float, float, float]]]] = field(
+        default_factory=dict
+    )
+    surfaces: list[Surface] = field(default_factory=list)
+    maps: list[ShareMap] = field(default_factory=list)
+    tables: Mapping[str, list[dict[str, Any]]] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    trajectory_runs: Mapping[str, Any] = field(default_factory=dict)
+
+
+def _stride(n: int) -> int:
+    return max(1, math.ceil(n / MAX_POINTS))
+
+
+def _go() -> Any:
+    import plotly.graph_objects as go
+
+    return go
+
+
+def trajectory_figure(runs: Mapping[str, Any]) -> Any:
+    """3-D paths of the UAV (solid) and the load (dotted) per run, and the desired path."""
+    go = _go()
+    fig = go.Figure()
+    first = next(iter(runs.values()))
+    s = _stride(first.t.size)
+    fig.add_trace(
+        go.Scatter3d(
+            x=first["x_ref"][::s],
+            y=first["y_ref"][::s],
+            z=first["z_ref"][::s],
+            mode="lines",
+            name="desired",
+            line={"color": "black", "width": 4},
+        )
+    )
+    for i, (label, r) in enumerate(runs.items()):
+        c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
+        s = _stride(r.t.size)
+        fig.add_trace(
+            go.Scatter3d(
+                x=r["x"][::s],
+                y=r["y"][::s],
+                z=r["z"][::s],
+                mode="lines",
+                name=f"{label}: UAV",
+                line={"color": c, "width": 3},
+            )
+        )
+        fig.add_trace(
+            go.Scatter3d(
+                x=r["x_load"][::s],
+                y=r["y_load"][::s],
+                z=r["z_load"][::s],
+                mode="lines",
+                name=f"{label}: load",
+                line={"color": c, "width": 2, "dash": "dot"},
+            )
+        )
+    fig.update_layout(
+        height=600,
+        scene={"xaxis_title": "x (m)", "yaxis_title": "y (m)", "zaxis_title": "altitude z (m)"},
+        margin={"l": 0, "r": 0, "t": 30, "b": 0},
+        title="Spatial trajectory (drag to rotate)",
+    )
+    return fig
+
+
+def timeseries_figure(runs: Mapping[str, Any]) -> Any:
+    """Position (m) and swing angles (deg) against time; one shared (linked) time axis."""
+    go = _go()
+    from plotly.subplots import make_subplots
+
+    rows = [
+        ("x", POSITION_LABELS["x"], 1.0),
+        ("y", POSITION_LABELS["y"], 1.0),
+        ("z", POSITION_LABELS["z"], 1.0),
+        ("alpha", SWING_LABELS["alpha"], 180 / math.pi),
+        ("beta", SWING_LABELS["beta"], 180 / math.pi),
+    ]
+    fig = make_subplots(rows=len(rows), cols=1, shared_xaxes=True, vertical_spacing=0.025)
+    first = next(iter(runs.values()))
+    for k, (name, label, scale) in enumerate(rows, start=1):
+        if f"{name}_ref" in first.labels:
+            s = _stride(first.t.size)
+            fig.add_trace(
+                go.Scatter(
+                    x=first.t[::s],
+                    y=first[f"{name}_ref"][::s] * scale,
+                    name="desired",
+                    legendgroup="desired",
+                    showlegend=k == 1,
+                    line={"color": "black", "width": 1.5},
+                ),
+                row=k,
+                col=1,
+            )
+        for i, (run_label, r) in enumerate(runs.items()):
+            c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
+            s = _stride(r.t.size)
+            fig.add_trace(
+                go.Scatter(
+                    x=r.t[::s],
+                    y=r[name][::s] * scale,
+                    name=run_label,
+                    legendgroup=run_label,
+                    showlegend=k == 1,
+                    line={"color": c, "width": 1.2},
+                ),
+                row=k,
+                col=1,
+            )
+        fig.update_yaxes(title_text=label, row=k, col=1)
+    fig.update_xaxes(title_text="time t (s)", row=len(rows), col=1)
+    fig.update_layout(
+        height=230 * len(rows),
+        title="Time series (zoom one panel: all follow)",
+        hovermode="x unified",
+        margin={"t": 40},
+    )
+    return fig
+
+
+def gains_figure(run: Any, base_gains: Mapping[str, tuple[float, float, float]]) -> Any:
+    """``K / K0`` of every channel over time, Kp, Ki, Kd panels on a linked time axis.
+
+    Each trace is the mean over short windows (:func:`slungload.plots.flight.envelope`).
+    """
+    go = _go()
+    from plotly.subplots import make_subplots
+
+    fig = make_subplots(rows=3, cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    for j, k in enumerate(("kp", "ki", "kd")):
+        for c in CHANNELS:
+            k0 = base_gains.get(c, (0.0, 0.0, 0.0))[j]
+            if k0 > 0:
+                # window means: a gain chattering at the sampling rate would paint a band
+                t, _, _, mean = envelope(run.t, run[f"{k}_{c}"] / k0, MAX_POINTS // 2)
+                fig.add_trace(
+                    go.Scatter(
+                        x=t,
+                        y=mean,
+                        name=CHANNEL_LABELS[c],
+                        legendgroup=c,
+                        showlegend=j == 0,
+                        line={"width": 1},
+                    ),
+                    row=j + 1,
+                    col=1,
+                )
+        sym = f"{k[0].upper()}{k[1]}"
+        fig.update_yaxes(title_text=f"{sym} / {sym}0 (-)", row=j + 1, col=1)
+    fig.update_xaxes(title_text="time t (s)", row=3, col=1)
+    fig.update_layout(
+        height=650, title="Fuzzy-corrected gains relative to the base gains", margin={"t": 40}
+    )
+    return fig
+
+
+def surface_figure(surfaces: Sequence[Surface]) -> Any:
+    """The tuner's control surfaces, one 3-D panel per output."""
+    go = _go()
+    from plotly.subplots import make_subplots
+
+    n = len(surfaces)
+    fig = make_subplots(
+        rows=1,
+        cols=n,
+        specs=[[{"type": "surface"}] * n],
+        subplot_titles=[sf.name for sf in surfaces],
+    )
+    for i, sf in enumerate(surfaces, start=1):
+        fig.add_trace(
+            go.Surface(
+                x=sf.x,
+                y=sf.y,
+                z=np.asarray(sf.z).T,
+                colorscale="Viridis",
+                showscale=False,
+                name=sf.name,
+            ),
+            row=1,
+            col=i,
+        )
+        key = "scene" if i == 1 else f"scene{i}"
+        fig.update_layout(
+            {key: {"xaxis_title": sf.x_label, "yaxis_title": sf.y_label, "zaxis_title": sf.name}}
+        )
+    fig.update_layout(
+        height=480, title="Fuzzy tuner: control surfaces", margin={"l": 0, "r": 0, "t": 60, "b": 0}
+    )
+    return fig
+
+
+def share_map_figure(m: ShareMap) -> Any:
+    """A share heat map (red: fuzzy PID wins more often, blue: PID)."""
+    go = _go()
+    v = np.asarray(m.values, dtype=float)
+    text = [["" if not np.isfinite(c) else f"{c:.0%}" for c in row] for row in v]
+    z = np.where(np.isfinite(v), v, None)
+    fig = go.Figure(
+        go.Heatmap(
+            z=z,
+            x=list(m.columns),
+            y=list(m.rows),
+            zmin=0,
+            zmax=1,
+            colorscale="RdBu_r",
+            text=text,
+            texttemplate="%{text}",
+            colorbar={"title": "share fuzzy PID wins"},
+        )
+    )
+    fig.update_layout(
+        height=160 + 26 * len(m.rows),
+        title=m.title,
+        yaxis={"autorange": "reversed"},
+        margin={"t": 40},
+    )
+    return fig
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float | int | np.floating):
+        v = float(v)
+        if math.isnan(v):
+            return "-"
+        if math.isinf(v):
+            return "never" if v > 0 else "-inf"
+        return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
+    return html.escape(str(v))
+
+
+def _table(rows: Sequence[Mapping[str, Any]], first: str | None = None) -> str:
+    cols: list[str] = []
+    for r in rows:
+        cols += [k for k in r if k not in cols]
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in cols) + "</tr>" for r in rows
+    )
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+_CSS = """
+body { font-family: system-ui, sans-serif; margin: 1.5em auto; max-width: 1300px; color: #222; }
+h1 { font-size: 1.6em; } h2 { font-size: 1.25em; margin-top: 2em; border-bottom: 1px solid #ccc; }
+table { border-collapse: collapse; font-size: 0.9em; margin: 0.5em 0; }
+td, th { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
+td:first-child, th:first-child { text-align: left; }
+th { background: #f3f3f3; } .paper { color: #666; } .figure { margin: 1em 0; }
+nav a { margin-right: 1em; }
+"""
+
+
+def report_html(content: ReportContent) -> str:
+    """The report as one HTML document with plotly.js embedded (no network needed).
+
+    Every plot is a ``div.slungload-figure`` holding one plotly graph; the page sets
+    ``document.body.dataset.figures`` to their number and ``dataset.rendered`` to
+    how many have drawn, so a browser test can wait for them.
+    """
+    import plotly.io as pio
+    from plotly.offline import get_plotlyjs
+
+    sections: list[tuple[str, str, list[Any]]] = []  # (id, heading, figures or html)
+    if content.runs:
+        traj = trajectory_figure(content.trajectory_runs or content.runs)
+        sections.append(("trajectory", "3-D trajectory", [traj]))
+        sections.append(("timeseries", "Time series", [timeseries_figure(content.runs)]))
+    if content.metrics:
+        cols: list[str] = []
+        for _, vals in content.metrics:
+            cols += [c for c in vals if c not in cols]
+        rows = [
+            {"figure": name, **{c: vals.get(c) for c in cols}} for name, vals in content.metrics
+        ]
+        sections.append(("metrics", "Metrics", [_table(rows)]))
+    if content.gains:
+        figs = []
+        for label, (run, base) in content.gains.items():
+            f = gains_figure(run, base)
+            f.update_layout(title=f"{label}: fuzzy-corrected gains relative to the base gains")
+            figs.append(f)
+        sections.append(("gains", "Gains over time", figs))
+    if content.surfaces:
+        sections.append(("surfaces", "Fuzzy control surfaces", [surface_figure(content.surfaces)]))
+    if content.maps:
+        sections.append(
+            ("maps", "Where fuzzy PID wins", [share_map_figure(m) for m in content.maps])
+        )
+    for heading, rows in content.tables.items():
+        sid = "table-" + "".join(ch if ch.isalnum() else "-" for ch in heading.lower())
+        sections.append((sid, heading, [_table(rows)]))
+
+    parts: list[str] = []
+    n_fig = 0
+    config = {"displaylogo": False, "responsive": True}
+    for sid, heading, items in sections:
+        parts.append(f'<section id="{sid}"><h2>{html.escape(heading)}</h2>')
+        for item in items:
+            if isinstance(item, str):
+                parts.append(item)
+                continue
+            n_fig += 1
+            div = pio.to_html(
+                item,
+                full_html=False,
+                include_plotlyjs=False,
+                config=config,
+                div_id=f"fig-{n_fig}",
+                validate=False,
+            )
+            parts.append(f'<div class="figure slungload-figure">{div}</div>')
+        parts.append("</section>")
+    nav = " ".join(f'<a href="#{sid}">{html.escape(h)}</a>' for sid, h, _ in sections)
+    notes = "".join(f"<p>{html.escape(n)}</p>" for n in content.notes)
+    watcher = (
+        "<script>(function(){var n=" + str(n_fig) + ";document.body.dataset.figures=n;"
+        "function count(){var k=0;document.querySelectorAll('.slungload-figure .js-plotly-plot')"
+        ".forEach(function(d){if(d._fullLayout&&d.data&&d.data.length)k++;});"
+        "document.body.dataset.rendered=k;if(k<n)setTimeout(count,100);}count();})();</script>"
+    )
+    title = html.escape(content.title)
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>{title}</title><style>{_CSS}</style>"
+        f'<script type="text/javascript">{get_plotlyjs()}</script></head>'
+        f"<body><h1>{title}</h1>{notes}<nav>{nav}</nav>{''.join(parts)}{watcher}</body></html>\n"
+    )

@@ -11,14 +11,14 @@ import sys
 from collections.abc import Callable, Sequence
 
 from slungload import __version__
-from slungload.cli import compare, fuzzy, report, robustness, sweep, tune
+from slungload.cli import animate, compare, fuzzy, report, robustness, sweep, tune
 from slungload.cli import run as run_command
 from slungload.cli.common import say
 from slungload.errors import SlungloadError
 
 Handler = Callable[[argparse.Namespace], int]
 
-COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness, report)
+COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness, report, animate)
 """The command modules, each with ``register(subparsers)``, in ``--help`` order."""
 
 

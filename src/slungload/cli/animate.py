@@ -1,0 +1,122 @@
+"""``slungload animate RESULTS_DIR``: a video of the run(s) in a results folder.
+
+A run folder gives one panel; a comparison folder gives its PID and fuzzy PID runs
+side by side (``--runs`` picks others, e.g. the ablation). MP4 needs the ``animation``
+extra (the ffmpeg binary bundled by imageio-ffmpeg); GIF needs only Pillow.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from slungload.cli.common import positive_float, say
+from slungload.errors import ConfigError, SlungloadError
+
+EXTRA_HINT = "pip install 'slungload[animation]'"
+
+
+def _check_format(fmt: str) -> None:
+    if fmt == "mp4":
+        try:
+            import imageio_ffmpeg
+
+            imageio_ffmpeg.get_ffmpeg_exe()
+        except (ImportError, RuntimeError):
+            raise SlungloadError(
+                f"MP4 output needs imageio-ffmpeg (it bundles ffmpeg), which is not installed: "
+                f"{EXTRA_HINT}; or write a GIF with --format gif"
+            ) from None
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``animate`` command to ``sub``."""
+    p = sub.add_parser(
+        "animate",
+        help="a video of a results folder: UAV, cable, load, path (side by side to compare)",
+        description="Render the run(s) of a results folder as a video: the UAV at its "
+        "recorded attitude (body, arms, rotors), the cable, the load and its trail, the "
+        "reference path, the time and the swing angles; a comparison folder side by side.",
+    )
+    p.add_argument("results", metavar="RESULTS_DIR", help="folder written by run or compare")
+    p.add_argument("--out", default=None,
+                   help="video file (default: RESULTS_DIR/animation.FORMAT)")  # fmt: skip
+    p.add_argument("--format", dest="fmt", choices=("mp4", "gif"), default=None,
+                   help="mp4 (default; needs slungload[animation]) or gif")  # fmt: skip
+    p.add_argument("--fps", type=positive_float, default=25.0,
+                   help="frames per second of the video (default: 25)")  # fmt: skip
+    p.add_argument("--speed", type=positive_float, default=2.0,
+                   help="simulated seconds per second of video (default: 2)")  # fmt: skip
+    p.add_argument("--trail", type=positive_float, default=4.0,
+                   help="seconds of the load's past path drawn (default: 4)")  # fmt: skip
+    p.add_argument("--dpi", type=positive_float, default=100.0,
+                   help="pixels per inch of a 4.8-inch panel (default: 100)")  # fmt: skip
+    p.add_argument("--runs", default=None,
+                   help="comma-separated run tags to show (default: the main runs), "
+                   "e.g. pid,pid_no_swing")  # fmt: skip
+    p.add_argument("--overwrite", action="store_true", help="replace an existing video file")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_cmd_animate)
+
+
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from slungload.plots.animation import Animation, write_animation
+    from slungload.results_folder import read_results
+
+    fmt = args.fmt
+    if fmt is None and args.out is not None:
+        suffix = Path(args.out).suffix.lower().lstrip(".")
+        if suffix not in ("mp4", "gif"):
+            raise ConfigError(f"{args.out}: the video file must end in .mp4 or .gif")
+        fmt = suffix
+    fmt = fmt or "mp4"
+    out = Path(args.out) if args.out else Path(args.results) / f"animation.{fmt}"
+    if out.suffix.lower() != f".{fmt}":
+        raise ConfigError(f"{out}: --format {fmt} writes a .{fmt} file")
+    if not out.parent.is_dir():
+        raise ConfigError(f"{out}: folder {out.parent} does not exist")
+    if out.exists() and not args.overwrite:
+        raise ConfigError(f"{out}: exists (use --overwrite to replace it)")
+    _check_format(fmt)
+    folder = read_results(args.results)
+    if not folder.runs:
+        raise ConfigError(f"{folder.path}: no recorded runs to animate (timeseries files)")
+    if args.runs:
+        tags = [t.strip() for t in args.runs.split(",") if t.strip()]
+        unknown = [t for t in tags if t not in folder.runs]
+        if unknown:
+            raise ConfigError(
+                f"--runs: no run {', '.join(unknown)} in {folder.path}; "
+                f"allowed: {', '.join(folder.runs)}"
+            )
+        chosen = {t: folder.runs[t] for t in tags}
+    else:
+        chosen = folder.main_runs or folder.runs
+    runs = {r.label: r for r in chosen.values()}
+    arms = {r.label: (r.scenario.plant.L if r.scenario else 0.2) for r in chosen.values()}
+    cables = {r.label: (r.scenario.plant.l if r.scenario else 0.3) for r in chosen.values()}
+    anim = Animation(runs, arms, cables, fps=args.fps, speed=args.speed, trail=args.trail,
+                     dpi=args.dpi)  # fmt: skip
+    n = len(anim)
+    if not args.quiet:
+        say(f"animating {', '.join(runs)}: {n} frames at {args.fps:g} fps -> {out}")
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n, unit="frame", file=sys.stderr, disable=None)
+    done = [0]
+
+    def progress(k: int) -> None:
+        if bar is not None:
+            bar.update(k - done[0])
+        done[0] = k
+
+    try:
+        write_animation(anim, out, fmt, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    print(f"animation written to {out} ({n} frames, {n / args.fps:.1f} s at {args.fps:g} fps)")
+    return 0

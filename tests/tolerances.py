@@ -245,3 +245,19 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
+
+# --- figures, report, animation (tests/unit/test_plots_layout.py, test_animation.py) ---
+# Two text labels "overlap" when their rendered boxes (matplotlib's own extents, in
+# display pixels) intersect by more than this many pixels in both directions: one
+# pixel absorbs the anti-aliasing fringe matplotlib includes in a box; two labels
+# that touch by a full glyph stroke (>= 1.5 px at 100 dpi) are still caught.
+TEXT_OVERLAP_PX = 1.0
+# The load marker of an animation frame against matplotlib's projection of the
+# recorded load position: the marker is 7 pt across (9.7 px at 100 dpi), so its
+# pixel centroid lies within its radius (4.9 px) of the projected point unless it is
+# drawn somewhere else; half the radius still allows for the cable and rotor strokes
+# that hide a few of its pixels.
+LOAD_PIXEL_ATOL_PX = 2.5
+# body_to_world against model.dynamics.thrust_world (an independent closed form of
+# its third column): both are products of sines and cosines in float64.
+ROTATION_ATOL = 1e-12

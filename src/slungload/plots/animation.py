@@ -60,7 +60,7 @@ def frame_times(t_end: float, fps: float, speed: float, t_start: float = 0.0) ->
     if not (fps > 0 and speed > 0):
         raise ValueError(f"fps and speed must be > 0, got fps={fps!r}, speed={speed!r}")
     step = speed / fps
-    n = int(math.floor((t_end - t_start) / step + 1e-9)) + 1
+    n = math.floor((t_end - t_start) / step + 1e-9) + 1
     return t_start + step * np.arange(n)
 
 

@@ -94,9 +94,9 @@ def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) 
         for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.set_major_locator(MaxNLocator(4))
         ax.tick_params(labelsize=8, pad=1)
-        ax.set_xlabel("x (m)", labelpad=2)
-        ax.set_ylabel("y (m)", labelpad=2)
-        ax.set_zlabel("altitude z (m)", labelpad=2)
+        ax.set_xlabel("x (m)", labelpad=8)
+        ax.set_ylabel("y (m)", labelpad=8)
+        ax.set_zlabel("altitude z (m)", labelpad=8)
         ax.set_box_aspect(None, zoom=0.85)
         if title:
             ax.set_title(label)
@@ -350,7 +350,7 @@ def figure_bytes(fig: Any, fmt: str = "png", dpi: float = 150) -> bytes:
     import matplotlib
 
     buf = io.BytesIO()
-    rc = {"svg.fonttype": "none", "pdf.fonttype": 42}
+    rc = {"svg.fonttype": "none", "pdf.fonttype": 42, "svg.hashsalt": "slungload"}
     with matplotlib.rc_context(rc):
         _root(fig).savefig(buf, format=fmt, dpi=dpi, metadata=_metadata(fmt))
     return buf.getvalue()

@@ -70,7 +70,7 @@ def share_heatmap(
         raise ValueError(f"values has shape {values.shape}, expected ({len(rows)}, {len(columns)})")
     fig, ax = _axes(ax, (2.8 + 0.62 * len(columns), 1.6 + 0.34 * len(rows)))
     im = ax.imshow(values, cmap="RdBu_r", vmin=0.0, vmax=1.0, aspect="auto")
-    ax.set_xticks(range(len(columns)), columns, rotation=40, ha="right", rotation_mode="anchor")
+    ax.set_xticks(range(len(columns)), columns, rotation=90)
     ax.set_yticks(range(len(rows)), rows)
     for i in range(values.shape[0]):
         for j in range(values.shape[1]):
@@ -151,8 +151,7 @@ def sweep_heatmap(
     grid = np.asarray(grid, dtype=float)
     fig, ax = _axes(ax, (2.8 + 0.55 * len(x_levels), 1.8 + 0.4 * len(y_levels)))
     im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
-    ax.set_xticks(range(len(x_levels)), [f"{v:.3g}" for v in x_levels],
-                  rotation=40, ha="right", rotation_mode="anchor")  # fmt: skip
+    ax.set_xticks(range(len(x_levels)), [f"{v:.3g}" for v in x_levels], rotation=90)
     ax.set_yticks(range(len(y_levels)), [f"{v:.3g}" for v in y_levels])
     finite = grid[np.isfinite(grid)]
     mid = 0.5 * (finite.min() + finite.max()) if finite.size else 0.0

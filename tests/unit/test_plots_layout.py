@@ -1,0 +1,206 @@
+"""Figures as a reader sees them: no overlapping text, zoomed start-up, vector output.
+
+Text extents come from matplotlib's renderer (``get_window_extent``), the oracle
+for what ends up on the page.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from tests.tolerances import TEXT_OVERLAP_PX
+from tests.viz_runs import base_gains, short_runs
+
+pytest.importorskip("matplotlib")
+
+
+def _runs():
+    res = short_runs()
+    return {"PID": res["pid"], "fuzzy PID": res["fuzzy-pid"]}
+
+
+def _texts(fig):
+    """Every drawn, non-empty text of ``fig`` with its rendered box (display pixels).
+
+    Tick labels count only for the ticks the axis draws (inside its view limits).
+    """
+    from matplotlib.axes import Axes
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.text import Text
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    tick_texts, drawn = set(), []
+    for ax in fig.findobj(Axes):
+        if not ax.get_visible():
+            continue
+        for axis in ax._axis_map.values():
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                tick_texts.update((id(tick.label1), id(tick.label2)))
+            if not axis.get_visible():
+                continue
+            for tick in axis._update_ticks():
+                if tick.get_visible():
+                    drawn += [lab for lab in (tick.label1, tick.label2) if lab.get_visible()]
+    drawn += [t for t in fig.findobj(Text) if id(t) not in tick_texts and t.get_visible()]
+    out = []
+    for t in drawn:
+        if not t.get_text().strip() or (t.axes is not None and not t.axes.get_visible()):
+            continue
+        bb = t.get_window_extent(renderer)
+        if bb.width > 0 and bb.height > 0:
+            out.append((t, bb))
+    return out
+
+
+def overlaps(fig, atol: float = TEXT_OVERLAP_PX) -> list[str]:
+    """Pairs of texts whose boxes intersect by more than ``atol`` px in x and in y."""
+    found = []
+    texts = _texts(fig)
+    for (a, ba), (b, bb) in itertools.combinations(texts, 2):
+        dx = min(ba.x1, bb.x1) - max(ba.x0, bb.x0)
+        dy = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
+        if dx > atol and dy > atol:
+            found.append(f"{a.get_text()!r} and {b.get_text()!r} ({dx:.1f} x {dy:.1f} px)")
+    return found
+
+
+def _figure(name):
+    from slungload.fuzzy import paper_tuner
+    from slungload.plots import flight, fuzzy, studies
+
+    runs = _runs()
+    fz = short_runs()["fuzzy-pid"]
+    rng = np.random.default_rng(0)
+    x = rng.uniform(0.05, 0.5, 40)
+    cols = ["whole grid", "output scale ×0.5", "tuner as defined (e = ref - y)",
+            "tuner mirrored (e -> -e)", "base gains K0 ×2"]  # fmt: skip
+    rows = ["cost", "x RMSE (m)", "alpha swing error (deg)", "beta response time (s)"]
+    build = {
+        "fig4": lambda: flight.trajectory_3d(runs),
+        "fig5": lambda: flight.position_responses(runs),
+        "fig6": lambda: flight.swing_responses(runs),
+        "tracking": lambda: flight.tracking_errors(runs),
+        "gains": lambda: flight.fuzzy_gains(fz, base_gains(fz)),
+        "sets": lambda: fuzzy.plot_sets(paper_tuner()),
+        "surfaces": lambda: fuzzy.plot_surfaces(paper_tuner(), points=15),
+        "shares": lambda: studies.share_heatmap(rng.random((4, 5)), rows, cols, "shares"),
+        "sweep_scatter": lambda: studies.sweep_scatter(
+            x, x**2, "load mass m (kg)", "cost J (m s²)", failed=x > 0.45
+        ),
+        "sweep_heatmap": lambda: studies.sweep_heatmap(
+            rng.random((3, 4)),
+            [0.1, 0.2, 0.3, 0.4],
+            [0.3, 0.5, 1.0],
+            "load mass m (kg)",
+            "cable length l (m)",
+            "cost J",
+        ),
+    }
+    return build[name]()
+
+
+FIGURES = ("fig4", "fig5", "fig6", "tracking", "gains", "sets", "surfaces", "shares",
+           "sweep_scatter", "sweep_heatmap")  # fmt: skip
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_no_text_overlaps(name):
+    bad = overlaps(_figure(name))
+    assert not bad, f"{name}: overlapping labels: {bad}"
+
+
+def test_overlap_check_catches_an_overlap():
+    """The checker itself: two labels drawn on top of each other are reported."""
+    from slungload.plots.flight import new_figure
+
+    fig = new_figure(figsize=(3, 2))
+    ax = fig.add_subplot()
+    ax.text(0.5, 0.5, "first label", transform=ax.transAxes)
+    ax.text(0.52, 0.5, "second label", transform=ax.transAxes)
+    assert any("first label" in o for o in overlaps(fig))
+
+
+def test_start_up_zoom_panels_show_the_transient():
+    from slungload.plots import flight
+
+    runs = _runs()
+    for fig, names in ((flight.position_responses(runs), ("x", "y", "z")),
+                       (flight.swing_responses(runs), ("alpha", "beta"))):  # fmt: skip
+        axes = fig.axes
+        assert len(axes) == 2 * len(names)
+        zoom = axes[1::2]
+        for ax, name in zip(zoom, names, strict=True):
+            assert ax.get_xlim() == pytest.approx(flight.TRANSIENT)
+            lo, hi = ax.get_ylim()
+            for r in runs.values():
+                sel = r.t <= flight.TRANSIENT[1]
+                v = r[name][sel] if name in "xyz" else np.degrees(r[name][sel])
+                assert lo <= v.min() and v.max() <= hi, name
+
+
+def test_ax_and_fig_arguments_draw_into_what_is_given():
+    from matplotlib.figure import Figure
+
+    from slungload.fuzzy import paper_tuner
+    from slungload.plots import flight, fuzzy, studies
+
+    runs = _runs()
+    fz = short_runs()["fuzzy-pid"]
+    parent = Figure(layout="constrained")
+    subs = parent.subfigures(1, 2)
+    assert flight.position_responses(runs, fig=subs[0]) is subs[0]
+    assert flight.fuzzy_gains(fz, base_gains(fz), fig=subs[1]) is subs[1]
+    assert len(parent.axes) == 6 + 6
+    fig = Figure()
+    ax = fig.add_subplot()
+    assert studies.share_heatmap(np.eye(2), ["a", "b"], ["c", "d"], None, ax=ax) is fig
+    fig2 = Figure()
+    ax2 = fig2.add_subplot()
+    assert fuzzy.plot_variable(paper_tuner().inputs[0], ax=ax2) is fig2
+
+
+def test_vector_formats_are_vector_and_reproducible():
+    from slungload.plots import flight
+
+    fig = flight.swing_responses(_runs())
+    pdf = flight.figure_bytes(fig, "pdf")
+    svg = flight.figure_bytes(fig, "svg")
+    png = flight.figure_bytes(fig, "png", dpi=200)
+    assert pdf.startswith(b"%PDF") and b"/Subtype /Image" not in pdf
+    assert b"<svg" in svg and b"<image" not in svg and b"swing" in svg  # text kept as text
+    assert png.startswith(b"\x89PNG")
+    import io
+
+    from PIL import Image
+
+    w, h = Image.open(io.BytesIO(png)).size
+    assert (w, h) == (round(9.0 * 200), round(5.5 * 200))
+    again = flight.swing_responses(_runs())  # the same runs give the same file, bit for bit
+    assert flight.figure_bytes(again, "pdf") == pdf
+    assert flight.figure_bytes(again, "svg") == svg
+    with pytest.raises(ValueError, match="png, pdf, svg"):
+        flight.figure_bytes(fig, "jpg")
+
+
+def test_sets_labels_stay_inside_their_axes():
+    """sets.png clipped the outermost term names (NB, PB): every label must be inside."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from slungload.fuzzy import paper_tuner
+    from slungload.plots import fuzzy
+
+    fig = fuzzy.plot_sets(paper_tuner())
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    for ax in fig.axes:
+        box = ax.get_window_extent(renderer)
+        for t in ax.texts:
+            bb = t.get_window_extent(renderer)
+            assert box.x0 - 0.5 <= bb.x0 and bb.x1 <= box.x1 + 0.5, t.get_text()
+            assert bb.y1 <= box.y1 + 0.5, t.get_text()

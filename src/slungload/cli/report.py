@@ -150,6 +150,10 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
     from slungload._io import write_text_atomic
     from slungload.plots.report import report_html
 
+    if not Path(folder).is_dir():
+        raise SlungloadError(
+            f"{folder}: no such folder (write one with slungload run, compare, ...)"
+        )
     target = Path(out) if out is not None else Path(folder) / REPORT_NAME
     if target.suffix.lower() not in (".html", ".htm"):
         raise SlungloadError(f"{target}: the report is an HTML file; name it *.html")

@@ -321,7 +321,7 @@ def _table(rows: Sequence[Mapping[str, Any]], first: str | None = None) -> str:
     body = "".join(
         "<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in cols) + "</tr>" for r in rows
     )
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    return f'<div class="table"><table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table></div>'
 
 
 _CSS = """
@@ -331,7 +331,7 @@ table { border-collapse: collapse; font-size: 0.9em; margin: 0.5em 0; }
 td, th { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
 td:first-child, th:first-child { text-align: left; }
 th { background: #f3f3f3; } .paper { color: #666; } .figure { margin: 1em 0; }
-nav a { margin-right: 1em; }
+nav a { margin-right: 1em; } .table { overflow-x: auto; }
 """
 
 

@@ -261,3 +261,14 @@ LOAD_PIXEL_ATOL_PX = 2.5
 # body_to_world against model.dynamics.thrust_world (an independent closed form of
 # its third column): both are products of sines and cosines in float64.
 ROTATION_ATOL = 1e-12
+# --- saved results (tests/unit/test_results.py) ---
+# The CSV copy of a time series writes each value with 7 significant digits
+# ("%.7g"): the relative rounding error is at most 0.5e-6 of the value.
+TIMESERIES_CSV_RTOL = 5e-7
+# A Parquet file's overhead beyond its raw column bytes (schema, metadata with the
+# units map, page headers): measured 9 kB for 65 columns; 64 kB bounds it.
+PARQUET_OVERHEAD_BYTES = 65536
+# Steady z error of a PID whose integrator sits at its clamp, against
+# (a_needed - integral_limit) / kp: the final-window mean still carries the helix's
+# residual tracking error (a few mm on the nominal run), so 1 cm.
+CLAMPED_STEADY_ERROR_ATOL = 0.01

@@ -3,9 +3,10 @@
 The report and the animation read what the commands wrote through this one
 module: :func:`read_results` finds the runs (time series, scenario, metrics,
 status) and the study tables in a folder, whatever command wrote it, and hands
-back plain objects the figure code draws. Time series are read with
-:func:`slungload.experiment.load_timeseries`, scenarios with
-:func:`slungload.sim.scenario.load_scenario`.
+back plain objects the figure code draws. A run is a ``metadata[_tag].json``
+beside its ``scenario[_tag].toml``; its time series is the file its metadata names,
+read with :func:`slungload.experiment.load_timeseries` (whatever its format);
+scenarios are read with :func:`slungload.sim.scenario.load_scenario`.
 """
 
 from __future__ import annotations
@@ -48,7 +49,8 @@ class SavedRun(LabelledColumns):
     scenario : Scenario or None
         The scenario that produced it (None when its file is missing).
     metrics : dict
-        Its figures (``metrics.json``), empty when missing.
+        ``{figure: (value, unit)}`` from its ``metrics.csv`` (units as in the tables),
+        empty when missing.
     status : str
         "completed" or why it stopped.
     """
@@ -88,14 +90,20 @@ class ResultsFolder:
     tables : dict
         ``{name: rows}`` of the study tables found (``sensitivity_pairs``,
         ``robustness_pairs``, ``robustness``, ``sensitivity_runs``, ``arena``...).
-    paper_figures : dict
-        The paper's figures when the folder is a comparison of the paper's scenario.
+    summary : dict
+        A comparison's figures (its ``metrics.json``): ``ours`` ``{kind: {figure:
+        value}}``, ``paper`` (only when the runs are the paper's experiment), ``ablation``.
     """
 
     path: Path
     runs: dict[str, SavedRun]
     tables: dict[str, list[dict[str, Any]]]
-    paper_figures: dict[str, dict[str, float]] = field(default_factory=dict)
+    summary: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def recorded(self) -> dict[str, SavedRun]:
+        """The runs with a saved time series."""
+        return {k: r for k, r in self.runs.items() if r.t.size}
 
     @property
     def main_runs(self) -> dict[str, SavedRun]:
@@ -127,43 +135,40 @@ def _json(path: Path) -> dict[str, Any]:
         return {}
 
 
-def _read_run(folder: Path, tag: str, npz: Path) -> SavedRun:
+def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
     from slungload.experiment import load_timeseries
     from slungload.sim.scenario import load_scenario
 
     sfx = f"_{tag}" if tag else ""
-    t, data, labels = load_timeseries(npz)
+    if series is not None:
+        t, data, labels = load_timeseries(series)
+    else:
+        t, data, labels = np.empty(0), np.empty((0, 0)), ()
     scen_path = folder / f"scenario{sfx}.toml"
     scenario = load_scenario(scen_path) if scen_path.exists() else None
     meta = _json(folder / f"metadata{sfx}.json")
+    csv_path = folder / f"metrics{sfx}.csv"
+    metrics = read_table(csv_path) if csv_path.exists() else []
     return SavedRun(
         tag=tag,
         t=np.asarray(t, dtype=float),
         data=np.asarray(data, dtype=float),
         labels=tuple(labels),
         scenario=scenario,
-        metrics=_json(folder / f"metrics{sfx}.json"),
+        metrics={str(r["metric"]): (r["value"], str(r.get("unit") or "")) for r in metrics},
         status=str(meta.get("status", "completed")),
     )
 
 
-def _is_paper(runs: dict[str, SavedRun]) -> bool:
-    from slungload.sim.scenario import load_scenario
-
-    try:
-        paper = load_scenario("paper")
-    except Exception:  # pragma: no cover - the built-in scenario always loads
-        return False
-    for r in runs.values():
-        kind = r.controller
-        if r.scenario is None or kind is None:
-            return False
-        ref = paper.with_controller(kind)
-        if r.scenario.model_dump(exclude={"controller": {"tuner"}}) != ref.model_dump(
-            exclude={"controller": {"tuner"}}
-        ):
-            return False
-    return bool(runs)
+def _series_file(folder: Path, tag: str) -> Path | None:
+    """The time series of run ``tag``: named in its metadata, else the older ``.npz``."""
+    sfx = f"_{tag}" if tag else ""
+    saved = _json(folder / f"metadata{sfx}.json").get("timeseries", {})
+    if isinstance(saved, dict) and saved.get("file"):
+        path = folder / str(saved["file"])
+        return path if path.exists() else None
+    old = folder / f"timeseries{sfx}.npz"
+    return old if old.exists() else None
 
 
 def read_results(folder: str | Path) -> ResultsFolder:
@@ -177,27 +182,21 @@ def read_results(folder: str | Path) -> ResultsFolder:
     path = Path(folder)
     if not path.is_dir():
         raise ConfigError(f"{path}: no such folder (write one with slungload run, compare, ...)")
-    runs: dict[str, SavedRun] = {}
     order = {"pid": 0, "fuzzy_pid": 1}
 
-    def rank(p: Path) -> tuple[bool, int, str]:
-        tag = p.stem.removeprefix("timeseries").lstrip("_")
+    def rank(tag: str) -> tuple[bool, int, str]:
         return tag.endswith("no_swing"), order.get(tag.removesuffix("_no_swing"), 2), tag
 
-    found = sorted(path.glob("timeseries*.npz"), key=rank)
-    for npz in found:
-        tag = npz.stem.removeprefix("timeseries").lstrip("_")
-        runs[tag] = _read_run(path, tag, npz)
+    runs: dict[str, SavedRun] = {}
+    tags = [p.stem.removeprefix("metadata").lstrip("_") for p in path.glob("metadata*.json")]
+    for tag in sorted(tags, key=rank):
+        if (path / f"scenario{'_' + tag if tag else ''}.toml").exists():
+            runs[tag] = _read_run(path, tag, _series_file(path, tag))
     tables = {n: read_table(path / f"{n}.csv") for n in TABLES if (path / f"{n}.csv").exists()}
     if not runs and not tables:
         raise ConfigError(
-            f"{path}: no results found (expected timeseries*.npz from slungload run or compare, "
+            f"{path}: no results found (expected the runs of slungload run or compare, "
             "or the CSV tables of robustness / compare --sensitivity)"
         )
-    paper: dict[str, dict[str, float]] = {}
-    main = {k: r for k, r in runs.items() if not k.endswith("no_swing")}
-    if _is_paper(main):
-        from slungload.compare import PAPER_FIGURES
-
-        paper = PAPER_FIGURES
-    return ResultsFolder(path, runs, tables, paper)
+    summary = _json(path / "metrics.json")
+    return ResultsFolder(path, runs, tables, summary if "ours" in summary else {})

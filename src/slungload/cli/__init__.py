@@ -11,14 +11,14 @@ import sys
 from collections.abc import Callable, Sequence
 
 from slungload import __version__
-from slungload.cli import animate, compare, fuzzy, report, robustness, sweep, tune
+from slungload.cli import animate, compare, fuzzy, plot, report, robustness, sweep, tune
 from slungload.cli import run as run_command
 from slungload.cli.common import say
 from slungload.errors import SlungloadError
 
 Handler = Callable[[argparse.Namespace], int]
 
-COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness, report, animate)
+COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness, report, animate, plot)
 """The command modules, each with ``register(subparsers)``, in ``--help`` order."""
 
 
@@ -67,7 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     debug = debug or bool(getattr(args, "debug", False))
     handler: Handler = args.handler
-    command = " ".join(str(v) for v in (args.command, getattr(args, "fuzzy_command", None)) if v)
+    sub_command = getattr(args, "fuzzy_command", None) or getattr(args, "plot_command", None)
+    command = " ".join(str(v) for v in (args.command, sub_command) if v)
     prefix = f"slungload {command}"
     try:
         return handler(args)

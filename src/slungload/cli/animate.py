@@ -64,6 +64,10 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     from slungload.plots.animation import Animation, write_animation
     from slungload.results_folder import read_results
 
+    if not Path(args.results).is_dir():
+        raise ConfigError(
+            f"{args.results}: no such folder (write one with slungload run or compare)"
+        )
     fmt = args.fmt
     if fmt is None and args.out is not None:
         suffix = Path(args.out).suffix.lower().lstrip(".")
@@ -80,19 +84,23 @@ def _cmd_animate(args: argparse.Namespace) -> int:
         raise ConfigError(f"{out}: exists (use --overwrite to replace it)")
     _check_format(fmt)
     folder = read_results(args.results)
-    if not folder.runs:
-        raise ConfigError(f"{folder.path}: no recorded runs to animate (timeseries files)")
+    recorded = folder.recorded
+    if not recorded:
+        raise ConfigError(
+            f"{folder.path}: no saved time series to animate (the runs were saved without "
+            "them; rerun without --no-timeseries)"
+        )
     if args.runs:
         tags = [t.strip() for t in args.runs.split(",") if t.strip()]
-        unknown = [t for t in tags if t not in folder.runs]
+        unknown = [t for t in tags if t not in recorded]
         if unknown:
             raise ConfigError(
-                f"--runs: no run {', '.join(unknown)} in {folder.path}; "
-                f"allowed: {', '.join(folder.runs)}"
+                f"--runs: no recorded run {', '.join(unknown)} in {folder.path}; "
+                f"allowed: {', '.join(recorded)}"
             )
-        chosen = {t: folder.runs[t] for t in tags}
+        chosen = {t: recorded[t] for t in tags}
     else:
-        chosen = folder.main_runs or folder.runs
+        chosen = {k: r for k, r in recorded.items() if k in folder.main_runs} or recorded
     runs = {r.label: r for r in chosen.values()}
     arms = {r.label: (r.scenario.plant.L if r.scenario else 0.2) for r in chosen.values()}
     cables = {r.label: (r.scenario.plant.l if r.scenario else 0.3) for r in chosen.values()}

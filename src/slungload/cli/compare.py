@@ -18,6 +18,8 @@ from slungload.cli.common import (
     save_options,
     say,
 )
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
+from slungload.cli.report import add_report_flag, maybe_write_report
 from slungload.errors import SlungloadError
 
 
@@ -36,6 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_compare_arguments(p)
     add_save_options(p)
+    add_figure_options(p)
+    add_report_flag(p)
     p.set_defaults(handler=_cmd_compare)
 
 
@@ -49,8 +53,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
-    return report_comparison(comparison, args.out)
+    with figures_as_asked(args):
+        write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    rc = report_comparison(comparison, args.out)
+    maybe_write_report(args.out, args.report)
+    return rc
 
 
 def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
@@ -121,7 +128,9 @@ def _compare_tuned(args: argparse.Namespace) -> int:
         scenarios[kind] = s
     check_out(args.out, args.overwrite)
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    with figures_as_asked(args):
+        write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    maybe_write_report(args.out, args.report)
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
     )
@@ -145,8 +154,10 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
         progress=say,
         scheduler=args.scheduler,
     )
-    write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
+    with figures_as_asked(args):
+        write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")
     print(study.table())
     print(f"\ntables and heat map written to {args.out}/")
+    maybe_write_report(args.out, args.report)
     return 0

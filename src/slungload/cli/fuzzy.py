@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from slungload.cli.figure_options import add_figure_options
 from slungload.errors import ConfigError
 
 
@@ -45,17 +46,36 @@ def _cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figure_path(args: argparse.Namespace) -> Path:
+    """The figure file: its suffix must be a figure format, and match ``--format`` if given."""
+    from slungload.plots.flight import FORMATS
+
+    p = Path(args.output)
+    suffix = p.suffix.lower().lstrip(".")
+    fmt = args.figure_format or suffix
+    if suffix not in FORMATS or suffix != fmt:
+        want = f".{fmt}" if args.figure_format else " or ".join(f".{f}" for f in FORMATS)
+        raise ConfigError(f"{args.output}: the output file must end in {want}")
+    return _out(args.output, p.suffix.lower())
+
+
+def _save(fig, args: argparse.Namespace) -> Path:
+    from slungload.plots.flight import save_figure
+
+    return save_figure(fig, _figure_path(args), dpi=args.dpi)
+
+
 def _cmd_surface(args: argparse.Namespace) -> int:
     from slungload.plots.fuzzy import plot_surfaces
 
+    _figure_path(args)
     if args.points < 3:
         raise ConfigError(f"--points must be at least 3, got {args.points}")
     engine = _load(args.tuner)
     if len(engine.inputs) != 2:
         raise ConfigError(f"{args.tuner}: a control surface needs 2 inputs")
     fig = plot_surfaces(engine, points=args.points)
-    fig.savefig(_out(args.output, ".png"), dpi=args.dpi)
-    print(f"wrote {args.output}")
+    print(f"wrote {_save(fig, args)}")
     return 0
 
 
@@ -64,8 +84,7 @@ def _cmd_sets(args: argparse.Namespace) -> int:
 
     engine = _load(args.tuner)
     fig = plot_sets(engine)
-    fig.savefig(_out(args.output, ".png"), dpi=args.dpi)
-    print(f"wrote {args.output}")
+    print(f"wrote {_save(fig, args)}")
     return 0
 
 
@@ -95,17 +114,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--tuner", help=tuner_help)
     e.set_defaults(handler=_cmd_export)
 
-    s = fsub.add_parser("surface", help="PNG of the control surfaces dK(e, ec)")
-    s.add_argument("output", help="PNG file to write")
+    s = fsub.add_parser("surface", help="figure of the control surfaces dK(e, ec)")
+    s.add_argument("output", help="figure file to write (.png, .pdf or .svg)")
     s.add_argument("--tuner", help=tuner_help)
     s.add_argument("--points", type=int, default=61, help="grid points per input (default 61)")
-    s.add_argument("--dpi", type=int, default=120)
+    add_figure_options(s)
     s.set_defaults(handler=_cmd_surface)
 
-    m = fsub.add_parser("sets", help="PNG of the membership functions")
-    m.add_argument("output", help="PNG file to write")
+    m = fsub.add_parser("sets", help="figure of the membership functions")
+    m.add_argument("output", help="figure file to write (.png, .pdf or .svg)")
     m.add_argument("--tuner", help=tuner_help)
-    m.add_argument("--dpi", type=int, default=120)
+    add_figure_options(m)
     m.set_defaults(handler=_cmd_sets)
 
     v = fsub.add_parser("eval", help="evaluate the tuner at one point and print the outputs")

@@ -42,23 +42,31 @@ def _base_gains(run: Any) -> dict[str, tuple[float, float, float]]:
 
 
 def _metrics_rows(folder: Any) -> list[tuple[str, dict[str, Any]]]:
-    from slungload.compare import LABELS, headline
+    """A comparison's figures beside the paper's (when shown), else each run's figures."""
+    from slungload.studies.compare import LABELS
 
-    main = {k: r for k, r in folder.main_runs.items() if r.metrics}
+    ours = folder.summary.get("ours", {})
+    paper = folder.summary.get("paper", {})
+    if ours:
+        names = list(next(iter(ours.values())))
+        rows = []
+        for n in names:
+            vals: dict[str, Any] = {}
+            for kind, figures in ours.items():
+                vals[f"{LABELS.get(kind, kind)} (ours)"] = figures.get(n)
+                if kind in paper:
+                    vals[f"{LABELS.get(kind, kind)} (paper)"] = paper[kind].get(n)
+            rows.append((n, vals))
+        return rows
+    main = {r.label: r.metrics for r in folder.main_runs.values() if r.metrics}
     if not main:
         return []
-    heads = {k: headline(r) for k, r in main.items()}
-    names = list(next(iter(heads.values())))
-    rows = []
-    for n in names:
-        vals: dict[str, Any] = {}
-        for k, r in main.items():
-            vals[f"{r.label} (ours)"] = heads[k].get(n)
-            kind = r.controller
-            if folder.paper_figures and kind in folder.paper_figures:
-                vals[f"{LABELS.get(kind, kind)} (paper)"] = folder.paper_figures[kind].get(n)
-        rows.append((n, vals))
-    return rows
+    names = list(next(iter(main.values())))
+    return [
+        (f"{n} ({main[next(iter(main))][n][1]})" if main[next(iter(main))][n][1] else n,
+         {label: m.get(n, (None, ""))[0] for label, m in main.items()})
+        for n in names
+    ]  # fmt: skip
 
 
 def _surfaces(runs: dict[str, Any], points: int = 41) -> list[Any]:
@@ -109,22 +117,25 @@ def report_content(path: str | Path) -> Any:
     from slungload.results_folder import read_results
 
     folder = read_results(path)
-    runs = {r.label: r for r in folder.runs.values()}
-    main = {r.label: r for r in folder.main_runs.values()}
+    recorded = folder.recorded
+    runs = {r.label: r for r in recorded.values()}
+    main = {r.label: r for k, r in recorded.items() if k in folder.main_runs}
     gains = {
         r.label: (r, _base_gains(r))
-        for r in folder.main_runs.values()
+        for r in main.values()
         if r.controller == "fuzzy-pid" and r.scenario is not None
     }
     notes = [f"Results folder: {folder.path}."]
     failed = [f"{r.label}: {r.status}" for r in folder.runs.values() if r.status != "completed"]
     if failed:
         notes.append("Runs that did not complete: " + "; ".join(failed) + ".")
-    if folder.paper_figures:
+    if folder.summary.get("paper"):
         notes.append(
-            "The scenario is the paper's (Che et al.): the metrics table shows the paper's "
-            "figures beside ours."
+            "This is the paper's experiment (Che et al.): the metrics table shows the "
+            "paper's figures beside ours."
         )
+    elif folder.summary.get("paper_not_shown"):
+        notes.append(f"Metrics: {folder.summary['paper_not_shown']}.")
     tables = {}
     if "arena" in folder.tables:
         tables["Arena"] = folder.tables["arena"]

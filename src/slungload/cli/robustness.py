@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import add_scheduler_option, add_study_options, check_out, say
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
+from slungload.cli.report import add_report_flag, maybe_write_report
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -45,6 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(default) or the scenario's as they are")  # fmt: skip
     add_study_options(r, "results/robustness")
     add_scheduler_option(r)
+    add_figure_options(r)
+    add_report_flag(r)
     r.set_defaults(handler=_cmd_robustness)
 
 
@@ -74,7 +78,8 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         limits=args.integral_limits,
         scheduler=args.scheduler,
     )
-    write_robustness(study, args.out, overwrite=args.overwrite)
+    with figures_as_asked(args):
+        write_robustness(study, args.out, overwrite=args.overwrite)
     print(study.headline())
     print()
     print(study.table())
@@ -82,4 +87,5 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     if failed:
         say(f"warning: {failed} of {len(study.rows)} runs did not complete")
     print(f"\ntables written to {args.out}/")
+    maybe_write_report(args.out, args.report)
     return 0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import add_save_options, check_out, save_options, say
+from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -17,6 +18,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
     add_save_options(p)
+    p.add_argument("--no-figures", dest="figures", action="store_false",
+                   help="write no figures (Figs. 4-6, tracking errors, fuzzy gains)")  # fmt: skip
+    add_figure_options(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -29,6 +33,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
     result.save(args.out, overwrite=args.overwrite, **save_options(args))
+    if args.figures and result.t.size > 1:
+        with figures_as_asked(args):
+            write_run_figures(result, args.out)
     pm = result.metrics.get("position", {})
     for ax, v in pm.items():
         print(

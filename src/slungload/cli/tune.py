@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
 
@@ -36,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     add_study_options(p, "results/tune")
+    add_figure_options(p)
     p.set_defaults(handler=_cmd_tune)
 
 
@@ -63,7 +65,8 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             progress=say,
             scheduler=args.scheduler,
         )
-    write_tuning(results, args.out, overwrite=args.overwrite)
+    with figures_as_asked(args):
+        write_tuning(results, args.out, overwrite=args.overwrite)
     for kind, res in results.items():
         print(
             f"{kind}: cost {res.start_cost:.6g} -> {res.cost:.6g} "

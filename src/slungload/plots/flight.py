@@ -14,8 +14,11 @@ default), where the controllers differ most.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import itertools
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -337,7 +340,7 @@ def envelope(
     )
 
 
-def figure_bytes(fig: Any, fmt: str = "png", dpi: float = 150) -> bytes:
+def figure_bytes(fig: Any, fmt: str = "png", dpi: float = 150.0) -> bytes:
     """Render ``fig`` as ``fmt`` (png, pdf or svg); ``dpi`` sets the resolution of PNG.
 
     PDF and SVG are vector (text kept as text in SVG, fonts embedded as Type 42 in
@@ -367,23 +370,60 @@ def _metadata(fmt: str) -> dict[str, Any]:
     return {}
 
 
-def save_figure(fig: Any, path: Any, dpi: float = 150, fmt: str | None = None) -> None:
-    """Save ``fig`` to ``path`` atomically (temporary file, then rename).
+DEFAULT_DPI = 150.0
+"""Resolution of saved figures unless told otherwise, dots per inch."""
+
+_OUTPUT: contextvars.ContextVar[tuple[str | None, float | None]] = contextvars.ContextVar(
+    "slungload_figure_output", default=(None, None)
+)
+
+
+@contextlib.contextmanager
+def figure_output(fmt: str | None = None, dpi: float | None = None) -> Iterator[None]:
+    """Within this block, :func:`save_figure` writes ``fmt`` files at ``dpi``.
+
+    The commands use it so that every figure a study writes (``fig5_position.png``
+    ...) comes out as ``fig5_position.pdf`` with ``--format pdf``, without each
+    writer taking format arguments.
+
+    Parameters
+    ----------
+    fmt : {"png", "pdf", "svg"}, optional
+        File format (the suffix of each saved file is replaced); None keeps the suffix.
+    dpi : float, optional
+        Resolution, dots per inch; None keeps :data:`DEFAULT_DPI`.
+    """
+    if fmt is not None and fmt not in FORMATS:
+        raise ValueError(f"figure format must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if dpi is not None and not dpi > 0:
+        raise ValueError(f"dpi must be > 0, got {dpi!r}")
+    token = _OUTPUT.set((fmt, dpi))
+    try:
+        yield
+    finally:
+        _OUTPUT.reset(token)
+
+
+def save_figure(fig: Any, path: Any, dpi: float | None = None, fmt: str | None = None) -> Path:
+    """Save ``fig`` to ``path`` atomically (temporary file, then rename); return the path.
 
     Parameters
     ----------
     fig : Figure
     path : str or Path
-        Target file; its suffix gives the format unless ``fmt`` is given.
-    dpi : float
-        Resolution, dots per inch (PNG; rasterised parts of PDF/SVG).
+        Target file; its suffix gives the format unless ``fmt`` (or an enclosing
+        :func:`figure_output`) sets one, which then replaces the suffix.
+    dpi : float, optional
+        Resolution, dots per inch (PNG; rasterised parts of PDF/SVG); default from
+        :func:`figure_output`, else :data:`DEFAULT_DPI`.
     fmt : {"png", "pdf", "svg"}, optional
-        File format; default from the suffix of ``path``.
+        File format.
     """
-    from pathlib import Path
-
     from slungload._io import write_bytes_atomic
 
+    ctx_fmt, ctx_dpi = _OUTPUT.get()
     path = Path(path)
-    fmt = fmt or path.suffix.lstrip(".").lower() or "png"
-    write_bytes_atomic(path, figure_bytes(fig, fmt, dpi))
+    fmt = fmt or ctx_fmt or path.suffix.lstrip(".").lower() or "png"
+    path = path.with_suffix(f".{fmt}")
+    write_bytes_atomic(path, figure_bytes(fig, fmt, dpi or ctx_dpi or DEFAULT_DPI))
+    return path

@@ -1,0 +1,109 @@
+"""The figure, report, animation and sweep-plot commands: outputs, formats, errors (exit 2)."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from slungload.cli import main
+from slungload.sweep import run_sweep, spec_from_dict
+
+
+def _swing_runner(scenario):
+    """No simulation: the beta peak (rad) is a known function of mass and cable length."""
+    m, ell = scenario.plant.m, scenario.plant.l
+    status = "diverged" if m > 0.45 else "completed"
+    return SimpleNamespace(
+        status=status,
+        reason="" if status == "completed" else "went away",
+        t=np.array([0.0, scenario.duration]),
+        metrics={"swing": {"beta": {"peak": 0.01 * m + ell}}},
+    )
+
+
+def _sweep(tmp_path, parameter, mode="grid", **kw):
+    spec = spec_from_dict({"base": "paper", "mode": mode, "parameter": parameter, **kw}, "s.toml")
+    out = tmp_path / "s.parquet"
+    run_sweep(spec, out, workers=1, runner=_swing_runner)
+    return out
+
+
+def test_plot_sweep_heat_map_holds_the_cell_means_in_degrees(tmp_path):
+    from slungload.cli.plot import sweep_figure
+
+    out = _sweep(tmp_path, [{"field": "plant.m", "values": [0.1, 0.2, 0.5]},
+                            {"field": "plant.l", "values": [0.3, 0.6]}])  # fmt: skip
+    fig = sweep_figure(out, "swing.beta.peak")
+    image = fig.axes[0].images[0].get_array()
+    expected = np.degrees([[0.01 * m + ell for m in (0.1, 0.2, 0.5)] for ell in (0.3, 0.6)])
+    expected[:, 2] = np.nan  # m = 0.5 diverged: left out of the mean
+    np.testing.assert_allclose(np.ma.filled(image, np.nan), expected, rtol=1e-12)
+    assert "deg" in fig.axes[-1].get_ylabel()  # the colour bar says the unit
+    assert main(["plot", "sweep", str(out), "--format", "svg"]) == 0
+    assert (tmp_path / "s_swing_beta_peak.svg").read_bytes().startswith(b"<?xml")
+
+
+def test_plot_sweep_scatter_draws_every_run(tmp_path):
+    from slungload.cli.plot import sweep_figure
+
+    out = _sweep(tmp_path, [{"field": "plant.m", "low": 0.1, "high": 0.5}], mode="random",
+                 samples=12)  # fmt: skip
+    fig = sweep_figure(out, "swing.beta.peak")
+    ax = fig.axes[0]
+    ok, bad = ax.lines[0], ax.lines[1]
+    assert len(ok.get_xdata()) + len(bad.get_xdata()) == 12
+    np.testing.assert_allclose(ok.get_ydata(), np.degrees(0.01 * ok.get_xdata() + 0.3),
+                               rtol=1e-12)  # fmt: skip
+    assert np.all(bad.get_xdata() > 0.45)
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["plot", "sweep", "{tmp}/none.parquet"], "no such file"),
+        (["plot", "sweep", "{tmp}/s.parquet", "--metric", "swing.beta.pek"], "no metric column"),
+        (["plot", "sweep", "{tmp}/s.parquet", "--out", "{tmp}/x.jpg"], "must end in .png"),
+        (["plot", "sweep", "{tmp}/s.parquet", "--out", "{tmp}/x.png", "--format", "pdf"],
+         "must end in .pdf"),
+        (["report", "{tmp}/nowhere"], "no such folder"),
+        (["animate", "{tmp}/nowhere"], "no such folder"),
+        (["animate", "{tmp}", "--out", "{tmp}/a.avi"], "must end in .mp4 or .gif"),
+        (["fuzzy", "sets", "{tmp}/x.jpg"], "must end in .png or .pdf or .svg"),
+        (["fuzzy", "sets", "{tmp}/x.png", "--format", "svg"], "must end in .svg"),
+    ],
+)  # fmt: skip
+def test_bad_input_exits_2_naming_what_is_wrong(tmp_path, capsys, argv, message):
+    _sweep(tmp_path, [{"field": "plant.m", "values": [0.1, 0.2]}])
+    argv = [a.format(tmp=tmp_path) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err
+
+
+def test_fuzzy_figures_in_vector_formats(tmp_path):
+    assert main(["fuzzy", "sets", str(tmp_path / "sets.pdf")]) == 0
+    assert main(["fuzzy", "surface", str(tmp_path / "s.svg"), "--points", "7"]) == 0
+    assert main(["fuzzy", "sets", str(tmp_path / "sets.png"), "--dpi", "50"]) == 0
+    assert (tmp_path / "sets.pdf").read_bytes().startswith(b"%PDF")
+    assert b"<svg" in (tmp_path / "s.svg").read_bytes()
+    from PIL import Image
+
+    with Image.open(tmp_path / "sets.png") as im:
+        assert im.size == (round(3 * 4.4 * 50), round(2 * 2.9 * 50))
+
+
+def test_animate_without_imageio_ffmpeg_names_the_extra(tmp_path, capsys, monkeypatch):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_ffmpeg(name, *args, **kwargs):
+        if name.startswith("imageio_ffmpeg"):
+            raise ImportError("no imageio_ffmpeg")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_ffmpeg)
+    assert main(["animate", str(tmp_path)]) == 2
+    assert "slungload[animation]" in capsys.readouterr().err

@@ -68,7 +68,11 @@ def share_heatmap(
     values = np.asarray(values, dtype=float)
     if values.shape != (len(rows), len(columns)):
         raise ValueError(f"values has shape {values.shape}, expected ({len(rows)}, {len(columns)})")
-    fig, ax = _axes(ax, (2.8 + 0.62 * len(columns), 1.6 + 0.34 * len(rows)))
+    longest_row = max((len(r) for r in rows), default=0)
+    longest_col = max((len(c) for c in columns), default=0)  # column labels stand upright
+    size = (1.6 + 0.075 * longest_row + 0.62 * len(columns), 1.2 + 0.34 * len(rows)
+            + 0.075 * longest_col)  # fmt: skip
+    fig, ax = _axes(ax, size)
     im = ax.imshow(values, cmap="RdBu_r", vmin=0.0, vmax=1.0, aspect="auto")
     ax.set_xticks(range(len(columns)), columns, rotation=90)
     ax.set_yticks(range(len(rows)), rows)

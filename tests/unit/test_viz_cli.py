@@ -107,3 +107,38 @@ def test_animate_without_imageio_ffmpeg_names_the_extra(tmp_path, capsys, monkey
     monkeypatch.setattr(builtins, "__import__", no_ffmpeg)
     assert main(["animate", str(tmp_path)]) == 2
     assert "slungload[animation]" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_run_writes_vector_figures_and_its_animation(tmp_path):
+    from PIL import Image
+
+    from slungload.plots.animation import frame_times
+    from slungload.sim.scenario import load_scenario, scenario_to_toml
+
+    scenario = tmp_path / "short.toml"
+    s = load_scenario("paper", "fuzzy-pid", {"duration": 2.0, "simulation": {"engine": "python"}})
+    scenario.write_text(scenario_to_toml(s))
+    out = tmp_path / "run"
+    argv = ["run", str(scenario), "--out", str(out), "--format", "svg", "--animate", "gif"]
+    assert main(argv) == 0
+    for name in ("fig4_trajectory_3d", "fig5_position", "fig6_swing", "tracking_errors",
+                 "fuzzy_gains"):  # fmt: skip
+        assert (out / f"{name}.svg").read_bytes().startswith(b"<?xml"), name
+    with Image.open(out / "animation.gif") as im:
+        assert im.n_frames == frame_times(2.0, fps=25, speed=2).size == 26
+
+
+def test_sweep_plot_writes_the_figure(tmp_path):
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        'base = "paper"\ncontroller = "pid"\n[overrides]\nduration = 1.0\n'
+        '[overrides.simulation]\nengine = "python"\n'
+        '[[parameter]]\nfield = "plant.m"\nvalues = [0.1, 0.2]\n'
+    )
+    out = tmp_path / "s.parquet"
+    argv = ["sweep", str(spec), "--out", str(out), "--workers", "1", "--quiet", "--plot",
+            "position.x.rmse", "--format", "pdf"]  # fmt: skip
+    assert main(argv) == 0
+    assert (tmp_path / "s_position_x_rmse.pdf").read_bytes().startswith(b"%PDF")
+    assert main([*argv[:-4], "--overwrite", "--plot", "position.x.rmsee"]) == 2

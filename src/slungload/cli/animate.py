@@ -128,3 +128,28 @@ def _cmd_animate(args: argparse.Namespace) -> int:
             bar.close()
     print(f"animation written to {out} ({n} frames, {n / args.fps:.1f} s at {args.fps:g} fps)")
     return 0
+
+
+def add_animate_flag(p: argparse.ArgumentParser) -> None:
+    """``--animate [mp4|gif]`` for ``run`` and ``compare``: also write the folder's video."""
+    p.add_argument("--animate", nargs="?", const="mp4", choices=("mp4", "gif"), default=None,
+                   metavar="mp4|gif",
+                   help="also write OUT/animation.mp4 (or .gif) of the run(s), at the "
+                   "defaults of slungload animate")  # fmt: skip
+
+
+def check_animate(args: argparse.Namespace) -> None:
+    """Before a long run: fail now if the asked-for video could not be written (exit 2)."""
+    if getattr(args, "animate", None):
+        _check_format(args.animate)
+
+
+def maybe_animate(args: argparse.Namespace, folder: str | Path) -> None:
+    """After ``run``/``compare`` wrote ``folder``: write its video if ``--animate`` asked."""
+    fmt = getattr(args, "animate", None)
+    if not fmt:
+        return
+    video = argparse.Namespace(results=str(folder), out=None, fmt=fmt, fps=25.0, speed=2.0,
+                               trail=4.0, dpi=100.0, runs=None, overwrite=True,
+                               quiet=False)  # fmt: skip
+    _cmd_animate(video)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
 from slungload.cli.common import (
     add_save_options,
     add_scheduler_option,
@@ -40,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_save_options(p)
     add_figure_options(p)
     add_report_flag(p)
+    add_animate_flag(p)
     p.set_defaults(handler=_cmd_compare)
 
 
@@ -52,11 +54,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         return rc
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
+    check_animate(args)
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
     with figures_as_asked(args):
         write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
     rc = report_comparison(comparison, args.out)
     maybe_write_report(args.out, args.report)
+    maybe_animate(args, args.out)
     return rc
 
 
@@ -127,10 +131,12 @@ def _compare_tuned(args: argparse.Namespace) -> int:
             s = revalidated(s, {"duration": args.duration}, "compare --duration")
         scenarios[kind] = s
     check_out(args.out, args.overwrite)
+    check_animate(args)
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
     with figures_as_asked(args):
         write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
     maybe_write_report(args.out, args.report)
+    maybe_animate(args, args.out)
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
     )

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
 from slungload.cli.common import add_save_options, check_out, save_options, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
 
@@ -21,6 +22,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-figures", dest="figures", action="store_false",
                    help="write no figures (Figs. 4-6, tracking errors, fuzzy gains)")  # fmt: skip
     add_figure_options(p)
+    add_animate_flag(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -30,6 +32,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario, controller=args.controller)
     check_out(args.out, args.overwrite)
+    check_animate(args)
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
     result.save(args.out, overwrite=args.overwrite, **save_options(args))
@@ -51,4 +54,5 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")
+    maybe_animate(args, args.out)
     return 0 if result.ok else 1

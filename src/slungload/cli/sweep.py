@@ -6,6 +6,8 @@ import argparse
 from pathlib import Path
 
 from slungload.cli.common import positive_int, say
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
+from slungload.cli.plot import DEFAULT_METRIC, sweep_figure
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -47,6 +49,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--dry-run", action="store_true", help="check the spec, print the run count and stop"
     )
+    p.add_argument("--plot", nargs="?", const=DEFAULT_METRIC, default=None, metavar="METRIC",
+                   help="also draw METRIC (default: swing.beta.peak) against the swept "
+                   "parameters into OUT_METRIC.png (as slungload plot sweep)")  # fmt: skip
+    add_figure_options(p)
     p.set_defaults(handler=_cmd_sweep)
 
 
@@ -56,6 +62,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.spec).stem}.parquet"
     plan = SweepPlan.from_spec(spec)  # every field checked before anything is printed or run
+    if args.plot:
+        from slungload.metrics import metric_unit
+
+        metric_unit(args.plot)  # an unknown metric fails now, not after the sweep
     if args.dry_run:
         fields = ", ".join(p.field for p in spec.parameter) or "(none)"
         print(f"{plan.n_runs} runs ({spec.mode}) over {fields}; first run: {plan.values(0)[0]}")
@@ -89,4 +99,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if summary.traces_dir is not None:
         print(f"traces written to {summary.traces_dir}/")
     print(f"results written to {summary.out}")
+    if args.plot:
+        from slungload.plots.flight import save_figure
+
+        fig = sweep_figure(summary.out, args.plot)
+        name = f"{Path(summary.out).stem}_{args.plot.replace('.', '_')}.png"
+        with figures_as_asked(args):
+            print(f"figure written to {save_figure(fig, Path(summary.out).with_name(name))}")
     return 0

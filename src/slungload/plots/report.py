@@ -303,6 +303,8 @@ def share_map_figure(m: ShareMap) -> Any:
 def _fmt(v: Any) -> str:
     if v is None:
         return "-"
+    if isinstance(v, str) and v in ("inf", "-inf", "nan"):  # JSON's spelling of them
+        v = float(v)
     if isinstance(v, float | int | np.floating):
         v = float(v)
         if math.isnan(v):

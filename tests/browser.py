@@ -86,9 +86,10 @@ class Page:
                 self.events.append(msg)
         raise TimeoutError(f"{method}: no answer in {timeout} s")
 
-    def evaluate(self, expression: str) -> Any:
-        """The value of a JavaScript expression (JSON-serialisable)."""
-        res = self.send("Runtime.evaluate", expression=expression, returnByValue=True)
+    def evaluate(self, expression: str, await_promise: bool = False) -> Any:
+        """The value of a JavaScript expression (JSON-serialisable; a promise's, if awaited)."""
+        res = self.send("Runtime.evaluate", expression=expression, returnByValue=True,
+                        awaitPromise=await_promise)  # fmt: skip
         if "exceptionDetails" in res:
             raise RuntimeError(f"{expression}: {res['exceptionDetails']}")
         return res["result"].get("value")

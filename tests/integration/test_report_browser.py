@@ -97,7 +97,21 @@ Array.from(document.querySelectorAll('.slungload-figure .js-plotly-plot')).map(d
 """
 
 
-def _check_in_browser(report: Path, screenshot: Path, expected: int) -> list[dict]:
+LINKED_ZOOM = """
+(async () => {
+  const gds = Array.from(document.querySelectorAll('.slungload-figure .js-plotly-plot'))
+    .filter(d => d.layout.meta === 'slungload-time');
+  await Plotly.relayout(gds[0], {'xaxis3.range[0]': 0.5, 'xaxis3.range[1]': 1.5});
+  await new Promise(r => setTimeout(r, 500));
+  return gds.map(d => Object.keys(d._fullLayout).filter(k => /^xaxis[0-9]*$/.test(k))
+    .map(k => d._fullLayout[k].range));
+})()
+"""
+
+
+def _check_in_browser(
+    report: Path, screenshot: Path, expected: int, script: str | None = None
+) -> tuple[list[dict], object]:
     reason = missing_browser()
     if reason:
         pytest.skip(f"browser test: {reason}")
@@ -111,6 +125,7 @@ def _check_in_browser(report: Path, screenshot: Path, expected: int) -> list[dic
         assert n == expected
         figures = page.evaluate(FIGURE_STATE)
         page.screenshot(screenshot)
+        extra = page.evaluate(script, await_promise=True) if script else None
         errors = page.console_errors()
         requests = page.requests()
     assert len(figures) == expected
@@ -125,14 +140,22 @@ def _check_in_browser(report: Path, screenshot: Path, expected: int) -> list[dic
     keep = os.environ.get("SLUNGLOAD_SCREENSHOTS")
     if keep:
         shutil.copy(screenshot, Path(keep) / screenshot.name)
-    return figures
+    return figures, extra
 
 
 def test_comparison_report_renders_in_chromium(comparison_dir, tmp_path):
-    figures = _check_in_browser(_write(comparison_dir), tmp_path / "report_compare.png", 4)
+    figures, ranges = _check_in_browser(
+        _write(comparison_dir), tmp_path / "report_compare.png", 4, LINKED_ZOOM
+    )
     assert figures[0]["canvases"] > 0  # the 3-D trajectory drew with WebGL
+    # zooming the swing panel of the time series zooms every time panel of the page
+    assert len(ranges) == 2  # the time series and the gains
+    panels = [r for fig in ranges for r in fig]
+    assert len(panels) == 5 + 3
+    for r in panels:
+        assert r == pytest.approx([0.5, 1.5], abs=1e-9)
 
 
 def test_robustness_report_renders_its_map(robustness_dir, tmp_path):
-    figures = _check_in_browser(_write(robustness_dir), tmp_path / "report_robustness.png", 1)
+    figures, _ = _check_in_browser(_write(robustness_dir), tmp_path / "report_robustness.png", 1)
     assert figures[0]["svgMarks"] > 0  # the heat map image

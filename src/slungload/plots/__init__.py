@@ -1,5 +1,12 @@
-"""Figures. The only package that imports matplotlib, and only inside functions.
+"""Figures, the interactive report and animations, drawn from the arrays they are given.
 
-Every function takes ``ax=None`` or a figure-level argument, returns the
-``Figure`` and never calls ``show()``.
+matplotlib (and plotly, for :mod:`slungload.plots.report`) is imported inside the
+functions. Nothing here imports a study or the command line; building a figure's
+arrays from a study lives with the studies (:mod:`slungload.studies.figures`).
+
+Every figure function returns a ``matplotlib.figure.Figure`` not attached to pyplot
+and never calls ``show()``. Single-panel functions take ``ax=None`` (an Axes to draw
+into; a new figure when None); multi-panel ones take ``fig=None`` (a ``Figure`` or
+``SubFigure``). :func:`slungload.plots.flight.save_figure` writes PNG, PDF or SVG
+atomically.
 """

@@ -193,6 +193,7 @@ def timeseries_figure(runs: Mapping[str, Any]) -> Any:
         fig.update_yaxes(title_text=label, row=k, col=1)
     fig.update_xaxes(title_text="time t (s)", row=len(rows), col=1)
     fig.update_layout(
+        meta=TIME_META,
         height=230 * len(rows),
         title="Time series (zoom one panel: all follow)",
         hovermode="x unified",
@@ -232,7 +233,10 @@ def gains_figure(run: Any, base_gains: Mapping[str, tuple[float, float, float]])
         fig.update_yaxes(title_text=f"{sym} / {sym}0 (-)", row=j + 1, col=1)
     fig.update_xaxes(title_text="time t (s)", row=3, col=1)
     fig.update_layout(
-        height=650, title="Fuzzy-corrected gains relative to the base gains", margin={"t": 40}
+        meta=TIME_META,
+        height=650,
+        title="Fuzzy-corrected gains relative to the base gains",
+        margin={"t": 40},
     )
     return fig
 
@@ -338,6 +342,25 @@ nav a { margin-right: 1em; } .table { overflow-x: auto; }
 """
 
 
+TIME_META = "slungload-time"
+"""``layout.meta`` of the figures whose x axis is time: zooming one zooms them all."""
+
+_LINK_TIME_JS = (
+    "function linkTime(){var gds=Array.from(document.querySelectorAll("
+    "'.slungload-figure .js-plotly-plot')).filter(function(d){return d.layout&&"
+    "d.layout.meta==='" + TIME_META + "';});var busy=false;"
+    "gds.forEach(function(gd){gd.on('plotly_relayout',function(ev){if(busy)return;"
+    "var upd=null;for(var k in ev){"
+    "if(/^xaxis[0-9]*[.]range\\[0\\]$/.test(k)){upd={'xaxis.range':[ev[k],"
+    "ev[k.replace('[0]','[1]')]]};break;}"
+    "if(/^xaxis[0-9]*[.]range$/.test(k)){upd={'xaxis.range':ev[k]};break;}"
+    "if(/^xaxis[0-9]*[.]autorange$/.test(k)){upd={'xaxis.autorange':true};break;}}"
+    "if(!upd)return;busy=true;Promise.all(gds.filter(function(o){return o!==gd;})"
+    ".map(function(o){return Plotly.relayout(o,upd);})).then(function(){busy=false;},"
+    "function(){busy=false;});});});document.body.dataset.linked=gds.length;}"
+)
+
+
 def report_html(content: ReportContent) -> str:
     """The report as one HTML document with plotly.js embedded (no network needed).
 
@@ -401,10 +424,14 @@ def report_html(content: ReportContent) -> str:
     nav = " ".join(f'<a href="#{sid}">{html.escape(h)}</a>' for sid, h, _ in sections)
     notes = "".join(f"<p>{html.escape(n)}</p>" for n in content.notes)
     watcher = (
-        "<script>(function(){var n=" + str(n_fig) + ";document.body.dataset.figures=n;"
-        "function count(){var k=0;document.querySelectorAll('.slungload-figure .js-plotly-plot')"
+        "<script>(function(){var n="
+        + str(n_fig)
+        + ";document.body.dataset.figures=n;"
+        + _LINK_TIME_JS
+        + "function count(){var k=0;document.querySelectorAll('.slungload-figure .js-plotly-plot')"
         ".forEach(function(d){if(d._fullLayout&&d.data&&d.data.length)k++;});"
-        "document.body.dataset.rendered=k;if(k<n)setTimeout(count,100);}count();})();</script>"
+        "if(k>=n){linkTime();}document.body.dataset.rendered=k;"
+        "if(k<n)setTimeout(count,100);}count();})();</script>"
     )
     title = html.escape(content.title)
     return (

@@ -59,7 +59,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     with figures_as_asked(args):
         write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
     rc = report_comparison(comparison, args.out)
-    maybe_write_report(args.out, args.report)
+    maybe_write_report(args.out, getattr(args, "report", True))
     maybe_animate(args, args.out)
     return rc
 
@@ -135,7 +135,7 @@ def _compare_tuned(args: argparse.Namespace) -> int:
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
     with figures_as_asked(args):
         write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
-    maybe_write_report(args.out, args.report)
+    maybe_write_report(args.out, getattr(args, "report", True))
     maybe_animate(args, args.out)
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
@@ -165,5 +165,5 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
     print("share of the grid where fuzzy PID beats PID, per metric")
     print(study.table())
     print(f"\ntables and heat map written to {args.out}/")
-    maybe_write_report(args.out, args.report)
+    maybe_write_report(args.out, getattr(args, "report", True))
     return 0

@@ -87,5 +87,5 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     if failed:
         say(f"warning: {failed} of {len(study.rows)} runs did not complete")
     print(f"\ntables written to {args.out}/")
-    maybe_write_report(args.out, args.report)
+    maybe_write_report(args.out, getattr(args, "report", True))
     return 0

@@ -204,3 +204,17 @@ def test_sets_labels_stay_inside_their_axes():
             bb = t.get_window_extent(renderer)
             assert box.x0 - 0.5 <= bb.x0 and bb.x1 <= box.x1 + 0.5, t.get_text()
             assert bb.y1 <= box.y1 + 0.5, t.get_text()
+
+
+def test_envelope_by_hand():
+    from slungload.plots.flight import envelope
+
+    t = np.arange(10.0)
+    y = np.array([0, 4, 1, 3, 2, 9, 5, 8, 6, 7], dtype=float)
+    tm, lo, hi, mean = envelope(t, y, windows=2)
+    np.testing.assert_array_equal(tm, [2.0, 7.0])
+    np.testing.assert_array_equal(lo, [0.0, 5.0])
+    np.testing.assert_array_equal(hi, [4.0, 9.0])
+    np.testing.assert_array_equal(mean, [2.0, 7.0])
+    same = envelope(t, y, windows=20)  # shorter than the windows: returned as it is
+    assert all(np.array_equal(v, w) for v, w in zip(same, (t, y, y, y), strict=True))

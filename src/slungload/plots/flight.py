@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
-import itertools
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
@@ -330,13 +329,13 @@ def envelope(
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
     if t.size <= windows:
         return t, y, y, y
-    edges = np.linspace(0, t.size, windows + 1).astype(int)
-    parts = [slice(a, b) for a, b in itertools.pairwise(edges)]
+    starts = np.linspace(0, t.size, windows + 1).astype(int)[:-1]
+    ends = np.append(starts[1:], t.size)
     return (
-        np.array([0.5 * (t[p][0] + t[p][-1]) for p in parts]),
-        np.array([np.min(y[p]) for p in parts]),
-        np.array([np.max(y[p]) for p in parts]),
-        np.array([np.mean(y[p]) for p in parts]),
+        0.5 * (t[starts] + t[ends - 1]),
+        np.minimum.reduceat(y, starts),
+        np.maximum.reduceat(y, starts),
+        np.add.reduceat(y, starts) / (ends - starts),
     )
 
 

@@ -65,7 +65,9 @@ class SavedRun(LabelledColumns):
 
     @property
     def label(self) -> str:
-        """Display name (``PID``, ``fuzzy PID``, ...)."""
+        """Display name (``PID``, ``fuzzy PID``, ...; a single run by its controller)."""
+        if not self.tag and self.controller:
+            return RUN_LABELS.get(self.controller.replace("-", "_"), self.controller)
         return RUN_LABELS.get(self.tag, self.tag.replace("_", " "))
 
     @property

@@ -127,6 +127,11 @@ def test_run_writes_vector_figures_and_its_animation(tmp_path):
         assert (out / f"{name}.svg").read_bytes().startswith(b"<?xml"), name
     with Image.open(out / "animation.gif") as im:
         assert im.n_frames == frame_times(2.0, fps=25, speed=2).size == 26
+    pytest.importorskip("plotly")
+    assert main(["report", str(out)]) == 0  # a single run's report
+    html = (out / "report.html").read_text(encoding="utf-8")
+    assert html.count('class="figure slungload-figure"') == 4  # 3-D, time series, gains, surfaces
+    assert "fuzzy PID" in html and "position.x.rmse (m)" in html
 
 
 def test_sweep_plot_writes_the_figure(tmp_path):

@@ -76,7 +76,7 @@ class SavedRun(LabelledColumns):
         sc = getattr(self.scenario, "controller", None)
         if sc is None:
             return None
-        kinds = {getattr(sc, c).kind or sc.kind for c in ("x", "y", "z", "alpha", "beta")}
+        kinds = {sc.channel_kind(c) for c in ("x", "y", "z", "alpha", "beta")}
         return kinds.pop() if len(kinds) == 1 else None
 
 

@@ -43,7 +43,7 @@ def _animation(**kw):
 
     res = short_runs()
     runs = {"PID": res["pid"], "fuzzy PID": res["fuzzy-pid"]}
-    p = res["pid"].scenario.plant
+    p = res["pid"].scenario.plant.params()
     return Animation(runs, dict.fromkeys(runs, p.L), dict.fromkeys(runs, p.l), **kw)
 
 

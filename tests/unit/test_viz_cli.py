@@ -10,10 +10,12 @@ import pytest
 from slungload.cli import main
 from slungload.sweep import run_sweep, spec_from_dict
 
+WIND = "disturbance.wind_force_uav.0"  # swept fields whose names stay as they are
+
 
 def _swing_runner(scenario):
-    """No simulation: the beta peak (rad) is a known function of mass and cable length."""
-    m, ell = scenario.plant.m, scenario.plant.l
+    """No simulation: the beta peak (rad) is a known function of the wind and initial swing."""
+    m, ell = scenario.disturbance.wind_force_uav[0], scenario.initial.alpha
     status = "diverged" if m > 0.45 else "completed"
     return SimpleNamespace(
         status=status,
@@ -33,8 +35,8 @@ def _sweep(tmp_path, parameter, mode="grid", **kw):
 def test_plot_sweep_heat_map_holds_the_cell_means_in_degrees(tmp_path):
     from slungload.cli.plot import sweep_figure
 
-    out = _sweep(tmp_path, [{"field": "plant.m", "values": [0.1, 0.2, 0.5]},
-                            {"field": "plant.l", "values": [0.3, 0.6]}])  # fmt: skip
+    out = _sweep(tmp_path, [{"field": WIND, "values": [0.1, 0.2, 0.5]},
+                            {"field": "initial.alpha", "values": [0.3, 0.6]}])  # fmt: skip
     fig = sweep_figure(out, "swing.beta.peak")
     image = fig.axes[0].images[0].get_array()
     expected = np.degrees([[0.01 * m + ell for m in (0.1, 0.2, 0.5)] for ell in (0.3, 0.6)])
@@ -48,8 +50,8 @@ def test_plot_sweep_heat_map_holds_the_cell_means_in_degrees(tmp_path):
 def test_plot_sweep_scatter_draws_every_run(tmp_path):
     from slungload.cli.plot import sweep_figure
 
-    out = _sweep(tmp_path, [{"field": "plant.m", "low": 0.1, "high": 0.5}], mode="random",
-                 samples=12)  # fmt: skip
+    out = _sweep(tmp_path, [{"field": WIND, "low": 0.1, "high": 0.5}, {"field": "initial.alpha",
+                 "values": [0.3]}], mode="random", samples=12)  # fmt: skip
     fig = sweep_figure(out, "swing.beta.peak")
     ax = fig.axes[0]
     ok, bad = ax.lines[0], ax.lines[1]
@@ -75,7 +77,7 @@ def test_plot_sweep_scatter_draws_every_run(tmp_path):
     ],
 )  # fmt: skip
 def test_bad_input_exits_2_naming_what_is_wrong(tmp_path, capsys, argv, message):
-    _sweep(tmp_path, [{"field": "plant.m", "values": [0.1, 0.2]}])
+    _sweep(tmp_path, [{"field": WIND, "values": [0.1, 0.2]}])
     argv = [a.format(tmp=tmp_path) for a in argv]
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -139,7 +141,7 @@ def test_sweep_plot_writes_the_figure(tmp_path):
     spec.write_text(
         'base = "paper"\ncontroller = "pid"\n[overrides]\nduration = 1.0\n'
         '[overrides.simulation]\nengine = "python"\n'
-        '[[parameter]]\nfield = "plant.m"\nvalues = [0.1, 0.2]\n'
+        f'[[parameter]]\nfield = "{WIND}"\nvalues = [0.0, 0.5]\n'
     )
     out = tmp_path / "s.parquet"
     argv = ["sweep", str(spec), "--out", str(out), "--workers", "1", "--quiet", "--plot",

@@ -102,8 +102,9 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     else:
         chosen = {k: r for k, r in recorded.items() if k in folder.main_runs} or recorded
     runs = {r.label: r for r in chosen.values()}
-    arms = {r.label: (r.scenario.plant.L if r.scenario else 0.2) for r in chosen.values()}
-    cables = {r.label: (r.scenario.plant.l if r.scenario else 0.3) for r in chosen.values()}
+    plants = {r.label: r.scenario.plant.params() for r in chosen.values() if r.scenario}
+    arms = {k: plants[k].L if k in plants else 0.2 for k in runs}
+    cables = {k: plants[k].l if k in plants else 0.3 for k in runs}
     anim = Animation(runs, arms, cables, fps=args.fps, speed=args.speed, trail=args.trail,
                      dpi=args.dpi)  # fmt: skip
     n = len(anim)

@@ -45,7 +45,7 @@ def run_figures(result: Any) -> dict[str, Any]:
         "tracking_errors.png": flight.tracking_errors(runs),
     }
     sc = result.scenario.controller
-    if any((getattr(sc, c).kind or sc.kind) == "fuzzy-pid" for c in flight.CHANNELS):
+    if any(sc.channel_kind(c) == "fuzzy-pid" for c in flight.CHANNELS):
         base = {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
                 for c in flight.CHANNELS}  # fmt: skip
         figs["fuzzy_gains.png"] = flight.fuzzy_gains(drawn, base)

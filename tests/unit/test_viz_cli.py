@@ -124,9 +124,10 @@ def test_run_writes_vector_figures_and_its_animation(tmp_path):
     out = tmp_path / "run"
     argv = ["run", str(scenario), "--out", str(out), "--format", "svg", "--animate", "gif"]
     assert main(argv) == 0
-    for name in ("fig4_trajectory_3d", "fig5_position", "fig6_swing", "tracking_errors",
-                 "fuzzy_gains"):  # fmt: skip
-        assert (out / f"{name}.svg").read_bytes().startswith(b"<?xml"), name
+    svgs = sorted(out.glob("*.svg"))  # trajectory, position, swing, tracking errors, gains
+    assert len(svgs) == 5 and not list(out.glob("*.png")), [p.name for p in out.iterdir()]
+    assert all(p.read_bytes().startswith(b"<?xml") for p in svgs)
+    assert (out / "fuzzy_gains.svg").exists()
     with Image.open(out / "animation.gif") as im:
         assert im.n_frames == frame_times(2.0, fps=25, speed=2).size == 26
     pytest.importorskip("plotly")

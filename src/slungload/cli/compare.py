@@ -54,6 +54,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         return rc
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
+    save_options(args, scenario)  # a bad --rate is refused before the runs
     check_animate(args)
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
     with figures_as_asked(args):

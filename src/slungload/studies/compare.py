@@ -8,6 +8,7 @@ time series and the exact scenarios into one folder.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from collections.abc import Callable, Mapping
@@ -82,6 +83,13 @@ EXPERIMENT_FIELDS = ("plant", "initial", "trajectory", "duration", "disturbance"
 """What makes a scenario the paper's experiment: everything but the controller (and names)."""
 
 
+@functools.cache
+def _paper_dict() -> dict[str, Any]:
+    from slungload.sim.scenario import load_scenario
+
+    return load_scenario("paper").to_dict()
+
+
 def differences_from_paper(scenario: Scenario) -> list[str]:
     """The fields of :data:`EXPERIMENT_FIELDS` in which ``scenario`` differs from ``paper``.
 
@@ -89,9 +97,7 @@ def differences_from_paper(scenario: Scenario) -> list[str]:
     helix, 60 s, no wind, no noise), whatever its gains: the only case where the
     paper's figures belong beside ours. Dotted names, e.g. ``["plant.m", "duration"]``.
     """
-    from slungload.sim.scenario import load_scenario
-
-    ours, paper = scenario.to_dict(), load_scenario("paper").to_dict()
+    ours, paper = scenario.to_dict(), _paper_dict()
     out: list[str] = []
 
     def walk(a: Any, b: Any, path: str) -> None:
@@ -260,6 +266,18 @@ def run_comparison(
     return compare_scenarios({k: scenario.with_controller(k) for k in kinds}, ablation, progress)
 
 
+def draw_figures(jobs: list[tuple[str, str, tuple[Any, ...]]], folder: Path) -> None:
+    """Draw ``(file name, slungload.plots.flight function, args)`` jobs into ``folder``.
+
+    One figure at a time, so only one is in memory. (Two forked drawing processes
+    were tried: on the shared 2-core machine they were no faster.)
+    """
+    from slungload.plots import flight
+
+    for name, function, args in jobs:
+        flight.save_figure(getattr(flight, function)(*args), folder / name)
+
+
 def split_unit(figure: str) -> tuple[str, str]:
     """``"x settling time (s)"`` -> ``("x settling time", "s")``; no unit -> ``(figure, "")``."""
     if figure.endswith(")") and " (" in figure:
@@ -318,19 +336,19 @@ def write_comparison(
             write_run_files(r, tmp, tag=k.replace("-", "_"), **save)
         for k, r in comparison.ablation.items():
             write_run_files(r, tmp, tag=f"{k.replace('-', '_')}_no_swing", **save)
-        figs = {
-            "fig4_trajectory_3d.png": flight.trajectory_3d(runs),
-            "fig5_position.png": flight.position_responses(runs),
-            "fig6_swing.png": flight.swing_responses(runs),
-            "tracking_errors.png": flight.tracking_errors(runs),
-        }
+        jobs: list[tuple[str, str, tuple[Any, ...]]] = [
+            ("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
+            ("fig5_position.png", "position_responses", (runs,)),
+            ("fig6_swing.png", "swing_responses", (runs,)),
+            ("tracking_errors.png", "tracking_errors", (runs,)),
+        ]
         if "fuzzy-pid" in res:
             sc = res["fuzzy-pid"].scenario.controller
             base = {
                 c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
                 for c in flight.CHANNELS
             }
-            figs["fuzzy_gains.png"] = flight.fuzzy_gains(drawn["fuzzy-pid"], base)
+            jobs.append(("fuzzy_gains.png", "fuzzy_gains", (drawn["fuzzy-pid"], base)))
         if comparison.ablation:
             abl_runs = {
                 **runs,
@@ -339,9 +357,8 @@ def write_comparison(
                     for k, r in comparison.ablation.items()
                 },
             }
-            figs["ablation_swing.png"] = flight.swing_responses(abl_runs)
-        for name, fig in figs.items():
-            flight.save_figure(fig, tmp / name)
+            jobs.append(("ablation_swing.png", "swing_responses", (abl_runs,)))
+        draw_figures(jobs, tmp)
         summary: dict[str, Any] = {"ours": {k: headline(r) for k, r in res.items()}}
         if paper_columns(res):
             summary["paper"] = PAPER_FIGURES

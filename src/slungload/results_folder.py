@@ -195,6 +195,9 @@ def read_results(folder: str | Path) -> ResultsFolder:
         if (path / f"scenario{'_' + tag if tag else ''}.toml").exists():
             runs[tag] = _read_run(path, tag, _series_file(path, tag))
     tables = {n: read_table(path / f"{n}.csv") for n in TABLES if (path / f"{n}.csv").exists()}
+    arena = _json(path / "arena.json")
+    if "ours" in arena:
+        tables["arena"] = summary_rows(arena)
     if not runs and not tables:
         raise ConfigError(
             f"{path}: no results found (expected the runs of slungload run or compare, "
@@ -202,3 +205,28 @@ def read_results(folder: str | Path) -> ResultsFolder:
         )
     summary = _json(path / "metrics.json")
     return ResultsFolder(path, runs, tables, summary if "ours" in summary else {})
+
+
+def summary_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
+    """A comparison's or an arena's ``{"ours": {kind: {figure: v}}, "paper": ...}`` as rows.
+
+    One row per figure: ``{"figure": name, "<kind> (ours)": v, "<kind> (paper)": v, ...}``,
+    the paper's column beside ours where the summary has it.
+    """
+    from slungload.studies.compare import LABELS
+
+    ours, paper = summary.get("ours", {}), summary.get("paper", {})
+    if not ours:
+        return []
+    names: list[str] = []
+    for figures in ours.values():
+        names += [n for n in figures if n not in names]
+    rows = []
+    for n in names:
+        row: dict[str, Any] = {"figure": n}
+        for kind, figures in ours.items():
+            row[f"{LABELS.get(kind, kind)} (ours)"] = figures.get(n)
+            if kind in paper:
+                row[f"{LABELS.get(kind, kind)} (paper)"] = paper[kind].get(n)
+        rows.append(row)
+    return rows

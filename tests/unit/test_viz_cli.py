@@ -150,3 +150,21 @@ def test_sweep_plot_writes_the_figure(tmp_path):
     assert main(argv) == 0
     assert (tmp_path / "s_position_x_rmse.pdf").read_bytes().startswith(b"%PDF")
     assert main([*argv[:-4], "--overwrite", "--plot", "position.x.rmsee"]) == 2
+
+
+def test_report_shows_an_arena_table_beside_the_paper(tmp_path):
+    import json
+
+    from slungload.cli.report import report_content
+
+    arena = {"ours": {"pid": {"x RMSE (m)": 0.12, "beta swing error (deg)": 7.5},
+                      "lqr": {"x RMSE (m)": 0.1, "beta swing error (deg)": 5.0}},
+             "paper": {"pid": {"beta swing error (deg)": 5.7}}}  # fmt: skip
+    (tmp_path / "arena.json").write_text(json.dumps(arena))
+    content = report_content(tmp_path)
+    rows = content.tables["Arena"]
+    assert rows == [
+        {"figure": "x RMSE (m)", "PID (ours)": 0.12, "PID (paper)": None, "lqr (ours)": 0.1},
+        {"figure": "beta swing error (deg)", "PID (ours)": 7.5, "PID (paper)": 5.7,
+         "lqr (ours)": 5.0},
+    ]  # fmt: skip

@@ -43,21 +43,10 @@ def _base_gains(run: Any) -> dict[str, tuple[float, float, float]]:
 
 def _metrics_rows(folder: Any) -> list[tuple[str, dict[str, Any]]]:
     """A comparison's figures beside the paper's (when shown), else each run's figures."""
-    from slungload.studies.compare import LABELS
+    from slungload.results_folder import summary_rows
 
-    ours = folder.summary.get("ours", {})
-    paper = folder.summary.get("paper", {})
-    if ours:
-        names = list(next(iter(ours.values())))
-        rows = []
-        for n in names:
-            vals: dict[str, Any] = {}
-            for kind, figures in ours.items():
-                vals[f"{LABELS.get(kind, kind)} (ours)"] = figures.get(n)
-                if kind in paper:
-                    vals[f"{LABELS.get(kind, kind)} (paper)"] = paper[kind].get(n)
-            rows.append((n, vals))
-        return rows
+    if folder.summary.get("ours"):
+        return [(r.pop("figure"), r) for r in summary_rows(folder.summary)]
     main = {r.label: r.metrics for r in folder.main_runs.values() if r.metrics}
     if not main:
         return []

@@ -74,7 +74,7 @@ def _colours(runs: Mapping[str, Any]) -> list[str]:
 
 
 def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) -> Any:
-    """The paper's Fig. 4: desired path (black), UAV (blue) and load (red), one panel per run.
+    """The paper's Fig. 4: desired path (black, dashed, on top), UAV (blue), load (red), per run.
 
     Parameters
     ----------
@@ -90,9 +90,11 @@ def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) 
     fig = _target(fig, (5.2 * len(runs), 5.0))
     for i, (label, r) in enumerate(runs.items()):
         ax = fig.add_subplot(1, len(runs), i + 1, projection="3d")
-        ax.plot(r["x_ref"], r["y_ref"], r["z_ref"], color="black", lw=1.6, label="desired (UAV)")
-        ax.plot(r["x"], r["y"], r["z"], color="tab:blue", lw=0.9, label="UAV")
+        ax.plot(r["x"], r["y"], r["z"], color="tab:blue", lw=1.0, label="UAV")
         ax.plot(r["x_load"], r["y_load"], r["z_load"], color="tab:red", lw=0.7, label="load")
+        # dashed and on top: where the UAV tracks it, both stay visible
+        ax.plot(r["x_ref"], r["y_ref"], r["z_ref"], color="black", lw=1.0, ls=(0, (4, 3)),
+                label="desired (UAV)")  # fmt: skip
         for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
             axis.set_major_locator(MaxNLocator(4))
         ax.tick_params(labelsize=8, pad=1)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
 from slungload.cli.common import (
     add_save_options,
     add_scheduler_option,
@@ -18,6 +19,8 @@ from slungload.cli.common import (
     save_options,
     say,
 )
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
+from slungload.cli.report import add_report_flag, maybe_write_report
 from slungload.errors import SlungloadError
 
 
@@ -42,6 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_compare_arguments(p)
     add_save_options(p)
+    add_figure_options(p)
+    add_report_flag(p)
+    add_animate_flag(p)
     p.set_defaults(handler=_cmd_compare)
 
 
@@ -55,9 +61,14 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
     save_options(args, scenario)  # a bad --rate is refused before the runs
+    check_animate(args)
     comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
-    return report_comparison(comparison, args.out)
+    with figures_as_asked(args):
+        write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    rc = report_comparison(comparison, args.out)
+    maybe_write_report(args.out, getattr(args, "report", True))
+    maybe_animate(args, args.out)
+    return rc
 
 
 def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
@@ -127,8 +138,12 @@ def _compare_tuned(args: argparse.Namespace) -> int:
             s = revalidated(s, {"duration": args.duration}, "compare --duration")
         scenarios[kind] = s
     check_out(args.out, args.overwrite)
+    check_animate(args)
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
-    write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    with figures_as_asked(args):
+        write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    maybe_write_report(args.out, getattr(args, "report", True))
+    maybe_animate(args, args.out)
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
     )
@@ -152,8 +167,10 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
         progress=say,
         scheduler=args.scheduler,
     )
-    write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
+    with figures_as_asked(args):
+        write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")
     print(study.table())
     print(f"\ntables and heat map written to {args.out}/")
+    maybe_write_report(args.out, getattr(args, "report", True))
     return 0

@@ -4,13 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 from typing import Any
 
+from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
 from slungload.cli.common import add_save_options, check_out, positive_float, save_options, say
-
-FIGURES = ("trajectory_3d.png", "position.png", "swing.png", "tracking_errors.png")
-"""The figures ``run`` writes (plus ``fuzzy_gains.png`` when a channel is a fuzzy PID)."""
+from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -36,6 +34,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
     add_save_options(p)
+    p.add_argument("--no-figures", dest="figures", action="store_false",
+                   help="write no figures (Figs. 4-6, tracking errors, fuzzy gains)")  # fmt: skip
+    add_figure_options(p)
+    add_animate_flag(p)
     p.set_defaults(handler=_cmd_run)
 
 
@@ -48,11 +50,14 @@ def _cmd_run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, controller=args.controller, overrides=overrides)
     check_out(args.out, args.overwrite)
     save_options(args, scenario)  # a bad --rate is refused before the run
+    check_animate(args)
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
     result = simulate(scenario)
     with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
         write_run_files(result, tmp, **save_options(args))
-        write_run_figures(result, tmp)
+        if args.figures and result.t.size > 1:
+            with figures_as_asked(args):
+                write_run_figures(result, tmp)
     for line in summary_lines(result.metrics):
         print(line)
     if result.slack_intervals:
@@ -64,6 +69,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")
+    maybe_animate(args, args.out)
     return 0 if result.ok else 1
 
 
@@ -85,36 +91,3 @@ def summary_lines(metrics: dict[str, Any]) -> list[str]:
                 f"{math.degrees(v['steady_peak']):.3f} deg)"
             )
     return lines
-
-
-def write_run_figures(result: Any, folder: Path) -> list[Path]:
-    """Write the figures of one run into ``folder`` (:data:`FIGURES`); return their paths."""
-    from slungload.plots import flight
-
-    scenario = result.scenario
-    ctrl = scenario.controller
-    kinds = {ctrl.channel_kind(c) for c in flight.CHANNELS}
-    runs = {f"{scenario.name} ({', '.join(sorted(kinds))})": result}
-    figs = dict(
-        zip(
-            FIGURES,
-            (
-                flight.trajectory_3d(runs),
-                flight.position_responses(runs),
-                flight.swing_responses(runs),
-                flight.tracking_errors(runs),
-            ),
-            strict=True,
-        )
-    )
-    if "fuzzy-pid" in kinds:
-        base = {
-            c: (getattr(ctrl, c).kp, getattr(ctrl, c).ki, getattr(ctrl, c).kd)
-            for c in flight.CHANNELS
-        }
-        figs["fuzzy_gains.png"] = flight.fuzzy_gains(result, base)
-    paths = []
-    for name, fig in figs.items():
-        flight.save_figure(fig, Path(folder) / name)
-        paths.append(Path(folder) / name)
-    return paths

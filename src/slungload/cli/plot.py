@@ -87,8 +87,9 @@ def sweep_figure(path: str | Path, metric: str = DEFAULT_METRIC) -> Any:
                 sel = ok & (cols[fields[0]] == xv) & (cols[fields[1]] == yv)
                 if sel.any():
                     grid[i, j] = float(np.mean(y[sel]))
-        return studies.sweep_heatmap(grid, xs, ys, fields[0], fields[1], f"mean {zlabel}",
-                                     title=title)  # fmt: skip
+        return studies.sweep_heatmap(
+            grid, list(xs), list(ys), fields[0], fields[1], f"mean {zlabel}", title=title
+        )
     k = len(fields)
     ncol = min(k, 2)
     nrow = math.ceil(k / ncol)

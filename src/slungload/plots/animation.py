@@ -307,7 +307,9 @@ def _write_gif(animation: Animation, path: Path, progress: Callable[[int], None]
     frames = []
     for k in range(len(animation)):
         img = Image.fromarray(animation.render(k))
-        frames.append(img.quantize(colors=128, method=Image.Quantize.MEDIANCUT, dither=0))
+        frames.append(
+            img.quantize(colors=128, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+        )
         if progress:
             progress(k + 1)
     frames[0].save(path, format="GIF", save_all=True, append_images=frames[1:],

@@ -162,7 +162,7 @@ def _response_figure(
             for (label, r), c in zip(runs.items(), colours, strict=True):
                 ax.plot(r.t, convert(r[name]), color=c, lw=1.0, label=label)
             ax.grid(True, alpha=0.3)
-        if zoom:
+        if zoom and transient is not None:
             if reference:
                 drawn.append((first.t, convert(first[f"{name}_ref"])))
             drawn += [(r.t, convert(r[name])) for r in runs.values()]
@@ -171,7 +171,7 @@ def _response_figure(
         full[row].set_ylabel(ylabel)
     full[0].legend(loc="best", fontsize="small")
     full[-1].set_xlabel("time t (s)")
-    if zoom:
+    if zoom and transient is not None:
         zoom[0].set_title(f"start-up, {transient[0]:g}-{transient[1]:g} s", fontsize="medium")
         zoom[-1].set_xlabel("time t (s)")
     if title:
@@ -354,8 +354,8 @@ def figure_bytes(fig: Any, fmt: str = "png", dpi: float = 150.0) -> bytes:
     import matplotlib
 
     buf = io.BytesIO()
-    rc = {"svg.fonttype": "none", "pdf.fonttype": 42, "svg.hashsalt": "slungload"}
-    with matplotlib.rc_context(rc):
+    rc: dict[str, Any] = {"svg.fonttype": "none", "pdf.fonttype": 42, "svg.hashsalt": "slungload"}
+    with matplotlib.rc_context(rc):  # type: ignore[arg-type]
         _root(fig).savefig(buf, format=fmt, dpi=dpi, metadata=_metadata(fmt))
     return buf.getvalue()
 

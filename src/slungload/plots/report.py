@@ -281,7 +281,7 @@ def share_map_figure(m: ShareMap) -> Any:
     go = _go()
     v = np.asarray(m.values, dtype=float)
     text = [["" if not np.isfinite(c) else f"{c:.0%}" for c in row] for row in v]
-    z = np.where(np.isfinite(v), v, None)
+    z = [[c if np.isfinite(c) else None for c in row] for row in v]
     fig = go.Figure(
         go.Heatmap(
             z=z,

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from slungload.cli import main
-from slungload.sweep import run_sweep, spec_from_dict
+from slungload.studies.sweep import run_sweep, spec_from_dict
 
 WIND = "disturbance.wind_force_uav.0"  # swept fields whose names stay as they are
 

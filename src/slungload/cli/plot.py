@@ -46,7 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _parameters(path: Path, table: Any) -> tuple[list[str], str]:
     """The swept fields (from the file's spec) and the sweep mode."""
-    from slungload.sweep import sweep_metadata
+    from slungload.studies.sweep import sweep_metadata
 
     spec = json.loads(sweep_metadata(path).get("slungload.sweep.spec", "{}") or "{}")
     fields = [p["field"] for p in spec.get("parameter", []) if p.get("field") in table.column_names]
@@ -58,7 +58,7 @@ def sweep_figure(path: str | Path, metric: str = DEFAULT_METRIC) -> Any:
     from slungload.metrics import metric_unit, to_display
     from slungload.plots import studies
     from slungload.plots.flight import new_figure
-    from slungload.sweep import read_results
+    from slungload.studies.sweep import read_results
 
     path = Path(path)
     table = read_results(path)

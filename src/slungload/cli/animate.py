@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from slungload.cli.common import positive_float, say
+from slungload.conventions import TABLE1
 from slungload.errors import ConfigError, SlungloadError
 
 EXTRA_HINT = "pip install 'slungload[animation]'"
@@ -103,8 +104,8 @@ def _cmd_animate(args: argparse.Namespace) -> int:
         chosen = {k: r for k, r in recorded.items() if k in folder.main_runs} or recorded
     runs = {r.label: r for r in chosen.values()}
     plants = {r.label: r.scenario.plant.params() for r in chosen.values() if r.scenario}
-    arms = {k: plants[k].L if k in plants else 0.2 for k in runs}
-    cables = {k: plants[k].l if k in plants else 0.3 for k in runs}
+    arms = {k: plants[k].L if k in plants else TABLE1["L"] for k in runs}
+    cables = {k: plants[k].l if k in plants else TABLE1["l"] for k in runs}
     anim = Animation(runs, arms, cables, fps=args.fps, speed=args.speed, trail=args.trail,
                      dpi=args.dpi)  # fmt: skip
     n = len(anim)

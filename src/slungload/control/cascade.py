@@ -78,7 +78,7 @@ from slungload.errors import InputError
 __all__ = [
     "CHANNELS", "INNER_CHANNELS", "OUTER_CHANNELS", "CascadeConfig", "CascadeController",
     "CascadeMemory", "CascadePacked", "Channel", "Limits", "VehicleConstants",
-    "allocate_thrust", "attitude_moments", "cascade_step", "new_cascade_memory",
+    "allocate_thrust", "attitude_moments", "attitude_step", "cascade_step", "new_cascade_memory",
     "pack_cascade", "reset_cascade_memory",
 ]  # fmt: skip
 
@@ -318,6 +318,20 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
             y[IPSI], mem.force, mem.held,
         )  # fmt: skip
     mem.count[0] += 1
+    attitude_step(cp, mem, y, ref, u)
+
+
+@njit(cache=True, inline="always")
+def attitude_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
+    """The attitude loop of :func:`cascade_step` alone; writes ``u`` (4), N.
+
+    Flies the held ``mem.held`` = [U1 (N), phi_d (rad), theta_d (rad)] and the yaw
+    reference ``ref[9:12]`` (rad, rad/s, rad/s^2); the outer loop and the call
+    counter are left alone. ``slungload.envs``'s ``"attitude"`` action mode writes
+    ``mem.held`` itself and calls this.
+    """
+    bank, cm = cp.channels, mem.channels
+    r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
     r[CH_PHI], m[CH_PHI], rd[CH_PHI], md[CH_PHI] = mem.held[1], y[IPHI], 0.0, y[IP]
     r[CH_THETA], m[CH_THETA], rd[CH_THETA], md[CH_THETA] = mem.held[2], y[ITHETA], 0.0, y[IQ]
     r[CH_PSI], m[CH_PSI], rd[CH_PSI], md[CH_PSI] = ref[9], y[IPSI], ref[10], y[IR]
@@ -325,8 +339,9 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
     out = cm.output
     u[0] = mem.held[0]
     attitude_moments(
-        veh, lim, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR], ref[11], u
-    )
+        cp.vehicle, cp.limits, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR],
+        ref[11], u,
+    )  # fmt: skip
 
 
 class CascadeController:

@@ -221,7 +221,7 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     lag = run.motor_decay > 0.0
     derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
     tension = acc[5]
-    row = data[k]
+    row = data[k % data.shape[0]]  # a ring of rows where data is shorter than the run
     for i in range(N_STATES):
         row[i] = x[i]
     for i in range(6):
@@ -267,8 +267,9 @@ def after_advance(run, traj, mem, k, data):  # type: ignore[no-untyped-def]
     check = check_state(x, mem.ref, run.safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
+    row = data[(k + 1) % data.shape[0]]
     for i in range(N_STATES):
-        data[k + 1, i] = x[i]
+        row[i] = x[i]
     return (SINGULAR_SWING if check == CHECK_BETA else DIVERGED), k + 2
 
 

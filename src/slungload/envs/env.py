@@ -1,0 +1,442 @@
+"""``SlungLoadEnv``: a Gymnasium environment stepping the simulator's compiled loop.
+
+The scenario gives the plant, trajectory, disturbances, limits, safety checks, rates
+and the built-in cascade; the options below give the action mode, the observation's
+look-ahead, the reward weights and the randomisation. ``docs/envs.md`` documents the
+spaces, the reward and how one env step is made of controller periods.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from slungload.control.cascade import CascadeController, reset_cascade_memory
+from slungload.conventions import IPSI, STATE_NAMES
+from slungload.envs.kernels import (
+    ACTION_MODES,
+    ATTITUDE,
+    N_BASE_OBS,
+    REWARD_TERMS,
+    THRUST_MOMENTS,
+    EnvPacked,
+    env_observe,
+    env_transition,
+    new_env_memory,
+)
+from slungload.errors import ConfigError
+from slungload.sim.build import RunSetup, build_controller, build_run, random_sequences
+from slungload.sim.loop import (
+    COMPLETED,
+    N_SIGNALS,
+    RUNNING,
+    SIGNAL_NAMES,
+    new_loop_memory,
+    start_run,
+)
+from slungload.sim.scenario import Scenario, load_scenario
+from slungload.sim.scenario.schema import SEED_MAX, PlantConfig
+from slungload.sim.simulator import STATUS_BY_CODE
+
+__all__ = ["DEFAULT_REWARD_WEIGHTS", "SlungLoadEnv", "build_env_parts", "observation_names"]
+
+DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
+    "tracking": 1.0,
+    "swing": 1.0,
+    "swing_rate": 0.1,
+    "effort": 0.01,
+    "failure": 100.0,
+    "alive": 1.0,
+}
+"""Reward weights: per m^2 of position error, per rad^2 of swing, per (rad/s)^2 of
+swing rate, per unit of squared normalised action, per failure, per step alive."""
+
+STEP_PERIODS = ("outer", "inner")
+
+
+def observation_names(n_ahead: int = 0) -> tuple[str, ...]:
+    """Labels of the observation's entries (``docs/envs.md``)."""
+    base = (
+        "e_x", "e_y", "e_z", "e_xd", "e_yd", "e_zd", "phi", "theta", "e_psi",
+        "p", "q", "r", "alpha", "beta", "alphad", "betad",
+    )  # fmt: skip
+    ahead = tuple(f"ahead{j + 1}_{c}" for j in range(n_ahead) for c in "xyz")
+    return base + ahead
+
+
+def _pow2_at_least(v: float) -> float:
+    """The smallest power of two >= ``v`` (> 0): a scale that multiplies exactly."""
+    return float(2.0 ** math.ceil(math.log2(v)))
+
+
+def _scenario(scenario: Scenario | str | Path, overrides: Mapping[str, Any] | None) -> Scenario:
+    if isinstance(scenario, Scenario):
+        if overrides:
+            from slungload.sim.scenario.io import deep_merge, scenario_from_dict
+
+            return scenario_from_dict(
+                deep_merge(scenario.to_dict(), overrides), "<env scenario>", scenario.base_dir
+            )
+        return scenario
+    if not isinstance(scenario, str | Path):
+        raise ConfigError(
+            f"env option 'scenario': a Scenario, a built-in name or a TOML path, "
+            f"got {type(scenario).__name__}"
+        )
+    return load_scenario(scenario, overrides=overrides)
+
+
+def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ConfigError(
+            f"env option {name!r}: got {value!r}; allowed: {', '.join(map(repr, allowed))}"
+        )
+
+
+def _number(name: str, value: object, low: float = 0.0, strict: bool = False) -> float:
+    ok = isinstance(value, int | float) and not isinstance(value, bool)
+    if ok and math.isfinite(float(value)) and (value > low if strict else value >= low):  # type: ignore[operator]
+        return float(value)  # type: ignore[arg-type]
+    raise ConfigError(
+        f"env option {name!r}: must be a finite number {'>' if strict else '>='} {low}, "
+        f"got {value!r}"
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvParts:
+    """What :func:`build_env_parts` builds: the scenario, its run and the env's settings."""
+
+    scenario: Scenario
+    setup: RunSetup
+    cascade: CascadeController
+    packed: EnvPacked
+    randomize: dict[str, tuple[float, float]]
+    initial_spread: dict[int, float]
+    observation_space: gym.spaces.Box
+    action_space: gym.spaces.Box
+
+
+def build_env_parts(
+    scenario: Scenario | str | Path = "paper",
+    *,
+    overrides: Mapping[str, Any] | None = None,
+    action_mode: str = "residual",
+    step_period: str = "outer",
+    n_ahead: int = 0,
+    ahead_dt: float = 0.5,
+    reward_weights: Mapping[str, float] | None = None,
+    residual_fraction: float = 0.1,
+    yaw_rate_max: float = math.pi / 2,
+    randomize: Mapping[str, tuple[float, float]] | None = None,
+    initial_spread: Mapping[str, float] | None = None,
+    terminate_on_slack: bool | None = None,
+) -> EnvParts:
+    """Validate the env options and build everything that does not change per episode.
+
+    The options are those of :class:`SlungLoadEnv`; a bad one raises ConfigError
+    naming it and what is allowed.
+    """
+    sc = _scenario(scenario, overrides)
+    _check_choice("action_mode", action_mode, tuple(ACTION_MODES))
+    _check_choice("step_period", step_period, STEP_PERIODS)
+    if isinstance(n_ahead, bool) or not isinstance(n_ahead, int) or n_ahead < 0:
+        raise ConfigError(f"env option 'n_ahead': must be a whole number >= 0, got {n_ahead!r}")
+    ahead_dt = _number("ahead_dt", ahead_dt, strict=True)
+    residual_fraction = _number("residual_fraction", residual_fraction, strict=True)
+    yaw_rate_max = _number("yaw_rate_max", yaw_rate_max, strict=True)
+    weights = dict(DEFAULT_REWARD_WEIGHTS)
+    for key, value in (reward_weights or {}).items():
+        _check_choice("reward_weights", key, REWARD_TERMS)
+        weights[key] = _number(f"reward_weights.{key}", value)
+    rand: dict[str, tuple[float, float]] = {}
+    for key, rng in (randomize or {}).items():
+        _check_choice("randomize", key, tuple(PlantConfig.model_fields))
+        lo, hi = rng if isinstance(rng, tuple | list) and len(rng) == 2 else (None, None)
+        lo = _number(f"randomize.{key}[0]", lo, strict=True)
+        hi = _number(f"randomize.{key}[1]", hi, strict=True)
+        if hi < lo:
+            raise ConfigError(f"env option 'randomize.{key}': low {lo!r} above high {hi!r}")
+        rand[key] = (lo, hi)
+    spread: dict[int, float] = {}
+    for key, width in (initial_spread or {}).items():
+        _check_choice("initial_spread", key, STATE_NAMES)
+        spread[STATE_NAMES.index(key)] = _number(f"initial_spread.{key}", width)
+
+    cascade = build_controller(sc)
+    setup = build_run(sc, cascade)
+    if terminate_on_slack is not None:
+        if not isinstance(terminate_on_slack, bool):
+            raise ConfigError(
+                f"env option 'terminate_on_slack': True, False or None, got {terminate_on_slack!r}"
+            )
+        safety = dataclasses.replace(setup.safety, stop_on_slack=terminate_on_slack)
+        setup = dataclasses.replace(setup, safety=safety)
+    cfg = cascade.config
+    substeps = cfg.outer_every if step_period == "outer" else 1
+    veh, lim = cfg.vehicle, cfg.limits
+    hover = veh.total_mass * veh.g
+    u_max = lim.moment_max / veh.L
+    u_low = np.array([0.0, -u_max, -u_max, -u_max])
+    u_high = np.array([lim.thrust_max, u_max, u_max, u_max])
+    thrust_scale = _pow2_at_least(max(lim.thrust_max - hover, hover))
+    moment_scale = _pow2_at_least(u_max)
+    mode = ACTION_MODES[action_mode]
+    if mode == THRUST_MOMENTS:
+        offset = np.array([hover, 0.0, 0.0, 0.0])
+        scale = np.array([thrust_scale, moment_scale, moment_scale, moment_scale])
+    elif mode == ATTITUDE:
+        offset = np.array([hover, 0.0, 0.0, 0.0])
+        scale = np.array([thrust_scale, lim.tilt_max, lim.tilt_max, yaw_rate_max])
+    else:
+        offset = np.zeros(4)
+        scale = residual_fraction * (u_high - u_low) / 2.0
+    simc = sc.simulation
+    pe, att, rate = simc.position_error_max, simc.attitude_max, simc.rate_max
+    inf = np.inf
+    obs_high = np.array(
+        [pe] * 3 + [inf] * 3 + [att, att, math.pi] + [rate] * 3
+        + [math.pi, simc.beta_max, rate, rate] + [inf] * (3 * n_ahead)
+    )  # fmt: skip
+    packed = EnvPacked(
+        mode=mode,
+        substeps=substeps,
+        offset=offset,
+        scale=scale,
+        u_low=u_low,
+        u_high=u_high,
+        n_ahead=n_ahead,
+        ahead_dt=ahead_dt,
+        obs_low=-obs_high,
+        obs_high=obs_high,
+        weights=np.array([weights[k] for k in REWARD_TERMS]),
+    )
+    assert packed.obs_high.shape[0] == N_BASE_OBS + 3 * n_ahead
+    obs_space = gym.spaces.Box(
+        low=packed.obs_low.astype(np.float32), high=obs_high.astype(np.float32), dtype=np.float32
+    )
+    act_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(4,), dtype=np.float32)
+    return EnvParts(sc, setup, cascade, packed, rand, spread, obs_space, act_space)
+
+
+def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
+    """The run of one episode: plant parameters, initial state, gusts and noise from ``rng``.
+
+    Draws, in order: each ``randomize`` parameter uniformly in its range, each
+    ``initial_spread`` state component uniformly in +-width around the scenario's,
+    and one seed for the gust and noise sequences (:func:`random_sequences`).
+    """
+    sc, setup = parts.scenario, parts.setup
+    params = setup.params
+    if parts.randomize:
+        drawn = {k: float(rng.uniform(lo, hi)) for k, (lo, hi) in parts.randomize.items()}
+        params = sc.plant.model_copy(update=drawn).params()
+    x0 = setup.x0.copy()
+    for i, width in parts.initial_spread.items():
+        x0[i] += rng.uniform(-width, width)
+    seed = int(rng.integers(0, SEED_MAX, endpoint=True))
+    gusts, noise = random_sequences(sc.model_copy(update={"seed": seed}), setup.control_period)
+    return dataclasses.replace(setup, params=params, x0=x0, gusts=gusts, sensor_noise=noise)
+
+
+class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+    """A quadrotor carrying a cable-suspended load, tracking a scenario's trajectory.
+
+    Parameters
+    ----------
+    scenario : Scenario, str or Path
+        A scenario object, a built-in name (``"paper"``) or a TOML path.
+    overrides : mapping, optional
+        Nested dict merged into the scenario before validation (e.g. ``{"duration": 10}``).
+    action_mode : {"residual", "thrust-moments", "attitude"}
+        What the 4 normalised actions in [-1, 1] command (``docs/envs.md``).
+    step_period : {"outer", "inner"}
+        One env step is one outer control period (``controller.outer_period``,
+        the default) or one inner period (``controller.inner_period``).
+    n_ahead : int
+        Reference points ahead in the observation, ``ahead_dt`` (s) apart.
+    ahead_dt : float
+        Time between the reference points ahead, s.
+    reward_weights : mapping, optional
+        Any of :data:`DEFAULT_REWARD_WEIGHTS`'s keys, each >= 0.
+    residual_fraction : float
+        Residual mode: a correction of +-1 moves U1..U4 by this fraction of half
+        their range.
+    yaw_rate_max : float
+        Attitude mode: the yaw rate set-point of action +-1, rad/s.
+    randomize : mapping of str to (low, high), optional
+        Plant parameters (``[plant]`` keys of the scenario, e.g. ``load_mass``,
+        ``cable_length``) drawn uniformly per episode; the built-in controller keeps
+        the scenario's nominal values.
+    initial_spread : mapping of str to float, optional
+        State components (:data:`~slungload.conventions.STATE_NAMES`) drawn
+        uniformly in +-width around the scenario's initial state per episode (SI).
+    terminate_on_slack : bool, optional
+        End the episode (terminated) when the cable goes slack; None: the scenario's
+        ``simulation.on_slack`` (``"stop"`` terminates).
+    keep_record : bool
+        Keep the episode's full record (:meth:`record`) instead of a few rows.
+    render_mode : {None, "rgb_array", "human"}
+        Gymnasium's render mode.
+    """
+
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 25}  # noqa: RUF012
+
+    def __init__(
+        self,
+        scenario: Scenario | str | Path = "paper",
+        *,
+        overrides: Mapping[str, Any] | None = None,
+        action_mode: str = "residual",
+        step_period: str = "outer",
+        n_ahead: int = 0,
+        ahead_dt: float = 0.5,
+        reward_weights: Mapping[str, float] | None = None,
+        residual_fraction: float = 0.1,
+        yaw_rate_max: float = math.pi / 2,
+        randomize: Mapping[str, tuple[float, float]] | None = None,
+        initial_spread: Mapping[str, float] | None = None,
+        terminate_on_slack: bool | None = None,
+        keep_record: bool = False,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None:
+            _check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]))
+        self.parts = build_env_parts(
+            scenario, overrides=overrides, action_mode=action_mode, step_period=step_period,
+            n_ahead=n_ahead, ahead_dt=ahead_dt, reward_weights=reward_weights,
+            residual_fraction=residual_fraction, yaw_rate_max=yaw_rate_max,
+            randomize=randomize, initial_spread=initial_spread,
+            terminate_on_slack=terminate_on_slack,
+        )  # fmt: skip
+        self.render_mode = render_mode
+        self.observation_space = self.parts.observation_space
+        self.action_space = self.parts.action_space
+        self.keep_record = bool(keep_record)
+        self._cp = self.parts.cascade.packed()
+        self._cm = self.parts.cascade.memory
+        self._mem = new_loop_memory()
+        self._em = new_env_memory()
+        self._traj = self.parts.setup.trajectory.packed()
+        self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
+        self._action = np.zeros(4)
+        self._run: Any = None
+        self._plant: Any = None
+        self._data = np.zeros((0, N_SIGNALS))
+        self._done = True
+        self._renderer: Any = None
+        self.episode: RunSetup | None = None
+
+    # -- Gymnasium API ---------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Start an episode; ``seed`` reseeds :attr:`np_random` (Gymnasium's rule)."""
+        super().reset(seed=seed)
+        self.episode = episode_setup(self.parts, self.np_random)
+        self._run = self.episode.packed()
+        self._plant = self.episode.params.packed()
+        rows = self._run.n_control + 1 if self.keep_record else self.parts.packed.substeps + 1
+        self._data = np.full((rows, N_SIGNALS), np.nan)
+        reset_cascade_memory(self._cp, self._cm)
+        start_run(self._run, self._traj, self._mem)
+        em = self._em
+        em.k[0] = 0
+        em.yaw_sp[0] = self._run.x0[IPSI]
+        em.aref[:] = 0.0
+        env_observe(self.parts.packed, self._run, self._traj, self._mem, em, self._obs)
+        self._done = False
+        if self._renderer is not None:
+            self._renderer.clear()
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), {"time": 0.0}
+
+    def step(
+        self, action: ArrayLike
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Advance one env step (``docs/envs.md``); the action is read as float64."""
+        if self._done:
+            raise RuntimeError("SlungLoadEnv.step called before reset() or after the episode ended")
+        a = self._action
+        a[:] = np.asarray(action, dtype=np.float64).reshape(4)
+        status, reward = env_transition(
+            self.parts.packed, self._run, self._plant, self._traj, self._cp, self._cm,
+            self._mem, self._em, a, self._data, self._obs,
+        )  # fmt: skip
+        terminated = status != RUNNING and status != COMPLETED
+        truncated = status == COMPLETED
+        self._done = terminated or truncated
+        info: dict[str, Any] = {"time": self.time}
+        if self._done:
+            info["status"] = STATUS_BY_CODE[int(status)].value
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
+
+    def render(self) -> NDArray[np.uint8] | None:
+        """An RGB frame (``"rgb_array"``) or a drawn window (``"human"``)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode")
+            return None
+        if self._renderer is None:
+            from slungload.envs.render import Renderer
+
+            self._renderer = Renderer(self.render_mode, self.parts.setup.trajectory)
+        return self._renderer.draw(self.time, self._mem.x, self._plant.l)
+
+    def close(self) -> None:
+        """Close the render window, if any."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # -- beyond Gymnasium ------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        """Simulated time of the current period, s."""
+        return float(self._em.k[0] * self.parts.setup.control_period)
+
+    @property
+    def state(self) -> NDArray[np.float64]:
+        """The true plant state (16, plant order, SI), a copy."""
+        return self._mem.x.copy()
+
+    @property
+    def measurement(self) -> NDArray[np.float64]:
+        """What the controller sees this period: the state plus sensor noise (16), a copy."""
+        return self._mem.y.copy()
+
+    @property
+    def reference(self) -> NDArray[np.float64]:
+        """The reference sample of this period (12, ``REFERENCE_SIZE`` order), a copy."""
+        return self._mem.ref.copy()
+
+    def command_to_action(self, u: ArrayLike) -> NDArray[np.float64]:
+        """The float64 action whose command is ``u`` (thrust-moments: U1..U4, N).
+
+        The inverse of the env's ``offset + scale * a``; the scales are powers of two,
+        so the round trip is exact for U2..U4 and for U1 within [hover / 2, 2 hover].
+        """
+        p = self.parts.packed
+        return (np.asarray(u, dtype=float) - p.offset) / p.scale
+
+    def record(self) -> tuple[NDArray[np.float64], NDArray[np.float64], tuple[str, ...]]:
+        """``(t, data, names)`` of the episode so far (``keep_record=True`` only).
+
+        The columns are the simulator's record (:data:`~slungload.sim.loop.SIGNAL_NAMES`).
+        """
+        if not self.keep_record:
+            raise RuntimeError("record() needs SlungLoadEnv(keep_record=True)")
+        rows = int(self._em.k[0]) + 1
+        t = np.arange(rows) * self.parts.setup.control_period
+        return t, self._data[:rows].copy(), SIGNAL_NAMES

@@ -1,0 +1,243 @@
+"""The environment's step as a compiled kernel built of the simulator's own kernels.
+
+One env step (:func:`env_transition`) runs ``substeps`` controller periods of the
+closed loop of :mod:`slungload.sim.loop`, each exactly as the simulator runs one:
+the command ``u`` of the period (from the action, depending on the mode), then
+:func:`~slungload.sim.loop.record_period`, :func:`~slungload.sim.loop.advance_period`
+(``steps`` RK4 steps of ``dt`` with ``u`` held) and
+:func:`~slungload.sim.loop.after_advance` (sample the next period, check the state).
+The command of a period, per action mode (``a`` the action clipped to [-1, 1],
+``c = offset + scale * a``):
+
+* ``THRUST_MOMENTS``: ``u = clip(c, u_low, u_high)``, held for the whole env step;
+* ``ATTITUDE``: ``c`` = [U1 (N), phi_d (rad), theta_d (rad), yaw rate r_d (rad/s)];
+  every period the attitude loop of the built-in cascade
+  (:func:`~slungload.control.cascade.attitude_step`) flies U1 (clipped to
+  [u_low[0], u_high[0]]), phi_d, theta_d and a yaw set-point that starts at the
+  initial yaw and moves by ``r_d * period`` per period;
+* ``RESIDUAL``: every period the whole built-in cascade
+  (:func:`~slungload.control.cascade.cascade_step`) runs and ``c`` is added to its
+  ``u``, clipped to [u_low, u_high].
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from slungload._jit import njit
+from slungload.control.cascade import attitude_step, cascade_step
+from slungload.sim.loop import (
+    COMPLETED,
+    RUNNING,
+    advance_period,
+    after_advance,
+    record_period,
+)
+from slungload.sim.trajectories import reference_kernel
+
+THRUST_MOMENTS, ATTITUDE, RESIDUAL = range(3)
+ACTION_MODES: dict[str, int] = {
+    "thrust-moments": THRUST_MOMENTS,
+    "attitude": ATTITUDE,
+    "residual": RESIDUAL,
+}
+"""Action mode names and their codes."""
+
+N_BASE_OBS = 16
+"""Observation entries before the reference points ahead (``docs/envs.md``)."""
+
+# indices of the reward weights
+W_TRACKING, W_SWING, W_SWING_RATE, W_EFFORT, W_FAILURE, W_ALIVE = range(6)
+REWARD_TERMS: tuple[str, ...] = (
+    "tracking", "swing", "swing_rate", "effort", "failure", "alive",
+)  # fmt: skip
+"""Names of the reward weights, in the order of ``EnvPacked.weights``."""
+
+
+class EnvPacked(NamedTuple):
+    """The env's settings as the kernels take them (read-only).
+
+    ``mode`` a code of :data:`ACTION_MODES`; ``substeps`` controller periods per env
+    step; ``offset``, ``scale`` (4) the map of the action to the command; ``u_low``,
+    ``u_high`` (4) the bounds of U1..U4 (N); ``n_ahead`` reference points ahead,
+    ``ahead_dt`` (s) apart; ``obs_low``, ``obs_high`` the observation bounds;
+    ``weights`` (6) the reward weights in :data:`REWARD_TERMS` order.
+    """
+
+    mode: int
+    substeps: int
+    offset: NDArray[np.float64]
+    scale: NDArray[np.float64]
+    u_low: NDArray[np.float64]
+    u_high: NDArray[np.float64]
+    n_ahead: int
+    ahead_dt: float
+    obs_low: NDArray[np.float64]
+    obs_high: NDArray[np.float64]
+    weights: NDArray[np.float64]
+
+
+class EnvMemory(NamedTuple):
+    """The env's own working state.
+
+    ``k`` (1) the controller period reached; ``cmd`` (4) the action's command;
+    ``aref`` (12) the reference the attitude mode hands the attitude loop (yaw
+    set-point in ``aref[9]``, yaw rate in ``aref[10]``); ``yaw_sp`` (1) the yaw
+    set-point, rad; ``ahead`` (12) scratch for the reference ahead; ``no_outputs``
+    (8) and ``no_gains`` (8, 3) NaN, recorded where no built-in channel runs.
+    """
+
+    k: NDArray[np.int64]
+    cmd: NDArray[np.float64]
+    aref: NDArray[np.float64]
+    yaw_sp: NDArray[np.float64]
+    ahead: NDArray[np.float64]
+    no_outputs: NDArray[np.float64]
+    no_gains: NDArray[np.float64]
+
+
+def new_env_memory() -> EnvMemory:
+    """Fresh env memory."""
+    return EnvMemory(
+        np.zeros(1, dtype=np.int64), np.zeros(4), np.zeros(12), np.zeros(1), np.zeros(12),
+        np.full(8, np.nan), np.full((8, 3), np.nan),
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def env_observe(ep, run, traj, mem, em, obs):  # type: ignore[no-untyped-def]
+    """Write the observation of the current period into ``obs`` (float32).
+
+    From the measurement ``mem.y`` and the reference ``mem.ref`` of period
+    ``em.k[0]``; the layout is ``docs/envs.md``'s. A non-finite entry becomes 0 and
+    every entry is clipped to [obs_low, obs_high].
+    """
+    y, ref, ahead = mem.y, mem.ref, em.ahead
+    val = np.empty(obs.shape[0])
+    for i in range(3):
+        val[i] = ref[i] - y[i]  # position error, m
+        val[3 + i] = ref[3 + i] - y[8 + i]  # velocity error, m/s
+        val[9 + i] = y[11 + i]  # body rates p, q, r, rad/s
+    val[6], val[7] = y[3], y[4]  # roll, pitch, rad
+    e_psi = ref[9] - y[5]
+    val[8] = math.atan2(math.sin(e_psi), math.cos(e_psi))  # yaw error in (-pi, pi], rad
+    val[12], val[13], val[14], val[15] = y[6], y[7], y[14], y[15]  # swing, rad and rad/s
+    t = em.k[0] * run.period
+    for j in range(ep.n_ahead):
+        reference_kernel(traj, t + (j + 1) * ep.ahead_dt, ahead)
+        for i in range(3):
+            val[16 + 3 * j + i] = ahead[i] - y[i]
+    lo, hi = ep.obs_low, ep.obs_high
+    for i in range(obs.shape[0]):
+        v = val[i] if math.isfinite(val[i]) else 0.0
+        obs[i] = min(max(v, lo[i]), hi[i])
+
+
+@njit(cache=True)
+def env_reward(ep, mem, action, failed):  # type: ignore[no-untyped-def]
+    """The reward of an env step from the true state at its end (``docs/envs.md``)."""
+    w, x, ref = ep.weights, mem.x, mem.ref
+    if failed:
+        return -w[W_FAILURE]
+    e2 = 0.0
+    for i in range(3):
+        e2 += (ref[i] - x[i]) ** 2
+    effort = 0.0
+    for i in range(4):
+        a = min(max(action[i], -1.0), 1.0)
+        effort += a * a
+    r = (
+        w[W_ALIVE]
+        - w[W_TRACKING] * e2
+        - w[W_SWING] * (x[6] * x[6] + x[7] * x[7])
+        - w[W_SWING_RATE] * (x[14] * x[14] + x[15] * x[15])
+        - w[W_EFFORT] * effort
+    )
+    return r if math.isfinite(r) else -w[W_FAILURE]
+
+
+@njit(cache=True, inline="always")
+def _clip(v, lo, hi):  # type: ignore[no-untyped-def]
+    return min(max(v, lo), hi)
+
+
+@njit(cache=True)
+def env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data):  # type: ignore[no-untyped-def]
+    """Run the controller periods of one env step; return the loop's status code.
+
+    ``RUNNING`` while the episode goes on; ``COMPLETED`` when period ``n_control``
+    (the scenario's duration) is reached, recorded in ``data``; else the failed
+    check's or the slack cable's code. See the module docstring for the command.
+    """
+    cmd, u, y, lo, hi = em.cmd, mem.u, mem.y, ep.u_low, ep.u_high
+    mode = ep.mode
+    for i in range(4):
+        cmd[i] = ep.offset[i] + ep.scale[i] * _clip(action[i], -1.0, 1.0)
+    if mode == THRUST_MOMENTS:
+        for i in range(4):
+            u[i] = _clip(cmd[i], lo[i], hi[i])
+    elif mode == ATTITUDE:
+        held = cm.held
+        held[0] = _clip(cmd[0], lo[0], hi[0])
+        held[1], held[2] = cmd[1], cmd[2]
+        em.aref[10] = cmd[3]
+    outputs = em.no_outputs if mode == THRUST_MOMENTS else cm.channels.output
+    gains = em.no_gains if mode == THRUST_MOMENTS else cm.channels.used
+    k = em.k[0]
+    status = RUNNING
+    for _ in range(ep.substeps):
+        if mode == RESIDUAL:
+            cascade_step(cp, cm, y, mem.ref, u)
+            for i in range(4):
+                u[i] = _clip(u[i] + cmd[i], lo[i], hi[i])
+        elif mode == ATTITUDE:
+            em.aref[9] = em.yaw_sp[0]
+            attitude_step(cp, cm, y, em.aref, u)
+            em.yaw_sp[0] += cmd[3] * run.period
+        status = record_period(run, plant, mem, k, outputs, gains, data)
+        if status != RUNNING:
+            break
+        advance_period(run, plant, mem)
+        status, _ = after_advance(run, traj, mem, k, data)
+        k += 1
+        if status != RUNNING:
+            break
+        if k == run.n_control:
+            # the last period: recorded (with the command held) and the episode ends
+            status = record_period(run, plant, mem, k, outputs, gains, data)
+            break
+    em.k[0] = k
+    return status
+
+
+@njit(cache=True)
+def env_transition(ep, run, plant, traj, cp, cm, mem, em, action, data, obs):  # type: ignore[no-untyped-def]
+    """One env step: advance, reward, observe; return ``(status, reward)``."""
+    status = env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data)
+    failed = status != RUNNING and status != COMPLETED
+    reward = env_reward(ep, mem, action, failed)
+    env_observe(ep, run, traj, mem, em, obs)
+    return status, reward
+
+
+@njit(cache=True)
+def vector_transition(
+    ep, runs, plants, traj, cp, cms, mems, ems, actions, datas, obs, rewards, status
+):  # type: ignore[no-untyped-def]
+    """:func:`env_transition` for each of ``len(runs)`` plants, in one compiled call.
+
+    ``runs``, ``plants``, ``cms``, ``mems``, ``ems``, ``datas`` are typed lists, one
+    item per plant; ``actions`` (n, 4), ``obs`` (n, n_obs), ``rewards`` (n,) and
+    ``status`` (n,) are written row by row.
+    """
+    for i in range(len(runs)):
+        st, r = env_transition(
+            ep, runs[i], plants[i], traj, cp, cms[i], mems[i], ems[i], actions[i], datas[i],
+            obs[i],
+        )  # fmt: skip
+        status[i] = st
+        rewards[i] = r

@@ -1,0 +1,142 @@
+"""``SlungLoadVectorEnv``: N plants of one scenario stepped in one compiled call."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numba.typed import List
+from numpy.typing import ArrayLike, NDArray
+
+from slungload.control.cascade import new_cascade_memory, reset_cascade_memory
+from slungload.conventions import IPSI
+from slungload.envs.env import build_env_parts, episode_setup
+from slungload.envs.kernels import env_observe, new_env_memory, vector_transition
+from slungload.errors import ConfigError
+from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory, start_run
+from slungload.sim.scenario import Scenario
+
+__all__ = ["SlungLoadVectorEnv"]
+
+
+class SlungLoadVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`~slungload.envs.SlungLoadEnv`, one compiled step.
+
+    Every sub-environment is the single env with the same options: the same
+    episode from the same seed (sub-env ``i`` of ``reset(seed=s)`` is
+    ``SlungLoadEnv.reset(seed=s + i)``), its own plant parameters, gusts and noise
+    under randomisation. A finished sub-env is reset on the next :meth:`step`
+    (Gymnasium's ``AutoresetMode.NEXT_STEP``): that step ignores its action and
+    returns its first observation with reward 0.
+
+    Parameters
+    ----------
+    num_envs : int
+        Number of plants.
+    scenario : Scenario, str or Path
+        As for :class:`~slungload.envs.SlungLoadEnv`.
+    **options
+        The options of :class:`~slungload.envs.SlungLoadEnv` (not ``keep_record``
+        nor ``render_mode``).
+    """
+
+    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
+
+    def __init__(
+        self, num_envs: int, scenario: Scenario | str | Path = "paper", **options: Any
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
+            raise ConfigError(f"num_envs: must be a whole number >= 1, got {num_envs!r}")
+        self.parts = build_env_parts(scenario, **options)
+        self.num_envs = num_envs
+        self.single_observation_space = self.parts.observation_space
+        self.single_action_space = self.parts.action_space
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.render_mode = None
+        cascade = self.parts.cascade
+        self._cp = cascade.packed()
+        self._traj = self.parts.setup.trajectory.packed()
+        rows = self.parts.packed.substeps + 1
+        self._cms = List([new_cascade_memory(self._cp) for _ in range(num_envs)])
+        self._mems = List([new_loop_memory() for _ in range(num_envs)])
+        self._ems = List([new_env_memory() for _ in range(num_envs)])
+        self._datas = List([np.full((rows, N_SIGNALS), np.nan) for _ in range(num_envs)])
+        self._runs: Any = None
+        self._plants: Any = None
+        self._rngs = [seeding.np_random()[0] for _ in range(num_envs)]
+        self._obs = np.zeros((num_envs, *self.single_observation_space.shape), dtype=np.float32)
+        self._rewards = np.zeros(num_envs)
+        self._status = np.zeros(num_envs, dtype=np.int64)
+        self._actions = np.zeros((num_envs, 4))
+        self._needs_reset = np.zeros(num_envs, dtype=bool)
+
+    def _reset_one(self, i: int) -> None:
+        setup = episode_setup(self.parts, self._rngs[i])
+        run, plant = setup.packed(), setup.params.packed()
+        if self._runs is None:
+            self._runs = List([run] * self.num_envs)
+            self._plants = List([plant] * self.num_envs)
+        self._runs[i] = run
+        self._plants[i] = plant
+        reset_cascade_memory(self._cp, self._cms[i])
+        mem, em = self._mems[i], self._ems[i]
+        start_run(run, self._traj, mem)
+        em.k[0] = 0
+        em.yaw_sp[0] = run.x0[IPSI]
+        em.aref[:] = 0.0
+        env_observe(self.parts.packed, run, self._traj, mem, em, self._obs[i])
+        self._needs_reset[i] = False
+
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Reset every sub-env; ``seed`` an int (sub-env ``i`` gets ``seed + i``) or a list."""
+        if seed is None:
+            seeds: list[int | None] = [None] * self.num_envs
+        elif isinstance(seed, int):
+            seeds = [seed + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ConfigError(f"reset: {len(seeds)} seeds for {self.num_envs} envs")
+        for i, s in enumerate(seeds):
+            if s is not None or self._runs is None:
+                self._rngs[i] = seeding.np_random(s)[0]
+            self._reset_one(i)
+        return self._obs.copy(), {}
+
+    def step(
+        self, actions: ArrayLike
+    ) -> tuple[NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict[str, Any]]:  # fmt: skip  # noqa: E501
+        """Step every plant one env step in one compiled call (see the class docstring)."""
+        if self._runs is None:
+            raise RuntimeError("SlungLoadVectorEnv.step called before reset()")
+        self._actions[:] = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 4)
+        resetting = np.flatnonzero(self._needs_reset)
+        vector_transition(
+            self.parts.packed, self._runs, self._plants, self._traj, self._cp, self._cms,
+            self._mems, self._ems, self._actions, self._datas, self._obs, self._rewards,
+            self._status,
+        )  # fmt: skip
+        status = self._status
+        terminated = (status != RUNNING) & (status != COMPLETED)
+        truncated = status == COMPLETED
+        rewards = self._rewards.copy()
+        for i in resetting:
+            # the plant stepped above was finished; its slot starts a new episode instead
+            self._reset_one(int(i))
+            terminated[i] = truncated[i] = False
+            rewards[i] = 0.0
+        self._needs_reset |= terminated | truncated
+        return self._obs.copy(), rewards, terminated, truncated, {}
+
+    @property
+    def times(self) -> NDArray[np.float64]:
+        """Simulated time of each sub-env, s."""
+        period = self.parts.setup.control_period
+        return np.array([em.k[0] * period for em in self._ems])

@@ -135,6 +135,7 @@ def build_env_parts(
     reward_weights: Mapping[str, float] | None = None,
     residual_fraction: float = 0.1,
     yaw_rate_max: float = math.pi / 2,
+    velocity_max: float = 20.0,
     randomize: Mapping[str, tuple[float, float]] | None = None,
     initial_spread: Mapping[str, float] | None = None,
     terminate_on_slack: bool | None = None,
@@ -152,6 +153,7 @@ def build_env_parts(
     ahead_dt = _number("ahead_dt", ahead_dt, strict=True)
     residual_fraction = _number("residual_fraction", residual_fraction, strict=True)
     yaw_rate_max = _number("yaw_rate_max", yaw_rate_max, strict=True)
+    velocity_max = _number("velocity_max", velocity_max, strict=True)
     weights = dict(DEFAULT_REWARD_WEIGHTS)
     for key, value in (reward_weights or {}).items():
         _check_choice("reward_weights", key, REWARD_TERMS)
@@ -200,10 +202,11 @@ def build_env_parts(
         scale = residual_fraction * (u_high - u_low) / 2.0
     simc = sc.simulation
     pe, att, rate = simc.position_error_max, simc.attitude_max, simc.rate_max
-    inf = np.inf
+    vm = velocity_max
+    ahead = [pe + vm * ahead_dt * (j + 1) for j in range(n_ahead) for _ in range(3)]
     obs_high = np.array(
-        [pe] * 3 + [inf] * 3 + [att, att, math.pi] + [rate] * 3
-        + [math.pi, simc.beta_max, rate, rate] + [inf] * (3 * n_ahead)
+        [pe] * 3 + [vm] * 3 + [att, att, math.pi] + [rate] * 3
+        + [math.pi, simc.beta_max, rate, rate] + ahead
     )  # fmt: skip
     packed = EnvPacked(
         mode=mode,
@@ -271,6 +274,10 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         their range.
     yaw_rate_max : float
         Attitude mode: the yaw rate set-point of action +-1, rad/s.
+    velocity_max : float
+        Bound of the observed velocity errors, m/s (clipped there); the reference
+        point ``j`` ahead (1-based) is bounded by ``position_error_max + velocity_max
+        * j * ahead_dt``, m.
     randomize : mapping of str to (low, high), optional
         Plant parameters (``[plant]`` keys of the scenario, e.g. ``load_mass``,
         ``cable_length``) drawn uniformly per episode; the built-in controller keeps
@@ -301,6 +308,7 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         reward_weights: Mapping[str, float] | None = None,
         residual_fraction: float = 0.1,
         yaw_rate_max: float = math.pi / 2,
+        velocity_max: float = 20.0,
         randomize: Mapping[str, tuple[float, float]] | None = None,
         initial_spread: Mapping[str, float] | None = None,
         terminate_on_slack: bool | None = None,
@@ -313,7 +321,7 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
             scenario, overrides=overrides, action_mode=action_mode, step_period=step_period,
             n_ahead=n_ahead, ahead_dt=ahead_dt, reward_weights=reward_weights,
             residual_fraction=residual_fraction, yaw_rate_max=yaw_rate_max,
-            randomize=randomize, initial_spread=initial_spread,
+            velocity_max=velocity_max, randomize=randomize, initial_spread=initial_spread,
             terminate_on_slack=terminate_on_slack,
         )  # fmt: skip
         self.render_mode = render_mode

@@ -1,0 +1,178 @@
+"""SlungLoadEnv against Gymnasium's checker, physics and its own seeding contract."""
+
+import math
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from slungload.envs import ENV_ID, SlungLoadEnv, observation_names
+from slungload.errors import ConfigError
+
+SHORT = {"duration": 1.0}
+NOISY = {
+    "duration": 1.0,
+    "disturbance": {"gust_std_uav": 0.5, "gust_std_load": 0.05, "gust_tau": 0.5},
+    "sensors": {"noise_position": 0.01, "noise_attitude": 0.002},
+}
+RANDOMIZE = {"load_mass": (0.1, 0.4), "cable_length": (0.2, 0.5)}
+SPREAD = {"x": 0.2, "alpha": 0.1, "beta": 0.1}
+
+
+@pytest.mark.parametrize("mode", ["thrust-moments", "attitude", "residual"])
+def test_gymnasium_env_checker_passes(mode):
+    env = gymnasium.make(
+        ENV_ID, overrides=NOISY, action_mode=mode, n_ahead=2, randomize=RANDOMIZE,
+        initial_spread=SPREAD, render_mode="rgb_array" if mode == "residual" else None,
+    )  # fmt: skip
+    check_env(env.unwrapped, skip_render_check=mode != "residual")
+    env.close()
+
+
+def test_registered_with_gymnasium():
+    env = gymnasium.make(ENV_ID, overrides=SHORT, action_mode="attitude")
+    obs, _ = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert env.unwrapped.parts.packed.mode == 1
+    env.close()
+
+
+def test_observation_layout_and_bounds():
+    env = SlungLoadEnv("paper", overrides=SHORT, n_ahead=3, ahead_dt=0.25)
+    obs, _ = env.reset(seed=0)
+    names = observation_names(3)
+    assert env.observation_space.shape == (len(names),)
+    # at rest at the origin, the paper's helix starts at (1, 0, 3) with velocity
+    # (0, r w, c) = (0, 0.3, 0.4) and yaw cos(0) = 1 (eq. 20)
+    want = dict.fromkeys(names, 0.0)
+    want.update(e_x=1.0, e_z=3.0, e_yd=0.3, e_zd=0.4, e_psi=1.0)
+    for j in range(3):
+        t = 0.25 * (j + 1)
+        want[f"ahead{j + 1}_x"] = math.cos(0.3 * t)
+        want[f"ahead{j + 1}_y"] = math.sin(0.3 * t)
+        want[f"ahead{j + 1}_z"] = 3.0 + 0.4 * t
+    np.testing.assert_array_equal(obs, np.array([want[n] for n in names], dtype=np.float32))
+    high = env.observation_space.high
+    assert high[names.index("e_x")] == np.float32(100.0)  # simulation.position_error_max
+    assert high[names.index("beta")] == np.float32(math.radians(85.0))  # beta_max of paper
+
+
+def _episode(env, seed, n=40, action_seed=7):
+    rng = np.random.default_rng(action_seed)
+    obs, _ = env.reset(seed=seed)
+    out = [obs]
+    rewards = []
+    for _ in range(n):
+        obs, r, term, trunc, _ = env.step(rng.uniform(-0.3, 0.3, 4))
+        out.append(obs)
+        rewards.append(r)
+        if term or trunc:
+            break
+    return np.array(out), np.array(rewards)
+
+
+@pytest.mark.parametrize("mode", ["residual", "attitude"])
+def test_same_seed_same_episode(mode):
+    make = lambda: SlungLoadEnv(  # noqa: E731
+        "paper", overrides=NOISY, action_mode=mode, randomize=RANDOMIZE, initial_spread=SPREAD
+    )
+    a, b = make(), make()
+    obs_a, rew_a = _episode(a, seed=11)
+    obs_b, rew_b = _episode(b, seed=11)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    np.testing.assert_array_equal(rew_a, rew_b)
+    # the plant parameters were drawn inside their ranges, and the same for both
+    pa, pb = a.episode.params, b.episode.params
+    assert pa == pb and 0.1 <= pa.m <= 0.4 and 0.2 <= pa.l <= 0.5
+    # another seed, or the next episode of the same generator, is another episode
+    obs_c, _ = _episode(b, seed=12)
+    obs_d, _ = _episode(b, seed=None)
+    assert not np.array_equal(obs_a, obs_c) and not np.array_equal(obs_a, obs_d)
+    assert b.episode.params != pa
+
+
+def test_gusts_and_noise_follow_the_seed():
+    env = SlungLoadEnv("paper", overrides=NOISY)
+    env.reset(seed=3)
+    g1, n1 = env.episode.gusts.copy(), env.episode.sensor_noise.copy()
+    env.reset(seed=3)
+    np.testing.assert_array_equal(g1, env.episode.gusts)
+    np.testing.assert_array_equal(n1, env.episode.sensor_noise)
+    env.reset(seed=4)
+    assert not np.array_equal(g1, env.episode.gusts)
+    # the measurement is the state plus this period's noise
+    np.testing.assert_array_equal(env.measurement, env.state + env.episode.sensor_noise[0])
+
+
+def test_free_fall_terminates_when_the_position_check_fails():
+    # zero thrust (action -1 clips U1 to 0) and zero moments: UAV and load fall
+    # together, z = -g t^2 / 2 (RK4 is exact on a quadratic); the reference is the
+    # helix (cos 0.3t, sin 0.3t, 3 + 0.4t), so the distance is
+    # sqrt(1 + (3 + 0.4 t + g t^2 / 2)^2), checked every inner period of 1 ms
+    limit = 5.0
+    env = SlungLoadEnv(
+        "paper", overrides={"duration": 2.0, "simulation": {"position_error_max": limit}},
+        action_mode="thrust-moments",
+    )  # fmt: skip
+    env.reset(seed=0)
+    k = np.arange(2001)
+    t = k * 1e-3
+    dist = np.sqrt(1.0 + (3.0 + 0.4 * t + 9.81 * t * t / 2.0) ** 2)
+    k_fail = int(np.argmax(dist > limit))
+    assert dist[k_fail] - limit > 1e-6 and limit - dist[k_fail - 1] > 1e-6  # no tie
+    steps, term = 0, False
+    while not term:
+        _, reward, term, trunc, info = env.step(np.array([-1.0, 0.0, 0.0, 0.0]))
+        steps += 1
+        assert not trunc
+    assert info["status"] == "diverged"
+    assert reward == -100.0  # the default failure weight
+    assert round(env.time * 1000) == k_fail
+    assert steps == math.ceil(k_fail / 10)  # 10 inner periods per env step
+    with pytest.raises(RuntimeError, match="after the episode ended"):
+        env.step(np.zeros(4))
+
+
+def test_truncated_at_the_duration():
+    env = SlungLoadEnv("paper", overrides=SHORT)
+    env.reset(seed=0)
+    n, done = 0, False
+    while not done:
+        _, _, term, trunc, info = env.step(np.zeros(4))
+        done = term or trunc
+        n += 1
+    assert (n, trunc, term, info["status"]) == (100, True, False, "completed")
+
+
+def test_rgb_array_frame():
+    env = SlungLoadEnv("paper", overrides=SHORT, render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.zeros(4))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.min() < frame.max()  # something was drawn
+    env.close()
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"action_mode": "torque"}, "'action_mode': got 'torque'; allowed: 'thrust-moments'"),
+        ({"step_period": "half"}, "'step_period': got 'half'; allowed: 'outer', 'inner'"),
+        ({"reward_weights": {"speed": 1.0}}, "'reward_weights': got 'speed'; allowed: 'tracking'"),
+        ({"reward_weights": {"swing": -1.0}}, "'reward_weights.swing': must be a finite number >= 0"),
+        ({"randomize": {"mass": (1, 2)}}, "'randomize': got 'mass'; allowed: 'uav_mass'"),
+        ({"randomize": {"load_mass": (0.3, 0.1)}}, "'randomize.load_mass': low 0.3 above high 0.1"),
+        ({"randomize": {"load_mass": 0.3}}, "'randomize.load_mass[0]': must be a finite number > 0"),
+        ({"initial_spread": {"zz": 1.0}}, "'initial_spread': got 'zz'; allowed: 'x', 'y'"),
+        ({"n_ahead": -1}, "'n_ahead': must be a whole number >= 0, got -1"),
+        ({"render_mode": "ansi"}, "'render_mode': got 'ansi'; allowed: 'rgb_array', 'human'"),
+        ({"scenario": 3}, "'scenario': a Scenario, a built-in name or a TOML path, got int"),
+        ({"overrides": {"duration": -1}}, "duration"),
+    ],
+)
+def test_bad_options_are_config_errors(options, message):
+    options = {"scenario": "paper", **options}
+    with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        SlungLoadEnv(options.pop("scenario"), **options)

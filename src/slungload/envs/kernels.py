@@ -108,7 +108,7 @@ def new_env_memory() -> EnvMemory:
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def env_observe(ep, run, traj, mem, em, obs):  # type: ignore[no-untyped-def]
     """Write the observation of the current period into ``obs`` (float32).
 
@@ -137,7 +137,7 @@ def env_observe(ep, run, traj, mem, em, obs):  # type: ignore[no-untyped-def]
         obs[i] = min(max(v, lo[i]), hi[i])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def env_reward(ep, mem, action, failed):  # type: ignore[no-untyped-def]
     """The reward of an env step from the true state at its end (``docs/envs.md``)."""
     w, x, ref = ep.weights, mem.x, mem.ref
@@ -165,7 +165,7 @@ def _clip(v, lo, hi):  # type: ignore[no-untyped-def]
     return min(max(v, lo), hi)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data):  # type: ignore[no-untyped-def]
     """Run the controller periods of one env step; return the loop's status code.
 
@@ -214,7 +214,7 @@ def env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data):  # type: i
     return status
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def env_transition(ep, run, plant, traj, cp, cm, mem, em, action, data, obs):  # type: ignore[no-untyped-def]
     """One env step: advance, reward, observe; return ``(status, reward)``."""
     status = env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data)

@@ -30,7 +30,8 @@ def best_of(fn, repeats):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--mode", default="residual", choices=["residual", "thrust-moments", "attitude"])
+    modes = ["residual", "thrust-moments", "attitude"]
+    ap.add_argument("--mode", default="residual", choices=modes)
     ap.add_argument("--step-period", default="outer", choices=["outer", "inner"])
     ap.add_argument("--n", type=int, default=64)
     ap.add_argument("--steps", type=int, default=300, help="vector steps per timing")
@@ -70,8 +71,9 @@ def main() -> None:
     t_single = best_of(run_single, args.repeats) / steps
     t_sync = best_of(run_batched(sync), args.repeats) / (steps * n)
     t_vec = best_of(run_batched(vec), args.repeats) / (steps * n)
-    print(f"slungload env benchmark: mode {args.mode}, step_period {args.step_period}, N = {n}, {steps} vector steps, "
-          f"best of {args.repeats}; {platform.processor() or platform.machine()}")  # fmt: skip
+    print(f"slungload env benchmark: mode {args.mode}, step_period {args.step_period}, "
+          f"N = {n}, {steps} vector steps, best of {args.repeats}; "
+          f"{platform.processor() or platform.machine()}")  # fmt: skip
     print(f"  SlungLoadEnv                  {1 / t_single:12,.0f} env steps/s")
     print(f"  SyncVectorEnv x {n:<3d}           {1 / t_sync:12,.0f} env steps/s")
     print(f"  SlungLoadVectorEnv({n})        {1 / t_vec:12,.0f} env steps/s")

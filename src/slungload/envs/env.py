@@ -16,6 +16,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.cascade import CascadeController, reset_cascade_memory
@@ -28,8 +29,8 @@ from slungload.envs.kernels import (
     THRUST_MOMENTS,
     EnvPacked,
     env_observe,
-    env_transition,
     new_env_memory,
+    vector_transition,
 )
 from slungload.errors import ConfigError
 from slungload.sim.build import RunSetup, build_controller, build_run, random_sequences
@@ -333,8 +334,15 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._mem = new_loop_memory()
         self._em = new_env_memory()
         self._traj = self.parts.setup.trajectory.packed()
-        self._obs = np.zeros(self.observation_space.shape, dtype=np.float32)
-        self._action = np.zeros(4)
+        # the kernel is the vector env's with one plant: typed lists pass cheaply
+        self._obs_rows = np.zeros((1, *self.observation_space.shape), dtype=np.float32)
+        self._obs = self._obs_rows[0]
+        self._actions = np.zeros((1, 4))
+        self._reward = np.zeros(1)
+        self._status = np.zeros(1, dtype=np.int64)
+        self._shared = (List([self.parts.packed]), List([self._traj]), List([self._cp]))
+        self._own = (List([self._cm]), List([self._mem]), List([self._em]))
+        self._lists: Any = None
         self._run: Any = None
         self._plant: Any = None
         self._data = np.zeros((0, N_SIGNALS))
@@ -354,6 +362,7 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._plant = self.episode.params.packed()
         rows = self._run.n_control + 1 if self.keep_record else self.parts.packed.substeps + 1
         self._data = np.full((rows, N_SIGNALS), np.nan)
+        self._lists = (List([self._run]), List([self._plant]), List([self._data]))
         reset_cascade_memory(self._cp, self._cm)
         start_run(self._run, self._traj, self._mem)
         em = self._em
@@ -374,12 +383,15 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         """Advance one env step (``docs/envs.md``); the action is read as float64."""
         if self._done:
             raise RuntimeError("SlungLoadEnv.step called before reset() or after the episode ended")
-        a = self._action
-        a[:] = np.asarray(action, dtype=np.float64).reshape(4)
-        status, reward = env_transition(
-            self.parts.packed, self._run, self._plant, self._traj, self._cp, self._cm,
-            self._mem, self._em, a, self._data, self._obs,
+        self._actions[0] = np.asarray(action, dtype=np.float64).reshape(4)
+        (eps, trajs, cps), (cms, mems, ems), (runs, plants, datas) = (
+            self._shared, self._own, self._lists
         )  # fmt: skip
+        vector_transition(
+            eps, runs, plants, trajs, cps, cms, mems, ems, self._actions, datas,
+            self._obs_rows, self._reward, self._status,
+        )  # fmt: skip
+        status, reward = int(self._status[0]), self._reward[0]
         terminated = status != RUNNING and status != COMPLETED
         truncated = status == COMPLETED
         self._done = terminated or truncated

@@ -226,14 +226,17 @@ def env_transition(ep, run, plant, traj, cp, cm, mem, em, action, data, obs):  #
 
 @njit(cache=True)
 def vector_transition(
-    ep, runs, plants, traj, cp, cms, mems, ems, actions, datas, obs, rewards, status
+    eps, runs, plants, trajs, cps, cms, mems, ems, actions, datas, obs, rewards, status
 ):  # type: ignore[no-untyped-def]
     """:func:`env_transition` for each of ``len(runs)`` plants, in one compiled call.
 
-    ``runs``, ``plants``, ``cms``, ``mems``, ``ems``, ``datas`` are typed lists, one
-    item per plant; ``actions`` (n, 4), ``obs`` (n, n_obs), ``rewards`` (n,) and
-    ``status`` (n,) are written row by row.
+    Every argument but the arrays is a typed list (passing one costs about 2 us, where
+    a bundle of arrays costs 2 to 12 us): ``eps``, ``trajs`` and ``cps`` hold the one
+    env setting, trajectory and cascade all plants share; ``runs``, ``plants``,
+    ``cms``, ``mems``, ``ems``, ``datas`` one item per plant. ``actions`` (n, 4),
+    ``obs`` (n, n_obs), ``rewards`` (n,) and ``status`` (n,) are written row by row.
     """
+    ep, traj, cp = eps[0], trajs[0], cps[0]
     for i in range(len(runs)):
         st, r = env_transition(
             ep, runs[i], plants[i], traj, cp, cms[i], mems[i], ems[i], actions[i], datas[i],

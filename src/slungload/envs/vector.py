@@ -68,6 +68,9 @@ class SlungLoadVectorEnv(VectorEnv):
         self._datas = List([np.full((rows, N_SIGNALS), np.nan) for _ in range(num_envs)])
         self._runs: Any = None
         self._plants: Any = None
+        self._shared = (
+            List([self.parts.packed]), List([self._traj]), List([self._cp])
+        )  # fmt: skip
         self._rngs = [seeding.np_random()[0] for _ in range(num_envs)]
         self._obs = np.zeros((num_envs, *self.single_observation_space.shape), dtype=np.float32)
         self._rewards = np.zeros(num_envs)
@@ -118,10 +121,10 @@ class SlungLoadVectorEnv(VectorEnv):
             raise RuntimeError("SlungLoadVectorEnv.step called before reset()")
         self._actions[:] = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 4)
         resetting = np.flatnonzero(self._needs_reset)
+        eps, trajs, cps = self._shared
         vector_transition(
-            self.parts.packed, self._runs, self._plants, self._traj, self._cp, self._cms,
-            self._mems, self._ems, self._actions, self._datas, self._obs, self._rewards,
-            self._status,
+            eps, self._runs, self._plants, trajs, cps, self._cms, self._mems, self._ems,
+            self._actions, self._datas, self._obs, self._rewards, self._status,
         )  # fmt: skip
         status = self._status
         terminated = (status != RUNNING) & (status != COMPLETED)

@@ -176,3 +176,19 @@ def test_bad_options_are_config_errors(options, message):
     options = {"scenario": "paper", **options}
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
         SlungLoadEnv(options.pop("scenario"), **options)
+
+
+def test_make_vec_builds_the_compiled_vector_env():
+    from slungload.envs import SlungLoadVectorEnv
+
+    vec = gymnasium.make_vec(
+        ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", overrides=SHORT
+    )
+    assert isinstance(vec, SlungLoadVectorEnv)
+    obs, _ = vec.reset(seed=0)
+    assert vec.observation_space.contains(obs)
+    obs, rewards, term, trunc, _ = vec.step(vec.action_space.sample())
+    assert term.shape == trunc.shape == (3,)
+    assert vec.observation_space.contains(obs) and rewards.shape == (3,)
+    with pytest.raises(ConfigError, match="num_envs: must be a whole number >= 1, got 0"):
+        SlungLoadVectorEnv(0)

@@ -241,3 +241,16 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
+
+# --- Gymnasium env (tests/unit/test_env.py) ---
+# Attitude mode held at roll/pitch set-points phi_d, theta_d and a yaw-rate set-point
+# r_d for 2 s. The roll and pitch channels (kp 400, kd 40) are a critically damped
+# wn = 20 rad/s loop on a plant whose gyroscopic terms the cascade cancels exactly
+# (nominal = true inertias): e(2 s) = e0 (1 + 40) e^-40 ~ 1e-19, so round-off only
+# (measured 1.5e-16 rad). The yaw set-point ramps at r_d and its rate is fed to the
+# D term: e'' + 20 e' + 100 e = 0 with e(0) = 0, e'(0) = r_d, so
+# e(t) = r_d t e^(-10 t) = 3.1e-9 rad at t = 2 s for r_d = pi/4 (measured 3.8e-9,
+# the 1 kHz loop against the continuous law); without the rate feed-forward the
+# lag would be kd r_d / kp = 0.16 rad.
+ENV_ATTITUDE_ROLL_PITCH_ATOL = 1e-12
+ENV_ATTITUDE_YAW_ATOL = 1e-7

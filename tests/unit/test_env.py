@@ -9,6 +9,7 @@ from gymnasium.utils.env_checker import check_env
 
 from slungload.envs import ENV_ID, SlungLoadEnv, observation_names
 from slungload.errors import ConfigError
+from tests.tolerances import ENV_ATTITUDE_ROLL_PITCH_ATOL, ENV_ATTITUDE_YAW_ATOL
 
 SHORT = {"duration": 1.0}
 NOISY = {
@@ -143,6 +144,35 @@ def test_truncated_at_the_duration():
         done = term or trunc
         n += 1
     assert (n, trunc, term, info["status"]) == (100, True, False, "completed")
+
+
+def test_attitude_mode_flies_its_set_points():
+    # tolerances.py derives the settled errors of the built-in attitude loop
+    env = SlungLoadEnv("paper", overrides={"duration": 2.0}, action_mode="attitude")
+    env.reset(seed=0)
+    action = np.array([0.0, 0.1, -0.05, 0.5])
+    tilt_max, yaw_rate_max = math.radians(35.0), math.pi / 2  # paper limits, env default
+    done = False
+    while not done:
+        _, _, term, trunc, _ = env.step(action)
+        done = term or trunc
+    assert trunc and not term
+    x = env.state
+    assert abs(x[3] - 0.1 * tilt_max) < ENV_ATTITUDE_ROLL_PITCH_ATOL
+    assert abs(x[4] + 0.05 * tilt_max) < ENV_ATTITUDE_ROLL_PITCH_ATOL
+    assert abs(x[5] - 0.5 * yaw_rate_max * 2.0) < ENV_ATTITUDE_YAW_ATOL
+
+
+def test_human_render_draws_without_a_display():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    env = SlungLoadEnv("paper", overrides=SHORT, render_mode="human")
+    env.reset(seed=0)  # human mode draws on reset and on every step
+    env.step(np.zeros(4))
+    assert env.render() is None
+    assert len(env._renderer.fig.axes) == 2 and len(env._renderer.path) == 3
+    env.close()
 
 
 def test_rgb_array_frame():

@@ -101,10 +101,10 @@ def _check_choice(name: str, value: object, allowed: tuple[str, ...]) -> None:
         )
 
 
-def _number(name: str, value: object, low: float = 0.0, strict: bool = False) -> float:
+def _number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> float:
     ok = isinstance(value, int | float) and not isinstance(value, bool)
-    if ok and math.isfinite(float(value)) and (value > low if strict else value >= low):  # type: ignore[operator]
-        return float(value)  # type: ignore[arg-type]
+    if ok and math.isfinite(float(value)) and (value > low if strict else value >= low):
+        return float(value)
     raise ConfigError(
         f"env option {name!r}: must be a finite number {'>' if strict else '>='} {low}, "
         f"got {value!r}"
@@ -174,7 +174,7 @@ def build_env_parts(
         spread[STATE_NAMES.index(key)] = _number(f"initial_spread.{key}", width)
 
     cascade = build_controller(sc)
-    setup = build_run(sc, cascade)
+    setup = build_run(sc, cascade)  # type: ignore[arg-type]  # a read-only inner_period
     if terminate_on_slack is not None:
         if not isinstance(terminate_on_slack, bool):
             raise ConfigError(
@@ -250,7 +250,7 @@ def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
     return dataclasses.replace(setup, params=params, x0=x0, gusts=gusts, sensor_noise=noise)
 
 
-class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
+class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
     """A quadrotor carrying a cable-suspended load, tracking a scenario's trajectory.
 
     Parameters
@@ -333,7 +333,7 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         self._cm = self.parts.cascade.memory
         self._mem = new_loop_memory()
         self._em = new_env_memory()
-        self._traj = self.parts.setup.trajectory.packed()
+        self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
         # the kernel is the vector env's with one plant: typed lists pass cheaply
         self._obs_rows = np.zeros((1, *self.observation_space.shape), dtype=np.float32)
         self._obs = self._obs_rows[0]
@@ -458,5 +458,5 @@ class SlungLoadEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]]):
         if not self.keep_record:
             raise RuntimeError("record() needs SlungLoadEnv(keep_record=True)")
         rows = int(self._em.k[0]) + 1
-        t = np.arange(rows) * self.parts.setup.control_period
+        t = np.arange(rows, dtype=np.float64) * self.parts.setup.control_period
         return t, self._data[:rows].copy(), SIGNAL_NAMES

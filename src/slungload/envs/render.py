@@ -73,7 +73,7 @@ class Renderer:
             plt.pause(0.001)
             return None
         self.fig.canvas.draw()
-        rgba = np.asarray(self.fig.canvas.buffer_rgba())
+        rgba = np.asarray(self.fig.canvas.buffer_rgba())  # type: ignore[attr-defined]  # Agg
         return np.ascontiguousarray(rgba[..., :3])
 
     def close(self) -> None:

@@ -60,7 +60,7 @@ class SlungLoadVectorEnv(VectorEnv):
         self.render_mode = None
         cascade = self.parts.cascade
         self._cp = cascade.packed()
-        self._traj = self.parts.setup.trajectory.packed()
+        self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
         rows = self.parts.packed.substeps + 1
         self._cms = List([new_cascade_memory(self._cp) for _ in range(num_envs)])
         self._mems = List([new_loop_memory() for _ in range(num_envs)])

@@ -9,8 +9,9 @@ paper scenario (20 s) through the same env, so every row is the same plant and t
 compiled loop: "PID" and "fuzzy PID" are the residual env with a zero correction, which is
 ``slungload.simulate``'s run bit for bit (``tests/integration/test_env_simulate.py``).
 
-Usage: ``python examples/train_residual_ppo.py [--timesteps 200000] [--out ppo_residual]``
-(about 20 min per 100 000 steps on 2 cores).
+Usage: ``python examples/train_residual_ppo.py [--timesteps 200000] [--out ppo_residual]``.
+Not run or timed on the project's machine (no torch there); its evaluation path
+(``evaluate``) was run with a zero policy and gives the PID row exactly.
 """
 
 from __future__ import annotations

@@ -268,3 +268,15 @@ PARQUET_OVERHEAD_BYTES = 65536
 # (a_needed - integral_limit) / kp: the final-window mean still carries the helix's
 # residual tracking error (a few mm on the nominal run), so 1 cm.
 CLAMPED_STEADY_ERROR_ATOL = 0.01
+# --- Gymnasium env (tests/unit/test_env.py) ---
+# Attitude mode held at roll/pitch set-points phi_d, theta_d and a yaw-rate set-point
+# r_d for 2 s. The roll and pitch channels (kp 400, kd 40) are a critically damped
+# wn = 20 rad/s loop on a plant whose gyroscopic terms the cascade cancels exactly
+# (nominal = true inertias): e(2 s) = e0 (1 + 40) e^-40 ~ 1e-19, so round-off only
+# (measured 1.5e-16 rad). The yaw set-point ramps at r_d and its rate is fed to the
+# D term: e'' + 20 e' + 100 e = 0 with e(0) = 0, e'(0) = r_d, so
+# e(t) = r_d t e^(-10 t) = 3.1e-9 rad at t = 2 s for r_d = pi/4 (measured 3.8e-9,
+# the 1 kHz loop against the continuous law); without the rate feed-forward the
+# lag would be kd r_d / kp = 0.16 rad.
+ENV_ATTITUDE_ROLL_PITCH_ATOL = 1e-12
+ENV_ATTITUDE_YAW_ATOL = 1e-7

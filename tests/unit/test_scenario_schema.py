@@ -18,6 +18,7 @@ import pytest
 from slungload import fuzzy
 from slungload.cli import main
 from slungload.errors import ConfigError, OutputError
+from slungload.experiment import load_timeseries
 from slungload.sim.scenario import load_scenario, scenario_from_dict, scenario_to_toml
 from slungload.sim.scenario import reference as ref
 from slungload.studies.sweep import SweepPlan, spec_from_dict
@@ -324,14 +325,16 @@ def test_the_cli_words_the_same_error_as_its_option(tmp_path, capsys):
 @pytest.mark.slow
 def test_run_writes_figures_and_prints_swing_in_degrees(tmp_path, capsys):
     out = tmp_path / "r"
-    code = main(["run", "paper", "--duration", "2", "--controller", "fuzzy-pid", "--out", str(out)])
+    argv = ["run", "paper", "--duration", "2", "--controller", "fuzzy-pid", "--full-rate"]
+    code = main([*argv, "--out", str(out)])
     assert code == 0
     text = capsys.readouterr().out
-    for name in ("trajectory_3d", "position", "swing", "tracking_errors", "fuzzy_gains"):
+    for name in ("fig4_trajectory_3d", "fig5_position", "fig6_swing", "tracking_errors",
+                 "fuzzy_gains"):  # fmt: skip
         assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     assert tomllib.loads((out / "scenario.toml").read_text())["duration"] == 2.0
-    with np.load(out / "timeseries.npz") as z:
-        t, data, labels = z["t"], z["data"], [str(s) for s in z["labels"]]
+    t, data, labels = load_timeseries(out / "timeseries.parquet")
+    labels = list(labels)
     assert t[-1] == pytest.approx(2.0, abs=1e-12)
     for name in ("alpha", "beta"):
         peak = np.degrees(np.max(np.abs(data[:, labels.index(name)])))  # by hand, from the file

@@ -216,19 +216,7 @@ class CascadeController:
         fx = mt * (acc[0] + ax - ub)
         fy = mt * (acc[1] + ay + ua)
         fz = mt * (acc[2] + veh.g + az)
-        # Thrust >= 0 and <= max; vertical force has priority over horizontal, and
-        # the horizontal part is cut to the tilt limit.
-        fz = min(max(fz, 1e-6 * mt * veh.g), lim.thrust_max)
-        h = math.hypot(fx, fy)
-        h_max = min(fz * math.tan(lim.tilt_max), math.sqrt(max(lim.thrust_max**2 - fz * fz, 0.0)))
-        if h > h_max:
-            fx, fy = fx * h_max / h, fy * h_max / h
-        self.force[:] = (fx, fy, fz)
-        u1 = math.sqrt(fx * fx + fy * fy + fz * fz)
-        psi = y[_PSI]
-        cpsi, spsi = math.cos(psi), math.sin(psi)
-        phi_d = math.asin(max(-1.0, min(1.0, (fx * spsi - fy * cpsi) / u1)))
-        theta_d = math.atan2(fx * cpsi + fy * spsi, fz)
+        u1, phi_d, theta_d = force_to_attitude(self.force, fx, fy, fz, y[_PSI], veh, lim)
         self.attitude_ref[:] = (phi_d, theta_d, yaw_ref)
         self.thrust = u1
 
@@ -249,27 +237,10 @@ class CascadeController:
         if self._k % cfg.outer_every == 0:
             self._outer(y, reference, cfg.outer_period)
         self._k += 1
-        dt = cfg.inner_period
-        veh, lim, ch, out = cfg.vehicle, cfg.limits, self.channels, self.outputs
-        phi_d, theta_d, psi_d = self.attitude_ref
-        p, q, r = y[_P], y[_Q], y[_R]
-        a_phi = ch["phi"].update(phi_d, y[_PHI], dt, 0.0, p)
-        a_theta = ch["theta"].update(theta_d, y[_THETA], dt, 0.0, q)
-        a_psi = ch["psi"].update(psi_d, y[_PSI], dt, reference[4], r)
-        out[3], out[4], out[5] = a_phi, a_theta, a_psi
-        L = veh.L
-        u_max = lim.moment_max / L
-        u2 = (veh.Ix * a_phi - q * r * (veh.Iy - veh.Iz)) / L
-        u3 = (veh.Iy * a_theta - p * r * (veh.Iz - veh.Ix)) / L
-        u4 = (veh.Iz * (reference[5] + a_psi) - p * q * (veh.Ix - veh.Iy)) / L
-        return np.array(
-            [
-                self.thrust,
-                min(max(u2, -u_max), u_max),
-                min(max(u3, -u_max), u_max),
-                min(max(u4, -u_max), u_max),
-            ]
-        )
+        u = np.empty(4)
+        u[0] = self.thrust
+        attitude_loop(u, self.outputs, self.channels, cfg, y, self.attitude_ref, reference)
+        return u
 
     def gains(self) -> NDArray[np.float64]:
         """Gains each channel used last, shape (8, 3): rows :data:`CHANNELS`, cols (kp, ki, kd)."""
@@ -279,3 +250,104 @@ class CascadeController:
             if used is not None:
                 g[i] = (used.kp, used.ki, used.kd)
         return g
+
+
+def force_to_attitude(
+    force: NDArray[np.float64],
+    fx: float,
+    fy: float,
+    fz: float,
+    psi: float,
+    vehicle: VehicleConstants,
+    limits: Limits,
+) -> tuple[float, float, float]:
+    """Limit a commanded world-frame force and turn it into thrust, roll and pitch.
+
+    Parameters
+    ----------
+    force : ndarray, shape (3,)
+        Written in place: the force after the limits, world frame, N.
+    fx, fy, fz : float
+        Commanded force on the vehicle (thrust vector), world frame, N.
+    psi : float
+        Measured yaw, rad.
+    vehicle : VehicleConstants
+        Nominal total mass (kg) and g (m/s^2), for the thrust floor.
+    limits : Limits
+        Thrust and tilt limits.
+
+    Returns
+    -------
+    tuple of 3 float
+        Total thrust ``U1`` (N) and desired roll and pitch (rad).
+
+    Notes
+    -----
+    Thrust >= 0 and <= max; the vertical force has priority over the horizontal
+    one, which is cut to the tilt limit. Roll and pitch invert the Z-Y-X thrust
+    direction of ``docs/conventions.md`` for the measured yaw.
+    """
+    mt = vehicle.total_mass
+    fz = min(max(fz, 1e-6 * mt * vehicle.g), limits.thrust_max)
+    h = math.hypot(fx, fy)
+    h_max = min(fz * math.tan(limits.tilt_max), math.sqrt(max(limits.thrust_max**2 - fz * fz, 0.0)))
+    if h > h_max:
+        fx, fy = fx * h_max / h, fy * h_max / h
+    force[:] = (fx, fy, fz)
+    u1 = math.sqrt(fx * fx + fy * fy + fz * fz)
+    cpsi, spsi = math.cos(psi), math.sin(psi)
+    phi_d = math.asin(max(-1.0, min(1.0, (fx * spsi - fy * cpsi) / u1)))
+    theta_d = math.atan2(fx * cpsi + fy * spsi, fz)
+    return u1, phi_d, theta_d
+
+
+def attitude_loop(
+    u: NDArray[np.float64],
+    outputs: NDArray[np.float64],
+    channels: Mapping[str, Channel],
+    config: CascadeConfig,
+    y: NDArray[np.float64],
+    attitude_ref: NDArray[np.float64],
+    reference: tuple,
+) -> None:
+    """One inner period of the cascade's attitude loop: writes ``u[1:4]`` and ``outputs[3:6]``.
+
+    Parameters
+    ----------
+    u : ndarray, shape (4,)
+        Written in place: the moments divided by the arm length ``U2, U3, U4`` (N),
+        clipped to the moment limit.
+    outputs : ndarray, shape (8,)
+        Written in place: the attitude channels' angular accelerations (rad/s^2).
+    channels : mapping of str to Channel
+        At least ``"phi"``, ``"theta"``, ``"psi"``.
+    config : CascadeConfig
+        Nominal inertias, arm length, moment limit and the inner period (s).
+    y : ndarray, shape (16,)
+        Measurement, plant state order.
+    attitude_ref : ndarray, shape (3,)
+        Desired roll, pitch, yaw, rad.
+    reference : ReferencePoint
+        Gives the yaw rate (rad/s, index 4) and yaw acceleration (rad/s^2, index 5).
+
+    Notes
+    -----
+    Cancels the gyroscopic terms of the simplified attitude equations with the
+    nominal inertias and feeds the yaw reference's acceleration forward.
+    """
+    dt = config.inner_period
+    veh, lim = config.vehicle, config.limits
+    phi_d, theta_d, psi_d = attitude_ref
+    p, q, r = y[_P], y[_Q], y[_R]
+    a_phi = channels["phi"].update(phi_d, y[_PHI], dt, 0.0, p)
+    a_theta = channels["theta"].update(theta_d, y[_THETA], dt, 0.0, q)
+    a_psi = channels["psi"].update(psi_d, y[_PSI], dt, reference[4], r)
+    outputs[3], outputs[4], outputs[5] = a_phi, a_theta, a_psi
+    L = veh.L
+    u_max = lim.moment_max / L
+    u2 = (veh.Ix * a_phi - q * r * (veh.Iy - veh.Iz)) / L
+    u3 = (veh.Iy * a_theta - p * r * (veh.Iz - veh.Ix)) / L
+    u4 = (veh.Iz * (reference[5] + a_psi) - p * q * (veh.Ix - veh.Iy)) / L
+    u[1] = min(max(u2, -u_max), u_max)
+    u[2] = min(max(u3, -u_max), u_max)
+    u[3] = min(max(u4, -u_max), u_max)

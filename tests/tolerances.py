@@ -245,3 +245,20 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
+
+# ---- anti-swing baselines (tests/unit/test_lqr.py, test_adrc.py, test_shaping.py,
+# ---- test_geometric.py, test_mpc.py)
+# Our central-difference hover Jacobians (step 1e-5: truncation h^2 |f'''| / 6 ~ 1e-10,
+# round-off eps |f| / h ~ 1e-11) against python-control's forward differences, run
+# with eps = 1e-7: truncation eps |f''| / 2 with |f''| <= ~20 at hover (measured 4.9e-6
+# error at its default eps = 1e-6, i.e. |f''| ~ 10) -> 1e-6, round-off
+# 2.2e-16 * |f| / eps with |f| <= 20 -> 4e-8. Bound 2e-6; a model error would be O(1).
+BASELINE_JACOBIAN_ATOL = 2e-6
+PYTHON_CONTROL_LINEARIZE_EPS = 1e-7
+# The same Riccati equation on the same matrices solved by two routes (scipy's
+# solve_continuous_are vs python-control's lqr, slycot or scipy underneath): both
+# backward stable, the gain well conditioned here; 1e-6 of the largest entry.
+BASELINE_RICCATI_RTOL = 1e-6
+# Eigenvalues of the same 20 x 20 closed-loop matrix from two routes: round-off of
+# the eigen solver times the conditioning of the (non-normal) matrix; rates in 1/s.
+BASELINE_POLES_ATOL = 1e-6

@@ -1,0 +1,310 @@
+"""Pieces the anti-swing baselines share: nominal data, design-time linear models, helpers.
+
+The baselines of ``docs/controllers/`` (LQI, ADRC, input shaping, the geometric
+controller, MPC) all see the plant only as data: a :class:`~slungload.model.Params`
+of nominal values and a :class:`~slungload.control.cascade.Limits`. The linear
+models they are designed on come from the plant's equations, evaluated at design
+time (:func:`hover_linearisation`, :func:`translation_model`), never inside
+``update``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from slungload.control.cascade import (
+    CascadeConfig,
+    Limits,
+    VehicleConstants,
+    attitude_loop,
+    force_to_attitude,
+)
+from slungload.control.pid import PID, PIDConfig, PIDGains
+from slungload.model.dynamics import dynamics, translational_accelerations
+from slungload.model.params import Params
+
+__all__ = [
+    "AttitudeGains",
+    "AttitudeLoop",
+    "cable_cone",
+    "hover_linearisation",
+    "limits_for",
+    "rotate_to_heading",
+    "scenario_data",
+    "translation_model",
+    "vehicle_constants",
+    "zoh",
+]
+
+# central-difference step of the design-time Jacobians (truncation ~ h^2 |f'''|,
+# round-off ~ eps |f| / h: both ~ 1e-10 at hover)
+_JACOBIAN_STEP = 1e-5
+
+TRANSLATION_STATES: tuple[str, ...] = (
+    "x", "y", "z", "alpha", "beta", "xd", "yd", "zd", "alphad", "betad",
+)  # fmt: skip
+"""State order of :func:`translation_model`."""
+
+
+def vehicle_constants(params: Params) -> VehicleConstants:
+    """The nominal vehicle constants of ``params`` (total mass kg, g m/s^2, L m, I kg m^2)."""
+    return VehicleConstants(
+        total_mass=params.M + params.m,
+        g=params.g,
+        L=params.L,
+        Ix=params.Ix,
+        Iy=params.Iy,
+        Iz=params.Iz,
+    )
+
+
+def limits_for(
+    params: Params,
+    thrust_max_ratio: float = 2.0,
+    tilt_max: float = math.radians(35.0),
+    moment_max: float = 2.0,
+) -> Limits:
+    """Limits with the thrust bound a ratio of the hover thrust (ratio, rad, N m)."""
+    return Limits(
+        thrust_max=thrust_max_ratio * params.hover_thrust,
+        tilt_max=tilt_max,
+        moment_max=moment_max,
+    )
+
+
+def scenario_data(scenario: Any) -> dict[str, Any]:
+    """Nominal plant, limits, periods and attitude gains of a scenario, read as plain data.
+
+    Parameters
+    ----------
+    scenario : slungload.sim.scenario.Scenario
+        A validated scenario; only its fields are read (this module does not import ``sim``).
+
+    Returns
+    -------
+    dict
+        ``params`` (Params, the plant with ``[controller.nominal]`` applied),
+        ``limits`` (Limits), ``outer_period`` and ``inner_period`` (s) and
+        ``attitude`` (AttitudeGains from ``[controller.phi]``, ``theta``, ``psi``).
+    """
+    ctrl = scenario.controller
+    nominal = {k: v for k, v in ctrl.nominal.model_dump().items() if v is not None}
+    values = {**scenario.plant.model_dump(), **nominal}
+    params = Params(**{k: values[k] for k in ("M", "m", "l", "L", "Ix", "Iy", "Iz", "g")})
+    lim = scenario.limits
+    return {
+        "params": params,
+        "limits": limits_for(params, lim.thrust_max_ratio, lim.tilt_max, lim.moment_max),
+        "outer_period": ctrl.outer_period,
+        "inner_period": ctrl.inner_period,
+        "attitude": AttitudeGains(
+            roll=(ctrl.phi.kp, ctrl.phi.kd),
+            pitch=(ctrl.theta.kp, ctrl.theta.kd),
+            yaw=(ctrl.psi.kp, ctrl.psi.kd),
+        ),
+    }
+
+
+def _jacobian(f: Any, x0: NDArray, n_out: int) -> NDArray[np.float64]:
+    """Central-difference Jacobian of ``f`` at ``x0``."""
+    jac = np.empty((n_out, x0.size))
+    for j in range(x0.size):
+        h = np.zeros_like(x0)
+        h[j] = _JACOBIAN_STEP
+        jac[:, j] = (np.asarray(f(x0 + h)) - np.asarray(f(x0 - h))) / (2.0 * _JACOBIAN_STEP)
+    return jac
+
+
+def hover_linearisation(params: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The plant linearised at hover (yaw 0, load hanging still), ``dx = A x + B u``.
+
+    Parameters
+    ----------
+    params : Params
+        Nominal plant.
+
+    Returns
+    -------
+    A : ndarray, shape (16, 16)
+    B : ndarray, shape (16, 4)
+        State order of ``docs/conventions.md``; inputs ``[U1, U2, U3, U4]`` (N).
+
+    Notes
+    -----
+    Central differences of :func:`slungload.model.dynamics` (exact to ~1e-10 at
+    hover); the test holds them against python-control's ``linearize``.
+    """
+    x0 = np.zeros(16)
+    u0 = np.array([params.hover_thrust, 0.0, 0.0, 0.0])
+    a = _jacobian(lambda x: dynamics(0.0, x, u0, params), x0, 16)
+    b = _jacobian(lambda u: dynamics(0.0, x0, u, params), u0, 16)
+    return a, b
+
+
+def translation_model(params: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Translation and swing linearised at hover, with the world-frame force as input.
+
+    Parameters
+    ----------
+    params : Params
+        Nominal plant.
+
+    Returns
+    -------
+    A : ndarray, shape (10, 10)
+    B : ndarray, shape (10, 3)
+        State :data:`TRANSLATION_STATES` (m, rad, m/s, rad/s); input the deviation
+        of the thrust vector from hover, world frame, N.
+
+    Notes
+    -----
+    The outer model of a cascade whose attitude loop is fast: the thrust vector is
+    treated as an input. Central differences of
+    :func:`slungload.model.dynamics.translational_accelerations`; the result is
+    ``Mt xdd + m l betadd = Fx``, ``M l betadd = -Fx - Mt g beta`` and the same in
+    y with ``alpha`` and the opposite sign (``docs/conventions.md``).
+    """
+    f0 = params.hover_thrust
+
+    def accel(z: NDArray) -> NDArray:
+        a, b, ad, bd = z[0], z[1], z[2], z[3]
+        xdd, ydd, zdd, add, bdd, _ = translational_accelerations(
+            a, b, ad, bd, (z[4], z[5], f0 + z[6]), (0.0, 0.0, 0.0), params
+        )
+        return np.array([xdd, ydd, zdd, add, bdd])
+
+    jac = _jacobian(accel, np.zeros(7), 5)
+    A = np.zeros((10, 10))
+    A[:5, 5:] = np.eye(5)
+    A[5:, 3:5] = jac[:, 0:2]
+    A[5:, 8:10] = jac[:, 2:4]
+    B = np.zeros((10, 3))
+    B[5:, :] = jac[:, 4:7]
+    return A, B
+
+
+def zoh(
+    A: NDArray[np.float64], B: NDArray[np.float64], period: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Zero-order-hold discretisation over ``period`` (s): ``x+ = Ad x + Bd u``."""
+    n, k = B.shape
+    big = np.zeros((n + k, n + k))
+    big[:n, :n] = A * period
+    big[:n, n:] = B * period
+    e = scipy.linalg.expm(big)
+    return e[:n, :n], e[:n, n:]
+
+
+def rotate_to_heading(psi: float, vx: float, vy: float) -> tuple[float, float]:
+    """A horizontal world vector expressed in the heading frame of yaw ``psi`` (rad)."""
+    c, s = math.cos(psi), math.sin(psi)
+    return c * vx + s * vy, -s * vx + c * vy
+
+
+def cable_cone(acc: Sequence[float], g: float) -> tuple[float, float]:
+    """Swing angles ``(alpha, beta)`` (rad) of a load riding steadily at acceleration ``acc``.
+
+    In a steady acceleration ``a`` (m/s^2) the cable lines up with ``-(a + g e_z)``;
+    with ``n = (sin beta, -sin alpha cos beta, -cos alpha cos beta)`` this gives
+    ``beta = asin(n_x)`` and ``alpha = atan2(-n_y, -n_z)``.
+    """
+    ax, ay, az = acc[0], acc[1], acc[2] + g
+    norm = math.sqrt(ax * ax + ay * ay + az * az)
+    nx, ny, nz = -ax / norm, -ay / norm, -az / norm
+    return math.atan2(-ny, -nz), math.asin(max(-1.0, min(1.0, nx)))
+
+
+@dataclass(frozen=True)
+class AttitudeGains:
+    """PD gains ``(kp, kd)`` of the cascade's attitude channels (1/s^2, 1/s).
+
+    The defaults are the paper scenario's (``data/paper.toml``).
+    """
+
+    roll: tuple[float, float] = (400.0, 40.0)
+    pitch: tuple[float, float] = (400.0, 40.0)
+    yaw: tuple[float, float] = (100.0, 20.0)
+
+
+@dataclass
+class AttitudeLoop:
+    """The cascade's attitude loop on its own: thrust vector and yaw in, ``[U1..U4]`` out.
+
+    Parameters
+    ----------
+    params : Params
+        Nominal plant (total mass, g, arm length, inertias).
+    limits : Limits
+        Thrust, tilt and moment limits.
+    inner_period : float
+        Period of the attitude loop, s.
+    gains : AttitudeGains
+        Roll, pitch and yaw PD gains.
+
+    Notes
+    -----
+    Calls :func:`slungload.control.cascade.force_to_attitude` and
+    :func:`slungload.control.cascade.attitude_loop`: the same code as the cascade.
+    """
+
+    params: Params
+    limits: Limits
+    inner_period: float = 0.001
+    gains: AttitudeGains = field(default_factory=AttitudeGains)
+
+    def __post_init__(self) -> None:
+        self.config = CascadeConfig(
+            vehicle=vehicle_constants(self.params),
+            limits=self.limits,
+            outer_period=self.inner_period,
+            inner_period=self.inner_period,
+        )
+        self.channels = {
+            name: PID(PIDConfig(gains=PIDGains(kp, 0.0, kd), derivative_on="error"))
+            for name, (kp, kd) in (
+                ("phi", self.gains.roll),
+                ("theta", self.gains.pitch),
+                ("psi", self.gains.yaw),
+            )
+        }
+        self.force = np.zeros(3)
+        self.attitude_ref = np.zeros(3)
+        self.thrust = 0.0
+
+    def reset(self) -> None:
+        """Clear the channels' memory."""
+        for ch in self.channels.values():
+            ch.reset()
+        self.force[:] = 0.0
+        self.attitude_ref[:] = 0.0
+        self.thrust = 0.0
+
+    def set_force(self, force: Sequence[float], psi: float, yaw_ref: float) -> None:
+        """Command a thrust vector (world frame, N) at measured yaw ``psi`` and yaw reference (rad).
+
+        The force is limited as the cascade limits it (``self.force`` holds the result).
+        """
+        veh, lim = self.config.vehicle, self.config.limits
+        u1, phi_d, theta_d = force_to_attitude(
+            self.force, force[0], force[1], force[2], psi, veh, lim
+        )
+        self.thrust = u1
+        self.attitude_ref[:] = (phi_d, theta_d, yaw_ref)
+
+    def command(
+        self, measurement: NDArray[np.float64], reference: tuple, outputs: NDArray[np.float64]
+    ) -> NDArray[np.float64]:
+        """One attitude period: ``[U1, U2, U3, U4]`` (N); writes ``outputs[3:6]`` (rad/s^2)."""
+        u = np.empty(4)
+        u[0] = self.thrust
+        attitude_loop(
+            u, outputs, self.channels, self.config, measurement, self.attitude_ref, reference
+        )
+        return u

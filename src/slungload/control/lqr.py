@@ -1,0 +1,291 @@
+"""LQR with integral action (LQI) on the plant linearised at hover.
+
+The law (``docs/controllers/lqr.md``)::
+
+    u = u_ff - K [dx_h; xi_h]
+
+``dx_h`` is the 16-state error from the reference (position, velocity, yaw, yaw
+rate; roll, pitch and the swing angles of the steady cable cone that the
+reference acceleration asks for) with every horizontal pair rotated into the
+heading frame of the measured yaw; ``xi_h`` the integrals of the x, y, z and yaw
+errors (the horizontal pair rotated likewise); ``u_ff`` the thrust and yaw moment
+of the reference; ``K`` the continuous-time LQR gain of the hover linearisation
+augmented with the four integrators (``solve_continuous_are``).
+
+The hover linearisation is invariant under a rotation about z when positions,
+velocities and the load's horizontal offset ``(beta, -alpha)`` rotate together
+and roll and pitch stay body angles; so the yaw-0 gain applied in the heading
+frame serves every yaw, and the paper's yaw reference ``psi = cos t`` does not
+break it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg
+from numpy.typing import NDArray
+
+from slungload.control.baselines import (
+    cable_cone,
+    hover_linearisation,
+    limits_for,
+    rotate_to_heading,
+    scenario_data,
+    vehicle_constants,
+)
+from slungload.control.cascade import CHANNELS, Limits, force_to_attitude
+from slungload.errors import ConfigError
+from slungload.model.params import Params
+
+__all__ = ["LQIController", "LQIDesign", "LQIWeights", "lqi_design"]
+
+# rows of C that the integrators integrate: x, y, z, psi
+_INTEGRATED = (0, 1, 2, 5)
+
+
+@dataclass(frozen=True)
+class LQIWeights:
+    """Diagonal LQR weights (Bryson's rule: 1 / largest acceptable value squared).
+
+    Attributes
+    ----------
+    position : float
+        On x, y, z errors, 1/m^2.
+    velocity : float
+        On the velocity errors, 1/(m/s)^2.
+    tilt : float
+        On roll and pitch errors, 1/rad^2.
+    yaw : float
+        On the yaw error, 1/rad^2.
+    body_rate : float
+        On the roll, pitch and yaw rate errors, 1/(rad/s)^2.
+    swing : float
+        On alpha and beta (from the steady cone), 1/rad^2.
+    swing_rate : float
+        On the swing rates, 1/(rad/s)^2.
+    integral : float
+        On the integrals of the x, y, z errors, 1/(m s)^2.
+    yaw_integral : float
+        On the integral of the yaw error, 1/(rad s)^2.
+    thrust : float
+        On the thrust deviation from hover, 1/N^2.
+    moment : float
+        On ``U2``, ``U3``, ``U4`` (moments over arm length), 1/N^2.
+    """
+
+    position: float = 2.0
+    velocity: float = 1.0
+    tilt: float = 10.0
+    yaw: float = 25.0
+    body_rate: float = 0.05
+    swing: float = 100.0
+    swing_rate: float = 1.0
+    integral: float = 4.0
+    yaw_integral: float = 4.0
+    thrust: float = 1.0 / 20.0**2
+    moment: float = 1.0 / 2.0**2
+
+    def __post_init__(self) -> None:
+        for name, value in asdict(self).items():
+            ok = isinstance(value, int | float) and not isinstance(value, bool)
+            if not ok or not math.isfinite(value) or value < 0:
+                raise ConfigError(
+                    f"lqr weights: {name} must be a finite number >= 0, got {value!r}"
+                )
+        if self.thrust <= 0 or self.moment <= 0:
+            raise ConfigError("lqr weights: thrust and moment must be > 0 (R must be invertible)")
+
+    def matrices(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``Q`` (20, 20) and ``R`` (4, 4) of the augmented design."""
+        q = np.array(
+            [self.position] * 3
+            + [self.tilt] * 2
+            + [self.yaw]
+            + [self.swing] * 2
+            + [self.velocity] * 3
+            + [self.body_rate] * 3
+            + [self.swing_rate] * 2
+            + [self.integral] * 3
+            + [self.yaw_integral]
+        )
+        r = np.array([self.thrust] + [self.moment] * 3)
+        return np.diag(q), np.diag(r)
+
+
+@dataclass(frozen=True)
+class LQIDesign:
+    """An LQI design: the augmented hover model, its weights and the gain.
+
+    Attributes
+    ----------
+    A, B : ndarray, shapes (20, 20), (20, 4)
+        Hover linearisation (``docs/conventions.md`` order) with the integrators of
+        x, y, z, psi appended.
+    Q, R : ndarray, shapes (20, 20), (4, 4)
+        Weights.
+    K : ndarray, shape (4, 20)
+        Gain, ``u = -K z``, N per state unit.
+    P : ndarray, shape (20, 20)
+        Solution of the continuous algebraic Riccati equation.
+    """
+
+    A: NDArray[np.float64]
+    B: NDArray[np.float64]
+    Q: NDArray[np.float64]
+    R: NDArray[np.float64]
+    K: NDArray[np.float64]
+    P: NDArray[np.float64]
+
+    def closed_loop_poles(self) -> NDArray[np.complex128]:
+        """Eigenvalues of ``A - B K``, 1/s."""
+        return np.linalg.eigvals(self.A - self.B @ self.K)
+
+
+def augmented_hover_model(params: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The hover linearisation with integrators of the x, y, z and yaw errors, (20, 20), (20, 4)."""
+    a, b = hover_linearisation(params)
+    A = np.zeros((20, 20))
+    A[:16, :16] = a
+    for row, state in enumerate(_INTEGRATED):
+        A[16 + row, state] = 1.0
+    B = np.zeros((20, 4))
+    B[:16] = b
+    return A, B
+
+
+def lqi_design(params: Params, weights: LQIWeights | None = None) -> LQIDesign:
+    """The LQI gain for ``params`` (nominal plant) and ``weights``.
+
+    Notes
+    -----
+    ``K = R^-1 B^T P`` with ``P`` from ``scipy.linalg.solve_continuous_are``.
+    """
+    w = weights or LQIWeights()
+    A, B = augmented_hover_model(params)
+    Q, R = w.matrices()
+    P = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    K = np.linalg.solve(R, B.T @ P)
+    return LQIDesign(A, B, Q, R, K, P)
+
+
+@dataclass
+class LQIController:
+    """LQI at hover with heading-frame errors; the Python controller interface.
+
+    Parameters
+    ----------
+    params : Params
+        Nominal plant (data only), Table 1 by default.
+    limits : Limits, optional
+        Thrust and moment limits (default: 2 (M + m) g, 35 deg, 2 N m).
+    weights : LQIWeights or dict, optional
+        LQR weights.
+    inner_period : float
+        Update period, s.
+    integral_limit : float
+        Clamp of each position integral, m s (yaw integral: rad s).
+
+    Notes
+    -----
+    Saturation: ``U1`` is clipped to ``[0, thrust_max]`` and ``U2..U4`` to
+    ``moment_max / L``; while any input is clipped the integrators hold
+    (conditional integration). The tilt limit is not enforced by the law.
+    """
+
+    params: Params = field(default_factory=Params)
+    limits: Limits | None = None
+    weights: LQIWeights | dict[str, float] | None = None
+    inner_period: float = 0.001
+    integral_limit: float = 2.0
+
+    def __post_init__(self) -> None:
+        if isinstance(self.weights, dict):
+            try:
+                self.weights = LQIWeights(**self.weights)
+            except TypeError as exc:
+                names = ", ".join(LQIWeights.__dataclass_fields__)
+                raise ConfigError(f"lqr weights: {exc}; allowed: {names}") from None
+        if self.limits is None:
+            self.limits = limits_for(self.params)
+        if not (self.inner_period > 0 and self.integral_limit > 0):
+            raise ConfigError("lqr: inner_period and integral_limit must be > 0")
+        self.design = lqi_design(self.params, self.weights)
+        self.vehicle = vehicle_constants(self.params)
+        self.outputs = np.full(len(CHANNELS), np.nan)
+        self._xi = np.zeros(4)
+        self._z = np.zeros(20)
+        self._force = np.zeros(3)
+
+    @classmethod
+    def from_scenario(cls, scenario: Any, **options: Any) -> LQIController:
+        """Nominal plant, limits and inner period from ``scenario``; ``options`` as ``__init__``."""
+        data = scenario_data(scenario)
+        kwargs = {
+            "params": data["params"],
+            "limits": data["limits"],
+            "inner_period": data["inner_period"],
+        }
+        return cls(**{**kwargs, **options})
+
+    def reset(self) -> None:
+        """Clear the integrators."""
+        self._xi[:] = 0.0
+
+    def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
+        """Return ``[U1, U2, U3, U4]`` (N) for this period.
+
+        Parameters
+        ----------
+        t : float
+            Time, s.
+        measurement : ndarray, shape (16,)
+            Measured state, plant order, SI units.
+        reference : ReferencePoint
+            Position, velocity, acceleration, yaw, yaw rate, yaw acceleration.
+        """
+        y = measurement
+        pos, vel, acc, yaw_ref, yaw_rate, yaw_acc = reference
+        veh, lim = self.vehicle, self.limits
+        mt, g = veh.total_mass, veh.g
+        psi = y[5]
+        u1_ff, phi_ff, theta_ff = force_to_attitude(
+            self._force, mt * acc[0], mt * acc[1], mt * (acc[2] + g), psi, veh, lim
+        )
+        alpha_ff, beta_ff = cable_cone(acc, g)
+        e = (y[0] - pos[0], y[1] - pos[1], y[2] - pos[2])
+        e_psi = math.remainder(psi - yaw_ref, 2.0 * math.pi)
+        z = self._z
+        z[0], z[1] = rotate_to_heading(psi, e[0], e[1])
+        z[2] = e[2]
+        z[3], z[4], z[5] = y[3] - phi_ff, y[4] - theta_ff, e_psi
+        # the load's horizontal offset (beta, -alpha) rotates like a vector
+        beta_h, minus_alpha_h = rotate_to_heading(psi, y[7] - beta_ff, alpha_ff - y[6])
+        z[6], z[7] = -minus_alpha_h, beta_h
+        z[8], z[9] = rotate_to_heading(psi, y[8] - vel[0], y[9] - vel[1])
+        z[10] = y[10] - vel[2]
+        z[11], z[12], z[13] = y[11], y[12], y[13] - yaw_rate
+        betad_h, minus_alphad_h = rotate_to_heading(psi, y[15], -y[14])
+        z[14], z[15] = -minus_alphad_h, betad_h
+        xi = self._xi
+        z[16], z[17] = rotate_to_heading(psi, xi[0], xi[1])
+        z[18], z[19] = xi[2], xi[3]
+        u = -(self.design.K @ z)
+        u[0] += u1_ff
+        u[3] += veh.Iz * yaw_acc / veh.L
+        u_max = lim.moment_max / veh.L
+        clipped = np.clip(u, [0.0, -u_max, -u_max, -u_max], [lim.thrust_max, u_max, u_max, u_max])
+        if np.array_equal(clipped, u):
+            dt, cap = self.inner_period, self.integral_limit
+            xi[0] = min(max(xi[0] + e[0] * dt, -cap), cap)
+            xi[1] = min(max(xi[1] + e[1] * dt, -cap), cap)
+            xi[2] = min(max(xi[2] + e[2] * dt, -cap), cap)
+            xi[3] = min(max(xi[3] + e_psi * dt, -cap), cap)
+        return clipped
+
+    def gains(self) -> NDArray[np.float64]:
+        """No channel gains: all NaN, shape (8, 3)."""
+        return np.full((len(CHANNELS), 3), np.nan)

@@ -262,3 +262,16 @@ BASELINE_RICCATI_RTOL = 1e-6
 # Eigenvalues of the same 20 x 20 closed-loop matrix from two routes: round-off of
 # the eigen solver times the conditioning of the (non-normal) matrix; rates in 1/s.
 BASELINE_POLES_ATOL = 1e-6
+# Shaper residual from the formula against lsim of the oscillator on a 40,001-point
+# grid (dt ~ 1e-4 s): the residual is read from a backward difference at the end,
+# whose error dt w / 2 ~ 3e-4 of the amplitude, and lsim's ZOH of the step edges at
+# grid points (shifts of <= dt / 2, phase w dt / 2 ~ 3e-4). Bound 2e-3.
+SHAPER_LSIM_ATOL = 2e-3
+# The criterion: the ZV-shaped residual swing of a step is at most 5 % of the
+# unshaped one (measured 1.4 % with the mode identified from the unshaped run).
+SHAPER_ZV_RESIDUAL_FRACTION = 0.05
+# Closed loop on the nonlinear plant with the PID cascade: the swing is not a single
+# linear mode (the position loop's own modes, the nonlinear cone, the fitted bias),
+# so the measured residual ratio follows V(w) only to about a hundredth. Measured
+# worst 0.010 (ZV at -15 %: 0.301 against 0.290); the curve's values span 0.02 to 0.30.
+SHAPER_CLOSED_LOOP_V_ATOL = 0.02

@@ -275,3 +275,18 @@ SHAPER_ZV_RESIDUAL_FRACTION = 0.05
 # so the measured residual ratio follows V(w) only to about a hundredth. Measured
 # worst 0.010 (ZV at -15 %: 0.301 against 0.290); the curve's values span 0.02 to 0.30.
 SHAPER_CLOSED_LOOP_V_ATOL = 0.02
+# ADRC (tests/unit/test_adrc.py): the analytic curves are continuous-time; the test's
+# ESO is forward Euler at h = 1 ms with wo = 10 rad/s (wo h = 0.01): poles at 0.990
+# instead of exp(-0.01) = 0.99005, and the force reaches the observer only through the
+# sampled y. The global Euler error is ~ wo h = 1 % of the curve: measured 3.0e-3 of d
+# at worst (bound 6e-3). Near the 2 % point (~1e-3 off there) over the curve's slope of
+# 0.16 /s that is ~6 ms: measured 2 % reached at 0.7580 s against the analytic 0.7517 s
+# (6.3 steps); the bound is 10 steps either side.
+ADRC_ESO_CURVE_ATOL = 6e-3
+ADRC_ESO_LAG_STEPS = 10
+# Height step of 0.5 m, wc = 1.7 rad/s, outer period h: the hold of the command and
+# the Euler ESO make a first-order error in h. Measured 4.25e-3 m at h = 10 ms,
+# 2.15e-3 at 5 ms, 4.3e-4 at 1 ms (ratio 1.98 per halving): bound 6e-3 m at 10 ms, and
+# halving h must divide it by 2 +- 10 % (a law error would not shrink with h).
+ADRC_STEP_ATOL = 6e-3
+ADRC_STEP_ORDER_RATIO = (1.8, 2.2)

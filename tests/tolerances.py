@@ -290,3 +290,12 @@ ADRC_ESO_LAG_STEPS = 10
 # halving h must divide it by 2 +- 10 % (a law error would not shrink with h).
 ADRC_STEP_ATOL = 6e-3
 ADRC_STEP_ORDER_RATIO = (1.8, 2.2)
+# Geometric controller against udaan (the same formulas in float64, evaluated in a
+# different order; forces ~20 N): round-off only.
+GEOMETRIC_UDAAN_ATOL = 1e-12
+# Backward differences at h = 0.01 s of the reference cable direction against its
+# derivatives at the differences' centre times (the helix's cable turns at 0.3 rad/s):
+# second-order error (w h)^2 / 24 ~ 4e-7 relative for the first difference and
+# (w h)^2 / 12 for the second; the tiny-step central differences of the closed form
+# add ~1e-8. Bound 1e-5.
+GEOMETRIC_FEEDFORWARD_RTOL = 1e-5

@@ -65,7 +65,7 @@ def _udaan_state(y: np.ndarray, l: float):
 def _random_states(n: int, seed: int):
     rng = np.random.default_rng(seed)
     ys = np.zeros((n, 16))
-    ys[:, 0:3] = rng.uniform(-1, 1, (n, 3)) + (0, 0, 3)
+    ys[:, 0:3] = rng.uniform(-1, 1, (n, 3)) + np.array([0.0, 0.0, 3.0])
     ys[:, 5] = rng.uniform(-math.pi, math.pi, n)
     ys[:, 6:8] = rng.uniform(-0.6, 0.6, (n, 2))
     ys[:, 8:11] = rng.uniform(-1, 1, (n, 3))
@@ -108,7 +108,7 @@ def _raw_force(ctrl: GeometricController, y, ref):
 
 
 def _cable_of_reference(helix: Helix, t: float, g: float) -> np.ndarray:
-    a = np.array(helix.reference(t).acceleration) + (0.0, 0.0, g)
+    a = np.array(helix.reference(t).acceleration) + np.array([0.0, 0.0, g])
     return -a / np.linalg.norm(a)
 
 
@@ -139,7 +139,7 @@ def test_on_the_helix_the_difference_is_the_flatness_feedforward():
     x_l, v_l, q, qd = load_state(y, P.l)
     e_x = x_l - (np.array(ref.position) - (0, 0, P.l))
     args = (e_x, v_l - np.array(ref.velocity), np.array(ref.acceleration), q, qd)
-    with_ff, qc = thrust_vector(*args, qc_dot, qc_ddot, GAINS, P)
+    with_ff, _ = thrust_vector(*args, qc_dot, qc_ddot, GAINS, P)
     without_ff, _ = thrust_vector(*args, np.zeros(3), np.zeros(3), GAINS, P)
     np.testing.assert_allclose(without_ff, theirs, atol=GEOMETRIC_UDAAN_ATOL)
     assert np.linalg.norm(with_ff - without_ff) > 1e-4  # the feed-forward is really there

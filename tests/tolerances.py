@@ -299,3 +299,15 @@ GEOMETRIC_UDAAN_ATOL = 1e-12
 # (w h)^2 / 12 for the second; the tiny-step central differences of the closed form
 # add ~1e-8. Bound 1e-5.
 GEOMETRIC_FEEDFORWARD_RTOL = 1e-5
+# MPC first move against the DARE gain (tests/unit/test_mpc.py): with the constraints
+# inactive, OSQP's polishing solves the reduced KKT system exactly, so only round-off
+# separates the two (measured 4e-15 relative); the bound is 1e-6.
+MPC_DARE_RTOL = 1e-6
+# OSQP's primal feasibility at eps_abs = eps_rel = 1e-6 on constraints of size ~20 N,
+# after polishing: a few 1e-5 N at worst.
+MPC_QP_FEASIBILITY_ATOL = 1e-4
+# Soft swing bound in closed loop on the nonlinear plant: the QP predicts with the
+# linear model and a first-order lag for the (second-order) attitude loop, so the real
+# swing can exceed the bound by the prediction error. Measured 3.171 deg at a 3 deg
+# bound (5.7 %) and 5.085 at 5 deg (1.7 %) on a 2 m step; bound 10 %.
+MPC_SWING_BOUND_RTOL = 0.10

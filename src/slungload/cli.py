@@ -90,15 +90,20 @@ def _register_compare(sub: argparse._SubParsersAction) -> None:
     from slungload import cli_studies
 
     cli_studies.add_compare_arguments(p)
+    from slungload import cli_arena
+
+    cli_arena.add_arena_arguments(p)
     p.set_defaults(handler=_cmd_compare)
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from slungload import cli_studies
+    from slungload import cli_arena, cli_studies
     from slungload.compare import run_comparison, write_comparison
     from slungload.sim.scenario import load_scenario
 
-    rc = cli_studies.handle_compare_extras(args)
+    rc = cli_arena.handle_arena(args)
+    if rc is None:
+        rc = cli_studies.handle_compare_extras(args)
     if rc is not None:
         return rc
     scenario = load_scenario(args.scenario)

@@ -79,6 +79,18 @@ def limits_for(
     )
 
 
+# descriptive scenario keys of [controller.nominal] -> the paper's symbols (Params)
+_NOMINAL_KEYS = {
+    "uav_mass": "M",
+    "load_mass": "m",
+    "arm_length": "L",
+    "inertia_x": "Ix",
+    "inertia_y": "Iy",
+    "inertia_z": "Iz",
+    "gravity": "g",
+}
+
+
 def scenario_data(scenario: Any) -> dict[str, Any]:
     """Nominal plant, limits, periods and attitude gains of a scenario, read as plain data.
 
@@ -95,9 +107,11 @@ def scenario_data(scenario: Any) -> dict[str, Any]:
         ``attitude`` (AttitudeGains from ``[controller.phi]``, ``theta``, ``psi``).
     """
     ctrl = scenario.controller
-    nominal = {k: v for k, v in ctrl.nominal.model_dump().items() if v is not None}
-    values = {**scenario.plant.model_dump(), **nominal}
-    params = Params(**{k: values[k] for k in ("M", "m", "l", "L", "Ix", "Iy", "Iz", "g")})
+    values = scenario.plant.params().to_dict()
+    for key, value in ctrl.nominal.model_dump().items():
+        if value is not None:  # the paper's symbol or its descriptive scenario key
+            values[_NOMINAL_KEYS.get(key, key)] = value
+    params = Params(**values)
     lim = scenario.limits
     return {
         "params": params,

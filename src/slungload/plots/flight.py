@@ -14,7 +14,10 @@ from typing import Any
 
 import numpy as np
 
-CONTROLLER_COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple")
+CONTROLLER_COLOURS = (
+    "tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange",
+    "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray",
+)  # fmt: skip
 CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 
 

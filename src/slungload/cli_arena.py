@@ -1,0 +1,45 @@
+"""``slungload compare --controllers NAMES``: the anti-swing arena on one scenario.
+
+Kept in its own module so that it moves as one piece into the ``cli`` package
+(``cli/arena.py``): ``add_arena_arguments(parser)`` adds the flag to ``compare``,
+``handle_arena(args)`` runs it (None when the flag was not given).
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from slungload._cli_common import check_out, say
+
+
+def add_arena_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--controllers`` to ``compare``."""
+    parser.add_argument(
+        "--controllers",
+        metavar="NAMES",
+        help="the arena: fly the scenario with each named controller (comma-separated: "
+        "pid, fuzzy-pid, lqr, adrc, geometric, mpc, SHAPER+NAME with SHAPER zv, zvd or ei, "
+        "or all) and write one table with the paper's figures, RMSE, ITAE, swing peak and "
+        "RMS, effort and compute time per step (docs/controllers/arena.md)",
+    )
+
+
+def handle_arena(args: argparse.Namespace) -> int | None:
+    """Run ``compare --controllers``; None when the flag was not given."""
+    names_text = getattr(args, "controllers", None)
+    if names_text is None:
+        return None
+    from slungload.sim.scenario import load_scenario
+    from slungload.studies.arena import arena_names, run_arena, write_arena
+
+    names = arena_names(names_text)
+    scenario = load_scenario(args.scenario)
+    if getattr(args, "duration", None) is not None:
+        scenario = scenario.model_copy(update={"duration": args.duration})
+    check_out(args.out, args.overwrite)
+    arena = run_arena(scenario, names, progress=say)
+    write_arena(arena, args.out, overwrite=args.overwrite)
+    print(arena.table())
+    say(f"wrote {args.out}")
+    failed = [k for k, r in arena.results.items() if r.status.value != "completed"]
+    return 1 if failed else 0

@@ -1,0 +1,268 @@
+"""The anti-swing arena: every named controller on the same scenario, one table.
+
+Names: ``pid`` and ``fuzzy-pid`` (the scenario's cascade), ``lqr``, ``adrc``,
+``geometric``, ``mpc`` (``docs/controllers/``), and any of them behind an input
+shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (shaped at the nominal plant's hover
+swing frequency, damping 0). ``all`` is the six plus ``zvd+pid``.
+
+Every controller flies the same plant, trajectory, disturbances, sensor noise and
+checks, through the same Python loop, so the compute time per step (the
+controller's ``update`` alone, wall clock, machine-dependent) is comparable. The
+table has the paper's figures plus RMSE, ITAE, swing peak and RMS, control effort
+and the compute time per step.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from slungload._io import atomic_folder, write_text_atomic
+from slungload.compare import LABELS, PAPER_FIGURES, _fmt, headline
+from slungload.control.adrc import ADRCController
+from slungload.control.geometric import GeometricController
+from slungload.control.lqr import LQIController
+from slungload.control.shaping import SHAPERS, ShapedController, make_shaper
+from slungload.errors import ConfigError
+from slungload.experiment import Result, _json_ready, simulate, write_run_files
+from slungload.sim.build import build_run
+
+__all__ = [
+    "ARENA_CONTROLLERS",
+    "Arena",
+    "arena_controller",
+    "arena_names",
+    "arena_table",
+    "run_arena",
+    "write_arena",
+]
+
+ARENA_CONTROLLERS: tuple[str, ...] = ("pid", "fuzzy-pid", "lqr", "adrc", "geometric", "mpc")
+"""The arena's base controllers; each may be prefixed with a shaper (``zvd+pid``)."""
+
+ALL: tuple[str, ...] = (*ARENA_CONTROLLERS, "zvd+pid")
+"""What ``all`` means."""
+
+ARENA_LABELS = {
+    **LABELS,
+    "lqr": "LQI",
+    "adrc": "ADRC",
+    "geometric": "geometric",
+    "mpc": "MPC",
+}
+
+
+def _mpc_class() -> type:
+    from slungload.control.mpc import MPCController  # needs osqp (extra "arena")
+
+    return MPCController
+
+
+def arena_names(text: str) -> tuple[str, ...]:
+    """Parse ``"pid,lqr,zvd+pid"`` or ``"all"`` into names, refusing unknown ones.
+
+    Raises
+    ------
+    ConfigError
+        Naming the bad entry and what is allowed.
+    """
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if not names:
+        raise ConfigError("--controllers: give at least one name, or all")
+    out: list[str] = []
+    for n in names:
+        if n == "all":
+            out.extend(ALL)
+            continue
+        shaper, _, base = n.rpartition("+")
+        if base not in ARENA_CONTROLLERS or (shaper and shaper not in SHAPERS):
+            raise ConfigError(
+                f"--controllers: unknown controller {n!r}; allowed: "
+                f"{', '.join(ARENA_CONTROLLERS)}, all, or SHAPER+NAME with SHAPER one of "
+                f"{', '.join(SHAPERS)} (e.g. zvd+pid)"
+            )
+        out.append(n)
+    return tuple(dict.fromkeys(out))  # in order, without repeats
+
+
+def arena_controller(scenario: Any, name: str) -> Any:
+    """The controller object ``name`` (see :func:`arena_names`) for ``scenario``."""
+    shaper, _, base = name.rpartition("+")
+    if base in ("pid", "fuzzy-pid"):
+        ctrl = build_run(scenario.with_controller(base)).controller
+    elif base == "lqr":
+        ctrl = LQIController.from_scenario(scenario)
+    elif base == "adrc":
+        ctrl = ADRCController.from_scenario(scenario)
+    elif base == "geometric":
+        ctrl = GeometricController.from_scenario(scenario)
+    elif base == "mpc":
+        ctrl = _mpc_class().from_scenario(scenario)
+    else:
+        arena_names(name)  # raises the message
+    if shaper:
+        w = scenario.plant.params().swing_frequency
+        return ShapedController(ctrl, make_shaper(shaper, w))
+    return ctrl
+
+
+class Timed:
+    """Any controller, with the wall-clock time of each ``update`` call recorded (s)."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.inner_period = inner.inner_period
+        self.times: list[float] = []
+        if hasattr(inner, "outputs"):
+            self.outputs = inner.outputs
+        if callable(getattr(inner, "gains", None)):
+            self.gains = inner.gains
+
+    def reset(self) -> None:
+        """Reset the inner controller and the timings."""
+        self.inner.reset()
+        self.times = []
+
+    def update(self, t: float, measurement: NDArray[np.float64], reference: Any) -> Any:
+        """The inner controller's command; its compute time is appended to :attr:`times`."""
+        start = time.perf_counter()
+        u = self.inner.update(t, measurement, reference)
+        self.times.append(time.perf_counter() - start)
+        return u
+
+
+@dataclass(frozen=True)
+class Arena:
+    """The arena's runs and timings.
+
+    Attributes
+    ----------
+    results : dict of str to Result
+        One run per name, same scenario.
+    step_times : dict of str to ndarray
+        Compute time of each ``update`` call, s (wall clock; machine-dependent).
+    """
+
+    results: dict[str, Result]
+    step_times: dict[str, NDArray[np.float64]]
+
+    def table(self) -> str:
+        """The plain-text table of :func:`arena_table`."""
+        return arena_table(self)
+
+
+def run_arena(
+    scenario: Any,
+    names: Sequence[str],
+    progress: Callable[[str], None] | None = None,
+) -> Arena:
+    """Fly ``scenario`` with every controller in ``names``."""
+    say = progress or (lambda _msg: None)
+    results: dict[str, Result] = {}
+    times: dict[str, NDArray[np.float64]] = {}
+    for name in names:
+        say(f"running {ARENA_LABELS.get(name, name)} ...")
+        timed = Timed(arena_controller(scenario, name))
+        base = name.rpartition("+")[2]
+        run_scenario = scenario.with_controller(base) if base in LABELS else scenario
+        results[name] = simulate(run_scenario, controller=timed)
+        times[name] = np.asarray(timed.times)
+    return Arena(results, times)
+
+
+def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str, float]:
+    """The comparison's figures plus swing RMS and the compute time per step (us)."""
+    out = headline(result)
+    sm = result.metrics.get("swing", {})
+    for a in ("alpha", "beta"):
+        if a in sm:
+            out[f"{a} swing RMS (deg)"] = math.degrees(sm[a]["rms"])
+    if step_times.size:
+        us = step_times * 1e6
+        out["compute per step, median (us)"] = float(np.median(us))
+        out["compute per step, p99 (us)"] = float(np.percentile(us, 99))
+    return out
+
+
+def _columns(arena: Arena) -> list[tuple[str, Callable[[str], float | None]]]:
+    heads = {k: arena_headline(r, arena.step_times[k]) for k, r in arena.results.items()}
+    cols: list[tuple[str, Callable[[str], float | None]]] = []
+    for k in arena.results:
+        cols.append((ARENA_LABELS.get(k, k), lambda n, k=k: heads[k].get(n)))
+        if k in PAPER_FIGURES:
+            label = f"{ARENA_LABELS[k]} (paper)"
+            cols.append((label, lambda n, k=k: PAPER_FIGURES[k].get(n)))
+    return cols
+
+
+def _figure_names(arena: Arena) -> list[str]:
+    names: dict[str, None] = {}
+    for k, r in arena.results.items():
+        names.update(dict.fromkeys(arena_headline(r, arena.step_times[k])))
+    return list(names)
+
+
+def arena_table(arena: Arena) -> str:
+    """One row per figure, one column per controller (and the paper's for PID, fuzzy PID)."""
+    cols = _columns(arena)
+    names = _figure_names(arena)
+    w0 = max(len(n) for n in names)
+    widths = [max(len(h), 8) for h, _ in cols]
+    lines = ["  ".join([" " * w0, *(h.rjust(w) for (h, _), w in zip(cols, widths, strict=True))])]
+    for n in names:
+        cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
+        lines.append("  ".join([n.ljust(w0), *cells]))
+    status = [
+        f"{ARENA_LABELS.get(k, k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
+        for k, r in arena.results.items()
+    ]
+    return "\n".join([*lines, "", "status: " + "; ".join(status)])
+
+
+def arena_markdown(arena: Arena) -> str:
+    """The table in Markdown."""
+    cols = _columns(arena)
+    rows = [
+        "| figure | " + " | ".join(h for h, _ in cols) + " |",
+        "|" + "---|" * (len(cols) + 1),
+    ]
+    for n in _figure_names(arena):
+        rows.append("| " + " | ".join([n, *(_fmt(f(n)) for _, f in cols)]) + " |")
+    return "\n".join(rows)
+
+
+def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Path:
+    """Write the table, metrics, time series and overlaid figures of an arena to ``folder``."""
+    from slungload.plots import flight
+
+    folder = Path(folder)
+    runs = {ARENA_LABELS.get(k, k): r for k, r in arena.results.items()}
+    with atomic_folder(folder, overwrite=overwrite) as tmp:
+        for k, r in arena.results.items():
+            write_run_files(r, tmp, tag=k.replace("-", "_").replace("+", "_"))
+        figs: Mapping[str, Any] = {
+            "position.png": flight.position_responses(runs),
+            "swing.png": flight.swing_responses(runs),
+            "tracking_errors.png": flight.tracking_errors(runs),
+        }
+        for name, fig in figs.items():
+            flight.save_figure(fig, tmp / name)
+        summary = {
+            "ours": {k: arena_headline(r, arena.step_times[k]) for k, r in arena.results.items()},
+            "paper": PAPER_FIGURES,
+            "status": {
+                k: {"status": r.status.value, "reason": r.reason} for k, r in arena.results.items()
+            },
+            "note": "compute times are wall clock on the machine that ran the arena",
+        }
+        write_text_atomic(tmp / "arena.json", json.dumps(_json_ready(summary), indent=2) + "\n")
+        write_text_atomic(tmp / "arena.md", arena_markdown(arena) + "\n")
+    return folder

@@ -312,6 +312,17 @@ class AttitudeLoop:
         self.thrust = u1
         self.attitude_ref[:] = (phi_d, theta_d, yaw_ref)
 
+    def gains_table(self) -> NDArray[np.float64]:
+        """The attitude channels' PD gains in the rows of ``phi``, ``theta``, ``psi``, shape (8, 3).
+
+        Columns ``(kp, ki, kd)``; NaN in the other rows (the recorded ``kp_*`` columns).
+        """
+        g = np.full((8, 3), np.nan)
+        for i, name in ((3, "phi"), (4, "theta"), (5, "psi")):
+            used = self.channels[name].gains
+            g[i] = (used.kp, used.ki, used.kd)
+        return g
+
     def command(
         self, measurement: NDArray[np.float64], reference: tuple, outputs: NDArray[np.float64]
     ) -> NDArray[np.float64]:

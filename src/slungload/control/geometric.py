@@ -246,8 +246,4 @@ class GeometricController:
 
     def gains(self) -> NDArray[np.float64]:
         """The attitude channels' PD gains, shape (8, 3), NaN elsewhere."""
-        g = np.full((len(CHANNELS), 3), np.nan)
-        for i, name in ((3, "phi"), (4, "theta"), (5, "psi")):
-            used = self.loop.channels[name].gains
-            g[i] = (used.kp, used.ki, used.kd)
-        return g
+        return self.loop.gains_table()

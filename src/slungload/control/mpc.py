@@ -337,7 +337,7 @@ class MPCController:
         x0, cone = self.error_state(y, ref)
         self._bounds(x0, f_ff, cone)
         self._solver.update(q=self._q, l=self._l, u=self._u)
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)
         status = res.info.status
         self.status_counts[status] = self.status_counts.get(status, 0) + 1
         if res.x is None or not np.all(np.isfinite(res.x)) or "solved" not in status:
@@ -374,3 +374,7 @@ class MPCController:
             self._force_est[:] = self._force_cmd + (self._force_est - self._force_cmd) * decay
         self._k += 1
         return self.loop.command(y, reference, self.outputs)
+
+    def gains(self) -> NDArray[np.float64]:
+        """The attitude channels' PD gains, shape (8, 3), NaN elsewhere."""
+        return self.loop.gains_table()

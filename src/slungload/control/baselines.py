@@ -326,7 +326,12 @@ class AttitudeLoop:
     def command(
         self, measurement: NDArray[np.float64], reference: tuple, outputs: NDArray[np.float64]
     ) -> NDArray[np.float64]:
-        """One attitude period: ``[U1, U2, U3, U4]`` (N); writes ``outputs[3:6]`` (rad/s^2)."""
+        """One attitude period: ``[U1, U2, U3, U4]`` (N); writes ``outputs[3:6]`` (rad/s^2).
+
+        The yaw reference is this period's (not held since the last :meth:`set_force`,
+        which may be many periods ago for a slow outer law such as the MPC).
+        """
+        self.attitude_ref[2] = reference[3]
         u = np.empty(4)
         u[0] = self.thrust
         attitude_loop(

@@ -71,3 +71,25 @@ def test_cli_refuses_an_unknown_controller(tmp_path, capsys):
     assert rc == 2
     assert "unknown controller 'lqx'" in err and "Traceback" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_scenario_file_reaches_a_shaped_baseline():
+    """kind = "python" with the shaper's class and an inner controller by name."""
+    from slungload.control.lqr import LQIController
+    from slungload.control.shaping import ShapedController, make_shaper
+
+    options = {"shaper": "zv", "inner": "slungload.control.lqr:LQIController"}
+    over = {
+        **SHORT,
+        "controller": {
+            "kind": "python",
+            "class": "slungload.control.shaping:ShapedController",
+            "options": options,
+        },
+    }
+    via_file = slungload.simulate(slungload.load_scenario("paper", overrides=over))
+    scenario = slungload.load_scenario("paper", overrides=SHORT)
+    w = scenario.plant.params().swing_frequency
+    obj = ShapedController(LQIController.from_scenario(scenario), make_shaper("zv", w))
+    via_object = slungload.simulate(scenario, controller=obj)
+    np.testing.assert_array_equal(via_file.data[:, :16], via_object.data[:, :16])

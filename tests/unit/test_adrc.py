@@ -46,7 +46,7 @@ class _Recorder:
 
     def update(self, t, y, ref):
         u = self.inner.update(t, y, ref)
-        if round(t / self.inner_period) % self.inner.config.outer_every == 0:
+        if round(t / self.inner_period) % self.inner.outer_every == 0:
             self.f_hat.append((t, self.inner.channels["z"].z[2]))
         return u
 

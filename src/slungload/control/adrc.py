@@ -29,14 +29,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from slungload.control.baselines import limits_for, scenario_data, vehicle_constants
-from slungload.control.cascade import (
-    CHANNELS,
-    CascadeConfig,
-    Limits,
-    attitude_loop,
-    force_to_attitude,
-)
+from slungload.control.baselines import AttitudeLoop, limits_for, scenario_data
+from slungload.control.cascade import CHANNELS, Limits
 from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD, IPSI, IVX, IVY, IVZ, IX, IY, IZ
 from slungload.errors import ConfigError
@@ -232,8 +226,8 @@ class ADRCController:
     position ESO is told the known part (``a_ref - u_beta`` etc.), so its ``f`` is
     the unknown rest (the load's pull, wind, model error) and the swing loop is not
     cancelled as a disturbance. The limits and the attitude loop are the cascade's
-    own (:func:`~slungload.control.cascade.force_to_attitude`,
-    :func:`~slungload.control.cascade.attitude_loop`), with ADRC channels.
+    own kernels (through :class:`~slungload.control.baselines.AttitudeLoop`), with
+    ADRC channels.
     """
 
     params: Params = field(default_factory=Params)
@@ -256,13 +250,11 @@ class ADRCController:
                 names = ", ".join(ADRCBandwidths.__dataclass_fields__)
                 raise ConfigError(f"adrc bandwidths: {exc}; allowed: {names}") from None
         bw = self.bandwidths
-        self.config = CascadeConfig(
-            vehicle=vehicle_constants(self.params),
-            limits=self.limits or limits_for(self.params),
-            outer_period=self.outer_period,
-            inner_period=self.inner_period,
-            swing_enabled=self.swing_enabled,
-        )
+        ratio = self.outer_period / self.inner_period
+        if not (self.inner_period > 0 and ratio >= 1 and abs(ratio - round(ratio)) < 1e-9):
+            raise ConfigError("adrc: outer_period must be a whole multiple of inner_period")
+        self.outer_every = round(ratio)
+        self.limits = self.limits or limits_for(self.params)
         groups = {
             "x": (bw.position, self.position_limit),
             "y": (bw.position, self.position_limit),
@@ -280,10 +272,13 @@ class ADRCController:
             self.channels[name] = PID(
                 PIDConfig(gains=PIDGains(kp, 0.0, kd), output_limits=(-5.0, 5.0))
             )
+        self.loop = AttitudeLoop(
+            self.params,
+            self.limits,
+            self.inner_period,
+            channels={c: self.channels[c] for c in ("phi", "theta", "psi")},
+        )
         self.outputs = np.zeros(len(CHANNELS))
-        self.force = np.zeros(3)
-        self.attitude_ref = np.zeros(3)
-        self.thrust = 0.0
         self._k = 0
 
     @classmethod
@@ -306,17 +301,15 @@ class ADRCController:
         """Reset every channel and the rate counter."""
         for ch in self.channels.values():
             ch.reset()
+        self.loop.reset()
         self._k = 0
         self.outputs[:] = 0.0
-        self.force[:] = 0.0
-        self.attitude_ref[:] = 0.0
-        self.thrust = 0.0
 
     def _outer(self, y: NDArray[np.float64], ref: tuple) -> None:
-        cfg, ch, out = self.config, self.channels, self.outputs
-        dt = cfg.outer_period
+        ch, out = self.channels, self.outputs
+        dt = self.outer_period
         pos, vel, acc = ref[0], ref[1], ref[2]
-        if cfg.swing_enabled:
+        if self.swing_enabled:
             ua = ch["alpha"].update(0.0, y[IALPHA], dt, 0.0, y[IALPHAD])
             ub = ch["beta"].update(0.0, y[IBETA], dt, 0.0, y[IBETAD])
         else:
@@ -326,30 +319,14 @@ class ADRCController:
         ay = ch["y"].update(pos[1], y[IY], dt, vel[1], y[IVY], known[1])
         az = ch["z"].update(pos[2], y[IZ], dt, vel[2], y[IVZ], known[2])
         out[0], out[1], out[2], out[6], out[7] = ax, ay, az, ua, ub
-        veh = cfg.vehicle
-        mt = veh.total_mass
-        self.thrust, phi_d, theta_d = force_to_attitude(
-            self.force,
-            mt * (known[0] + ax),
-            mt * (known[1] + ay),
-            mt * (known[2] + veh.g + az),
-            y[IPSI],
-            veh,
-            cfg.limits,
-        )
-        self.attitude_ref[:] = (phi_d, theta_d, ref[3])
+        self.loop.set_accelerations(acc, ax, ay, az, ua, ub, y[IPSI])
 
     def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
         """Return ``[U1, U2, U3, U4]`` (N) for this inner period."""
-        if self._k % self.config.outer_every == 0:
+        if self._k % self.outer_every == 0:
             self._outer(measurement, reference)
         self._k += 1
-        u = np.empty(4)
-        u[0] = self.thrust
-        attitude_loop(
-            u, self.outputs, self.channels, self.config, measurement, self.attitude_ref, reference
-        )
-        return u
+        return self.loop.command(measurement, reference, self.outputs)
 
     def gains(self) -> NDArray[np.float64]:
         """Not PID gains: all NaN, shape (8, 3)."""

@@ -20,13 +20,13 @@ import scipy.linalg
 from numpy.typing import NDArray
 
 from slungload.control.cascade import (
-    CascadeConfig,
     Limits,
     VehicleConstants,
-    attitude_loop,
-    force_to_attitude,
+    allocate_thrust,
+    attitude_moments,
 )
 from slungload.control.pid import PID, PIDConfig, PIDGains
+from slungload.conventions import IP, IPHI, IPSI, IQ, IR, ITHETA
 from slungload.model.dynamics import dynamics, translational_accelerations
 from slungload.model.params import Params
 
@@ -36,6 +36,7 @@ __all__ = [
     "cable_cone",
     "hover_linearisation",
     "limits_for",
+    "packed_vehicle",
     "rotate_to_heading",
     "scenario_data",
     "translation_model",
@@ -247,6 +248,19 @@ class AttitudeGains:
     yaw: tuple[float, float] = (100.0, 20.0)
 
 
+def packed_vehicle(params: Params, limits: Limits) -> tuple[NDArray, NDArray]:
+    """The nominal vehicle and limits as the cascade's kernels take them.
+
+    ``[total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)]`` and
+    ``[thrust_max (N), tilt_max (rad), moment_max (N m)]`` (``CascadePacked``'s layout).
+    """
+    v = vehicle_constants(params)
+    return (
+        np.array([v.total_mass, v.g, v.L, v.Ix, v.Iy, v.Iz]),
+        np.array([limits.thrust_max, limits.tilt_max, limits.moment_max]),
+    )
+
+
 @dataclass
 class AttitudeLoop:
     """The cascade's attitude loop on its own: thrust vector and yaw in, ``[U1..U4]`` out.
@@ -260,67 +274,84 @@ class AttitudeLoop:
     inner_period : float
         Period of the attitude loop, s.
     gains : AttitudeGains
-        Roll, pitch and yaw PD gains.
+        Roll, pitch and yaw PD gains (used when ``channels`` is not given).
+    channels : dict, optional
+        ``"phi"``, ``"theta"``, ``"psi"`` channels with the cascade's ``Channel``
+        interface (default: PD channels with ``gains``).
 
     Notes
     -----
-    Calls :func:`slungload.control.cascade.force_to_attitude` and
-    :func:`slungload.control.cascade.attitude_loop`: the same code as the cascade.
+    Calls the cascade's kernels :func:`~slungload.control.cascade.allocate_thrust`
+    (thrust and tilt limits, roll and pitch of the thrust vector at the measured yaw)
+    and :func:`~slungload.control.cascade.attitude_moments` (gyroscopic
+    cancellation, yaw feed-forward, moment limits): the same code as the cascade.
     """
 
     params: Params
     limits: Limits
     inner_period: float = 0.001
     gains: AttitudeGains = field(default_factory=AttitudeGains)
+    channels: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        self.config = CascadeConfig(
-            vehicle=vehicle_constants(self.params),
-            limits=self.limits,
-            outer_period=self.inner_period,
-            inner_period=self.inner_period,
-        )
-        self.channels = {
-            name: PID(PIDConfig(gains=PIDGains(kp, 0.0, kd), derivative_on="error"))
-            for name, (kp, kd) in (
-                ("phi", self.gains.roll),
-                ("theta", self.gains.pitch),
-                ("psi", self.gains.yaw),
-            )
-        }
+        self.vehicle, self.limit_values = packed_vehicle(self.params, self.limits)
+        if self.channels is None:
+            self.channels = {
+                name: PID(PIDConfig(gains=PIDGains(kp, 0.0, kd), derivative_on="error"))
+                for name, (kp, kd) in (
+                    ("phi", self.gains.roll),
+                    ("theta", self.gains.pitch),
+                    ("psi", self.gains.yaw),
+                )
+            }
         self.force = np.zeros(3)
-        self.attitude_ref = np.zeros(3)
-        self.thrust = 0.0
+        self.held = np.zeros(3)  # [U1 (N), phi_d (rad), theta_d (rad)]
+        self._zero3 = np.zeros(3)
+
+    @property
+    def thrust(self) -> float:
+        """Total thrust of the last command, N."""
+        return float(self.held[0])
 
     def reset(self) -> None:
         """Clear the channels' memory."""
         for ch in self.channels.values():
             ch.reset()
         self.force[:] = 0.0
-        self.attitude_ref[:] = 0.0
-        self.thrust = 0.0
+        self.held[:] = 0.0
 
-    def set_force(self, force: Sequence[float], psi: float, yaw_ref: float) -> None:
-        """Command a thrust vector (world frame, N) at measured yaw ``psi`` and yaw reference (rad).
+    def set_force(self, force: Sequence[float], psi: float) -> None:
+        """Command a thrust vector (world frame, N) at measured yaw ``psi`` (rad).
 
         The force is limited as the cascade limits it (``self.force`` holds the result).
         """
-        veh, lim = self.config.vehicle, self.config.limits
-        u1, phi_d, theta_d = force_to_attitude(
-            self.force, force[0], force[1], force[2], psi, veh, lim
-        )
-        self.thrust = u1
-        self.attitude_ref[:] = (phi_d, theta_d, yaw_ref)
+        mt, g = self.vehicle[0], self.vehicle[1]
+        acc = np.array([force[0] / mt, force[1] / mt, force[2] / mt - g])
+        allocate_thrust(
+            self.vehicle, self.limit_values, acc, 0.0, 0.0, 0.0, 0.0, 0.0, psi,
+            self.force, self.held,
+        )  # fmt: skip
+
+    def set_accelerations(
+        self, acc_ref: Sequence[float], ax: float, ay: float, az: float, ua: float, ub: float,
+        psi: float,
+    ) -> None:  # fmt: skip
+        """Command the cascade's composition ``Mt (a_ref + a - swing terms)`` (m/s^2)."""
+        allocate_thrust(
+            self.vehicle, self.limit_values, np.asarray(acc_ref, dtype=float), ax, ay, az,
+            ua, ub, psi, self.force, self.held,
+        )  # fmt: skip
 
     def gains_table(self) -> NDArray[np.float64]:
-        """The attitude channels' PD gains in the rows of ``phi``, ``theta``, ``psi``, shape (8, 3).
+        """The attitude channels' gains in the rows of ``phi``, ``theta``, ``psi``, shape (8, 3).
 
-        Columns ``(kp, ki, kd)``; NaN in the other rows (the recorded ``kp_*`` columns).
+        Columns ``(kp, ki, kd)``; NaN in the other rows and for channels without gains.
         """
         g = np.full((8, 3), np.nan)
         for i, name in ((3, "phi"), (4, "theta"), (5, "psi")):
-            used = self.channels[name].gains
-            g[i] = (used.kp, used.ki, used.kd)
+            used = getattr(self.channels[name], "gains", None)
+            if used is not None:
+                g[i] = (used.kp, used.ki, used.kd)
         return g
 
     def command(
@@ -328,13 +359,17 @@ class AttitudeLoop:
     ) -> NDArray[np.float64]:
         """One attitude period: ``[U1, U2, U3, U4]`` (N); writes ``outputs[3:6]`` (rad/s^2).
 
-        The yaw reference is this period's (not held since the last :meth:`set_force`,
-        which may be many periods ago for a slow outer law such as the MPC).
+        The yaw reference is this period's (the cascade samples it at the attitude rate).
         """
-        self.attitude_ref[2] = reference[3]
+        y, ch, dt = measurement, self.channels, self.inner_period
+        a_phi = ch["phi"].update(self.held[1], y[IPHI], dt, 0.0, y[IP])
+        a_theta = ch["theta"].update(self.held[2], y[ITHETA], dt, 0.0, y[IQ])
+        a_psi = ch["psi"].update(reference[3], y[IPSI], dt, reference[4], y[IR])
+        outputs[3], outputs[4], outputs[5] = a_phi, a_theta, a_psi
         u = np.empty(4)
-        u[0] = self.thrust
-        attitude_loop(
-            u, outputs, self.channels, self.config, measurement, self.attitude_ref, reference
-        )
+        u[0] = self.held[0]
+        attitude_moments(
+            self.vehicle, self.limit_values, a_phi, a_theta, a_psi, y[IP], y[IQ], y[IR],
+            reference[5], u,
+        )  # fmt: skip
         return u

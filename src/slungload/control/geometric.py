@@ -235,7 +235,7 @@ class GeometricController:
             x_l - pos_d, v_l - vel_d, acc_d, q, qd, qc_dot, qc_ddot, self.law_gains, self.params
         )
         self.cable_ref[:] = qc
-        self.loop.set_force(f, y[IPSI], ref[3])
+        self.loop.set_force(f, y[IPSI])
 
     def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
         """Return ``[U1, U2, U3, U4]`` (N) for this inner period."""

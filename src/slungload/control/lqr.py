@@ -33,11 +33,12 @@ from slungload.control.baselines import (
     cable_cone,
     hover_linearisation,
     limits_for,
+    packed_vehicle,
     rotate_to_heading,
     scenario_data,
     vehicle_constants,
 )
-from slungload.control.cascade import CHANNELS, Limits, force_to_attitude
+from slungload.control.cascade import CHANNELS, Limits, allocate_thrust
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
@@ -215,6 +216,8 @@ class LQIController:
             raise ConfigError("lqr: inner_period and integral_limit must be > 0")
         self.design = lqi_design(self.params, self.weights)
         self.vehicle = vehicle_constants(self.params)
+        self._packed = packed_vehicle(self.params, self.limits)
+        self._held = np.zeros(3)
         self.outputs = np.full(len(CHANNELS), np.nan)
         self._xi = np.zeros(4)
         self._z = np.zeros(20)
@@ -250,11 +253,14 @@ class LQIController:
         y = measurement
         pos, vel, acc, yaw_ref, yaw_rate, yaw_acc = reference
         veh, lim = self.vehicle, self.limits
-        mt, g = veh.total_mass, veh.g
+        g = veh.g
         psi = y[5]
-        u1_ff, phi_ff, theta_ff = force_to_attitude(
-            self._force, mt * acc[0], mt * acc[1], mt * (acc[2] + g), psi, veh, lim
-        )
+        held = self._held  # [U1, phi, theta] of the reference's thrust vector (N, rad)
+        allocate_thrust(
+            *self._packed, np.asarray(acc, dtype=float), 0.0, 0.0, 0.0, 0.0, 0.0, psi,
+            self._force, held,
+        )  # fmt: skip
+        u1_ff, phi_ff, theta_ff = held[0], held[1], held[2]
         alpha_ff, beta_ff = cable_cone(acc, g)
         e = (y[0] - pos[0], y[1] - pos[1], y[2] - pos[2])
         e_psi = math.remainder(psi - yaw_ref, 2.0 * math.pi)

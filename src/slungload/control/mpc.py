@@ -367,7 +367,7 @@ class MPCController:
             acc = reference[2]
             du = self.first_move(y, reference)
             force = (mt * acc[0] + du[0], mt * acc[1] + du[1], mt * (acc[2] + p.g) + du[2])
-            self.loop.set_force(force, y[5], reference[3])
+            self.loop.set_force(force, y[5])
             self._force_cmd[:] = self.loop.force  # after the airframe limits
         if self.lag:
             decay = math.exp(-self.inner_period / self.lag)

@@ -26,7 +26,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.compare import LABELS, PAPER_FIGURES, _fmt, headline
 from slungload.control.adrc import ADRCController
 from slungload.control.geometric import GeometricController
 from slungload.control.lqr import LQIController
@@ -34,6 +33,7 @@ from slungload.control.shaping import SHAPERS, ShapedController, make_shaper
 from slungload.errors import ConfigError
 from slungload.experiment import Result, _json_ready, simulate, write_run_files
 from slungload.sim.build import build_run
+from slungload.studies.compare import LABELS, PAPER_FIGURES, _fmt, headline
 
 __all__ = [
     "ARENA_CONTROLLERS",

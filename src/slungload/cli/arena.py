@@ -1,7 +1,6 @@
 """``slungload compare --controllers NAMES``: the anti-swing arena on one scenario.
 
-Kept in its own module so that it moves as one piece into the ``cli`` package
-(``cli/arena.py``): ``add_arena_arguments(parser)`` adds the flag to ``compare``,
+``add_arena_arguments(parser)`` adds the flag to ``compare`` (``cli/compare.py``),
 ``handle_arena(args)`` runs it (None when the flag was not given).
 """
 
@@ -9,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from slungload._cli_common import check_out, say
+from slungload.cli.common import check_out, say
 
 
 def add_arena_arguments(parser: argparse.ArgumentParser) -> None:

@@ -304,6 +304,7 @@ class AttitudeLoop:
                     ("psi", self.gains.yaw),
                 )
             }
+        self.bank: dict[str, Any] = self.channels
         self.force = np.zeros(3)
         self.held = np.zeros(3)  # [U1 (N), phi_d (rad), theta_d (rad)]
         self._zero3 = np.zeros(3)
@@ -315,12 +316,12 @@ class AttitudeLoop:
 
     def reset(self) -> None:
         """Clear the channels' memory."""
-        for ch in self.channels.values():
+        for ch in self.bank.values():
             ch.reset()
         self.force[:] = 0.0
         self.held[:] = 0.0
 
-    def set_force(self, force: Sequence[float], psi: float) -> None:
+    def set_force(self, force: Sequence[float] | NDArray[np.float64], psi: float) -> None:
         """Command a thrust vector (world frame, N) at measured yaw ``psi`` (rad).
 
         The force is limited as the cascade limits it (``self.force`` holds the result).
@@ -349,7 +350,7 @@ class AttitudeLoop:
         """
         g = np.full((8, 3), np.nan)
         for i, name in ((3, "phi"), (4, "theta"), (5, "psi")):
-            used = getattr(self.channels[name], "gains", None)
+            used = getattr(self.bank[name], "gains", None)
             if used is not None:
                 g[i] = (used.kp, used.ki, used.kd)
         return g
@@ -361,7 +362,7 @@ class AttitudeLoop:
 
         The yaw reference is this period's (the cascade samples it at the attitude rate).
         """
-        y, ch, dt = measurement, self.channels, self.inner_period
+        y, ch, dt = measurement, self.bank, self.inner_period
         a_phi = ch["phi"].update(self.held[1], y[IPHI], dt, 0.0, y[IP])
         a_theta = ch["theta"].update(self.held[2], y[ITHETA], dt, 0.0, y[IQ])
         a_psi = ch["psi"].update(reference[3], y[IPSI], dt, reference[4], y[IR])

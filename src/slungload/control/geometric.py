@@ -174,9 +174,10 @@ class GeometricController:
         if isinstance(self.law_gains, dict):
             items = self.law_gains.items()
             try:
-                self.law_gains = GeometricGains(
-                    **{k: tuple(v) if isinstance(v, list) else v for k, v in items}
-                )
+                values: dict[str, Any] = {
+                    k: tuple(v) if isinstance(v, list) else v for k, v in items
+                }
+                self.law_gains = GeometricGains(**values)
             except TypeError as exc:
                 names = ", ".join(GeometricGains.__dataclass_fields__)
                 raise ConfigError(f"geometric gains: {exc}; allowed: {names}") from None
@@ -231,6 +232,7 @@ class GeometricController:
         pos_d = np.array(ref[0]) - l * _E3
         vel_d, acc_d = np.array(ref[1]), np.array(ref[2])
         qc_dot, qc_ddot = self.feedforward_derivatives(acc_d)
+        assert isinstance(self.law_gains, GeometricGains)
         f, qc = thrust_vector(
             x_l - pos_d, v_l - vel_d, acc_d, q, qd, qc_dot, qc_ddot, self.law_gains, self.params
         )

@@ -143,7 +143,7 @@ class LQIDesign:
 
     def closed_loop_poles(self) -> NDArray[np.complex128]:
         """Eigenvalues of ``A - B K``, 1/s."""
-        return np.linalg.eigvals(self.A - self.B @ self.K)
+        return np.asarray(np.linalg.eigvals(self.A - self.B @ self.K), dtype=np.complex128)
 
 
 def augmented_hover_model(params: Params) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -253,6 +253,7 @@ class LQIController:
         y = measurement
         pos, vel, acc, yaw_ref, yaw_rate, yaw_acc = reference
         veh, lim = self.vehicle, self.limits
+        assert lim is not None
         g = veh.g
         psi = y[5]
         held = self._held  # [U1, phi, theta] of the reference's thrust vector (N, rad)

@@ -232,6 +232,7 @@ class MPCController:
         H = Su.T @ Qbar @ Su + Rbar
         self._F = Su.T @ Qbar @ self._Sx  # linear cost 2 x0' F' U
         n_slack = 2 * N if self.constrained else 0
+        assert isinstance(self.weights, MPCWeights) and self.limits is not None
         w_s = self.weights.swing_slack
         cost = scipy.linalg.block_diag(2.0 * H, 2.0 * w_s * np.eye(n_slack))
         self._q = np.zeros(N * nu + n_slack)
@@ -279,6 +280,7 @@ class MPCController:
         if not self.constrained:
             return
         l, u = self._l, self._u
+        assert self.limits is not None
         fz0 = f_ff[2] / self._scale  # reference vertical acceleration plus g, m/s^2
         fx0, fy0 = f_ff[0] / self._scale, f_ff[1] / self._scale
         c = self._tilt_c

@@ -19,6 +19,7 @@ import math
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -60,7 +61,7 @@ ARENA_LABELS = {
 }
 
 
-def _mpc_class() -> type:
+def _mpc_class() -> Any:
     from slungload.control.mpc import MPCController  # needs osqp (extra "arena")
 
     return MPCController
@@ -196,11 +197,14 @@ def _columns(arena: Arena) -> list[tuple[str, Callable[[str], float | None]]]:
     heads = {k: arena_headline(r, arena.step_times[k]) for k, r in arena.results.items()}
     cols: list[tuple[str, Callable[[str], float | None]]] = []
     for k in arena.results:
-        cols.append((ARENA_LABELS.get(k, k), lambda n, k=k: heads[k].get(n)))
+        cols.append((ARENA_LABELS.get(k, k), partial(_figure, heads[k])))
         if k in PAPER_FIGURES:
-            label = f"{ARENA_LABELS[k]} (paper)"
-            cols.append((label, lambda n, k=k: PAPER_FIGURES[k].get(n)))
+            cols.append((f"{ARENA_LABELS[k]} (paper)", partial(_figure, PAPER_FIGURES[k])))
     return cols
+
+
+def _figure(figures: Mapping[str, float], name: str) -> float | None:
+    return figures.get(name)
 
 
 def _figure_names(arena: Arena) -> list[str]:

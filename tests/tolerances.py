@@ -280,3 +280,68 @@ CLAMPED_STEADY_ERROR_ATOL = 0.01
 # lag would be kd r_d / kp = 0.16 rad.
 ENV_ATTITUDE_ROLL_PITCH_ATOL = 1e-12
 ENV_ATTITUDE_YAW_ATOL = 1e-7
+# ---- anti-swing baselines (tests/unit/test_lqr.py, test_adrc.py, test_shaping.py,
+# ---- test_geometric.py, test_mpc.py)
+# Our central-difference hover Jacobians (step 1e-5: truncation h^2 |f'''| / 6 ~ 1e-10,
+# round-off eps |f| / h ~ 1e-11) against python-control's forward differences, run
+# with eps = 1e-7: truncation eps |f''| / 2 with |f''| <= ~20 at hover (measured 4.9e-6
+# error at its default eps = 1e-6, i.e. |f''| ~ 10) -> 1e-6, round-off
+# 2.2e-16 * |f| / eps with |f| <= 20 -> 4e-8. Bound 2e-6; a model error would be O(1).
+BASELINE_JACOBIAN_ATOL = 2e-6
+PYTHON_CONTROL_LINEARIZE_EPS = 1e-7
+# The same Riccati equation on the same matrices solved by two routes (scipy's
+# solve_continuous_are vs python-control's lqr, slycot or scipy underneath): both
+# backward stable, the gain well conditioned here; 1e-6 of the largest entry.
+BASELINE_RICCATI_RTOL = 1e-6
+# Eigenvalues of the same 20 x 20 closed-loop matrix from two routes: round-off of
+# the eigen solver times the conditioning of the (non-normal) matrix; rates in 1/s.
+BASELINE_POLES_ATOL = 1e-6
+# Shaper residual from the formula against lsim of the oscillator on a 40,001-point
+# grid (dt ~ 1e-4 s): the residual is read from a backward difference at the end,
+# whose error dt w / 2 ~ 3e-4 of the amplitude, and lsim's ZOH of the step edges at
+# grid points (shifts of <= dt / 2, phase w dt / 2 ~ 3e-4). Bound 2e-3.
+SHAPER_LSIM_ATOL = 2e-3
+# The issue's criterion: the ZV-shaped residual swing of a step is at most 5 % of the
+# unshaped one (measured 1.4 % with the mode identified from the unshaped run).
+SHAPER_ZV_RESIDUAL_FRACTION = 0.05
+# Closed loop on the nonlinear plant with the PID cascade: the swing is not a single
+# linear mode (the position loop's own modes, the nonlinear cone, the fitted bias),
+# so the measured residual ratio follows V(w) only to about a hundredth. Measured
+# worst 0.010 (ZV at -15 %: 0.301 against 0.290); the curve's values span 0.02 to 0.30.
+SHAPER_CLOSED_LOOP_V_ATOL = 0.02
+# ADRC (tests/unit/test_adrc.py): the analytic curves are continuous-time; the test's
+# ESO is forward Euler at h = 1 ms with wo = 10 rad/s (wo h = 0.01): poles at 0.990
+# instead of exp(-0.01) = 0.99005, and the force reaches the observer only through the
+# sampled y. The global Euler error is ~ wo h = 1 % of the curve: measured 3.0e-3 of d
+# at worst (bound 6e-3). Near the 2 % point (~1e-3 off there) over the curve's slope of
+# 0.16 /s that is ~6 ms: measured 2 % reached at 0.7580 s against the analytic 0.7517 s
+# (6.3 steps); the bound is 10 steps either side.
+ADRC_ESO_CURVE_ATOL = 6e-3
+ADRC_ESO_LAG_STEPS = 10
+# Height step of 0.5 m, wc = 1.7 rad/s, outer period h: the hold of the command and
+# the Euler ESO make a first-order error in h. Measured 4.25e-3 m at h = 10 ms,
+# 2.15e-3 at 5 ms, 4.3e-4 at 1 ms (ratio 1.98 per halving): bound 6e-3 m at 10 ms, and
+# halving h must divide it by 2 +- 10 % (a law error would not shrink with h).
+ADRC_STEP_ATOL = 6e-3
+ADRC_STEP_ORDER_RATIO = (1.8, 2.2)
+# Geometric controller against udaan (the same formulas in float64, evaluated in a
+# different order; forces ~20 N): round-off only.
+GEOMETRIC_UDAAN_ATOL = 1e-12
+# Backward differences at h = 0.01 s of the reference cable direction against its
+# derivatives at the differences' centre times (the helix's cable turns at 0.3 rad/s):
+# second-order error (w h)^2 / 24 ~ 4e-7 relative for the first difference and
+# (w h)^2 / 12 for the second; the tiny-step central differences of the closed form
+# add ~1e-8. Bound 1e-5.
+GEOMETRIC_FEEDFORWARD_RTOL = 1e-5
+# MPC first move against the DARE gain (tests/unit/test_mpc.py): with the constraints
+# inactive, OSQP's polishing solves the reduced KKT system exactly, so only round-off
+# separates the two (measured 4e-15 relative); the issue's bound is 1e-6.
+MPC_DARE_RTOL = 1e-6
+# OSQP's primal feasibility at eps_abs = eps_rel = 1e-6 on constraints of size ~20 N,
+# after polishing: a few 1e-5 N at worst.
+MPC_QP_FEASIBILITY_ATOL = 1e-4
+# Soft swing bound in closed loop on the nonlinear plant: the QP predicts with the
+# linear model and a first-order lag for the (second-order) attitude loop, so the real
+# swing can exceed the bound by the prediction error. Measured 3.171 deg at a 3 deg
+# bound (5.7 %) and 5.085 at 5 deg (1.7 %) on a 2 m step; bound 10 %.
+MPC_SWING_BOUND_RTOL = 0.10

@@ -10,6 +10,7 @@ import argparse
 from pathlib import Path
 
 from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
+from slungload.cli.arena import add_arena_arguments, handle_arena
 from slungload.cli.common import (
     add_save_options,
     add_scheduler_option,
@@ -45,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_compare_arguments(p)
     add_save_options(p)
+    add_arena_arguments(p)
     add_figure_options(p)
     add_report_flag(p)
     add_animate_flag(p)
@@ -55,7 +57,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
     from slungload.studies.compare import run_comparison, write_comparison
 
-    rc = handle_compare_extras(args)
+    rc = handle_arena(args)
+    if rc is None:
+        rc = handle_compare_extras(args)
     if rc is not None:
         return rc
     scenario = load_scenario(args.scenario)

@@ -237,6 +237,7 @@ def settling_time(
     band_rel: float = DEFAULT_BAND_REL,
     band_abs: float = DEFAULT_BAND_ABS,
     t_start: float | None = None,
+    first_entry: bool = False,
 ) -> float:
     """Response (settling) time of a tracking error, s from ``t[0]``.
 
@@ -261,6 +262,11 @@ def settling_time(
         Start of the analysis, s (on the clock of ``t``). ``e0`` is the error at
         the first sample with ``t >= t_start``, and only later samples are
         searched. ``None`` (default) starts at ``t[0]``.
+    first_entry : bool, optional
+        ``False`` (default): the settling time, as above. ``True``: the first
+        sample time at which ``|error|`` is inside the band, whether or not it
+        stays there: a rise time, from the start to ``1 - band_rel`` of the way
+        (``band_rel = 0.1``: the 0-90 % rise time). ``inf`` if never inside.
 
     Returns
     -------
@@ -307,6 +313,9 @@ def settling_time(
         i0 = int(np.searchsorted(tt, ts - slack, side="left"))
     mag = np.abs(e[i0:])
     band = max(rel * float(mag[0]), absolute)
+    if first_entry:
+        inside = np.flatnonzero(mag <= band)
+        return float(tt[i0 + inside[0]] - tt[0]) if inside.size else math.inf
     return _settled_time(tt, mag <= band, offset=i0)
 
 

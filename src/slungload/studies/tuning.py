@@ -72,6 +72,7 @@ __all__ = [
     "ParameterSpace",
     "TuneResult",
     "de_schedule",
+    "evolve",
     "parameter_space",
     "tune",
     "tuned_filename",
@@ -251,8 +252,10 @@ class _RecordingMap:
         generations: int,
         progress: Progress | None,
         scheduler: str | None = None,
+        label: str = "cost",
     ):
         self.pool = pool
+        self.label = label
         self.scheduler = scheduler
         self.population = population
         self.generations = generations
@@ -275,7 +278,7 @@ class _RecordingMap:
         if self.progress is not None:
             gen = len(self.f) // self.population - 1
             self.progress(
-                f"generation {gen}/{self.generations}: best cost {min(self.f):.6g} "
+                f"generation {gen}/{self.generations}: best {self.label} {min(self.f):.6g} "
                 f"after {len(self.f)} simulations"
             )
         return ys
@@ -390,6 +393,93 @@ class TuneResult:
         }
 
 
+def evolve(
+    objective: Any,
+    bounds: Sequence[tuple[float, float]],
+    x0: Sequence[float],
+    budget: int,
+    seed: int,
+    workers: int = 1,
+    *,
+    population: int | None = None,
+    progress: Progress | None = None,
+    scheduler: str | None = None,
+    label: str = "cost",
+) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int]:
+    """Minimise ``objective`` with exactly ``budget`` evaluations: the tuner's optimiser.
+
+    Seeded differential evolution (``best1bin``, ``mutation=(0.5, 1)``,
+    ``recombination=0.7``, ``polish=False``, ``updating="deferred"``, ``tol=0``,
+    ``atol=-inf``) from a seeded Latin hypercube whose first member is ``x0``, with
+    population ``S`` and ``G`` generations from :func:`de_schedule`. Used by
+    :func:`tune` and by :func:`slungload.studies.calibration.calibrate`.
+
+    Parameters
+    ----------
+    objective : callable
+        ``objective(x) -> float`` on a vector of shape (n,); top-level and picklable
+        when ``workers > 1`` or ``scheduler`` is given.
+    bounds : sequence of (float, float)
+        Lower and upper bound of each component (n pairs).
+    x0 : sequence of float, shape (n,)
+        The starting point, inside ``bounds``: the first member of the population.
+    budget, seed : int
+        Evaluations, exactly (see :func:`de_schedule`), and the seed of the
+        initial population and the optimiser.
+    workers : int
+        Local processes evaluating a generation; the result does not depend on it.
+    population : int, optional
+        Force ``S`` (see :func:`de_schedule`).
+    progress : callable, optional
+        Called with a line of text after each generation.
+    scheduler : str, optional
+        Dask scheduler address: each generation is evaluated on the cluster.
+    label : str
+        What ``objective`` is called in the progress lines.
+
+    Returns
+    -------
+    history : ndarray, shape (budget,)
+        ``objective`` of every evaluation, in order (the first is ``x0``).
+    evaluated : ndarray, shape (budget, n)
+        Every evaluated vector.
+    population, generations : int
+        ``S`` and ``G``.
+    """
+    from scipy.optimize import differential_evolution
+    from scipy.stats import qmc
+
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
+    pop, gens = de_schedule(budget, population)
+    init_seq, de_seq = np.random.SeedSequence(seed).spawn(2)
+    lo, hi = np.array(bounds, dtype=float).T
+    lhs = qmc.LatinHypercube(
+        d=len(lo), **_rng_kw(qmc.LatinHypercube, np.random.default_rng(init_seq))
+    )
+    init = lo + lhs.random(pop) * (hi - lo)
+    with executor(workers if scheduler is None else 1, pop) as pool:
+        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label)
+        differential_evolution(
+            objective,
+            list(bounds),
+            maxiter=gens,
+            init=init,
+            x0=np.asarray(x0, dtype=float),
+            polish=False,
+            tol=0.0,
+            atol=-math.inf,
+            updating="deferred",
+            workers=mapper,
+            **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
+        )
+    history = np.array(mapper.f)
+    evaluated = np.array(mapper.x)
+    if history.size != budget:  # pragma: no cover - guarded by de_schedule and atol=-inf
+        raise SlungloadError(f"optimiser ran {history.size} evaluations, expected {budget}")
+    return history, evaluated, pop, gens
+
+
 def tune(
     scenario: Scenario,
     controller: str = "pid",
@@ -443,9 +533,6 @@ def tune(
     -------
     TuneResult
     """
-    from scipy.optimize import differential_evolution
-    from scipy.stats import qmc
-
     if runner is None:
         from slungload.experiment import simulate
 
@@ -464,34 +551,18 @@ def tune(
     evaluated_scenario = start
     if duration is not None:
         evaluated_scenario = revalidated(start, {"duration": duration}, "tune --duration")
-    pop, gens = de_schedule(budget, population)
-
-    init_seq, de_seq = np.random.SeedSequence(seed).spawn(2)
-    lo, hi = np.array(space.bounds).T
-    lhs = qmc.LatinHypercube(
-        d=len(lo), **_rng_kw(qmc.LatinHypercube, np.random.default_rng(init_seq))
-    )
-    init = lo + lhs.random(pop) * (hi - lo)
     objective = _Objective(evaluated_scenario, space, runner, float(swing_weight))
-    with executor(n_workers if scheduler is None else 1, pop) as pool:
-        mapper = _RecordingMap(pool, pop, gens, progress, scheduler)
-        differential_evolution(
-            objective,
-            space.bounds,
-            maxiter=gens,
-            init=init,
-            x0=np.zeros(len(lo)),
-            polish=False,
-            tol=0.0,
-            atol=-math.inf,
-            updating="deferred",
-            workers=mapper,
-            **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
-        )
-    history = np.array(mapper.f)
-    evaluated = np.array(mapper.x)
-    if history.size != budget:  # pragma: no cover - guarded by de_schedule and atol=-inf
-        raise SlungloadError(f"tuning ran {history.size} simulations, expected {budget}")
+    history, evaluated, pop, gens = evolve(
+        objective,
+        space.bounds,
+        np.zeros(len(space.parameters)),
+        budget,
+        seed,
+        n_workers,
+        population=population,
+        progress=progress,
+        scheduler=scheduler,
+    )
     best = int(np.argmin(history))
     x_best = evaluated[best]
     tuned = space.apply(start, x_best)

@@ -1,0 +1,817 @@
+"""Calibration: can any reasonable choice reproduce the paper's table.
+
+The paper (Che et al., section 3) reports seven figures per controller (settling
+times of x, y, z; swing "errors" and "response times" of alpha and beta) but not
+the gains, the initial state or the definitions of its figures. This study
+searches those open choices, within documented bounds, for the ones that bring
+our figures closest to the paper's, separately for PID and for fuzzy PID, with
+the tuner's optimiser (:func:`slungload.studies.tuning.evolve`) and the same
+budget for both. See ``docs/calibration.md``.
+
+What is searched
+----------------
+* The base gains of :func:`slungload.studies.tuning.parameter_space` (PID: 8;
+  fuzzy PID: those 8 plus ``ke``, ``kec`` and the three output scales on the
+  outer channels), as log10 multipliers of the scenario's values in
+  ``[-log10(span), log10(span)]``, default ``span = 10`` (0.1x to 10x).
+* The initial state (:data:`DEFAULT_INITIAL_BOUNDS`): the UAV's start
+  ``x, y, z`` and the load's initial swing ``alpha, beta``, linearly.
+* The metric definitions (:class:`DefinitionChoices`), exhaustively for every
+  simulation, since they need no new run: the position "response time" as the
+  2 % or 5 % settling time or the 0-90 % rise time; the swing "error" as the
+  peak or the RMS over the run; the swing "response time" with a 2 % or 5 %
+  band. One definition per group of figures (x, y and z share theirs).
+
+The distance
+------------
+``D = sqrt(mean_i ln(ours_i / paper_i)^2)`` over the seven figures: the RMS of
+the log-ratios, so a figure twice the paper's costs as much as one half of it,
+and ``exp(D) - 1`` is a typical relative miss. Each ratio is clamped to
+``[1 / RATIO_CLAMP, RATIO_CLAMP]`` so that a figure that is 0 (a response
+already inside its band) or ``inf`` (never settles) counts as a large, finite
+miss. A run that does not complete has ``D = ln(RATIO_CLAMP) * (2 - t_end /
+duration)``, above every completed run; one that raises
+:class:`~slungload.errors.SlungloadError` has ``2 ln(RATIO_CLAMP)``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from slungload import metrics as m
+from slungload._io import atomic_folder, write_text_atomic
+from slungload.compare import LABELS, PAPER_FIGURES
+from slungload.errors import ConfigError, SlungloadError
+from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario, scenario_to_toml
+from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
+from slungload.studies.tuning import ParameterSpace, evolve, parameter_space
+
+__all__ = [
+    "DEFAULT_BUDGET",
+    "DEFAULT_INITIAL_BOUNDS",
+    "DEFAULT_SPAN",
+    "FIGURES",
+    "RATIO_CLAMP",
+    "Calibration",
+    "CalibrationResult",
+    "CalibrationSpace",
+    "DefinitionChoices",
+    "Match",
+    "calibrate",
+    "calibration_space",
+    "distance",
+    "figure_variants",
+    "log_ratio",
+    "match",
+    "run_calibration",
+    "write_calibration",
+]
+
+DEFAULT_BUDGET: int = 1000
+"""Simulations per controller when none is given."""
+
+DEFAULT_SPAN: float = 10.0
+"""Each gain multiplier lies in ``[1 / span, span]``."""
+
+RATIO_CLAMP: float = 100.0
+"""Each ratio ours / paper is clamped to ``[1 / RATIO_CLAMP, RATIO_CLAMP]``."""
+
+DEFAULT_INITIAL_BOUNDS: dict[str, tuple[float, float]] = {
+    "x": (0.0, 1.0),  # m: from the origin to the helix's start x_d(0) = 1
+    "y": (-1.0, 1.0),  # m: y_d(0) = 0, up to one radius either side
+    "z": (0.0, 3.0),  # m: from the ground to the helix's start z_d(0) = 3
+    "alpha": (-math.radians(5.0), math.radians(5.0)),  # rad: a small initial swing
+    "beta": (-math.radians(5.0), math.radians(5.0)),
+}
+"""Bounds of the searched initial state (SI: m and rad); the UAV starts at rest."""
+
+POSITION_FIGURES = ("x settling time (s)", "y settling time (s)", "z settling time (s)")
+SWING_ERROR_FIGURES = ("alpha swing error (deg)", "beta swing error (deg)")
+SWING_RESPONSE_FIGURES = ("alpha response time (s)", "beta response time (s)")
+FIGURES = POSITION_FIGURES + SWING_ERROR_FIGURES + SWING_RESPONSE_FIGURES
+"""The paper's seven figures per controller (names of :data:`slungload.compare.PAPER_FIGURES`)."""
+
+POSITION_RESPONSES: dict[str, tuple[float, bool]] = {
+    "settling 2 %": (0.02, False),
+    "settling 5 %": (0.05, False),
+    "rise 0-90 %": (0.10, True),
+}
+"""Position response: ``(band_rel, first_entry)`` of :func:`slungload.metrics.settling_time`."""
+
+SWING_ERRORS = ("peak", "rms")
+"""Swing error: :func:`slungload.metrics.peak_abs` or :func:`slungload.metrics.rms` (whole run)."""
+
+SWING_RESPONSES: dict[str, float] = {"settling 2 %": 0.02, "settling 5 %": 0.05}
+"""Swing response time: ``band_rel`` of :func:`slungload.metrics.swing_response_time`."""
+
+GROUPS = ("position_response", "swing_error", "swing_response")
+_GROUP_FIGURES = dict(
+    zip(GROUPS, (POSITION_FIGURES, SWING_ERROR_FIGURES, SWING_RESPONSE_FIGURES), strict=True)
+)
+
+
+@dataclass(frozen=True)
+class DefinitionChoices:
+    """The metric definitions the calibration may pick from, per group of figures.
+
+    Attributes
+    ----------
+    position_response : tuple of str
+        Keys of :data:`POSITION_RESPONSES` (x, y, z settling times).
+    swing_error : tuple of str
+        Members of :data:`SWING_ERRORS` (alpha, beta swing errors).
+    swing_response : tuple of str
+        Keys of :data:`SWING_RESPONSES` (alpha, beta response times).
+    """
+
+    position_response: tuple[str, ...] = tuple(POSITION_RESPONSES)
+    swing_error: tuple[str, ...] = SWING_ERRORS
+    swing_response: tuple[str, ...] = tuple(SWING_RESPONSES)
+
+    def __post_init__(self) -> None:
+        allowed = dict(
+            zip(GROUPS, (POSITION_RESPONSES, SWING_ERRORS, SWING_RESPONSES), strict=True)
+        )
+        for group in GROUPS:
+            options = getattr(self, group)
+            if not options:
+                raise ConfigError(f"definitions.{group}: give at least one definition")
+            for o in options:
+                if o not in allowed[group]:
+                    raise ConfigError(
+                        f"definitions.{group}: unknown definition {o!r}; allowed: "
+                        f"{', '.join(repr(a) for a in allowed[group])}"
+                    )
+
+    def options(self, group: str) -> tuple[str, ...]:
+        """The allowed definitions of ``group``."""
+        return tuple(getattr(self, group))
+
+
+def figure_variants(
+    result: Any, choices: DefinitionChoices | None = None
+) -> dict[str, dict[str, dict[str, float]]]:
+    """The paper's figures of one run under every allowed definition.
+
+    Parameters
+    ----------
+    result : Result
+        A completed run (``t`` and the columns ``x, y, z, x_ref, y_ref, z_ref,
+        alpha, beta``).
+    choices : DefinitionChoices, optional
+        Which definitions (default: all).
+
+    Returns
+    -------
+    dict
+        ``{group: {definition: {figure: value}}}``, times in s, angles in deg.
+    """
+    choices = choices or DefinitionChoices()
+    t = np.asarray(result.t, dtype=float)
+    out: dict[str, dict[str, dict[str, float]]] = {g: {} for g in GROUPS}
+    for name in choices.position_response:
+        band_rel, first = POSITION_RESPONSES[name]
+        out["position_response"][name] = {
+            f: m.settling_time(t, result[f"{ax}_ref"] - result[ax], band_rel, first_entry=first)
+            for ax, f in zip("xyz", POSITION_FIGURES, strict=True)
+        }
+    for name in choices.swing_error:
+        fn = m.peak_abs if name == "peak" else m.rms
+        out["swing_error"][name] = {
+            f: math.degrees(fn(t, result[a]))
+            for a, f in zip(("alpha", "beta"), SWING_ERROR_FIGURES, strict=True)
+        }
+    for name in choices.swing_response:
+        out["swing_response"][name] = {
+            f: m.swing_response_time(t, result[a], band_rel=SWING_RESPONSES[name])
+            for a, f in zip(("alpha", "beta"), SWING_RESPONSE_FIGURES, strict=True)
+        }
+    return out
+
+
+def log_ratio(ours: float, paper: float) -> float:
+    """``ln(ours / paper)`` with the ratio clamped to ``[1/RATIO_CLAMP, RATIO_CLAMP]``.
+
+    ``ours`` of 0 counts as ``paper / RATIO_CLAMP``; ``inf`` or NaN as ``RATIO_CLAMP * paper``.
+
+    Examples
+    --------
+    >>> round(log_ratio(10.0, 5.0), 6)
+    0.693147
+    >>> log_ratio(math.inf, 5.0) == math.log(RATIO_CLAMP)
+    True
+    """
+    if not paper > 0:
+        raise ConfigError(f"paper figures must be > 0, got {paper!r}")
+    if not math.isfinite(ours) or ours < 0:
+        return math.log(RATIO_CLAMP)
+    ratio = min(max(ours / paper, 1.0 / RATIO_CLAMP), RATIO_CLAMP)
+    return math.log(ratio)
+
+
+def distance(ours: Mapping[str, float], paper: Mapping[str, float]) -> float:
+    """``sqrt(mean ln(ours_i / paper_i)^2)`` over the figures of ``paper`` (:func:`log_ratio`)."""
+    if not paper:
+        raise ConfigError("the paper table has no figures")
+    return math.sqrt(sum(log_ratio(ours[f], p) ** 2 for f, p in paper.items()) / len(paper))
+
+
+@dataclass(frozen=True)
+class Match:
+    """How close one run comes to the paper, at its best metric definitions.
+
+    Attributes
+    ----------
+    distance : float
+        ``D`` (dimensionless); the failure value when the run did not complete.
+    definition : dict
+        ``{group: chosen definition}`` (empty for a failed run).
+    figures : dict
+        ``{figure: value}`` under ``definition`` (s, deg).
+    variants : dict
+        Every figure under every allowed definition (:func:`figure_variants`).
+    status : str
+        The run's exit status.
+    """
+
+    distance: float
+    definition: dict[str, str]
+    figures: dict[str, float]
+    variants: dict[str, dict[str, dict[str, float]]]
+    status: str
+
+
+def _failure_distance(result: Any) -> float:
+    duration = float(result.scenario.duration)
+    t = np.asarray(result.t, dtype=float)
+    flown = min(max(float(t[-1]) / duration, 0.0), 1.0) if t.size and duration > 0 else 0.0
+    return math.log(RATIO_CLAMP) * (2.0 - flown)
+
+
+def match(
+    result: Any, paper: Mapping[str, float], choices: DefinitionChoices | None = None
+) -> Match:
+    """The distance of one run to ``paper`` at the definitions that minimise it.
+
+    The squared distance is a sum over groups of figures, each depending on its
+    own definition only, so the best definition of each group is found alone
+    (the first listed wins a tie).
+    """
+    status = getattr(result.status, "value", str(result.status))
+    if not result.ok:
+        return Match(_failure_distance(result), {}, {}, {}, status)
+    variants = figure_variants(result, choices)
+    definition: dict[str, str] = {}
+    figures: dict[str, float] = {}
+    for group, by_def in variants.items():
+        wanted = [f for f in _GROUP_FIGURES[group] if f in paper]
+
+        def sq(name: str, wanted: list[str] = wanted, by_def: Any = by_def) -> float:
+            return sum(log_ratio(by_def[name][f], paper[f]) ** 2 for f in wanted)
+
+        best = min(by_def, key=sq)
+        definition[group] = best
+        figures.update(by_def[best])
+    return Match(distance(figures, paper), definition, figures, variants, status)
+
+
+@dataclass(frozen=True)
+class CalibrationSpace:
+    """The searched vector: gain multipliers (log10) then initial-state values (SI).
+
+    Attributes
+    ----------
+    gains : ParameterSpace
+        The tuner's gain parameters and their log bounds.
+    initial : tuple of (str, float, float)
+        ``(state name, low, high)`` in m or rad, searched linearly.
+    """
+
+    gains: ParameterSpace
+    initial: tuple[tuple[str, float, float], ...] = ()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Component names, in vector order (``initial.<state>`` for the state)."""
+        return self.gains.names + tuple(f"initial.{n}" for n, _, _ in self.initial)
+
+    @property
+    def bounds(self) -> list[tuple[float, float]]:
+        """Bounds of every component."""
+        return self.gains.bounds + [(lo, hi) for _, lo, hi in self.initial]
+
+    def start(self, scenario: Scenario) -> NDArray[np.float64]:
+        """The scenario's own choice: multipliers 1, its initial state clipped into bounds."""
+        init = [min(max(getattr(scenario.initial, n), lo), hi) for n, lo, hi in self.initial]
+        return np.array([0.0] * len(self.gains.parameters) + init, dtype=float)
+
+    def apply(self, scenario: Scenario, u: Sequence[float]) -> Scenario:
+        """``scenario`` with the gains scaled and the initial state set from ``u``."""
+        ng = len(self.gains.parameters)
+        if len(u) != ng + len(self.initial):
+            raise ConfigError(f"expected {ng + len(self.initial)} parameters, got {len(u)}")
+        out = self.gains.apply(scenario, list(u[:ng]))
+        if self.initial:
+            state = {n: float(v) for (n, _, _), v in zip(self.initial, u[ng:], strict=True)}
+            out = out.model_copy(update={"initial": out.initial.model_copy(update=state)})
+        return out
+
+    def values(self, u: Sequence[float]) -> dict[str, float]:
+        """``{name: multiplier or initial value}`` of ``u`` (readable form)."""
+        ng = len(self.gains.parameters)
+        out = self.gains.multipliers(list(u[:ng]))
+        out.update(
+            {f"initial.{n}": float(v) for (n, _, _), v in zip(self.initial, u[ng:], strict=True)}
+        )
+        return out
+
+
+def calibration_space(
+    controller: str,
+    span: float = DEFAULT_SPAN,
+    initial: Mapping[str, tuple[float, float]] | None = None,
+    gains: Sequence[str] | None = None,
+) -> CalibrationSpace:
+    """The searched choices of ``controller``.
+
+    Parameters
+    ----------
+    controller : {"pid", "fuzzy-pid"}
+    span : float
+        Gain multipliers lie in ``[1 / span, span]``, > 1.
+    initial : mapping, optional
+        ``{state: (low, high)}`` in m or rad (default :data:`DEFAULT_INITIAL_BOUNDS`;
+        ``{}`` keeps the scenario's initial state).
+    gains : sequence of str, optional
+        A subset of the tuner's parameter names (default: all of ``controller``'s).
+
+    Raises
+    ------
+    ConfigError
+        Unknown controller, gain or state name, a span <= 1, or bounds that are
+        not finite with ``low <= high``.
+    """
+    full = parameter_space(controller, span)
+    params = full.parameters
+    if gains is not None:
+        unknown = [g for g in gains if g not in full.names]
+        if unknown:
+            raise ConfigError(
+                f"unknown gain parameter {unknown[0]!r} for {controller}; allowed: "
+                f"{', '.join(full.names)}"
+            )
+        params = tuple(p for p in params if p.name in set(gains))
+    bounds = DEFAULT_INITIAL_BOUNDS if initial is None else initial
+    states = tuple(InitialState.model_fields)
+    init: list[tuple[str, float, float]] = []
+    for name, pair in bounds.items():
+        if name not in states:
+            raise ConfigError(f"initial.{name}: unknown state; allowed: {', '.join(states)}")
+        try:
+            lo, hi = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise ConfigError(
+                f"initial.{name}: bounds must be two numbers [low, high], got {pair!r}"
+            ) from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise ConfigError(
+                f"initial.{name}: bounds must be finite with low <= high, got [{lo!r}, {hi!r}]"
+            )
+        if name in ("alpha", "beta", "phi", "theta") and max(abs(lo), abs(hi)) >= math.pi / 2:
+            raise ConfigError(
+                f"initial.{name}: bounds must lie inside (-90, 90) deg, got "
+                f"[{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg"
+            )
+        init.append((name, lo, hi))
+    return CalibrationSpace(ParameterSpace(controller, params, full.span), tuple(init))
+
+
+@dataclass(frozen=True)
+class _Distance:
+    """The distance of one parameter vector (top-level and picklable, for process pools)."""
+
+    scenario: Scenario
+    space: CalibrationSpace
+    runner: Runner
+    paper: tuple[tuple[str, float], ...]
+    choices: DefinitionChoices
+
+    def __call__(self, u: NDArray[np.float64]) -> float:
+        try:
+            result = self.runner(self.space.apply(self.scenario, u))
+        except SlungloadError:
+            return 2.0 * math.log(RATIO_CLAMP)
+        return match(result, dict(self.paper), self.choices).distance
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """The outcome of :func:`calibrate` for one controller.
+
+    Attributes
+    ----------
+    controller : str
+    space : CalibrationSpace
+    x : ndarray, shape (n,)
+        The best vector (log10 gain multipliers, then initial values in m or rad).
+    best : Match
+        The best run: distance, chosen definitions, figures.
+    start : Match
+        The scenario's own choices (the first simulation).
+    paper : dict
+        The target figures (s, deg).
+    history : ndarray, shape (budget,)
+        ``D`` of every simulation, in evaluation order.
+    evaluated : ndarray, shape (budget, n)
+    population, generations, seed, budget : int
+    scenario : Scenario
+        The calibrated scenario (best gains and initial state).
+    choices : DefinitionChoices
+    """
+
+    controller: str
+    space: CalibrationSpace
+    x: NDArray[np.float64]
+    best: Match
+    start: Match
+    paper: dict[str, float]
+    history: NDArray[np.float64]
+    evaluated: NDArray[np.float64]
+    population: int
+    generations: int
+    seed: int
+    budget: int
+    scenario: Scenario
+    choices: DefinitionChoices = field(default_factory=DefinitionChoices)
+
+    @property
+    def distance(self) -> float:
+        """``D`` of the best run."""
+        return self.best.distance
+
+    @property
+    def best_per_generation(self) -> NDArray[np.float64]:
+        """Best ``D`` so far after the initial population and after each generation."""
+        return np.minimum.accumulate(self.history)[self.population - 1 :: self.population]
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Per figure: ``paper``, ``calibrated``, ``residual`` and ``log_ratio``.
+
+        ``residual = calibrated / paper - 1``; values in s or deg.
+        """
+        out = []
+        for f, p in self.paper.items():
+            v = self.best.figures.get(f, math.nan)
+            out.append({"controller": self.controller, "figure": f, "paper": p,
+                        "calibrated": v, "residual": v / p - 1.0,
+                        "log_ratio": log_ratio(v, p)})  # fmt: skip
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary with the convergence history."""
+        return {
+            "controller": self.controller,
+            "budget": self.budget,
+            "population": self.population,
+            "generations": self.generations,
+            "seed": self.seed,
+            "optimiser": "slungload.studies.tuning.evolve (differential evolution, best1bin, "
+            "mutation=(0.5, 1), recombination=0.7, polish=False, updating='deferred', "
+            "tol=0, atol=-inf, seeded Latin hypercube with x0 = the scenario's choices)",
+            "distance": "sqrt(mean_i ln(ours_i / paper_i)^2), ratios clamped to "
+            f"[1/{RATIO_CLAMP:g}, {RATIO_CLAMP:g}]; failed run ln({RATIO_CLAMP:g}) * "
+            "(2 - t_end / duration)",
+            "span": self.space.gains.span,
+            "parameters": list(self.space.names),
+            "bounds": [list(b) for b in self.space.bounds],
+            "initial_units": {
+                n: "rad" if n in ANGLE_STATES else "m" for n, _, _ in self.space.initial
+            },
+            "definition_choices": {g: list(self.choices.options(g)) for g in GROUPS},
+            "start_distance": self.start.distance,
+            "best_distance": self.best.distance,
+            "x": [float(v) for v in self.x],
+            "values": self.space.values(self.x),
+            "definition": self.best.definition,
+            "figures": self.best.figures,
+            "paper": self.paper,
+            "table": self.rows(),
+            "start": {"definition": self.start.definition, "figures": self.start.figures},
+            "best_per_generation": [float(v) for v in self.best_per_generation],
+            "history": [float(v) for v in self.history],
+        }
+
+
+def _check_paper(paper: Mapping[str, float]) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for f, v in paper.items():
+        if f not in FIGURES:
+            raise ConfigError(f"paper figure {f!r} unknown; allowed: {', '.join(FIGURES)}")
+        if isinstance(v, bool) or not isinstance(v, int | float) or not (0 < v < math.inf):
+            raise ConfigError(f"paper figure {f!r} must be a finite number > 0, got {v!r}")
+        out[f] = float(v)
+    if not out:
+        raise ConfigError("the paper table has no figures")
+    return out
+
+
+def calibrate(
+    scenario: Scenario,
+    controller: str = "pid",
+    budget: int = DEFAULT_BUDGET,
+    seed: int = 0,
+    workers: int | None = None,
+    *,
+    paper: Mapping[str, float] | None = None,
+    space: CalibrationSpace | None = None,
+    choices: DefinitionChoices | None = None,
+    runner: Runner | None = None,
+    population: int | None = None,
+    progress: Progress | None = None,
+    scheduler: str | None = None,
+) -> CalibrationResult:
+    """Search the open choices that bring ``controller``'s figures closest to ``paper``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The starting point (its gains are the multipliers' reference values).
+    controller : {"pid", "fuzzy-pid"}
+        Put on every channel.
+    budget : int
+        Simulations, exactly (see :func:`slungload.studies.tuning.de_schedule`).
+    seed : int
+        Seeds the optimiser; the same seed gives the same result for any ``workers``.
+    workers : int, optional
+        Processes (default ``os.cpu_count()``).
+    paper : mapping, optional
+        Target ``{figure: value}`` (s, deg; names of :data:`FIGURES`). Default the
+        paper's, :data:`slungload.compare.PAPER_FIGURES` ``[controller]``.
+    space : CalibrationSpace, optional
+        Default :func:`calibration_space` ``(controller)``.
+    choices : DefinitionChoices, optional
+        Allowed metric definitions (default: all).
+    runner : callable, optional
+        ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`).
+    population : int, optional
+        Force the population size.
+    progress : callable, optional
+        Called with a line of text after each generation.
+    scheduler : str, optional
+        Dask scheduler address ``"tcp://HOST:PORT"``.
+
+    Returns
+    -------
+    CalibrationResult
+        One more simulation than ``budget`` is run: the best vector again, to read
+        its figures and definitions (the same run, so the same ``D``).
+    """
+    if runner is None:
+        from slungload.experiment import simulate
+
+        runner = simulate
+    n_workers = check_workers(workers)
+    target = _check_paper(PAPER_FIGURES.get(controller, {}) if paper is None else paper)
+    space = space or calibration_space(controller)
+    if space.gains.controller != controller:
+        raise ConfigError(
+            f"the calibration space is for {space.gains.controller}, not {controller}"
+        )
+    choices = choices or DefinitionChoices()
+    start = scenario.with_controller(controller)
+    space.gains.check(start)
+    objective = _Distance(start, space, runner, tuple(target.items()), choices)
+    history, evaluated, pop, gens = evolve(
+        objective,
+        space.bounds,
+        space.start(start),
+        budget,
+        seed,
+        n_workers,
+        population=population,
+        progress=progress,
+        scheduler=scheduler,
+        label="D",
+    )
+    i_best = int(np.argmin(history))
+    x_best = evaluated[i_best]
+    calibrated = space.apply(start, x_best)
+    best = match(runner(calibrated), target, choices)
+    start_match = match(runner(space.apply(start, evaluated[0])), target, choices)
+    definition = ", ".join(f"{g.replace('_', ' ')} {d}" for g, d in best.definition.items())
+    calibrated = calibrated.model_copy(
+        update={
+            "name": f"{scenario.name}-calibrated-{controller}",
+            "description": (
+                f"{scenario.name} with {controller} gains and initial state calibrated to the "
+                f"paper's table by slungload calibrate (budget {budget}, seed {seed}): "
+                f"D = {best.distance:.4g} vs {start_match.distance:.4g} at the start, with "
+                f"the figures read as: {definition or 'none (the run failed)'}"
+            ),
+        }
+    )
+    return CalibrationResult(
+        controller=controller,
+        space=space,
+        x=x_best,
+        best=best,
+        start=start_match,
+        paper=target,
+        history=history,
+        evaluated=evaluated,
+        population=pop,
+        generations=gens,
+        seed=seed,
+        budget=budget,
+        scenario=calibrated,
+        choices=choices,
+    )
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """Both controllers calibrated, and the paper's ordering checked at their choices.
+
+    Attributes
+    ----------
+    results : dict
+        ``{controller: CalibrationResult}``.
+    paired : Match or None
+        Fuzzy PID flown on PID's calibrated scenario (its gains as K0, its initial
+        state), read with PID's definitions: the paper's own set-up of one base
+        for both. None unless both controllers were calibrated.
+    """
+
+    results: dict[str, CalibrationResult]
+    paired: Match | None = None
+
+    def ordering(self) -> list[dict[str, Any]]:
+        """Per figure and definition set: PID, fuzzy PID and whether fuzzy PID is lower.
+
+        The paper has fuzzy PID lower on all seven figures. Each controller's
+        calibrated run is read with PID's chosen definitions and with fuzzy PID's
+        (the figures under a definition come from :attr:`Match.variants`).
+        """
+        if not {"pid", "fuzzy-pid"} <= set(self.results):
+            return []
+        pid, fuzzy = self.results["pid"].best, self.results["fuzzy-pid"].best
+        rows: list[dict[str, Any]] = []
+        for source, res in (("pid", pid), ("fuzzy-pid", fuzzy)):
+            if not res.definition or not pid.variants or not fuzzy.variants:
+                continue
+            for group, name in res.definition.items():
+                for f in _GROUP_FIGURES[group]:
+                    p = pid.variants[group][name][f]
+                    z = fuzzy.variants[group][name][f]
+                    rows.append({"definitions of": LABELS[source], "figure": f,
+                                 "definition": name, "PID": p, "fuzzy PID": z,
+                                 "fuzzy PID lower": bool(z < p)})  # fmt: skip
+        if self.paired is not None and pid.definition and self.paired.variants:
+            for group, name in pid.definition.items():
+                for f in _GROUP_FIGURES[group]:
+                    p = pid.variants[group][name][f]
+                    z = self.paired.variants[group][name][f]
+                    rows.append({"definitions of": "PID, fuzzy PID on PID's base",
+                                 "figure": f, "definition": name, "PID": p,
+                                 "fuzzy PID": z, "fuzzy PID lower": bool(z < p)})  # fmt: skip
+        return rows
+
+    def table_markdown(self) -> str:
+        """Per controller and figure: paper, calibrated, relative residual."""
+        rows = []
+        for res in self.results.values():
+            for r in res.rows():
+                rows.append({"controller": LABELS[res.controller], "figure": r["figure"],
+                             "paper": r["paper"], "calibrated": r["calibrated"],
+                             "residual": f"{r['residual']:+.0%}"
+                             if math.isfinite(r["residual"]) else "never"})  # fmt: skip
+        return rows_markdown(rows, ("controller", "figure", "paper", "calibrated", "residual"))
+
+    def summary_markdown(self) -> str:
+        """Distances, chosen definitions and values of every controller."""
+        lines = []
+        for res in self.results.values():
+            d = ", ".join(f"{g.replace('_', ' ')}: {n}" for g, n in res.best.definition.items())
+            lines.append(
+                f"- {LABELS[res.controller]}: D = {res.distance:.3f} "
+                f"(start {res.start.distance:.3f}; "
+                f"typical miss exp(D) - 1 = {math.expm1(res.distance):.0%}), "
+                f"{res.budget} simulations, seed {res.seed}; definitions: {d or '-'}"
+            )
+            vals = res.space.values(res.x)
+            lines.append("  - " + ", ".join(f"{k} {_value(k, v)}" for k, v in vals.items()))
+        return "\n".join(lines)
+
+    def ordering_markdown(self) -> str:
+        """The ordering rows as Markdown."""
+        rows = self.ordering()
+        if not rows:
+            return ""
+        return rows_markdown(
+            rows, ("definitions of", "figure", "definition", "PID", "fuzzy PID", "fuzzy PID lower")
+        )
+
+
+def _value(name: str, v: float) -> str:
+    if name.startswith("initial."):
+        state = name.removeprefix("initial.")
+        return f"= {math.degrees(v):.3g} deg" if state in ANGLE_STATES else f"= {v:.3g} m"
+    return f"x {v:.3g}"
+
+
+def run_calibration(
+    scenario: Scenario,
+    controllers: Sequence[str] = ("pid", "fuzzy-pid"),
+    budget: int = DEFAULT_BUDGET,
+    seed: int = 0,
+    workers: int | None = None,
+    *,
+    span: float = DEFAULT_SPAN,
+    initial: Mapping[str, tuple[float, float]] | None = None,
+    choices: DefinitionChoices | None = None,
+    runner: Runner | None = None,
+    population: int | None = None,
+    progress: Progress | None = None,
+    scheduler: str | None = None,
+) -> Calibration:
+    """Calibrate each of ``controllers`` with the same optimiser, budget and seed.
+
+    With both controllers, one more run: fuzzy PID on PID's calibrated scenario
+    (:attr:`Calibration.paired`). Parameters as in :func:`calibrate`.
+    """
+    if runner is None:
+        from slungload.experiment import simulate
+
+        runner = simulate
+    say = progress or (lambda _msg: None)
+    results: dict[str, CalibrationResult] = {}
+    for kind in controllers:
+        space = calibration_space(kind, span, initial)
+        say(f"calibrating {LABELS.get(kind, kind)}: {budget} simulations ...")
+        results[kind] = calibrate(
+            scenario, kind, budget, seed, workers, space=space, choices=choices,
+            runner=runner, population=population, scheduler=scheduler,
+            progress=lambda msg, kind=kind: say(f"{LABELS.get(kind, kind)}: {msg}"),
+        )  # fmt: skip
+    paired = None
+    if {"pid", "fuzzy-pid"} <= set(results):
+        base = results["pid"].scenario.with_controller("fuzzy-pid")
+        paired = match(runner(base), results["pid"].paper, choices)
+    return Calibration(results, paired)
+
+
+def calibrated_filename(controller: str) -> str:
+    """``calibrated_pid.toml`` or ``calibrated_fuzzy_pid.toml``."""
+    return f"calibrated_{controller.replace('-', '_')}.toml"
+
+
+def write_calibration(
+    calibration: Calibration, folder: str | Path, overwrite: bool = False
+) -> Path:
+    """Write the calibrated scenarios, the tables and the convergence history, atomically.
+
+    Files: ``calibrated_pid.toml`` / ``calibrated_fuzzy_pid.toml`` (complete
+    scenarios), ``calibration.md`` (summary, table paper / calibrated / residual,
+    ordering), ``calibration.csv`` (the table), ``calibration.json`` (settings,
+    bounds, best vector, definitions, figures, ``D`` of every simulation and the
+    best per generation), ``calibration.png`` (best ``D`` against simulations).
+    """
+    from slungload.experiment import _json_ready
+    from slungload.plots import flight, studies
+    from slungload.studies.common import rows_csv
+
+    folder = Path(folder)
+    with atomic_folder(folder, overwrite=overwrite) as tmp:
+        for kind, res in calibration.results.items():
+            write_text_atomic(tmp / calibrated_filename(kind), scenario_to_toml(res.scenario))
+        data: dict[str, Any] = {k: r.to_dict() for k, r in calibration.results.items()}
+        data["ordering"] = calibration.ordering()
+        if calibration.paired is not None:
+            data["paired"] = {
+                "distance": calibration.paired.distance,
+                "figures_at_pid_definitions": calibration.paired.figures,
+            }
+        write_text_atomic(tmp / "calibration.json", json.dumps(_json_ready(data), indent=2) + "\n")
+        rows = [r for res in calibration.results.values() for r in res.rows()]
+        write_text_atomic(tmp / "calibration.csv", rows_csv(rows))
+        md = ["# Calibration against the paper's table", "", calibration.summary_markdown(),
+              "", calibration.table_markdown()]  # fmt: skip
+        order = calibration.ordering_markdown()
+        if order:
+            md += ["", "The paper's ordering (fuzzy PID lower on every figure):", "", order]
+        write_text_atomic(tmp / "calibration.md", "\n".join(md) + "\n")
+        fig = studies.tuning_history(
+            calibration.results,
+            ylabel="distance D (RMS log-ratio to the paper)",
+            title="Calibration: same optimiser and budget",
+        )
+        flight.save_figure(fig, tmp / "calibration.png")
+    return folder

@@ -11,14 +11,14 @@ import sys
 from collections.abc import Callable, Sequence
 
 from slungload import __version__
-from slungload.cli import compare, fuzzy, robustness, sweep, tune
+from slungload.cli import calibrate, compare, fuzzy, robustness, sweep, tune
 from slungload.cli import run as run_command
 from slungload.cli.common import say
 from slungload.errors import SlungloadError
 
 Handler = Callable[[argparse.Namespace], int]
 
-COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness)
+COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness, calibrate)
 """The command modules, each with ``register(subparsers)``, in ``--help`` order."""
 
 

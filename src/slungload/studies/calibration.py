@@ -61,6 +61,7 @@ __all__ = [
     "FIGURES",
     "RATIO_CLAMP",
     "Calibration",
+    "CalibrationBounds",
     "CalibrationResult",
     "CalibrationSpace",
     "DefinitionChoices",
@@ -69,6 +70,7 @@ __all__ = [
     "calibration_space",
     "distance",
     "figure_variants",
+    "load_bounds",
     "log_ratio",
     "match",
     "run_calibration",
@@ -392,6 +394,135 @@ def calibration_space(
             )
         init.append((name, lo, hi))
     return CalibrationSpace(ParameterSpace(controller, params, full.span), tuple(init))
+
+
+@dataclass(frozen=True)
+class CalibrationBounds:
+    """What the calibration may choose, and within which bounds (defaults: the documented ones).
+
+    Attributes
+    ----------
+    span : float
+        Gain multipliers lie in ``[1 / span, span]``.
+    initial : dict
+        ``{state: (low, high)}``, m or rad.
+    gains : tuple of str or None
+        A subset of the tuner's parameter names (None: all of each controller's).
+    choices : DefinitionChoices
+        The allowed metric definitions.
+    """
+
+    span: float = DEFAULT_SPAN
+    initial: dict[str, tuple[float, float]] = field(
+        default_factory=lambda: dict(DEFAULT_INITIAL_BOUNDS)
+    )
+    gains: tuple[str, ...] | None = None
+    choices: DefinitionChoices = field(default_factory=DefinitionChoices)
+
+    def space(self, controller: str) -> CalibrationSpace:
+        """The searched vector of ``controller`` (gains of other controllers are skipped)."""
+        gains = self.gains
+        if gains is not None:
+            known = parameter_space(controller, self.span).names
+            gains = tuple(g for g in gains if g in known)
+        return calibration_space(controller, self.span, self.initial, gains)
+
+
+_BOUNDS_KEYS = ("span", "gains", "initial", "definitions")
+
+
+def load_bounds(path: str | Path) -> CalibrationBounds:
+    """Read a bounds file (TOML; see ``docs/calibration.md``).
+
+    Keys (all optional): ``span`` (> 1); ``gains`` (a list of the tuner's parameter
+    names); ``[initial]`` with ``state = [low, high]`` in m or rad, or
+    ``state_deg = [low, high]`` for an angle; ``[definitions]`` with
+    ``position_response``, ``swing_error``, ``swing_response`` lists. Missing
+    tables keep their defaults (a given ``[initial]`` replaces the default bounds).
+
+    Raises
+    ------
+    ConfigError
+        Unreadable or malformed file, an unknown key or a bad value; the message
+        names the file, the field and what is allowed.
+    """
+    import tomllib
+
+    src = str(path)
+    try:
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{src}: no such bounds file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{src}: cannot read bounds file: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{src}: malformed TOML: {exc}") from None
+    for k in data:
+        if k not in _BOUNDS_KEYS:
+            raise ConfigError(f"{src}: unknown field {k!r}; allowed: {', '.join(_BOUNDS_KEYS)}")
+    kw: dict[str, Any] = {}
+    try:
+        if "span" in data:
+            span = data["span"]
+            if isinstance(span, bool) or not isinstance(span, int | float):
+                raise ConfigError(f"field 'span': must be a number > 1, got {span!r}")
+            kw["span"] = float(span)
+        if "gains" in data:
+            gains = data["gains"]
+            if not isinstance(gains, list) or not all(isinstance(g, str) for g in gains):
+                raise ConfigError(f"field 'gains': must be a list of names, got {gains!r}")
+            names = set(parameter_space("fuzzy-pid").names)
+            for g in gains:
+                if g not in names:
+                    raise ConfigError(
+                        f"field 'gains': unknown parameter {g!r}; allowed: "
+                        f"{', '.join(parameter_space('fuzzy-pid').names)}"
+                    )
+            kw["gains"] = tuple(gains)
+        if "initial" in data:
+            table = data["initial"]
+            if not isinstance(table, dict):
+                raise ConfigError("field 'initial': must be a table of state = [low, high]")
+            initial: dict[str, tuple[float, float]] = {}
+            for key, pair in table.items():
+                deg = key.endswith("_deg")
+                name = key.removesuffix("_deg")
+                if deg and name not in ANGLE_STATES:
+                    raise ConfigError(
+                        f"field 'initial.{key}': _deg is for angles ({', '.join(ANGLE_STATES)})"
+                    )
+                ok = (
+                    isinstance(pair, list)
+                    and len(pair) == 2
+                    and all(isinstance(v, int | float) and not isinstance(v, bool) for v in pair)
+                )
+                if not ok:
+                    raise ConfigError(
+                        f"field 'initial.{key}': must be two numbers [low, high], got {pair!r}"
+                    )
+                lo, hi = (math.radians(v) if deg else float(v) for v in pair)
+                initial[name] = (lo, hi)
+            kw["initial"] = initial
+        if "definitions" in data:
+            table = data["definitions"]
+            if not isinstance(table, dict):
+                raise ConfigError("field 'definitions': must be a table of lists")
+            for key, options in table.items():
+                if key not in GROUPS:
+                    raise ConfigError(
+                        f"field 'definitions.{key}': unknown group; allowed: {', '.join(GROUPS)}"
+                    )
+                if not isinstance(options, list) or not all(isinstance(o, str) for o in options):
+                    raise ConfigError(
+                        f"field 'definitions.{key}': must be a list of names, got {options!r}"
+                    )
+            kw["choices"] = DefinitionChoices(**{k: tuple(v) for k, v in table.items()})
+        bounds = CalibrationBounds(**kw)
+        for kind in ("pid", "fuzzy-pid"):  # validates span, states and their bounds
+            bounds.space(kind)
+    except ConfigError as exc:
+        raise ConfigError(f"{src}: {exc}") from None
+    return bounds
 
 
 @dataclass(frozen=True)
@@ -734,9 +865,7 @@ def run_calibration(
     seed: int = 0,
     workers: int | None = None,
     *,
-    span: float = DEFAULT_SPAN,
-    initial: Mapping[str, tuple[float, float]] | None = None,
-    choices: DefinitionChoices | None = None,
+    bounds: CalibrationBounds | None = None,
     runner: Runner | None = None,
     population: int | None = None,
     progress: Progress | None = None,
@@ -745,8 +874,11 @@ def run_calibration(
     """Calibrate each of ``controllers`` with the same optimiser, budget and seed.
 
     With both controllers, one more run: fuzzy PID on PID's calibrated scenario
-    (:attr:`Calibration.paired`). Parameters as in :func:`calibrate`.
+    (:attr:`Calibration.paired`). ``bounds`` defaults to :class:`CalibrationBounds`
+    ``()``; the other parameters are those of :func:`calibrate`.
     """
+    bounds = bounds or CalibrationBounds()
+    choices = bounds.choices
     if runner is None:
         from slungload.experiment import simulate
 
@@ -754,7 +886,7 @@ def run_calibration(
     say = progress or (lambda _msg: None)
     results: dict[str, CalibrationResult] = {}
     for kind in controllers:
-        space = calibration_space(kind, span, initial)
+        space = bounds.space(kind)
         say(f"calibrating {LABELS.get(kind, kind)}: {budget} simulations ...")
         results[kind] = calibrate(
             scenario, kind, budget, seed, workers, space=space, choices=choices,

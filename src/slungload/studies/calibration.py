@@ -145,11 +145,11 @@ class DefinitionChoices:
         for group in GROUPS:
             options = getattr(self, group)
             if not options:
-                raise ConfigError(f"definitions.{group}: give at least one definition")
+                raise ConfigError(f"field 'definitions.{group}': give at least one definition")
             for o in options:
                 if o not in allowed[group]:
                     raise ConfigError(
-                        f"definitions.{group}: unknown definition {o!r}; allowed: "
+                        f"field 'definitions.{group}': unknown definition {o!r}; allowed: "
                         f"{', '.join(repr(a) for a in allowed[group])}"
                     )
 
@@ -376,20 +376,23 @@ def calibration_space(
     init: list[tuple[str, float, float]] = []
     for name, pair in bounds.items():
         if name not in states:
-            raise ConfigError(f"initial.{name}: unknown state; allowed: {', '.join(states)}")
+            raise ConfigError(
+                f"field 'initial.{name}': unknown state; allowed: {', '.join(states)}"
+            )
         try:
             lo, hi = (float(v) for v in pair)
         except (TypeError, ValueError):
             raise ConfigError(
-                f"initial.{name}: bounds must be two numbers [low, high], got {pair!r}"
+                f"field 'initial.{name}': bounds must be two numbers [low, high], got {pair!r}"
             ) from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
             raise ConfigError(
-                f"initial.{name}: bounds must be finite with low <= high, got [{lo!r}, {hi!r}]"
+                f"field 'initial.{name}': bounds must be finite with low <= high, "
+                f"got [{lo!r}, {hi!r}]"
             )
         if name in ("alpha", "beta", "phi", "theta") and max(abs(lo), abs(hi)) >= math.pi / 2:
             raise ConfigError(
-                f"initial.{name}: bounds must lie inside (-90, 90) deg, got "
+                f"field 'initial.{name}': bounds must lie inside (-90, 90) deg, got "
                 f"[{math.degrees(lo):.1f}, {math.degrees(hi):.1f}] deg"
             )
         init.append((name, lo, hi))
@@ -464,8 +467,9 @@ def load_bounds(path: str | Path) -> CalibrationBounds:
     try:
         if "span" in data:
             span = data["span"]
-            if isinstance(span, bool) or not isinstance(span, int | float):
-                raise ConfigError(f"field 'span': must be a number > 1, got {span!r}")
+            ok = isinstance(span, int | float) and not isinstance(span, bool)
+            if not (ok and math.isfinite(span) and span > 1):
+                raise ConfigError(f"field 'span': must be a finite number > 1, got {span!r}")
             kw["span"] = float(span)
         if "gains" in data:
             gains = data["gains"]

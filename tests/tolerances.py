@@ -245,3 +245,21 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
+
+# --- calibration (tests/unit/test_calibration.py, tests/integration/test_calibration.py) ---
+# Fake runs whose errors decay as exp(-t kp / 5): the target's 5 % settling time
+# (tau ln 20 = 2.996 s at kp = 5) is a sample time (0.01 s), so every kp in
+# [4.993, 5.010) reproduces it exactly and D = 0 there; 100 evaluations of
+# differential evolution on this one parameter (span 4) land at x 1.998 (measured,
+# seed 1, D = 0.002). 1 % allows three neighbouring samples (0.3 % steps in kp).
+CALIBRATION_FAKE_GAIN_RTOL = 1e-2
+# Recovery from our own simulation (20 s PID runs; z.kp x 2 and x0 = 0.4 m searched
+# with budget 60, seed 0): every figure is a sample time (0.01 s) or a sampled
+# swing figure, so near the truth D is flat to ~0.01 / 2.6 s (the shortest figure,
+# z settling) = 0.004 and measured D = 0.0065 at z.kp x 1.994, x0 = 0.4115 m. A 5 %
+# error in z.kp moves z settling by ~5 % (D ~ 0.05 / sqrt 7 = 0.02); x0 off by
+# 0.05 m moves x settling by ~0.1 s of 8.5 s. Bounds: D <= 0.03, gain within 2 %,
+# x0 within 0.05 m.
+CALIBRATION_RECOVERY_MAX_DISTANCE = 0.03
+CALIBRATION_RECOVERY_GAIN_RTOL = 2e-2
+CALIBRATION_RECOVERY_POSITION_ATOL = 0.05

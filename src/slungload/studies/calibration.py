@@ -213,10 +213,12 @@ def log_ratio(ours: float, paper: float) -> float:
     """
     if not paper > 0:
         raise ConfigError(f"paper figures must be > 0, got {paper!r}")
+    limit = math.log(RATIO_CLAMP)
     if not math.isfinite(ours) or ours < 0:
-        return math.log(RATIO_CLAMP)
-    ratio = min(max(ours / paper, 1.0 / RATIO_CLAMP), RATIO_CLAMP)
-    return math.log(ratio)
+        return limit
+    if ours == 0:
+        return -limit
+    return min(max(math.log(ours / paper), -limit), limit)
 
 
 def distance(ours: Mapping[str, float], paper: Mapping[str, float]) -> float:

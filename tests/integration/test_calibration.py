@@ -88,3 +88,17 @@ def test_cli_calibrate_writes_a_reproducible_folder(tmp_path, capsys):
     # an existing folder is not replaced without --overwrite
     assert main([*args, "--out", str(out1)]) == 2
     assert "--overwrite" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_calibration_on_a_dask_cluster_equals_local(tmp_path):
+    pytest.importorskip("distributed", reason="dask.distributed is not installed")
+    from tests.integration.test_dask import local_cluster
+
+    base = load_scenario("paper", overrides={"duration": 10.0})
+    kw = {"budget": 10, "seed": 4}
+    local = cal.calibrate(base, "pid", workers=1, **kw)
+    with local_cluster(tmp_path, 1) as (address, _):
+        remote = cal.calibrate(base, "pid", scheduler=address, **kw)
+    assert remote.history.tolist() == local.history.tolist()
+    assert remote.best.figures == local.best.figures

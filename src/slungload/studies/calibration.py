@@ -708,8 +708,9 @@ def calibrate(
     Returns
     -------
     CalibrationResult
-        One more simulation than ``budget`` is run: the best vector again, to read
-        its figures and definitions (the same run, so the same ``D``).
+        Two more simulations than ``budget`` are run: the best and the starting
+        vectors again, to read their figures and definitions (the same runs, so
+        the same ``D``).
     """
     if runner is None:
         from slungload.experiment import simulate

@@ -119,10 +119,6 @@ TUNER_EULER_MACLAURIN_ATOL = 1e-10
 TUNER_SYMMETRY_ATOL = 1e-11
 
 # --- compiled closed loop (tests/integration/test_compiled.py) ---
-# The compiled loop runs the reference loop's arithmetic in the same order; only
-# libm and LLVM code generation may differ in the last bit, and a closed loop
-# amplifies that at most mildly over seconds. 1e-9 is the bound.
-COMPILED_VS_REFERENCE_ATOL = 1e-9
 
 # --- random disturbances (tests/unit/test_disturbances.py) ---
 # Sample statistics of N = 200,000 draws: the standard error of a sample standard
@@ -263,3 +259,15 @@ CALIBRATION_FAKE_GAIN_RTOL = 1e-2
 CALIBRATION_RECOVERY_MAX_DISTANCE = 0.03
 CALIBRATION_RECOVERY_GAIN_RTOL = 2e-2
 CALIBRATION_RECOVERY_POSITION_ATOL = 0.05
+
+# --- saved results (tests/unit/test_results.py) ---
+# The CSV copy of a time series writes each value with 7 significant digits
+# ("%.7g"): the relative rounding error is at most 0.5e-6 of the value.
+TIMESERIES_CSV_RTOL = 5e-7
+# A Parquet file's overhead beyond its raw column bytes (schema, metadata with the
+# units map, page headers): measured 9 kB for 65 columns; 64 kB bounds it.
+PARQUET_OVERHEAD_BYTES = 65536
+# Steady z error of a PID whose integrator sits at its clamp, against
+# (a_needed - integral_limit) / kp: the final-window mean still carries the helix's
+# residual tracking error (a few mm on the nominal run), so 1 cm.
+CLAMPED_STEADY_ERROR_ATOL = 0.01

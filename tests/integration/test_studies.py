@@ -55,7 +55,7 @@ def test_robustness_steady_thrust_carries_the_weight_and_the_wind(hover_study):
     """Hovering with wind F on the UAV: thrust = hypot((M + m) g, F), pitch = -atan(F / W)."""
     hover, study = hover_study
     assert len(study.rows) == 2 * 8
-    M, g = hover.plant.M, hover.plant.g
+    M, g = hover.plant.uav_mass, hover.plant.gravity
     for r in study.rows:
         assert r["status"] == "completed"
         weight = (M + r["load mass (kg)"]) * g
@@ -114,3 +114,27 @@ def test_cli_tune_then_compare_tuned(tmp_path, capsys):
     summary = json.loads((compared / "metrics.json").read_text())
     assert set(summary["ours"]) == {"pid", "fuzzy-pid"}
     assert "tuned against tuned" in capsys.readouterr().out
+
+
+def test_a_clamped_z_integrator_leaves_the_steady_error_the_physics_predicts(paper):
+    """m = 0.5 kg against a nominal 0.2 kg: z needs a_z = dm g / (M + m_nom) = 1.47 m/s^2.
+
+    With the scenario's clamp (0.5 m/s^2) the PID holds only 0.5 of it, and the rest
+    comes from the proportional term: steady error (a_z - 0.5) / kp = 0.324 m. With the
+    limits sized for the grid the integrator carries it all and the error vanishes.
+    """
+    grid = robustness.RobustnessGrid()
+    cond = {"load mass (kg)": 0.5, "cable (m)": 0.3, "wind x (N)": 0.0, "gust std (N)": 0.0}
+    p = paper.plant.params()
+    a_z = (0.5 - 0.2) * p.g / (p.M + 0.2)
+    kp = paper.controller.z.kp
+    clamp = paper.controller.z.integral_limit
+    errors = {}
+    for mode in ("scenario", "sized"):
+        limits = robustness.integral_limits(paper, grid, mode)
+        s = robustness.condition_scenario(paper, "pid", cond, 30.0, limits=limits)
+        errors[mode] = simulate(s).metrics["position"]["z"]["steady_state_error"]
+    assert errors["scenario"] == pytest.approx(
+        (a_z - clamp) / kp, abs=tol.CLAMPED_STEADY_ERROR_ATOL
+    )
+    assert errors["sized"] < tol.CLAMPED_STEADY_ERROR_ATOL

@@ -738,6 +738,7 @@ def calibrate(
         progress=progress,
         scheduler=scheduler,
         label="D",
+        desc=f"calibrating {controller}",
     )
     i_best = int(np.argmin(history))
     x_best = evaluated[i_best]

@@ -262,6 +262,7 @@ class _RecordingMap:
         self.progress = progress
         self.x: list[NDArray[np.float64]] = []
         self.f: list[float] = []
+        self.bar: Any = None  # a progress bar (tqdm) updated per population, if set
 
     def __call__(self, func: Any, iterable: Any) -> list[float]:
         xs = [np.array(x, dtype=float) for x in iterable]
@@ -275,11 +276,14 @@ class _RecordingMap:
             ys = list(self.pool.map(func, xs))
         self.x += xs
         self.f += [float(y) for y in ys]
-        if self.progress is not None:
-            gen = len(self.f) // self.population - 1
+        if self.bar is not None:
+            self.bar.update(len(xs))
+            self.bar.set_postfix_str(f"best {self.label} {min(self.f):.4g}", refresh=False)
+        if self.progress is not None and (self.bar is None or self.bar.disable):
+            gen = len(self.f) // self.population - 1  # 0: the initial population
+            stage = "initial population" if gen == 0 else f"generation {gen}/{self.generations}"
             self.progress(
-                f"generation {gen}/{self.generations}: best {self.label} {min(self.f):.6g} "
-                f"after {len(self.f)} simulations"
+                f"{stage}: best {self.label} {min(self.f):.6g} after {len(self.f)} simulations"
             )
         return ys
 
@@ -310,7 +314,8 @@ class TuneResult:
     evaluated : ndarray, shape (budget, n)
         The log10 multipliers of every simulation.
     scenario : Scenario
-        The tuned scenario (the starting scenario's duration, tuned gains).
+        The tuned scenario: tuned gains, and the duration the tuning runs flew
+        (``duration`` when given), so that it reruns exactly what was tuned.
     seed, budget : int
     duration : float
         Simulated time of each tuning run, s.
@@ -405,6 +410,7 @@ def evolve(
     progress: Progress | None = None,
     scheduler: str | None = None,
     label: str = "cost",
+    desc: str = "optimising",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int]:
     """Minimise ``objective`` with exactly ``budget`` evaluations: the tuner's optimiser.
 
@@ -436,6 +442,9 @@ def evolve(
         Dask scheduler address: each generation is evaluated on the cluster.
     label : str
         What ``objective`` is called in the progress lines.
+    desc : str
+        The progress bar's title (a bar with an ETA is shown when stderr is a
+        terminal; otherwise ``progress`` gets one line per generation).
 
     Returns
     -------
@@ -458,8 +467,14 @@ def evolve(
         d=len(lo), **_rng_kw(qmc.LatinHypercube, np.random.default_rng(init_seq))
     )
     init = lo + lhs.random(pop) * (hi - lo)
-    with executor(workers if scheduler is None else 1, pop) as pool:
+    from slungload.studies.common import progress_bar
+
+    with (
+        executor(workers if scheduler is None else 1, pop) as pool,
+        progress_bar(budget, desc) as bar,
+    ):
         mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label)
+        mapper.bar = bar
         differential_evolution(
             objective,
             list(bounds),
@@ -515,7 +530,7 @@ def tune(
         must pickle when ``workers > 1``.
     duration : float, optional
         Simulated time of each tuning run, s (default the scenario's); the tuned
-        scenario keeps the scenario's own duration.
+        scenario has this duration too (``compare --tuned`` flies what was tuned).
     swing_weight : float
         ``w`` of the cost, m/rad.
     span : float
@@ -523,7 +538,8 @@ def tune(
     population : int, optional
         Force the population size (see :func:`de_schedule`).
     progress : callable, optional
-        Called with a line of text after each generation.
+        Called with a line of text after the initial population and after each
+        generation (when no progress bar is shown, i.e. stderr is not a terminal).
     scheduler : str, optional
         Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
         evaluated on the cluster (one task per member) instead of local processes. The
@@ -562,10 +578,13 @@ def tune(
         population=population,
         progress=progress,
         scheduler=scheduler,
+        desc=f"tuning {controller}",
     )
     best = int(np.argmin(history))
     x_best = evaluated[best]
-    tuned = space.apply(start, x_best)
+    # the tuned scenario is the one evaluated (its --duration too): compare --tuned
+    # then flies exactly what was tuned
+    tuned = space.apply(evaluated_scenario, x_best)
     tuned = tuned.model_copy(
         update={
             "name": f"{start.name}-tuned-{controller}",

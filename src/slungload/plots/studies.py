@@ -28,16 +28,10 @@ def _figure(**kwargs: Any) -> Any:
     return Figure(**kwargs)
 
 
-def tuning_history(
-    results: Mapping[str, Any],
-    ylabel: str = "cost J (ITAE + w ITAE swing)",
-    title: str = "Tuning: same optimiser, budget and cost",
-) -> Any:
+def tuning_history(results: Mapping[str, Any]) -> Any:
     """Best cost so far against the number of simulations, one line per tuned controller.
 
-    ``results`` maps a controller kind to anything with a ``history`` array of
-    the cost of every simulation (a :class:`~slungload.studies.tuning.TuneResult`,
-    a :class:`~slungload.studies.calibration.CalibrationResult`).
+    ``results`` maps a controller kind to a :class:`~slungload.studies.tuning.TuneResult`.
     """
     fig = _figure(figsize=(6.5, 4.0), layout="constrained")
     ax = fig.add_subplot()
@@ -49,8 +43,8 @@ def tuning_history(
         ax.plot(n, h, ".", color=colour, alpha=0.25, ms=3)
     ax.set_yscale("log")
     ax.set_xlabel("simulations")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
+    ax.set_ylabel("cost J (ITAE + w ITAE swing)")
+    ax.set_title("Tuning: same optimiser, budget and cost")
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig

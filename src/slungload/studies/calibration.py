@@ -948,10 +948,9 @@ def write_calibration(
         if order:
             md += ["", "The paper's ordering (fuzzy PID lower on every figure):", "", order]
         write_text_atomic(tmp / "calibration.md", "\n".join(md) + "\n")
-        fig = studies.tuning_history(
-            calibration.results,
-            ylabel="distance D (RMS log-ratio to the paper)",
-            title="Calibration: same optimiser and budget",
-        )
+        fig = studies.tuning_history(calibration.results)
+        ax = fig.axes[0]
+        ax.set_ylabel("distance D (RMS log-ratio to the paper)")
+        ax.set_title("Calibration: same optimiser and budget")
         flight.save_figure(fig, tmp / "calibration.png")
     return folder

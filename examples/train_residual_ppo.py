@@ -10,8 +10,9 @@ compiled loop: "PID" and "fuzzy PID" are the residual env with a zero correction
 ``slungload.simulate``'s run bit for bit (``tests/integration/test_env_simulate.py``).
 
 Usage: ``python examples/train_residual_ppo.py [--timesteps 200000] [--out ppo_residual]``.
-Not run or timed on the project's machine (no torch there); its evaluation path
-(``evaluate``) was run with a zero policy and gives the PID row exactly.
+Run once on the project's machine with ``--timesteps 30000`` (163 s; the table is in
+``docs/envs.md``); CI does not run it. Its evaluation path (``evaluate``) with a zero policy
+gives the PID row exactly.
 """
 
 from __future__ import annotations

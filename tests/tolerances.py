@@ -245,3 +245,46 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # their cells: measured 77-220x); 50 rules out a first-order scheme (10x) and any bias
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
+
+# ---- higher-fidelity plant (tests/unit/test_model_rigid_body.py, test_model_rotors.py,
+# ---- test_model_aero.py, test_model_cable.py, test_model_plant.py,
+# ---- integration/test_mujoco_plant.py)
+# Rigid-body attitude against MuJoCo's free body, both RK4 at 1 ms with the same body-frame
+# torques held over each step (site actuators), 5 s: the two integrate different
+# coordinates (Euler angles, quaternion), so they differ by their RK4 truncation errors,
+# C dt^4 ~ 1e-12 per unit time at rates ~1 rad/s. Measured 3e-14 rad (rotation angle
+# between the two attitudes) and rad/s; the issue's bound 1e-8 is kept.
+RIGID_BODY_MUJOCO_ATOL = 1e-8
+# Torque-free rigid body, RK4 at 1 ms over 10 s from rates ~1 rad/s: world angular
+# momentum and rotational energy drift by the accumulated RK4 error, O(dt^4 w^5 T) ~
+# 1e-11 relative; 1e-9 keeps a margin and still catches a missing or wrong-signed
+# gyroscopic term (an O(1) drift) or a kinematics error (wrong attitude -> H_world turns).
+RIGID_BODY_CONSERVATION_RTOL = 1e-9
+# With every option off the plant runs today's functions compiled: the derivative is the
+# same arithmetic (bit-identical, measured 0), and 2 s of RK4 against sim.integrators'
+# RK4 on model.dynamics_with_forces differ only by libm/LLVM last bits: the issue's 1e-12.
+PLANT_OFF_ATOL = 1e-12
+# Mixer arithmetic (a 4 x 4 inverse and a few sums on thrusts <= 10 N): round-off, N.
+MIXER_ATOL = 1e-12
+# RK4 on smooth scalar ODEs with analytic solutions (first-order motor lag, drag decay,
+# tanh fall, parabola) at dt = 1 ms: the global error is ~ dt^4 |x^(5)| T / 180, below
+# 1e-11 here; 1e-9 relative to the scale of each signal catches any wrong coefficient.
+ANALYTIC_ODE_RTOL = 1e-9
+# Momentum across a snap: the impulse is equal and opposite, so only round-off of
+# v + J n / M and v_load - J n / m on velocities of a few m/s: the issue's 1e-12 (kg m/s).
+SNAP_MOMENTUM_ATOL = 1e-12
+# Kinetic energy lost at a snap against (1 - e^2) mu v_n^2 / 2: a handful of float64
+# operations on energies ~1 J; any RK4 motion in the rest of the step conserves energy
+# to ~1e-15 at g = 0. 1e-12 J.
+SNAP_ENERGY_ATOL = 1e-12
+# An event time located by bisection to CableParams.event_tolerance = 1e-9 s against
+# the analytic crossing (a straight relative line meeting the sphere |rho| = l, or
+# scipy's event location on DOP853 at 1e-12): the bracket width plus the RK4 error of
+# the state (~1e-13 m) divided by the crossing speed (>= 0.1 m/s): 2e-9 s.
+EVENT_TIME_ATOL = 2e-9
+# First-order motor lag w' = (w_c - w) / tau under RK4: the step's amplification factor
+# differs from exp(-h / tau) by (h / tau)^5 / 120, so after n steps the error is
+# n (h/tau)^5 / 120 exp(-n h / tau) <= max_x(x e^-x) (h/tau)^4 / 120 of the initial gap
+# |w_0 - w_c|: 0.37 * (1/30)^4 / 120 = 3.8e-9 at h = 1 ms, tau = 30 ms. Measured 9.6e-10;
+# bound 5e-9 of the gap (a wrong time constant by 1e-6 already exceeds it).
+MOTOR_LAG_GAP_RTOL = 5e-9

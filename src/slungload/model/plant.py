@@ -1,0 +1,546 @@
+"""The full plant: the paper's model plus optional rigid-body attitude, rotors, air, slack cable.
+
+Every option is off by default, and then the plant is today's model
+(:func:`slungload.model.dynamics.dynamics_with_forces`): the taut-cable translation and
+swing, the attitude, and the thrust map are *the same functions*, compiled here with
+numba, not copies.
+
+State (26 components, ``docs/conventions.md``)::
+
+    0..15   today's state: x, y, z, phi, theta, psi, alpha, beta, xd, yd, zd,
+            then slots 11..13 (Euler-angle rates for attitude "paper", body rates
+            p, q, r for "rigid-body"), alphad, betad
+    16..19  rotor speeds w1..w4, rad/s (held at 0 without rotors)
+    20..22  load position, m
+    23..25  load velocity, m/s
+
+plus the cable mode (:data:`TAUT` or :data:`SLACK`), an integer kept beside the state.
+While taut, 0..15 are integrated and the load slots 20..25 are refreshed from the
+swing angles after each step; while slack, the UAV slots and the load slots are
+integrated and the swing slots 6, 7, 14, 15 are refreshed from the load's direction
+(its angles and their rates, for recording).
+
+:func:`plant_step` advances the state by one step ``dt`` with RK4, the input held,
+and locates a cable switch inside the step to ``event_tolerance`` by bisection on
+the step length (taut -> slack when the taut model's tension turns negative,
+slack -> taut when the distance reaches ``l``), applying the snap impulse of
+:mod:`slungload.model.cable`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from slungload.model.aero import AirParams, PackedAir, drag_force
+from slungload.model.cable import (
+    CableParams,
+    cable_direction_rate,
+    snap_impulse,
+    swing_from_relative,
+)
+from slungload.model.dynamics import (
+    STATE_NAMES,
+    _rotational_accelerations,
+    thrust_world,
+    translational_accelerations,
+)
+from slungload.model.params import Params, as_params
+from slungload.model.rigid_body import body_rate_derivative, euler_rates
+from slungload.model.rotors import (
+    PackedRotors,
+    RotorParams,
+    mix,
+    motor_rate,
+    rotor_wrench,
+    speed_command,
+)
+
+ATTITUDES: tuple[str, ...] = ("paper", "rigid-body")
+"""Attitude models: the paper's simplified Euler form, or the rigid body."""
+
+N_PLANT_STATES = 26
+IROTOR = 16  # first rotor speed
+ILOAD = 20  # load position
+ILOADV = 23  # load velocity
+PLANT_STATE_NAMES: tuple[str, ...] = (
+    *STATE_NAMES,
+    "w1", "w2", "w3", "w4",
+    "x_load", "y_load", "z_load", "xd_load", "yd_load", "zd_load",
+)  # fmt: skip
+"""Names of the 26 plant state components (slots 11..13 are p, q, r for "rigid-body")."""
+
+TAUT = 0
+"""Cable mode: taut (swing-angle model)."""
+SLACK = 1
+"""Cable mode: slack (load in free flight)."""
+EVENT_SLACK = -1.0
+"""Event kind: the cable went slack."""
+EVENT_SNAP = 1.0
+"""Event kind: the cable snapped taut (with an impulse)."""
+EVENT_COLUMNS: tuple[str, ...] = ("time", "kind", "impulse", "separation_speed")
+"""Columns of an event row: time (s), kind (-1 slack, +1 snap), impulse (N s),
+separation speed just before the snap (m/s; 0 for a slack event)."""
+
+
+def _compiled(fn: Callable[..., Any]) -> Any:
+    """``fn`` compiled with numba, unless it already is a numba function."""
+    return fn if hasattr(fn, "py_func") else njit(cache=True)(fn)
+
+
+# today's laws, compiled once here (they take the packed parameters by attribute)
+_translational = _compiled(translational_accelerations)
+_thrust_world = _compiled(thrust_world)
+_paper_attitude = _compiled(_rotational_accelerations)
+
+
+class PackedParams(NamedTuple):
+    """:class:`~slungload.model.params.Params` as a kernel bundle (same field names)."""
+
+    M: float
+    m: float
+    l: float
+    L: float
+    Ix: float
+    Iy: float
+    Iz: float
+    g: float
+
+
+def pack_params(params: Params | Mapping[str, Any] | None = None) -> PackedParams:
+    """Plant parameters (``None``: Table 1; dict: overrides) as a :class:`PackedParams`."""
+    p = as_params(params)
+    return PackedParams(p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g)
+
+
+class PackedPlant(NamedTuple):
+    """Everything :func:`plant_step` needs, as numba-typed numbers and arrays."""
+
+    p: PackedParams
+    rigid_body: bool
+    rotors_on: bool
+    rot: PackedRotors
+    air_on: bool
+    air: PackedAir
+    hybrid: bool
+    restitution: float
+    capture_speed: float
+    event_tolerance: float
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """Which higher-fidelity terms the plant includes; all off by default.
+
+    Attributes
+    ----------
+    attitude : {"paper", "rigid-body"}
+        The paper's simplified Euler form, or body rates with Z-Y-X kinematics
+        and the gyroscopic term (:mod:`slungload.model.rigid_body`).
+    rotors : RotorParams or None
+        Four rotors with a mixer and motor lag (:mod:`slungload.model.rotors`);
+        ``None``: the input ``U1..U4`` acts directly.
+    air : AirParams or None
+        Drag on UAV and load and the wind (:mod:`slungload.model.aero`); ``None``:
+        no air.
+    cable : CableParams or None
+        ``None`` or ``model = "taut"``: always taut; ``"hybrid"``: may go slack
+        (:mod:`slungload.model.cable`).
+    """
+
+    attitude: str = "paper"
+    rotors: RotorParams | None = None
+    air: AirParams | None = None
+    cable: CableParams | None = None
+
+    def __post_init__(self) -> None:
+        if self.attitude not in ATTITUDES:
+            raise ValueError(
+                f"PlantOptions.attitude must be one of {', '.join(ATTITUDES)}, "
+                f"got {self.attitude!r}"
+            )
+        for name, kind in (("rotors", RotorParams), ("air", AirParams), ("cable", CableParams)):
+            value = getattr(self, name)
+            if value is not None and not isinstance(value, kind):
+                raise ValueError(
+                    f"PlantOptions.{name} must be None or {kind.__name__}, "
+                    f"got {type(value).__name__}"
+                )
+
+    @property
+    def hybrid(self) -> bool:
+        """Whether the cable may go slack."""
+        return self.cable is not None and self.cable.model == "hybrid"
+
+    def packed(self, params: Params | Mapping[str, Any] | None = None) -> PackedPlant:
+        """The kernel bundle for plant parameters ``params`` (``None``: Table 1)."""
+        p = pack_params(params)
+        rotors = self.rotors if self.rotors is not None else RotorParams()
+        air = self.air if self.air is not None else AirParams()
+        cable = self.cable if self.cable is not None else CableParams(model="taut")
+        return PackedPlant(
+            p,
+            self.attitude == "rigid-body",
+            self.rotors is not None,
+            rotors.packed(p.L),
+            self.air is not None,
+            air.packed(),
+            self.hybrid,
+            float(cable.restitution),
+            float(cable.capture_speed),
+            float(cable.event_tolerance),
+        )
+
+
+# ---------------------------------------------------------------- kernels
+
+
+@njit(cache=True)
+def _forces(pk, mode, u, ext, s, U, F):
+    """Effective wrench ``U`` (4,) and the world forces ``F = (F_uav, f_load)`` (6,), N."""
+    p = pk.p
+    if pk.rotors_on:
+        rotor_wrench(pk.rot, s[IROTOR : IROTOR + 4], U)
+    else:
+        for i in range(4):
+            U[i] = u[i]
+    tx, ty, tz = _thrust_world(U[0], s[3], s[4], s[5])
+    F[0], F[1], F[2] = tx + ext[0], ty + ext[1], tz + ext[2]
+    F[3], F[4], F[5] = ext[3], ext[4], ext[5]
+    if pk.air_on:
+        a = pk.air
+        if mode == TAUT:
+            ndx, ndy, ndz = cable_direction_rate(s[6], s[7], s[14], s[15])
+            vlx, vly, vlz = s[8] + p.l * ndx, s[9] + p.l * ndy, s[10] + p.l * ndz
+        else:
+            vlx, vly, vlz = s[ILOADV], s[ILOADV + 1], s[ILOADV + 2]
+        dx, dy, dz = drag_force(
+            s[8], s[9], s[10], a.wind_x, a.wind_y, a.wind_z, a.uav_lin, a.uav_quad
+        )
+        F[0] += dx
+        F[1] += dy
+        F[2] += dz
+        dx, dy, dz = drag_force(vlx, vly, vlz, a.wind_x, a.wind_y, a.wind_z, 0.0, a.load_quad)
+        F[3] += dx
+        F[4] += dy
+        F[5] += dz
+
+
+@njit(cache=True)
+def plant_derivative(pk, mode, u, speed_cmd, ext, s, dx, U, F):
+    """Time derivative ``dx`` (26,) of the plant state ``s`` in cable mode ``mode``.
+
+    Parameters
+    ----------
+    pk : PackedPlant
+        Plant bundle (:meth:`PlantOptions.packed`).
+    mode : int
+        :data:`TAUT` or :data:`SLACK`.
+    u : ndarray, shape (4,)
+        Commanded ``U1..U4``, N (used directly without rotors).
+    speed_cmd : ndarray, shape (4,)
+        Rotor speed commands, rad/s (from the mixer; unused without rotors).
+    ext : ndarray, shape (6,)
+        External world-frame forces (disturbances) on the UAV and on the load, N.
+    s : ndarray, shape (26,)
+        State.
+    dx : ndarray, shape (26,)
+        Output.
+    U, F : ndarray, shapes (4,), (6,)
+        Scratch: the effective wrench and the world forces.
+    """
+    p = pk.p
+    _forces(pk, mode, u, ext, s, U, F)
+    for i in range(N_PLANT_STATES):
+        dx[i] = 0.0
+    dx[0], dx[1], dx[2] = s[8], s[9], s[10]
+    if mode == TAUT:
+        xdd, ydd, zdd, add, bdd, _ = _translational(
+            s[6], s[7], s[14], s[15], (F[0], F[1], F[2]), (F[3], F[4], F[5]), p
+        )
+        dx[6], dx[7] = s[14], s[15]
+        dx[8], dx[9], dx[10] = xdd, ydd, zdd
+        dx[14], dx[15] = add, bdd
+    else:
+        dx[8], dx[9], dx[10] = F[0] / p.M, F[1] / p.M, F[2] / p.M - p.g
+        dx[ILOAD], dx[ILOAD + 1], dx[ILOAD + 2] = s[ILOADV], s[ILOADV + 1], s[ILOADV + 2]
+        dx[ILOADV], dx[ILOADV + 1] = F[3] / p.m, F[4] / p.m
+        dx[ILOADV + 2] = F[5] / p.m - p.g
+    if pk.rigid_body:
+        dx[3], dx[4], dx[5] = euler_rates(s[3], s[4], s[11], s[12], s[13])
+        dx[11], dx[12], dx[13] = body_rate_derivative(
+            s[11], s[12], s[13], p.L * U[1], p.L * U[2], p.L * U[3], p.Ix, p.Iy, p.Iz
+        )
+    else:
+        dx[3], dx[4], dx[5] = s[11], s[12], s[13]
+        dx[11], dx[12], dx[13] = _paper_attitude(s[11], s[12], s[13], U[1], U[2], U[3], p)
+    if pk.rotors_on:
+        for i in range(4):
+            dx[IROTOR + i] = motor_rate(pk.rot.time_constant, speed_cmd[i], s[IROTOR + i])
+
+
+@njit(cache=True)
+def taut_tension(pk, u, ext, s, U, F):
+    """Cable tension the taut model implies in state ``s``, N (``< 0``: would go slack)."""
+    _forces(pk, TAUT, u, ext, s, U, F)
+    return _translational(s[6], s[7], s[14], s[15], (F[0], F[1], F[2]), (F[3], F[4], F[5]), pk.p)[5]
+
+
+@njit(cache=True)
+def _separation(pk, s):
+    """``|r_load - r| - l``, m (slack mode: >= 0 means the cable is taut again)."""
+    rx, ry, rz = s[ILOAD] - s[0], s[ILOAD + 1] - s[1], s[ILOAD + 2] - s[2]
+    return math.sqrt(rx * rx + ry * ry + rz * rz) - pk.p.l
+
+
+@njit(cache=True)
+def _rk4(pk, mode, u, speed_cmd, ext, x, h, out, w, U, F):
+    """One RK4 step of length ``h`` from ``x`` into ``out``; ``w`` is (5, 26) scratch."""
+    n = N_PLANT_STATES
+    k1, k2, k3, k4, tmp = w[0], w[1], w[2], w[3], w[4]
+    plant_derivative(pk, mode, u, speed_cmd, ext, x, k1, U, F)
+    for i in range(n):
+        tmp[i] = x[i] + (0.5 * h) * k1[i]
+    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k2, U, F)
+    for i in range(n):
+        tmp[i] = x[i] + (0.5 * h) * k2[i]
+    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k3, U, F)
+    for i in range(n):
+        tmp[i] = x[i] + h * k3[i]
+    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k4, U, F)
+    for i in range(n):
+        out[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+@njit(cache=True)
+def _crossed(pk, mode, u, ext, s, U, F):
+    """Whether state ``s`` lies past the switch of cable mode ``mode``."""
+    if mode == TAUT:
+        return taut_tension(pk, u, ext, s, U, F) < 0.0
+    return _separation(pk, s) >= 0.0
+
+
+@njit(cache=True)
+def sync_load(pk, mode, s):
+    """Refresh the slots the mode does not integrate (module docstring)."""
+    l = pk.p.l
+    if mode == TAUT:
+        sa, ca, sb, cb = math.sin(s[6]), math.cos(s[6]), math.sin(s[7]), math.cos(s[7])
+        ndx, ndy, ndz = cable_direction_rate(s[6], s[7], s[14], s[15])
+        s[ILOAD], s[ILOAD + 1], s[ILOAD + 2] = s[0] + l * sb, s[1] - l * sa * cb, s[2] - l * ca * cb
+        s[ILOADV], s[ILOADV + 1], s[ILOADV + 2] = s[8] + l * ndx, s[9] + l * ndy, s[10] + l * ndz
+    else:
+        a, b, ad, bd = swing_from_relative(
+            s[ILOAD] - s[0],
+            s[ILOAD + 1] - s[1],
+            s[ILOAD + 2] - s[2],
+            s[ILOADV] - s[8],
+            s[ILOADV + 1] - s[9],
+            s[ILOADV + 2] - s[10],
+        )
+        s[6], s[7], s[14], s[15] = a, b, ad, bd
+
+
+@njit(cache=True)
+def _to_sphere(pk, s):
+    """Put the bodies at distance exactly ``l``, keeping their centre of mass.
+
+    A located snap lies up to ``event_tolerance * v_n`` past ``|rho| = l``; moving
+    the UAV by ``+delta m / (M + m)`` and the load by ``-delta M / (M + m)`` along
+    ``n`` closes that gap without touching the velocities.
+    """
+    p = pk.p
+    rx, ry, rz = s[ILOAD] - s[0], s[ILOAD + 1] - s[1], s[ILOAD + 2] - s[2]
+    d = math.sqrt(rx * rx + ry * ry + rz * rz)
+    delta = d - p.l
+    a, b = delta * p.m / (p.M + p.m) / d, delta * p.M / (p.M + p.m) / d
+    s[0] += a * rx
+    s[1] += a * ry
+    s[2] += a * rz
+    s[ILOAD] -= b * rx
+    s[ILOAD + 1] -= b * ry
+    s[ILOAD + 2] -= b * rz
+
+
+@njit(cache=True)
+def apply_snap(pk, s):
+    """Apply the snap impulse at a slack state ``s`` at distance ``l``.
+
+    Returns ``(J, v_n, plastic)``: impulse (N s), separation speed (m/s) and whether
+    the cable stays taut (plastic snap).
+    """
+    p = pk.p
+    rx, ry, rz = s[ILOAD] - s[0], s[ILOAD + 1] - s[1], s[ILOAD + 2] - s[2]
+    d = math.sqrt(rx * rx + ry * ry + rz * rz)
+    nx, ny, nz = rx / d, ry / d, rz / d
+    v_n = nx * (s[ILOADV] - s[8]) + ny * (s[ILOADV + 1] - s[9]) + nz * (s[ILOADV + 2] - s[10])
+    e = pk.restitution
+    plastic = e * v_n < pk.capture_speed
+    J = snap_impulse(max(v_n, 0.0), p.M, p.m, 0.0 if plastic else e)
+    s[8] += J * nx / p.M
+    s[9] += J * ny / p.M
+    s[10] += J * nz / p.M
+    s[ILOADV] -= J * nx / p.m
+    s[ILOADV + 1] -= J * ny / p.m
+    s[ILOADV + 2] -= J * nz / p.m
+    return J, v_n, plastic
+
+
+@njit(cache=True)
+def plant_step(pk, mode, u, ext, x, t, dt, events):
+    """Advance the plant state ``x`` (26,) in place by ``dt``; return ``(mode, n_events)``.
+
+    Parameters
+    ----------
+    pk : PackedPlant
+        Plant bundle.
+    mode : int
+        Cable mode at the start of the step.
+    u : ndarray, shape (4,)
+        ``U1..U4`` held over the step, N.
+    ext : ndarray, shape (6,)
+        External forces on UAV and load held over the step, N.
+    x : ndarray, shape (26,)
+        State; overwritten with the state at ``t + dt``.
+    t, dt : float
+        Start time and step, s.
+    events : ndarray, shape (k, 4)
+        Receives up to ``k`` events located in the step, rows as
+        :data:`EVENT_COLUMNS`.
+
+    Returns
+    -------
+    mode : int
+        Cable mode at ``t + dt``.
+    n_events : int
+        Rows of ``events`` written.
+
+    Notes
+    -----
+    A switch is sought at the end of each (sub)step: taut -> slack when the taut
+    tension there is negative, slack -> taut when the distance there is ``>= l``.
+    It is then located by bisection on the length of an RK4 step from the
+    (sub)step's start until the bracket is ``event_tolerance`` wide; the state is
+    taken at the bracket's far end (just past the switch), the switch applied, and
+    the rest of the step integrated in the new mode. A switch that happens and
+    undoes itself within one step is not seen.
+    """
+    U = np.empty(4)
+    F = np.empty(6)
+    speed_cmd = np.zeros(4)
+    w = np.empty((5, N_PLANT_STATES))
+    trial = np.empty(N_PLANT_STATES)
+    if pk.rotors_on:
+        thrust = np.empty(4)
+        mix(pk.rot, u, thrust)
+        speed_command(pk.rot, thrust, speed_cmd)
+    n_events = 0
+    h = dt
+    t_now = t
+    while True:
+        _rk4(pk, mode, u, speed_cmd, ext, x, h, trial, w, U, F)
+        if (
+            not pk.hybrid
+            or n_events >= events.shape[0]
+            or not _crossed(pk, mode, u, ext, trial, U, F)
+        ):
+            for i in range(N_PLANT_STATES):
+                x[i] = trial[i]
+            break
+        if mode == TAUT and taut_tension(pk, u, ext, x, U, F) < 0.0:
+            hi = 0.0  # already past the switch at the start of the (sub)step
+        else:
+            lo, hi = 0.0, h
+            while hi - lo > pk.event_tolerance:
+                mid = 0.5 * (lo + hi)
+                _rk4(pk, mode, u, speed_cmd, ext, x, mid, trial, w, U, F)
+                if _crossed(pk, mode, u, ext, trial, U, F):
+                    hi = mid
+                else:
+                    lo = mid
+            _rk4(pk, mode, u, speed_cmd, ext, x, hi, trial, w, U, F)
+            for i in range(N_PLANT_STATES):
+                x[i] = trial[i]
+        t_now += hi
+        h -= hi
+        row = events[n_events]
+        row[0] = t_now
+        if mode == TAUT:
+            sync_load(pk, TAUT, x)
+            mode = SLACK
+            row[1], row[2], row[3] = EVENT_SLACK, 0.0, 0.0
+        else:
+            J, v_n, plastic = apply_snap(pk, x)
+            row[1], row[2], row[3] = EVENT_SNAP, J, v_n
+            if plastic:
+                _to_sphere(pk, x)
+                sync_load(pk, SLACK, x)  # angles and rates of the (now taut) direction
+                mode = TAUT
+        n_events += 1
+        if h <= 0.0:
+            break
+    sync_load(pk, mode, x)
+    return mode, n_events
+
+
+# ---------------------------------------------------------------- Python helpers
+
+
+def plant_state(
+    x: ArrayLike,
+    params: Params | Mapping[str, Any] | None = None,
+    *,
+    rotor_speed: ArrayLike = (0.0, 0.0, 0.0, 0.0),
+    load: tuple[ArrayLike, ArrayLike] | None = None,
+) -> tuple[NDArray[np.float64], int]:
+    """A 26-component plant state and its cable mode from today's 16-component state.
+
+    Parameters
+    ----------
+    x : array_like, shape (16,)
+        Today's state (slots 11..13 body rates if the plant is run "rigid-body").
+    params : Params, dict or None
+        Plant parameters.
+    rotor_speed : array_like, shape (4,)
+        Initial rotor speeds, rad/s.
+    load : (position, velocity) or None
+        ``None``: the cable is taut and the load follows from the swing angles;
+        otherwise the load's position (m) and velocity (m/s), inertial frame, and
+        the cable starts slack (its distance must be ``<= l``).
+
+    Returns
+    -------
+    state : ndarray, shape (26,)
+    mode : int
+    """
+    pk = PlantOptions().packed(params)
+    s = np.zeros(N_PLANT_STATES)
+    s[:16] = np.asarray(x, dtype=float)
+    s[IROTOR : IROTOR + 4] = np.asarray(rotor_speed, dtype=float)
+    if load is None:
+        sync_load(pk, TAUT, s)
+        return s, TAUT
+    s[ILOAD : ILOAD + 3] = np.asarray(load[0], dtype=float)
+    s[ILOADV : ILOADV + 3] = np.asarray(load[1], dtype=float)
+    if _separation(pk, s) > 0.0:
+        raise ValueError(f"the load is further than the cable length {pk.p.l} m from the UAV")
+    sync_load(pk, SLACK, s)
+    return s, SLACK
+
+
+def plant_momentum(
+    s: ArrayLike, params: Params | Mapping[str, Any] | None = None
+) -> NDArray[np.float64]:
+    """Total linear momentum ``M v + m v_load`` of a plant state (26,) or states (N, 26), kg m/s.
+
+    Uses the load velocity slots, valid in either mode after a step.
+    """
+    p = as_params(params)
+    a = np.asarray(s, dtype=float)
+    return p.M * a[..., 8:11] + p.m * a[..., ILOADV : ILOADV + 3]

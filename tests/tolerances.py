@@ -288,3 +288,15 @@ EVENT_TIME_ATOL = 2e-9
 # |w_0 - w_c|: 0.37 * (1/30)^4 / 120 = 3.8e-9 at h = 1 ms, tau = 30 ms. Measured 9.6e-10;
 # bound 5e-9 of the gap (a wrong time constant by 1e-6 already exceeds it).
 MOTOR_LAG_GAP_RTOL = 5e-9
+# Throw-and-catch against MuJoCo (two free bodies joined by a spatial tendon limited to
+# [0, l]; slack emerges by itself). MuJoCo's limit is soft: solreflimit (1e-4 s,
+# dampratio 3), solimplimit (0.99, 0.99, 0.001), RK4 at 5e-5 s; it stretches by 0.05 mm
+# at 1 m/s and its snaps restitute e = 0.0277 (measured in the test by a head-on snap,
+# and given to our model). The load paths then differ by the stretch, by the soft
+# snap's duration (~0.5 ms) times the relative speeds (~1 m/s), and by the lag of
+# MuJoCo's damped limit in letting go (its relaxation time b / k = 2 d tc dampratio^2
+# = 1.8 ms). Measured over 2 s: 0.94 mm and event times within 2 ms (both sampled every
+# 1 ms); bounds 3 mm and 5 ms ("a few"). Our plastic model (e = 0) against the same
+# MuJoCo misses by 3.3 mm and a catch by 13 ms: the calibrated e is what the test holds.
+CATCH_MUJOCO_POSITION_ATOL = 3e-3
+CATCH_MUJOCO_EVENT_ATOL = 5e-3

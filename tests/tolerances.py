@@ -257,8 +257,8 @@ EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
 RIGID_BODY_MUJOCO_ATOL = 1e-8
 # Torque-free rigid body, RK4 at 1 ms over 10 s from rates ~1 rad/s: world angular
 # momentum and rotational energy drift by the accumulated RK4 error, O(dt^4 w^5 T) ~
-# 1e-11 relative; 1e-9 keeps a margin and still catches a missing or wrong-signed
-# gyroscopic term (an O(1) drift) or a kinematics error (wrong attitude -> H_world turns).
+# 1e-11 relative (measured 1.2e-13); 1e-9 keeps a margin and still catches a missing or
+# wrong-signed gyroscopic term or a kinematics error (wrong attitude -> H_world turns).
 RIGID_BODY_CONSERVATION_RTOL = 1e-9
 # With every option off the plant runs today's functions compiled: the derivative is the
 # same arithmetic (bit-identical, measured 0), and 2 s of RK4 against sim.integrators'
@@ -272,15 +272,17 @@ MIXER_ATOL = 1e-12
 ANALYTIC_ODE_RTOL = 1e-9
 # Momentum across a snap: the impulse is equal and opposite, so only round-off of
 # v + J n / M and v_load - J n / m on velocities of a few m/s: the issue's 1e-12 (kg m/s).
+# Measured 1.1e-16 at the snap and 8.9e-16 over the run (energy: 2.2e-16 J).
 SNAP_MOMENTUM_ATOL = 1e-12
 # Kinetic energy lost at a snap against (1 - e^2) mu v_n^2 / 2: a handful of float64
 # operations on energies ~1 J; any RK4 motion in the rest of the step conserves energy
 # to ~1e-15 at g = 0. 1e-12 J.
 SNAP_ENERGY_ATOL = 1e-12
 # An event time located by bisection to CableParams.event_tolerance = 1e-9 s against
-# the analytic crossing (a straight relative line meeting the sphere |rho| = l, or
-# scipy's event location on DOP853 at 1e-12): the bracket width plus the RK4 error of
-# the state (~1e-13 m) divided by the crossing speed (>= 0.1 m/s): 2e-9 s.
+# the analytic crossing (a straight relative line meeting the sphere |rho| = l, or the
+# pendulum's slack angle reached at the time given by quadrature): the bracket width
+# plus the RK4 error of the state (~1e-13 m) over the crossing speed (>= 0.1 m/s):
+# 2e-9 s. Measured 1e-11 s (snap) and 8.1e-10 s (slack).
 EVENT_TIME_ATOL = 2e-9
 # First-order motor lag w' = (w_c - w) / tau under RK4: the step's amplification factor
 # differs from exp(-h / tau) by (h / tau)^5 / 120, so after n steps the error is

@@ -29,7 +29,7 @@ from numba import njit
 from slungload.model import Params
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
-from slungload.model.plant import PlantOptions, plant_state, plant_step
+from slungload.model.plant import PlantOptions, plant_state, plant_step_work, plant_work
 from slungload.model.rotors import RotorParams
 from slungload.sim.compiled import _rk4
 
@@ -47,8 +47,9 @@ def _paper_loop(p, u, wind, x, n):
 @njit(cache=True)
 def _plant_loop(pk, mode, u, ext, x, n, events):
     count = 0
+    work = plant_work()
     for k in range(n):
-        mode, e = plant_step(pk, mode, u, ext, x, k * DT, DT, events)
+        mode, e = plant_step_work(pk, mode, u, ext, x, k * DT, DT, events, work)
         count += e
     return count
 
@@ -94,7 +95,7 @@ def main(argv=None):
         ),
     ]
     events = np.zeros((8, 4))
-    ext = np.zeros(6)
+    ext = np.zeros(9)
     for name, opts, kind in cases:
         pk = opts.packed(p)
         speed = (w_hover,) * 4 if opts.rotors is not None else (0.0,) * 4

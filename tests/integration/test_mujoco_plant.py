@@ -83,7 +83,7 @@ def test_rigid_body_attitude_matches_mujoco_free_body(p):
     x[3:6], x[11:14] = euler0, rate0
     s, mode = plant_state(x, p)
     pk = PlantOptions(attitude="rigid-body").packed(p)
-    ev, ext = np.zeros((1, 4)), np.zeros(6)
+    ev, ext = np.zeros((1, 4)), np.zeros(9)
     worst_angle = worst_rate = 0.0
     for k in range(5000):  # 5 s
         torque = _torque(k * DT)
@@ -189,7 +189,7 @@ def test_throw_and_catch_matches_mujoco_tendon():
     x[0:3], x[8:11] = r0, v0
     s, mode = plant_state(x, p, load=(rl0, vl0))
     pk = PlantOptions(cable=CableParams(restitution=e)).packed(p)
-    ev, u, ext = np.zeros((8, 4)), np.zeros(4), np.array([0.0, 0.0, force_z, 0, 0, 0])
+    ev, u, ext = np.zeros((8, 4)), np.zeros(4), np.array([0.0, 0.0, force_z, 0, 0, 0, 0, 0, 0])
     pos, taut = [], []
     for k in range(round(DURATION / DT)):
         mode, n = plant_step(pk, mode, u, ext, s, k * DT, DT, ev)

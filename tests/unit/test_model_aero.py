@@ -17,14 +17,16 @@ DT = 1e-3
 LONG = 1.0e4  # m: a cable so long the load stays in free flight
 
 
-def _fly(p: Params, air: AirParams, uav_vel, load_pos, load_vel, duration: float) -> np.ndarray:
+def _fly(
+    p: Params, air: AirParams, uav_vel, load_pos, load_vel, duration: float, gust=(0, 0, 0)
+) -> np.ndarray:
     """UAV (no thrust) and a load in free flight with drag; states every step, (N, 26)."""
     opts = PlantOptions(air=air, cable=CableParams())
     pk = opts.packed(p)
     x = np.zeros(16)
     x[8:11] = uav_vel
     s, mode = plant_state(x, p, load=(load_pos, load_vel))
-    ev, u, ext = np.zeros((2, 4)), np.zeros(4), np.zeros(6)
+    ev, u, ext = np.zeros((2, 4)), np.zeros(4), np.r_[np.zeros(6), gust]
     out = [s.copy()]
     for k in range(round(duration / DT)):
         mode, n = plant_step(pk, mode, u, ext, s, k * DT, DT, ev)
@@ -86,3 +88,12 @@ def test_load_in_wind_picks_up_the_wind_speed():
     np.testing.assert_allclose(
         S[:, ILOADV : ILOADV + 3], np.array(wind) + u, rtol=0, atol=ANALYTIC_ODE_RTOL * 5.0
     )
+
+
+def test_gust_velocity_adds_to_the_wind():
+    """The gust slot of ``ext`` is air velocity: a 'gust' equal to the wind flies the same."""
+    p = Params(l=LONG)
+    wind = (3.0, 1.0, -0.5)
+    a = _fly(p, AirParams(wind=wind), (1, 0, 0), (0, 0, -1.0), (0, 2, 0), 2.0)
+    b = _fly(p, AirParams(), (1, 0, 0), (0, 0, -1.0), (0, 2, 0), 2.0, gust=wind)
+    np.testing.assert_array_equal(a, b)

@@ -40,7 +40,7 @@ def _kinetic(s: np.ndarray, p: Params) -> float:
     return 0.5 * p.M * v @ v + 0.5 * p.m * vl @ vl
 
 
-def _run(p, opts, s, mode, duration, ext=(0, 0, 0, 0, 0, 0), u=(0, 0, 0, 0)):
+def _run(p, opts, s, mode, duration, ext=(0,) * 9, u=(0, 0, 0, 0)):
     pk = opts.packed(p)
     ev = np.zeros((8, 4))
     u, ext = np.asarray(u, dtype=float), np.asarray(ext, dtype=float)
@@ -142,7 +142,7 @@ def test_taut_to_slack_at_the_pendulum_angle():
     x[14] = w0
     s, mode = plant_state(x, P)
     opts = PlantOptions(cable=CableParams())
-    S, modes, events = _run(P, opts, s, mode, 0.5, ext=(0, 0, F, 0, 0, 0))
+    S, modes, events = _run(P, opts, s, mode, 0.5, ext=(0, 0, F, 0, 0, 0, 0, 0, 0))
     k, _, row = events[0]
     assert row[1] == EVENT_SLACK
     alpha_s = math.acos((2 - 3.5) / 3)

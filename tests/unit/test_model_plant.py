@@ -43,10 +43,10 @@ def test_derivative_is_todays_model(opts, p):
     for _ in range(200):
         x = _random_state(rng)
         u = rng.uniform(-5, 25, 4)
-        ext = rng.uniform(-3, 3, 6)
+        ext = np.r_[rng.uniform(-3, 3, 6), 0.0, 0.0, 0.0]
         s, mode = plant_state(x, p)
         plant_derivative(pk, mode, u, np.zeros(4), ext, s, dx, U, F)
-        ref = dynamics_with_forces(0.0, x, u, tuple(ext[:3]), tuple(ext[3:]), p)
+        ref = dynamics_with_forces(0.0, x, u, tuple(ext[:3]), tuple(ext[3:6]), p)
         np.testing.assert_allclose(dx[:16], ref, rtol=0, atol=PLANT_OFF_ATOL)
         np.testing.assert_array_equal(dx[16:], 0.0)
 
@@ -64,12 +64,12 @@ def test_trajectory_is_todays_model(opts):
     for k in range(2000):
         t = k * dt
         u = np.array([p.hover_thrust + math.sin(3 * t), 0.1 * math.cos(t), -0.05, 0.02])
-        ext = np.array([0.5 * math.sin(t), -0.3, 0.2, 0.1, 0.0, -0.05 * math.cos(2 * t)])
+        ext = np.array([0.5 * math.sin(t), -0.3, 0.2, 0.1, 0.0, -0.05 * math.cos(2 * t), 0, 0, 0])
         mode, n = plant_step(pk, mode, u, ext, s, t, dt, ev)
         assert mode == TAUT and n == 0
 
         def f(t_, y, u=u, ext=ext):
-            return dynamics_with_forces(t_, y, u, tuple(ext[:3]), tuple(ext[3:]), p)
+            return dynamics_with_forces(t_, y, u, tuple(ext[:3]), tuple(ext[3:6]), p)
 
         x = rk4_step(f, t, x, dt)
     np.testing.assert_allclose(s[:16], x, rtol=0, atol=PLANT_OFF_ATOL)
@@ -90,7 +90,7 @@ def test_all_options_on_hover_is_an_equilibrium():
     ev = np.zeros((4, 4))
     u = np.array([p.hover_thrust, 0.0, 0.0, 0.0])
     for k in range(1000):
-        mode, n = plant_step(pk, mode, u, np.zeros(6), s, k * 1e-3, 1e-3, ev)
+        mode, n = plant_step(pk, mode, u, np.zeros(9), s, k * 1e-3, 1e-3, ev)
         assert n == 0
     np.testing.assert_allclose(s, s0, rtol=0, atol=1e-9)
 

@@ -25,7 +25,7 @@ def _run_torque_free(p: Params, e0, w0, duration: float, dt: float = 1e-3) -> np
     x[3:6], x[11:14] = e0, w0
     s, mode = plant_state(x, p)
     pk = PlantOptions(attitude="rigid-body").packed(p)
-    ev, u, ext = np.zeros((1, 4)), np.zeros(4), np.zeros(6)
+    ev, u, ext = np.zeros((1, 4)), np.zeros(4), np.zeros(9)
     out = [s.copy()]
     for k in range(round(duration / dt)):
         mode, _ = plant_step(pk, mode, u, ext, s, k * dt, dt, ev)

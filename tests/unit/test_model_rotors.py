@@ -16,6 +16,7 @@ from tests.tolerances import MIXER_ATOL, MOTOR_LAG_GAP_RTOL
 
 P = Params()
 ROT = RotorParams()
+MIXER = np.linalg.inv(ROT.allocation(P.L))
 
 
 def _mix(u, rot: RotorParams = ROT) -> tuple[np.ndarray, np.ndarray]:
@@ -23,7 +24,7 @@ def _mix(u, rot: RotorParams = ROT) -> tuple[np.ndarray, np.ndarray]:
     pk = rot.packed(P.L)
     f = np.empty(4)
     mix(pk, np.asarray(u, dtype=float), f)
-    return f, pk.allocation @ f
+    return f, rot.allocation(P.L) @ f
 
 
 def test_hover_rotor_speeds_by_hand():
@@ -59,13 +60,12 @@ def test_mixer_properties(U1, U2, U3, U4):
     """Every thrust in [0, T_max]; a command that fits passes through exactly."""
     f, wrench = _mix([U1, U2, U3, U4])
     assert np.all(f >= 0.0) and np.all(f <= ROT.thrust_max)
-    raw = ROT.packed(P.L).mixer @ np.array([U1, U2, U3, U4])
+    raw = MIXER @ np.array([U1, U2, U3, U4])
     if np.all(raw >= 0) and np.all(raw <= ROT.thrust_max):
         np.testing.assert_allclose(wrench, [U1, U2, U3, U4], atol=MIXER_ATOL)
     else:
         # roll and pitch first: kept whole whenever their spread alone fits
-        pk = ROT.packed(P.L)
-        drp = pk.mixer[:, 1:3] @ np.array([U2, U3])
+        drp = MIXER[:, 1:3] @ np.array([U2, U3])
         if np.ptp(drp) <= ROT.thrust_max:
             np.testing.assert_allclose(wrench[1:3], [U2, U3], atol=MIXER_ATOL)
 
@@ -77,7 +77,7 @@ def test_saturated_thrust_yields_before_roll_pitch():
     np.testing.assert_allclose(wrench[1:], u[1:], atol=MIXER_ATOL)
     assert wrench[0] < u[0]
     # by hand: the largest collective that keeps the top rotor at T_max
-    drp = ROT.packed(P.L).mixer[:, 1:3] @ np.array(u[1:3])
+    drp = MIXER[:, 1:3] @ np.array(u[1:3])
     np.testing.assert_allclose(wrench[0], 4 * (ROT.thrust_max - drp.max()), atol=MIXER_ATOL)
     assert np.isclose(f.max(), ROT.thrust_max, rtol=0, atol=MIXER_ATOL)
 
@@ -119,7 +119,7 @@ def test_first_order_motor_step_response():
     s, mode = plant_state(np.zeros(16), P, rotor_speed=(300.0, 300.0, 300.0, 300.0))
     u = np.array([P.hover_thrust, 0.0, 0.0, 0.0])
     w_c = math.sqrt(P.hover_thrust / 4 / ROT.k_f)
-    ev, ext = np.zeros((1, 4)), np.zeros(6)
+    ev, ext = np.zeros((1, 4)), np.zeros(9)
     dt = 1e-3
     for k in range(200):
         mode, _ = plant_step(pk, mode, u, ext, s, k * dt, dt, ev)

@@ -201,9 +201,13 @@ class PlantOptions:
 # ---------------------------------------------------------------- kernels
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _forces(pk, mode, u, ext, s, U, F):
-    """Effective wrench ``U`` (4,) and the world forces ``F = (F_uav, f_load)`` (6,), N."""
+    """Effective wrench ``U`` (4,) and the world forces ``F = (F_uav, f_load)`` (6,), N.
+
+    ``ext`` (9,): external forces on the UAV and the load (N), then a gust velocity of
+    the air added to the constant wind (m/s; used only with air).
+    """
     p = pk.p
     if pk.rotors_on:
         rotor_wrench(pk.rot, s[IROTOR : IROTOR + 4], U)
@@ -215,24 +219,23 @@ def _forces(pk, mode, u, ext, s, U, F):
     F[3], F[4], F[5] = ext[3], ext[4], ext[5]
     if pk.air_on:
         a = pk.air
+        wx, wy, wz = a.wind_x + ext[6], a.wind_y + ext[7], a.wind_z + ext[8]
         if mode == TAUT:
             ndx, ndy, ndz = cable_direction_rate(s[6], s[7], s[14], s[15])
             vlx, vly, vlz = s[8] + p.l * ndx, s[9] + p.l * ndy, s[10] + p.l * ndz
         else:
             vlx, vly, vlz = s[ILOADV], s[ILOADV + 1], s[ILOADV + 2]
-        dx, dy, dz = drag_force(
-            s[8], s[9], s[10], a.wind_x, a.wind_y, a.wind_z, a.uav_lin, a.uav_quad
-        )
+        dx, dy, dz = drag_force(s[8], s[9], s[10], wx, wy, wz, a.uav_lin, a.uav_quad)
         F[0] += dx
         F[1] += dy
         F[2] += dz
-        dx, dy, dz = drag_force(vlx, vly, vlz, a.wind_x, a.wind_y, a.wind_z, 0.0, a.load_quad)
+        dx, dy, dz = drag_force(vlx, vly, vlz, wx, wy, wz, 0.0, a.load_quad)
         F[3] += dx
         F[4] += dy
         F[5] += dz
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def plant_derivative(pk, mode, u, speed_cmd, ext, s, dx, U, F):
     """Time derivative ``dx`` (26,) of the plant state ``s`` in cable mode ``mode``.
 
@@ -246,8 +249,9 @@ def plant_derivative(pk, mode, u, speed_cmd, ext, s, dx, U, F):
         Commanded ``U1..U4``, N (used directly without rotors).
     speed_cmd : ndarray, shape (4,)
         Rotor speed commands, rad/s (from the mixer; unused without rotors).
-    ext : ndarray, shape (6,)
-        External world-frame forces (disturbances) on the UAV and on the load, N.
+    ext : ndarray, shape (9,)
+        External world-frame forces (disturbances) on the UAV and on the load (N),
+        then a gust velocity of the air added to the constant wind (m/s; with air).
     s : ndarray, shape (26,)
         State.
     dx : ndarray, shape (26,)
@@ -392,6 +396,30 @@ def apply_snap(pk, s):
     return J, v_n, plastic
 
 
+class PlantWork(NamedTuple):
+    """Scratch arrays of :func:`plant_step_work` (allocated once by a loop)."""
+
+    stages: NDArray[np.float64]  # (5, 26): RK4 stages and the stage state
+    trial: NDArray[np.float64]  # (26,)
+    U: NDArray[np.float64]  # (4,)
+    F: NDArray[np.float64]  # (6,)
+    speed_cmd: NDArray[np.float64]  # (4,)
+    thrust: NDArray[np.float64]  # (4,)
+
+
+@njit(cache=True)
+def plant_work() -> PlantWork:
+    """Fresh scratch for :func:`plant_step_work`."""
+    return PlantWork(
+        np.empty((5, N_PLANT_STATES)),
+        np.empty(N_PLANT_STATES),
+        np.empty(4),
+        np.empty(6),
+        np.zeros(4),
+        np.empty(4),
+    )
+
+
 @njit(cache=True)
 def plant_step(pk, mode, u, ext, x, t, dt, events):
     """Advance the plant state ``x`` (26,) in place by ``dt``; return ``(mode, n_events)``.
@@ -404,8 +432,9 @@ def plant_step(pk, mode, u, ext, x, t, dt, events):
         Cable mode at the start of the step.
     u : ndarray, shape (4,)
         ``U1..U4`` held over the step, N.
-    ext : ndarray, shape (6,)
-        External forces on UAV and load held over the step, N.
+    ext : ndarray, shape (9,)
+        External forces on UAV and load (N) and the gust air velocity (m/s), held
+        over the step.
     x : ndarray, shape (26,)
         State; overwritten with the state at ``t + dt``.
     t, dt : float
@@ -431,15 +460,18 @@ def plant_step(pk, mode, u, ext, x, t, dt, events):
     the rest of the step integrated in the new mode. A switch that happens and
     undoes itself within one step is not seen.
     """
-    U = np.empty(4)
-    F = np.empty(6)
-    speed_cmd = np.zeros(4)
-    w = np.empty((5, N_PLANT_STATES))
-    trial = np.empty(N_PLANT_STATES)
+    return plant_step_work(pk, mode, u, ext, x, t, dt, events, plant_work())
+
+
+@njit(cache=True)
+def plant_step_work(pk, mode, u, ext, x, t, dt, events, work):
+    """:func:`plant_step` with caller-owned scratch ``work`` (:func:`plant_work`)."""
+    if ext.shape[0] != 9 or u.shape[0] != 4 or x.shape[0] != N_PLANT_STATES:
+        raise ValueError("plant_step: u must have 4, ext 9 and x 26 components")
+    U, F, speed_cmd, w, trial = work.U, work.F, work.speed_cmd, work.stages, work.trial
     if pk.rotors_on:
-        thrust = np.empty(4)
-        mix(pk.rot, u, thrust)
-        speed_command(pk.rot, thrust, speed_cmd)
+        mix(pk.rot, u, work.thrust)
+        speed_command(pk.rot, work.thrust, speed_cmd)
     n_events = 0
     h = dt
     t_now = t

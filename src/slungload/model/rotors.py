@@ -41,8 +41,10 @@ class PackedRotors(NamedTuple):
     k_m: float
     thrust_max: float
     time_constant: float
-    allocation: NDArray[np.float64]  # (4, 4): rotor thrusts -> (U1, U2, U3, U4)
-    mixer: NDArray[np.float64]  # (4, 4): its inverse
+    # the 4 x 4 matrices flattened row by row into tuples (no reference counting in
+    # the kernels): A[r, i] = allocation[4 r + i]
+    allocation: tuple[float, ...]  # rotor thrusts -> (U1, U2, U3, U4)
+    mixer: tuple[float, ...]  # its inverse
 
 
 @dataclass(frozen=True)
@@ -125,8 +127,8 @@ class RotorParams:
             float(self.k_m),
             float(self.thrust_max),
             float(self.time_constant),
-            A,
-            np.linalg.inv(A),
+            tuple(float(v) for v in A.ravel()),
+            tuple(float(v) for v in np.linalg.inv(A).ravel()),
         )
 
 
@@ -162,8 +164,8 @@ def mix(rot: PackedRotors, u: NDArray[np.float64], thrust: NDArray[np.float64]) 
     drp = np.empty(4)
     dy = np.empty(4)
     for i in range(4):
-        drp[i] = B[i, 1] * u[1] + B[i, 2] * u[2]
-        dy[i] = B[i, 3] * u[3]
+        drp[i] = B[4 * i + 1] * u[1] + B[4 * i + 2] * u[2]
+        dy[i] = B[4 * i + 3] * u[3]
     spread = drp.max() - drp.min()
     if spread > tmax:
         scale = tmax / spread
@@ -194,7 +196,7 @@ def mix(rot: PackedRotors, u: NDArray[np.float64], thrust: NDArray[np.float64]) 
         if lo <= hi + 1e-12:
             c_lo = min(c_lo, lo)
             c_hi = max(c_hi, hi)
-    c = min(max(B[0, 0] * u[0], c_lo), c_hi)  # U1 / 4 (A^-1's first column is 1/4)
+    c = min(max(B[0] * u[0], c_lo), c_hi)  # U1 / 4 (A^-1's first column is 1/4)
     # the largest yaw fraction that fits with this collective
     k = 1.0
     for r in range(4):
@@ -221,7 +223,7 @@ def rotor_wrench(rot: PackedRotors, speed: NDArray[np.float64], U: NDArray[np.fl
     for i in range(4):
         f = min(rot.k_f * speed[i] * speed[i], rot.thrust_max)
         for r in range(4):
-            U[r] += A[r, i] * f
+            U[r] += A[4 * r + i] * f
 
 
 @njit(cache=True)

@@ -163,3 +163,34 @@ def test_cable_params_validated():
         CableParams(model="elastic")
     with pytest.raises(ValueError, match="event_tolerance"):
         CableParams(event_tolerance=0.0)
+
+
+def test_bounces_form_a_geometric_series_and_end_caught():
+    """A load dropped below a hovering UAV: relative free fall in g_rel = F / M, each
+    bounce returns at e times the last speed, after 2 e v / g_rel, until the capture."""
+    e = 0.5
+    F = P.hover_thrust
+    g_rel = F / P.M  # the load falls away from the UAV at this rate while slack
+    drop = 0.1  # m below the cable length
+    s, mode = plant_state(np.zeros(16), P, load=((0.0, 0.0, -(P.l - drop)), (0.0, 0.0, 0.0)))
+    opts = PlantOptions(cable=CableParams(restitution=e))
+    _, modes, events = _run(P, opts, s, mode, 1.0, ext=(0, 0, F, 0, 0, 0, 0, 0, 0))
+    rows = np.array([row for _, _, row in events])
+    assert np.all(rows[:, 1] == EVENT_SNAP)
+    t1 = math.sqrt(2 * drop / g_rel)
+    v1 = g_rel * t1
+    mu = P.M * P.m / (P.M + P.m)
+    k = np.arange(6)
+    speeds = v1 * e**k
+    times = t1 + np.concatenate([[0.0], np.cumsum(2 * e * speeds[:-1] / g_rel)])
+    np.testing.assert_allclose(rows[:6, 3], speeds, rtol=1e-6)
+    np.testing.assert_allclose(rows[:6, 2], (1 + e) * mu * speeds, rtol=1e-6)
+    # each located snap may lie one bracket late; the next flight starts from there
+    late = rows[:6, 0] - times
+    assert np.all(np.abs(late) <= EVENT_TIME_ATOL * (k + 1)), late
+    # the last snap is slower than capture_speed / e: plastic, and the cable stays taut
+    assert e * rows[-1, 3] < CableParams().capture_speed
+    np.testing.assert_allclose(rows[-1, 2], mu * rows[-1, 3], rtol=1e-12)
+    assert modes[-1] == TAUT
+    # before the Zeno limit t1 + 2 e v1 / (g_rel (1 - e)) of the infinite series
+    assert rows[-1, 0] < t1 + 2 * e * v1 / (g_rel * (1 - e))

@@ -8,6 +8,7 @@ import pytest
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("*.py"))
 EXPECTED = {
+    "drop_and_catch.py": "the cable is taut",
     "fis_round_trip.py": "completed",
     "hover_swing.py": "fuzzy-pid",
     "python_control_linearisation.py": "6.0277",

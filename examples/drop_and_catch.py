@@ -1,0 +1,46 @@
+"""A load dropped on a slack cable under a hovering UAV: snaps, bounces and the catch.
+
+The full plant (``slungload.model.plant``) with the hybrid cable, rigid-body attitude,
+rotors and air, driven open loop at the hover command: the load starts 10 cm above the
+end of its cable, at rest, falls, and the cable snaps taut (restitution e = 0.4), the
+load bouncing ever lower until the cable holds it. Prints every event.
+"""
+
+import numpy as np
+
+from slungload.model import Params
+from slungload.model.aero import AirParams
+from slungload.model.cable import CableParams
+from slungload.model.plant import (
+    EVENT_SNAP,
+    TAUT,
+    PlantOptions,
+    plant_state,
+    plant_step_work,
+    plant_work,
+)
+from slungload.model.rotors import RotorParams
+
+p = Params()
+rotors = RotorParams()
+opts = PlantOptions("rigid-body", rotors, AirParams(), CableParams(restitution=0.4))
+pk = opts.packed(p)
+
+hover_speed = np.sqrt(p.hover_thrust / 4 / rotors.k_f)  # rad/s per rotor
+state, mode = plant_state(
+    np.zeros(16), p, rotor_speed=[hover_speed] * 4, load=((0.0, 0.0, -0.2), (0.0, 0.0, 0.0))
+)
+u = np.array([p.hover_thrust, 0.0, 0.0, 0.0])  # U1..U4, N
+ext = np.zeros(9)  # no disturbance force, no gust
+events = np.zeros((8, 4))
+work = plant_work()
+dt = 1e-3
+print(f"{'t (s)':>10} {'event':>6} {'impulse (N s)':>14} {'speed (m/s)':>12}")
+for k in range(1000):
+    mode, n = plant_step_work(pk, mode, u, ext, state, k * dt, dt, events, work)
+    for t, kind, impulse, speed in events[:n]:
+        name = "snap" if kind == EVENT_SNAP else "slack"
+        print(f"{t:10.6f} {name:>6} {impulse:14.6f} {speed:12.6f}")
+print(
+    f"after 1 s the cable is {'taut' if mode == TAUT else 'slack'}, the UAV at z = {state[2]:.4f} m"
+)

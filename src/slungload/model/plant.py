@@ -236,7 +236,17 @@ def _forces(pk, mode, u, ext, s, U, F):
 
 
 @njit(cache=True, inline="always")
-def plant_derivative(pk, mode, u, speed_cmd, ext, s, dx, U, F):
+def plant_derivative(
+    pk: PackedPlant,
+    mode: int,
+    u: NDArray[np.float64],
+    speed_cmd: NDArray[np.float64],
+    ext: NDArray[np.float64],
+    s: NDArray[np.float64],
+    dx: NDArray[np.float64],
+    U: NDArray[np.float64],
+    F: NDArray[np.float64],
+) -> None:
     """Time derivative ``dx`` (26,) of the plant state ``s`` in cable mode ``mode``.
 
     Parameters
@@ -290,7 +300,14 @@ def plant_derivative(pk, mode, u, speed_cmd, ext, s, dx, U, F):
 
 
 @njit(cache=True)
-def taut_tension(pk, u, ext, s, U, F):
+def taut_tension(
+    pk: PackedPlant,
+    u: NDArray[np.float64],
+    ext: NDArray[np.float64],
+    s: NDArray[np.float64],
+    U: NDArray[np.float64],
+    F: NDArray[np.float64],
+) -> float:
     """Cable tension the taut model implies in state ``s``, N (``< 0``: would go slack)."""
     _forces(pk, TAUT, u, ext, s, U, F)
     return _translational(s[6], s[7], s[14], s[15], (F[0], F[1], F[2]), (F[3], F[4], F[5]), pk.p)[5]
@@ -331,7 +348,7 @@ def _crossed(pk, mode, u, ext, s, U, F):
 
 
 @njit(cache=True)
-def sync_load(pk, mode, s):
+def sync_load(pk: PackedPlant, mode: int, s: NDArray[np.float64]) -> None:
     """Refresh the slots the mode does not integrate (module docstring)."""
     l = pk.p.l
     if mode == TAUT:
@@ -373,7 +390,7 @@ def _to_sphere(pk, s):
 
 
 @njit(cache=True)
-def apply_snap(pk, s):
+def apply_snap(pk: PackedPlant, s: NDArray[np.float64]) -> tuple[float, float, bool]:
     """Apply the snap impulse at a slack state ``s`` at distance ``l``.
 
     Returns ``(J, v_n, plastic)``: impulse (N s), separation speed (m/s) and whether
@@ -421,7 +438,16 @@ def plant_work() -> PlantWork:
 
 
 @njit(cache=True)
-def plant_step(pk, mode, u, ext, x, t, dt, events):
+def plant_step(
+    pk: PackedPlant,
+    mode: int,
+    u: NDArray[np.float64],
+    ext: NDArray[np.float64],
+    x: NDArray[np.float64],
+    t: float,
+    dt: float,
+    events: NDArray[np.float64],
+) -> tuple[int, int]:
     """Advance the plant state ``x`` (26,) in place by ``dt``; return ``(mode, n_events)``.
 
     Parameters
@@ -464,7 +490,17 @@ def plant_step(pk, mode, u, ext, x, t, dt, events):
 
 
 @njit(cache=True)
-def plant_step_work(pk, mode, u, ext, x, t, dt, events, work):
+def plant_step_work(
+    pk: PackedPlant,
+    mode: int,
+    u: NDArray[np.float64],
+    ext: NDArray[np.float64],
+    x: NDArray[np.float64],
+    t: float,
+    dt: float,
+    events: NDArray[np.float64],
+    work: PlantWork,
+) -> tuple[int, int]:
     """:func:`plant_step` with caller-owned scratch ``work`` (:func:`plant_work`)."""
     if ext.shape[0] != 9 or u.shape[0] != 4 or x.shape[0] != N_PLANT_STATES:
         raise ValueError("plant_step: u must have 4, ext 9 and x 26 components")

@@ -98,7 +98,7 @@ class RotorParams:
     def angles(self) -> NDArray[np.float64]:
         """Arm angle ``a_i`` of each rotor from body x, rad, shape (4,)."""
         offset = math.pi / 4 if self.layout == "x" else 0.0
-        return offset + np.arange(4) * (math.pi / 2)
+        return offset + np.arange(4, dtype=np.float64) * (math.pi / 2)
 
     def allocation(self, arm_length: float) -> NDArray[np.float64]:
         """Matrix ``A`` (4, 4) with ``(U1, U2, U3, U4) = A f`` (f: rotor thrusts, N).
@@ -227,7 +227,9 @@ def rotor_wrench(rot: PackedRotors, speed: NDArray[np.float64], U: NDArray[np.fl
 
 
 @njit(cache=True)
-def speed_command(rot: PackedRotors, thrust: NDArray[np.float64], speed: NDArray[np.float64]):
+def speed_command(
+    rot: PackedRotors, thrust: NDArray[np.float64], speed: NDArray[np.float64]
+) -> None:
     """Rotor speed (rad/s) that gives each thrust (N): ``sqrt(f / k_f)``."""
     for i in range(4):
         speed[i] = math.sqrt(max(thrust[i], 0.0) / rot.k_f)

@@ -2,7 +2,7 @@
 
 Run: ``python benchmarks/bench_plant.py`` (under a minute after compilation;
 ``--quick`` for less). Every figure is measured in this one run, side by side, each as
-the best of several repeats of a compiled loop of N steps at dt = 1 ms; the ratios are
+the best of several interleaved rounds of a compiled loop of N steps at dt = 1 ms; the ratios are
 what matter on a shared machine. Not a test.
 
 Rows:
@@ -67,17 +67,13 @@ def main(argv=None):
     rot = RotorParams()
     w_hover = math.sqrt(p.hover_thrust / 4 / rot.k_f)
 
-    rows = []
     pvec = np.array([p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g])
     wind = np.zeros(6)
 
     def paper():
         _paper_loop(pvec, u, wind, x0.copy(), n)
 
-    paper()  # compile / load the cache
-    base = best_of(paper, repeats) / n
-    rows.append(("paper (sim.compiled._rk4)", base, 0))
-
+    runs = [("paper (sim.compiled._rk4)", paper, [0])]
     cases = [
         ("plant_step, all off", PlantOptions(), None),
         ("rigid-body", PlantOptions("rigid-body"), None),
@@ -110,8 +106,18 @@ def main(argv=None):
         def run(pk=pk, s0=s0, mode0=mode0, counted=counted):
             counted[0] = _plant_loop(pk, mode0, u, ext, s0.copy(), n, events)
 
-        run()
-        rows.append((name, best_of(run, repeats) / n, counted[0]))
+        runs.append((name, run, counted))
+
+    for _, fn, _ in runs:
+        fn()  # compile / load the numba cache
+    # interleaved: every round times each case once, so a change of machine load
+    # between rounds hits all cases alike; the best round of each is kept
+    best = [float("inf")] * len(runs)
+    for _ in range(repeats):
+        for i, (_, fn, _) in enumerate(runs):
+            best[i] = min(best[i], best_of(fn, 1))
+    base = best[0] / n
+    rows = [(name, sec / n, counted[0]) for (name, _, counted), sec in zip(runs, best, strict=True)]
 
     print(f"plant step cost, dt = {DT} s, {n} steps, best of {repeats} ({platform.processor()})")
     print(f"{'plant':<28} {'us/step':>9} {'x paper':>8} {'events':>7}")

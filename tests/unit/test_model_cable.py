@@ -11,7 +11,12 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from slungload.model import Params, cable_direction, load_velocity
-from slungload.model.cable import CableParams, snap_impulse, swing_from_relative
+from slungload.model.cable import (
+    CableParams,
+    cable_kinematics,
+    snap_impulse,
+    swing_from_relative,
+)
 from slungload.model.plant import (
     EVENT_SLACK,
     EVENT_SNAP,
@@ -62,6 +67,12 @@ def test_swing_coordinates_round_trip():
         x[14:16] = rng.uniform(-3, 3, 2)
         rho = 0.7 * cable_direction(x[6], x[7])
         rho_dot = load_velocity(x, {"l": 0.7}) + rng.uniform(-2, 2) * rho  # add a radial part
+        nd = load_velocity(x, {"l": 1.0}) - x[8:11]  # l = 1: the rate of n itself
+        np.testing.assert_allclose(
+            cable_kinematics(x[6], x[7], x[14], x[15]),
+            [*cable_direction(x[6], x[7]), *nd],
+            atol=MODEL_SYMBOLIC_ATOL,
+        )
         got = swing_from_relative(*rho, *rho_dot)
         np.testing.assert_allclose(got, [x[6], x[7], x[14], x[15]], atol=MODEL_SYMBOLIC_ATOL)
 

@@ -84,17 +84,32 @@ class CableParams:
 
 
 @njit(cache=True)
-def cable_direction_rate(
+def cable_kinematics(
     alpha: float, beta: float, alphad: float, betad: float
-) -> tuple[float, float, float]:
-    """``dn/dt`` of the cable direction ``n(alpha, beta)``, 1/s.
+) -> tuple[float, float, float, float, float, float]:
+    """The cable direction ``n`` and its rate ``dn/dt`` (1/s) from the swing angles and rates.
 
-    ``n = (sin b, -sin a cos b, -cos a cos b)``, so ``dn/dt = n_a alpha_d + n_b beta_d``
-    with ``n_a = (0, -cos a cos b, sin a cos b)`` and ``n_b = (cos b, sin a sin b,
-    cos a sin b)`` (``docs/model.md``).
+    ``n = (sin b, -sin a cos b, -cos a cos b)`` (``docs/conventions.md``), so
+    ``dn/dt = n_a alpha_d + n_b beta_d`` with ``n_a = (0, -cos a cos b, sin a cos b)`` and
+    ``n_b = (cos b, sin a sin b, cos a sin b)`` (``docs/model.md``). The kernel form of
+    :func:`slungload.model.dynamics.cable_direction` and of the rate inside
+    :func:`~slungload.model.dynamics.load_velocity` (checked against them in
+    ``tests/unit/test_model_cable.py``).
+
+    Returns
+    -------
+    tuple of 6 float
+        ``(n_x, n_y, n_z, ndot_x, ndot_y, ndot_z)``.
     """
     sa, ca, sb, cb = math.sin(alpha), math.cos(alpha), math.sin(beta), math.cos(beta)
-    return cb * betad, -ca * cb * alphad + sa * sb * betad, sa * cb * alphad + ca * sb * betad
+    return (
+        sb,
+        -sa * cb,
+        -ca * cb,
+        cb * betad,
+        -ca * cb * alphad + sa * sb * betad,
+        sa * cb * alphad + ca * sb * betad,
+    )
 
 
 @njit(cache=True)

@@ -41,7 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 from slungload.model.aero import AirParams, PackedAir, drag_force
 from slungload.model.cable import (
     CableParams,
-    cable_direction_rate,
+    cable_kinematics,
     snap_impulse,
     swing_from_relative,
 )
@@ -221,7 +221,7 @@ def _forces(pk, mode, u, ext, s, U, F):
         a = pk.air
         wx, wy, wz = a.wind_x + ext[6], a.wind_y + ext[7], a.wind_z + ext[8]
         if mode == TAUT:
-            ndx, ndy, ndz = cable_direction_rate(s[6], s[7], s[14], s[15])
+            _, _, _, ndx, ndy, ndz = cable_kinematics(s[6], s[7], s[14], s[15])
             vlx, vly, vlz = s[8] + p.l * ndx, s[9] + p.l * ndy, s[10] + p.l * ndz
         else:
             vlx, vly, vlz = s[ILOADV], s[ILOADV + 1], s[ILOADV + 2]
@@ -352,9 +352,8 @@ def sync_load(pk: PackedPlant, mode: int, s: NDArray[np.float64]) -> None:
     """Refresh the slots the mode does not integrate (module docstring)."""
     l = pk.p.l
     if mode == TAUT:
-        sa, ca, sb, cb = math.sin(s[6]), math.cos(s[6]), math.sin(s[7]), math.cos(s[7])
-        ndx, ndy, ndz = cable_direction_rate(s[6], s[7], s[14], s[15])
-        s[ILOAD], s[ILOAD + 1], s[ILOAD + 2] = s[0] + l * sb, s[1] - l * sa * cb, s[2] - l * ca * cb
+        nx, ny, nz, ndx, ndy, ndz = cable_kinematics(s[6], s[7], s[14], s[15])
+        s[ILOAD], s[ILOAD + 1], s[ILOAD + 2] = s[0] + l * nx, s[1] + l * ny, s[2] + l * nz
         s[ILOADV], s[ILOADV + 1], s[ILOADV + 2] = s[8] + l * ndx, s[9] + l * ndy, s[10] + l * ndz
     else:
         a, b, ad, bd = swing_from_relative(

@@ -122,3 +122,15 @@ def test_options_validated(kwargs, match):
 def test_parameter_bundles_validated(cls, kwargs, match):
     with pytest.raises(ValueError, match=match):
         cls(**kwargs)
+
+
+def test_bad_shapes_and_states_rejected():
+    p = Params()
+    s, mode = plant_state(np.zeros(16), p)
+    pk = PlantOptions().packed(p)
+    with pytest.raises(ValueError, match="ext 9"):
+        plant_step(pk, mode, np.zeros(4), np.zeros(6), s, 0.0, 1e-3, np.zeros((1, 4)))
+    with pytest.raises(ValueError, match="cable length"):
+        plant_state(np.zeros(16), p, load=((0.0, 0.0, -0.31), (0.0, 0.0, 0.0)))
+    with pytest.raises(ValueError, match="max_events_per_step"):
+        CableParams(max_events_per_step=0)

@@ -174,7 +174,6 @@ def _edges(taut: np.ndarray) -> np.ndarray:
     return np.where(on[change], 1, -1) * t[change]
 
 
-@pytest.mark.slow
 def test_throw_and_catch_matches_mujoco_tendon():
     p = Params()
     e = _mujoco_restitution(p)

@@ -34,6 +34,7 @@ def test_hover_rotor_speeds_by_hand():
     speed_command(ROT.packed(P.L), f, speed)
     # sqrt((M + m) g / (4 k_f)) = sqrt(19.62 / 4e-5) = 700.357 rad/s
     np.testing.assert_allclose(speed, math.sqrt(19.62 / 4e-5), rtol=1e-15)
+    np.testing.assert_array_equal(ROT.speeds_for([P.hover_thrust, 0, 0, 0], P.L), speed)
     assert abs(speed[0] - 700.357) < 1e-3
     U = np.empty(4)
     rotor_wrench(ROT.packed(P.L), speed, U)

@@ -25,7 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import njit
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 LAYOUTS: tuple[str, ...] = ("x", "+")
 """Rotor layouts: ``"x"`` (arms at 45 deg to the body axes) or ``"+"`` (arms on them)."""
@@ -130,6 +130,18 @@ class RotorParams:
             tuple(float(v) for v in A.ravel()),
             tuple(float(v) for v in np.linalg.inv(A).ravel()),
         )
+
+    def speeds_for(self, u: ArrayLike, arm_length: float) -> NDArray[np.float64]:
+        """Steady rotor speeds (rad/s, shape (4,)) for the command ``u = U1..U4`` (N).
+
+        The mixer's output turned into speeds: what the motors settle at, and a
+        natural initial state (e.g. ``speeds_for([M_t g, 0, 0, 0], L)`` at hover).
+        """
+        pk = self.packed(arm_length)
+        thrust, speed = np.empty(4), np.empty(4)
+        mix(pk, np.asarray(u, dtype=np.float64), thrust)
+        speed_command(pk, thrust, speed)
+        return speed
 
 
 @njit(cache=True)

@@ -26,11 +26,13 @@ rotors = RotorParams()
 opts = PlantOptions("rigid-body", rotors, AirParams(), CableParams(restitution=0.4))
 pk = opts.packed(p)
 
-hover_speed = np.sqrt(p.hover_thrust / 4 / rotors.k_f)  # rad/s per rotor
-state, mode = plant_state(
-    np.zeros(16), p, rotor_speed=[hover_speed] * 4, load=((0.0, 0.0, -0.2), (0.0, 0.0, 0.0))
-)
 u = np.array([p.hover_thrust, 0.0, 0.0, 0.0])  # U1..U4, N
+state, mode = plant_state(
+    np.zeros(16),
+    p,
+    rotor_speed=rotors.speeds_for(u, p.L),  # rad/s, the motors settled at hover
+    load=((0.0, 0.0, -0.2), (0.0, 0.0, 0.0)),  # 10 cm short of the cable's end, at rest
+)
 ext = np.zeros(9)  # no disturbance force, no gust
 events = np.zeros((8, 4))
 work = plant_work()

@@ -7,7 +7,7 @@ what matter on a shared machine. Not a test.
 
 Rows:
 
-* ``paper (sim.compiled._rk4)``: today's compiled loop's RK4 step of the 16-state plant.
+* ``paper (model.rk4_kernel)``: today's RK4 step of the 16-state plant (the loop's).
 * ``plant_step, all off``: :func:`slungload.model.plant.plant_step` with every option off
   (the same model in the 26-state bundle, with the event machinery switched off).
 * ``rigid-body`` / ``+ rotors`` / ``+ air`` / ``+ hybrid cable``: options added one by one,
@@ -29,19 +29,17 @@ from numba import njit
 from slungload.model import Params
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
+from slungload.model.dynamics import rk4_kernel, rk4_work
 from slungload.model.plant import PlantOptions, plant_state, plant_step_work, plant_work
 from slungload.model.rotors import RotorParams
-from slungload.sim.compiled import _rk4
 
 DT = 1e-3
 
 
 @njit(cache=True)
-def _paper_loop(p, u, wind, x, n):
-    k1, k2, k3, k4, tmp = np.empty(16), np.empty(16), np.empty(16), np.empty(16), np.empty(16)
-    tw, acc = np.empty(3), np.empty(6)
+def _paper_loop(p, u, wind, x, n, work):
     for _ in range(n):
-        _rk4(p, u, wind, x, DT, k1, k2, k3, k4, tmp, tw, acc)
+        rk4_kernel(p, u, wind, x, DT, work)
 
 
 @njit(cache=True)
@@ -67,13 +65,14 @@ def main(argv=None):
     rot = RotorParams()
     w_hover = math.sqrt(p.hover_thrust / 4 / rot.k_f)
 
-    pvec = np.array([p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g])
+    packed = p.packed()
     wind = np.zeros(6)
+    work = rk4_work()
 
     def paper():
-        _paper_loop(pvec, u, wind, x0.copy(), n)
+        _paper_loop(packed, u, wind, x0.copy(), n, work)
 
-    runs = [("paper (sim.compiled._rk4)", paper, [0])]
+    runs = [("paper (model.rk4_kernel)", paper, [0])]
     cases = [
         ("plant_step, all off", PlantOptions(), None),
         ("rigid-body", PlantOptions("rigid-body"), None),

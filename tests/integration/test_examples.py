@@ -11,6 +11,7 @@ EXPECTED = {
     "drop_and_catch.py": "the cable is taut",
     "fis_round_trip.py": "completed",
     "hover_swing.py": "fuzzy-pid",
+    "own_controller.py": "0.01 deg at t = 10 s",
     "python_control_linearisation.py": "6.0277",
 }
 

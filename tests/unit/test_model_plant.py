@@ -10,6 +10,7 @@ import pytest
 from slungload.model import Params, dynamics_with_forces, load_position, load_velocity
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
+from slungload.model.dynamics import rk4_kernel, rk4_work
 from slungload.model.plant import (
     ILOAD,
     ILOADV,
@@ -20,7 +21,6 @@ from slungload.model.plant import (
     plant_step,
 )
 from slungload.model.rotors import RotorParams
-from slungload.sim.integrators import rk4_step
 from tests.tolerances import PLANT_OFF_ATOL
 
 OFF = [PlantOptions(), PlantOptions(attitude="paper", cable=CableParams(model="taut"))]
@@ -39,13 +39,13 @@ def _random_state(rng: np.random.Generator) -> np.ndarray:
 def test_derivative_is_todays_model(opts, p):
     rng = np.random.default_rng(11)
     pk = opts.packed(p)
-    dx, U, F = np.empty(26), np.empty(4), np.empty(6)
+    dx, U, F, acc = np.empty(26), np.empty(4), np.empty(6), np.empty(6)
     for _ in range(200):
         x = _random_state(rng)
         u = rng.uniform(-5, 25, 4)
         ext = np.r_[rng.uniform(-3, 3, 6), 0.0, 0.0, 0.0]
         s, mode = plant_state(x, p)
-        plant_derivative(pk, mode, u, np.zeros(4), ext, s, dx, U, F)
+        plant_derivative(pk, mode, u, np.zeros(4), ext, s, dx, U, F, acc)
         ref = dynamics_with_forces(0.0, x, u, tuple(ext[:3]), tuple(ext[3:6]), p)
         np.testing.assert_allclose(dx[:16], ref, rtol=0, atol=PLANT_OFF_ATOL)
         np.testing.assert_array_equal(dx[16:], 0.0)
@@ -53,13 +53,14 @@ def test_derivative_is_todays_model(opts, p):
 
 @pytest.mark.parametrize("opts", OFF)
 def test_trajectory_is_todays_model(opts):
-    """2 s of RK4 at 1 ms with time-varying input and forces, against sim.integrators."""
+    """2 s of RK4 at 1 ms with time-varying input and forces, against today's RK4 step."""
     p = Params()
     x = np.zeros(16)
     x[6:8], x[14:16] = (0.4, -0.3), (1.0, -0.5)
     s, mode = plant_state(x, p)
     pk = opts.packed(p)
     ev = np.zeros((4, 4))
+    work = rk4_work()
     dt = 1e-3
     for k in range(2000):
         t = k * dt
@@ -67,11 +68,7 @@ def test_trajectory_is_todays_model(opts):
         ext = np.array([0.5 * math.sin(t), -0.3, 0.2, 0.1, 0.0, -0.05 * math.cos(2 * t), 0, 0, 0])
         mode, n = plant_step(pk, mode, u, ext, s, t, dt, ev)
         assert mode == TAUT and n == 0
-
-        def f(t_, y, u=u, ext=ext):
-            return dynamics_with_forces(t_, y, u, tuple(ext[:3]), tuple(ext[3:6]), p)
-
-        x = rk4_step(f, t, x, dt)
+        rk4_kernel(p.packed(), u, ext[:6].copy(), x, dt, work)
     np.testing.assert_allclose(s[:16], x, rtol=0, atol=PLANT_OFF_ATOL)
     # the load slots follow the swing angles (today's kinematics)
     np.testing.assert_allclose(s[ILOAD : ILOAD + 3], load_position(x, p), atol=PLANT_OFF_ATOL)

@@ -17,7 +17,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from numba import njit
+from slungload._jit import njit
 
 
 @njit(cache=True)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from numba import njit
+from slungload._jit import njit
 
 CABLE_MODELS: tuple[str, ...] = ("taut", "hybrid")
 """``"taut"``: always taut (the paper's model); ``"hybrid"``: taut or slack."""

@@ -30,14 +30,14 @@ slack -> taut when the distance reaches ``l``), applying the snap impulse of
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from slungload._jit import njit
 from slungload.model.aero import AirParams, PackedAir, drag_force
 from slungload.model.cable import (
     CableParams,
@@ -47,11 +47,11 @@ from slungload.model.cable import (
 )
 from slungload.model.dynamics import (
     STATE_NAMES,
-    _rotational_accelerations,
-    thrust_world,
-    translational_accelerations,
+    derivative_kernel,
+    thrust_world_kernel,
+    translational_kernel,
 )
-from slungload.model.params import Params, as_params
+from slungload.model.params import Params, PlantPacked, as_params
 from slungload.model.rigid_body import body_rate_derivative, euler_rates
 from slungload.model.rotors import (
     PackedRotors,
@@ -89,40 +89,10 @@ EVENT_COLUMNS: tuple[str, ...] = ("time", "kind", "impulse", "separation_speed")
 separation speed just before the snap (m/s; 0 for a slack event)."""
 
 
-def _compiled(fn: Callable[..., Any]) -> Any:
-    """``fn`` compiled with numba, unless it already is a numba function."""
-    return fn if hasattr(fn, "py_func") else njit(cache=True)(fn)
-
-
-# today's laws, compiled once here (they take the packed parameters by attribute)
-_translational = _compiled(translational_accelerations)
-_thrust_world = _compiled(thrust_world)
-_paper_attitude = _compiled(_rotational_accelerations)
-
-
-class PackedParams(NamedTuple):
-    """:class:`~slungload.model.params.Params` as a kernel bundle (same field names)."""
-
-    M: float
-    m: float
-    l: float
-    L: float
-    Ix: float
-    Iy: float
-    Iz: float
-    g: float
-
-
-def pack_params(params: Params | Mapping[str, Any] | None = None) -> PackedParams:
-    """Plant parameters (``None``: Table 1; dict: overrides) as a :class:`PackedParams`."""
-    p = as_params(params)
-    return PackedParams(p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g)
-
-
 class PackedPlant(NamedTuple):
     """Everything :func:`plant_step` needs, as numba-typed numbers and arrays."""
 
-    p: PackedParams
+    p: PlantPacked
     rigid_body: bool
     rotors_on: bool
     rot: PackedRotors
@@ -180,7 +150,7 @@ class PlantOptions:
 
     def packed(self, params: Params | Mapping[str, Any] | None = None) -> PackedPlant:
         """The kernel bundle for plant parameters ``params`` (``None``: Table 1)."""
-        p = pack_params(params)
+        p = as_params(params).packed()
         rotors = self.rotors if self.rotors is not None else RotorParams()
         air = self.air if self.air is not None else AirParams()
         cable = self.cable if self.cable is not None else CableParams(model="taut")
@@ -203,10 +173,12 @@ class PlantOptions:
 
 @njit(cache=True, inline="always")
 def _forces(pk, mode, u, ext, s, U, F):
-    """Effective wrench ``U`` (4,) and the world forces ``F = (F_uav, f_load)`` (6,), N.
+    """Effective wrench ``U`` (4,) and the non-thrust forces ``F`` (6,) on UAV and load, N.
 
-    ``ext`` (9,): external forces on the UAV and the load (N), then a gust velocity of
-    the air added to the constant wind (m/s; used only with air).
+    ``F`` is what :func:`~slungload.model.dynamics.derivative_kernel` takes as its
+    disturbance forces: ``ext[0:6]`` plus the drag. ``ext`` (9,): external forces on
+    the UAV and the load (N), then a gust velocity of the air added to the constant
+    wind (m/s; used only with air).
     """
     p = pk.p
     if pk.rotors_on:
@@ -214,9 +186,8 @@ def _forces(pk, mode, u, ext, s, U, F):
     else:
         for i in range(4):
             U[i] = u[i]
-    tx, ty, tz = _thrust_world(U[0], s[3], s[4], s[5])
-    F[0], F[1], F[2] = tx + ext[0], ty + ext[1], tz + ext[2]
-    F[3], F[4], F[5] = ext[3], ext[4], ext[5]
+    for i in range(6):
+        F[i] = ext[i]
     if pk.air_on:
         a = pk.air
         wx, wy, wz = a.wind_x + ext[6], a.wind_y + ext[7], a.wind_z + ext[8]
@@ -246,6 +217,7 @@ def plant_derivative(
     dx: NDArray[np.float64],
     U: NDArray[np.float64],
     F: NDArray[np.float64],
+    acc: NDArray[np.float64],
 ) -> None:
     """Time derivative ``dx`` (26,) of the plant state ``s`` in cable mode ``mode``.
 
@@ -266,23 +238,29 @@ def plant_derivative(
         State.
     dx : ndarray, shape (26,)
         Output.
-    U, F : ndarray, shapes (4,), (6,)
-        Scratch: the effective wrench and the world forces.
+    U, F, acc : ndarray, shapes (4,), (6,), (6,)
+        Scratch: the effective wrench, the non-thrust forces and the translational
+        accelerations with the taut tension (``acc[5]``, N).
+
+    Notes
+    -----
+    Slots 0..15 are :func:`slungload.model.dynamics.derivative_kernel` (today's plant)
+    with ``U`` the rotors' wrench (or ``u``) and ``F`` the disturbance plus drag; the
+    options then replace what they change: the attitude (rigid body), the translation
+    and load (slack cable).
     """
     p = pk.p
     _forces(pk, mode, u, ext, s, U, F)
-    for i in range(N_PLANT_STATES):
+    for i in range(16, N_PLANT_STATES):
         dx[i] = 0.0
-    dx[0], dx[1], dx[2] = s[8], s[9], s[10]
-    if mode == TAUT:
-        xdd, ydd, zdd, add, bdd, _ = _translational(
-            s[6], s[7], s[14], s[15], (F[0], F[1], F[2]), (F[3], F[4], F[5]), p
-        )
-        dx[6], dx[7] = s[14], s[15]
-        dx[8], dx[9], dx[10] = xdd, ydd, zdd
-        dx[14], dx[15] = add, bdd
-    else:
-        dx[8], dx[9], dx[10] = F[0] / p.M, F[1] / p.M, F[2] / p.M - p.g
+    # today's plant (translation, swing, paper attitude) for the wrench U and forces F
+    derivative_kernel(p, U, F, s[:16], dx[:16], acc)
+    if mode == SLACK:
+        # UAV alone, load free; the taut-model values in the swing slots are dropped
+        tx, ty, tz = thrust_world_kernel(U[0], s[3], s[4], s[5])
+        dx[6], dx[7], dx[14], dx[15] = 0.0, 0.0, 0.0, 0.0
+        dx[8], dx[9] = (tx + F[0]) / p.M, (ty + F[1]) / p.M
+        dx[10] = (tz + F[2]) / p.M - p.g
         dx[ILOAD], dx[ILOAD + 1], dx[ILOAD + 2] = s[ILOADV], s[ILOADV + 1], s[ILOADV + 2]
         dx[ILOADV], dx[ILOADV + 1] = F[3] / p.m, F[4] / p.m
         dx[ILOADV + 2] = F[5] / p.m - p.g
@@ -291,9 +269,6 @@ def plant_derivative(
         dx[11], dx[12], dx[13] = body_rate_derivative(
             s[11], s[12], s[13], p.L * U[1], p.L * U[2], p.L * U[3], p.Ix, p.Iy, p.Iz
         )
-    else:
-        dx[3], dx[4], dx[5] = s[11], s[12], s[13]
-        dx[11], dx[12], dx[13] = _paper_attitude(s[11], s[12], s[13], U[1], U[2], U[3], p)
     if pk.rotors_on:
         for i in range(4):
             dx[IROTOR + i] = motor_rate(pk.rot.time_constant, speed_cmd[i], s[IROTOR + i])
@@ -307,10 +282,18 @@ def taut_tension(
     s: NDArray[np.float64],
     U: NDArray[np.float64],
     F: NDArray[np.float64],
+    acc: NDArray[np.float64],
 ) -> float:
-    """Cable tension the taut model implies in state ``s``, N (``< 0``: would go slack)."""
+    """Cable tension the taut model implies in state ``s``, N (``< 0``: would go slack).
+
+    ``U``, ``F``, ``acc``: scratch as in :func:`plant_derivative`.
+    """
     _forces(pk, TAUT, u, ext, s, U, F)
-    return _translational(s[6], s[7], s[14], s[15], (F[0], F[1], F[2]), (F[3], F[4], F[5]), pk.p)[5]
+    tx, ty, tz = thrust_world_kernel(U[0], s[3], s[4], s[5])
+    translational_kernel(
+        pk.p, s[6], s[7], s[14], s[15], tx + F[0], ty + F[1], tz + F[2], F[3], F[4], F[5], acc
+    )
+    return acc[5]
 
 
 @njit(cache=True)
@@ -321,29 +304,29 @@ def _separation(pk, s):
 
 
 @njit(cache=True)
-def _rk4(pk, mode, u, speed_cmd, ext, x, h, out, w, U, F):
+def _rk4(pk, mode, u, speed_cmd, ext, x, h, out, w, U, F, acc):
     """One RK4 step of length ``h`` from ``x`` into ``out``; ``w`` is (5, 26) scratch."""
     n = N_PLANT_STATES
     k1, k2, k3, k4, tmp = w[0], w[1], w[2], w[3], w[4]
-    plant_derivative(pk, mode, u, speed_cmd, ext, x, k1, U, F)
+    plant_derivative(pk, mode, u, speed_cmd, ext, x, k1, U, F, acc)
     for i in range(n):
         tmp[i] = x[i] + (0.5 * h) * k1[i]
-    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k2, U, F)
+    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k2, U, F, acc)
     for i in range(n):
         tmp[i] = x[i] + (0.5 * h) * k2[i]
-    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k3, U, F)
+    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k3, U, F, acc)
     for i in range(n):
         tmp[i] = x[i] + h * k3[i]
-    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k4, U, F)
+    plant_derivative(pk, mode, u, speed_cmd, ext, tmp, k4, U, F, acc)
     for i in range(n):
         out[i] = x[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 @njit(cache=True)
-def _crossed(pk, mode, u, ext, s, U, F):
+def _crossed(pk, mode, u, ext, s, U, F, acc):
     """Whether state ``s`` lies past the switch of cable mode ``mode``."""
     if mode == TAUT:
-        return taut_tension(pk, u, ext, s, U, F) < 0.0
+        return taut_tension(pk, u, ext, s, U, F, acc) < 0.0
     return _separation(pk, s) >= 0.0
 
 
@@ -419,6 +402,7 @@ class PlantWork(NamedTuple):
     trial: NDArray[np.float64]  # (26,)
     U: NDArray[np.float64]  # (4,)
     F: NDArray[np.float64]  # (6,)
+    acc: NDArray[np.float64]  # (6,)
     speed_cmd: NDArray[np.float64]  # (4,)
     thrust: NDArray[np.float64]  # (4,)
 
@@ -430,6 +414,7 @@ def plant_work() -> PlantWork:
         np.empty((5, N_PLANT_STATES)),
         np.empty(N_PLANT_STATES),
         np.empty(4),
+        np.empty(6),
         np.empty(6),
         np.zeros(4),
         np.empty(4),
@@ -503,7 +488,8 @@ def plant_step_work(
     """:func:`plant_step` with caller-owned scratch ``work`` (:func:`plant_work`)."""
     if ext.shape[0] != 9 or u.shape[0] != 4 or x.shape[0] != N_PLANT_STATES:
         raise ValueError("plant_step: u must have 4, ext 9 and x 26 components")
-    U, F, speed_cmd, w, trial = work.U, work.F, work.speed_cmd, work.stages, work.trial
+    U, F, acc, speed_cmd = work.U, work.F, work.acc, work.speed_cmd
+    w, trial = work.stages, work.trial
     if pk.rotors_on:
         mix(pk.rot, u, work.thrust)
         speed_command(pk.rot, work.thrust, speed_cmd)
@@ -511,27 +497,27 @@ def plant_step_work(
     h = dt
     t_now = t
     while True:
-        _rk4(pk, mode, u, speed_cmd, ext, x, h, trial, w, U, F)
+        _rk4(pk, mode, u, speed_cmd, ext, x, h, trial, w, U, F, acc)
         if (
             not pk.hybrid
             or n_events >= events.shape[0]
-            or not _crossed(pk, mode, u, ext, trial, U, F)
+            or not _crossed(pk, mode, u, ext, trial, U, F, acc)
         ):
             for i in range(N_PLANT_STATES):
                 x[i] = trial[i]
             break
-        if mode == TAUT and taut_tension(pk, u, ext, x, U, F) < 0.0:
+        if mode == TAUT and taut_tension(pk, u, ext, x, U, F, acc) < 0.0:
             hi = 0.0  # already past the switch at the start of the (sub)step
         else:
             lo, hi = 0.0, h
             while hi - lo > pk.event_tolerance:
                 mid = 0.5 * (lo + hi)
-                _rk4(pk, mode, u, speed_cmd, ext, x, mid, trial, w, U, F)
-                if _crossed(pk, mode, u, ext, trial, U, F):
+                _rk4(pk, mode, u, speed_cmd, ext, x, mid, trial, w, U, F, acc)
+                if _crossed(pk, mode, u, ext, trial, U, F, acc):
                     hi = mid
                 else:
                     lo = mid
-            _rk4(pk, mode, u, speed_cmd, ext, x, hi, trial, w, U, F)
+            _rk4(pk, mode, u, speed_cmd, ext, x, hi, trial, w, U, F, acc)
             for i in range(N_PLANT_STATES):
                 x[i] = trial[i]
         t_now += hi

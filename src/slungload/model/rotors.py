@@ -24,8 +24,9 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
+
+from slungload._jit import njit
 
 LAYOUTS: tuple[str, ...] = ("x", "+")
 """Rotor layouts: ``"x"`` (arms at 45 deg to the body axes) or ``"+"`` (arms on them)."""

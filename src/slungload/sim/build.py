@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import importlib
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -18,12 +20,14 @@ from slungload.control.cascade import (
     VehicleConstants,
 )
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
+from slungload.control.interface import Controller
 from slungload.control.pid import PID, PIDConfig, PIDGains
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
+from slungload.sim.loop import RunPacked
 from slungload.sim.scenario import ChannelConfig, Scenario
-from slungload.sim.simulator import ConstantWind, Disturbance, ForceSequence, SafetyLimits
+from slungload.sim.simulator import SafetyLimits
 from slungload.sim.trajectories import Trajectory
 
 
@@ -54,8 +58,10 @@ def pid_config(ch: ChannelConfig) -> PIDConfig:
     )
 
 
-def build_channel(kind: str, ch: ChannelConfig, tuner_ref: str) -> Channel:
-    """A PID or a fuzzy PID for one channel."""
+def build_channel(
+    kind: str, ch: ChannelConfig, tuner_ref: str, inference: str = "exact"
+) -> Channel:
+    """A PID or a fuzzy PID for one channel (``inference``: the tuner's, exact or table)."""
     if kind == "pid":
         return PID(pid_config(ch))
     return FuzzyPID(
@@ -67,6 +73,7 @@ def build_channel(kind: str, ch: ChannelConfig, tuner_ref: str) -> Channel:
             scale_ki=ch.scale_ki,
             scale_kd=ch.scale_kd,
             tuner=load_tuner(tuner_ref),
+            inference=inference,
         )
     )
 
@@ -99,26 +106,89 @@ def cascade_config(scenario: Scenario) -> CascadeConfig:
     )
 
 
+def controller_class(ref: str) -> type:
+    """The class named ``"package.module:Name"`` (``controller.class`` of a scenario)."""
+    module_name, _, attr = ref.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as exc:  # any failure to import is the user's file, not ours
+        raise ConfigError(
+            f"controller.class: cannot import module {module_name!r} of {ref!r} "
+            f"({type(exc).__name__}: {exc}); is it installed or on PYTHONPATH?"
+        ) from None
+    obj = module
+    for part in attr.split("."):
+        obj = getattr(obj, part, None)
+        if obj is None:
+            raise ConfigError(f"controller.class: module {module_name!r} has no {attr!r}")
+    if not isinstance(obj, type):
+        raise ConfigError(f"controller.class: {ref!r} is not a class")
+    return obj
+
+
+def build_python_controller(scenario: Scenario) -> Controller:
+    """The user's controller named by ``[controller] kind = "python"``, built with its options."""
+    ctrl = scenario.controller
+    assert ctrl.class_path is not None  # the schema requires it for kind = "python"
+    cls = controller_class(ctrl.class_path)
+    options = dict(ctrl.options or {})
+    factory = getattr(cls, "from_scenario", None)
+    try:
+        obj = factory(scenario, **options) if callable(factory) else cls(**options)
+    except SlungloadError:
+        raise
+    except Exception as exc:
+        raise ConfigError(
+            f"controller.options: building {ctrl.class_path} with {options!r} failed "
+            f"({type(exc).__name__}: {exc})"
+        ) from None
+    check_controller(obj, scenario.simulation.dt, ctrl.class_path)
+    return obj
+
+
+def check_controller(obj: object, dt: float, name: str) -> None:
+    """Refuse an object the simulator cannot call, with a message naming what is missing."""
+    missing = [m for m in ("reset", "update") if not callable(getattr(obj, m, None))]
+    if missing:
+        raise ConfigError(f"controller {name}: has no method(s) {', '.join(missing)}")
+    period = getattr(obj, "inner_period", None)
+    if isinstance(period, bool) or not isinstance(period, int | float) or not period > 0:
+        raise ConfigError(
+            f"controller {name}: inner_period must be a positive number of seconds, got {period!r}"
+        )
+    ratio = period / dt
+    if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+        raise ConfigError(
+            f"controller {name}: inner_period ({period!r} s) must be a whole multiple of "
+            f"simulation.dt ({dt!r} s)"
+        )
+
+
 def build_controller(scenario: Scenario) -> CascadeController:
     """The eight-channel cascade of the scenario, each channel a PID or a fuzzy PID."""
     ctrl = scenario.controller
     tuner_ref = scenario.tuner_path()
+    inference = scenario.simulation.fuzzy_inference
     channels = {
-        c: build_channel(ctrl.channel_kind(c), getattr(ctrl, c), tuner_ref) for c in CHANNELS
+        c: build_channel(ctrl.channel_kind(c), getattr(ctrl, c), tuner_ref, inference)
+        for c in CHANNELS
     }
     return CascadeController(cascade_config(scenario), channels)
 
 
-def random_sequences(scenario: Scenario) -> tuple[np.ndarray | None, np.ndarray | None]:
+def random_sequences(
+    scenario: Scenario, period: float | None = None
+) -> tuple[np.ndarray | None, np.ndarray | None]:
     """Gust forces (N+1, 6) and sensor noise (N+1, 16) per control period, from the seed.
 
     ``None`` where the scenario switches them off. Gusts: per axis a first-order
     Gauss-Markov process ``g_{k+1} = a g_k + s sqrt(1 - a^2) w_k``, ``a = exp(-T/tau)``,
     started in its stationary distribution, so ``std(g) = s`` at every step. The two
     sequences come from independent child streams of ``numpy.random.SeedSequence(seed)``:
-    switching one on does not change the other.
+    switching one on does not change the other. ``period`` is the controller's
+    (default: the scenario's ``controller.inner_period``), s.
     """
-    period = scenario.controller.inner_period
+    period = scenario.controller.inner_period if period is None else period
     n = round(scenario.duration / period) + 1
     gust_seed, noise_seed = np.random.SeedSequence(scenario.seed).spawn(2)
     dist, sens = scenario.disturbance, scenario.sensors
@@ -143,48 +213,92 @@ def random_sequences(scenario: Scenario) -> tuple[np.ndarray | None, np.ndarray 
 
 @dataclass(frozen=True)
 class RunSetup:
-    """Everything :func:`~slungload.sim.simulator.run_closed_loop` takes."""
+    """Everything one run needs: the built objects and the run's settings.
+
+    Attributes
+    ----------
+    params : Params
+        The true plant (the controller has its own nominal knowledge).
+    controller : CascadeController or Controller
+        What flies it.
+    trajectory : Trajectory
+        The reference.
+    x0 : ndarray, shape (16,)
+        Initial state, plant order, SI units.
+    duration, dt, control_period : float
+        Simulated time, plant step and controller period, s.
+    wind : ndarray, shape (6,)
+        Steady force on the UAV (0:3) and the load (3:6), inertial frame, N.
+    safety : SafetyLimits
+        When a run is stopped.
+    integrator : {"rk4", "solve_ivp"}
+        Plant integrator (solve_ivp: the Python loop only, a reference).
+    gusts, sensor_noise : ndarray or None
+        Per-period gust forces (N + 1, 6; N) and sensor noise (N + 1, 16).
+    motor_time_constant : float
+        First-order lag of the applied input behind the command, s (0: none).
+    """
 
     params: Params
-    controller: CascadeController
+    controller: CascadeController | Controller
     trajectory: Trajectory
     x0: np.ndarray
     duration: float
     dt: float
     control_period: float
-    disturbance: Disturbance | None
+    wind: np.ndarray
     safety: SafetyLimits
     integrator: str
     gusts: np.ndarray | None = None
     sensor_noise: np.ndarray | None = None
     motor_time_constant: float = 0.0
 
-    def measure(self, t: float, x: np.ndarray) -> np.ndarray:
-        """The controller's measurement: the state plus this period's sensor noise."""
-        if self.sensor_noise is None:
-            return x
-        return x + self.sensor_noise[round(t / self.control_period)]
+    def packed(self) -> RunPacked:
+        """The run's settings as the loop's kernels take them."""
+        steps = round(self.control_period / self.dt)
+        n_control = round(self.duration / self.control_period)
+        tau = self.motor_time_constant
+        return RunPacked(
+            n_control=n_control,
+            steps=steps,
+            dt=float(self.dt),
+            period=float(self.control_period),
+            x0=np.ascontiguousarray(self.x0, dtype=float),
+            wind=np.ascontiguousarray(self.wind, dtype=float),
+            has_gust=self.gusts is not None,
+            gusts=self.gusts if self.gusts is not None else np.zeros((1, 6)),
+            has_noise=self.sensor_noise is not None,
+            noise=self.sensor_noise if self.sensor_noise is not None else np.zeros((1, 16)),
+            motor_decay=math.exp(-self.dt / tau) if tau > 0 else 0.0,
+            hover_thrust=self.params.hover_thrust,
+            safety=self.safety.packed(),
+        )
 
 
-def build_run(scenario: Scenario) -> RunSetup:
-    """All the objects of one run of ``scenario``."""
+def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSetup:
+    """All the objects of one run of ``scenario``.
+
+    ``controller`` replaces the scenario's own (which is built otherwise: the
+    cascade, or the user's class for ``kind = "python"``).
+    """
     sim, dist = scenario.simulation, scenario.disturbance
-    gusts, noise = random_sequences(scenario)
-    wind: Disturbance | None = None
-    if gusts is not None:
-        constant = (*dist.wind_force_uav, *dist.wind_force_load)
-        wind = ForceSequence(constant, gusts, scenario.controller.inner_period)
-    elif any(dist.wind_force_uav) or any(dist.wind_force_load):
-        wind = ConstantWind(tuple(dist.wind_force_uav), tuple(dist.wind_force_load))
+    if controller is not None:
+        check_controller(controller, sim.dt, type(controller).__name__)
+    elif scenario.controller.kind == "python":
+        controller = build_python_controller(scenario)
+    else:
+        controller = build_controller(scenario)
+    period = float(controller.inner_period)
+    gusts, noise = random_sequences(scenario, period)
     return RunSetup(
         params=scenario.plant.params(),
-        controller=build_controller(scenario),
+        controller=controller,
         trajectory=scenario.trajectory_object(),
         x0=scenario.initial.vector(),
         duration=scenario.duration,
         dt=sim.dt,
-        control_period=scenario.controller.inner_period,
-        disturbance=wind,
+        control_period=period,
+        wind=np.array([*dist.wind_force_uav, *dist.wind_force_load], dtype=float),
         safety=SafetyLimits(
             beta_max=sim.beta_max,
             position_error_max=sim.position_error_max,

@@ -8,7 +8,7 @@ from scipy.spatial.transform import Rotation
 
 from slungload.model import Params
 from slungload.model.plant import PlantOptions, plant_state, plant_step
-from slungload.model.rigid_body import euler_rates
+from slungload.model.rigid_body import body_rates, euler_rates
 from tests.tolerances import MODEL_SYMBOLIC_ATOL, RIGID_BODY_CONSERVATION_RTOL
 
 # an asymmetric body, so that every gyroscopic term acts (Table 1 has Ix = Iy)
@@ -74,3 +74,13 @@ def test_euler_rates_match_rotation_derivative():
         Rdot = (R_plus - R_minus) / (2 * h)
         W = R.T @ Rdot  # skew matrix of the body rates
         np.testing.assert_allclose([W[2, 1], W[0, 2], W[1, 0]], w, atol=MODEL_SYMBOLIC_ATOL)
+
+
+def test_body_rates_invert_euler_rates():
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        phi, theta = rng.uniform(-1.3, 1.3, 2)
+        w = rng.uniform(-3, 3, 3)
+        np.testing.assert_allclose(
+            body_rates(phi, theta, *euler_rates(phi, theta, *w)), w, atol=MODEL_SYMBOLIC_ATOL
+        )

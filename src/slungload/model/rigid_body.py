@@ -54,6 +54,25 @@ def euler_rates(
 
 
 @njit(cache=True)
+def body_rates(
+    phi: float, theta: float, phid: float, thetad: float, psid: float
+) -> tuple[float, float, float]:
+    """Body rates ``(p, q, r)`` (rad/s) from Z-Y-X Euler-angle rates: :func:`euler_rates` inverted.
+
+    ``omega = e_x phi_dot + Rx(phi)^T e_y theta_dot + (Ry(theta) Rx(phi))^T e_z psi_dot``:
+    ``p = phi_dot - psi_dot sin theta``, ``q = theta_dot cos phi + psi_dot sin phi cos theta``,
+    ``r = -theta_dot sin phi + psi_dot cos phi cos theta``.
+    """
+    sphi, cphi = math.sin(phi), math.cos(phi)
+    sth, cth = math.sin(theta), math.cos(theta)
+    return (
+        phid - psid * sth,
+        thetad * cphi + psid * sphi * cth,
+        -thetad * sphi + psid * cphi * cth,
+    )
+
+
+@njit(cache=True)
 def body_rate_derivative(
     p: float,
     q: float,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import importlib
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -25,6 +25,8 @@ from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
+from slungload.model.plant import TAUT, PlantOptions, plant_state
+from slungload.model.rigid_body import body_rates
 from slungload.sim.loop import RunPacked
 from slungload.sim.scenario import ChannelConfig, Scenario
 from slungload.sim.simulator import SafetyLimits
@@ -237,6 +239,10 @@ class RunSetup:
         Per-period gust forces (N + 1, 6; N) and sensor noise (N + 1, 16).
     motor_time_constant : float
         First-order lag of the applied input behind the command, s (0: none).
+    plant_options : PlantOptions
+        The optional plant terms (all off: today's plant, stepped by ``rk4_kernel``).
+        ``x0`` keeps today's convention (slots 11..13 Euler-angle rates) whatever
+        they are; the rigid body starts from the body rates they imply.
     """
 
     params: Params
@@ -252,12 +258,30 @@ class RunSetup:
     gusts: np.ndarray | None = None
     sensor_noise: np.ndarray | None = None
     motor_time_constant: float = 0.0
+    plant_options: PlantOptions = field(default_factory=PlantOptions)
+
+    @property
+    def full_plant(self) -> bool:
+        """Whether any optional plant term is on (then the loop steps the full plant)."""
+        return self.plant_options != PlantOptions()
+
+    def plant_state0(self) -> tuple[np.ndarray, int]:
+        """The full plant's initial state (26) and cable mode: taut, rotors at hover."""
+        opts = self.plant_options
+        speeds = (0.0,) * 4
+        if opts.rotors is not None:
+            speeds = opts.rotors.speeds_for([self.params.hover_thrust, 0, 0, 0], self.params.L)
+        x0 = np.array(self.x0, dtype=float)
+        if opts.attitude == "rigid-body":
+            x0[11:14] = body_rates(x0[3], x0[4], x0[11], x0[12], x0[13])
+        return plant_state(x0, self.params, rotor_speed=speeds)
 
     def packed(self) -> RunPacked:
         """The run's settings as the loop's kernels take them."""
         steps = round(self.control_period / self.dt)
         n_control = round(self.duration / self.control_period)
         tau = self.motor_time_constant
+        xs0, mode0 = self.plant_state0() if self.full_plant else (np.zeros(26), TAUT)
         return RunPacked(
             n_control=n_control,
             steps=steps,
@@ -272,6 +296,11 @@ class RunSetup:
             motor_decay=math.exp(-self.dt / tau) if tau > 0 else 0.0,
             hover_thrust=self.params.hover_thrust,
             safety=self.safety.packed(),
+            full_plant=self.full_plant,
+            plant_full=self.plant_options.packed(self.params),
+            xs0=xs0,
+            mode0=int(mode0),
+            safety_slack=replace(self.safety, beta_max=math.inf).packed(),
         )
 
 
@@ -310,4 +339,5 @@ def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSe
         gusts=gusts,
         sensor_noise=noise,
         motor_time_constant=scenario.actuators.motor_time_constant,
+        plant_options=scenario.plant_options(),
     )

@@ -39,6 +39,18 @@ from slungload.model.dynamics import (
     rk4_work,
 )
 from slungload.model.params import PlantPacked
+from slungload.model.plant import (
+    ILOAD,
+    N_PLANT_STATES,
+    SLACK,
+    TAUT,
+    PackedPlant,
+    PlantWork,
+    plant_step_work,
+    plant_work,
+    taut_tension,
+)
+from slungload.model.rigid_body import euler_rates
 from slungload.sim.trajectories import (
     REFERENCE_SIZE,
     TrajectoryPacked,
@@ -109,7 +121,10 @@ class RunPacked(NamedTuple):
     load; N); per-period gusts ``gusts`` (n_control + 1, 6; N) and sensor noise
     ``noise`` (n_control + 1, 16), used where ``has_gust`` / ``has_noise``; the motor
     lag's per-step ``motor_decay`` = exp(-dt / tau) (0: no lag) starting from
-    ``hover_thrust`` (N); ``safety``.
+    ``hover_thrust`` (N); ``safety``. With any optional plant term on
+    (``full_plant``), the plant is :func:`slungload.model.plant.plant_step_work` on
+    ``plant_full`` from the 26-state ``xs0`` in cable mode ``mode0``, and
+    ``safety_slack`` (no beta limit) applies while the cable is slack.
     """
 
     n_control: int
@@ -125,6 +140,11 @@ class RunPacked(NamedTuple):
     motor_decay: float
     hover_thrust: float
     safety: SafetyPacked
+    full_plant: bool
+    plant_full: PackedPlant
+    xs0: NDArray[np.float64]
+    mode0: int
+    safety_slack: SafetyPacked
 
 
 class LoopMemory(NamedTuple):
@@ -132,7 +152,10 @@ class LoopMemory(NamedTuple):
 
     Plant state ``x``, measurement ``y``, command ``u``, applied input ``applied``,
     forces ``forces`` (6), reference sample ``ref`` (12), derivative ``dx`` and the
-    RK4 scratch ``work``.
+    RK4 scratch ``work``. With the full plant: its state ``xs`` (26; ``x`` is then its
+    view in today's 16-state convention, :func:`plant_view`), cable mode ``mode[0]``,
+    its inputs ``ext`` (9), scratch ``plant_work`` and ``events`` (one step's), and
+    the run's cable events ``event_log[:n_events[0]]``.
     """
 
     x: NDArray[np.float64]
@@ -143,13 +166,26 @@ class LoopMemory(NamedTuple):
     ref: NDArray[np.float64]
     dx: NDArray[np.float64]
     work: RK4Work
+    xs: NDArray[np.float64]
+    mode: NDArray[np.int64]
+    ext: NDArray[np.float64]
+    plant_work: PlantWork
+    events: NDArray[np.float64]
+    event_log: NDArray[np.float64]
+    n_events: NDArray[np.int64]
 
 
-def new_loop_memory() -> LoopMemory:
-    """Fresh working memory for one run."""
+EVENT_LOG_ROWS = 65536
+"""Cable events kept per run (time, kind, impulse, separation speed); more are counted."""
+
+
+def new_loop_memory(events_per_step: int = 8) -> LoopMemory:
+    """Fresh working memory for one run (``events_per_step``: the cable's limit)."""
     z = lambda n: np.zeros(n)  # noqa: E731
     return LoopMemory(z(N_STATES), z(N_STATES), z(4), z(4), z(6), z(REFERENCE_SIZE), z(N_STATES),
-                      rk4_work())  # fmt: skip
+                      rk4_work(), z(N_PLANT_STATES), np.zeros(1, dtype=np.int64), z(9),
+                      plant_work(), np.zeros((events_per_step, 4)), np.zeros((EVENT_LOG_ROWS, 4)),
+                      np.zeros(1, dtype=np.int64))  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -200,10 +236,30 @@ def sample_period(run, traj, mem, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
+def plant_view(pk, xs, x):  # type: ignore[no-untyped-def]
+    """Today's 16-state ``x`` of the full plant's ``xs`` (26): what is measured and recorded.
+
+    Slots 11..13 are the Euler-angle rates in every case (``docs/conventions.md``): with
+    the rigid body they follow from its body rates by the Z-Y-X kinematics.
+    """
+    for i in range(N_STATES):
+        x[i] = xs[i]
+    if pk.rigid_body:
+        x[11], x[12], x[13] = euler_rates(xs[3], xs[4], xs[11], xs[12], xs[13])
+
+
+@njit(cache=True, inline="always")
 def start_run(run, traj, mem):  # type: ignore[no-untyped-def]
     """Set the initial state (and the motors at hover) and sample period 0."""
     for i in range(N_STATES):
         mem.x[i] = run.x0[i]
+    if run.full_plant:
+        xs = mem.xs
+        for i in range(N_PLANT_STATES):
+            xs[i] = run.xs0[i]
+        mem.mode[0] = run.mode0
+        mem.n_events[0] = 0
+        plant_view(run.plant_full, xs, mem.x)
     mem.applied[0] = run.hover_thrust
     for i in range(1, 4):
         mem.applied[i] = 0.0
@@ -219,8 +275,18 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     """
     x, u, ref, acc = mem.x, mem.u, mem.ref, mem.work.acc
     lag = run.motor_decay > 0.0
-    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
-    tension = acc[5]
+    if run.full_plant:
+        pw, ext, xs = mem.plant_work, mem.ext, mem.xs
+        for i in range(6):
+            ext[i] = mem.forces[i]
+        tension = 0.0
+        if mem.mode[0] == TAUT:
+            tension = taut_tension(
+                run.plant_full, mem.applied if lag else u, ext, xs, pw.U, pw.F, pw.acc
+            )
+    else:
+        derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
+        tension = acc[5]
     row = data[k]
     for i in range(N_STATES):
         row[i] = x[i]
@@ -234,10 +300,14 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
         for j in range(3):
             row[COL_GAINS + 3 * c + j] = gains[c, j]
     row[COL_TENSION] = tension
-    nx, ny, nz = cable_direction_kernel(x[6], x[7])
-    row[COL_LOAD] = x[0] + plant.l * nx
-    row[COL_LOAD + 1] = x[1] + plant.l * ny
-    row[COL_LOAD + 2] = x[2] + plant.l * nz
+    if run.full_plant:
+        for i in range(3):
+            row[COL_LOAD + i] = mem.xs[ILOAD + i]
+    else:
+        nx, ny, nz = cable_direction_kernel(x[6], x[7])
+        row[COL_LOAD] = x[0] + plant.l * nx
+        row[COL_LOAD + 1] = x[1] + plant.l * ny
+        row[COL_LOAD + 2] = x[2] + plant.l * nz
     if tension <= 0.0 and run.safety.stop_on_slack:
         return SLACK_CABLE
     if k == run.n_control:
@@ -246,8 +316,44 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
 
 
 @njit(cache=True, inline="always")
-def advance_period(run, plant, mem):  # type: ignore[no-untyped-def]
-    """Integrate the plant over one controller period with the command held."""
+def advance_full_plant(run, mem, k):  # type: ignore[no-untyped-def]
+    """The full plant over controller period ``k``: its steps, the events logged."""
+    u, applied, xs, ext = mem.u, mem.applied, mem.xs, mem.ext
+    pk, pw, events, log, n_events = (
+        run.plant_full,
+        mem.plant_work,
+        mem.events,
+        mem.event_log,
+        mem.n_events,
+    )
+    decay, dt = run.motor_decay, run.dt
+    for i in range(6):
+        ext[i] = mem.forces[i]
+    mode = mem.mode[0]
+    for j in range(run.steps):
+        t = k * run.period + j * dt
+        if decay > 0.0:
+            for i in range(4):
+                applied[i] = u[i] + (applied[i] - u[i]) * decay
+            mode, n = plant_step_work(pk, mode, applied, ext, xs, t, dt, events, pw)
+        else:
+            mode, n = plant_step_work(pk, mode, u, ext, xs, t, dt, events, pw)
+        for e in range(n):
+            row = n_events[0]
+            if row < log.shape[0]:
+                for c in range(4):
+                    log[row, c] = events[e, c]
+            n_events[0] = row + 1
+    mem.mode[0] = mode
+    plant_view(pk, xs, mem.x)
+
+
+@njit(cache=True, inline="always")
+def advance_period(run, plant, mem, k):  # type: ignore[no-untyped-def]
+    """Integrate the plant over controller period ``k`` with the command held."""
+    if run.full_plant:
+        advance_full_plant(run, mem, k)
+        return
     x, u, applied, forces, work = mem.x, mem.u, mem.applied, mem.forces, mem.work
     decay, dt = run.motor_decay, run.dt
     for _ in range(run.steps):
@@ -264,7 +370,8 @@ def after_advance(run, traj, mem, k, data):  # type: ignore[no-untyped-def]
     """Sample period ``k + 1`` and check the state; return ``(status, rows recorded)``."""
     sample_period(run, traj, mem, k + 1)
     x = mem.x
-    check = check_state(x, mem.ref, run.safety)
+    slack = run.full_plant and mem.mode[0] == SLACK
+    check = check_state(x, mem.ref, run.safety_slack if slack else run.safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
     for i in range(N_STATES):
@@ -278,7 +385,7 @@ def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: igno
     status = record_period(run, plant, mem, k, outputs, gains, data)
     if status != RUNNING:
         return status, k + 1
-    advance_period(run, plant, mem)
+    advance_period(run, plant, mem, k)
     return after_advance(run, traj, mem, k, data)
 
 
@@ -303,6 +410,7 @@ def python_loop(
     controller: Controller,
     data: NDArray[np.float64],
     integrator: str = "rk4",
+    mem: LoopMemory | None = None,
 ) -> tuple[int, int, str]:
     """The whole run with any controller, called from Python; the plant steps compiled.
 
@@ -310,7 +418,7 @@ def python_loop(
     (rtol 1e-10) instead of RK4, as a reference. Returns ``(rows, status, reason)``;
     status ``-2`` is a controller error, with the reason.
     """
-    mem = new_loop_memory()
+    mem = new_loop_memory() if mem is None else mem
     start_run(run, traj, mem)
     outputs = getattr(controller, "outputs", None)
     gains = getattr(controller, "gains", None)
@@ -328,7 +436,7 @@ def python_loop(
         if status != RUNNING:
             return k + 1, status, ""
         if integrator == "rk4":
-            advance_period(run, plant, mem)
+            advance_period(run, plant, mem, k)
         else:
             _advance_solve_ivp(run, plant, mem, t)
         status, rows = after_advance(run, traj, mem, k, data)

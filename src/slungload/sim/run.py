@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import math
+from dataclasses import replace
+
 import numpy as np
 
 from slungload.control.cascade import CascadeController, new_cascade_memory
 from slungload.control.interface import Controller
+from slungload.model.plant import SLACK
 from slungload.sim.build import RunSetup, build_run
 from slungload.sim.loop import (
     COL_TENSION,
@@ -49,14 +53,14 @@ def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
     traj = setup.trajectory.packed()
     data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
     ctrl = setup.controller
+    cable = setup.plant_options.cable
+    mem = new_loop_memory(cable.max_events_per_step if cable is not None else 8)
     if compiled and isinstance(ctrl, CascadeController) and setup.integrator == "rk4":
         cascade = ctrl.packed()
-        rows, code = closed_loop(
-            run, plant, traj, cascade, new_cascade_memory(cascade), new_loop_memory(), data
-        )
+        rows, code = closed_loop(run, plant, traj, cascade, new_cascade_memory(cascade), mem, data)
         reason = ""
     else:
-        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator)
+        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, mem)
     t = np.arange(rows) * run.period
     data = data[:rows].copy()
     status = STATUS_BY_CODE[int(code)]
@@ -64,6 +68,13 @@ def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
         reason = f"cable went slack (tension {data[-1, COL_TENSION]:.3g} N) at t = {t[-1]:.3f} s"
     elif status not in (ExitStatus.COMPLETED, ExitStatus.CONTROLLER_ERROR):
         ref = setup.trajectory.reference(float(t[-1])).position
-        bad = failure_reason(float(t[-1]), data[-1, :16], np.array(ref), setup.safety)
+        safety = setup.safety
+        if setup.full_plant and int(mem.mode[0]) == SLACK:
+            safety = replace(safety, beta_max=math.inf)  # no swing angles in free flight
+        bad = failure_reason(float(t[-1]), data[-1, :16], np.array(ref), safety)
         reason = bad[1] if bad is not None else f"stopped at t = {t[-1]:.3f} s"
-    return RunRecord(t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]))
+    n_events = int(mem.n_events[0]) if setup.full_plant else 0
+    events = mem.event_log[: min(n_events, mem.event_log.shape[0])].copy()
+    return RunRecord(
+        t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]), events=events
+    )

@@ -19,7 +19,7 @@ import tomllib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal, get_args
 
 import numpy as np
 from pydantic import (
@@ -33,8 +33,12 @@ from pydantic import (
 )
 
 from slungload.errors import ConfigError, SlungloadError
+from slungload.model.aero import AirParams
+from slungload.model.cable import CableParams
 from slungload.model.dynamics import STATE_NAMES
 from slungload.model.params import Params
+from slungload.model.plant import PlantOptions
+from slungload.model.rotors import RotorParams
 from slungload.sim import trajectories as traj
 
 MAX_SAMPLES = 10_000_000
@@ -129,10 +133,11 @@ class PlantConfig(_Strict):
     Iy: PosFloat = 0.03
     Iz: PosFloat = 0.04
     g: NonNegFloat = 9.81
+    attitude: Literal["paper", "rigid-body"] = "paper"
 
     def params(self) -> Params:
         """The plant parameters as :class:`~slungload.model.Params`."""
-        return Params(**self.model_dump())
+        return Params(**self.model_dump(exclude={"attitude"}))
 
 
 class InitialState(_Strict):
@@ -415,6 +420,49 @@ class ActuatorConfig(_Strict):
     motor_time_constant: NonNegFloat = 0.0
 
 
+class RotorsConfig(_Strict):
+    """Four rotors behind a mixer (``slungload.model.rotors``); present = on."""
+
+    layout: Literal["x", "+"] = "x"
+    k_f: PosFloat = 1.0e-5
+    k_m: PosFloat = 1.6e-7
+    thrust_max: PosFloat = 9.81
+    time_constant: PosFloat = 0.03
+
+    def params(self) -> RotorParams:
+        """The rotors as :class:`~slungload.model.rotors.RotorParams`."""
+        return RotorParams(**self.model_dump())
+
+
+class AirConfig(_Strict):
+    """Drag on UAV and load, wind as the air's velocity (``slungload.model.aero``); present = on."""
+
+    rho: NonNegFloat = 1.225
+    uav_drag_linear: NonNegFloat = 0.2
+    uav_drag_quadratic: NonNegFloat = 0.025
+    load_drag_coefficient: NonNegFloat = 1.05
+    load_area: NonNegFloat = 0.01
+    wind: Vec3 = (0.0, 0.0, 0.0)
+
+    def params(self) -> AirParams:
+        """The air as :class:`~slungload.model.aero.AirParams`."""
+        return AirParams(**self.model_dump())
+
+
+class CableConfig(_Strict):
+    """The cable: always taut (the paper) or hybrid taut/slack (``slungload.model.cable``)."""
+
+    model: Literal["taut", "hybrid"] = "taut"
+    restitution: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False), _Num] = 0.0
+    capture_speed: NonNegFloat = 1e-3
+    event_tolerance: PosFloat = 1e-9
+    max_events_per_step: Annotated[int, Field(ge=1, le=1000), BeforeValidator(_whole)] = 8
+
+    def params(self) -> CableParams:
+        """The cable as :class:`~slungload.model.cable.CableParams`."""
+        return CableParams(**self.model_dump())
+
+
 class Scenario(_Strict):
     """Everything one run needs."""
 
@@ -431,6 +479,9 @@ class Scenario(_Strict):
     disturbance: DisturbanceConfig = DisturbanceConfig()
     sensors: SensorConfig = SensorConfig()
     actuators: ActuatorConfig = ActuatorConfig()
+    rotors: RotorsConfig | None = None
+    air: AirConfig | None = None
+    cable: CableConfig = CableConfig()
     # where relative paths (the tuner file) are resolved; not written back
     base_dir: str | None = Field(default=None, exclude=True)
 
@@ -483,7 +534,33 @@ class Scenario(_Strict):
                     f"@initial.{name}: must be within simulation.attitude_max "
                     f"({math.degrees(sim.attitude_max):.1f} deg), got {math.degrees(v):.1f} deg"
                 )
+        tau = self.actuators.motor_time_constant
+        if self.rotors is not None and tau > 0:
+            raise ValueError(
+                "@actuators.motor_time_constant: must be 0 with [rotors] (the rotors have "
+                f"their own motor lag, rotors.time_constant), got {tau!r} s"
+            )
+        if self.plant_options() != PlantOptions() and sim.integrator != "rk4":
+            raise ValueError(
+                "@simulation.integrator: the optional plant terms ([plant] attitude, [rotors], "
+                '[air], [cable] model = "hybrid") integrate with RK4 only, '
+                f"got {sim.integrator!r}"
+            )
+        if self.cable.model == "hybrid" and sim.on_slack == "stop":
+            raise ValueError(
+                '@simulation.on_slack: "stop" contradicts [cable] model = "hybrid" (the cable '
+                'may go slack and the run goes on); use "flag"'
+            )
         return self
+
+    def plant_options(self) -> PlantOptions:
+        """The optional plant terms this scenario switches on (all off by default)."""
+        return PlantOptions(
+            attitude=self.plant.attitude,
+            rotors=self.rotors.params() if self.rotors is not None else None,
+            air=self.air.params() if self.air is not None else None,
+            cable=self.cable.params() if self.cable.model == "hybrid" else None,
+        )
 
     def with_controller(self, kind: str) -> Scenario:
         """A copy with every channel's controller kind set to ``kind`` (pid or fuzzy-pid)."""
@@ -550,6 +627,8 @@ def _model_at(path: list[Any]) -> type[BaseModel] | None:
             continue
         field = model.model_fields.get(str(key))
         ann = field.annotation if field is not None else None
+        if not isinstance(ann, type):  # X | None: the model class inside
+            ann = next((a for a in get_args(ann) if isinstance(a, type)), None)
         model = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
         i += 1
     return model

@@ -101,7 +101,11 @@ class RunRecord(LabelledColumns):
     reason : str
         Human-readable reason (empty when completed).
     slack_intervals : list of (float, float)
-        Time intervals (s) where the cable tension was <= 0.
+        Time intervals (s) where the cable tension was <= 0 (with the hybrid cable:
+        where it was slack).
+    events : ndarray, shape (k, 4)
+        Cable events of the hybrid cable, rows ``(time (s), kind (-1 slack, +1 snap),
+        impulse (N s), separation speed (m/s))``; empty otherwise.
     """
 
     t: NDArray[np.float64]
@@ -110,6 +114,7 @@ class RunRecord(LabelledColumns):
     reason: str = ""
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
     labels: tuple[str, ...] = SIGNAL_NAMES
+    events: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 4)))
 
 
 STATUS_BY_CODE = {

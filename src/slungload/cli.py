@@ -49,6 +49,8 @@ def _register_run(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from slungload.experiment import simulate
     from slungload.sim.scenario import load_scenario
 
@@ -63,12 +65,27 @@ def _cmd_run(args: argparse.Namespace) -> int:
             f"{ax}: settling time {v['settling_time']:.3f} s, RMSE {v['rmse']:.4f} m, "
             f"overshoot {v['overshoot']:.4f} m"
         )
-    if result.slack_intervals:
+    events = result.events
+    if events.shape[0]:
+        snaps = events[events[:, 1] > 0]
+        n_slack = int(np.sum(events[:, 1] < 0))
+        biggest = snaps[np.argmax(snaps[:, 2])] if snaps.shape[0] else None
+        print(
+            f"cable: went slack {n_slack} time(s), snapped taut {snaps.shape[0]} time(s)"
+            + (
+                f", largest impulse {biggest[2]:.4g} N s at t = {biggest[0]:.4f} s"
+                if biggest is not None
+                else ""
+            )
+            + " (every event in metadata.json)"
+        )
+    elif result.slack_intervals:
         (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
         more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""
         say(
             f"warning: the cable went slack (tension <= 0) from t = {a:.3f} s to {b:.3f} s{more}; "
-            'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there)'
+            'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there; '
+            '[cable] model = "hybrid" lets it go slack)'
         )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")

@@ -54,6 +54,10 @@ class Result(LabelledColumns):
         The exact scenario that produced the run.
     metadata : dict
         Package and dependency versions, seed, platform.
+    events : ndarray, shape (k, 4)
+        Cable events of the hybrid cable (``[cable] model = "hybrid"``): rows
+        ``(time (s), kind (-1 slack, +1 snap), impulse (N s), separation speed (m/s))``;
+        empty otherwise. Saved in ``metadata.json`` as ``cable_events``.
     """
 
     t: NDArray[np.float64]
@@ -65,6 +69,7 @@ class Result(LabelledColumns):
     metrics: dict[str, Any]
     scenario: Scenario
     metadata: dict[str, Any] = field(default_factory=dict)
+    events: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def ok(self) -> bool:
@@ -170,7 +175,21 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
         metrics=compute_metrics(record, scenario),
         scenario=scenario,
         metadata=meta,
+        events=record.events,
     )
+
+
+def cable_events(events: NDArray[np.float64]) -> list[dict[str, float | str]]:
+    """Cable event rows as JSON-ready records (``metadata.json``'s ``cable_events``)."""
+    return [
+        {
+            "t": float(t),
+            "kind": "snap" if kind > 0 else "slack",
+            "impulse": float(j),
+            "separation_speed": float(v),
+        }
+        for t, kind, j, v in events.tolist()
+    ]
 
 
 def _json_ready(obj: Any) -> Any:
@@ -246,6 +265,8 @@ def write_run_files(result: Result, folder: Path, csv_every: int = 10, tag: str 
         "reason": result.reason,
         "slack_intervals": result.slack_intervals,
     }
+    if result.events.shape[0]:
+        meta["cable_events"] = cable_events(result.events)
     write_text_atomic(
         folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n"
     )

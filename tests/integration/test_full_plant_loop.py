@@ -104,3 +104,16 @@ def test_rigid_body_starts_from_the_same_motion():
         _scenario(initial=initial, plant={"attitude": "rigid-body"})
     ).plant_state0()
     assert mode0 == TAUT and not np.allclose(xs0[11:14], ref.data[0, 11:14])
+
+
+def test_shipped_scenarios():
+    real = load_scenario("realistic", overrides={"duration": 2.0})
+    opts = real.plant_options()
+    assert opts.attitude == "rigid-body" and opts.hybrid
+    assert opts.rotors is not None and opts.air is not None
+    paper = load_scenario("paper")
+    assert real.controller == paper.controller and real.trajectory == paper.trajectory
+    assert run_record(real).status.value == "completed"
+    rec = run_record(load_scenario("slack-catch"))
+    assert rec.status.value == "completed"
+    assert rec.events[0, 1] == EVENT_SLACK and np.any(rec.events[:, 1] == EVENT_SNAP)

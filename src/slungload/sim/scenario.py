@@ -732,7 +732,9 @@ def scenario_from_dict(
         raise ConfigError(_format_validation_error(exc, source)) from None
 
 
-BUILTIN_SCENARIOS = ("paper",)
+BUILTIN_SCENARIOS = ("paper", "realistic", "slack-catch")
+_BUILTIN_BASE = {"realistic": "paper", "slack-catch": "paper"}
+"""Built-in scenarios written as differences from another built-in."""
 
 
 def load_scenario(
@@ -782,6 +784,9 @@ def load_scenario(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: malformed TOML: {exc}") from None
+    if base is None and name in _BUILTIN_BASE:
+        parent = resources.files("slungload.data").joinpath(f"{_BUILTIN_BASE[name]}.toml")
+        data = deep_merge(tomllib.loads(parent.read_text()), data)
     if overrides:
         data = deep_merge(data, overrides)
     scenario = scenario_from_dict(data, source, base)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 from slungload._jit import njit
+from slungload.errors import InputError
 
 
 @njit(cache=True)
@@ -62,11 +63,11 @@ class PackedAir(NamedTuple):
 
 def _check(owner: str, name: str, value: object, allow_negative: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ValueError(f"{owner}.{name} must be a real number, got {type(value).__name__}")
+        raise InputError(f"{owner}.{name} must be a real number, got {type(value).__name__}")
     v = float(value)
     if not math.isfinite(v) or (not allow_negative and v < 0):
         allowed = "finite" if allow_negative else "finite and >= 0"
-        raise ValueError(f"{owner}.{name} must be {allowed}, got {value!r}")
+        raise InputError(f"{owner}.{name} must be {allowed}, got {value!r}")
     return v
 
 
@@ -107,7 +108,7 @@ class AirParams:
             _check("AirParams", name, getattr(self, name))
         _check("AirParams", "load_area", self.load_area)
         if not isinstance(self.wind, tuple | list) or len(self.wind) != 3:
-            raise ValueError(f"AirParams.wind must be 3 numbers (m/s), got {self.wind!r}")
+            raise InputError(f"AirParams.wind must be 3 numbers (m/s), got {self.wind!r}")
         wind = tuple(
             _check("AirParams", f"wind[{i}]", w, allow_negative=True)
             for i, w in enumerate(self.wind)

@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 from slungload._jit import njit
+from slungload.errors import InputError
 
 CABLE_MODELS: tuple[str, ...] = ("taut", "hybrid")
 """``"taut"``: always taut (the paper's model); ``"hybrid"``: taut or slack."""
@@ -59,28 +60,28 @@ class CableParams:
 
     def __post_init__(self) -> None:
         if self.model not in CABLE_MODELS:
-            raise ValueError(
+            raise InputError(
                 f"CableParams.model must be one of {', '.join(CABLE_MODELS)}, got {self.model!r}"
             )
         for name in ("restitution", "capture_speed", "event_tolerance"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(
+                raise InputError(
                     f"CableParams.{name} must be a real number, got {type(value).__name__}"
                 )
             if not math.isfinite(value):
-                raise ValueError(f"CableParams.{name} must be finite, got {value!r}")
+                raise InputError(f"CableParams.{name} must be finite, got {value!r}")
         if not 0.0 <= self.restitution <= 1.0:
-            raise ValueError(f"CableParams.restitution must be in [0, 1], got {self.restitution!r}")
+            raise InputError(f"CableParams.restitution must be in [0, 1], got {self.restitution!r}")
         if self.capture_speed < 0:
-            raise ValueError(f"CableParams.capture_speed must be >= 0, got {self.capture_speed!r}")
+            raise InputError(f"CableParams.capture_speed must be >= 0, got {self.capture_speed!r}")
         if self.event_tolerance <= 0:
-            raise ValueError(
+            raise InputError(
                 f"CableParams.event_tolerance must be > 0, got {self.event_tolerance!r}"
             )
         n = self.max_events_per_step
         if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise ValueError(f"CableParams.max_events_per_step must be an integer >= 1, got {n!r}")
+            raise InputError(f"CableParams.max_events_per_step must be an integer >= 1, got {n!r}")
 
 
 @njit(cache=True)

@@ -38,6 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from slungload._jit import njit
+from slungload.errors import InputError
 from slungload.model.aero import AirParams, PackedAir, drag_force
 from slungload.model.cable import (
     CableParams,
@@ -131,14 +132,14 @@ class PlantOptions:
 
     def __post_init__(self) -> None:
         if self.attitude not in ATTITUDES:
-            raise ValueError(
+            raise InputError(
                 f"PlantOptions.attitude must be one of {', '.join(ATTITUDES)}, "
                 f"got {self.attitude!r}"
             )
         for name, kind in (("rotors", RotorParams), ("air", AirParams), ("cable", CableParams)):
             value = getattr(self, name)
             if value is not None and not isinstance(value, kind):
-                raise ValueError(
+                raise InputError(
                     f"PlantOptions.{name} must be None or {kind.__name__}, "
                     f"got {type(value).__name__}"
                 )
@@ -582,7 +583,7 @@ def plant_state(
     s[ILOAD : ILOAD + 3] = np.asarray(load[0], dtype=float)
     s[ILOADV : ILOADV + 3] = np.asarray(load[1], dtype=float)
     if _separation(pk, s) > 0.0:
-        raise ValueError(f"the load is further than the cable length {pk.p.l} m from the UAV")
+        raise InputError(f"the load is further than the cable length {pk.p.l} m from the UAV")
     sync_load(pk, SLACK, s)
     return s, SLACK
 

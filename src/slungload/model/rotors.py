@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from slungload._jit import njit
+from slungload.errors import InputError
 
 LAYOUTS: tuple[str, ...] = ("x", "+")
 """Rotor layouts: ``"x"`` (arms at 45 deg to the body axes) or ``"+"`` (arms on them)."""
@@ -79,17 +80,17 @@ class RotorParams:
 
     def __post_init__(self) -> None:
         if self.layout not in LAYOUTS:
-            raise ValueError(
+            raise InputError(
                 f"RotorParams.layout must be one of {', '.join(LAYOUTS)}, got {self.layout!r}"
             )
         for name in ("k_f", "k_m", "thrust_max", "time_constant"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ValueError(
+                raise InputError(
                     f"RotorParams.{name} must be a real number, got {type(value).__name__}"
                 )
             if not math.isfinite(value) or value <= 0:
-                raise ValueError(f"RotorParams.{name} must be finite and > 0, got {value!r}")
+                raise InputError(f"RotorParams.{name} must be finite and > 0, got {value!r}")
 
     @property
     def speed_max(self) -> float:

@@ -9,7 +9,13 @@ from slungload.control.cascade import new_cascade_memory
 from slungload.errors import ConfigError
 from slungload.model.plant import EVENT_SLACK, EVENT_SNAP, TAUT, PlantOptions
 from slungload.sim.build import build_run
-from slungload.sim.loop import COL_TENSION, N_SIGNALS, closed_loop, new_loop_memory
+from slungload.sim.loop import (
+    COL_TENSION,
+    N_SIGNALS,
+    closed_loop_full,
+    new_full_memory,
+    new_loop_memory,
+)
 from slungload.sim.run import run_record
 from slungload.sim.scenario import load_scenario
 from tests.tolerances import PLANT_OFF_ATOL
@@ -39,13 +45,11 @@ def test_options_off_is_todays_loop():
     assert a.events.shape == (0, 4)
 
     setup = build_run(base)
-    xs0, mode0 = setup.plant_state0()
-    run = setup.packed()._replace(full_plant=True, xs0=xs0, mode0=mode0)
-    cascade = setup.controller.packed()
+    run, cascade = setup.packed(), setup.controller.packed()
     data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
-    rows, _ = closed_loop(
-        run, setup.params.packed(), setup.trajectory.packed(), cascade,
-        new_cascade_memory(cascade), new_loop_memory(), data,
+    rows, _ = closed_loop_full(
+        run, setup.full_packed(), setup.trajectory.packed(), cascade,
+        new_cascade_memory(cascade), new_loop_memory(), new_full_memory(), data,
     )  # fmt: skip
     np.testing.assert_allclose(data[:rows], a.data, rtol=0, atol=PLANT_OFF_ATOL)
 

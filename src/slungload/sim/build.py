@@ -25,9 +25,9 @@ from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import FuzzyEngine
 from slungload.model.params import Params
-from slungload.model.plant import TAUT, PlantOptions, plant_state
+from slungload.model.plant import PlantOptions, plant_state
 from slungload.model.rigid_body import body_rates
-from slungload.sim.loop import RunPacked
+from slungload.sim.loop import FullPlantPacked, RunPacked
 from slungload.sim.scenario import ChannelConfig, Scenario
 from slungload.sim.simulator import SafetyLimits
 from slungload.sim.trajectories import Trajectory
@@ -281,7 +281,6 @@ class RunSetup:
         steps = round(self.control_period / self.dt)
         n_control = round(self.duration / self.control_period)
         tau = self.motor_time_constant
-        xs0, mode0 = self.plant_state0() if self.full_plant else (np.zeros(26), TAUT)
         return RunPacked(
             n_control=n_control,
             steps=steps,
@@ -296,8 +295,13 @@ class RunSetup:
             motor_decay=math.exp(-self.dt / tau) if tau > 0 else 0.0,
             hover_thrust=self.params.hover_thrust,
             safety=self.safety.packed(),
-            full_plant=self.full_plant,
-            plant_full=self.plant_options.packed(self.params),
+        )
+
+    def full_packed(self) -> FullPlantPacked:
+        """The full plant as :func:`~slungload.sim.loop.closed_loop_full` takes it."""
+        xs0, mode0 = self.plant_state0()
+        return FullPlantPacked(
+            plant=self.plant_options.packed(self.params),
             xs0=xs0,
             mode0=int(mode0),
             safety_slack=replace(self.safety, beta_max=math.inf).packed(),

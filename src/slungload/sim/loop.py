@@ -121,10 +121,7 @@ class RunPacked(NamedTuple):
     load; N); per-period gusts ``gusts`` (n_control + 1, 6; N) and sensor noise
     ``noise`` (n_control + 1, 16), used where ``has_gust`` / ``has_noise``; the motor
     lag's per-step ``motor_decay`` = exp(-dt / tau) (0: no lag) starting from
-    ``hover_thrust`` (N); ``safety``. With any optional plant term on
-    (``full_plant``), the plant is :func:`slungload.model.plant.plant_step_work` on
-    ``plant_full`` from the 26-state ``xs0`` in cable mode ``mode0``, and
-    ``safety_slack`` (no beta limit) applies while the cable is slack.
+    ``hover_thrust`` (N); ``safety``.
     """
 
     n_control: int
@@ -140,11 +137,6 @@ class RunPacked(NamedTuple):
     motor_decay: float
     hover_thrust: float
     safety: SafetyPacked
-    full_plant: bool
-    plant_full: PackedPlant
-    xs0: NDArray[np.float64]
-    mode0: int
-    safety_slack: SafetyPacked
 
 
 class LoopMemory(NamedTuple):
@@ -152,10 +144,7 @@ class LoopMemory(NamedTuple):
 
     Plant state ``x``, measurement ``y``, command ``u``, applied input ``applied``,
     forces ``forces`` (6), reference sample ``ref`` (12), derivative ``dx`` and the
-    RK4 scratch ``work``. With the full plant: its state ``xs`` (26; ``x`` is then its
-    view in today's 16-state convention, :func:`plant_view`), cable mode ``mode[0]``,
-    its inputs ``ext`` (9), scratch ``plant_work`` and ``events`` (one step's), and
-    the run's cable events ``event_log[:n_events[0]]``.
+    RK4 scratch ``work``.
     """
 
     x: NDArray[np.float64]
@@ -166,6 +155,38 @@ class LoopMemory(NamedTuple):
     ref: NDArray[np.float64]
     dx: NDArray[np.float64]
     work: RK4Work
+
+
+def new_loop_memory() -> LoopMemory:
+    """Fresh working memory for one run."""
+    z = lambda n: np.zeros(n)  # noqa: E731
+    return LoopMemory(z(N_STATES), z(N_STATES), z(4), z(4), z(6), z(REFERENCE_SIZE), z(N_STATES),
+                      rk4_work())  # fmt: skip
+
+
+class FullPlantPacked(NamedTuple):
+    """The full plant of a run with any optional term on (:mod:`slungload.model.plant`).
+
+    Its bundle ``plant``, initial 26-state ``xs0`` and cable mode ``mode0``, and the
+    safety limits ``safety_slack`` (no beta limit) that apply while the cable is slack.
+    Kept apart from :class:`RunPacked` and :class:`LoopMemory` so that today's loop
+    carries none of it (every array in a tuple costs reference counts where it passes).
+    """
+
+    plant: PackedPlant
+    xs0: NDArray[np.float64]
+    mode0: int
+    safety_slack: SafetyPacked
+
+
+class FullMemory(NamedTuple):
+    """Working memory of the full plant.
+
+    State ``xs`` (26; the loop's ``x`` is its view, :func:`plant_view`), cable mode
+    ``mode[0]``, inputs ``ext`` (9), scratch ``plant_work``, one step's ``events`` and
+    the run's ``event_log[:n_events[0]]``.
+    """
+
     xs: NDArray[np.float64]
     mode: NDArray[np.int64]
     ext: NDArray[np.float64]
@@ -179,13 +200,13 @@ EVENT_LOG_ROWS = 65536
 """Cable events kept per run (time, kind, impulse, separation speed); more are counted."""
 
 
-def new_loop_memory(events_per_step: int = 8) -> LoopMemory:
-    """Fresh working memory for one run (``events_per_step``: the cable's limit)."""
-    z = lambda n: np.zeros(n)  # noqa: E731
-    return LoopMemory(z(N_STATES), z(N_STATES), z(4), z(4), z(6), z(REFERENCE_SIZE), z(N_STATES),
-                      rk4_work(), z(N_PLANT_STATES), np.zeros(1, dtype=np.int64), z(9),
-                      plant_work(), np.zeros((events_per_step, 4)), np.zeros((EVENT_LOG_ROWS, 4)),
-                      np.zeros(1, dtype=np.int64))  # fmt: skip
+def new_full_memory(events_per_step: int = 8) -> FullMemory:
+    """Fresh full-plant memory (``events_per_step``: the cable's ``max_events_per_step``)."""
+    return FullMemory(
+        np.zeros(N_PLANT_STATES), np.zeros(1, dtype=np.int64), np.zeros(9), plant_work(),
+        np.zeros((events_per_step, 4)), np.zeros((EVENT_LOG_ROWS, 4)),
+        np.zeros(1, dtype=np.int64),
+    )  # fmt: skip
 
 
 @njit(cache=True, inline="always")
@@ -253,13 +274,6 @@ def start_run(run, traj, mem):  # type: ignore[no-untyped-def]
     """Set the initial state (and the motors at hover) and sample period 0."""
     for i in range(N_STATES):
         mem.x[i] = run.x0[i]
-    if run.full_plant:
-        xs = mem.xs
-        for i in range(N_PLANT_STATES):
-            xs[i] = run.xs0[i]
-        mem.mode[0] = run.mode0
-        mem.n_events[0] = 0
-        plant_view(run.plant_full, xs, mem.x)
     mem.applied[0] = run.hover_thrust
     for i in range(1, 4):
         mem.applied[i] = 0.0
@@ -267,26 +281,13 @@ def start_run(run, traj, mem):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
-    """Write row ``k`` of ``data`` for the command in ``mem.u``; return a status code.
+def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore[no-untyped-def]
+    """Write row ``k`` of ``data`` (``tension`` in N, ``load`` position (3) in m).
 
-    ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
-    ``COMPLETED`` after the last period, else ``RUNNING``.
+    Return a status code: ``SLACK_CABLE`` where the tension is <= 0 and the run stops
+    on slack, ``COMPLETED`` after the last period, else ``RUNNING``.
     """
-    x, u, ref, acc = mem.x, mem.u, mem.ref, mem.work.acc
-    lag = run.motor_decay > 0.0
-    if run.full_plant:
-        pw, ext, xs = mem.plant_work, mem.ext, mem.xs
-        for i in range(6):
-            ext[i] = mem.forces[i]
-        tension = 0.0
-        if mem.mode[0] == TAUT:
-            tension = taut_tension(
-                run.plant_full, mem.applied if lag else u, ext, xs, pw.U, pw.F, pw.acc
-            )
-    else:
-        derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
-        tension = acc[5]
+    x, u, ref = mem.x, mem.u, mem.ref
     row = data[k]
     for i in range(N_STATES):
         row[i] = x[i]
@@ -300,14 +301,9 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
         for j in range(3):
             row[COL_GAINS + 3 * c + j] = gains[c, j]
     row[COL_TENSION] = tension
-    if run.full_plant:
-        for i in range(3):
-            row[COL_LOAD + i] = mem.xs[ILOAD + i]
-    else:
-        nx, ny, nz = cable_direction_kernel(x[6], x[7])
-        row[COL_LOAD] = x[0] + plant.l * nx
-        row[COL_LOAD + 1] = x[1] + plant.l * ny
-        row[COL_LOAD + 2] = x[2] + plant.l * nz
+    row[COL_LOAD] = load[0]
+    row[COL_LOAD + 1] = load[1]
+    row[COL_LOAD + 2] = load[2]
     if tension <= 0.0 and run.safety.stop_on_slack:
         return SLACK_CABLE
     if k == run.n_control:
@@ -316,44 +312,23 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
 
 
 @njit(cache=True, inline="always")
-def advance_full_plant(run, mem, k):  # type: ignore[no-untyped-def]
-    """The full plant over controller period ``k``: its steps, the events logged."""
-    u, applied, xs, ext = mem.u, mem.applied, mem.xs, mem.ext
-    pk, pw, events, log, n_events = (
-        run.plant_full,
-        mem.plant_work,
-        mem.events,
-        mem.event_log,
-        mem.n_events,
-    )
-    decay, dt = run.motor_decay, run.dt
-    for i in range(6):
-        ext[i] = mem.forces[i]
-    mode = mem.mode[0]
-    for j in range(run.steps):
-        t = k * run.period + j * dt
-        if decay > 0.0:
-            for i in range(4):
-                applied[i] = u[i] + (applied[i] - u[i]) * decay
-            mode, n = plant_step_work(pk, mode, applied, ext, xs, t, dt, events, pw)
-        else:
-            mode, n = plant_step_work(pk, mode, u, ext, xs, t, dt, events, pw)
-        for e in range(n):
-            row = n_events[0]
-            if row < log.shape[0]:
-                for c in range(4):
-                    log[row, c] = events[e, c]
-            n_events[0] = row + 1
-    mem.mode[0] = mode
-    plant_view(pk, xs, mem.x)
+def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """Write row ``k`` of ``data`` for the command in ``mem.u``; return a status code.
+
+    ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
+    ``COMPLETED`` after the last period, else ``RUNNING``.
+    """
+    x, u, acc = mem.x, mem.u, mem.work.acc
+    lag = run.motor_decay > 0.0
+    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
+    nx, ny, nz = cable_direction_kernel(x[6], x[7])
+    load = (x[0] + plant.l * nx, x[1] + plant.l * ny, x[2] + plant.l * nz)
+    return write_row(run, mem, k, outputs, gains, data, acc[5], load)
 
 
 @njit(cache=True, inline="always")
-def advance_period(run, plant, mem, k):  # type: ignore[no-untyped-def]
-    """Integrate the plant over controller period ``k`` with the command held."""
-    if run.full_plant:
-        advance_full_plant(run, mem, k)
-        return
+def advance_period(run, plant, mem):  # type: ignore[no-untyped-def]
+    """Integrate the plant over one controller period with the command held."""
     x, u, applied, forces, work = mem.x, mem.u, mem.applied, mem.forces, mem.work
     decay, dt = run.motor_decay, run.dt
     for _ in range(run.steps):
@@ -366,12 +341,14 @@ def advance_period(run, plant, mem, k):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
-def after_advance(run, traj, mem, k, data):  # type: ignore[no-untyped-def]
-    """Sample period ``k + 1`` and check the state; return ``(status, rows recorded)``."""
+def after_advance(run, traj, mem, k, data, safety):  # type: ignore[no-untyped-def]
+    """Sample period ``k + 1`` and check the state against ``safety``.
+
+    Return ``(status, rows recorded)``.
+    """
     sample_period(run, traj, mem, k + 1)
     x = mem.x
-    slack = run.full_plant and mem.mode[0] == SLACK
-    check = check_state(x, mem.ref, run.safety_slack if slack else run.safety)
+    check = check_state(x, mem.ref, safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
     for i in range(N_STATES):
@@ -385,8 +362,8 @@ def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: igno
     status = record_period(run, plant, mem, k, outputs, gains, data)
     if status != RUNNING:
         return status, k + 1
-    advance_period(run, plant, mem, k)
-    return after_advance(run, traj, mem, k, data)
+    advance_period(run, plant, mem)
+    return after_advance(run, traj, mem, k, data, run.safety)
 
 
 @njit(cache=True)
@@ -403,6 +380,95 @@ def closed_loop(run, plant, traj, cascade, cascade_memory, mem, data):  # type: 
     return rows, COMPLETED
 
 
+# ----------------------------------------------------------------------------- full plant
+# The same skeleton with the full plant of slungload.model.plant (any optional term on):
+# a loop of its own, so that today's loop above compiles without it and keeps its speed.
+
+
+@njit(cache=True, inline="always")
+def start_full(full, mem, fmem):  # type: ignore[no-untyped-def]
+    """Set the full plant's state and cable mode; ``mem.x`` becomes its 16-state view."""
+    xs = fmem.xs
+    for i in range(N_PLANT_STATES):
+        xs[i] = full.xs0[i]
+    fmem.mode[0] = full.mode0
+    fmem.n_events[0] = 0
+    plant_view(full.plant, xs, mem.x)
+
+
+@njit(cache=True, inline="always")
+def record_full(run, full, mem, fmem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """:func:`record_period` for the full plant: its taut tension (0 while slack), its load."""
+    pw, ext, xs = fmem.plant_work, fmem.ext, fmem.xs
+    forces = mem.forces
+    for i in range(6):
+        ext[i] = forces[i]
+    tension = 0.0
+    if fmem.mode[0] == TAUT:
+        u = mem.applied if run.motor_decay > 0.0 else mem.u
+        tension = taut_tension(full.plant, u, ext, xs, pw.U, pw.F, pw.acc)
+    load = (xs[ILOAD], xs[ILOAD + 1], xs[ILOAD + 2])
+    return write_row(run, mem, k, outputs, gains, data, tension, load)
+
+
+@njit(cache=True, inline="always")
+def advance_full(run, full, mem, fmem, k):  # type: ignore[no-untyped-def]
+    """The full plant over controller period ``k``, command held; its events logged."""
+    u, applied, forces = mem.u, mem.applied, mem.forces
+    xs, ext, pw, events = fmem.xs, fmem.ext, fmem.plant_work, fmem.events
+    log, n_events = fmem.event_log, fmem.n_events
+    pk = full.plant
+    decay, dt = run.motor_decay, run.dt
+    for i in range(6):
+        ext[i] = forces[i]
+    mode = fmem.mode[0]
+    for j in range(run.steps):
+        t = k * run.period + j * dt
+        if decay > 0.0:
+            for i in range(4):
+                applied[i] = u[i] + (applied[i] - u[i]) * decay
+            mode, n = plant_step_work(pk, mode, applied, ext, xs, t, dt, events, pw)
+        else:
+            mode, n = plant_step_work(pk, mode, u, ext, xs, t, dt, events, pw)
+        for e in range(n):
+            row = n_events[0]
+            if row < log.shape[0]:
+                for c in range(4):
+                    log[row, c] = events[e, c]
+            n_events[0] = row + 1
+    fmem.mode[0] = mode
+    plant_view(pk, xs, mem.x)
+
+
+@njit(cache=True, inline="always")
+def finish_full(run, full, traj, mem, fmem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """:func:`finish_period` for the full plant (no beta check while the cable is slack)."""
+    status = record_full(run, full, mem, fmem, k, outputs, gains, data)
+    if status != RUNNING:
+        return status, k + 1
+    advance_full(run, full, mem, fmem, k)
+    safety = full.safety_slack if fmem.mode[0] == SLACK else run.safety
+    return after_advance(run, traj, mem, k, data, safety)
+
+
+@njit(cache=True)
+def closed_loop_full(run, full, traj, cascade, cascade_memory, mem, fmem, data):  # type: ignore[no-untyped-def]
+    """:func:`closed_loop` on the full plant ``full``; return ``(rows, status)``."""
+    start_run(run, traj, mem)
+    start_full(full, mem, fmem)
+    sample_period(run, traj, mem, 0)  # measure the full plant's view
+    channels = cascade_memory.channels
+    rows = 0
+    for k in range(run.n_control + 1):
+        cascade_step(cascade, cascade_memory, mem.y, mem.ref, mem.u)
+        status, rows = finish_full(
+            run, full, traj, mem, fmem, k, channels.output, channels.used, data
+        )
+        if status != RUNNING:
+            return rows, status
+    return rows, COMPLETED
+
+
 def python_loop(
     run: RunPacked,
     plant: PlantPacked,
@@ -410,16 +476,22 @@ def python_loop(
     controller: Controller,
     data: NDArray[np.float64],
     integrator: str = "rk4",
-    mem: LoopMemory | None = None,
+    full: FullPlantPacked | None = None,
+    fmem: FullMemory | None = None,
 ) -> tuple[int, int, str]:
     """The whole run with any controller, called from Python; the plant steps compiled.
 
     ``integrator = "solve_ivp"`` integrates each plant step with scipy's DOP853
-    (rtol 1e-10) instead of RK4, as a reference. Returns ``(rows, status, reason)``;
-    status ``-2`` is a controller error, with the reason.
+    (rtol 1e-10) instead of RK4, as a reference. ``full`` (with its memory ``fmem``)
+    flies the full plant instead (RK4). Returns ``(rows, status, reason)``; status
+    ``-2`` is a controller error, with the reason.
     """
-    mem = new_loop_memory() if mem is None else mem
+    mem = new_loop_memory()
     start_run(run, traj, mem)
+    if full is not None:
+        fmem = new_full_memory() if fmem is None else fmem
+        start_full(full, mem, fmem)
+        sample_period(run, traj, mem, 0)
     outputs = getattr(controller, "outputs", None)
     gains = getattr(controller, "gains", None)
     no_outputs, no_gains = np.full(8, np.nan), np.full((8, 3), np.nan)
@@ -432,14 +504,22 @@ def python_loop(
         mem.u[:] = u
         out = np.asarray(outputs, dtype=float) if outputs is not None else no_outputs
         g = np.asarray(gains(), dtype=float) if gains is not None else no_gains
-        status = record_period(run, plant, mem, k, out, g, data)
-        if status != RUNNING:
-            return k + 1, status, ""
-        if integrator == "rk4":
-            advance_period(run, plant, mem, k)
+        if full is not None:  # RK4 only (the scenario checks)
+            status = record_full(run, full, mem, fmem, k, out, g, data)
+            if status != RUNNING:
+                return k + 1, status, ""
+            advance_full(run, full, mem, fmem, k)
+            safety = full.safety_slack if fmem.mode[0] == SLACK else run.safety
         else:
-            _advance_solve_ivp(run, plant, mem, t)
-        status, rows = after_advance(run, traj, mem, k, data)
+            status = record_period(run, plant, mem, k, out, g, data)
+            if status != RUNNING:
+                return k + 1, status, ""
+            if integrator == "rk4":
+                advance_period(run, plant, mem)
+            else:
+                _advance_solve_ivp(run, plant, mem, t)
+            safety = run.safety
+        status, rows = after_advance(run, traj, mem, k, data, safety)
         if status != RUNNING:
             return rows, status, ""
     return run.n_control + 1, COMPLETED, ""

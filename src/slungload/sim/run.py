@@ -15,6 +15,8 @@ from slungload.sim.loop import (
     COL_TENSION,
     N_SIGNALS,
     closed_loop,
+    closed_loop_full,
+    new_full_memory,
     new_loop_memory,
     python_loop,
 )
@@ -53,14 +55,23 @@ def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
     traj = setup.trajectory.packed()
     data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
     ctrl = setup.controller
+    full = setup.full_packed() if setup.full_plant else None
     cable = setup.plant_options.cable
-    mem = new_loop_memory(cable.max_events_per_step if cable is not None else 8)
+    fmem = None
+    if full is not None:
+        fmem = new_full_memory(cable.max_events_per_step if cable is not None else 8)
     if compiled and isinstance(ctrl, CascadeController) and setup.integrator == "rk4":
         cascade = ctrl.packed()
-        rows, code = closed_loop(run, plant, traj, cascade, new_cascade_memory(cascade), mem, data)
+        cmem = new_cascade_memory(cascade)
+        if full is None or fmem is None:
+            rows, code = closed_loop(run, plant, traj, cascade, cmem, new_loop_memory(), data)
+        else:
+            rows, code = closed_loop_full(
+                run, full, traj, cascade, cmem, new_loop_memory(), fmem, data
+            )
         reason = ""
     else:
-        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, mem)
+        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, full, fmem)
     t = np.arange(rows) * run.period
     data = data[:rows].copy()
     status = STATUS_BY_CODE[int(code)]
@@ -69,12 +80,13 @@ def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
     elif status not in (ExitStatus.COMPLETED, ExitStatus.CONTROLLER_ERROR):
         ref = setup.trajectory.reference(float(t[-1])).position
         safety = setup.safety
-        if setup.full_plant and int(mem.mode[0]) == SLACK:
+        if fmem is not None and int(fmem.mode[0]) == SLACK:
             safety = replace(safety, beta_max=math.inf)  # no swing angles in free flight
         bad = failure_reason(float(t[-1]), data[-1, :16], np.array(ref), safety)
         reason = bad[1] if bad is not None else f"stopped at t = {t[-1]:.3f} s"
-    n_events = int(mem.n_events[0]) if setup.full_plant else 0
-    events = mem.event_log[: min(n_events, mem.event_log.shape[0])].copy()
+    events = np.zeros((0, 4))
+    if fmem is not None:
+        events = fmem.event_log[: min(int(fmem.n_events[0]), fmem.event_log.shape[0])].copy()
     return RunRecord(
         t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]), events=events
     )

@@ -14,6 +14,9 @@ Rows:
   hovering with a swinging load (taut throughout: no event is located).
 * ``all on, throw-and-catch``: all options, a load thrown upwards so that the cable
   goes slack and snaps taut repeatedly: the price of locating events by bisection.
+
+Then the whole compiled closed loop (PID) on the built-in ``paper`` scenario (every
+option off: today's loop) and on ``realistic`` (every option on).
 """
 
 from __future__ import annotations
@@ -32,6 +35,8 @@ from slungload.model.cable import CableParams
 from slungload.model.dynamics import rk4_kernel, rk4_work
 from slungload.model.plant import PlantOptions, plant_state, plant_step_work, plant_work
 from slungload.model.rotors import RotorParams
+from slungload.sim.run import run_record
+from slungload.sim.scenario import load_scenario
 
 DT = 1e-3
 
@@ -122,6 +127,23 @@ def main(argv=None):
     print(f"{'plant':<28} {'us/step':>9} {'x paper':>8} {'events':>7}")
     for name, sec, ev in rows:
         print(f"{name:<28} {sec * 1e6:9.3f} {sec / base:8.2f} {ev:7d}")
+
+    # the whole closed loop (PID cascade at 1 kHz), interleaved rounds as above
+    duration = 10.0 if args.quick else 60.0
+    loops = {
+        "paper (options off)": load_scenario("paper", overrides={"duration": duration}),
+        "realistic (all on)": load_scenario("realistic", overrides={"duration": duration}),
+    }
+    for sc in loops.values():
+        run_record(sc)  # compile / load the cache
+    best = dict.fromkeys(loops, float("inf"))
+    for _ in range(repeats):
+        for name, sc in loops.items():
+            best[name] = min(best[name], best_of(lambda sc=sc: run_record(sc), 1))
+    ref = best["paper (options off)"]
+    print(f"\nclosed loop, PID, {duration:g} s simulated, best of {repeats}")
+    for name, sec in best.items():
+        print(f"{name:<28} {sec:9.4f} s {sec / ref:8.2f}x")
 
 
 if __name__ == "__main__":

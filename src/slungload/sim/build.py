@@ -268,7 +268,7 @@ class RunSetup:
     def plant_state0(self) -> tuple[np.ndarray, int]:
         """The full plant's initial state (26) and cable mode: taut, rotors at hover."""
         opts = self.plant_options
-        speeds = (0.0,) * 4
+        speeds = np.zeros(4)
         if opts.rotors is not None:
             speeds = opts.rotors.speeds_for([self.params.hover_thrust, 0, 0, 0], self.params.L)
         x0 = np.array(self.x0, dtype=float)

@@ -504,7 +504,7 @@ def python_loop(
         mem.u[:] = u
         out = np.asarray(outputs, dtype=float) if outputs is not None else no_outputs
         g = np.asarray(gains(), dtype=float) if gains is not None else no_gains
-        if full is not None:  # RK4 only (the scenario checks)
+        if full is not None and fmem is not None:  # RK4 only (the scenario checks)
             status = record_full(run, full, mem, fmem, k, out, g, data)
             if status != RUNNING:
                 return k + 1, status, ""

@@ -242,6 +242,45 @@ GAIN_BOX_MIN_DAMPING = 0.4
 # of the exact value, which would stall the ratio near 1 at fine resolution.
 EXACT_CENTROID_CONVERGENCE_MIN_RATIO = 50.0
 
+# --- figures, report, animation (tests/unit/test_plots_layout.py, test_animation.py) ---
+# Two text labels "overlap" when their rendered boxes (matplotlib's own extents, in
+# display pixels) intersect by more than this many pixels in both directions: one
+# pixel absorbs the anti-aliasing fringe matplotlib includes in a box; two labels
+# that touch by a full glyph stroke (>= 1.5 px at 100 dpi) are still caught.
+TEXT_OVERLAP_PX = 1.0
+# The load marker of an animation frame against matplotlib's projection of the
+# recorded load position: the marker is 7 pt across (9.7 px at 100 dpi), so its
+# pixel centroid lies within its radius (4.9 px) of the projected point unless it is
+# drawn somewhere else; half the radius still allows for the cable and rotor strokes
+# that hide a few of its pixels.
+LOAD_PIXEL_ATOL_PX = 2.5
+# body_to_world against model.dynamics.thrust_world (an independent closed form of
+# its third column): both are products of sines and cosines in float64.
+ROTATION_ATOL = 1e-12
+# --- saved results (tests/unit/test_results.py) ---
+# The CSV copy of a time series writes each value with 7 significant digits
+# ("%.7g"): the relative rounding error is at most 0.5e-6 of the value.
+TIMESERIES_CSV_RTOL = 5e-7
+# A Parquet file's overhead beyond its raw column bytes (schema, metadata with the
+# units map, page headers): measured 9 kB for 65 columns; 64 kB bounds it.
+PARQUET_OVERHEAD_BYTES = 65536
+# Steady z error of a PID whose integrator sits at its clamp, against
+# (a_needed - integral_limit) / kp: the final-window mean still carries the helix's
+# residual tracking error (a few mm on the nominal run), so 1 cm.
+CLAMPED_STEADY_ERROR_ATOL = 0.01
+# --- Gymnasium env (tests/unit/test_env.py) ---
+# Attitude mode held at roll/pitch set-points phi_d, theta_d and a yaw-rate set-point
+# r_d for 2 s. The roll and pitch channels (kp 400, kd 40) are a critically damped
+# wn = 20 rad/s loop on a plant whose gyroscopic terms the cascade cancels exactly
+# (nominal = true inertias): e(2 s) = e0 (1 + 40) e^-40 ~ 1e-19, so round-off only
+# (measured 1.5e-16 rad). The yaw set-point ramps at r_d and its rate is fed to the
+# D term: e'' + 20 e' + 100 e = 0 with e(0) = 0, e'(0) = r_d, so
+# e(t) = r_d t e^(-10 t) = 3.1e-9 rad at t = 2 s for r_d = pi/4 (measured 3.8e-9,
+# the 1 kHz loop against the continuous law); without the rate feed-forward the
+# lag would be kd r_d / kp = 0.16 rad.
+ENV_ATTITUDE_ROLL_PITCH_ATOL = 1e-12
+ENV_ATTITUDE_YAW_ATOL = 1e-7
+
 # ---- higher-fidelity plant (tests/unit/test_model_rigid_body.py, test_model_rotors.py,
 # ---- test_model_aero.py, test_model_cable.py, test_model_plant.py,
 # ---- integration/test_mujoco_plant.py)

@@ -20,7 +20,7 @@ import pytest
 pytest.importorskip("distributed", reason="dask.distributed is not installed (the [test] extra)")
 
 from slungload import cluster
-from slungload.sweep import run_sweep, spec_from_dict
+from slungload.studies.sweep import run_sweep, spec_from_dict
 from tests.unit.test_sweep import _rows, assert_rows_equal
 
 STARTUP_TIMEOUT = 60.0  # s, scheduler file and two workers registered
@@ -35,8 +35,8 @@ def _spec():
             "seed": 5,
             "overrides": {"duration": 10.5, "disturbance": {"gust_std_uav": 0.3}},
             "parameter": [
-                {"field": "plant.m", "low": 0.1, "high": 0.5},
-                {"field": "plant.l", "low": 0.2, "high": 1.0},
+                {"field": "plant.load_mass", "low": 0.1, "high": 0.5},
+                {"field": "plant.cable_length", "low": 0.2, "high": 1.0},
                 {"field": "disturbance.wind_force_uav.0", "low": 0.0, "high": 2.0},
             ],
         },

@@ -5,11 +5,8 @@ from __future__ import annotations
 import importlib
 import math
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
-from scipy.signal import lfilter
 
 from slungload.control.cascade import (
     CHANNELS,
@@ -23,7 +20,7 @@ from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
 from slungload.control.interface import Controller
 from slungload.control.pid import PID, PIDConfig, PIDGains
 from slungload.errors import ConfigError, SlungloadError
-from slungload.fuzzy import FuzzyEngine
+from slungload.fuzzy import load_tuner
 from slungload.model.params import Params
 from slungload.model.plant import PlantOptions, plant_state
 from slungload.model.rigid_body import body_rates
@@ -33,30 +30,14 @@ from slungload.sim.simulator import SafetyLimits
 from slungload.sim.trajectories import Trajectory
 
 
-@lru_cache(maxsize=8)
-def load_tuner(ref: str) -> FuzzyEngine:
-    """The fuzzy tuner named by a scenario: ``"paper"`` or a .toml / .fis path (cached)."""
-    from slungload import fuzzy
-
-    if ref == "paper":
-        return fuzzy.paper_tuner()
-    path = Path(ref)
-    if not path.exists():
-        raise ConfigError(f'controller.tuner: no such file {ref!r} (or use "paper")')
-    if path.suffix.lower() == ".fis":
-        return fuzzy.read_fis(path)
-    if path.suffix.lower() == ".toml":
-        return fuzzy.paper_tuner(path)
-    raise ConfigError(f'controller.tuner: {ref!r} must be "paper", a .toml or a .fis file')
-
-
 def pid_config(ch: ChannelConfig) -> PIDConfig:
     """The PID settings of one channel."""
     return PIDConfig(
         gains=PIDGains(ch.kp, ch.ki, ch.kd),
         output_limits=(-ch.output_limit, ch.output_limit),
         integral_limits=(-ch.integral_limit, ch.integral_limit),
-        derivative_on="error",
+        derivative_on=ch.derivative_on,
+        derivative_filter_tau=ch.derivative_filter_tau,
     )
 
 
@@ -85,17 +66,17 @@ def cascade_config(scenario: Scenario) -> CascadeConfig:
     plant, ctrl, lim = scenario.plant, scenario.controller, scenario.limits
     nom = {k: v for k, v in ctrl.nominal.model_dump().items() if v is not None}
     merged = {**plant.model_dump(), **nom}
-    total_mass = merged["M"] + merged["m"]
+    total_mass = merged["uav_mass"] + merged["load_mass"]
     vehicle = VehicleConstants(
         total_mass=total_mass,
-        g=merged["g"],
-        L=merged["L"],
-        Ix=merged["Ix"],
-        Iy=merged["Iy"],
-        Iz=merged["Iz"],
+        g=merged["gravity"],
+        L=merged["arm_length"],
+        Ix=merged["inertia_x"],
+        Iy=merged["inertia_y"],
+        Iz=merged["inertia_z"],
     )
     limits = Limits(
-        thrust_max=lim.thrust_max_ratio * total_mass * merged["g"],
+        thrust_max=lim.thrust_max_ratio * total_mass * merged["gravity"],
         tilt_max=lim.tilt_max,
         moment_max=lim.moment_max,
     )
@@ -118,7 +99,7 @@ def controller_class(ref: str) -> type:
             f"controller.class: cannot import module {module_name!r} of {ref!r} "
             f"({type(exc).__name__}: {exc}); is it installed or on PYTHONPATH?"
         ) from None
-    obj = module
+    obj: object = module
     for part in attr.split("."):
         obj = getattr(obj, part, None)
         if obj is None:
@@ -196,6 +177,8 @@ def random_sequences(
     dist, sens = scenario.disturbance, scenario.sensors
     gusts = None
     if dist.gust_std_uav > 0 or dist.gust_std_load > 0:
+        from scipy.signal import lfilter  # imported here: scipy.signal costs ~1 s to import
+
         rng = np.random.default_rng(gust_seed)
         sigma = np.array([dist.gust_std_uav] * 3 + [dist.gust_std_load] * 3)
         a = np.exp(-period / dist.gust_tau)
@@ -315,17 +298,19 @@ def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSe
     cascade, or the user's class for ``kind = "python"``).
     """
     sim, dist = scenario.simulation, scenario.disturbance
+    ctrl: CascadeController | Controller
     if controller is not None:
         check_controller(controller, sim.dt, type(controller).__name__)
+        ctrl = controller
     elif scenario.controller.kind == "python":
-        controller = build_python_controller(scenario)
+        ctrl = build_python_controller(scenario)
     else:
-        controller = build_controller(scenario)
-    period = float(controller.inner_period)
+        ctrl = build_controller(scenario)
+    period = float(ctrl.inner_period)
     gusts, noise = random_sequences(scenario, period)
     return RunSetup(
         params=scenario.plant.params(),
-        controller=controller,
+        controller=ctrl,
         trajectory=scenario.trajectory_object(),
         x0=scenario.initial.vector(),
         duration=scenario.duration,

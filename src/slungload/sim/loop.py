@@ -288,7 +288,7 @@ def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore
     on slack, ``COMPLETED`` after the last period, else ``RUNNING``.
     """
     x, u, ref = mem.x, mem.u, mem.ref
-    row = data[k]
+    row = data[k % data.shape[0]]  # a ring of rows where data is shorter than the run
     for i in range(N_STATES):
         row[i] = x[i]
     for i in range(6):
@@ -351,8 +351,9 @@ def after_advance(run, traj, mem, k, data, safety):  # type: ignore[no-untyped-d
     check = check_state(x, mem.ref, safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
+    row = data[(k + 1) % data.shape[0]]
     for i in range(N_STATES):
-        data[k + 1, i] = x[i]
+        row[i] = x[i]
     return (SINGULAR_SWING if check == CHECK_BETA else DIVERGED), k + 2
 
 

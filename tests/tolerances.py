@@ -363,3 +363,60 @@ MPC_QP_FEASIBILITY_ATOL = 1e-4
 # swing can exceed the bound by the prediction error. Measured 3.171 deg at a 3 deg
 # bound (5.7 %) and 5.085 at 5 deg (1.7 %) on a 2 m step; bound 10 %.
 MPC_SWING_BOUND_RTOL = 0.10
+
+# ---- higher-fidelity plant (tests/unit/test_model_rigid_body.py, test_model_rotors.py,
+# ---- test_model_aero.py, test_model_cable.py, test_model_plant.py,
+# ---- integration/test_mujoco_plant.py)
+# Rigid-body attitude against MuJoCo's free body, both RK4 at 1 ms with the same body-frame
+# torques held over each step (site actuators), 5 s: the two integrate different
+# coordinates (Euler angles, quaternion), so they differ by their RK4 truncation errors,
+# C dt^4 ~ 1e-12 per unit time at rates ~1 rad/s. Measured 3e-14 rad (rotation angle
+# between the two attitudes) and rad/s; the issue's bound 1e-8 is kept.
+RIGID_BODY_MUJOCO_ATOL = 1e-8
+# Torque-free rigid body, RK4 at 1 ms over 10 s from rates ~1 rad/s: world angular
+# momentum and rotational energy drift by the accumulated RK4 error, O(dt^4 w^5 T) ~
+# 1e-11 relative (measured 1.2e-13); 1e-9 keeps a margin and still catches a missing or
+# wrong-signed gyroscopic term or a kinematics error (wrong attitude -> H_world turns).
+RIGID_BODY_CONSERVATION_RTOL = 1e-9
+# With every option off the plant runs today's functions compiled: the derivative is the
+# same arithmetic (bit-identical, measured 0), and 2 s of RK4 against sim.integrators'
+# RK4 on model.dynamics_with_forces differ only by libm/LLVM last bits: the issue's 1e-12.
+PLANT_OFF_ATOL = 1e-12
+# Mixer arithmetic (a 4 x 4 inverse and a few sums on thrusts <= 10 N): round-off, N.
+MIXER_ATOL = 1e-12
+# RK4 on smooth scalar ODEs with analytic solutions (first-order motor lag, drag decay,
+# tanh fall, parabola) at dt = 1 ms: the global error is ~ dt^4 |x^(5)| T / 180, below
+# 1e-11 here; 1e-9 relative to the scale of each signal catches any wrong coefficient.
+ANALYTIC_ODE_RTOL = 1e-9
+# Momentum across a snap: the impulse is equal and opposite, so only round-off of
+# v + J n / M and v_load - J n / m on velocities of a few m/s: the issue's 1e-12 (kg m/s).
+# Measured 1.1e-16 at the snap and 8.9e-16 over the run (energy: 2.2e-16 J).
+SNAP_MOMENTUM_ATOL = 1e-12
+# Kinetic energy lost at a snap against (1 - e^2) mu v_n^2 / 2: a handful of float64
+# operations on energies ~1 J; any RK4 motion in the rest of the step conserves energy
+# to ~1e-15 at g = 0. 1e-12 J.
+SNAP_ENERGY_ATOL = 1e-12
+# An event time located by bisection to CableParams.event_tolerance = 1e-9 s against
+# the analytic crossing (a straight relative line meeting the sphere |rho| = l, or the
+# pendulum's slack angle reached at the time given by quadrature): the bracket width
+# plus the RK4 error of the state (~1e-13 m) over the crossing speed (>= 0.1 m/s):
+# 2e-9 s. Measured 1e-11 s (snap) and 8.1e-10 s (slack).
+EVENT_TIME_ATOL = 2e-9
+# First-order motor lag w' = (w_c - w) / tau under RK4: the step's amplification factor
+# differs from exp(-h / tau) by (h / tau)^5 / 120, so after n steps the error is
+# n (h/tau)^5 / 120 exp(-n h / tau) <= max_x(x e^-x) (h/tau)^4 / 120 of the initial gap
+# |w_0 - w_c|: 0.37 * (1/30)^4 / 120 = 3.8e-9 at h = 1 ms, tau = 30 ms. Measured 9.6e-10;
+# bound 5e-9 of the gap (a wrong time constant by 1e-6 already exceeds it).
+MOTOR_LAG_GAP_RTOL = 5e-9
+# Throw-and-catch against MuJoCo (two free bodies joined by a spatial tendon limited to
+# [0, l]; slack emerges by itself). MuJoCo's limit is soft: solreflimit (1e-4 s,
+# dampratio 3), solimplimit (0.99, 0.99, 0.001), RK4 at 5e-5 s; it stretches by 0.05 mm
+# at 1 m/s and its snaps restitute e = 0.0277 (measured in the test by a head-on snap,
+# and given to our model). The load paths then differ by the stretch, by the soft
+# snap's duration (~0.5 ms) times the relative speeds (~1 m/s), and by the lag of
+# MuJoCo's damped limit in letting go (its relaxation time b / k = 2 d tc dampratio^2
+# = 1.8 ms). Measured over 2 s: 0.94 mm and event times within 2 ms (both sampled every
+# 1 ms); bounds 3 mm and 5 ms ("a few"). Our plastic model (e = 0) against the same
+# MuJoCo misses by 3.3 mm and a catch by 13 ms: the calibrated e is what the test holds.
+CATCH_MUJOCO_POSITION_ATOL = 3e-3
+CATCH_MUJOCO_EVENT_ATOL = 5e-3

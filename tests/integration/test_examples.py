@@ -8,6 +8,7 @@ import pytest
 
 EXAMPLES = sorted((Path(__file__).parents[2] / "examples").glob("*.py"))
 EXPECTED = {
+    "drop_and_catch.py": "the cable is taut",
     "fis_round_trip.py": "completed",
     "hover_swing.py": "fuzzy-pid",
     "own_controller.py": "0.01 deg at t = 10 s",

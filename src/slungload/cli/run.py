@@ -60,12 +60,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 write_run_figures(result, tmp)
     for line in summary_lines(result.metrics):
         print(line)
-    if result.slack_intervals:
+    events = result.events
+    if events.shape[0]:
+        snaps = events[events[:, 1] > 0]
+        n_slack = int((events[:, 1] < 0).sum())
+        line = f"cable: went slack {n_slack} time(s), snapped taut {snaps.shape[0]} time(s)"
+        if snaps.shape[0]:
+            big = snaps[int(snaps[:, 2].argmax())]
+            line += f", largest impulse {big[2]:.4g} N s at t = {big[0]:.4f} s"
+        print(line + " (every event in metadata.json)")
+    elif result.slack_intervals:
         (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
         more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""
         say(
             f"warning: the cable went slack (tension <= 0) from t = {a:.3f} s to {b:.3f} s{more}; "
-            'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there)'
+            'the model assumes a taut cable (simulation.on_slack = "stop" ends the run there; '
+            '[cable] model = "hybrid" lets it go slack)'
         )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
     print(f"results written to {args.out}")

@@ -202,7 +202,7 @@ def env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data):  # type: i
         if status != RUNNING:
             break
         advance_period(run, plant, mem)
-        status, _ = after_advance(run, traj, mem, k, data)
+        status, _ = after_advance(run, traj, mem, k, data, run.safety)
         k += 1
         if status != RUNNING:
             break

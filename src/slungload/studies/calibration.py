@@ -141,10 +141,9 @@ class DefinitionChoices:
 
     def __post_init__(self) -> None:
         allowed: dict[str, tuple[str, ...]] = {
-            g: tuple(names)
-            for g, names in zip(
-                GROUPS, (POSITION_RESPONSES, SWING_ERRORS, SWING_RESPONSES), strict=True
-            )
+            "position_response": tuple(POSITION_RESPONSES),
+            "swing_error": SWING_ERRORS,
+            "swing_response": tuple(SWING_RESPONSES),
         }
         for group in GROUPS:
             options = getattr(self, group)

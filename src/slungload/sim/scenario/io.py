@@ -16,7 +16,9 @@ from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario.messages import format_validation_error, model_at
 from slungload.sim.scenario.schema import CHANNELS, Scenario, unit_of
 
-BUILTIN_SCENARIOS = ("paper",)
+BUILTIN_SCENARIOS = ("paper", "realistic", "slack-catch")
+_BUILTIN_BASE = {"realistic": "paper", "slack-catch": "paper"}
+"""Built-in scenarios written as differences from another built-in."""
 
 
 def scenario_from_dict(
@@ -84,6 +86,9 @@ def load_scenario(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: malformed TOML: {exc}") from None
+    if base is None and name in _BUILTIN_BASE:
+        parent = resources.files("slungload.data").joinpath(f"{_BUILTIN_BASE[name]}.toml")
+        data = deep_merge(tomllib.loads(parent.read_text()), data)
     if overrides:
         data = deep_merge(data, overrides)
     scenario = scenario_from_dict(data, source, base)

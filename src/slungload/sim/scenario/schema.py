@@ -21,8 +21,12 @@ import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
 from slungload.errors import ConfigError
+from slungload.model.aero import AirParams
+from slungload.model.cable import CableParams
 from slungload.model.dynamics import STATE_NAMES
 from slungload.model.params import Params
+from slungload.model.plant import PlantOptions
+from slungload.model.rotors import RotorParams
 from slungload.sim import trajectories as traj
 
 MAX_SAMPLES = 10_000_000
@@ -170,6 +174,11 @@ class PlantConfig(_Strict):
     inertia_y: PosFloat = field(0.03, "UAV moment of inertia Iy about body y", "kg m^2")
     inertia_z: PosFloat = field(0.04, "UAV moment of inertia Iz about body z", "kg m^2")
     gravity: NonNegFloat = field(9.81, "gravitational acceleration g", "m/s^2")
+    attitude: Literal["paper", "rigid-body"] = field(
+        "paper",
+        'attitude model: "paper" (simplified Euler form) or "rigid-body" (body rates, '
+        "Z-Y-X kinematics, gyroscopic term; docs/model.md)",
+    )
 
     def params(self) -> Params:
         """The plant parameters as :class:`~slungload.model.Params` (the paper's symbols)."""
@@ -518,6 +527,55 @@ class ActuatorConfig(_Strict):
 
 
 # --------------------------------------------------------------------------- scenario
+class RotorsConfig(_Strict):
+    """Four rotors behind a mixer (``slungload.model.rotors``); the table's presence = on."""
+
+    layout: Literal["x", "+"] = field("x", 'rotor layout, "x" or "+"')
+    k_f: PosFloat = field(1.0e-5, "thrust coefficient, thrust k_f w^2", "N s^2")
+    k_m: PosFloat = field(1.6e-7, "drag-torque coefficient, torque k_m w^2", "N m s^2")
+    thrust_max: PosFloat = field(9.81, "largest thrust of one rotor", "N")
+    time_constant: PosFloat = field(0.03, "first-order motor time constant", "s")
+
+    def params(self) -> RotorParams:
+        """The rotors as :class:`~slungload.model.rotors.RotorParams`."""
+        return RotorParams(**self.model_dump())
+
+
+class AirConfig(_Strict):
+    """Drag on UAV and load, wind as the air's velocity (``slungload.model.aero``); present = on."""
+
+    rho: NonNegFloat = field(1.225, "air density", "kg/m^3")
+    uav_drag_linear: NonNegFloat = field(0.2, "UAV linear drag coefficient", "N s/m")
+    uav_drag_quadratic: NonNegFloat = field(0.025, "UAV quadratic drag coefficient", "N s^2/m^2")
+    load_drag_coefficient: NonNegFloat = field(1.05, "drag coefficient C_d of the load", "1")
+    load_area: NonNegFloat = field(0.01, "reference area A of the load", "m^2")
+    wind: Vec3 = field((0.0, 0.0, 0.0), "velocity of the air [x, y, z]", "m/s")
+
+    def params(self) -> AirParams:
+        """The air as :class:`~slungload.model.aero.AirParams`."""
+        return AirParams(**self.model_dump())
+
+
+class CableConfig(_Strict):
+    """The cable: always taut (the paper) or hybrid taut/slack (``slungload.model.cable``)."""
+
+    model: Literal["taut", "hybrid"] = field(
+        "taut", '"taut" (slack only flagged) or "hybrid" (may go slack and snap taut)'
+    )
+    restitution: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False), _Num] = field(
+        0.0, "restitution coefficient of a snap, in [0, 1]", "1"
+    )
+    capture_speed: NonNegFloat = field(1e-3, "a rebound slower than this is plastic", "m/s")
+    event_tolerance: PosFloat = field(1e-9, "a switch is located within this", "s")
+    max_events_per_step: Annotated[int, Field(ge=1, le=1000), BeforeValidator(_whole)] = field(
+        8, "switches located per plant step"
+    )
+
+    def params(self) -> CableParams:
+        """The cable as :class:`~slungload.model.cable.CableParams`."""
+        return CableParams(**self.model_dump())
+
+
 class Scenario(_Strict):
     """Everything one run needs."""
 
@@ -536,6 +594,9 @@ class Scenario(_Strict):
     disturbance: DisturbanceConfig = field(DisturbanceConfig(), "wind and gusts")
     sensors: SensorConfig = field(SensorConfig(), "measurement noise")
     actuators: ActuatorConfig = field(ActuatorConfig(), "rotor dynamics")
+    rotors: RotorsConfig | None = field(None, "four rotors and a mixer (absent: off)")
+    air: AirConfig | None = field(None, "drag and wind as air velocity (absent: off)")
+    cable: CableConfig = field(CableConfig(), "taut or hybrid taut/slack cable")
     # where relative paths (the tuner file) are resolved; not written back
     base_dir: str | None = Field(default=None, exclude=True)
 
@@ -588,7 +649,33 @@ class Scenario(_Strict):
                     f"@initial.{name}: must be within simulation.attitude_max "
                     f"({math.degrees(sim.attitude_max):.1f} deg), got {math.degrees(v):.1f} deg"
                 )
+        tau = self.actuators.motor_time_constant
+        if self.rotors is not None and tau > 0:
+            raise ValueError(
+                "@actuators.motor_time_constant: must be 0 with [rotors] (the rotors have "
+                f"their own motor lag, rotors.time_constant), got {tau!r} s"
+            )
+        if self.plant_options() != PlantOptions() and sim.integrator != "rk4":
+            raise ValueError(
+                "@simulation.integrator: the optional plant terms ([plant] attitude, [rotors], "
+                '[air], [cable] model = "hybrid") integrate with RK4 only, '
+                f"got {sim.integrator!r}"
+            )
+        if self.cable.model == "hybrid" and sim.on_slack == "stop":
+            raise ValueError(
+                '@simulation.on_slack: "stop" contradicts [cable] model = "hybrid" (the cable '
+                'may go slack and the run goes on); use "flag"'
+            )
         return self
+
+    def plant_options(self) -> PlantOptions:
+        """The optional plant terms this scenario switches on (all off by default)."""
+        return PlantOptions(
+            attitude=self.plant.attitude,
+            rotors=self.rotors.params() if self.rotors is not None else None,
+            air=self.air.params() if self.air is not None else None,
+            cable=self.cable.params() if self.cable.model == "hybrid" else None,
+        )
 
     def with_controller(self, kind: str) -> Scenario:
         """A copy with every channel's controller kind set to ``kind`` (pid or fuzzy-pid)."""

@@ -301,10 +301,10 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
     first, and its results are held in between; the attitude loop runs every call.
     The yaw reference is sampled here, at the attitude loop's rate.
     """
-    bank, cm = cp.channels, mem.channels
-    veh, lim = cp.vehicle, cp.limits
-    r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
     if mem.calls[0] % cp.outer_every == 0:
+        # the tuples' arrays taken out here, in the branch: each costs a reference count
+        bank, cm = cp.channels, mem.channels
+        r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
         # references, measurements and their rates of x, y, z; the swing references are 0
         for i in range(3):
             r[i], m[i], rd[i], md[i] = ref[i], y[IX + i], ref[3 + i], y[IVX + i]
@@ -314,8 +314,8 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
         _channels(bank, cp.tuner, cm, which, r, m, rd, md, cp.outer_period)
         out = cm.output
         allocate_thrust(
-            veh, lim, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA], out[CH_BETA],
-            y[IPSI], mem.force, mem.held,
+            cp.vehicle, cp.limits, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA],
+            out[CH_BETA], y[IPSI], mem.force, mem.held,
         )  # fmt: skip
     mem.calls[0] += 1
     attitude_step(cp, mem, y, ref, u)

@@ -249,16 +249,8 @@ class AttitudeGains:
 
 
 def packed_vehicle(params: Params, limits: Limits) -> tuple[NDArray, NDArray]:
-    """The nominal vehicle and limits as the cascade's kernels take them.
-
-    ``[total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)]`` and
-    ``[thrust_max (N), tilt_max (rad), moment_max (N m)]`` (``CascadePacked``'s layout).
-    """
-    v = vehicle_constants(params)
-    return (
-        np.array([v.total_mass, v.g, v.L, v.Ix, v.Iy, v.Iz]),
-        np.array([limits.thrust_max, limits.tilt_max, limits.moment_max]),
-    )
+    """The nominal vehicle and limits as the cascade's kernels take them (``CascadePacked``)."""
+    return vehicle_constants(params).packed(), limits.packed()
 
 
 @dataclass

@@ -121,6 +121,10 @@ class VehicleConstants:
     Iy: float = TABLE1["Iy"]
     Iz: float = TABLE1["Iz"]
 
+    def packed(self) -> NDArray[np.float64]:
+        """``[total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)]``, as the kernels take it."""
+        return np.array([self.total_mass, self.g, self.L, self.Ix, self.Iy, self.Iz])
+
 
 @dataclass(frozen=True)
 class Limits:
@@ -139,6 +143,10 @@ class Limits:
     thrust_max: float = 2.0 * (TABLE1["M"] + TABLE1["m"]) * TABLE1["g"]
     tilt_max: float = math.radians(35.0)
     moment_max: float = 2.0
+
+    def packed(self) -> NDArray[np.float64]:
+        """``[thrust_max (N), tilt_max (rad), moment_max (N m)]``, as the kernels take it."""
+        return np.array([self.thrust_max, self.tilt_max, self.moment_max])
 
     def __post_init__(self) -> None:
         if not (self.thrust_max > 0 and 0 < self.tilt_max < math.pi / 2 and self.moment_max > 0):
@@ -444,10 +452,9 @@ class CascadeController:
 
 def pack_cascade(config: CascadeConfig, channels: ChannelBank, tuner: TunerPacked) -> CascadePacked:
     """``config``, the channels' bank and their tuner as :func:`cascade_step` takes them."""
-    v, lim = config.vehicle, config.limits
     return CascadePacked(
-        vehicle=np.array([v.total_mass, v.g, v.L, v.Ix, v.Iy, v.Iz]),
-        limits=np.array([lim.thrust_max, lim.tilt_max, lim.moment_max]),
+        vehicle=config.vehicle.packed(),
+        limits=config.limits.packed(),
         outer_every=config.outer_every,
         outer_period=config.outer_period,
         inner_period=config.inner_period,

@@ -18,6 +18,17 @@ load (our ``n(alpha, beta)``), ``mQ = M``, ``mL = m``, ``l`` the cable length::
 of the cable direction of the reference alone, ``-(a_L,d + g e3) / |a_L,d + g e3|``,
 taken by backward differences of its values at the outer period (the reference
 interface gives position, velocity and acceleration, not jerk and snap).
+
+The attitude law that tracks the direction of ``f``: on the paper's plant (Euler-angle
+rates taken as body rates) the cascade's Euler-angle PD loop; on the rigid-body plant
+Lee, Leok and McClamroch's tracking law on SO(3) (:func:`so3_angular_acceleration`)::
+
+    e_R = 1/2 vee(Rd^T R - R^T Rd),   e_W = W - R^T Rd Wd
+    M   = -kR e_R - kW e_W + W x J W - J (hat(W) R^T Rd Wd - R^T Rd Wd_dot)
+    U1  = f . R e3
+
+with ``Rd = [b1d, b2d, b3d]`` from ``b3d = f / |f|`` and the heading ``psi_d``
+(:func:`desired_rotation`).
 """
 
 from __future__ import annotations
@@ -29,13 +40,34 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from slungload._jit import njit
 from slungload.control.baselines import AttitudeGains, AttitudeLoop, limits_for, scenario_data
-from slungload.control.cascade import CHANNELS, Limits
-from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD, IPSI
+from slungload.control.cascade import CHANNELS, Limits, attitude_moments
+from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD, IP, IPHI, IPSI, IQ, IR, ITHETA
 from slungload.errors import ConfigError
 from slungload.model.params import Params
+from slungload.model.rigid_body import body_rates, hat, rotation_matrix, vee
 
-__all__ = ["GeometricController", "GeometricGains", "load_state", "thrust_vector"]
+__all__ = [
+    "ATTITUDE_LAWS",
+    "DESIRED_RATES",
+    "GeometricController",
+    "GeometricGains",
+    "SO3Gains",
+    "attitude_error",
+    "desired_rotation",
+    "load_state",
+    "rate_error",
+    "so3_angular_acceleration",
+    "thrust_vector",
+]
+
+ATTITUDE_LAWS: tuple[str, ...] = ("auto", "euler", "so3")
+"""``attitude_law`` options: follow the plant, the Euler-angle PD loop, the SO(3) law."""
+PLANT_ATTITUDES: tuple[str, ...] = ("paper", "rigid-body")
+"""``plant_attitude`` options (the scenario's ``[plant] attitude``)."""
+DESIRED_RATES: tuple[str, ...] = ("heading", "zero")
+"""``desired_rates`` options of the SO(3) law: ``Wd``, ``Wd_dot`` from the heading, or 0."""
 
 _E3 = np.array([0.0, 0.0, 1.0])
 
@@ -136,9 +168,136 @@ def thrust_vector(
     return f_n - f_pd - f_ff, qc
 
 
+@dataclass(frozen=True)
+class SO3Gains:
+    """Gains of the SO(3) attitude law, per body axis (x, y, z).
+
+    Attributes
+    ----------
+    kR : tuple of 3 float
+        Attitude gains, N m/rad (per unit of ``e_R``).
+    kW : tuple of 3 float
+        Angular-rate gains, N m s/rad.
+
+    Notes
+    -----
+    Linearised at ``R = Rd`` each axis obeys ``J_i e_i'' + kW_i e_i' + kR_i e_i = 0``:
+    natural frequency ``sqrt(kR_i / J_i)`` and damping ``kW_i / (2 sqrt(kR_i J_i))``.
+    :meth:`from_attitude` makes that the Euler-angle PD loop's linearisation.
+    """
+
+    kR: tuple[float, float, float]
+    kW: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        if len(self.kR) != 3 or len(self.kW) != 3:
+            raise ConfigError("geometric so3_gains: kR and kW need 3 components (x, y, z)")
+        values = [*self.kR, *self.kW]
+        if not all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in values):
+            raise ConfigError(f"geometric so3_gains must be finite and > 0, got {self}")
+
+    @classmethod
+    def from_attitude(cls, attitude: AttitudeGains, params: Params) -> SO3Gains:
+        """``kR = J kp``, ``kW = J kd`` of the PD gains (1/s^2, 1/s) and inertias (kg m^2)."""
+        inertia = (params.Ix, params.Iy, params.Iz)
+        pd = (attitude.roll, attitude.pitch, attitude.yaw)
+        return cls(
+            kR=(inertia[0] * pd[0][0], inertia[1] * pd[1][0], inertia[2] * pd[2][0]),
+            kW=(inertia[0] * pd[0][1], inertia[1] * pd[1][1], inertia[2] * pd[2][1]),
+        )
+
+
+@njit(cache=True)
+def attitude_error(R: NDArray[np.float64], Rd: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``e_R = 1/2 vee(Rd^T R - R^T Rd)`` (shape (3,)): Lee et al. 2010, eq. (9).
+
+    For ``R = Rd exp(theta hat(n))``, ``e_R = sin(theta) n`` (body frame of ``R``).
+    """
+    return 0.5 * vee(Rd.T @ R - R.T @ Rd)
+
+
+@njit(cache=True)
+def rate_error(
+    R: NDArray[np.float64],
+    W: NDArray[np.float64],
+    Rd: NDArray[np.float64],
+    Wd: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """``e_W = W - R^T Rd Wd`` (rad/s, body frame): Lee et al. 2010, eq. (10)."""
+    return W - R.T @ (Rd @ Wd)
+
+
+@njit(cache=True)
+def so3_angular_acceleration(
+    R: NDArray[np.float64],
+    W: NDArray[np.float64],
+    Rd: NDArray[np.float64],
+    Wd: NDArray[np.float64],
+    Wd_dot: NDArray[np.float64],
+    kR: NDArray[np.float64],
+    kW: NDArray[np.float64],
+    inertia: NDArray[np.float64],
+) -> NDArray[np.float64]:
+    """The SO(3) law as a body angular acceleration ``a`` (rad/s^2): ``M = J a + W x J W``.
+
+    Parameters
+    ----------
+    R, Rd : ndarray, shape (3, 3)
+        Measured and desired body-to-inertial rotations.
+    W, Wd : ndarray, shape (3,)
+        Measured and desired body rates, each in its own body frame, rad/s.
+    Wd_dot : ndarray, shape (3,)
+        Time derivative of ``Wd``, rad/s^2.
+    kR, kW : ndarray, shape (3,)
+        Gains per body axis, N m/rad and N m s/rad (:class:`SO3Gains`).
+    inertia : ndarray, shape (3,)
+        Principal inertias ``(Ix, Iy, Iz)``, kg m^2.
+
+    Notes
+    -----
+    Lee, Leok and McClamroch (CDC 2010), eq. (16):
+    ``M = -kR e_R - kW e_W + W x J W - J (hat(W) R^T Rd Wd - R^T Rd Wd_dot)``, split as
+    ``M = J a + W x J W``: the gyroscopic term and the moment limit are added by the
+    cascade's :func:`~slungload.control.cascade.attitude_moments` (the same code as
+    every other attitude loop of the package).
+    """
+    e_r = attitude_error(R, Rd)
+    e_w = rate_error(R, W, Rd, Wd)
+    rt_rd = R.T @ Rd
+    return -(kR * e_r + kW * e_w) / inertia - (hat(W) @ (rt_rd @ Wd) - rt_rd @ Wd_dot)
+
+
+@njit(cache=True)
+def desired_rotation(b3d: NDArray[np.float64], psi_d: float) -> NDArray[np.float64]:
+    """``Rd = [b1d, b2d, b3d]`` of a thrust direction and a heading (Lee et al. 2010).
+
+    Parameters
+    ----------
+    b3d : ndarray, shape (3,)
+        Desired body z axis (unit vector, inertial frame, z up).
+    psi_d : float
+        Desired heading, rad: ``b1c = (cos psi_d, sin psi_d, 0)``.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``b2d = b3d x b1c / |b3d x b1c|``, ``b1d = b2d x b3d``: ``b1d`` is ``b1c``
+        projected on the plane normal to ``b3d``. Defined while ``b3d`` is not
+        horizontal; the thrust's tilt limit (< 90 deg) keeps it so.
+    """
+    b1c = np.array([math.cos(psi_d), math.sin(psi_d), 0.0])
+    b2 = hat(b3d) @ b1c
+    b2 = b2 / math.sqrt(b2[0] * b2[0] + b2[1] * b2[1] + b2[2] * b2[2])
+    Rd = np.empty((3, 3))
+    Rd[:, 0] = hat(b2) @ b3d
+    Rd[:, 1] = b2
+    Rd[:, 2] = b3d
+    return Rd
+
+
 @dataclass
 class GeometricController:
-    """Sreenath-Lee-Kumar load control with the cascade's attitude loop.
+    """Sreenath-Lee-Kumar load control with an Euler-angle or SO(3) attitude law.
 
     Parameters
     ----------
@@ -154,12 +313,39 @@ class GeometricController:
         Periods of the load/cable law and of the attitude loop, s.
     feedforward : bool
         Use the flatness feed-forward ``qd_c``, ``qdd_c`` (False: zero, as udaan 1.3).
+    attitude_law : {"auto", "euler", "so3"}
+        The attitude law: ``"euler"`` the cascade's Euler-angle PD loop, ``"so3"`` Lee
+        et al.'s law on SO(3), ``"auto"`` (default) ``"so3"`` on the rigid-body plant
+        and ``"euler"`` on the paper's (per ``plant_attitude``).
+    plant_attitude : {"paper", "rigid-body"}
+        The plant's attitude model (the scenario's ``[plant] attitude``), read by
+        ``attitude_law = "auto"``.
+    so3_gains : SO3Gains or dict, optional
+        Gains of the SO(3) law (default :meth:`SO3Gains.from_attitude` of ``attitude``
+        and the nominal inertias: the same linearised response as the PD loop).
+    desired_rates : {"heading", "zero"}
+        ``Wd``, ``Wd_dot`` of the SO(3) law: ``"heading"`` (default) backward
+        differences of ``Rd`` across calls at the held thrust direction (the turn of
+        the heading reference); ``"zero"``: both zero, as udaan 1.3.
 
     Notes
     -----
     The reference is the UAV's: the load's desired position is the UAV reference
     shifted down by the cable length, with the same velocity and acceleration, so a
     hovering UAV with its load hanging still has zero error.
+
+    SO(3) law (``docs/controllers/geometric.md``): the thrust vector ``f`` of the
+    last outer period, limited as the cascade limits it, gives ``b3d = f / |f|``;
+    ``Rd = desired_rotation(b3d, psi_d)`` with this period's yaw reference; the
+    measured Euler rates are turned into body rates (:func:`body_rates`); the
+    thrust is ``U1 = f . R e3`` (cut to ``[0, thrust_max]``) and the moments are
+    those of :func:`so3_angular_acceleration` through the cascade's
+    ``attitude_moments`` (gyroscopic term, ``moment_max``). ``b3d`` is held over
+    the outer period, so ``Rd`` turns within it by the heading alone: differencing
+    ``Rd`` at the held ``b3d`` gives that turn; the rate of ``b3d`` itself is left
+    out (0, as the Euler loop's roll and pitch rate references are), since ``b3d`` is
+    a staircase at the outer rate holding the measured feedback, whose differences
+    would be impulses.
     """
 
     params: Params = field(default_factory=Params)
@@ -169,8 +355,22 @@ class GeometricController:
     outer_period: float = 0.01
     inner_period: float = 0.001
     feedforward: bool = True
+    attitude_law: str = "auto"
+    plant_attitude: str = "paper"
+    so3_gains: SO3Gains | dict[str, Any] | None = None
+    desired_rates: str = "heading"
 
     def __post_init__(self) -> None:
+        for name, allowed in (
+            ("attitude_law", ATTITUDE_LAWS),
+            ("plant_attitude", PLANT_ATTITUDES),
+            ("desired_rates", DESIRED_RATES),
+        ):
+            if getattr(self, name) not in allowed:
+                raise ConfigError(
+                    f"geometric: {name} must be one of {', '.join(allowed)}, "
+                    f"got {getattr(self, name)!r}"
+                )
         if isinstance(self.law_gains, dict):
             items = self.law_gains.items()
             try:
@@ -192,6 +392,23 @@ class GeometricController:
         self._qff = np.zeros((3, 3))
         self._n_ff = 0
         self._k = 0
+        rigid = self.plant_attitude == "rigid-body"
+        use_so3 = self.attitude_law == "so3" or (self.attitude_law == "auto" and rigid)
+        self.law = "so3" if use_so3 else "euler"  # the attitude law in use
+        if isinstance(self.so3_gains, dict):
+            try:
+                values = {k: tuple(v) for k, v in self.so3_gains.items()}
+                self.so3_gains = SO3Gains(**values)
+            except TypeError as exc:
+                raise ConfigError(f"geometric so3_gains: {exc}; allowed: kR, kW") from None
+        elif self.so3_gains is None:
+            self.so3_gains = SO3Gains.from_attitude(self.attitude, self.params)
+        self._inertia = np.array([self.params.Ix, self.params.Iy, self.params.Iz])
+        assert isinstance(self.so3_gains, SO3Gains)
+        self._kr = np.array(self.so3_gains.kR, dtype=float)
+        self._kw = np.array(self.so3_gains.kW, dtype=float)
+        self._psi = np.zeros(3)  # yaw references of this call and the two before, rad
+        self._n_psi = 0
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> GeometricController:
@@ -206,6 +423,7 @@ class GeometricController:
         self.loop.reset()
         self._n_ff = 0
         self._k = 0
+        self._n_psi = 0
 
     def feedforward_derivatives(self, acc_d: NDArray) -> tuple[NDArray, NDArray]:
         """Backward-difference ``qd_c`` (1/s) and ``qdd_c`` (1/s^2) of the reference cable.
@@ -244,8 +462,69 @@ class GeometricController:
         if self._k % self._every == 0:
             self._outer(measurement, reference)
         self._k += 1
+        if self.law == "so3":
+            return self._so3_command(measurement, reference)
         return self.loop.command(measurement, reference, self.outputs)
 
+    def desired_rates_of(
+        self, b3d: NDArray[np.float64], psi_d: float
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """``Wd`` (rad/s) and ``Wd_dot`` (rad/s^2) of the SO(3) law, body frame of ``Rd``.
+
+        Call once per inner period with the held thrust direction ``b3d`` and this
+        period's yaw reference ``psi_d`` (rad). ``Rd`` of the last three yaw
+        references at this ``b3d``: ``Wd = e_R(Rd_k, Rd_k-1) / h`` (``Rd_k-1^T Rd_k =
+        exp(h hat(Wd))`` to second order) and ``Wd_dot`` the backward difference of
+        two such rates; zero until there is history, and with ``desired_rates = "zero"``.
+        """
+        self._psi[2], self._psi[1] = self._psi[1], self._psi[0]
+        self._psi[0] = psi_d
+        self._n_psi = min(self._n_psi + 1, 3)
+        zero = np.zeros(3)
+        if self.desired_rates == "zero" or self._n_psi < 2:
+            return zero, zero
+        h = self.inner_period
+        rd0, rd1 = desired_rotation(b3d, self._psi[0]), desired_rotation(b3d, self._psi[1])
+        wd = attitude_error(rd0, rd1) / h
+        if self._n_psi < 3:
+            return wd, zero
+        wd_before = attitude_error(rd1, desired_rotation(b3d, self._psi[2])) / h
+        return wd, (wd - wd_before) / h
+
+    def _so3_command(self, y: NDArray[np.float64], reference: tuple) -> NDArray[np.float64]:
+        """One period of the SO(3) law (class Notes): ``[U1, U2, U3, U4]`` (N)."""
+        phi, theta, psi = y[IPHI], y[ITHETA], y[IPSI]
+        R = rotation_matrix(phi, theta, psi)
+        w = np.array(body_rates(phi, theta, y[IP], y[IQ], y[IR]))  # slots hold Euler rates
+        force = self.loop.force
+        b3d = force / np.linalg.norm(force)
+        psi_d = reference[3]
+        wd, wd_dot = self.desired_rates_of(b3d, psi_d)
+        Rd = desired_rotation(b3d, psi_d)
+        acc = so3_angular_acceleration(R, w, Rd, wd, wd_dot, self._kr, self._kw, self._inertia)
+        self.outputs[3:6] = acc
+        u = np.empty(4)
+        assert self.limits is not None
+        u[0] = min(max(float(force @ R[:, 2]), 0.0), self.limits.thrust_max)
+        attitude_moments(
+            self.loop.vehicle, self.loop.limit_values, acc[0], acc[1], acc[2], w[0], w[1],
+            w[2], 0.0, u,
+        )  # fmt: skip
+        return u
+
     def gains(self) -> NDArray[np.float64]:
-        """The attitude channels' PD gains, shape (8, 3), NaN elsewhere."""
-        return self.loop.gains_table()
+        """The attitude channels' gains, shape (8, 3), NaN elsewhere.
+
+        Euler loop: its PD gains. SO(3) law: ``(kR / J, 0, kW / J)`` per body axis in
+        the rows of ``phi``, ``theta``, ``psi`` (1/s^2, 1/s: the PD gains of the same
+        linearised response).
+        """
+        if self.law == "euler":
+            return self.loop.gains_table()
+        assert isinstance(self.so3_gains, SO3Gains)
+        g = np.full((len(CHANNELS), 3), np.nan)
+        j = self._inertia
+        g[3:6, 0] = np.asarray(self.so3_gains.kR) / j
+        g[3:6, 1] = 0.0
+        g[3:6, 2] = np.asarray(self.so3_gains.kW) / j
+        return g

@@ -7,13 +7,19 @@ follow from the rates through the Z-Y-X kinematics and the rates from Euler's
 equations with the gyroscopic term ``omega x J omega``.
 
 Each law is one ``@njit`` kernel, callable from Python and from compiled loops.
+:func:`rotation_matrix`, :func:`hat` and :func:`vee` give the attitude as a rotation
+matrix and the maps between ``R^3`` and ``so(3)``, for laws written on ``SO(3)``.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+from numpy.typing import NDArray
+
 from slungload._jit import njit
+from slungload.model.dynamics import thrust_world_kernel
 
 
 @njit(cache=True)
@@ -109,3 +115,54 @@ def body_rate_derivative(
         (tau_y + (Iz - Ix) * p * r) / Iy,
         (tau_z + (Ix - Iy) * p * q) / Iz,
     )
+
+
+@njit(cache=True)
+def rotation_matrix(phi: float, theta: float, psi: float) -> NDArray[np.float64]:
+    """Body-to-inertial rotation ``R = Rz(psi) Ry(theta) Rx(phi)`` of Z-Y-X Euler angles.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Roll, pitch and yaw, rad (``docs/conventions.md``).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Columns: the body x, y, z axes in the inertial frame (z up); a body-frame
+        vector ``v`` is ``R @ v`` in the inertial frame.
+
+    Notes
+    -----
+    The third column (body z, the thrust direction) is
+    :func:`slungload.model.dynamics.thrust_world_kernel` of a unit thrust; the first
+    two are the other columns of the same product (e.g. Stevens, Lewis & Johnson,
+    *Aircraft Control and Simulation*, eq. 1.3-20, transposed).
+    """
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    cth, sth = math.cos(theta), math.sin(theta)
+    cpsi, spsi = math.cos(psi), math.sin(psi)
+    bz = thrust_world_kernel(1.0, phi, theta, psi)
+    R = np.empty((3, 3))
+    R[0, 0], R[1, 0], R[2, 0] = cth * cpsi, cth * spsi, -sth
+    R[0, 1] = sphi * sth * cpsi - cphi * spsi
+    R[1, 1] = sphi * sth * spsi + cphi * cpsi
+    R[2, 1] = sphi * cth
+    R[0, 2], R[1, 2], R[2, 2] = bz[0], bz[1], bz[2]
+    return R
+
+
+@njit(cache=True)
+def hat(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The skew matrix of ``v`` (shape (3,)): ``hat(v) @ w = v x w``, shape (3, 3)."""
+    S = np.zeros((3, 3))
+    S[0, 1], S[0, 2] = -v[2], v[1]
+    S[1, 0], S[1, 2] = v[2], -v[0]
+    S[2, 0], S[2, 1] = -v[1], v[0]
+    return S
+
+
+@njit(cache=True)
+def vee(S: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The inverse of :func:`hat`: ``(S[2, 1], S[0, 2], S[1, 0])`` of a skew ``S`` (3, 3)."""
+    return np.array([S[2, 1], S[0, 2], S[1, 0]])

@@ -420,3 +420,21 @@ MOTOR_LAG_GAP_RTOL = 5e-9
 # MuJoCo misses by 3.3 mm and a catch by 13 ms: the calibrated e is what the test holds.
 CATCH_MUJOCO_POSITION_ATOL = 3e-3
 CATCH_MUJOCO_EVENT_ATOL = 5e-3
+# Geometric controller's SO(3) attitude law (tests/unit/test_geometric_so3.py).
+# Products and differences of 3 x 3 rotation matrices (entries <= 1) in float64: a few
+# eps per entry. Measured <= 8e-16 (e_R against sin(theta) n, Rd against udaan's frame).
+GEOMETRIC_SO3_ROUNDOFF_ATOL = 1e-14
+# Heading rates at hover from Rd of successive yaw references psi_d = cos t, h = 1 ms:
+# Wd = e_R(Rd_k, Rd_k-1) / h is sin(dpsi) / h, off by dpsi^3 / (6 h) <= 1.7e-7 rad/s,
+# plus the centred difference's h^2 |psi'''| / 24 = 4e-8; Wd_dot (a difference of two
+# such rates) by h^2 |psi''''| / 12 = 8e-8 plus the change of the sine error over one
+# step, (psi'^2 psi'' h^2 / 2) ~ 5e-7, plus round-off eps / h^2 ~ 2e-10. Bound 1e-6
+# (rad/s and rad/s^2); a rate off by one step (h |psi''| = 1e-3) fails it. Measured over
+# 6 s: 2.1e-7 (Wd) and 2.4e-7 (Wd_dot).
+GEOMETRIC_SO3_HEADING_RATE_ATOL = 1e-6
+# Decay rate of a 60 deg roll step on the rigid-body plant (wn = 20 rad/s, zeta = 0.5)
+# from |phi| peaks 2 and 5 against the sampled linear loop's eigenvalues: the peaks sit
+# on the 1 ms grid, so the time between them (3 half periods, 0.54 s) is off by at most
+# h = 1 ms (0.19 %) and their values by (wd h)^2 / 8 = 4e-5; below 1.5 deg sin(phi) =
+# phi to 1e-4 and the damping term is exactly linear. Bound 0.3 %; measured 0.09 %.
+GEOMETRIC_SO3_DECAY_RTOL = 3e-3

@@ -201,6 +201,12 @@ class SO3Gains:
         """``kR = J kp``, ``kW = J kd`` of the PD gains (1/s^2, 1/s) and inertias (kg m^2)."""
         inertia = (params.Ix, params.Iy, params.Iz)
         pd = (attitude.roll, attitude.pitch, attitude.yaw)
+        if not all(v > 0 for pair in pd for v in pair):
+            raise ConfigError(
+                "geometric so3_gains: the default kR = J kp, kW = J kd needs attitude "
+                f"gains kp, kd > 0 (controller.phi, theta, psi), got {attitude}; "
+                "or give so3_gains = {kR = [...], kW = [...]}"
+            )
         return cls(
             kR=(inertia[0] * pd[0][0], inertia[1] * pd[1][0], inertia[2] * pd[2][0]),
             kW=(inertia[0] * pd[0][1], inertia[1] * pd[1][1], inertia[2] * pd[2][1]),
@@ -321,8 +327,9 @@ class GeometricController:
         The plant's attitude model (the scenario's ``[plant] attitude``), read by
         ``attitude_law = "auto"``.
     so3_gains : SO3Gains or dict, optional
-        Gains of the SO(3) law (default :meth:`SO3Gains.from_attitude` of ``attitude``
-        and the nominal inertias: the same linearised response as the PD loop).
+        Gains of the SO(3) law (default, when that law is used:
+        :meth:`SO3Gains.from_attitude` of ``attitude`` and the nominal inertias, the
+        same linearised response as the PD loop).
     desired_rates : {"heading", "zero"}
         ``Wd``, ``Wd_dot`` of the SO(3) law: ``"heading"`` (default) backward
         differences of ``Rd`` across calls at the held thrust direction (the turn of
@@ -401,12 +408,12 @@ class GeometricController:
                 self.so3_gains = SO3Gains(**values)
             except TypeError as exc:
                 raise ConfigError(f"geometric so3_gains: {exc}; allowed: kR, kW") from None
-        elif self.so3_gains is None:
+        elif self.so3_gains is None and self.law == "so3":
             self.so3_gains = SO3Gains.from_attitude(self.attitude, self.params)
         self._inertia = np.array([self.params.Ix, self.params.Iy, self.params.Iz])
-        assert isinstance(self.so3_gains, SO3Gains)
-        self._kr = np.array(self.so3_gains.kR, dtype=float)
-        self._kw = np.array(self.so3_gains.kW, dtype=float)
+        gains = self.so3_gains
+        self._kr = np.array(gains.kR if gains is not None else np.zeros(3), dtype=float)
+        self._kw = np.array(gains.kW if gains is not None else np.zeros(3), dtype=float)
         self._psi = np.zeros(3)  # yaw references of this call and the two before, rad
         self._n_psi = 0
 
@@ -521,10 +528,8 @@ class GeometricController:
         """
         if self.law == "euler":
             return self.loop.gains_table()
-        assert isinstance(self.so3_gains, SO3Gains)
         g = np.full((len(CHANNELS), 3), np.nan)
-        j = self._inertia
-        g[3:6, 0] = np.asarray(self.so3_gains.kR) / j
+        g[3:6, 0] = self._kr / self._inertia
         g[3:6, 1] = 0.0
-        g[3:6, 2] = np.asarray(self.so3_gains.kW) / j
+        g[3:6, 2] = self._kw / self._inertia
         return g

@@ -261,6 +261,22 @@ def test_bad_options():
         SO3Gains(kR=(1.0, 1.0), kW=(1.0, 1.0, 1.0))  # type: ignore[arg-type]
 
 
+def test_bad_option_through_a_scenario_file_names_it():
+    scenario = slungload.load_scenario(
+        "paper",
+        overrides={
+            "duration": 0.01,
+            "controller": {
+                "kind": "python",
+                "class": "slungload.control.geometric:GeometricController",
+                "options": {"attitude_law": "quaternion"},
+            },
+        },
+    )
+    with pytest.raises(ConfigError, match="attitude_law must be one of auto, euler, so3, got"):
+        slungload.simulate(scenario)
+
+
 # ------------------------------------------------------------------ closed loop
 
 

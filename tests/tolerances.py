@@ -438,3 +438,9 @@ GEOMETRIC_SO3_HEADING_RATE_ATOL = 1e-6
 # h = 1 ms (0.19 %) and their values by (wd h)^2 / 8 = 4e-5; below 1.5 deg sin(phi) =
 # phi to 1e-4 and the damping term is exactly linear. Bound 0.3 %; measured 0.09 %.
 GEOMETRIC_SO3_DECAY_RTOL = 3e-3
+# SO(3) law against the Euler PD loop at hover for attitude and rate errors of eps =
+# 1e-4 rad (rad/s): e_R = sin-like and R^T Rd differ from the Euler-angle errors by
+# O(eps^2) (products of two small angles), relative O(eps) = 1e-4 of the commanded
+# angular acceleration (a few 1e-2 rad/s^2); bound 1e-3 of the largest component. A
+# wrong sign, axis or gain (e.g. kR = J kd) misses it by order 1. Measured 4.0e-5.
+GEOMETRIC_SO3_LINEARISATION_RTOL = 1e-3

@@ -44,6 +44,7 @@ from slungload.sim.trajectories import Helix
 from tests.tolerances import (
     GEOMETRIC_SO3_DECAY_RTOL,
     GEOMETRIC_SO3_HEADING_RATE_ATOL,
+    GEOMETRIC_SO3_LINEARISATION_RTOL,
     GEOMETRIC_SO3_ROUNDOFF_ATOL,
     GEOMETRIC_UDAAN_ATOL,
 )
@@ -215,6 +216,51 @@ def test_hover_equilibrium_of_the_so3_law():
     for k in range(30):
         u = ctrl.update(k * ctrl.inner_period, y, hover)
     np.testing.assert_allclose(u, [P.hover_thrust, 0.0, 0.0, 0.0], atol=1e-12)
+
+
+def test_so3_and_euler_laws_share_their_linearisation_at_hover():
+    """Small attitude and rate errors (eps = 1e-4): the default SO(3) gains command the
+    Euler PD loop's angular accelerations to first order (they differ by O(eps^2))."""
+    eps = 1e-4
+    rng = np.random.default_rng(8)
+    ref = ReferencePoint((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0)
+    for _ in range(5):
+        y = np.zeros(16)
+        y[2] = 3.0
+        y[3:6] = rng.uniform(-eps, eps, 3)
+        y[11:14] = rng.uniform(-eps, eps, 3)
+        out = {}
+        for law in ("euler", "so3"):
+            ctrl = GeometricController(attitude_law=law)
+            ctrl.update(0.0, y, ref)
+            out[law] = ctrl.outputs[3:6].copy()
+        scale = np.abs(out["euler"]).max()
+        np.testing.assert_allclose(out["so3"], out["euler"], rtol=0,
+                                   atol=GEOMETRIC_SO3_LINEARISATION_RTOL * scale)  # fmt: skip
+
+
+def test_reset_repeats_a_noisy_run_bit_for_bit():
+    """The controller contract (control/interface.py) with the SO(3) law: finite, 4 values,
+    and ``reset`` forgets the yaw history and the feed-forward."""
+    ctrl = GeometricController(attitude_law="so3")
+    ref = ReferencePoint((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0, 0.0, 0.0)
+
+    def run():
+        rng = np.random.default_rng(7)
+        ctrl.reset()
+        out = []
+        for k in range(300):
+            y = rng.normal(0.0, 0.01, 16)
+            y[2] += 3.0
+            r = ref._replace(
+                position=(0.1 * math.sin(0.01 * k), 0.0, 3.0), yaw=0.3 * math.sin(k * 1e-3)
+            )
+            out.append(np.asarray(ctrl.update(k * ctrl.inner_period, y, r), dtype=float))
+        return np.array(out)
+
+    first = run()
+    assert first.shape == (300, 4) and np.isfinite(first).all()
+    np.testing.assert_array_equal(run(), first)
 
 
 def test_gains_table_reports_the_equivalent_pd_gains():

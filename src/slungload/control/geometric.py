@@ -190,8 +190,11 @@ class SO3Gains:
     kW: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        if len(self.kR) != 3 or len(self.kW) != 3:
-            raise ConfigError("geometric so3_gains: kR and kW need 3 components (x, y, z)")
+        if not all(isinstance(v, tuple | list) and len(v) == 3 for v in (self.kR, self.kW)):
+            raise ConfigError(
+                "geometric so3_gains: kR and kW need 3 components (x, y, z), "
+                f"got kR = {self.kR!r}, kW = {self.kW!r}"
+            )
         values = [*self.kR, *self.kW]
         if not all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in values):
             raise ConfigError(f"geometric so3_gains must be finite and > 0, got {self}")
@@ -404,8 +407,10 @@ class GeometricController:
         self.law = "so3" if use_so3 else "euler"  # the attitude law in use
         if isinstance(self.so3_gains, dict):
             try:
-                values = {k: tuple(v) for k, v in self.so3_gains.items()}
-                self.so3_gains = SO3Gains(**values)
+                given = self.so3_gains.items()
+                self.so3_gains = SO3Gains(
+                    **{k: tuple(v) if isinstance(v, list) else v for k, v in given}
+                )
             except TypeError as exc:
                 raise ConfigError(f"geometric so3_gains: {exc}; allowed: kR, kW") from None
         elif self.so3_gains is None and self.law == "so3":
@@ -426,7 +431,7 @@ class GeometricController:
         return cls(**{**kwargs, **options})
 
     def reset(self) -> None:
-        """Clear the attitude loop and the feed-forward history."""
+        """Clear the attitude loop, the feed-forward and the yaw-reference history."""
         self.loop.reset()
         self._n_ff = 0
         self._k = 0

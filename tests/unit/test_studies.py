@@ -269,7 +269,7 @@ def test_robustness_grid_shape_and_conditions(paper):
         assert s.controller.nominal.load_mass == paper.plant.load_mass
         # ... but for its position integral limits, sized for the grid (same everywhere)
         assert s.controller.x == paper.controller.x.model_copy(update={"integral_limit": 1.5})
-        assert s.controller.z.integral_limit == study.integral_limits["z"]
+        assert s.controller.z.integral_limit == study.integral_limits[row["controller"]]["z"]
     assert {r["load mass (kg)"] for r in study.rows} == {0.05, 0.1, 0.2, 0.35, 0.5}
     assert list(study.shares) == ["cost"]  # the fake runs have no headline figures
     assert len(study.pairs) == 75 * len(study.shares)
@@ -332,7 +332,8 @@ def test_write_robustness(paper, tmp_path):
     study = robustness.run_robustness(paper, grid, runner=fake_runner, workers=1)
     out = robustness.write_robustness(study, tmp_path / "rob")
     assert {p.name for p in out.iterdir()} == {
-        "robustness.csv", "robustness_pairs.csv", "robustness.md", "robustness_heatmap.png"
+        "robustness.csv", "robustness_pairs.csv", "robustness.md", "robustness_heatmap.png",
+        "robustness.json", "robustness_costs.png",
     }  # fmt: skip
     lines = (out / "robustness.csv").read_text().splitlines()
     assert len(lines) == 1 + 2 * 4

@@ -1,4 +1,4 @@
-"""``slungload robustness SCENARIO``: both controllers over load, cable and wind."""
+"""``slungload robustness SCENARIO``: any set of controllers over load, cable and wind."""
 
 from __future__ import annotations
 
@@ -18,22 +18,39 @@ def _float_list(text: str) -> tuple[float, ...]:
         ) from None
 
 
+GRID_NAMES = ("full", "small")
+"""The choices of ``--grid`` (:data:`slungload.studies.robustness.GRIDS`; a test checks)."""
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``robustness`` command to ``sub``."""
     r = sub.add_parser(
         "robustness",
-        help="both controllers, unchanged, over load mass, cable length and wind",
-        description="Fly PID and fuzzy PID with the scenario's gains over load masses, cable "
-        "lengths, constant wind forces on the UAV (along +x) and gusts; write a table of the "
-        "metrics and the share of conditions where fuzzy PID wins.",
+        help="controllers, unchanged, over load mass, cable length and wind",
+        description="Fly controllers (default PID and fuzzy PID) with the scenario's settings "
+        "over load masses, cable lengths, constant wind forces on the UAV (along +x) and gusts; "
+        "write per controller the median, worst case and failures of the cost and key figures, "
+        "the share of conditions in which each has the lowest cost and, with both PID and "
+        "fuzzy PID, the share of conditions where fuzzy PID wins.",
     )
     r.add_argument(
         "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
     )
+    r.add_argument("--controllers", metavar="NAMES", default="pid,fuzzy-pid",
+                   help="comma-separated controllers, as for compare --controllers (pid, "
+                   "fuzzy-pid, lqr, adrc, geometric, mpc, SHAPER+NAME, or all); each must be "
+                   "a kind the scenario can fly (default: pid,fuzzy-pid)")  # fmt: skip
+    r.add_argument("--tuned", metavar="DIR", default=None,
+                   help="fly each controller's tuned scenario DIR/tuned_NAME.toml (as written "
+                   "by slungload tune) instead of SCENARIO")  # fmt: skip
+    r.add_argument("--grid", choices=tuple(GRID_NAMES), default="full",
+                   help="full: 5 masses x 5 cables x 3 winds = 75 conditions (default); small: "
+                   "3 x 3 x 3 = 27 (masses 0.05,0.2,0.5 kg, cables 0.2,0.5,1 m, winds 0,1,2 N); "
+                   "--masses, --cables, --winds, --gusts replace a level list")  # fmt: skip
     r.add_argument("--masses", type=_float_list, default=None,
-                   help="load masses, kg (default: 0.05,0.1,0.2,0.35,0.5)")  # fmt: skip
+                   help="load masses, kg (default: the --grid's)")  # fmt: skip
     r.add_argument("--cables", type=_float_list, default=None,
-                   help="cable lengths, m (default: 0.2,0.3,0.5,0.75,1.0)")  # fmt: skip
+                   help="cable lengths, m (default: the --grid's)")  # fmt: skip
     r.add_argument("--winds", type=_float_list, default=None,
                    help="constant wind force on the UAV along +x, N (default: 0,1,2)")  # fmt: skip
     r.add_argument("--gusts", type=_float_list, default=None,
@@ -43,8 +60,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--controller-knows-load", action="store_true",
                    help="let the controller's nominal model take each load mass")  # fmt: skip
     r.add_argument("--integral-limits", choices=("sized", "scenario"), default="sized",
-                   help="position integral limits: sized for the grid's loads and winds "
-                   "(default) or the scenario's as they are")  # fmt: skip
+                   help="position integral limits of the cascade controllers (PID, fuzzy PID): "
+                   "sized for the grid's loads and winds (default) or the scenario's as they "
+                   "are; other controllers keep their own")  # fmt: skip
     add_study_options(r, "results/robustness")
     add_scheduler_option(r)
     add_figure_options(r)
@@ -53,20 +71,39 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_robustness(args: argparse.Namespace) -> int:
+    from slungload.errors import SlungloadError
     from slungload.sim.scenario import load_scenario
-    from slungload.studies.robustness import RobustnessGrid, run_robustness, write_robustness
+    from slungload.studies.arena import arena_names
+    from slungload.studies.robustness import (
+        GRIDS,
+        RobustnessGrid,
+        load_tuned,
+        run_robustness,
+        write_robustness,
+    )
 
+    names = arena_names(args.controllers)
     scenario = load_scenario(args.scenario)
+    scenarios, sources = None, None
+    if args.tuned is not None:
+        if args.scenario != "paper":
+            raise SlungloadError(
+                f"give either a scenario ({args.scenario!r}) or --tuned DIR, not both: "
+                "the tuned scenarios are in DIR"
+            )
+        tuned = load_tuned(args.tuned, names)
+        scenarios = {c: s for c, (s, _) in tuned.items()}
+        sources = {c: str(path) for c, (_, path) in tuned.items()}
     check_out(args.out, args.overwrite)
-    d = RobustnessGrid()
+    d = GRIDS[args.grid]
     grid = RobustnessGrid(
         masses=args.masses or d.masses,
         cables=args.cables or d.cables,
         winds=args.winds or d.winds,
         gusts=args.gusts or d.gusts,
     )
-    n = len(grid.conditions())
-    say(f"robustness: {n} conditions x 2 controllers = {2 * n} runs ...")
+    n, k = len(grid.conditions()), len(names)
+    say(f"robustness: {n} conditions x {k} controllers = {n * k} runs ...")
     study = run_robustness(
         scenario,
         grid,
@@ -74,15 +111,23 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         duration=args.duration,
         controller_knows_load=args.controller_knows_load,
         margin=args.margin,
+        controllers=names,
         progress=say,
         limits=args.integral_limits,
         scheduler=args.scheduler,
+        scenarios=scenarios,
+        sources=sources,
     )
     with figures_as_asked(args):
         write_robustness(study, args.out, overwrite=args.overwrite)
     print(study.headline())
     print()
-    print(study.table())
+    print(study.stats_markdown())
+    print()
+    print(study.ranking_markdown())
+    if study.shares:
+        print()
+        print(study.table())
     failed = sum(r["status"] != "completed" for r in study.rows)
     if failed:
         say(f"warning: {failed} of {len(study.rows)} runs did not complete")

@@ -171,3 +171,62 @@ def sweep_heatmap(
         ax.set_title(title)
     fig.colorbar(im, ax=ax, label=zlabel, shrink=0.8)
     return fig
+
+
+def cost_strip(
+    costs: Mapping[str, np.ndarray],
+    failures: Mapping[str, int] | None = None,
+    ax: Any = None,
+    title: str | None = None,
+    ylabel: str = "cost J = ITAE + w ITAE swing (m s²)",
+) -> Any:
+    """One box per controller with every run's cost drawn over it as a dot.
+
+    Parameters
+    ----------
+    costs : mapping
+        ``{label: costs}``, each a 1-D array of the completed runs' costs (m s²), one
+        per condition; the boxes appear in the mapping's order.
+    failures : mapping, optional
+        ``{label: count}`` of runs that did not complete (not drawn; the count is
+        added to the tick label).
+    ax : Axes, optional
+        Where to draw; a new figure when None.
+    title : str, optional
+    ylabel : str
+        Label of the cost axis, with its unit.
+
+    Notes
+    -----
+    The dots are spread across each box by their rank (no random jitter), so the
+    figure is the same on every call. The cost axis is logarithmic when the costs
+    span more than a factor of 20.
+    """
+    labels = list(costs)
+    fig, ax = _axes(ax, (1.8 + 1.1 * len(labels), 4.2))
+    data = [np.asarray(costs[k], dtype=float) for k in labels]
+    data = [d[np.isfinite(d)] for d in data]
+    shown = [i for i, d in enumerate(data) if d.size]
+    if shown:
+        ax.boxplot([data[i] for i in shown], positions=shown, widths=0.55, showfliers=False,
+                   medianprops={"color": "black"})  # fmt: skip
+    for i, d in enumerate(data):
+        if d.size:
+            spread = np.linspace(-0.18, 0.18, d.size) if d.size > 1 else np.zeros(1)
+            order = np.argsort(np.argsort(d, kind="stable"), kind="stable")
+            ax.plot(i + spread[order], d, "o", ms=3, alpha=0.6,
+                    color=_COLOURS.get(labels[i], f"C{i % 10}"))  # fmt: skip
+    ticks = []
+    for k in labels:
+        n = int((failures or {}).get(k, 0))
+        ticks.append(f"{_LABELS.get(k, k)}\n({n} failed)" if n else _LABELS.get(k, k))
+    ax.set_xticks(range(len(labels)), ticks)
+    ax.set_xlim(-0.6, len(labels) - 0.4)
+    finite = np.concatenate(data) if data else np.zeros(0)
+    if finite.size and finite.min() > 0 and finite.max() > 20 * finite.min():
+        ax.set_yscale("log")
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y", alpha=0.3)
+    if title:
+        ax.set_title(title)
+    return fig

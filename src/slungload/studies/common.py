@@ -125,16 +125,21 @@ def summarise(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dict[s
     return row
 
 
-def _summary_task(task: tuple[Runner, Any, float]) -> dict[str, Any]:
-    runner, scenario, swing_weight = task
+Summary = Callable[[Any, float], dict[str, Any]]
+"""A function ``summary(result, swing_weight) -> row`` (default :func:`summarise`)."""
+
+
+def _summary_task(task: tuple[Any, ...]) -> dict[str, Any]:
+    runner, scenario, swing_weight, *rest = task  # (runner, scenario, w[, summary])
+    summary: Summary = rest[0] if rest else summarise
     try:
         result = runner(scenario)
     except SlungloadError as exc:
         return {"status": "error", "reason": str(exc), "cost": 2.0 * FAILURE_PENALTY}
-    return summarise(result, swing_weight)
+    return summary(result, swing_weight)
 
 
-def _indexed_summary(index: int, task: tuple[Runner, Any, float]) -> tuple[int, dict[str, Any]]:
+def _indexed_summary(index: int, task: tuple[Any, ...]) -> tuple[int, dict[str, Any]]:
     return index, _summary_task(task)
 
 
@@ -168,8 +173,11 @@ def run_summaries(
     *,
     scheduler: str | None = None,
     desc: str = "runs",
+    summary: Summary | None = None,
 ) -> list[dict[str, Any]]:
     """Run every scenario and return its :func:`summarise` row, in the order given.
+
+    ``summary`` replaces :func:`summarise` (a top-level function, so that it pickles).
 
     Runs go through :func:`slungload.cluster.iter_unordered`: ``workers`` local
     processes, or the Dask cluster at ``scheduler`` (``runner`` and the scenarios
@@ -184,7 +192,7 @@ def run_summaries(
 
         runner = simulate
     n_workers = check_workers(workers)
-    tasks = [(i, (runner, s, swing_weight)) for i, s in enumerate(scenarios)]
+    tasks = [(i, (runner, s, swing_weight, summary or summarise)) for i, s in enumerate(scenarios)]
     rows: list[dict[str, Any]] = [{} for _ in tasks]
     with progress_bar(len(tasks), desc) as bar:
         done = iter_unordered(

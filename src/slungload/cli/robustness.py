@@ -77,6 +77,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     from slungload.studies.robustness import (
         GRIDS,
         RobustnessGrid,
+        controller_scenario,
         load_tuned,
         run_robustness,
         write_robustness,
@@ -102,8 +103,10 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         winds=args.winds or d.winds,
         gusts=args.gusts or d.gusts,
     )
+    for c in names:  # refused before the first line of progress
+        controller_scenario((scenarios or {}).get(c, scenario), c)
     n, k = len(grid.conditions()), len(names)
-    say(f"robustness: {n} conditions x {k} controllers = {n * k} runs ...")
+    say(f"robustness: {n} conditions x {k} controller{'s' * (k > 1)} = {n * k} runs ...")
     study = run_robustness(
         scenario,
         grid,

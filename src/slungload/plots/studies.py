@@ -203,7 +203,7 @@ def cost_strip(
     span more than a factor of 20.
     """
     labels = list(costs)
-    fig, ax = _axes(ax, (1.8 + 1.1 * len(labels), 4.2))
+    fig, ax = _axes(ax, (max(4.5, 1.8 + 1.1 * len(labels)), 4.2))
     data = [np.asarray(costs[k], dtype=float) for k in labels]
     data = [d[np.isfinite(d)] for d in data]
     shown = [i for i, d in enumerate(data) if d.size]

@@ -814,7 +814,7 @@ def _cost_figure(study: RobustnessStudy) -> Any:
         costs[c] = np.array([float(r["cost"]) for r in mine if r.get("status") == "completed"])
         failures[c] = sum(r.get("status") != "completed" for r in mine)
     n = len(study.grid.conditions())
-    title = f"Cost per controller over {n} conditions (completed runs)"
+    title = f"Cost per controller\n{n} conditions, completed runs"
     return plots.cost_strip(costs, failures, title=title)
 
 

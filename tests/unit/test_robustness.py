@@ -271,3 +271,51 @@ def test_cost_strip_draws_every_completed_cost():
     assert np.all(np.abs(x_pid - 0) <= 0.18) and np.argsort(x_pid).tolist() == [1, 0, 2]
     labels = [t.get_text() for t in ax.get_xticklabels()]
     assert labels == ["PID", "lqr\n(1 failed)"]
+
+
+@pytest.fixture
+def fake_study(monkeypatch):
+    """``run_robustness`` on the fake runner, in this process, for the command line."""
+    real = robustness.run_robustness
+    calls = []
+
+    def run(*args, **kwargs):
+        calls.append(kwargs)
+        return real(*args, **{**kwargs, "runner": fake_runner, "workers": 1})
+
+    monkeypatch.setattr(robustness, "run_robustness", run)
+    return calls
+
+
+def test_cli_small_grid_and_one_text_of_names(fake_study, tmp_path, capsys):
+    out = tmp_path / "o"
+    argv = ["robustness", "--grid", "small", "--winds", "0", "--controllers", "pid,pid",
+            "--no-report", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    data = json.loads((out / "robustness.json").read_text())
+    assert data["grid"]["conditions"] == 3 * 3 * 1  # --winds replaced the small grid's winds
+    assert data["grid"]["load mass (kg)"] == [0.05, 0.2, 0.5]
+    assert data["controllers"] == ["pid"]  # repeats dropped
+    assert "robustness: 9 conditions x 1 controller = 9 runs" in capsys.readouterr().err
+    paper = load_scenario("paper")
+    grid = robustness.RobustnessGrid(masses=(0.1,), cables=(0.3,), winds=(0.0,))
+    one = robustness.run_robustness(paper, grid, controllers="pid, fuzzy-pid")
+    assert one.controllers == ("pid", "fuzzy-pid")
+
+
+def test_cli_tuned_flies_the_tuned_files(fake_study, paper, tmp_path):
+    _write_tuned(tmp_path, paper, "pid", 4.25)
+    _write_tuned(tmp_path, paper, "fuzzy-pid", 1.75)
+    out = tmp_path / "o"
+    argv = ["robustness", "--tuned", str(tmp_path), "--masses", "0.1", "--cables", "0.3",
+            "--winds", "0", "--no-report", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    scenarios = fake_study[0]["scenarios"]
+    assert scenarios["pid"].controller.x.kp == 4.25
+    assert scenarios["fuzzy-pid"].controller.x.kp == 1.75
+    data = json.loads((out / "robustness.json").read_text())
+    assert data["sources"] == {
+        "pid": str(tmp_path / "tuned_pid.toml"),
+        "fuzzy-pid": str(tmp_path / "tuned_fuzzy_pid.toml"),
+    }
+    assert "Scenarios flown: pid: " in (out / "robustness.md").read_text()

@@ -727,9 +727,10 @@ def run_robustness(
         lower); see :func:`slungload.studies.common.outcome`.
     controller_knows_load : bool
         False (default): the controller's nominal load mass stays the scenario's.
-    controllers : sequence of str
+    controllers : sequence of str, or str
         The controllers flown: kinds of the scenario (``scenario.with_controller``)
-        or ``SHAPER+KIND`` (:func:`controller_scenario`); checked before any run.
+        or ``SHAPER+KIND`` (:func:`controller_scenario`), in order, repeats dropped;
+        a single text is read as comma-separated names. Checked before any run.
     progress : callable, optional
         Called with a line of text after every run.
     limits : {"sized", "scenario"}
@@ -756,6 +757,8 @@ def run_robustness(
     """
     grid = grid or RobustnessGrid()
     margin = check_margin(margin)
+    if isinstance(controllers, str):  # "pid,lqr": one text of comma-separated names
+        controllers = [c.strip() for c in controllers.split(",") if c.strip()]
     names = tuple(dict.fromkeys(str(c) for c in controllers))
     if not names:
         raise ConfigError("robustness: give at least one controller")

@@ -158,6 +158,9 @@ def test_a_shaper_needs_the_scenarios_shaper_table(paper):
 def test_a_shaper_is_set_in_the_scenarios_shaper_table(paper):
     s = robustness.controller_scenario(paper, "zvd+pid")
     assert s.shaper.kind == "zvd" and s.controller.kind == "pid"
+    # a plain name is the unshaped controller, whatever the scenario's shaper
+    plain = robustness.controller_scenario(s, "fuzzy-pid")
+    assert plain.shaper.kind == "none" and plain.controller.kind == "fuzzy-pid"
 
 
 def test_one_controller_alone_and_its_files(paper, tmp_path):

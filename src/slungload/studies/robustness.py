@@ -304,7 +304,8 @@ def controller_scenario(scenario: Scenario, name: str) -> Scenario:
 
     The kind goes through ``scenario.with_controller``, so the names allowed are the
     scenario's own controller kinds; ``SHAPER+KIND`` also sets ``[shaper] kind`` and
-    needs a scenario schema with a ``[shaper]`` table.
+    needs a scenario schema with a ``[shaper]`` table. As in the arena, the name says
+    it all: a plain ``KIND`` flies with ``[shaper] kind = "none"``.
 
     Raises
     ------
@@ -316,13 +317,15 @@ def controller_scenario(scenario: Scenario, name: str) -> Scenario:
         out = scenario.with_controller(kind)
     except ConfigError as exc:
         raise ConfigError(f"robustness: controller {name!r}: {exc}") from None
-    if shaper:
-        if "shaper" not in type(scenario).model_fields:
-            raise ConfigError(
-                f"robustness: controller {name!r}: this scenario has no [shaper] table, so "
-                f"it cannot fly an input shaper; allowed: a controller kind alone (e.g. {kind})"
-            )
-        out = revalidated(out, {"shaper": {"kind": shaper}}, f"robustness controller {name!r}")
+    if "shaper" in type(scenario).model_fields:
+        want = shaper or "none"  # as in the arena: the name says it all, "pid" is unshaped
+        if out.shaper.kind != want:
+            out = revalidated(out, {"shaper": {"kind": want}}, f"robustness controller {name!r}")
+    elif shaper:
+        raise ConfigError(
+            f"robustness: controller {name!r}: this scenario has no [shaper] table, so "
+            f"it cannot fly an input shaper; allowed: a controller kind alone (e.g. {kind})"
+        )
     return out
 
 

@@ -317,9 +317,10 @@ def controller_scenario(scenario: Scenario, name: str) -> Scenario:
         out = scenario.with_controller(kind)
     except ConfigError as exc:
         raise ConfigError(f"robustness: controller {name!r}: {exc}") from None
-    if "shaper" in type(scenario).model_fields:
+    table = getattr(out, "shaper", None)  # [shaper], where the scenario schema has one
+    if table is not None:
         want = shaper or "none"  # as in the arena: the name says it all, "pid" is unshaped
-        if out.shaper.kind != want:
+        if table.kind != want:
             out = revalidated(out, {"shaper": {"kind": want}}, f"robustness controller {name!r}")
     elif shaper:
         raise ConfigError(

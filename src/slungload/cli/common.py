@@ -19,6 +19,15 @@ def check_out(out: str, overwrite: bool) -> None:
     check_output_folder(out, overwrite)
 
 
+def cable_line(result: Any) -> str:
+    """The cable line of a run's summary: slack intervals, slack time, hardest snap ("" if none)."""
+    from slungload.plots.events import event_summary, summary_line
+
+    t = result.t
+    t0, t1 = (float(t[0]), float(t[-1])) if t.size else (0.0, None)
+    return summary_line(event_summary(result.events, t0, t1))
+
+
 def report_comparison(comparison: Any, out: str, header: str | None = None) -> int:
     """Print a comparison's tables and warnings; exit status 0 if every run completed."""
     if header:
@@ -31,6 +40,8 @@ def report_comparison(comparison: Any, out: str, header: str | None = None) -> i
         print()
         print(comparison.ablation_table())
     for k, r in comparison.results.items():
+        if cable_line(r):
+            print(f"{k}: {cable_line(r)}")
         if not r.ok:
             say(f"warning: {k} run ended early: {r.reason}")
     print(f"\nfigures, metrics and time series written to {out}/")

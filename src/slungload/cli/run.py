@@ -7,7 +7,14 @@ import math
 from typing import Any
 
 from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
-from slungload.cli.common import add_save_options, check_out, positive_float, save_options, say
+from slungload.cli.common import (
+    add_save_options,
+    cable_line,
+    check_out,
+    positive_float,
+    save_options,
+    say,
+)
 from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
 
 
@@ -60,15 +67,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
                 write_run_figures(result, tmp)
     for line in summary_lines(result.metrics):
         print(line)
-    events = result.events
-    if events.shape[0]:
-        snaps = events[events[:, 1] > 0]
-        n_slack = int((events[:, 1] < 0).sum())
-        line = f"cable: went slack {n_slack} time(s), snapped taut {snaps.shape[0]} time(s)"
-        if snaps.shape[0]:
-            big = snaps[int(snaps[:, 2].argmax())]
-            line += f", largest impulse {big[2]:.4g} N s at t = {big[0]:.4f} s"
-        print(line + " (every event in metadata.json)")
+    cable = cable_line(result)
+    if cable:
+        print(cable + " (every event in metadata.json)")
     elif result.slack_intervals:
         (a, b), n = result.slack_intervals[0], len(result.slack_intervals)
         more = f" (and {n - 1} more interval(s), in metadata.json)" if n > 1 else ""

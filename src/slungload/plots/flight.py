@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from slungload.plots import events
+
 CONTROLLER_COLOURS = (
     "tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange",
     "tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray",
@@ -172,6 +174,7 @@ def _response_figure(
             _zoom_limits(zoom[row], drawn, transient)
             full[row].axvspan(*transient, color="0.85", alpha=0.5, lw=0, zorder=0)
         full[row].set_ylabel(ylabel)
+    events.mark_runs([*full, *zoom], runs, colours)  # slack shaded, snaps (plots/events.py)
     full[0].legend(loc="best", fontsize="small")
     full[-1].set_xlabel("time t (s)")
     if zoom and transient is not None:
@@ -235,6 +238,7 @@ def tracking_errors(
         ax.set_ylabel(f"error {name}_ref - {name} (m)")
         ax.set_yscale("symlog", linthresh=1e-3)
         ax.grid(True, alpha=0.3)
+    events.mark_runs(axes, runs, _colours(runs))  # slack shaded, snaps (plots/events.py)
     axes[0].legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time t (s)")
     if title:
@@ -315,6 +319,7 @@ def fuzzy_gains(
                         ha="center", va="center", color="0.4")  # fmt: skip
         axes[0][col].set_title(heading, fontsize="medium")
         axes[-1][col].set_xlabel("time t (s)")
+    events.mark_runs(axes, {"run": run})  # slack shaded, snaps (plots/events.py)
     if title:
         fig.suptitle(title)
     return fig

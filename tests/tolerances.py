@@ -420,3 +420,11 @@ MOTOR_LAG_GAP_RTOL = 5e-9
 # MuJoCo misses by 3.3 mm and a catch by 13 ms: the calibrated e is what the test holds.
 CATCH_MUJOCO_POSITION_ATOL = 3e-3
 CATCH_MUJOCO_EVENT_ATOL = 5e-3
+
+# --- gusts as air velocity (tests/integration/test_air_gusts.py) ---
+# The recorded cable tension against today's plant fed the drag computed by hand from
+# the recorded velocity and that period's gust: the same float64 arithmetic in another
+# order (the drag's norm and products), on tensions ~2 N; round-off only. Measured
+# 0 (bit for bit at the samples checked); bound 1e-12 relative. A wrong gust sample
+# (the next period's, or none) moves the tension by 2e-4 to 2e-2 relative (measured).
+AIR_GUST_TENSION_RTOL = 1e-12

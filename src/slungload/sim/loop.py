@@ -171,12 +171,17 @@ class FullPlantPacked(NamedTuple):
     safety limits ``safety_slack`` (no beta limit) that apply while the cable is slack.
     Kept apart from :class:`RunPacked` and :class:`LoopMemory` so that today's loop
     carries none of it (every array in a tuple costs reference counts where it passes).
+    With ``has_air_gust``, row ``k`` of ``air_gusts`` (n_control + 1, 3; m/s) is the
+    gust velocity of the air over period ``k`` (:mod:`slungload.sim.gusts`), added to
+    the wind of the plant's drag.
     """
 
     plant: PackedPlant
     xs0: NDArray[np.float64]
     mode0: int
     safety_slack: SafetyPacked
+    has_air_gust: bool = False
+    air_gusts: NDArray[np.float64] = np.zeros((1, 3))
 
 
 class FullMemory(NamedTuple):
@@ -398,12 +403,21 @@ def start_full(full, mem, fmem):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
+def full_inputs(full, forces, ext, k):  # type: ignore[no-untyped-def]
+    """The plant's ``ext`` (9) over period ``k``: the forces (6, N), the air's gust (3, m/s)."""
+    for i in range(6):
+        ext[i] = forces[i]
+    if full.has_air_gust:
+        gust = full.air_gusts
+        for i in range(3):
+            ext[6 + i] = gust[k, i]
+
+
+@njit(cache=True, inline="always")
 def record_full(run, full, mem, fmem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
     """:func:`record_period` for the full plant: its taut tension (0 while slack), its load."""
     pw, ext, xs = fmem.plant_work, fmem.ext, fmem.xs
-    forces = mem.forces
-    for i in range(6):
-        ext[i] = forces[i]
+    full_inputs(full, mem.forces, ext, k)
     tension = 0.0
     if fmem.mode[0] == TAUT:
         u = mem.applied if run.motor_decay > 0.0 else mem.u
@@ -420,8 +434,7 @@ def advance_full(run, full, mem, fmem, k):  # type: ignore[no-untyped-def]
     log, n_events = fmem.event_log, fmem.n_events
     pk = full.plant
     decay, dt = run.motor_decay, run.dt
-    for i in range(6):
-        ext[i] = forces[i]
+    full_inputs(full, forces, ext, k)
     mode = fmem.mode[0]
     for j in range(run.steps):
         t = k * run.period + j * dt

@@ -11,6 +11,7 @@ from slungload.control.cascade import CascadeController, new_cascade_memory
 from slungload.control.interface import Controller
 from slungload.model.plant import SLACK
 from slungload.sim.build import RunSetup, build_run
+from slungload.sim.gusts import air_gust_velocities
 from slungload.sim.loop import (
     COL_TENSION,
     N_SIGNALS,
@@ -45,17 +46,29 @@ def run_record(scenario: Scenario, controller: Controller | None = None) -> RunR
         and scenario.simulation.engine == "compiled"
         and isinstance(setup.controller, CascadeController)
     )
-    return fly(setup, compiled)
+    return fly(setup, compiled, air_gust_velocities(scenario, setup.control_period))
 
 
-def fly(setup: RunSetup, compiled: bool = True) -> RunRecord:
-    """Fly ``setup``; ``compiled`` runs a built-in cascade in the compiled loop."""
+def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = None) -> RunRecord:
+    """Fly ``setup``; ``compiled`` runs a built-in cascade in the compiled loop.
+
+    ``air_gusts`` (n_control + 1, 3; m/s): the air's gust velocity per control period
+    (:func:`~slungload.sim.gusts.air_gust_velocities`; needs the full plant's air).
+    """
     run = setup.packed()
     plant = setup.params.packed()
     traj = setup.trajectory.packed()
     data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
     ctrl = setup.controller
     full = setup.full_packed() if setup.full_plant else None
+    if air_gusts is not None:
+        if full is None or setup.plant_options.air is None:
+            raise ValueError("fly: air_gusts need the full plant with air ([air] on)")
+        if air_gusts.shape != (run.n_control + 1, 3):
+            raise ValueError(
+                f"fly: air_gusts must have shape {(run.n_control + 1, 3)}, got {air_gusts.shape}"
+            )
+        full = full._replace(has_air_gust=True, air_gusts=np.ascontiguousarray(air_gusts))
     cable = setup.plant_options.cable
     fmem = None
     if full is not None:

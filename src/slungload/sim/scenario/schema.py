@@ -485,7 +485,8 @@ class DisturbanceConfig(_Strict):
     A constant wind force plus gusts: per axis a first-order Gauss-Markov process
     (Dryden-like low-pass filtered white noise) of standard deviation ``gust_std_*``
     (N) and correlation time ``gust_tau`` (s), sampled every controller period from
-    the scenario's seed.
+    the scenario's seed. With ``[air]`` the gusts may be air velocity instead, their
+    force then the drag of the relative velocity (``[air] gust_std``, m/s).
     """
 
     wind_force_uav: Vec3 = field((0.0, 0.0, 0.0), "constant force on the UAV [x, y, z]", "N")
@@ -542,7 +543,14 @@ class RotorsConfig(_Strict):
 
 
 class AirConfig(_Strict):
-    """Drag on UAV and load, wind as the air's velocity (``slungload.model.aero``); present = on."""
+    """Drag on UAV and load, wind as the air's velocity (``slungload.model.aero``); present = on.
+
+    Gusts of the air: per axis the Gauss-Markov process of ``[disturbance]`` (std
+    ``gust_std``, m/s; correlation time ``gust_tau``, s), added to ``wind``; UAV and
+    load feel the drag of their velocity relative to that air. Gusts are either
+    forces (``[disturbance] gust_std_uav``, ``gust_std_load``) or air (this table),
+    not both.
+    """
 
     rho: NonNegFloat = field(1.225, "air density", "kg/m^3")
     uav_drag_linear: NonNegFloat = field(0.2, "UAV linear drag coefficient", "N s/m")
@@ -550,10 +558,14 @@ class AirConfig(_Strict):
     load_drag_coefficient: NonNegFloat = field(1.05, "drag coefficient C_d of the load", "1")
     load_area: NonNegFloat = field(0.01, "reference area A of the load", "m^2")
     wind: Vec3 = field((0.0, 0.0, 0.0), "velocity of the air [x, y, z]", "m/s")
+    gust_std: NonNegFloat = field(
+        0.0, "gust velocity std of the air, per axis, added to wind (0: none)", "m/s"
+    )
+    gust_tau: PosFloat = field(1.0, "correlation time of the air's gusts", "s")
 
     def params(self) -> AirParams:
-        """The air as :class:`~slungload.model.aero.AirParams`."""
-        return AirParams(**self.model_dump())
+        """The air as :class:`~slungload.model.aero.AirParams` (the gusts are the run's input)."""
+        return AirParams(**self.model_dump(exclude={"gust_std", "gust_tau"}))
 
 
 class CableConfig(_Strict):
@@ -665,6 +677,17 @@ class Scenario(_Strict):
             raise ValueError(
                 '@simulation.on_slack: "stop" contradicts [cable] model = "hybrid" (the cable '
                 'may go slack and the run goes on); use "flag"'
+            )
+        dist = self.disturbance
+        if (
+            self.air is not None
+            and self.air.gust_std > 0
+            and (dist.gust_std_uav > 0 or dist.gust_std_load > 0)
+        ):
+            raise ValueError(
+                "@air.gust_std: gusts are either forces ([disturbance] gust_std_uav, "
+                "gust_std_load, N) or air velocity ([air] gust_std, m/s), not both; set "
+                "the other to 0"
             )
         return self
 

@@ -195,6 +195,7 @@ def test_rgb_array_frame():
         ({"randomize": {"mass": (1, 2)}}, "'randomize': got 'mass'; allowed: 'uav_mass'"),
         ({"randomize": {"load_mass": (0.3, 0.1)}}, "'randomize.load_mass': low 0.3 above high 0.1"),
         ({"randomize": {"load_mass": 0.3}}, "'randomize.load_mass[0]': must be a finite"),
+        ({"randomize": {"attitude": (0, 1)}}, "'randomize': 'attitude' is not a number .one of"),
         ({"initial_spread": {"zz": 1.0}}, "'initial_spread': got 'zz'; allowed: 'x', 'y'"),
         ({"n_ahead": -1}, "'n_ahead': must be a whole number >= 0, got -1"),
         ({"render_mode": "ansi"}, "'render_mode': got 'ansi'; allowed: 'rgb_array', 'human'"),

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import typing
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -60,6 +61,11 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
 swing rate, per unit of squared normalised action, per failure, per step alive."""
 
 STEP_PERIODS = ("outer", "inner")
+
+RANDOMIZABLE: tuple[str, ...] = tuple(
+    k for k, f in PlantConfig.model_fields.items() if f.annotation is float
+)
+"""The ``[plant]`` keys ``randomize`` may draw: the numeric ones (not ``attitude``)."""
 
 
 def observation_names(n_ahead: int = 0) -> tuple[str, ...]:
@@ -161,7 +167,13 @@ def build_env_parts(
         weights[key] = _number(f"reward_weights.{key}", value)
     rand: dict[str, tuple[float, float]] = {}
     for key, rng in (randomize or {}).items():
-        _check_choice("randomize", key, tuple(PlantConfig.model_fields))
+        if key in PlantConfig.model_fields and key not in RANDOMIZABLE:
+            values = ", ".join(map(repr, typing.get_args(PlantConfig.model_fields[key].annotation)))
+            raise ConfigError(
+                f"env option 'randomize': {key!r} is not a number (one of {values}; set it "
+                f"in the scenario's [plant]); allowed: {', '.join(map(repr, RANDOMIZABLE))}"
+            )
+        _check_choice("randomize", key, RANDOMIZABLE)
         lo, hi = rng if isinstance(rng, tuple | list) and len(rng) == 2 else (None, None)
         lo = _number(f"randomize.{key}[0]", lo, strict=True)
         hi = _number(f"randomize.{key}[1]", hi, strict=True)
@@ -280,9 +292,10 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         point ``j`` ahead (1-based) is bounded by ``position_error_max + velocity_max
         * j * ahead_dt``, m.
     randomize : mapping of str to (low, high), optional
-        Plant parameters (``[plant]`` keys of the scenario, e.g. ``load_mass``,
-        ``cable_length``) drawn uniformly per episode; the built-in controller keeps
-        the scenario's nominal values.
+        Plant parameters (numeric ``[plant]`` keys of the scenario,
+        :data:`RANDOMIZABLE`, e.g. ``load_mass``, ``cable_length``) drawn uniformly per
+        episode; the built-in controller keeps the scenario's nominal values. A
+        non-numeric key (``attitude``) is refused.
     initial_spread : mapping of str to float, optional
         State components (:data:`~slungload.conventions.STATE_NAMES`) drawn
         uniformly in +-width around the scenario's initial state per episode (SI).

@@ -11,14 +11,28 @@ import sys
 from collections.abc import Callable, Sequence
 
 from slungload import __version__
-from slungload.cli import animate, calibrate, compare, fuzzy, plot, report, robustness, sweep, tune
+from slungload.cli import (
+    animate,
+    calibrate,
+    compare,
+    fuzzy,
+    plot,
+    report,
+    robustness,
+    sweep,
+    transfer,
+    tune,
+)
 from slungload.cli import run as run_command
 from slungload.cli.common import say
 from slungload.errors import SlungloadError
 
 Handler = Callable[[argparse.Namespace], int]
 
-COMMANDS = (run_command, compare, fuzzy, sweep, tune, robustness, calibrate, report, animate, plot)
+COMMANDS = (
+    run_command, compare, fuzzy, sweep, tune, robustness, calibrate, report, animate, plot,
+    transfer,
+)  # fmt: skip
 """The command modules, each with ``register(subparsers)``, in ``--help`` order."""
 
 

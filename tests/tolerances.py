@@ -129,6 +129,14 @@ NOISE_STD_RTOL = 5e-3
 GUST_STD_RTOL = 3e-2
 GUST_AUTOCORR_ATOL = 5e-2
 
+# --- gusts as air velocity (tests/integration/test_air_gusts.py) ---
+# The recorded cable tension against today's plant fed the drag computed by hand from
+# the recorded velocity and that period's gust: the same float64 arithmetic in another
+# order (the drag's norm and products), on tensions ~2 N; round-off only. Measured
+# 0 (bit for bit at the samples checked); bound 1e-12 relative. A wrong gust sample
+# (the next period's, or none) moves the tension by 2e-4 to 2e-2 relative (measured).
+AIR_GUST_TENSION_RTOL = 1e-12
+
 # --- studies (tests/integration/test_studies.py) ---
 # Hover with a constant wind F on the UAV: the mean thrust over the final 10 s of a
 # 12 s run against hypot((M + m) g, F). The window still holds the z integrator
@@ -420,11 +428,3 @@ MOTOR_LAG_GAP_RTOL = 5e-9
 # MuJoCo misses by 3.3 mm and a catch by 13 ms: the calibrated e is what the test holds.
 CATCH_MUJOCO_POSITION_ATOL = 3e-3
 CATCH_MUJOCO_EVENT_ATOL = 5e-3
-
-# --- gusts as air velocity (tests/integration/test_air_gusts.py) ---
-# The recorded cable tension against today's plant fed the drag computed by hand from
-# the recorded velocity and that period's gust: the same float64 arithmetic in another
-# order (the drag's norm and products), on tensions ~2 N; round-off only. Measured
-# 0 (bit for bit at the samples checked); bound 1e-12 relative. A wrong gust sample
-# (the next period's, or none) moves the tension by 2e-4 to 2e-2 relative (measured).
-AIR_GUST_TENSION_RTOL = 1e-12

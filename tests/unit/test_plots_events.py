@@ -24,6 +24,7 @@ from slungload.plots.events import (
     event_summary,
     mark_cable_events,
     mark_runs,
+    plotly_shapes,
     slack_spans,
     summary_line,
 )
@@ -173,3 +174,16 @@ def test_flight_figures_mark_every_time_panel(drop):
     fig = flight.tracking_errors({"a": _Run(rows), "b": _Run(None)})
     assert all(len(ax.patches) == 1 for ax in fig.axes)  # run a (its colour) only
     assert mark_runs(fig.axes, {"b": _Run(None)}) == 0
+
+
+def test_plotly_shapes_of_the_drop(drop):
+    rows, times, _ = drop
+    shapes = plotly_shapes({"a": _Run(rows), "b": _Run(None)}, ["tab:blue", "tab:red"])
+    (rect,) = [s for s in shapes if s["type"] == "rect"]
+    assert rect["x0"] == 0.0 and abs(rect["x1"] - times[-1]) <= EVENT_TIME_ATOL * times.size
+    lines = [s["x0"] for s in shapes if s["type"] == "line"]
+    np.testing.assert_allclose(lines, times, atol=EVENT_TIME_ATOL * times.size)
+    assert {s.get("fillcolor", s.get("line", {}).get("color")) for s in shapes} == {"blue"}
+    assert plotly_shapes({"b": _Run(None)}) == []
+    go = pytest.importorskip("plotly.graph_objects")
+    go.Figure(layout={"shapes": shapes})  # plotly's own validation of every key

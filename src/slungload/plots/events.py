@@ -29,6 +29,7 @@ __all__ = [
     "event_summary",
     "mark_cable_events",
     "mark_runs",
+    "plotly_shapes",
     "slack_spans",
     "summary_line",
 ]
@@ -245,3 +246,32 @@ def mark_runs(axes: Any, runs: Any, colours: Any = None) -> int:
         for j, ax in enumerate(axes):
             added += mark_cable_events(ax, events, t0, t1, colour, labels=j == 0)
     return added
+
+
+def plotly_shapes(runs: Any, colours: Any = None) -> list[dict[str, Any]]:
+    """The cable events of ``runs`` as plotly layout shapes (dicts), for a shared time axis.
+
+    Slack intervals become rectangles and snaps dashed lines over the figure's whole
+    height (``yref = "paper"``) at the times of the x axis ``"x"`` (s); pass them as
+    ``layout.shapes`` of a figure whose panels share that axis. Arguments as
+    :func:`mark_runs` (plotly colour names: ``"tab:"`` prefixes are dropped).
+    """
+    shapes: list[dict[str, Any]] = []
+    for i, run in enumerate(runs.values()):
+        events = getattr(run, "events", None)
+        if events is None or np.size(events) == 0:
+            continue
+        t = np.asarray(run.t, dtype=float)
+        t0, t1 = (float(t[0]), float(t[-1])) if t.size else (0.0, None)
+        colour = SLACK_COLOUR if colours is None or len(runs) == 1 else colours[i]
+        colour = str(colour).removeprefix("tab:")
+        rows = _rows(events)
+        for a, b in slack_spans(rows, t0, t1):
+            shapes.append({"type": "rect", "xref": "x", "yref": "paper", "x0": float(a),
+                           "x1": float(b), "y0": 0.0, "y1": 1.0, "fillcolor": colour,
+                           "opacity": 0.18, "line": {"width": 0}, "layer": "below"})  # fmt: skip
+        for t_snap in rows[rows[:, 1] > 0, 0]:
+            shapes.append({"type": "line", "xref": "x", "yref": "paper", "x0": float(t_snap),
+                           "x1": float(t_snap), "y0": 0.0, "y1": 1.0,
+                           "line": {"color": colour, "width": 1, "dash": "dash"}})  # fmt: skip
+    return shapes

@@ -12,6 +12,7 @@ than ``capture_speed`` is caught (a plastic snap, impulse ``mu v``).
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -187,3 +188,28 @@ def test_plotly_shapes_of_the_drop(drop):
     assert plotly_shapes({"b": _Run(None)}) == []
     go = pytest.importorskip("plotly.graph_objects")
     go.Figure(layout={"shapes": shapes})  # plotly's own validation of every key
+
+
+def test_run_and_compare_summaries_state_the_slack(tmp_path, capsys):
+    """``slungload run slack-catch``: the printed slack time against the recorded tension's
+    slack intervals (zero-tension samples, 1 ms apart: an independent record)."""
+    from slungload.cli import main
+    from slungload.cli.common import cable_line, report_comparison
+    from slungload.experiment import simulate
+    from slungload.sim.scenario import load_scenario
+
+    assert main(["run", "slack-catch", "--duration", "1", "--no-figures",
+                 "--out", str(tmp_path / "r")]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    result = simulate(load_scenario("slack-catch", overrides={"duration": 1.0}))
+    s = event_summary(result.events, 0.0, 1.0)
+    assert s.slack_intervals >= 1 and s.snaps >= 1
+    assert summary_line(s) in out and cable_line(result) == summary_line(s)
+    sampled = sum(b - a for a, b in result.slack_intervals)
+    period = result.scenario.controller.inner_period
+    assert abs(s.slack_time - sampled) <= 2 * period * len(result.slack_intervals)
+    comparison = SimpleNamespace(
+        results={"pid": result}, ablation=None, table=lambda: "table", paper_note=lambda: ""
+    )
+    assert report_comparison(comparison, "OUT") == 0
+    assert f"pid: {summary_line(s)}" in capsys.readouterr().out

@@ -174,8 +174,12 @@ def claims(rows: Sequence[Mapping[str, Any]], source: str, target: str) -> list[
         if ra is None or rb is None or not ra["status"] == rb["status"] == "completed":
             continue
         ta, tb = table.get((ka, ga, target)), table.get((kb, gb, target))
-        flown = ta is not None and tb is not None
-        flown = flown and ta["status"] == "completed" and tb["status"] == "completed"
+        flown = (
+            ta is not None
+            and tb is not None
+            and ta["status"] == "completed"
+            and tb["status"] == "completed"
+        )
         for figure in FIGURES:
             s = _better(float(ra.get(figure, math.nan)), float(rb.get(figure, math.nan)))
             if s == 0:

@@ -20,6 +20,7 @@ from slungload.model.plant import (
     plant_work,
 )
 from slungload.model.rotors import RotorParams
+from slungload.plots.events import event_summary, summary_line
 
 p = Params()
 rotors = RotorParams()
@@ -35,14 +36,17 @@ state, mode = plant_state(
 )
 ext = np.zeros(9)  # no disturbance force, no gust
 events = np.zeros((8, 4))
+log = []  # every event row: time (s), kind (-1 slack, +1 snap), impulse (N s), speed (m/s)
 work = plant_work()
 dt = 1e-3
 print(f"{'t (s)':>10} {'event':>6} {'impulse (N s)':>14} {'speed (m/s)':>12}")
 for k in range(1000):
     mode, n = plant_step_work(pk, mode, u, ext, state, k * dt, dt, events, work)
+    log += events[:n].tolist()
     for t, kind, impulse, speed in events[:n]:
         name = "snap" if kind == EVENT_SNAP else "slack"
         print(f"{t:10.6f} {name:>6} {impulse:14.6f} {speed:12.6f}")
+print(summary_line(event_summary(log, 0.0, 1.0)))  # it started slack: one interval from t = 0
 print(
     f"after 1 s the cable is {'taut' if mode == TAUT else 'slack'}, the UAV at z = {state[2]:.4f} m"
 )

@@ -130,3 +130,10 @@ def test_cli_refuses_unknown_controllers(capsys):
     assert main(["transfer", "--controllers", "pid,nope"]) == 2
     err = capsys.readouterr().err
     assert "--controllers: unknown 'nope'; allowed: pid" in err and "Traceback" not in err
+
+
+def test_cli_refuses_a_missing_tuned_file(tmp_path, capsys):
+    assert main(["transfer", "--tuned", str(tmp_path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert f"{tmp_path}/tuned_pid.toml: missing (write it with slungload tune --out)" in err
+    assert not (tmp_path / "o").exists()

@@ -117,6 +117,17 @@ def _number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> fl
     )
 
 
+def _optional_terms(sc: Scenario) -> list[tuple[str, bool]]:
+    """The optional plant terms (``docs/scenario.md``) and whether ``sc`` switches each on."""
+    opts = sc.plant_options()
+    return [
+        (f'[plant] attitude = "{opts.attitude}"', opts.attitude != "paper"),
+        ("[rotors]", opts.rotors is not None),
+        ("[air]", opts.air is not None),
+        ('[cable] model = "hybrid"', opts.cable is not None),
+    ]
+
+
 @dataclasses.dataclass(frozen=True)
 class EnvParts:
     """What :func:`build_env_parts` builds: the scenario, its run and the env's settings."""
@@ -153,6 +164,13 @@ def build_env_parts(
     naming it and what is allowed.
     """
     sc = _scenario(scenario, overrides)
+    on = [name for name, term in _optional_terms(sc) if term]
+    if on:
+        raise ConfigError(
+            f"env option 'scenario': {sc.name!r} switches on {', '.join(on)}; the env steps "
+            "the paper's plant only (its kernels have no full plant yet): use a scenario "
+            "without the optional plant terms (docs/scenario.md), or slungload.simulate"
+        )
     _check_choice("action_mode", action_mode, tuple(ACTION_MODES))
     _check_choice("step_period", step_period, STEP_PERIODS)
     if isinstance(n_ahead, bool) or not isinstance(n_ahead, int) or n_ahead < 0:
@@ -170,8 +188,8 @@ def build_env_parts(
         if key in PlantConfig.model_fields and key not in RANDOMIZABLE:
             values = ", ".join(map(repr, typing.get_args(PlantConfig.model_fields[key].annotation)))
             raise ConfigError(
-                f"env option 'randomize': {key!r} is not a number (one of {values}; set it "
-                f"in the scenario's [plant]); allowed: {', '.join(map(repr, RANDOMIZABLE))}"
+                f"env option 'randomize': {key!r} is not a number (one of {values}), so it "
+                f"cannot be drawn; allowed: {', '.join(map(repr, RANDOMIZABLE))}"
             )
         _check_choice("randomize", key, RANDOMIZABLE)
         lo, hi = rng if isinstance(rng, tuple | list) and len(rng) == 2 else (None, None)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import typing
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -61,6 +62,11 @@ swing rate, per unit of squared normalised action, per failure, per step alive."
 
 STEP_PERIODS = ("outer", "inner")
 
+RANDOMIZABLE: tuple[str, ...] = tuple(
+    k for k, f in PlantConfig.model_fields.items() if f.annotation is float
+)
+"""The ``[plant]`` keys ``randomize`` may draw: the numeric ones (not ``attitude``)."""
+
 
 def observation_names(n_ahead: int = 0) -> tuple[str, ...]:
     """Labels of the observation's entries (``docs/envs.md``)."""
@@ -111,6 +117,17 @@ def _number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> fl
     )
 
 
+def _optional_terms(sc: Scenario) -> list[tuple[str, bool]]:
+    """The optional plant terms (``docs/scenario.md``) and whether ``sc`` switches each on."""
+    opts = sc.plant_options()
+    return [
+        (f'[plant] attitude = "{opts.attitude}"', opts.attitude != "paper"),
+        ("[rotors]", opts.rotors is not None),
+        ("[air]", opts.air is not None),
+        ('[cable] model = "hybrid"', opts.cable is not None),
+    ]
+
+
 @dataclasses.dataclass(frozen=True)
 class EnvParts:
     """What :func:`build_env_parts` builds: the scenario, its run and the env's settings."""
@@ -147,6 +164,13 @@ def build_env_parts(
     naming it and what is allowed.
     """
     sc = _scenario(scenario, overrides)
+    on = [name for name, term in _optional_terms(sc) if term]
+    if on:
+        raise ConfigError(
+            f"env option 'scenario': {sc.name!r} switches on {', '.join(on)}; the env steps "
+            "the paper's plant only (its kernels have no full plant yet): use a scenario "
+            "without the optional plant terms (docs/scenario.md), or slungload.simulate"
+        )
     _check_choice("action_mode", action_mode, tuple(ACTION_MODES))
     _check_choice("step_period", step_period, STEP_PERIODS)
     if isinstance(n_ahead, bool) or not isinstance(n_ahead, int) or n_ahead < 0:
@@ -161,7 +185,13 @@ def build_env_parts(
         weights[key] = _number(f"reward_weights.{key}", value)
     rand: dict[str, tuple[float, float]] = {}
     for key, rng in (randomize or {}).items():
-        _check_choice("randomize", key, tuple(PlantConfig.model_fields))
+        if key in PlantConfig.model_fields and key not in RANDOMIZABLE:
+            values = ", ".join(map(repr, typing.get_args(PlantConfig.model_fields[key].annotation)))
+            raise ConfigError(
+                f"env option 'randomize': {key!r} is not a number (one of {values}), so it "
+                f"cannot be drawn; allowed: {', '.join(map(repr, RANDOMIZABLE))}"
+            )
+        _check_choice("randomize", key, RANDOMIZABLE)
         lo, hi = rng if isinstance(rng, tuple | list) and len(rng) == 2 else (None, None)
         lo = _number(f"randomize.{key}[0]", lo, strict=True)
         hi = _number(f"randomize.{key}[1]", hi, strict=True)
@@ -280,9 +310,10 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         point ``j`` ahead (1-based) is bounded by ``position_error_max + velocity_max
         * j * ahead_dt``, m.
     randomize : mapping of str to (low, high), optional
-        Plant parameters (``[plant]`` keys of the scenario, e.g. ``load_mass``,
-        ``cable_length``) drawn uniformly per episode; the built-in controller keeps
-        the scenario's nominal values.
+        Plant parameters (numeric ``[plant]`` keys of the scenario,
+        :data:`RANDOMIZABLE`, e.g. ``load_mass``, ``cable_length``) drawn uniformly per
+        episode; the built-in controller keeps the scenario's nominal values. A
+        non-numeric key (``attitude``) is refused.
     initial_spread : mapping of str to float, optional
         State components (:data:`~slungload.conventions.STATE_NAMES`) drawn
         uniformly in +-width around the scenario's initial state per episode (SI).

@@ -36,15 +36,16 @@ from numpy.typing import NDArray
 from slungload._jit import njit
 from slungload.control.channel import (
     KIND_FUZZY,
+    NO_TUNER,
     ChannelBank,
     ChannelMemory,
     TunerPacked,
     channel_law,
     channel_rates,
+    fuzzy_gains,
     new_memory,
     reset_memory,
     stack_banks,
-    tuned_gains,
 )
 from slungload.control.interface import ReferencePoint
 from slungload.conventions import (
@@ -91,7 +92,7 @@ class Channel(Protocol):
     """
 
     bank: ChannelBank
-    tuner_packed: TunerPacked
+    tuner_packed: TunerPacked | tuple[()]
 
     def reset(self) -> None:
         """Clear integrator and derivative memory."""
@@ -212,7 +213,7 @@ class CascadePacked(NamedTuple):
     inner_period: float
     swing_enabled: bool
     channels: ChannelBank
-    tuner: TunerPacked
+    tuner: TunerPacked | tuple[()]
 
 
 class CascadeMemory(NamedTuple):
@@ -220,17 +221,21 @@ class CascadeMemory(NamedTuple):
 
     The channels' memory, the held outer-loop results ``held`` = [U1 (N), phi_d
     (rad), theta_d (rad)], the force ``force`` (3, N), the call counter ``calls``
-    and scratch ``work`` (4, 8) for the channels' references and measurements.
+    and scratch (8 each, by channel) for the channels' references ``r``,
+    measurements ``m`` and their rates ``rd``, ``md``.
     """
 
     channels: ChannelMemory
     held: NDArray[np.float64]
     force: NDArray[np.float64]
     calls: NDArray[np.int64]
-    work: NDArray[np.float64]
+    r: NDArray[np.float64]
+    m: NDArray[np.float64]
+    rd: NDArray[np.float64]
+    md: NDArray[np.float64]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def allocate_thrust(veh, lim, acc_ref, ax, ay, az, ua, ub, psi, force, held):  # type: ignore[no-untyped-def]
     """Turn the outer channels' accelerations into thrust and roll/pitch references.
 
@@ -260,7 +265,7 @@ def allocate_thrust(veh, lim, acc_ref, ax, ay, az, ua, ub, psi, force, held):  #
     held[2] = math.atan2(fx * cpsi + fy * spsi, fz)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def attitude_moments(veh, lim, a_phi, a_theta, a_psi, p, q, r, yaw_acc, u):  # type: ignore[no-untyped-def]
     """Write ``U2, U3, U4`` (N) into ``u[1:4]`` from the attitude channels' outputs.
 
@@ -279,24 +284,60 @@ def attitude_moments(veh, lim, a_phi, a_theta, a_psi, p, q, r, yaw_acc, u):  # t
     u[3] = min(max(u4, -u_max), u_max)
 
 
-OUTER_INDICES = np.array([CH_X, CH_Y, CH_Z, CH_ALPHA, CH_BETA], dtype=np.int64)
-INNER_INDICES = np.array([CH_PHI, CH_THETA, CH_PSI], dtype=np.int64)
-
-
 @njit(cache=True, inline="always")
-def _channels(bank, tuner, mem, which, r, y, rdot, ydot, dt):  # type: ignore[no-untyped-def]
-    """Step the channels ``which`` with references ``r`` and measurements ``y``.
+def _channels(bank, tuner, mem, first, last, r, y, rdot, ydot, dt):  # type: ignore[no-untyped-def]
+    """Step channels ``first`` to ``last - 1`` with references ``r`` and measurements ``y``.
 
     ``r``, ``y`` and their rates ``rdot``, ``ydot`` are indexed by channel; ``dt`` is
     the period (s); the outputs land in ``mem.output``.
     """
     kind = bank.kind
-    for c in which:
+    for c in range(first, last):
         e = r[c] - y[c]
         de = channel_rates(bank, mem, c, rdot[c] - ydot[c], -ydot[c], dt)
         if kind[c] == KIND_FUZZY:
-            tuned_gains(bank, tuner, mem, c, e, de)
+            fuzzy_gains(bank, tuner, mem, c, e, de)
         channel_law(bank, mem, c, e, dt)
+
+
+@njit(cache=True, inline="always")
+def outer_kernel(bank, tuner, cm, r, m, rd, md, period, swing, veh, lim, y, ref, force, held):  # type: ignore[no-untyped-def]
+    """The outer loop of :func:`cascade_step` on its parts (arguments as its fields)."""
+    # references, measurements and their rates of x, y, z; the swing references are 0
+    for i in range(3):
+        r[i], m[i], rd[i], md[i] = ref[i], y[IX + i], ref[3 + i], y[IVX + i]
+    r[CH_ALPHA], m[CH_ALPHA], rd[CH_ALPHA], md[CH_ALPHA] = 0.0, y[IALPHA], 0.0, y[IALPHAD]
+    r[CH_BETA], m[CH_BETA], rd[CH_BETA], md[CH_BETA] = 0.0, y[IBETA], 0.0, y[IBETAD]
+    _channels(bank, tuner, cm, CH_X, CH_Z + 1, r, m, rd, md, period)
+    if swing:
+        _channels(bank, tuner, cm, CH_ALPHA, CH_BETA + 1, r, m, rd, md, period)
+    out = cm.output
+    allocate_thrust(
+        veh, lim, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA], out[CH_BETA],
+        y[IPSI], force, held,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def attitude_kernel(bank, tuner, cm, r, m, rd, md, period, veh, lim, y, ref, held, u):  # type: ignore[no-untyped-def]
+    """The attitude loop of :func:`attitude_step` on its parts (arguments as its fields)."""
+    r[CH_PHI], m[CH_PHI], rd[CH_PHI], md[CH_PHI] = held[1], y[IPHI], 0.0, y[IP]
+    r[CH_THETA], m[CH_THETA], rd[CH_THETA], md[CH_THETA] = held[2], y[ITHETA], 0.0, y[IQ]
+    r[CH_PSI], m[CH_PSI], rd[CH_PSI], md[CH_PSI] = ref[9], y[IPSI], ref[10], y[IR]
+    _channels(bank, tuner, cm, CH_PHI, CH_PSI + 1, r, m, rd, md, period)
+    out = cm.output
+    u[0] = held[0]
+    attitude_moments(
+        veh, lim, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR], ref[11], u
+    )
+
+
+# Why the two kernels above take their bundles' fields one by one: numba counts a
+# reference for every array it takes out of a tuple, and removes those counts only
+# where it can see a take and its release together. Taken out in the call's own
+# arguments, as below, they vanish; taken out inside a kernel with branches and
+# loops, or from 2-D scratch rows, they stay, and in the 1 kHz loop they cost more
+# than the control law itself (benchmarks/bench_loop_versions.py).
 
 
 @njit(cache=True, inline="always")
@@ -310,20 +351,9 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
     The yaw reference is sampled here, at the attitude loop's rate.
     """
     if mem.calls[0] % cp.outer_every == 0:
-        # the tuples' arrays taken out here, in the branch: each costs a reference count
-        bank, cm = cp.channels, mem.channels
-        r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
-        # references, measurements and their rates of x, y, z; the swing references are 0
-        for i in range(3):
-            r[i], m[i], rd[i], md[i] = ref[i], y[IX + i], ref[3 + i], y[IVX + i]
-        r[CH_ALPHA], m[CH_ALPHA], rd[CH_ALPHA], md[CH_ALPHA] = 0.0, y[IALPHA], 0.0, y[IALPHAD]
-        r[CH_BETA], m[CH_BETA], rd[CH_BETA], md[CH_BETA] = 0.0, y[IBETA], 0.0, y[IBETAD]
-        which = OUTER_INDICES if cp.swing_enabled else OUTER_INDICES[:3]
-        _channels(bank, cp.tuner, cm, which, r, m, rd, md, cp.outer_period)
-        out = cm.output
-        allocate_thrust(
-            cp.vehicle, cp.limits, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA],
-            out[CH_BETA], y[IPSI], mem.force, mem.held,
+        outer_kernel(
+            cp.channels, cp.tuner, mem.channels, mem.r, mem.m, mem.rd, mem.md, cp.outer_period,
+            cp.swing_enabled, cp.vehicle, cp.limits, y, ref, mem.force, mem.held,
         )  # fmt: skip
     mem.calls[0] += 1
     attitude_step(cp, mem, y, ref, u)
@@ -338,17 +368,9 @@ def attitude_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
     counter are left alone. ``slungload.envs``'s ``"attitude"`` action mode writes
     ``mem.held`` itself and calls this.
     """
-    bank, cm = cp.channels, mem.channels
-    r, m, rd, md = mem.work[0], mem.work[1], mem.work[2], mem.work[3]
-    r[CH_PHI], m[CH_PHI], rd[CH_PHI], md[CH_PHI] = mem.held[1], y[IPHI], 0.0, y[IP]
-    r[CH_THETA], m[CH_THETA], rd[CH_THETA], md[CH_THETA] = mem.held[2], y[ITHETA], 0.0, y[IQ]
-    r[CH_PSI], m[CH_PSI], rd[CH_PSI], md[CH_PSI] = ref[9], y[IPSI], ref[10], y[IR]
-    _channels(bank, cp.tuner, cm, INNER_INDICES, r, m, rd, md, cp.inner_period)
-    out = cm.output
-    u[0] = mem.held[0]
-    attitude_moments(
-        cp.vehicle, cp.limits, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR],
-        ref[11], u,
+    attitude_kernel(
+        cp.channels, cp.tuner, mem.channels, mem.r, mem.m, mem.rd, mem.md, cp.inner_period,
+        cp.vehicle, cp.limits, y, ref, mem.held, u,
     )  # fmt: skip
 
 
@@ -385,7 +407,7 @@ class CascadeController:
         fuzzy = [ch.tuner_packed for ch in chans if ch.bank.kind[0] == KIND_FUZZY]
         if any(t is not fuzzy[0] for t in fuzzy):
             raise InputError("the fuzzy channels of one cascade must share one tuner")
-        tuner = fuzzy[0] if fuzzy else chans[0].tuner_packed
+        tuner = fuzzy[0] if fuzzy else NO_TUNER
         self._packed = pack_cascade(config, stack_banks([ch.bank for ch in chans]), tuner)
         self.memory = new_cascade_memory(self._packed)
         self._u = np.zeros(4)
@@ -450,7 +472,9 @@ class CascadeController:
         return self.memory.channels.used.copy()
 
 
-def pack_cascade(config: CascadeConfig, channels: ChannelBank, tuner: TunerPacked) -> CascadePacked:
+def pack_cascade(
+    config: CascadeConfig, channels: ChannelBank, tuner: TunerPacked | tuple[()]
+) -> CascadePacked:
     """``config``, the channels' bank and their tuner as :func:`cascade_step` takes them."""
     return CascadePacked(
         vehicle=config.vehicle.packed(),
@@ -468,7 +492,7 @@ def new_cascade_memory(cp: CascadePacked) -> CascadeMemory:
     """Fresh memory for the cascade ``cp`` (as after a reset)."""
     return CascadeMemory(
         new_memory(cp.channels), np.zeros(3), np.zeros(3), np.zeros(1, dtype=np.int64),
-        np.zeros((4, len(CHANNELS))),
+        *(np.zeros(len(CHANNELS)) for _ in range(4)),
     )  # fmt: skip
 
 

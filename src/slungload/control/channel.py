@@ -20,9 +20,11 @@ step's gain, so a gain change never makes the output jump.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from numba.core import types
+from numba.extending import overload
 from numpy.typing import NDArray
 
 from slungload._jit import njit
@@ -31,12 +33,14 @@ from slungload.fuzzy.table import cached_table, table_lookup
 
 __all__ = [
     "INFERENCE_MODES",
+    "NO_TUNER",
     "ChannelBank",
     "ChannelMemory",
     "TunerPacked",
     "channel_law",
     "channel_rates",
     "channel_update",
+    "fuzzy_gains",
     "new_memory",
     "pack_tuner",
     "reset_memory",
@@ -221,6 +225,34 @@ def channel_law(bank, mem, c, e, dt):  # type: ignore[no-untyped-def]
     return u
 
 
+NO_TUNER: tuple[()] = ()
+"""The tuner a bank without fuzzy channels carries: nothing (see :func:`fuzzy_gains`)."""
+
+
+def fuzzy_gains(bank: ChannelBank, tuner: Any, mem: ChannelMemory, c: int, e: float,
+                de: float) -> None:  # fmt: skip
+    """:func:`tuned_gains` where ``tuner`` is a :class:`TunerPacked`; nothing for ``NO_TUNER``."""
+    if tuner != NO_TUNER:
+        tuned_gains(bank, tuner, mem, c, e, de)
+
+
+def _inline_with_tuner(expr: Any, caller: Any, callee: Any) -> bool:
+    # inlined where there is a tuner (a call would pass its twenty arrays field by field)
+    tuner = callee.signature.args[1]
+    return not (isinstance(tuner, types.BaseTuple) and len(tuner) == 0)
+
+
+@overload(fuzzy_gains, inline=_inline_with_tuner)
+def _fuzzy_gains_compiled(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
+    # Chosen by the tuner's type where a kernel is compiled. For NO_TUNER there is no
+    # fuzzy code in the loop at all: a TunerPacked is a tuple of some twenty arrays,
+    # and with it in the loop numba no longer removes the reference counts of the
+    # arrays a PID step reads, which then cost many times its arithmetic.
+    if isinstance(tuner, types.BaseTuple) and len(tuner) == 0:
+        return lambda bank, tuner, mem, c, e, de: None
+    return lambda bank, tuner, mem, c, e, de: tuned_gains(bank, tuner, mem, c, e, de)
+
+
 @njit(cache=True)
 def channel_update(bank, tuner, mem, c, e, raw_de, raw_dm, dt):  # type: ignore[no-untyped-def]
     """One step of channel ``c``; returns the command and updates ``mem``.
@@ -230,7 +262,7 @@ def channel_update(bank, tuner, mem, c, e, raw_de, raw_dm, dt):  # type: ignore[
     """
     de = channel_rates(bank, mem, c, raw_de, raw_dm, dt)
     if bank.kind[c] == KIND_FUZZY:
-        tuned_gains(bank, tuner, mem, c, e, de)
+        fuzzy_gains(bank, tuner, mem, c, e, de)
     return channel_law(bank, mem, c, e, dt)
 
 

@@ -18,18 +18,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import Literal
 
 import numpy as np
 
 from slungload.control.channel import (
     KIND_PID,
+    NO_TUNER,
     ChannelBank,
     TunerPacked,
     channel_update,
     new_memory,
-    pack_tuner,
     reset_memory,
 )
 from slungload.errors import ConfigError, InputError
@@ -178,9 +177,9 @@ class PID:
         """The settings as a one-channel bank; the fuzzy PID extends it."""
         return pid_bank(self.config)
 
-    def _tuner(self) -> TunerPacked:
-        """The tuner the kernel is given: unused by a PID; the fuzzy PID's own."""
-        return default_tuner_packed()
+    def _tuner(self) -> TunerPacked | tuple[()]:
+        """The tuner the kernel is given: none for a PID; the fuzzy PID's own."""
+        return NO_TUNER
 
     def reset(self) -> None:
         """Forget the integral, the derivative history and the diagnostics."""
@@ -265,9 +264,3 @@ def pid_bank(config: PIDConfig) -> ChannelBank:
         kec=np.ones(1),
         scale=np.zeros((1, 3)),
     )
-
-
-@lru_cache(maxsize=1)
-def default_tuner_packed() -> TunerPacked:
-    """The paper tuner, exact: what a bank without fuzzy channels carries (unused)."""
-    return pack_tuner()

@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from slungload._jit import njit
-from slungload.control.cascade import cascade_step
+from slungload.control.cascade import attitude_kernel, cascade_step, outer_kernel
 from slungload.control.interface import Controller
 from slungload.conventions import CHANNELS, INPUT_NAMES, N_STATES, STATE_NAMES
 from slungload.model.dynamics import (
@@ -371,11 +371,25 @@ def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: igno
 def closed_loop(run, plant, traj, cascade, cascade_memory, mem, data):  # type: ignore[no-untyped-def]
     """The whole run with the built-in cascade, compiled; return ``(rows, status)``."""
     start_run(run, traj, mem)
-    channels = cascade_memory.channels
+    cp, cm = cascade, cascade_memory
     rows = 0
     for k in range(run.n_control + 1):
-        cascade_step(cascade, cascade_memory, mem.y, mem.ref, mem.u)
-        status, rows = finish_period(run, plant, traj, mem, k, channels.output, channels.used, data)
+        # cascade_step's two kernels, each given its fields in the call itself: passed
+        # whole into an inlined kernel, the bundles' arrays cost a reference count each
+        # per call, more than the control law (control/cascade.py, after attitude_kernel)
+        if cm.calls[0] % cp.outer_every == 0:
+            outer_kernel(
+                cp.channels, cp.tuner, cm.channels, cm.r, cm.m, cm.rd, cm.md, cp.outer_period,
+                cp.swing_enabled, cp.vehicle, cp.limits, mem.y, mem.ref, cm.force, cm.held,
+            )  # fmt: skip
+        cm.calls[0] += 1
+        attitude_kernel(
+            cp.channels, cp.tuner, cm.channels, cm.r, cm.m, cm.rd, cm.md, cp.inner_period,
+            cp.vehicle, cp.limits, mem.y, mem.ref, cm.held, mem.u,
+        )  # fmt: skip
+        status, rows = finish_period(
+            run, plant, traj, mem, k, cm.channels.output, cm.channels.used, data
+        )
         if status != RUNNING:
             return rows, status
     return rows, COMPLETED

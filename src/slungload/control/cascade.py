@@ -42,10 +42,10 @@ from slungload.control.channel import (
     TunerPacked,
     channel_law,
     channel_rates,
-    fuzzy_gains,
     new_memory,
     reset_memory,
     stack_banks,
+    tuned_gains,
 )
 from slungload.control.interface import ReferencePoint
 from slungload.conventions import (
@@ -296,7 +296,7 @@ def _channels(bank, tuner, mem, first, last, r, y, rdot, ydot, dt):  # type: ign
         e = r[c] - y[c]
         de = channel_rates(bank, mem, c, rdot[c] - ydot[c], -ydot[c], dt)
         if kind[c] == KIND_FUZZY:
-            fuzzy_gains(bank, tuner, mem, c, e, de)
+            tuned_gains(bank, tuner, mem, c, e, de)
         channel_law(bank, mem, c, e, dt)
 
 

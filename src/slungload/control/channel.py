@@ -40,12 +40,13 @@ __all__ = [
     "channel_law",
     "channel_rates",
     "channel_update",
-    "fuzzy_gains",
+    "fuzzy_outputs",
     "new_memory",
     "pack_tuner",
     "reset_memory",
     "stack_banks",
     "tuned_gains",
+    "tuner_step",
 ]
 
 INFERENCE_MODES: tuple[str, ...] = ("exact", "table")
@@ -185,12 +186,14 @@ def channel_rates(bank, mem, c, raw_de, raw_dm, dt):  # type: ignore[no-untyped-
 
 
 @njit(cache=True, inline="always")
-def tuned_gains(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
-    """Write the fuzzy PID's gains ``max(K0 + scale dK, 0)`` of channel ``c`` into ``mem.used``."""
-    uni, quantised, dk, used = tuner.universes, mem.quantised, mem.dk, mem.used
-    gains, scale = bank.gains, bank.scale
-    eq = min(max(bank.ke[c] * e, uni[0]), uni[1])
-    ecq = min(max(bank.kec[c] * de, uni[2]), uni[3])
+def tuner_step(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
+    """The tuner at ``(e, ec)`` clipped to its universes.
+
+    The clipped inputs go into ``quantised[c]`` (2), the outputs into ``dk`` (3).
+    """
+    uni = tuner.universes
+    eq = min(max(e, uni[0]), uni[1])
+    ecq = min(max(ec, uni[2]), uni[3])
     quantised[c, 0] = eq
     quantised[c, 1] = ecq
     if tuner.use_table:
@@ -198,6 +201,13 @@ def tuned_gains(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
         table_lookup(tuner.table, g[0], g[1], g[2], g[3], eq, ecq, dk)
     else:
         evaluate_packed(tuner.engine, eq, ecq, dk)
+
+
+@njit(cache=True, inline="always")
+def tuned_gains(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
+    """Write the fuzzy PID's gains ``max(K0 + scale dK, 0)`` of channel ``c`` into ``mem.used``."""
+    dk, used, gains, scale = mem.dk, mem.used, bank.gains, bank.scale
+    fuzzy_outputs(tuner, bank.ke[c] * e, bank.kec[c] * de, mem.quantised, c, dk)
     for j in range(3):
         used[c, j] = max(gains[c, j] + scale[c, j] * dk[j], 0.0)
 
@@ -226,31 +236,26 @@ def channel_law(bank, mem, c, e, dt):  # type: ignore[no-untyped-def]
 
 
 NO_TUNER: tuple[()] = ()
-"""The tuner a bank without fuzzy channels carries: nothing (see :func:`fuzzy_gains`)."""
+"""The tuner a bank without fuzzy channels carries: nothing (see :func:`fuzzy_outputs`)."""
 
 
-def fuzzy_gains(bank: ChannelBank, tuner: Any, mem: ChannelMemory, c: int, e: float,
-                de: float) -> None:  # fmt: skip
-    """:func:`tuned_gains` where ``tuner`` is a :class:`TunerPacked`; nothing for ``NO_TUNER``."""
+def fuzzy_outputs(tuner: Any, e: float, ec: float, quantised: NDArray[np.float64], c: int,
+                  dk: NDArray[np.float64]) -> None:  # fmt: skip
+    """:func:`tuner_step` where ``tuner`` is a :class:`TunerPacked`; nothing for ``NO_TUNER``."""
     if tuner != NO_TUNER:
-        tuned_gains(bank, tuner, mem, c, e, de)
+        tuner_step(tuner, e, ec, quantised, c, dk)
 
 
-def _inline_with_tuner(expr: Any, caller: Any, callee: Any) -> bool:
-    # inlined where there is a tuner (a call would pass its twenty arrays field by field)
-    tuner = callee.signature.args[1]
-    return not (isinstance(tuner, types.BaseTuple) and len(tuner) == 0)
-
-
-@overload(fuzzy_gains, inline=_inline_with_tuner)
-def _fuzzy_gains_compiled(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
+@overload(fuzzy_outputs)
+def _fuzzy_outputs_compiled(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
     # Chosen by the tuner's type where a kernel is compiled. For NO_TUNER there is no
     # fuzzy code in the loop at all: a TunerPacked is a tuple of some twenty arrays,
     # and with it in the loop numba no longer removes the reference counts of the
-    # arrays a PID step reads, which then cost many times its arithmetic.
+    # arrays a PID step reads, which then cost many times its arithmetic. A call, not
+    # inlined: numba's inlining of an overload here changed the numbers.
     if isinstance(tuner, types.BaseTuple) and len(tuner) == 0:
-        return lambda bank, tuner, mem, c, e, de: None
-    return lambda bank, tuner, mem, c, e, de: tuned_gains(bank, tuner, mem, c, e, de)
+        return lambda tuner, e, ec, quantised, c, dk: None
+    return lambda tuner, e, ec, quantised, c, dk: tuner_step(tuner, e, ec, quantised, c, dk)
 
 
 @njit(cache=True)
@@ -262,7 +267,7 @@ def channel_update(bank, tuner, mem, c, e, raw_de, raw_dm, dt):  # type: ignore[
     """
     de = channel_rates(bank, mem, c, raw_de, raw_dm, dt)
     if bank.kind[c] == KIND_FUZZY:
-        fuzzy_gains(bank, tuner, mem, c, e, de)
+        tuned_gains(bank, tuner, mem, c, e, de)
     return channel_law(bank, mem, c, e, dt)
 
 

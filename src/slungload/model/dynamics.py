@@ -67,6 +67,7 @@ __all__ = [
     "load_velocity",
     "mechanical_energy",
     "rk4_kernel",
+    "rk4_stages",
     "rk4_work",
     "swing_energy",
     "thrust_world",
@@ -185,8 +186,17 @@ def rk4_kernel(p, u, forces, x, dt, work):  # type: ignore[no-untyped-def]
     Input ``u`` and ``forces`` are held over the step (zero-order hold); arguments as
     :func:`derivative_kernel`; ``work`` is a :class:`RK4Work`.
     """
+    derivative_kernel(p, u, forces, x, work.k1, work.acc)
+    rk4_stages(p, u, forces, x, dt, work)
+
+
+@njit(cache=True)
+def rk4_stages(p, u, forces, x, dt, work):  # type: ignore[no-untyped-def]
+    """:func:`rk4_kernel` after its first stage: ``work.k1`` already holds f(x, u).
+
+    The loop computes f(x, u) anyway to record the tension, so it need not twice.
+    """
     k1, k2, k3, k4, tmp, acc = work.k1, work.k2, work.k3, work.k4, work.tmp, work.acc
-    derivative_kernel(p, u, forces, x, k1, acc)
     for i in range(16):
         tmp[i] = x[i] + (0.5 * dt) * k1[i]
     derivative_kernel(p, u, forces, tmp, k2, acc)

@@ -36,6 +36,7 @@ from slungload.model.dynamics import (
     derivative_kernel,
     dynamics_with_forces,
     rk4_kernel,
+    rk4_stages,
     rk4_work,
 )
 from slungload.model.params import PlantPacked
@@ -143,8 +144,7 @@ class LoopMemory(NamedTuple):
     """The loop's working state.
 
     Plant state ``x``, measurement ``y``, command ``u``, applied input ``applied``,
-    forces ``forces`` (6), reference sample ``ref`` (12), derivative ``dx`` and the
-    RK4 scratch ``work``.
+    forces ``forces`` (6), reference sample ``ref`` (12) and the RK4 scratch ``work``.
     """
 
     x: NDArray[np.float64]
@@ -153,14 +153,13 @@ class LoopMemory(NamedTuple):
     applied: NDArray[np.float64]
     forces: NDArray[np.float64]
     ref: NDArray[np.float64]
-    dx: NDArray[np.float64]
     work: RK4Work
 
 
 def new_loop_memory() -> LoopMemory:
     """Fresh working memory for one run."""
     z = lambda n: np.zeros(n)  # noqa: E731
-    return LoopMemory(z(N_STATES), z(N_STATES), z(4), z(4), z(6), z(REFERENCE_SIZE), z(N_STATES),
+    return LoopMemory(z(N_STATES), z(N_STATES), z(4), z(4), z(6), z(REFERENCE_SIZE),
                       rk4_work())  # fmt: skip
 
 
@@ -318,9 +317,11 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
     ``COMPLETED`` after the last period, else ``RUNNING``.
     """
-    x, u, acc = mem.x, mem.u, mem.work.acc
+    x, u, work = mem.x, mem.u, mem.work
+    acc = work.acc
     lag = run.motor_decay > 0.0
-    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, mem.dx, acc)
+    # f(x, u) into the first RK4 stage: advance_period starts from it where u is held
+    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, work.k1, acc)
     nx, ny, nz = cable_direction_kernel(x[6], x[7])
     load = (x[0] + plant.l * nx, x[1] + plant.l * ny, x[2] + plant.l * nz)
     return write_row(run, mem, k, outputs, gains, data, acc[5], load)
@@ -328,14 +329,20 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
 
 @njit(cache=True, inline="always")
 def advance_period(run, plant, mem):  # type: ignore[no-untyped-def]
-    """Integrate the plant over one controller period with the command held."""
+    """Integrate the plant over one controller period with the command held.
+
+    Called right after :func:`record_period`, whose f(x, u) is the first step's first
+    RK4 stage when there is no motor lag (with one, the applied input moves first).
+    """
     x, u, applied, forces, work = mem.x, mem.u, mem.applied, mem.forces, mem.work
     decay, dt = run.motor_decay, run.dt
-    for _ in range(run.steps):
+    for step in range(run.steps):
         if decay > 0.0:
             for i in range(4):
                 applied[i] = u[i] + (applied[i] - u[i]) * decay
             rk4_kernel(plant, applied, forces, x, dt, work)
+        elif step == 0:
+            rk4_stages(plant, u, forces, x, dt, work)
         else:
             rk4_kernel(plant, u, forces, x, dt, work)
 

@@ -20,9 +20,11 @@ step's gain, so a gain change never makes the output jump.
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from numba.core import types
+from numba.extending import overload
 from numpy.typing import NDArray
 
 from slungload._jit import njit
@@ -31,17 +33,20 @@ from slungload.fuzzy.table import cached_table, table_lookup
 
 __all__ = [
     "INFERENCE_MODES",
+    "NO_TUNER",
     "ChannelBank",
     "ChannelMemory",
     "TunerPacked",
     "channel_law",
     "channel_rates",
     "channel_update",
+    "fuzzy_outputs",
     "new_memory",
     "pack_tuner",
     "reset_memory",
     "stack_banks",
     "tuned_gains",
+    "tuner_step",
 ]
 
 INFERENCE_MODES: tuple[str, ...] = ("exact", "table")
@@ -181,12 +186,14 @@ def channel_rates(bank, mem, c, raw_de, raw_dm, dt):  # type: ignore[no-untyped-
 
 
 @njit(cache=True, inline="always")
-def tuned_gains(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
-    """Write the fuzzy PID's gains ``max(K0 + scale dK, 0)`` of channel ``c`` into ``mem.used``."""
-    uni, quantised, dk, used = tuner.universes, mem.quantised, mem.dk, mem.used
-    gains, scale = bank.gains, bank.scale
-    eq = min(max(bank.ke[c] * e, uni[0]), uni[1])
-    ecq = min(max(bank.kec[c] * de, uni[2]), uni[3])
+def tuner_step(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
+    """The tuner at ``(e, ec)`` clipped to its universes.
+
+    The clipped inputs go into ``quantised[c]`` (2), the outputs into ``dk`` (3).
+    """
+    uni = tuner.universes
+    eq = min(max(e, uni[0]), uni[1])
+    ecq = min(max(ec, uni[2]), uni[3])
     quantised[c, 0] = eq
     quantised[c, 1] = ecq
     if tuner.use_table:
@@ -194,6 +201,13 @@ def tuned_gains(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
         table_lookup(tuner.table, g[0], g[1], g[2], g[3], eq, ecq, dk)
     else:
         evaluate_packed(tuner.engine, eq, ecq, dk)
+
+
+@njit(cache=True, inline="always")
+def tuned_gains(bank, tuner, mem, c, e, de):  # type: ignore[no-untyped-def]
+    """Write the fuzzy PID's gains ``max(K0 + scale dK, 0)`` of channel ``c`` into ``mem.used``."""
+    dk, used, gains, scale = mem.dk, mem.used, bank.gains, bank.scale
+    fuzzy_outputs(tuner, bank.ke[c] * e, bank.kec[c] * de, mem.quantised, c, dk)
     for j in range(3):
         used[c, j] = max(gains[c, j] + scale[c, j] * dk[j], 0.0)
 
@@ -219,6 +233,29 @@ def channel_law(bank, mem, c, e, dt):  # type: ignore[no-untyped-def]
     terms[c, 2] = d
     mem.output[c] = u
     return u
+
+
+NO_TUNER: tuple[()] = ()
+"""The tuner a bank without fuzzy channels carries: nothing (see :func:`fuzzy_outputs`)."""
+
+
+def fuzzy_outputs(tuner: Any, e: float, ec: float, quantised: NDArray[np.float64], c: int,
+                  dk: NDArray[np.float64]) -> None:  # fmt: skip
+    """:func:`tuner_step` where ``tuner`` is a :class:`TunerPacked`; nothing for ``NO_TUNER``."""
+    if tuner != NO_TUNER:
+        tuner_step(tuner, e, ec, quantised, c, dk)
+
+
+@overload(fuzzy_outputs)
+def _fuzzy_outputs_compiled(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
+    # Chosen by the tuner's type where a kernel is compiled. For NO_TUNER there is no
+    # fuzzy code in the loop at all: a TunerPacked is a tuple of some twenty arrays,
+    # and with it in the loop numba no longer removes the reference counts of the
+    # arrays a PID step reads, which then cost many times its arithmetic. A call, not
+    # inlined: numba's inlining of an overload here changed the numbers.
+    if isinstance(tuner, types.BaseTuple) and len(tuner) == 0:
+        return lambda tuner, e, ec, quantised, c, dk: None
+    return lambda tuner, e, ec, quantised, c, dk: tuner_step(tuner, e, ec, quantised, c, dk)
 
 
 @njit(cache=True)

@@ -163,8 +163,55 @@ SCENARIO_CASES = [
     ),
     (
         "unknown controller",
-        {"s.toml": '[controller]\nkind = "lqr"\n'},
-        ["controller.kind", "'pid', 'fuzzy-pid' or 'python'", "lqr"],
+        {"s.toml": '[controller]\nkind = "lqx"\n'},
+        [
+            "controller.kind",
+            "'pid', 'fuzzy-pid', 'lqr', 'adrc', 'geometric', 'mpc' or 'python'",
+            "lqx",
+        ],
+    ),
+    # the baselines' tables (docs/controllers/): checked on load like every table
+    ("lqr unknown weight", {"s.toml": "[lqr]\nswng = 1.0\n"}, ["lqr.swng", "'swing'"]),
+    (
+        "lqr zero input weight",
+        {"s.toml": "[lqr]\nthrust = 0.0\n"},
+        ["lqr.thrust", "must be greater than 0"],
+    ),
+    (
+        "adrc negative bandwidth",
+        {"s.toml": "[adrc]\ntilt_wo = -1.0\n"},
+        ["adrc.tilt_wo", "must be greater than 0"],
+    ),
+    (
+        "geometric gains too short",
+        {"s.toml": "[geometric]\nkx = [1.0, 2.0]\n"},
+        ["geometric.kx", "too few values"],
+    ),
+    (
+        "mpc horizon",
+        {"s.toml": "[mpc]\nhorizon = 0\n"},
+        ["mpc.horizon", "greater than or equal to 1"],
+    ),
+    ("mpc fractional horizon", {"s.toml": "[mpc]\nhorizon = 2.5\n"}, ["mpc.horizon", "whole"]),
+    (
+        "mpc period",
+        {"s.toml": '[controller]\nkind = "mpc"\n[mpc]\nperiod = 0.0015\n'},
+        ["mpc.period", "whole multiple of controller.inner_period"],
+    ),
+    (
+        "unknown shaper",
+        {"s.toml": '[shaper]\nkind = "zz"\n'},
+        ["shaper.kind", "'none', 'zv', 'zvd' or 'ei'"],
+    ),
+    (
+        "shaper damping",
+        {"s.toml": "[shaper]\ndamping = 1.0\n"},
+        ["shaper.damping", "less than 1"],
+    ),
+    (
+        "channel kind under a baseline",
+        {"s.toml": '[controller]\nkind = "lqr"\n[controller.z]\nkind = "pid"\n'},
+        ["controller.z.kind", "applies to the cascade", "'lqr'"],
     ),
     (
         "unknown channel controller",

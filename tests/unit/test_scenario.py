@@ -39,8 +39,12 @@ def test_controller_selection():
         fz.controller.channel_kind(c) == "fuzzy-pid"
         for c in ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
     )
-    with pytest.raises(ConfigError, match="allowed: pid, fuzzy-pid"):
-        load_scenario("paper", controller="lqr")
+    lqr = load_scenario("paper", controller="lqr")
+    assert lqr.controller.kind == "lqr" and lqr.controller.x == fz.controller.x.model_copy(
+        update={"kind": None}
+    )
+    with pytest.raises(ConfigError, match="allowed: pid, fuzzy-pid, lqr, adrc, geometric, mpc"):
+        load_scenario("paper", controller="lqx")
 
 
 def test_toml_round_trip_is_exact():
@@ -67,7 +71,7 @@ def test_degrees_are_converted_at_the_edge():
         ({"simulation": {"integrator": "euler"}}, ["simulation.integrator", "rk4"]),
         ({"simulation": {"dt": 0.003}}, ["inner_period", "whole multiple", "simulation.dt"]),
         ({"controller": {"outer_period": 0.0015}}, ["outer_period", "whole multiple"]),
-        ({"controller": {"kind": "lqr"}}, ["controller.kind", "fuzzy-pid"]),
+        ({"controller": {"kind": "lqx"}}, ["controller.kind", "fuzzy-pid"]),
         ({"controller": {"x": {"kp": -2.0}}}, ["controller.x.kp", "greater than or equal"]),
         ({"controller": {"x": {"output_limit": math.nan}}}, ["controller.x.output_limit"]),
         ({"trajectory": {"kind": "spiral"}}, ["trajectory", "helix"]),

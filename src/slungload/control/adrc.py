@@ -283,10 +283,15 @@ class ADRCController:
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> ADRCController:
-        """Nominal plant, limits and periods from ``scenario``; ``options`` as the class."""
+        """Nominal plant, limits, periods and the ``[adrc]`` table from ``scenario``.
+
+        The swing PD is ``[controller.alpha]``'s, the position clamp
+        ``controller.x.output_limit``; ``options`` as the class override them (a
+        ``bandwidths`` dict only the groups it names).
+        """
         data = scenario_data(scenario)
         ctrl = scenario.controller
-        kwargs = {
+        kwargs: dict[str, Any] = {
             "params": data["params"],
             "limits": data["limits"],
             "outer_period": data["outer_period"],
@@ -295,6 +300,12 @@ class ADRCController:
             "position_limit": ctrl.x.output_limit,
             "swing": (ctrl.alpha.kp, ctrl.alpha.kd),
         }
+        table = getattr(scenario, "adrc", None)
+        if table is not None:
+            kwargs["bandwidths"] = table.bandwidths()
+            kwargs["b0"] = table.b0
+        if isinstance(options.get("bandwidths"), dict) and "bandwidths" in kwargs:
+            options = {**options, "bandwidths": {**kwargs["bandwidths"], **options["bandwidths"]}}
         return cls(**{**kwargs, **options})
 
     def reset(self) -> None:

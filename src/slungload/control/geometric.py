@@ -195,10 +195,21 @@ class GeometricController:
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> GeometricController:
-        """Nominal plant, limits, periods and attitude gains from ``scenario``."""
+        """Nominal plant, limits, periods, attitude gains and ``[geometric]`` from ``scenario``.
+
+        ``options`` as the class override them (a ``law_gains`` dict only the gains it names).
+        """
         data = scenario_data(scenario)
-        kwargs = {k: data[k] for k in ("params", "limits", "outer_period", "inner_period")}
+        kwargs: dict[str, Any] = {
+            k: data[k] for k in ("params", "limits", "outer_period", "inner_period")
+        }
         kwargs["attitude"] = data["attitude"]
+        table = getattr(scenario, "geometric", None)
+        if table is not None:
+            kwargs["law_gains"] = {k: getattr(table, k) for k in ("kx", "kv", "kq", "kw")}
+            kwargs["feedforward"] = table.feedforward
+        if isinstance(options.get("law_gains"), dict) and "law_gains" in kwargs:
+            options = {**options, "law_gains": {**kwargs["law_gains"], **options["law_gains"]}}
         return cls(**{**kwargs, **options})
 
     def reset(self) -> None:

@@ -225,13 +225,23 @@ class LQIController:
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> LQIController:
-        """Nominal plant, limits and inner period from ``scenario``; ``options`` as ``__init__``."""
+        """Nominal plant, limits, inner period and the ``[lqr]`` table from ``scenario``.
+
+        ``options`` as ``__init__`` override them; a ``weights`` dict overrides only the
+        weights it names.
+        """
         data = scenario_data(scenario)
-        kwargs = {
+        kwargs: dict[str, Any] = {
             "params": data["params"],
             "limits": data["limits"],
             "inner_period": data["inner_period"],
         }
+        table = getattr(scenario, "lqr", None)
+        if table is not None:
+            kwargs["weights"] = table.weights()
+            kwargs["integral_limit"] = table.integral_limit
+        if isinstance(options.get("weights"), dict) and "weights" in kwargs:
+            options = {**options, "weights": {**kwargs["weights"], **options["weights"]}}
         return cls(**{**kwargs, **options})
 
     def reset(self) -> None:

@@ -204,10 +204,24 @@ class MPCController:
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> MPCController:
-        """Nominal plant, limits, attitude gains and inner period from ``scenario``."""
+        """Nominal plant, limits, attitude gains, inner period and ``[mpc]`` from ``scenario``.
+
+        ``options`` as the class override them (a ``weights`` dict only the weights it
+        names; ``swing_max_deg`` in degrees).
+        """
         data = scenario_data(scenario)
-        kwargs = {k: data[k] for k in ("params", "limits", "inner_period")}
+        kwargs: dict[str, Any] = {k: data[k] for k in ("params", "limits", "inner_period")}
         kwargs["attitude"] = data["attitude"]
+        table = getattr(scenario, "mpc", None)
+        if table is not None:
+            kwargs["weights"] = table.weights()
+            kwargs["horizon"] = table.horizon
+            kwargs["mpc_period"] = table.period
+            kwargs["swing_max"] = table.swing_max
+            kwargs["constrained"] = table.constrained
+            kwargs["lag"] = table.lag
+        if isinstance(options.get("weights"), dict) and "weights" in kwargs:
+            options = {**options, "weights": {**kwargs["weights"], **options["weights"]}}
         if "swing_max_deg" in options:
             options["swing_max"] = math.radians(options.pop("swing_max_deg"))
         return cls(**{**kwargs, **options})

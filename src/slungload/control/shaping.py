@@ -32,7 +32,15 @@ from numpy.typing import ArrayLike, NDArray
 from slungload.control.interface import Controller, ReferencePoint
 from slungload.errors import ConfigError
 
-__all__ = ["SHAPERS", "ShapedController", "Shaper", "make_shaper", "residual_vibration"]
+__all__ = [
+    "SHAPERS",
+    "ShapedController",
+    "Shaper",
+    "make_shaper",
+    "nominal_swing_frequency",
+    "residual_vibration",
+    "scenario_shaper",
+]
 
 SHAPERS: tuple[str, ...] = ("zv", "zvd", "ei")
 """Names of the shapers :func:`make_shaper` builds."""
@@ -166,6 +174,29 @@ def make_shaper(name: str, omega: float, damping: float = 0.0, tolerance: float 
     return Shaper((a1, 1.0 - a1 - a3, a3), (0.0, t2 * period, period), name)
 
 
+def nominal_swing_frequency(scenario: Any) -> float:
+    """The hover swing frequency ``sqrt((M + m) g / (M l))`` of ``scenario``'s nominal plant, rad/s.
+
+    The nominal plant is ``[plant]`` with ``[controller.nominal]`` applied (what the
+    controller knows; :func:`slungload.control.baselines.scenario_data`).
+    """
+    from slungload.control.baselines import scenario_data
+
+    return float(scenario_data(scenario)["params"].swing_frequency)
+
+
+def scenario_shaper(scenario: Any) -> Shaper | None:
+    """The shaper of ``scenario``'s ``[shaper]`` table (None for ``kind = "none"``).
+
+    ``frequency`` defaults to :func:`nominal_swing_frequency`.
+    """
+    table = scenario.shaper
+    if table.kind == "none":
+        return None
+    w = table.frequency if table.frequency is not None else nominal_swing_frequency(scenario)
+    return make_shaper(table.kind, w, table.damping, table.tolerance)
+
+
 def _as_controller(inner: Any, scenario: Any, options: dict[str, Any]) -> Controller:
     if not isinstance(inner, str):
         return inner
@@ -214,35 +245,46 @@ class ShapedController:
         cls,
         scenario: Any,
         inner: str = "slungload.control.lqr:LQIController",
-        shaper: str = "zvd",
+        shaper: str | None = None,
         frequency: float | None = None,
-        damping: float = 0.0,
-        tolerance: float = 0.05,
+        damping: float | None = None,
+        tolerance: float | None = None,
         inner_options: dict[str, Any] | None = None,
     ) -> ShapedController:
         """A shaped ``inner`` controller for ``scenario``.
 
+        What is not given comes from the scenario's ``[shaper]`` table.
+
         Parameters
         ----------
         scenario : Scenario
-            Read for the nominal plant (the default frequency) and by ``inner``.
+            Read for ``[shaper]``, the nominal plant (the default frequency) and by
+            ``inner``.
         inner : str
             ``"package.module:Name"`` of the controller behind the shaper.
-        shaper : {"zv", "zvd", "ei"}
-            Which shaper.
+        shaper : {"zv", "zvd", "ei"}, optional
+            Which shaper; default ``shaper.kind``, or ``"zvd"`` where that is ``"none"``.
         frequency : float, optional
-            Mode to shape against, rad/s; default the hover swing frequency
-            ``sqrt((M + m) g / (M l))`` of the nominal plant.
-        damping, tolerance : float
-            As :func:`make_shaper`.
+            Mode to shape against, rad/s; default ``shaper.frequency``, else the hover
+            swing frequency ``sqrt((M + m) g / (M l))`` of the nominal plant
+            (:func:`nominal_swing_frequency`).
+        damping, tolerance : float, optional
+            As :func:`make_shaper`; default ``shaper.damping``, ``shaper.tolerance``.
         inner_options : dict, optional
             Options of ``inner``.
         """
+        table = getattr(scenario, "shaper", None)
+        if table is not None:
+            shaper = shaper or (table.kind if table.kind != "none" else None)
+            frequency = table.frequency if frequency is None else frequency
+            damping = table.damping if damping is None else damping
+            tolerance = table.tolerance if tolerance is None else tolerance
         if frequency is None:
-            p = scenario.plant.params()
-            frequency = p.swing_frequency
+            frequency = nominal_swing_frequency(scenario)
         ctrl = _as_controller(inner, scenario, dict(inner_options or {}))
-        return cls(ctrl, make_shaper(shaper, frequency, damping, tolerance))
+        given = {"damping": damping, "tolerance": tolerance}
+        kw = {k: v for k, v in given.items() if v is not None}  # else make_shaper's defaults
+        return cls(ctrl, make_shaper(shaper or "zvd", frequency, **kw))
 
     @property
     def outputs(self) -> NDArray[np.float64]:

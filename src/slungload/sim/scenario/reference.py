@@ -25,6 +25,9 @@ END = "<!-- END field table -->"
 
 def _default(model: type[BaseModel], name: str, info: Any) -> str:
     value = info.default
+    extra = info.json_schema_extra if isinstance(info.json_schema_extra, dict) else {}
+    if value is None and "default_text" in extra:
+        return str(extra["default_text"])
     if value is None:
         return "the plant's" if "assumes" in (info.description or "") else "controller.kind"
     if isinstance(value, str):

@@ -12,6 +12,7 @@ with a message that says what to rename it to (:data:`PLANT_RENAMES`).
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -20,6 +21,11 @@ from typing import Annotated, Any, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
+from slungload.control.adrc import ADRCBandwidths, ADRCController
+from slungload.control.geometric import GeometricController, GeometricGains
+from slungload.control.lqr import LQIController, LQIWeights
+from slungload.control.mpc import MPCController, MPCWeights
+from slungload.control.shaping import SHAPERS, make_shaper
 from slungload.errors import ConfigError
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
@@ -80,14 +86,28 @@ Vec3 = tuple[Finite, Finite, Finite]
 Bool = Annotated[bool, BeforeValidator(_boolean)]
 Text = Annotated[str, BeforeValidator(_text)]
 
-CONTROLLER_KINDS = ("pid", "fuzzy-pid")
+CASCADE_KINDS = ("pid", "fuzzy-pid")
+"""Controller kinds of the eight-channel cascade (set per channel)."""
+BASELINE_KINDS = ("lqr", "adrc", "geometric", "mpc")
+"""The anti-swing baselines of ``docs/controllers/``, each configured by its own table."""
+CONTROLLER_KINDS = (*CASCADE_KINDS, *BASELINE_KINDS)
+"""What :meth:`Scenario.with_controller` puts on a scenario (``"python"`` needs a class)."""
+SHAPER_KINDS = ("none", *SHAPERS)
 CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 ANGLE_STATES = ("phi", "theta", "psi", "alpha", "beta", "phid", "thetad", "psid", "alphad", "betad")
 
 
-def field(default: Any, meaning: str, unit: str = "", **kw: Any) -> Any:
-    """A field with its ``meaning`` and ``unit`` (read by messages, docs and written files)."""
-    return Field(default, description=meaning, json_schema_extra={"unit": unit}, **kw)
+def field(
+    default: Any, meaning: str, unit: str = "", default_text: str | None = None, **kw: Any
+) -> Any:
+    """A field with its ``meaning`` and ``unit`` (read by messages, docs and written files).
+
+    ``default_text`` says in words what a ``None`` default stands for (``docs/scenario.md``).
+    """
+    extra: dict[str, Any] = {"unit": unit}
+    if default_text is not None:
+        extra["default_text"] = default_text
+    return Field(default, description=meaning, json_schema_extra=extra, **kw)
 
 
 def unit_of(info: Any) -> str:
@@ -418,10 +438,11 @@ class ControllerConfig(_Strict):
 
     model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
 
-    kind: Literal["pid", "fuzzy-pid", "python"] = field(
+    kind: Literal["pid", "fuzzy-pid", "lqr", "adrc", "geometric", "mpc", "python"] = field(
         "pid",
-        '"pid" or "fuzzy-pid" on every channel (a channel may override it), or "python": '
-        "a controller class of yours",
+        '"pid" or "fuzzy-pid" on every channel (a channel may override it); a baseline, '
+        '"lqr", "adrc", "geometric" or "mpc" (set by the table of that name; '
+        'docs/controllers/); or "python": a controller class of yours',
     )
     class_path: Text | None = field(
         None, 'with kind = "python": the class, as "package.module:Name"', alias="class"
@@ -471,11 +492,185 @@ class ControllerConfig(_Strict):
             raise ValueError(
                 f'@kind: class and options are for kind = "python", but kind is {self.kind!r}'
             )
+        if self.kind in BASELINE_KINDS:
+            for c in CHANNELS:
+                if getattr(self, c).kind is not None:
+                    raise ValueError(
+                        f"@{c}.kind: a channel's kind (pid or fuzzy-pid) applies to the "
+                        f"cascade, but controller.kind is {self.kind!r}; remove it"
+                    )
         return self
 
     def channel_kind(self, name: str) -> str:
         """The controller kind of channel ``name`` (its own, else the default)."""
         return getattr(self, name).kind or self.kind
+
+
+# -------------------------------------------------------------------------- baselines
+# Defaults are the controllers' own (slungload.control), defined there once.
+_LQI = LQIWeights()
+_LQI_OPTIONS = LQIController.__dataclass_fields__
+_ADRC = ADRCBandwidths()
+_ADRC_OPTIONS = ADRCController.__dataclass_fields__
+_GEO = GeometricGains()
+_GEO_OPTIONS = GeometricController.__dataclass_fields__
+_MPC = MPCWeights()
+_MPC_OPTIONS = MPCController.__dataclass_fields__
+_SHAPER_DEFAULTS = {k: p.default for k, p in inspect.signature(make_shaper).parameters.items()}
+PosVec3 = tuple[PosFloat, PosFloat, PosFloat]
+
+
+class LQRConfig(_Strict):
+    """LQI weights (Bryson's rule, diagonal) and the integral clamp (``kind = "lqr"``).
+
+    See ``docs/controllers/lqr.md``: ``Q`` has the state weights, ``R`` the input weights.
+    """
+
+    position: NonNegFloat = field(_LQI.position, "Q weight on the x, y, z errors", "1/m^2")
+    velocity: NonNegFloat = field(_LQI.velocity, "Q weight on the velocity errors", "1/(m/s)^2")
+    tilt: NonNegFloat = field(_LQI.tilt, "Q weight on the roll and pitch errors", "1/rad^2")
+    yaw: NonNegFloat = field(_LQI.yaw, "Q weight on the yaw error", "1/rad^2")
+    body_rate: NonNegFloat = field(
+        _LQI.body_rate, "Q weight on the roll, pitch and yaw rates", "1/(rad/s)^2"
+    )
+    swing: NonNegFloat = field(
+        _LQI.swing, "Q weight on alpha and beta (from the steady cable cone)", "1/rad^2"
+    )
+    swing_rate: NonNegFloat = field(_LQI.swing_rate, "Q weight on the swing rates", "1/(rad/s)^2")
+    integral: NonNegFloat = field(
+        _LQI.integral, "Q weight on the integrals of the x, y, z errors", "1/(m s)^2"
+    )
+    yaw_integral: NonNegFloat = field(
+        _LQI.yaw_integral, "Q weight on the integral of the yaw error", "1/(rad s)^2"
+    )
+    thrust: PosFloat = field(_LQI.thrust, "R weight on the thrust deviation from hover", "1/N^2")
+    moment: PosFloat = field(_LQI.moment, "R weight on U2, U3, U4 (moments / arm length)", "1/N^2")
+    integral_limit: PosFloat = field(
+        _LQI_OPTIONS["integral_limit"].default,
+        "clamp of each error integral (yaw: rad s)",
+        "m s",
+    )
+
+    def weights(self) -> dict[str, float]:
+        """The weights as :class:`~slungload.control.lqr.LQIWeights` takes them."""
+        return {k: getattr(self, k) for k in LQIWeights.__dataclass_fields__}
+
+
+class ADRCBandwidthsConfig(_Strict):
+    """ADRC bandwidths per channel group and the input gain (``kind = "adrc"``).
+
+    ``wc``: controller bandwidth (both closed-loop poles at ``-wc``); ``wo``: observer
+    bandwidth (the three ESO poles at ``-wo``); ``docs/controllers/adrc.md``. The
+    swing PD and the position output clamp are the cascade's ``[controller.alpha]``
+    and ``controller.x.output_limit``.
+    """
+
+    position_wc: PosFloat = field(_ADRC.position[0], "x, y controller bandwidth wc", "rad/s")
+    position_wo: PosFloat = field(_ADRC.position[1], "x, y observer bandwidth wo", "rad/s")
+    height_wc: PosFloat = field(_ADRC.height[0], "z controller bandwidth wc", "rad/s")
+    height_wo: PosFloat = field(_ADRC.height[1], "z observer bandwidth wo", "rad/s")
+    tilt_wc: PosFloat = field(_ADRC.tilt[0], "roll, pitch controller bandwidth wc", "rad/s")
+    tilt_wo: PosFloat = field(_ADRC.tilt[1], "roll, pitch observer bandwidth wo", "rad/s")
+    yaw_wc: PosFloat = field(_ADRC.yaw[0], "yaw controller bandwidth wc", "rad/s")
+    yaw_wo: PosFloat = field(_ADRC.yaw[1], "yaw observer bandwidth wo", "rad/s")
+    b0: PosFloat = field(
+        _ADRC_OPTIONS["b0"].default,
+        "input gain of every channel: acceleration per unit output (1: nominal)",
+        "1",
+    )
+
+    def bandwidths(self) -> dict[str, tuple[float, float]]:
+        """``{group: (wc, wo)}`` as :class:`~slungload.control.adrc.ADRCBandwidths` takes it."""
+        return {
+            g: (getattr(self, f"{g}_wc"), getattr(self, f"{g}_wo"))
+            for g in ADRCBandwidths.__dataclass_fields__
+        }
+
+
+class GeometricConfig(_Strict):
+    """Load-position and cable-direction gains (``kind = "geometric"``).
+
+    ``docs/controllers/geometric.md``; the attitude loop is the cascade's
+    ``[controller.phi]``, ``theta``, ``psi`` PD.
+    """
+
+    kx: PosVec3 = field(_GEO.kx, "load position gains [x, y, z]", "N/m")
+    kv: PosVec3 = field(_GEO.kv, "load velocity gains [x, y, z]", "N s/m")
+    kq: PosFloat = field(_GEO.kq, "cable direction gain", "N")
+    kw: PosFloat = field(_GEO.kw, "cable rate gain", "N s")
+    feedforward: Bool = field(
+        _GEO_OPTIONS["feedforward"].default,
+        "use the flatness feed-forward of the cable's rates (false: zero, as udaan)",
+    )
+
+
+class MPCConfig(_Strict):
+    """Linear MPC of translation and swing (``kind = "mpc"``, needs osqp).
+
+    ``docs/controllers/mpc.md``; weights by Bryson's rule, diagonal. The attitude loop
+    is the cascade's ``[controller.phi]``, ``theta``, ``psi`` PD.
+    """
+
+    angle_fields: ClassVar[tuple[str, ...]] = ("swing_max",)
+    horizon: Annotated[int, Field(ge=1, le=1000), BeforeValidator(_whole)] = field(
+        _MPC_OPTIONS["horizon"].default, "prediction horizon N, in MPC periods"
+    )
+    period: PosFloat = field(
+        _MPC_OPTIONS["mpc_period"].default,
+        "MPC period Ts (a multiple of controller.inner_period)",
+        "s",
+    )
+    swing_max: Limit = field(
+        _MPC_OPTIONS["swing_max"].default, "bound on |alpha| and |beta| (inf: none)", "rad"
+    )
+    constrained: Bool = field(
+        _MPC_OPTIONS["constrained"].default,
+        "false drops every inequality (the unconstrained MPC)",
+    )
+    lag: NonNegFloat | None = field(
+        None,
+        "time constant of the attitude loop's response to a force command (0: none)",
+        "s",
+        default_text="kd / kp of controller.phi",
+    )
+    position: NonNegFloat = field(_MPC.position, "weight on the x, y, z errors", "1/m^2")
+    swing: NonNegFloat = field(
+        _MPC.swing, "weight on alpha and beta (from the steady cable cone)", "1/rad^2"
+    )
+    velocity: NonNegFloat = field(_MPC.velocity, "weight on the velocity errors", "1/(m/s)^2")
+    swing_rate: NonNegFloat = field(_MPC.swing_rate, "weight on the swing rates", "1/(rad/s)^2")
+    force: PosFloat = field(_MPC.force, "weight on the thrust-vector deviation", "1/N^2")
+    swing_slack: NonNegFloat = field(
+        _MPC.swing_slack, "price of exceeding swing_max (linear and quadratic)", "1/rad, 1/rad^2"
+    )
+
+    def weights(self) -> dict[str, float]:
+        """The weights as :class:`~slungload.control.mpc.MPCWeights` takes them."""
+        return {k: getattr(self, k) for k in MPCWeights.__dataclass_fields__}
+
+
+class ShaperConfig(_Strict):
+    """An input shaper in front of whatever controller the scenario flies (off by default).
+
+    ``docs/controllers/shaping.md``: the reference's position, velocity and
+    acceleration are convolved with ZV, ZVD or EI impulses designed for one swing mode.
+    """
+
+    kind: Literal["none", "zv", "zvd", "ei"] = field(
+        "none", '"none", or the shaper: "zv", "zvd" or "ei"'
+    )
+    frequency: PosFloat | None = field(
+        None,
+        "frequency of the swing mode to cancel",
+        "rad/s",
+        default_text="hover swing frequency sqrt((M + m) g / (M l)) of the nominal plant",
+    )
+    damping: Annotated[float, Field(ge=0, lt=1, allow_inf_nan=False), _Num] = field(
+        _SHAPER_DEFAULTS["damping"], "damping ratio of that mode, in [0, 1)", "1"
+    )
+    tolerance: Annotated[float, Field(gt=0, lt=1, allow_inf_nan=False), _Num] = field(
+        _SHAPER_DEFAULTS["tolerance"], 'kind = "ei": the residual vibration V_tol allowed', "1"
+    )
 
 
 # ------------------------------------------------------------------ disturbances, sensors
@@ -597,6 +792,15 @@ class Scenario(_Strict):
     rotors: RotorsConfig | None = field(None, "four rotors and a mixer (absent: off)")
     air: AirConfig | None = field(None, "drag and wind as air velocity (absent: off)")
     cable: CableConfig = field(CableConfig(), "taut or hybrid taut/slack cable")
+    lqr: LQRConfig = field(LQRConfig(), 'LQI weights (controller.kind = "lqr")')
+    adrc: ADRCBandwidthsConfig = field(
+        ADRCBandwidthsConfig(), 'ADRC bandwidths (controller.kind = "adrc")'
+    )
+    geometric: GeometricConfig = field(
+        GeometricConfig(), 'geometric load controller gains (controller.kind = "geometric")'
+    )
+    mpc: MPCConfig = field(MPCConfig(), 'MPC horizon and weights (controller.kind = "mpc")')
+    shaper: ShaperConfig = field(ShaperConfig(), "input shaper in front of the controller")
     # where relative paths (the tuner file) are resolved; not written back
     base_dir: str | None = Field(default=None, exclude=True)
 
@@ -661,6 +865,13 @@ class Scenario(_Strict):
                 '[air], [cable] model = "hybrid") integrate with RK4 only, '
                 f"got {sim.integrator!r}"
             )
+        if ctrl.kind == "mpc":
+            ratio = self.mpc.period / ctrl.inner_period
+            if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+                raise ValueError(
+                    f"@mpc.period: must be a whole multiple of controller.inner_period "
+                    f"({ctrl.inner_period!r} s), got {self.mpc.period!r} s"
+                )
         if self.cable.model == "hybrid" and sim.on_slack == "stop":
             raise ValueError(
                 '@simulation.on_slack: "stop" contradicts [cable] model = "hybrid" (the cable '
@@ -678,7 +889,12 @@ class Scenario(_Strict):
         )
 
     def with_controller(self, kind: str) -> Scenario:
-        """A copy with every channel's controller kind set to ``kind`` (pid or fuzzy-pid)."""
+        """A copy flown by ``kind``, one of :data:`CONTROLLER_KINDS`.
+
+        ``"pid"`` or ``"fuzzy-pid"`` goes on every channel; a baseline (``"lqr"`` ...)
+        is configured by its own table. The channel tables keep their gains either way
+        (the baselines read the attitude and swing channels).
+        """
         if kind not in CONTROLLER_KINDS:
             raise ConfigError(
                 f"unknown controller {kind!r}; allowed: {', '.join(CONTROLLER_KINDS)}"
@@ -686,7 +902,9 @@ class Scenario(_Strict):
         channels = {
             c: getattr(self.controller, c).model_copy(update={"kind": None}) for c in CHANNELS
         }
-        ctrl = self.controller.model_copy(update={"kind": kind, **channels})
+        ctrl = self.controller.model_copy(
+            update={"kind": kind, "class_path": None, "options": None, **channels}
+        )
         return self.model_copy(update={"controller": ctrl})
 
     def to_dict(self) -> dict[str, Any]:

@@ -93,3 +93,80 @@ def test_scenario_file_reaches_a_shaped_baseline():
     obj = ShapedController(LQIController.from_scenario(scenario), make_shaper("zv", w))
     via_object = slungload.simulate(scenario, controller=obj)
     np.testing.assert_array_equal(via_file.data[:, :16], via_object.data[:, :16])
+
+
+# ---- the baselines as controller kinds: flown from the scenario alone
+
+
+def test_lqr_kind_in_a_file_is_the_arenas_lqi_bit_for_bit(tmp_path):
+    """A file with kind = "lqr" flies exactly what the arena flew before the kind existed:
+    ``simulate(scenario, controller=LQIController.from_scenario(scenario))``."""
+    from slungload.control.lqr import LQIController
+    from slungload.sim.scenario import scenario_to_toml
+
+    scenario = slungload.load_scenario("paper", overrides=SHORT)
+    before = slungload.simulate(scenario, controller=LQIController.from_scenario(scenario))
+    path = tmp_path / "lqr.toml"
+    path.write_text(scenario_to_toml(scenario.with_controller("lqr")))
+    assert 'kind = "lqr"' in path.read_text()
+    file_run = slungload.simulate(path)
+    assert file_run.ok and file_run.scenario.controller.kind == "lqr"
+    np.testing.assert_array_equal(file_run.t, before.t)
+    np.testing.assert_array_equal(file_run.data, before.data)
+
+
+def test_table_values_reach_the_flight():
+    base = slungload.load_scenario("paper", overrides={**SHORT, "duration": 1.0})
+    default = slungload.simulate(base.with_controller("lqr"))
+    heavier = base.model_copy(update={"lqr": base.lqr.model_copy(update={"swing": 400.0})})
+    changed = slungload.simulate(heavier.with_controller("lqr"))
+    assert not np.array_equal(default.data[:, :16], changed.data[:, :16])
+
+
+@pytest.mark.parametrize("kind", ["adrc", "geometric", "mpc"])
+def test_each_baseline_kind_flies_as_its_from_scenario(kind):
+    """with_controller(kind), as sweeps and robustness use it, flies the class's object."""
+    from slungload.sim.build import BASELINE_CLASSES, controller_class
+
+    if kind == "mpc":
+        pytest.importorskip("osqp")
+    scenario = slungload.load_scenario("paper", overrides={**SHORT, "duration": 1.0})
+    via_kind = slungload.simulate(scenario.with_controller(kind))
+    obj = controller_class(BASELINE_CLASSES[kind]).from_scenario(scenario)
+    via_object = slungload.simulate(scenario, controller=obj)
+    assert via_kind.ok
+    np.testing.assert_array_equal(via_kind.data, via_object.data)
+
+
+def test_shaper_table_wraps_the_cascade():
+    from slungload.control.shaping import ShapedController, make_shaper
+    from slungload.sim.build import build_controller
+
+    over = {**SHORT, "duration": 1.0}
+    pid = slungload.load_scenario("paper", overrides=over)
+    shaped = pid.model_copy(update={"shaper": pid.shaper.model_copy(update={"kind": "zvd"})})
+    w = pid.plant.params().swing_frequency  # nominal = plant in the paper scenario
+    obj = ShapedController(build_controller(pid), make_shaper("zvd", w))
+    np.testing.assert_array_equal(
+        slungload.simulate(shaped).data, slungload.simulate(pid, controller=obj).data
+    )
+
+
+def test_mpc_without_osqp_says_how_to_install_it(monkeypatch):
+    import sys
+
+    from slungload.sim.build import build_run
+
+    monkeypatch.setitem(sys.modules, "osqp", None)  # import osqp raises ImportError
+    scenario = slungload.load_scenario("paper", controller="mpc")
+    with pytest.raises(ConfigError, match=r"pip install 'slungload\[arena\]'"):
+        build_run(scenario)
+
+
+def test_run_command_flies_a_baseline_kind(tmp_path, capsys):
+    path = tmp_path / "adrc.toml"
+    path.write_text('duration = 0.5\n[controller]\nkind = "adrc"\n[adrc]\ntilt_wc = 22.0\n')
+    rc = main(["run", str(path), "--out", str(tmp_path / "out")])
+    assert rc == 0, capsys.readouterr().err
+    saved = slungload.load_scenario(tmp_path / "out" / "scenario.toml")
+    assert saved.controller.kind == "adrc" and saved.adrc.tilt_wc == 22.0

@@ -19,6 +19,7 @@ from slungload.control.cascade import (
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
 from slungload.control.interface import Controller
 from slungload.control.pid import PID, PIDConfig, PIDGains
+from slungload.control.shaping import ShapedController, scenario_shaper
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import load_tuner
 from slungload.model.params import Params
@@ -126,6 +127,47 @@ def build_python_controller(scenario: Scenario) -> Controller:
             f"({type(exc).__name__}: {exc})"
         ) from None
     check_controller(obj, scenario.simulation.dt, ctrl.class_path)
+    return obj
+
+
+BASELINE_CLASSES = {
+    "lqr": "slungload.control.lqr:LQIController",
+    "adrc": "slungload.control.adrc:ADRCController",
+    "geometric": "slungload.control.geometric:GeometricController",
+    "mpc": "slungload.control.mpc:MPCController",
+}
+"""``[controller] kind`` of a baseline -> its class (``docs/controllers/``)."""
+
+
+def build_baseline(scenario: Scenario) -> Controller:
+    """The baseline ``[controller] kind`` names, from its table (``[lqr]`` ...) and the scenario.
+
+    Raises
+    ------
+    ConfigError
+        ``kind = "mpc"`` without osqp installed (the message says how to install it),
+        or a design that fails for the table's values (naming the table).
+    """
+    kind = scenario.controller.kind
+    if kind == "mpc":
+        try:
+            import osqp  # noqa: F401  (the MPC's QP solver, extra "arena")
+        except ImportError:
+            raise ConfigError(
+                'controller.kind: "mpc" needs the QP solver osqp, which is not installed: '
+                "pip install 'slungload[arena]'"
+            ) from None
+    ref = BASELINE_CLASSES[kind]
+    cls = controller_class(ref)
+    try:
+        obj = cls.from_scenario(scenario)
+    except SlungloadError as exc:
+        raise ConfigError(f"[{kind}]: {exc}") from None
+    except Exception as exc:  # a design the table's values make impossible (no ARE solution)
+        raise ConfigError(
+            f"[{kind}]: building {ref} from the scenario failed ({type(exc).__name__}: {exc})"
+        ) from None
+    check_controller(obj, scenario.simulation.dt, ref)
     return obj
 
 
@@ -291,21 +333,42 @@ class RunSetup:
         )
 
 
+def scenario_controller(scenario: Scenario) -> CascadeController | Controller:
+    """The controller ``scenario`` flies: what ``[controller] kind`` names, behind ``[shaper]``.
+
+    The cascade for ``"pid"`` and ``"fuzzy-pid"``, a baseline from its table for
+    ``"lqr"``, ``"adrc"``, ``"geometric"`` and ``"mpc"``, the user's class for
+    ``"python"``; wrapped in a :class:`~slungload.control.shaping.ShapedController`
+    when ``[shaper] kind`` is not ``"none"``.
+    """
+    kind = scenario.controller.kind
+    ctrl: CascadeController | Controller
+    if kind == "python":
+        ctrl = build_python_controller(scenario)
+    elif kind in BASELINE_CLASSES:
+        ctrl = build_baseline(scenario)
+    else:
+        ctrl = build_controller(scenario)
+    shaper = scenario_shaper(scenario)
+    if shaper is not None:
+        ctrl = ShapedController(ctrl, shaper)
+    return ctrl
+
+
 def build_run(scenario: Scenario, controller: Controller | None = None) -> RunSetup:
     """All the objects of one run of ``scenario``.
 
-    ``controller`` replaces the scenario's own (which is built otherwise: the
-    cascade, or the user's class for ``kind = "python"``).
+    ``controller`` replaces the scenario's own (which is built otherwise, by
+    :func:`scenario_controller`: the cascade, a baseline, or the user's class for
+    ``kind = "python"``, behind the scenario's shaper if it has one).
     """
     sim, dist = scenario.simulation, scenario.disturbance
     ctrl: CascadeController | Controller
     if controller is not None:
         check_controller(controller, sim.dt, type(controller).__name__)
         ctrl = controller
-    elif scenario.controller.kind == "python":
-        ctrl = build_python_controller(scenario)
     else:
-        ctrl = build_controller(scenario)
+        ctrl = scenario_controller(scenario)
     period = float(ctrl.inner_period)
     gusts, noise = random_sequences(scenario, period)
     return RunSetup(

@@ -2,8 +2,11 @@
 
 Names: ``pid`` and ``fuzzy-pid`` (the scenario's cascade), ``lqr``, ``adrc``,
 ``geometric``, ``mpc`` (``docs/controllers/``), and any of them behind an input
-shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (shaped at the nominal plant's hover
-swing frequency, damping 0). ``all`` is the six plus ``zvd+pid``.
+shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (the scenario's ``[shaper]`` table
+with that kind: by default at the nominal plant's hover swing frequency, damping 0).
+``all`` is the six plus ``zvd+pid``. Each name is a scenario (:func:`arena_scenario`:
+``[controller] kind`` and ``[shaper] kind``) whose controller is built as any
+scenario's is.
 
 Every controller flies the same plant, trajectory, disturbances, sensor noise and
 checks, through the same Python loop, so the compute time per step (the
@@ -27,13 +30,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.control.adrc import ADRCController
-from slungload.control.geometric import GeometricController
-from slungload.control.lqr import LQIController
-from slungload.control.shaping import SHAPERS, ShapedController, make_shaper
+from slungload.control.shaping import SHAPERS
 from slungload.errors import ConfigError
 from slungload.experiment import Result, _json_ready, simulate, write_run_files
-from slungload.sim.build import build_run
+from slungload.sim.build import scenario_controller
+from slungload.sim.scenario import Scenario
 from slungload.studies.compare import LABELS, PAPER_FIGURES, _fmt, headline
 
 __all__ = [
@@ -41,6 +42,7 @@ __all__ = [
     "Arena",
     "arena_controller",
     "arena_names",
+    "arena_scenario",
     "arena_table",
     "run_arena",
     "write_arena",
@@ -59,12 +61,6 @@ ARENA_LABELS = {
     "geometric": "geometric",
     "mpc": "MPC",
 }
-
-
-def _mpc_class() -> Any:
-    from slungload.control.mpc import MPCController  # needs osqp (extra "arena")
-
-    return MPCController
 
 
 def arena_names(text: str) -> tuple[str, ...]:
@@ -94,25 +90,30 @@ def arena_names(text: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(out))  # in order, without repeats
 
 
-def arena_controller(scenario: Any, name: str) -> Any:
-    """The controller object ``name`` (see :func:`arena_names`) for ``scenario``."""
+def arena_scenario(scenario: Scenario, name: str) -> Scenario:
+    """``scenario`` flown by the arena's ``name`` (see :func:`arena_names`).
+
+    ``NAME`` becomes ``[controller] kind = NAME`` (:meth:`Scenario.with_controller`),
+    ``SHAPER+NAME`` also ``[shaper] kind = SHAPER`` (at the shaper table's frequency,
+    by default the nominal plant's hover swing frequency); the result reproduces the
+    run on its own (``slungload run``).
+    """
+    arena_names(name)  # raises the message for an unknown name
     shaper, _, base = name.rpartition("+")
-    if base in ("pid", "fuzzy-pid"):
-        ctrl = build_run(scenario.with_controller(base)).controller
-    elif base == "lqr":
-        ctrl = LQIController.from_scenario(scenario)
-    elif base == "adrc":
-        ctrl = ADRCController.from_scenario(scenario)
-    elif base == "geometric":
-        ctrl = GeometricController.from_scenario(scenario)
-    elif base == "mpc":
-        ctrl = _mpc_class().from_scenario(scenario)
-    else:
-        arena_names(name)  # raises the message
+    out = scenario.with_controller(base)
     if shaper:
-        w = scenario.plant.params().swing_frequency
-        return ShapedController(ctrl, make_shaper(shaper, w))
-    return ctrl
+        table = out.shaper.model_copy(update={"kind": shaper})
+        out = out.model_copy(update={"shaper": table})
+    return out
+
+
+def arena_controller(scenario: Scenario, name: str) -> Any:
+    """The controller object ``name`` (see :func:`arena_names`) for ``scenario``.
+
+    Built as any scenario's controller is (:func:`slungload.sim.build.scenario_controller`
+    of :func:`arena_scenario`): one way to build a controller.
+    """
+    return scenario_controller(arena_scenario(scenario, name))
 
 
 class Timed:
@@ -171,9 +172,8 @@ def run_arena(
     times: dict[str, NDArray[np.float64]] = {}
     for name in names:
         say(f"running {ARENA_LABELS.get(name, name)} ...")
-        timed = Timed(arena_controller(scenario, name))
-        base = name.rpartition("+")[2]
-        run_scenario = scenario.with_controller(base) if base in LABELS else scenario
+        run_scenario = arena_scenario(scenario, name)
+        timed = Timed(scenario_controller(run_scenario))
         results[name] = simulate(run_scenario, controller=timed)
         times[name] = np.asarray(timed.times)
     return Arena(results, times)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Any
 
 from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
 from slungload.cli.arena import add_arena_arguments, handle_arena
@@ -57,7 +58,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
     from slungload.studies.compare import run_comparison, write_comparison
 
-    rc = handle_arena(args)
+    rc = handle_compare_extras(args) if getattr(args, "tuned", None) else handle_arena(args)
     if rc is None:
         rc = handle_compare_extras(args)
     if rc is not None:
@@ -81,8 +82,9 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--tuned",
         metavar="DIR",
-        help="compare tuned against tuned: DIR/tuned_pid.toml and DIR/tuned_fuzzy_pid.toml "
-        "(written by slungload tune)",
+        help="compare tuned against tuned: every DIR/tuned_NAME.toml written by slungload "
+        "tune (or those --controllers names), in one arena table; a DIR with only "
+        "tuned_pid.toml and tuned_fuzzy_pid.toml gives the paper's comparison as before",
     )
     g.add_argument(
         "--sensitivity",
@@ -115,11 +117,48 @@ def handle_compare_extras(args: argparse.Namespace) -> int | None:
     return None
 
 
-def _compare_tuned(args: argparse.Namespace) -> int:
+def tuned_scenarios(folder: Path, names: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """``{arena name: scenario}`` of the tuned files in ``folder`` (``names``: those only).
+
+    Each ``tuned_*.toml`` is a full scenario; its name is what it flies
+    (:func:`slungload.studies.arena.arena_name`), and must match its file name.
+    """
     from slungload.sim.scenario import load_scenario
+    from slungload.studies.arena import arena_name
+    from slungload.studies.tuning import tuned_filename
+
+    if names is not None:
+        paths = [folder / tuned_filename(n) for n in names]
+        missing = [p for p in paths if not p.exists()]
+        if missing:
+            have = ", ".join(sorted(p.name for p in folder.glob("tuned_*.toml"))) or "none"
+            raise SlungloadError(
+                f"{missing[0]}: missing; --tuned with --controllers needs a tuned file per "
+                f"name (slungload tune --controller NAMES); found: {have}"
+            )
+    else:
+        paths = sorted(folder.glob("tuned_*.toml"))
+        if not paths:
+            raise SlungloadError(
+                f"{folder}: no tuned files (tuned_pid.toml, tuned_lqr.toml, ...: "
+                f"write them with slungload tune --out {folder})"
+            )
+    out: dict[str, Any] = {}
+    for path in paths:
+        s = load_scenario(path)
+        name = arena_name(s)
+        if tuned_filename(name) != path.name:
+            raise SlungloadError(
+                f"{path}: flies {name!r} (controller.kind, shaper.kind), but its name says "
+                f"otherwise; expected {tuned_filename(name)}"
+            )
+        out[name] = s
+    return out
+
+
+def _compare_tuned(args: argparse.Namespace) -> int:
     from slungload.studies.common import revalidated
     from slungload.studies.compare import compare_scenarios, write_comparison
-    from slungload.studies.tuning import tuned_filename
 
     if args.scenario != "paper":
         raise SlungloadError(
@@ -129,18 +168,21 @@ def _compare_tuned(args: argparse.Namespace) -> int:
     folder = Path(args.tuned)
     if not folder.is_dir():
         raise SlungloadError(f"{folder}: no such folder (write one with slungload tune --out)")
-    scenarios = {}
-    for kind in ("pid", "fuzzy-pid"):
-        path = folder / tuned_filename(kind)
-        if not path.exists():
-            raise SlungloadError(
-                f"{path}: missing; --tuned needs both tuned_pid.toml and tuned_fuzzy_pid.toml "
-                "(slungload tune --controller both)"
-            )
-        s = load_scenario(path, controller=kind)
-        if args.duration is not None:
-            s = revalidated(s, {"duration": args.duration}, "compare --duration")
-        scenarios[kind] = s
+    names = None
+    if getattr(args, "controllers", None):
+        from slungload.studies.arena import arena_names
+
+        names = arena_names(args.controllers)
+    found = tuned_scenarios(folder, names)
+    if args.duration is not None:
+        found = {
+            k: revalidated(s, {"duration": args.duration}, "compare --duration")
+            for k, s in found.items()
+        }
+    if names is not None or set(found) != {"pid", "fuzzy-pid"}:
+        return _tuned_arena(args, found)
+    # the paper's comparison of the two tuned cascades, as before the arena had tuned files
+    scenarios = {k: found[k] for k in ("pid", "fuzzy-pid")}
     check_out(args.out, args.overwrite)
     check_animate(args)
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
@@ -151,6 +193,20 @@ def _compare_tuned(args: argparse.Namespace) -> int:
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
     )
+
+
+def _tuned_arena(args: argparse.Namespace, scenarios: dict[str, Any]) -> int:
+    """The arena's table of the tuned scenarios (each flown by its own controller)."""
+    from slungload.studies.arena import fly_arena, write_arena
+
+    check_out(args.out, args.overwrite)
+    arena = fly_arena(scenarios, progress=say)
+    write_arena(arena, args.out, overwrite=args.overwrite)
+    print("tuned against tuned (same optimiser, budget and cost)")
+    print(arena.table())
+    say(f"wrote {args.out}")
+    failed = [k for k, r in arena.results.items() if r.status.value != "completed"]
+    return 1 if failed else 0
 
 
 def _compare_sensitivity(args: argparse.Namespace) -> int:

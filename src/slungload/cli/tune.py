@@ -1,4 +1,4 @@
-"""``slungload tune SCENARIO``: tune PID and fuzzy PID alike (see docs/studies.md)."""
+"""``slungload tune SCENARIO``: tune every arena controller alike (see docs/studies.md)."""
 
 from __future__ import annotations
 
@@ -7,24 +7,49 @@ import argparse
 from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 
-CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
+BOTH = ("pid", "fuzzy-pid")
+"""What ``--controller both`` (the default) tunes."""
+
+
+def controller_names(text: str) -> tuple[str, ...]:
+    """``--controller``: ``both``, ``all`` or comma-separated arena names (``lqr,zvd+pid``)."""
+    from slungload.errors import ConfigError
+    from slungload.studies.arena import arena_names
+
+    names: list[str] = []
+    for part in (t.strip() for t in text.split(",")):
+        if part == "both":
+            names.extend(BOTH)
+            continue
+        try:
+            names.extend(arena_names(part))
+        except ConfigError as exc:
+            raise ConfigError(
+                str(exc).replace("--controllers", "--controller").replace(", all,", ", both, all,")
+            ) from None
+    return tuple(dict.fromkeys(names))
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``tune`` command to ``sub``."""
     p = sub.add_parser(
         "tune",
-        help="tune PID and fuzzy PID with the same optimiser, budget and cost",
-        description="Tune the PID gains, and separately the fuzzy PID's K0, ke, kec and "
-        "output scales, by seeded differential evolution with the same budget of "
-        "simulations and the same cost (ITAE of the position error plus weighted swing "
-        "ITAE). Writes tuned_pid.toml, tuned_fuzzy_pid.toml and tuning.json.",
+        help="tune PID, fuzzy PID and the arena's baselines with the same optimiser, budget "
+        "and cost",
+        description="Tune each named controller's parameters (PID gains; the fuzzy PID's K0, "
+        "ke, kec and output scales; the LQR weights, ADRC bandwidths, geometric gains, MPC "
+        "weights, a shaper's frequency: docs/studies.md) by seeded differential evolution "
+        "with the same budget of simulations and the same cost (ITAE of the position error "
+        "plus weighted swing ITAE). Writes tuned_NAME.toml (full scenario files) and "
+        "tuning.json.",
     )
     p.add_argument(
         "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
     )
-    p.add_argument("--controller", choices=CONTROLLER_CHOICES, default="both",
-                   help="which controller to tune (default: both)")  # fmt: skip
+    p.add_argument("--controller", metavar="NAMES", default="both",
+                   help="what to tune: comma-separated arena names (pid, fuzzy-pid, lqr, "
+                   "adrc, geometric, mpc, SHAPER+NAME), both (pid and fuzzy-pid, the "
+                   "default) or all (the arena's all)")  # fmt: skip
     p.add_argument("--budget", type=positive_int, default=200,
                    help="simulations per controller, exactly (default: 200)")  # fmt: skip
     p.add_argument("--seed", type=nonneg_int, default=0, help="random seed (default: 0)")
@@ -45,10 +70,10 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
     from slungload.studies.tuning import de_schedule, tune, write_tuning
 
+    kinds = controller_names(args.controller)
     scenario = load_scenario(args.scenario)
     check_out(args.out, args.overwrite)
     pop, gens = de_schedule(args.budget, args.population)
-    kinds = ("pid", "fuzzy-pid") if args.controller == "both" else (args.controller,)
     results = {}
     for kind in kinds:
         say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1} ...")
@@ -73,7 +98,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
             f"({res.n_simulations} simulations of {res.duration:g} s)"
         )
         for name, mult in res.multipliers.items():
-            print(f"  {name:10s} x {mult:.4g}")
+            print(f"  {name:18s} x {mult:.4g}")
     print(
         f"tuned scenarios written to {args.out}/ "
         f"(compare them: slungload compare --tuned {args.out})"

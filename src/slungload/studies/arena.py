@@ -41,9 +41,11 @@ __all__ = [
     "ARENA_CONTROLLERS",
     "Arena",
     "arena_controller",
+    "arena_name",
     "arena_names",
     "arena_scenario",
     "arena_table",
+    "fly_arena",
     "run_arena",
     "write_arena",
 ]
@@ -93,17 +95,17 @@ def arena_names(text: str) -> tuple[str, ...]:
 def arena_scenario(scenario: Scenario, name: str) -> Scenario:
     """``scenario`` flown by the arena's ``name`` (see :func:`arena_names`).
 
-    ``NAME`` becomes ``[controller] kind = NAME`` (:meth:`Scenario.with_controller`),
-    ``SHAPER+NAME`` also ``[shaper] kind = SHAPER`` (at the shaper table's frequency,
-    by default the nominal plant's hover swing frequency); the result reproduces the
-    run on its own (``slungload run``).
+    ``NAME`` becomes ``[controller] kind = NAME`` (:meth:`Scenario.with_controller`)
+    and ``[shaper] kind = "none"``, ``SHAPER+NAME`` the same with ``[shaper] kind =
+    SHAPER`` (at the shaper table's frequency, by default the nominal plant's hover
+    swing frequency); the result reproduces the run on its own (``slungload run``).
     """
     arena_names(name)  # raises the message for an unknown name
     shaper, _, base = name.rpartition("+")
     out = scenario.with_controller(base)
-    if shaper:
-        table = out.shaper.model_copy(update={"kind": shaper})
-        out = out.model_copy(update={"shaper": table})
+    kind = shaper or "none"  # the name says it all: "pid" is the unshaped cascade
+    if out.shaper.kind != kind:
+        out = out.model_copy(update={"shaper": out.shaper.model_copy(update={"kind": kind})})
     return out
 
 
@@ -167,16 +169,38 @@ def run_arena(
     progress: Callable[[str], None] | None = None,
 ) -> Arena:
     """Fly ``scenario`` with every controller in ``names``."""
+    return fly_arena({name: arena_scenario(scenario, name) for name in names}, progress)
+
+
+def fly_arena(
+    scenarios: Mapping[str, Scenario], progress: Callable[[str], None] | None = None
+) -> Arena:
+    """Fly each ``{name: scenario}`` with its own controller, timed (``compare --tuned``)."""
     say = progress or (lambda _msg: None)
     results: dict[str, Result] = {}
     times: dict[str, NDArray[np.float64]] = {}
-    for name in names:
+    for name, run_scenario in scenarios.items():
         say(f"running {ARENA_LABELS.get(name, name)} ...")
-        run_scenario = arena_scenario(scenario, name)
         timed = Timed(scenario_controller(run_scenario))
         results[name] = simulate(run_scenario, controller=timed)
         times[name] = np.asarray(timed.times)
     return Arena(results, times)
+
+
+def arena_name(scenario: Scenario) -> str:
+    """The arena's name of what ``scenario`` flies: ``lqr``, ``zvd+pid`` ...
+
+    The inverse of :func:`arena_scenario`; a ``kind = "python"`` scenario raises
+    ConfigError.
+    """
+    kind = scenario.controller.kind
+    if kind not in ARENA_CONTROLLERS:
+        raise ConfigError(
+            f"{scenario.name}: controller.kind {kind!r} is not an arena controller; allowed: "
+            f"{', '.join(ARENA_CONTROLLERS)}"
+        )
+    shaper = scenario.shaper.kind
+    return kind if shaper == "none" else f"{shaper}+{kind}"
 
 
 def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str, float]:

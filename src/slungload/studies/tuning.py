@@ -1,9 +1,10 @@
-"""Tune PID and fuzzy PID with the same optimiser, the same budget and the same cost.
+"""Tune every arena controller with the same optimiser, the same budget and the same cost.
 
-The fair comparison of the issue: each controller gets its gains from the same
-seeded differential evolution (:func:`scipy.optimize.differential_evolution`),
-the same number of simulations and the same cost, then ``slungload compare
---tuned`` flies tuned against tuned.
+The fair comparison of the issue: each controller (PID, fuzzy PID, and the
+baselines of the arena: LQI, ADRC, geometric, MPC, any of them behind a shaper)
+gets its parameters from the same seeded differential evolution
+(:func:`scipy.optimize.differential_evolution`), the same number of simulations
+and the same cost, then ``slungload compare --tuned`` flies tuned against tuned.
 
 Cost
 ----
@@ -22,6 +23,19 @@ Every parameter is a multiplier ``10**u`` of the scenario's starting value, with
 * fuzzy PID (13): the same 8 base gains K0, plus ``ke``, ``kec``, ``scale_kp``,
   ``scale_ki``, ``scale_kd``, each one multiplier applied to the five outer
   channels (x, y, z, alpha, beta). Attitude channels are left as they are.
+* LQI (7): the ``[lqr]`` weights ``position``, ``velocity``, ``swing``,
+  ``swing_rate``, ``integral`` (state, Q) and ``thrust``, ``moment`` (input, R).
+* ADRC (7): ``[adrc]`` ``position_wc``, ``position_wo``, ``height_wc``,
+  ``height_wo``, ``b0``, and the swing PD it keeps, ``swing.kp swing.kd``.
+* geometric (6): ``[geometric]`` ``kx`` (x and y together, z), ``kv`` (likewise),
+  ``kq``, ``kw``.
+* MPC (5): the ``[mpc]`` weights ``position``, ``velocity``, ``swing``,
+  ``swing_rate``, ``force`` (the horizon and period are not searched).
+* ``SHAPER+NAME``: NAME's parameters plus ``shaper.frequency`` (starting at the
+  nominal hover swing frequency when the scenario leaves it out).
+
+The attitude loops are fixed throughout (the inner loop is the airframe's, not the
+anti-swing law's).
 
 Budget
 ------
@@ -52,7 +66,7 @@ from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.errors import ConfigError, SlungloadError
-from slungload.sim.scenario import CONTROLLER_KINDS, Scenario, scenario_to_toml
+from slungload.sim.scenario import Scenario, scenario_to_toml
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
@@ -90,12 +104,59 @@ OUTER_CHANNELS = ("x", "y", "z", "alpha", "beta")
 
 @dataclass(frozen=True)
 class Parameter:
-    """One searched parameter: a multiplier on ``field`` of each channel in ``channels``."""
+    """One searched parameter: a multiplier on some scenario values.
+
+    A channel parameter multiplies ``field`` of each controller channel in
+    ``channels``; a table parameter (``table`` set) multiplies ``table.field`` (of a
+    vector field, the ``components`` given). ``positive``: the starting value must be
+    > 0 (a value searched in log space cannot leave 0).
+    """
 
     name: str
-    channels: tuple[str, ...]
-    field: str
-    positive: bool = True  # the starting value must be > 0 (a gain searched in log space)
+    channels: tuple[str, ...] = ()
+    field: str = ""
+    positive: bool = True
+    table: str | None = None
+    components: tuple[int, ...] = ()
+
+    def targets(self) -> tuple[tuple[str, str, int | None], ...]:
+        """``(table or channel, field, component)`` of every value this parameter multiplies."""
+        if self.table is None:
+            return tuple((c, self.field, None) for c in self.channels)
+        if self.components:
+            return tuple((self.table, self.field, i) for i in self.components)
+        return ((self.table, self.field, None),)
+
+
+def target_label(target: tuple[str, str, int | None], table: bool) -> str:
+    """The key of ``target`` in :meth:`TuneResult.gains`: a channel, or ``table.field[i]``."""
+    where, name, i = target
+    if not table:
+        return where
+    return f"{where}.{name}" + (f"[{i}]" if i is not None else "")
+
+
+def target_value(
+    scenario: Scenario, param: Parameter, target: tuple[str, str, int | None]
+) -> float:
+    """The current value of ``target`` of ``param`` in ``scenario``.
+
+    A default the table leaves to the scenario (the shaper's frequency) is resolved:
+    the nominal hover swing frequency.
+    """
+    where, name, i = target
+    holder = getattr(scenario.controller if param.table is None else scenario, where)
+    value = getattr(holder, name)
+    if value is None and (where, name) == ("shaper", "frequency"):
+        from slungload.control.shaping import nominal_swing_frequency
+
+        value = nominal_swing_frequency(scenario)
+    return float(value[i] if i is not None else value)
+
+
+def _table(name: str, *fields: str) -> tuple[Parameter, ...]:
+    """One parameter ``name.field`` per field of the table ``name``."""
+    return tuple(Parameter(f"{name}.{f}", field=f, table=name) for f in fields)
 
 
 _PID_PARAMETERS = (
@@ -115,6 +176,33 @@ _FUZZY_EXTRA = (
     Parameter("scale_ki", OUTER_CHANNELS, "scale_ki", positive=False),
     Parameter("scale_kd", OUTER_CHANNELS, "scale_kd", positive=False),
 )
+_LQR_PARAMETERS = _table(
+    "lqr", "position", "velocity", "swing", "swing_rate", "integral", "thrust", "moment"
+)
+_ADRC_PARAMETERS = (
+    *_table("adrc", "position_wc", "position_wo", "height_wc", "height_wo", "b0"),
+    Parameter("swing.kp", ("alpha", "beta"), "kp"),  # ADRC keeps the cascade's swing PD
+    Parameter("swing.kd", ("alpha", "beta"), "kd"),
+)
+_GEOMETRIC_PARAMETERS = (
+    Parameter("geometric.kx.xy", field="kx", table="geometric", components=(0, 1)),
+    Parameter("geometric.kx.z", field="kx", table="geometric", components=(2,)),
+    Parameter("geometric.kv.xy", field="kv", table="geometric", components=(0, 1)),
+    Parameter("geometric.kv.z", field="kv", table="geometric", components=(2,)),
+    *_table("geometric", "kq", "kw"),
+)
+_MPC_PARAMETERS = _table("mpc", "position", "velocity", "swing", "swing_rate", "force")
+_SHAPER_PARAMETERS = _table("shaper", "frequency")
+
+SPACES: dict[str, tuple[Parameter, ...]] = {
+    "pid": _PID_PARAMETERS,
+    "fuzzy-pid": _PID_PARAMETERS + _FUZZY_EXTRA,
+    "lqr": _LQR_PARAMETERS,
+    "adrc": _ADRC_PARAMETERS,
+    "geometric": _GEOMETRIC_PARAMETERS,
+    "mpc": _MPC_PARAMETERS,
+}
+"""The searched parameters of each base controller; ``SHAPER+NAME`` adds the shaper's frequency."""
 
 
 @dataclass(frozen=True)
@@ -137,13 +225,14 @@ class ParameterSpace:
         return [(-b, b)] * len(self.parameters)
 
     def check(self, scenario: Scenario) -> None:
-        """Raise ConfigError if a searched gain starts at zero (log space cannot leave it)."""
+        """Raise ConfigError if a searched value starts at zero (log space cannot leave it)."""
         for p in self.parameters:
-            for c in p.channels:
-                if p.positive and getattr(getattr(scenario.controller, c), p.field) <= 0:
+            for t in p.targets():
+                if p.positive and target_value(scenario, p, t) <= 0:
+                    where = f"controller.{t[0]}.{t[1]}" if p.table is None else f"{t[0]}.{t[1]}"
                     raise ConfigError(
-                        f"{scenario.name}: controller.{c}.{p.field} is 0; tuning searches "
-                        f"multipliers of the starting gains in log space, so each tuned gain "
+                        f"{scenario.name}: {where} is 0; tuning searches "
+                        f"multipliers of the starting values in log space, so each tuned value "
                         f"({', '.join(self.names)}) needs a positive starting value"
                     )
 
@@ -155,24 +244,46 @@ class ParameterSpace:
         """``scenario`` with every searched value multiplied by ``10**u_i``."""
         if len(u) != len(self.parameters):
             raise ConfigError(f"expected {len(self.parameters)} parameters, got {len(u)}")
-        updates: dict[str, dict[str, float]] = {}
+        channels: dict[str, dict[str, float]] = {}
+        tables: dict[str, dict[str, Any]] = {}
         for p, v in zip(self.parameters, u, strict=True):
             mult = 10.0 ** float(v)
-            for c in p.channels:
-                base = getattr(getattr(scenario.controller, c), p.field)
-                updates.setdefault(c, {})[p.field] = base * mult
-        return update_channels(scenario, updates)
+            for t in p.targets():
+                where, name, i = t
+                value = target_value(scenario, p, t) * mult
+                if p.table is None:
+                    channels.setdefault(where, {})[name] = value
+                elif i is None:
+                    tables.setdefault(where, {})[name] = value
+                else:
+                    table = tables.setdefault(where, {})
+                    vector = list(table.get(name, getattr(getattr(scenario, where), name)))
+                    vector[i] = value
+                    tables[where][name] = tuple(vector)
+        out = update_channels(scenario, channels) if channels else scenario
+        if tables:
+            update = {k: getattr(out, k).model_copy(update=v) for k, v in tables.items()}
+            out = out.model_copy(update=update)
+        return out
 
 
 def parameter_space(controller: str, span: float = DEFAULT_SPAN) -> ParameterSpace:
-    """The searched parameters of ``controller`` (``"pid"`` or ``"fuzzy-pid"``)."""
-    if controller not in CONTROLLER_KINDS:
+    """The searched parameters of ``controller``: an arena name (``pid``, ``lqr``, ``zvd+pid`` ...).
+
+    See the module docstring (and ``docs/studies.md``) for each space.
+    """
+    from slungload.studies.arena import arena_names
+
+    shaper, _, base = controller.rpartition("+")
+    if base not in SPACES or controller.count("+") > 1 or controller in ("all", ""):
         raise ConfigError(
-            f"unknown controller {controller!r}; allowed: {', '.join(CONTROLLER_KINDS)}"
+            f"unknown controller {controller!r}; allowed: {', '.join(SPACES)}, or SHAPER+NAME "
+            "(e.g. zvd+pid)"
         )
+    arena_names(controller)  # a shaper it does not know raises the arena's message
     if not (isinstance(span, int | float) and math.isfinite(span) and span > 1):
         raise ConfigError(f"span must be a finite number > 1, got {span!r}")
-    params = _PID_PARAMETERS if controller == "pid" else _PID_PARAMETERS + _FUZZY_EXTRA
+    params = SPACES[base] + (_SHAPER_PARAMETERS if shaper else ())
     return ParameterSpace(controller, params, float(span))
 
 
@@ -300,7 +411,7 @@ class TuneResult:
     Attributes
     ----------
     controller : str
-        ``"pid"`` or ``"fuzzy-pid"``.
+        The arena name tuned (``"pid"``, ``"lqr"``, ``"zvd+pid"`` ...).
     space : ParameterSpace
         The searched parameters and their bounds.
     x : ndarray, shape (n,)
@@ -322,7 +433,7 @@ class TuneResult:
     swing_weight : float
         ``w`` of the cost, m/rad.
     start_scenario : Scenario
-        The starting point (``controller`` on every channel, the scenario's gains).
+        The starting point (the scenario flown by ``controller``, its values).
     """
 
     controller: str
@@ -358,15 +469,19 @@ class TuneResult:
         return best[self.population - 1 :: self.population]
 
     def gains(self) -> dict[str, dict[str, dict[str, float]]]:
-        """``{parameter: {channel: {"start": v0, "tuned": v}}}`` of the searched values."""
+        """``{parameter: {where: {"start": v0, "tuned": v}}}`` of the searched values.
+
+        ``where`` is the channel of a channel parameter (``"x"``), else the table's
+        field (``"lqr.thrust"``, ``"geometric.kx[0]"``).
+        """
         out: dict[str, dict[str, dict[str, float]]] = {}
         for p in self.space.parameters:
             out[p.name] = {
-                c: {
-                    "start": float(getattr(getattr(self.start_scenario.controller, c), p.field)),
-                    "tuned": float(getattr(getattr(self.scenario.controller, c), p.field)),
+                target_label(t, p.table is not None): {
+                    "start": target_value(self.start_scenario, p, t),
+                    "tuned": target_value(self.scenario, p, t),
                 }
-                for c in p.channels
+                for t in p.targets()
             }
         return out
 
@@ -516,8 +631,11 @@ def tune(
     ----------
     scenario : Scenario
         The starting point: its gains are the multipliers' reference values.
-    controller : {"pid", "fuzzy-pid"}
-        Put on every channel; see the module docstring for what is searched.
+    controller : str
+        An arena name (``"pid"``, ``"fuzzy-pid"``, ``"lqr"``, ``"adrc"``,
+        ``"geometric"``, ``"mpc"``, ``"SHAPER+NAME"``), flown as
+        :func:`slungload.studies.arena.arena_scenario` makes it; see the module
+        docstring for what is searched.
     budget : int
         Simulations, exactly (see :func:`de_schedule`).
     seed : int
@@ -558,8 +676,10 @@ def tune(
         raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
     if not (math.isfinite(swing_weight) and swing_weight >= 0):
         raise ConfigError(f"swing_weight must be finite and >= 0 (m/rad), got {swing_weight!r}")
+    from slungload.studies.arena import arena_scenario
+
     space = parameter_space(controller, span)
-    start = scenario.with_controller(controller)
+    start = arena_scenario(scenario, controller)
     if start.controller.tuner != "paper":  # absolute, so the written file runs anywhere
         ctrl = start.controller.model_copy(update={"tuner": start.tuner_path()})
         start = start.model_copy(update={"controller": ctrl})
@@ -615,8 +735,8 @@ def tune(
 
 
 def tuned_filename(controller: str) -> str:
-    """``tuned_pid.toml`` or ``tuned_fuzzy_pid.toml``."""
-    return f"tuned_{controller.replace('-', '_')}.toml"
+    """``tuned_pid.toml``, ``tuned_fuzzy_pid.toml``, ``tuned_lqr.toml``, ``tuned_zvd_pid.toml``."""
+    return f"tuned_{controller.replace('-', '_').replace('+', '_')}.toml"
 
 
 def write_tuning(
@@ -624,8 +744,9 @@ def write_tuning(
 ) -> Path:
     """Write the tuned scenarios, ``tuning.json`` (settings, gains, cost history) and a figure.
 
-    Files: ``tuned_pid.toml`` and/or ``tuned_fuzzy_pid.toml`` (run them with
-    ``slungload run``; ``slungload compare --tuned FOLDER`` flies both),
+    Files: ``tuned_NAME.toml`` per controller (:func:`tuned_filename`; full scenario
+    files: run them with ``slungload run``; ``slungload compare --tuned FOLDER``
+    flies them),
     ``tuning.json``, ``tuning.png`` (best cost against simulations).
     """
     from slungload.plots import flight

@@ -185,3 +185,28 @@ def test_tune_cli_refuses_an_unknown_controller(tmp_path, capsys):
     assert rc == 2 and "Traceback" not in err
     assert "--controller: unknown controller 'lqx'" in err and "both" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_compare_tuned_refuses_a_file_whose_name_and_content_disagree(paper, tmp_path):
+    from slungload.cli.compare import tuned_scenarios
+    from slungload.errors import SlungloadError
+    from slungload.sim.scenario import scenario_to_toml
+
+    (tmp_path / "tuned_lqr.toml").write_text(scenario_to_toml(paper.with_controller("adrc")))
+    with pytest.raises(SlungloadError, match=r"flies 'adrc'.*expected tuned_adrc\.toml"):
+        tuned_scenarios(tmp_path)
+    (tmp_path / "tuned_lqr.toml").unlink()
+    with pytest.raises(SlungloadError, match="no tuned files"):
+        tuned_scenarios(tmp_path)
+
+
+def test_a_design_the_table_makes_impossible_is_a_config_error_naming_the_table(paper):
+    from slungload.sim.build import build_run
+
+    zero = dict.fromkeys(
+        ("position", "velocity", "tilt", "yaw", "body_rate", "swing", "swing_rate", "integral",
+         "yaw_integral"), 0.0,
+    )  # fmt: skip
+    s = paper.model_copy(update={"lqr": paper.lqr.model_copy(update=zero)})
+    with pytest.raises(ConfigError, match=r"^\[lqr\]: building slungload.control.lqr"):
+        build_run(s.with_controller("lqr"))

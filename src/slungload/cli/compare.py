@@ -153,6 +153,14 @@ def tuned_scenarios(folder: Path, names: tuple[str, ...] | None = None) -> dict[
                 f"otherwise; expected {tuned_filename(name)}"
             )
         out[name] = s
+    if names is None:  # the arena's order: its controllers, then the shaped ones
+        from slungload.studies.arena import ARENA_CONTROLLERS
+
+        def order(name: str) -> tuple[bool, int, str]:
+            shaper, _, base = name.rpartition("+")
+            return bool(shaper), ARENA_CONTROLLERS.index(base), shaper
+
+        out = {k: out[k] for k in sorted(out, key=order)}
     return out
 
 

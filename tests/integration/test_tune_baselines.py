@@ -37,6 +37,7 @@ def test_tuned_file_reproduces_its_cost_bit_for_bit(tuned):
         assert again == res.cost, name
 
 
+@pytest.mark.slow
 def test_compare_tuned_flies_every_tuned_file_in_one_table(tuned, tmp_path, capsys):
     _, folder = tuned
     out = tmp_path / "cmp"

@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib
 import math
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 
@@ -158,7 +159,7 @@ def build_baseline(scenario: Scenario) -> Controller:
                 "pip install 'slungload[arena]'"
             ) from None
     ref = BASELINE_CLASSES[kind]
-    cls = controller_class(ref)
+    cls: Any = controller_class(ref)  # a baseline class: it has from_scenario
     try:
         obj = cls.from_scenario(scenario)
     except SlungloadError as exc:

@@ -17,6 +17,7 @@ from slungload.control.adrc import ADRCController
 from slungload.control.geometric import GeometricController
 from slungload.control.lqr import LQIController, LQIWeights
 from slungload.control.shaping import ShapedController, scenario_shaper
+from slungload.errors import ConfigError
 from slungload.sim.scenario import load_scenario
 from tests.tolerances import BASELINE_RICCATI_RTOL
 
@@ -98,3 +99,28 @@ def test_shaper_table_zv_at_the_nominal_swing_frequency():
     assert scenario_shaper(_paper()) is None
     given = scenario_shaper(_paper(shaper={"kind": "zvd", "frequency": 4.0}))
     assert given is not None and given.times[2] == pytest.approx(2.0 * math.pi / 4.0, rel=1e-12)
+
+
+def test_a_sweep_sets_a_baseline_kind_and_sweeps_its_table():
+    from slungload.studies.sweep import SweepPlan
+    from slungload.studies.sweep.spec import spec_from_dict
+
+    spec = spec_from_dict(
+        {
+            "base": "paper",
+            "overrides": {"duration": 10.5, "controller": {"kind": "lqr"}},
+            "parameter": [{"field": "lqr.swing", "values": [100.0, 400.0]}],
+        },
+        "s.toml",
+    )
+    plan = SweepPlan.from_spec(spec)
+    runs = [plan.scenario(i) for i in range(plan.n_runs)]
+    assert [s.controller.kind for s in runs] == ["lqr", "lqr"]
+    assert [s.lqr.swing for s in runs] == [100.0, 400.0]
+    assert LQIController.from_scenario(runs[1]).weights.swing == 400.0
+    with pytest.raises(ConfigError, match=r"lqr\.swng"):
+        SweepPlan.from_spec(
+            spec_from_dict(
+                {"base": "paper", "parameter": [{"field": "lqr.swng", "values": [1.0]}]}, "s.toml"
+            )
+        )

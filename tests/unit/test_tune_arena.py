@@ -210,3 +210,13 @@ def test_a_design_the_table_makes_impossible_is_a_config_error_naming_the_table(
     s = paper.model_copy(update={"lqr": paper.lqr.model_copy(update=zero)})
     with pytest.raises(ConfigError, match=r"^\[lqr\]: building slungload.control.lqr"):
         build_run(s.with_controller("lqr"))
+
+
+def test_tuning_an_mpc_without_osqp_fails_before_any_run(paper, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "osqp", None)
+    calls = []
+    with pytest.raises(ConfigError, match=r"pip install 'slungload\[arena\]'"):
+        tuning.tune(paper, "mpc", 10, workers=1, runner=calls.append)
+    assert calls == []

@@ -684,6 +684,9 @@ def tune(
         ctrl = start.controller.model_copy(update={"tuner": start.tuner_path()})
         start = start.model_copy(update={"controller": ctrl})
     space.check(start)
+    from slungload.sim.build import scenario_controller
+
+    scenario_controller(start)  # a controller that cannot be built (mpc without osqp) fails now
     evaluated_scenario = start
     if duration is not None:
         evaluated_scenario = revalidated(start, {"duration": duration}, "tune --duration")

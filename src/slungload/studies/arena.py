@@ -2,8 +2,11 @@
 
 Names: ``pid`` and ``fuzzy-pid`` (the scenario's cascade), ``lqr``, ``adrc``,
 ``geometric``, ``mpc`` (``docs/controllers/``), and any of them behind an input
-shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (shaped at the nominal plant's hover
-swing frequency, damping 0). ``all`` is the six plus ``zvd+pid``.
+shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (the scenario's ``[shaper]`` table
+with that kind: by default at the nominal plant's hover swing frequency, damping 0).
+``all`` is the six plus ``zvd+pid``. Each name is a scenario (:func:`arena_scenario`:
+``[controller] kind`` and ``[shaper] kind``) whose controller is built as any
+scenario's is.
 
 Every controller flies the same plant, trajectory, disturbances, sensor noise and
 checks, through the same Python loop, so the compute time per step (the
@@ -27,21 +30,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.control.adrc import ADRCController
-from slungload.control.geometric import GeometricController
-from slungload.control.lqr import LQIController
-from slungload.control.shaping import SHAPERS, ShapedController, make_shaper
+from slungload.control.shaping import SHAPERS
 from slungload.errors import ConfigError
 from slungload.experiment import Result, _json_ready, simulate, write_run_files
-from slungload.sim.build import build_run
+from slungload.sim.build import scenario_controller
+from slungload.sim.scenario import Scenario
 from slungload.studies.compare import LABELS, PAPER_FIGURES, _fmt, headline
 
 __all__ = [
     "ARENA_CONTROLLERS",
     "Arena",
     "arena_controller",
+    "arena_name",
     "arena_names",
+    "arena_scenario",
     "arena_table",
+    "fly_arena",
     "run_arena",
     "write_arena",
 ]
@@ -59,12 +63,6 @@ ARENA_LABELS = {
     "geometric": "geometric",
     "mpc": "MPC",
 }
-
-
-def _mpc_class() -> Any:
-    from slungload.control.mpc import MPCController  # needs osqp (extra "arena")
-
-    return MPCController
 
 
 def arena_names(text: str) -> tuple[str, ...]:
@@ -94,25 +92,30 @@ def arena_names(text: str) -> tuple[str, ...]:
     return tuple(dict.fromkeys(out))  # in order, without repeats
 
 
-def arena_controller(scenario: Any, name: str) -> Any:
-    """The controller object ``name`` (see :func:`arena_names`) for ``scenario``."""
+def arena_scenario(scenario: Scenario, name: str) -> Scenario:
+    """``scenario`` flown by the arena's ``name`` (see :func:`arena_names`).
+
+    ``NAME`` becomes ``[controller] kind = NAME`` (:meth:`Scenario.with_controller`)
+    and ``[shaper] kind = "none"``, ``SHAPER+NAME`` the same with ``[shaper] kind =
+    SHAPER`` (at the shaper table's frequency, by default the nominal plant's hover
+    swing frequency); the result reproduces the run on its own (``slungload run``).
+    """
+    arena_names(name)  # raises the message for an unknown name
     shaper, _, base = name.rpartition("+")
-    if base in ("pid", "fuzzy-pid"):
-        ctrl = build_run(scenario.with_controller(base)).controller
-    elif base == "lqr":
-        ctrl = LQIController.from_scenario(scenario)
-    elif base == "adrc":
-        ctrl = ADRCController.from_scenario(scenario)
-    elif base == "geometric":
-        ctrl = GeometricController.from_scenario(scenario)
-    elif base == "mpc":
-        ctrl = _mpc_class().from_scenario(scenario)
-    else:
-        arena_names(name)  # raises the message
-    if shaper:
-        w = scenario.plant.params().swing_frequency
-        return ShapedController(ctrl, make_shaper(shaper, w))
-    return ctrl
+    out = scenario.with_controller(base)
+    kind = shaper or "none"  # the name says it all: "pid" is the unshaped cascade
+    if out.shaper.kind != kind:
+        out = out.model_copy(update={"shaper": out.shaper.model_copy(update={"kind": kind})})
+    return out
+
+
+def arena_controller(scenario: Scenario, name: str) -> Any:
+    """The controller object ``name`` (see :func:`arena_names`) for ``scenario``.
+
+    Built as any scenario's controller is (:func:`slungload.sim.build.scenario_controller`
+    of :func:`arena_scenario`): one way to build a controller.
+    """
+    return scenario_controller(arena_scenario(scenario, name))
 
 
 class Timed:
@@ -166,17 +169,38 @@ def run_arena(
     progress: Callable[[str], None] | None = None,
 ) -> Arena:
     """Fly ``scenario`` with every controller in ``names``."""
+    return fly_arena({name: arena_scenario(scenario, name) for name in names}, progress)
+
+
+def fly_arena(
+    scenarios: Mapping[str, Scenario], progress: Callable[[str], None] | None = None
+) -> Arena:
+    """Fly each ``{name: scenario}`` with its own controller, timed (``compare --tuned``)."""
     say = progress or (lambda _msg: None)
     results: dict[str, Result] = {}
     times: dict[str, NDArray[np.float64]] = {}
-    for name in names:
+    for name, run_scenario in scenarios.items():
         say(f"running {ARENA_LABELS.get(name, name)} ...")
-        timed = Timed(arena_controller(scenario, name))
-        base = name.rpartition("+")[2]
-        run_scenario = scenario.with_controller(base) if base in LABELS else scenario
+        timed = Timed(scenario_controller(run_scenario))
         results[name] = simulate(run_scenario, controller=timed)
         times[name] = np.asarray(timed.times)
     return Arena(results, times)
+
+
+def arena_name(scenario: Scenario) -> str:
+    """The arena's name of what ``scenario`` flies: ``lqr``, ``zvd+pid`` ...
+
+    The inverse of :func:`arena_scenario`; a ``kind = "python"`` scenario raises
+    ConfigError.
+    """
+    kind = scenario.controller.kind
+    if kind not in ARENA_CONTROLLERS:
+        raise ConfigError(
+            f"{scenario.name}: controller.kind {kind!r} is not an arena controller; allowed: "
+            f"{', '.join(ARENA_CONTROLLERS)}"
+        )
+    shaper = scenario.shaper.kind
+    return kind if shaper == "none" else f"{shaper}+{kind}"
 
 
 def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str, float]:

@@ -16,13 +16,11 @@ import pytest
 from slungload.cli import main
 from slungload.cli import robustness as cli_robustness
 from slungload.errors import ConfigError
-from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
+from slungload.sim.scenario import load_scenario, scenario_to_toml
 from slungload.studies import robustness
 from slungload.studies.common import FAILURE_PENALTY
 from slungload.studies.tuning import tuned_filename
 from tests.unit.test_studies import fake_runner
-
-HAS_SHAPER = "shaper" in Scenario.model_fields
 
 
 @pytest.fixture(scope="module")
@@ -141,20 +139,13 @@ def test_unknown_controller_is_refused_before_any_run(paper):
         calls.append(s)
         return fake_runner(s)
 
-    with pytest.raises(ConfigError, match=r"controller 'nope': unknown controller 'nope'; allowed"):
+    with pytest.raises(ConfigError, match=r"'nope': .*unknown controller 'nope'; allowed"):
         robustness.run_robustness(paper, controllers=("pid", "nope"), runner=runner, workers=1)
     with pytest.raises(ConfigError, match="at least one controller"):
         robustness.run_robustness(paper, controllers=(), runner=runner, workers=1)
     assert calls == []
 
 
-@pytest.mark.skipif(HAS_SHAPER, reason="the scenario schema has a [shaper] table")
-def test_a_shaper_needs_the_scenarios_shaper_table(paper):
-    with pytest.raises(ConfigError, match=r"'zvd\+pid': this scenario has no \[shaper\] table"):
-        robustness.controller_scenario(paper, "zvd+pid")
-
-
-@pytest.mark.skipif(not HAS_SHAPER, reason="the scenario schema has no [shaper] table yet")
 def test_a_shaper_is_set_in_the_scenarios_shaper_table(paper):
     s = robustness.controller_scenario(paper, "zvd+pid")
     assert s.shaper.kind == "zvd" and s.controller.kind == "pid"

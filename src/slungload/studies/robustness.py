@@ -300,34 +300,21 @@ def _is_cascade(name: str) -> bool:
 
 
 def controller_scenario(scenario: Scenario, name: str) -> Scenario:
-    """``scenario`` flying the controller ``name``: a kind, or ``SHAPER+KIND``.
+    """``scenario`` flying ``name`` (``KIND`` or ``SHAPER+KIND``, as the arena names them).
 
-    The kind goes through ``scenario.with_controller``, so the names allowed are the
-    scenario's own controller kinds; ``SHAPER+KIND`` also sets ``[shaper] kind`` and
-    needs a scenario schema with a ``[shaper]`` table. As in the arena, the name says
-    it all: a plain ``KIND`` flies with ``[shaper] kind = "none"``.
+    :func:`slungload.studies.arena.arena_scenario`, with the controller named in its errors.
 
     Raises
     ------
     ConfigError
-        Naming the controller and what the scenario allows.
+        Naming the controller and what is allowed.
     """
-    shaper, _, kind = name.rpartition("+")
+    from slungload.studies.arena import arena_scenario
+
     try:
-        out = scenario.with_controller(kind)
+        return arena_scenario(scenario, name)
     except ConfigError as exc:
         raise ConfigError(f"robustness: controller {name!r}: {exc}") from None
-    table = getattr(out, "shaper", None)  # [shaper], where the scenario schema has one
-    if table is not None:
-        want = shaper or "none"  # as in the arena: the name says it all, "pid" is unshaped
-        if table.kind != want:
-            out = revalidated(out, {"shaper": {"kind": want}}, f"robustness controller {name!r}")
-    elif shaper:
-        raise ConfigError(
-            f"robustness: controller {name!r}: this scenario has no [shaper] table, so "
-            f"it cannot fly an input shaper; allowed: a controller kind alone (e.g. {kind})"
-        )
-    return out
 
 
 def condition_scenario(

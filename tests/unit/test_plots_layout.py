@@ -218,3 +218,91 @@ def test_envelope_by_hand():
     np.testing.assert_array_equal(mean, [2.0, 7.0])
     same = envelope(t, y, windows=20)  # shorter than the windows: returned as it is
     assert all(np.array_equal(v, w) for v, w in zip(same, (t, y, y, y), strict=True))
+
+
+# --------------------------------------------------------------------------- #
+# Fixed layouts (no layout engine): geometry by hand, every text on the page
+# --------------------------------------------------------------------------- #
+
+FLIGHT = ("fig4", "fig5", "fig6", "tracking", "gains")
+
+
+def misplaced(fig, atol: float = TEXT_OVERLAP_PX) -> list[str]:
+    """Texts drawn past the figure's edge, or into another axes' plotting area.
+
+    A tick or axis label belongs to its own axes; titles and legends of one axes
+    may not enter another. 3-D axes (whose box is their whole panel) are only
+    held to the figure's edge, and their tick labels not at all: mplot3d places
+    them itself, and leaves the ticks it does not draw where they were.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    page = fig.bbox
+    flat = [ax for ax in fig.axes if ax.name != "3d"]
+    ticks_3d = {
+        id(lab)
+        for ax in fig.axes
+        if ax.name == "3d"
+        for axis in ax._axis_map.values()
+        for tick in axis.get_major_ticks()
+        for lab in (tick.label1, tick.label2)
+    }
+    found = []
+    for t, bb in _texts(fig):
+        if id(t) in ticks_3d:
+            continue
+        name = repr(t.get_text())
+        if (bb.x0 < page.x0 - atol or bb.x1 > page.x1 + atol
+                or bb.y0 < page.y0 - atol or bb.y1 > page.y1 + atol):  # fmt: skip
+            found.append(f"{name} outside the figure ({bb.x0:.0f}..{bb.x1:.0f} px)")
+        for ax in flat:
+            if ax is t.axes:
+                continue
+            box = ax.get_window_extent(renderer)
+            dx = min(box.x1, bb.x1) - max(box.x0, bb.x0)
+            dy = min(box.y1, bb.y1) - max(box.y0, bb.y0)
+            if dx > atol and dy > atol:
+                found.append(f"{name} inside another axes ({dx:.1f} x {dy:.1f} px)")
+    return found
+
+
+@pytest.mark.parametrize("name", FLIGHT)
+def test_flight_figures_have_a_fixed_layout_and_every_text_on_the_page(name):
+    fig = _figure(name)
+    assert fig.get_layout_engine() is None  # no constrained layout pass when saved
+    bad = misplaced(fig)
+    assert not bad, f"{name}: {bad}"
+
+
+def test_misplaced_check_catches_a_label_off_the_page():
+    """The checker itself: margins too narrow for the y labels put them off the figure."""
+    from slungload.plots import flight
+
+    fig = flight.position_responses(_runs())
+    flight.fixed_layout(fig, 0.1, 0.1, 0.1, 0.1, wspace=0.05, hspace=0.05)
+    bad = misplaced(fig)
+    assert any("outside the figure" in b for b in bad)
+    assert any("inside another axes" in b for b in bad)  # zoom column's ticks on the left
+
+
+def test_fixed_layout_places_the_grid_in_inches():
+    """Axes edges where margins and gaps in inches put them, computed by hand."""
+    from slungload.plots.flight import fixed_layout, new_figure
+
+    fig = new_figure(figsize=(10.0, 6.0), layout=None)
+    axes = fig.subplots(2, 3)
+    fixed_layout(fig, left=1.0, right=0.5, bottom=0.75, top=0.25, wspace=0.6, hspace=0.4)
+    # width per axes: (10 - 1 - 0.5 - 2 * 0.6) / 3 = 2.4333 in; height: (6 - 1 - 0.4) / 2 = 2.3
+    w, h = 7.3 / 3, 2.3
+    for row in range(2):
+        for col in range(3):
+            box = axes[row][col].get_position()  # figure fractions
+            x0 = 1.0 + col * (w + 0.6)
+            y0 = 0.75 + (1 - row) * (h + 0.4)
+            assert box.x0 * 10 == pytest.approx(x0, abs=1e-12)
+            assert box.width * 10 == pytest.approx(w, abs=1e-12)
+            assert box.y0 * 6 == pytest.approx(y0, abs=1e-12)
+            assert box.height * 6 == pytest.approx(h, abs=1e-12)

@@ -7,7 +7,11 @@ Colours follow the paper: desired black, PID blue, fuzzy PID red (in Fig. 4:
 UAV blue, load red).
 
 Multi-panel figures take ``fig=None`` (a ``Figure`` or ``SubFigure`` to draw
-into; a new constrained-layout ``Figure`` when None) and return the figure.
+into) and return the figure. A figure made here (``fig=None``) gets a fixed
+layout, margins and gaps in inches (:func:`fixed_layout`), not matplotlib's
+constrained layout: these layouts are known in advance, and constrained layout
+measured every text of the figure, then drew it twice, which was two thirds of
+the time a figure took to save.
 Figs. 5 and 6 add a panel that zooms on the start-up transient (0-3 s by
 default), where the controllers differ most.
 """
@@ -63,8 +67,61 @@ def new_figure(**kwargs: Any) -> Any:
     return Figure(**kwargs)
 
 
-def _target(fig: Any, figsize: tuple[float, float]) -> Any:
-    return new_figure(figsize=figsize) if fig is None else fig
+def _target(fig: Any, figsize: tuple[float, float]) -> tuple[Any, bool]:
+    """``(fig, made)``: the figure given, or a new one without layout engine (made=True)."""
+    if fig is None:
+        return new_figure(figsize=figsize, layout=None), True
+    return fig, False
+
+
+def fixed_layout(
+    fig: Any,
+    left: float,
+    right: float,
+    bottom: float,
+    top: float,
+    wspace: float = 0.0,
+    hspace: float = 0.0,
+) -> None:
+    """Place the subplot grid of ``fig`` with margins and gaps given in inches.
+
+    Parameters
+    ----------
+    fig : Figure
+        A figure whose axes share one grid (``fig.subplots`` or ``add_subplot``).
+    left, right, bottom, top : float
+        Margins between the figure edge and the grid of axes, inches.
+    wspace, hspace : float
+        Gaps between columns and between rows of axes, inches.
+
+    Notes
+    -----
+    matplotlib takes the gaps as fractions of the mean axes width (height);
+    with ``n`` columns in a figure ``W`` wide, an axes is
+    ``(W - left - right - (n - 1) wspace) / n`` wide.
+    """
+    w, h = fig.get_size_inches()
+    grid = fig.axes[0].get_subplotspec().get_gridspec()
+    nrows, ncols = grid.get_geometry()
+    ax_w = (w - left - right - (ncols - 1) * wspace) / ncols
+    ax_h = (h - top - bottom - (nrows - 1) * hspace) / nrows
+    fig.subplots_adjust(
+        left=left / w,
+        right=1.0 - right / w,
+        bottom=bottom / h,
+        top=1.0 - top / h,
+        wspace=wspace / ax_w,
+        hspace=hspace / ax_h,
+    )
+
+
+def _suptitle(fig: Any, title: str, made: bool) -> None:
+    """The figure title, 0.12 in below the top edge of a figure made here."""
+    if made:
+        h = fig.get_size_inches()[1]
+        fig.suptitle(title, y=1.0 - 0.12 / h, va="top")
+    else:
+        fig.suptitle(title)
 
 
 def _root(fig: Any) -> Any:
@@ -90,7 +147,7 @@ def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) 
     """
     from matplotlib.ticker import MaxNLocator
 
-    fig = _target(fig, (5.2 * len(runs), 5.0))
+    fig, made = _target(fig, (5.2 * len(runs), 5.0))
     for i, (label, r) in enumerate(runs.items()):
         ax = fig.add_subplot(1, len(runs), i + 1, projection="3d")
         ax.plot(r["x"], r["y"], r["z"], color="tab:blue", lw=1.0, label="UAV")
@@ -109,6 +166,8 @@ def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) 
             ax.set_title(label)
         if i == 0:
             ax.legend(loc="upper left", fontsize="small")
+    if made:
+        fixed_layout(fig, 0.1, 0.25, 0.1, 0.35 if title else 0.1, wspace=0.3)
     return fig
 
 
@@ -149,7 +208,7 @@ def _response_figure(
     transient: tuple[float, float] | None,
     title: str | None,
 ) -> Any:
-    fig = _target(fig, figsize)
+    fig, made = _target(fig, figsize)
     names = tuple(series)
     full, zoom = _time_panels(fig, names, transient)
     colours = _colours(runs)
@@ -178,7 +237,10 @@ def _response_figure(
         zoom[0].set_title(f"start-up, {transient[0]:g}-{transient[1]:g} s", fontsize="medium")
         zoom[-1].set_xlabel("time t (s)")
     if title:
-        fig.suptitle(title)
+        _suptitle(fig, title, made)
+    if made:
+        top = (0.4 if title else 0.1) + (0.25 if zoom else 0.0)
+        fixed_layout(fig, 0.85, 0.15, 0.55, top, wspace=0.6, hspace=0.2)
     return fig
 
 
@@ -227,7 +289,7 @@ def tracking_errors(
     runs: Mapping[str, Any], fig: Any = None, title: str | None = "Tracking errors"
 ) -> Any:
     """Tracking errors ``reference - position`` (m) per axis, symmetric log scale, per run."""
-    fig = _target(fig, (8.0, 7.0))
+    fig, made = _target(fig, (8.0, 7.0))
     axes = fig.subplots(3, 1, sharex=True)
     for ax, name in zip(axes, ("x", "y", "z"), strict=True):
         for (label, r), c in zip(runs.items(), _colours(runs), strict=True):
@@ -238,7 +300,9 @@ def tracking_errors(
     axes[0].legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time t (s)")
     if title:
-        fig.suptitle(f"{title} (symmetric log scale, linear within ±1 mm)")
+        _suptitle(fig, f"{title} (symmetric log scale, linear within ±1 mm)", made)
+    if made:
+        fixed_layout(fig, 1.0, 0.15, 0.55, 0.5 if title else 0.15, hspace=0.2)
     return fig
 
 
@@ -284,7 +348,7 @@ def fuzzy_gains(
     :func:`envelope`), the attitude channels in their own column, each with its
     own dash, the busiest lowest.
     """
-    fig = _target(fig, (10.0, 7.5))
+    fig, made = _target(fig, (10.0, 7.5))
     axes = fig.subplots(3, 2, sharex=True, squeeze=False)
     groups = (("x", "y", "z", "alpha", "beta"), ("phi", "theta", "psi"))
     for col, (group, heading) in enumerate(zip(groups, GAIN_GROUPS, strict=True)):
@@ -316,7 +380,9 @@ def fuzzy_gains(
         axes[0][col].set_title(heading, fontsize="medium")
         axes[-1][col].set_xlabel("time t (s)")
     if title:
-        fig.suptitle(title)
+        _suptitle(fig, title, made)
+    if made:
+        fixed_layout(fig, 0.85, 0.15, 0.55, 0.75 if title else 0.4, wspace=0.95, hspace=0.3)
     return fig
 
 

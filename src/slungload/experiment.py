@@ -404,7 +404,7 @@ def timeseries_csv(result: Result, every: int = 1) -> str:
 
 
 def timeseries_parquet(result: Result, every: int = 1) -> bytes:
-    """The recorded signals as a zstd-compressed Parquet file (bytes).
+    """The recorded signals as a Parquet file (bytes): zstd, byte-stream split floats.
 
     Columns ``t`` (float64, s) and one per label. At the full rate (``every = 1``)
     every column is float64, bit for bit the run's record; decimated records are
@@ -430,8 +430,19 @@ def timeseries_parquet(result: Result, every: int = 1) -> bytes:
     }
     table = pa.table(cols).replace_schema_metadata(meta)
     sink = pa.BufferOutputStream()
-    # no dictionary pages: float signals rarely repeat, and zstd packs constant columns
-    pq.write_table(table, sink, compression="zstd", compression_level=9, use_dictionary=False)
+    # No dictionary pages: float signals rarely repeat, and zstd packs constant
+    # columns. Byte-stream split (each float's bytes regrouped by significance)
+    # lets zstd find the slowly varying high bytes: the four 100 Hz records of a
+    # compare, 3.66 MB at zstd 9 without it, are 2.51 MB at zstd 3 with it, in
+    # the same time (zstd 9: 2.47 MB, 1.6x the time; zstd 19: 2.39 MB, 15x).
+    pq.write_table(
+        table,
+        sink,
+        compression="zstd",
+        compression_level=3,
+        use_dictionary=False,
+        use_byte_stream_split=True,
+    )
     return sink.getvalue().to_pybytes()
 
 

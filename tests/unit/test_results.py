@@ -173,6 +173,21 @@ def test_sizes_follow_from_samples_and_bytes(tmp_path):
     assert full.stat().st_size / small.stat().st_size > 15  # 10x fewer rows, half the bytes
 
 
+def test_parquet_columns_are_zstd_and_byte_stream_split(result, tmp_path):
+    """What the files hold, read from their own metadata: every float column split, zstd."""
+    import pyarrow.parquet as pq
+
+    for kw in ({}, {"rate_hz": None}):
+        path = result.save(tmp_path / "run", overwrite=True, csv_rate_hz=None, **kw)
+        meta = pq.ParquetFile(path / "timeseries.parquet").metadata
+        assert meta.num_columns == 1 + len(SIGNAL_NAMES)
+        for i in range(meta.num_columns):
+            col = meta.row_group(0).column(i)
+            assert col.compression == "ZSTD", col.path_in_schema
+            assert "BYTE_STREAM_SPLIT" in col.encodings, col.path_in_schema
+            assert "RLE_DICTIONARY" not in col.encodings, col.path_in_schema
+
+
 def test_a_rate_that_does_not_divide_the_record_is_refused(result, tmp_path):
     with pytest.raises(ConfigError, match=r"rate_hz = 300 Hz does not divide .* 1000 Hz"):
         result.save(tmp_path / "run", rate_hz=300.0)

@@ -144,9 +144,10 @@ def _check_in_browser(
 
 
 def test_comparison_report_renders_in_chromium(comparison_dir, tmp_path):
-    figures, ranges = _check_in_browser(
-        _write(comparison_dir), tmp_path / "report_compare.png", 4, LINKED_ZOOM
-    )
+    report = _write(comparison_dir)
+    # drawn by the partial plotly.js bundle (scatter, scatter3d, surface), not the full one
+    assert 'data-plotly-bundle="gl3d"' in report.read_text(encoding="utf-8")
+    figures, ranges = _check_in_browser(report, tmp_path / "report_compare.png", 4, LINKED_ZOOM)
     assert figures[0]["canvases"] > 0  # the 3-D trajectory drew with WebGL
     # zooming the swing panel of the time series zooms every time panel of the page
     assert len(ranges) == 2  # the time series and the gains
@@ -157,5 +158,7 @@ def test_comparison_report_renders_in_chromium(comparison_dir, tmp_path):
 
 
 def test_robustness_report_renders_its_map(robustness_dir, tmp_path):
-    figures, _ = _check_in_browser(_write(robustness_dir), tmp_path / "report_robustness.png", 1)
+    report = _write(robustness_dir)
+    assert 'data-plotly-bundle="full"' in report.read_text(encoding="utf-8")  # a heat map
+    figures, _ = _check_in_browser(report, tmp_path / "report_robustness.png", 1)
     assert figures[0]["svgMarks"] > 0  # the heat map image

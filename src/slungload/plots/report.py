@@ -5,14 +5,24 @@
 with plotly.js embedded once, so the file needs no network. Time series of one
 kind share their time axis inside a figure, so zooming one panel zooms all of
 them (linked zoom). Needs the ``report`` extra (plotly).
+
+What keeps the file small: traces are float32 (plotly.py >= 6 writes numpy arrays
+as base64 typed arrays, ``{"dtype": "f4", "bdata": ...}``) at most
+:data:`REPORT_RATE_HZ`; and a page whose figures are only lines and 3-D plots
+(scatter, scatter3d, surface: a ``compare`` or ``run`` folder) embeds plotly's
+official ``gl3d`` partial bundle (1.75 MB, MIT, from npm
+``plotly.js-gl3d-dist-min``, shipped in ``slungload/plots/js``) instead of the
+full one (4.8 MB), when it is the version of plotly.js that plotly.py brings.
 """
 
 from __future__ import annotations
 
 import html
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,8 +36,19 @@ from slungload.plots.flight import (
     envelope,
 )
 
-MAX_POINTS = 6000
-"""Samples per trace in the report (a 60 s run at 1 kHz is drawn at every 10th sample)."""
+REPORT_RATE_HZ = 25.0
+"""Highest sample rate of a trace in the report, Hz: a 60 s record is 1,501 points,
+more than the ~1,200 pixels a time axis spans on a screen; the time series of a
+results folder (100 Hz) are drawn at every 4th sample. Zoomed in, a swing period
+(about 2 s) is still drawn with some 50 points."""
+
+GL3D_TYPES = frozenset({"scatter", "scatter3d", "surface"})
+"""Trace types the embedded partial bundle (``plotly.js-gl3d-dist-min``) draws
+that the report uses (it also has cone, isosurface, mesh3d, streamtube, volume)."""
+
+_JS_DIR = Path(__file__).with_name("js")
+GL3D_BUNDLE = "plotly-gl3d.min.js"
+"""File name of the partial bundle in ``slungload/plots/js`` (its licence beside it)."""
 
 
 @dataclass(frozen=True)
@@ -88,8 +109,17 @@ class ReportContent:
     trajectory_runs: Mapping[str, Any] = field(default_factory=dict)
 
 
-def _stride(n: int) -> int:
-    return max(1, math.ceil(n / MAX_POINTS))
+def _stride(t: np.ndarray) -> int:
+    """Keep every k-th sample of a record sampled at times ``t`` (s) for <= REPORT_RATE_HZ."""
+    if t.size < 2:
+        return 1
+    dt = float(t[-1] - t[0]) / (t.size - 1)
+    return max(1, math.ceil(1.0 / (REPORT_RATE_HZ * dt) - 1e-6)) if dt > 0 else 1
+
+
+def _f4(v: Any) -> np.ndarray:
+    """``v`` as float32: a trace's data, written by plotly as a base64 ``f4`` typed array."""
+    return np.ascontiguousarray(v, dtype=np.float32)
 
 
 def _go() -> Any:
@@ -103,12 +133,12 @@ def trajectory_figure(runs: Mapping[str, Any]) -> Any:
     go = _go()
     fig = go.Figure()
     first = next(iter(runs.values()))
-    s = _stride(first.t.size)
+    s = _stride(first.t)
     fig.add_trace(
         go.Scatter3d(
-            x=first["x_ref"][::s],
-            y=first["y_ref"][::s],
-            z=first["z_ref"][::s],
+            x=_f4(first["x_ref"][::s]),
+            y=_f4(first["y_ref"][::s]),
+            z=_f4(first["z_ref"][::s]),
             mode="lines",
             name="desired",
             line={"color": "black", "width": 4},
@@ -116,12 +146,12 @@ def trajectory_figure(runs: Mapping[str, Any]) -> Any:
     )
     for i, (label, r) in enumerate(runs.items()):
         c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
-        s = _stride(r.t.size)
+        s = _stride(r.t)
         fig.add_trace(
             go.Scatter3d(
-                x=r["x"][::s],
-                y=r["y"][::s],
-                z=r["z"][::s],
+                x=_f4(r["x"][::s]),
+                y=_f4(r["y"][::s]),
+                z=_f4(r["z"][::s]),
                 mode="lines",
                 name=f"{label}: UAV",
                 line={"color": c, "width": 3},
@@ -129,9 +159,9 @@ def trajectory_figure(runs: Mapping[str, Any]) -> Any:
         )
         fig.add_trace(
             go.Scatter3d(
-                x=r["x_load"][::s],
-                y=r["y_load"][::s],
-                z=r["z_load"][::s],
+                x=_f4(r["x_load"][::s]),
+                y=_f4(r["y_load"][::s]),
+                z=_f4(r["z_load"][::s]),
                 mode="lines",
                 name=f"{label}: load",
                 line={"color": c, "width": 2, "dash": "dot"},
@@ -162,11 +192,11 @@ def timeseries_figure(runs: Mapping[str, Any]) -> Any:
     first = next(iter(runs.values()))
     for k, (name, label, scale) in enumerate(rows, start=1):
         if f"{name}_ref" in first.labels:
-            s = _stride(first.t.size)
+            s = _stride(first.t)
             fig.add_trace(
                 go.Scatter(
-                    x=first.t[::s],
-                    y=first[f"{name}_ref"][::s] * scale,
+                    x=_f4(first.t[::s]),
+                    y=_f4(first[f"{name}_ref"][::s] * scale),
                     name="desired",
                     legendgroup="desired",
                     showlegend=k == 1,
@@ -177,11 +207,11 @@ def timeseries_figure(runs: Mapping[str, Any]) -> Any:
             )
         for i, (run_label, r) in enumerate(runs.items()):
             c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
-            s = _stride(r.t.size)
+            s = _stride(r.t)
             fig.add_trace(
                 go.Scatter(
-                    x=r.t[::s],
-                    y=r[name][::s] * scale,
+                    x=_f4(r.t[::s]),
+                    y=_f4(r[name][::s] * scale),
                     name=run_label,
                     legendgroup=run_label,
                     showlegend=k == 1,
@@ -216,11 +246,12 @@ def gains_figure(run: Any, base_gains: Mapping[str, tuple[float, float, float]])
             k0 = base_gains.get(c, (0.0, 0.0, 0.0))[j]
             if k0 > 0:
                 # window means: a gain chattering at the sampling rate would paint a band
-                t, _, _, mean = envelope(run.t, run[f"{k}_{c}"] / k0, MAX_POINTS // 2)
+                windows = math.ceil(run.t.size / _stride(run.t))
+                t, _, _, mean = envelope(run.t, run[f"{k}_{c}"] / k0, windows)
                 fig.add_trace(
                     go.Scatter(
-                        x=t,
-                        y=mean,
+                        x=_f4(t),
+                        y=_f4(mean),
                         name=CHANNEL_LABELS[c],
                         legendgroup=c,
                         showlegend=j == 0,
@@ -256,9 +287,9 @@ def surface_figure(surfaces: Sequence[Surface]) -> Any:
     for i, sf in enumerate(surfaces, start=1):
         fig.add_trace(
             go.Surface(
-                x=sf.x,
-                y=sf.y,
-                z=np.asarray(sf.z).T,
+                x=_f4(sf.x),
+                y=_f4(sf.y),
+                z=_f4(np.asarray(sf.z).T),
                 colorscale="Viridis",
                 showscale=False,
                 name=sf.name,
@@ -361,15 +392,55 @@ _LINK_TIME_JS = (
 )
 
 
+def _js_version(js: str) -> str | None:
+    """The version in the ``plotly.js vX.Y.Z`` banner at the top of a bundle."""
+    m = re.search(r"plotly\.js[^\n]*? v(\d+\.\d+\.\d+)", js[:500])
+    return m.group(1) if m else None
+
+
+def plotly_bundle(trace_types: set[str]) -> tuple[str, str]:
+    """``(name, JavaScript)`` of the plotly.js bundle to embed for figures of ``trace_types``.
+
+    The partial ``gl3d`` bundle when every type is in :data:`GL3D_TYPES` and the
+    bundle is the plotly.js version plotly.py brings (its figures are written for
+    that version); else plotly.py's full bundle. The name is ``"gl3d"`` or ``"full"``.
+    """
+    from plotly.offline import get_plotlyjs
+
+    full = get_plotlyjs()
+    path = _JS_DIR / GL3D_BUNDLE
+    if trace_types <= GL3D_TYPES and path.is_file():
+        small = path.read_text(encoding="utf-8")
+        if _js_version(small) == _js_version(full):
+            return "gl3d", small
+    return "full", full
+
+
+def _rate_note(content: ReportContent) -> list[str]:
+    """The sentence saying at what rate the time series are drawn (none without runs)."""
+    runs = [r for r in content.runs.values() if r.t.size > 1]
+    if not runs:
+        return []
+    r = runs[0]
+    dt = float(r.t[-1] - r.t[0]) / (r.t.size - 1)
+    k = _stride(r.t)
+    of = f"every {k}th sample of the {1 / dt:.4g} Hz records" if k > 1 else "every sample"
+    return [
+        f"Time series are drawn at {1 / (k * dt):.4g} Hz ({of}): finer than a screen shows "
+        "over the whole run, and smooth when zoomed to a swing period."
+    ]
+
+
 def report_html(content: ReportContent) -> str:
     """The report as one HTML document with plotly.js embedded (no network needed).
 
     Every plot is a ``div.slungload-figure`` holding one plotly graph; the page sets
     ``document.body.dataset.figures`` to their number and ``dataset.rendered`` to
-    how many have drawn, so a browser test can wait for them.
+    how many have drawn, so a browser test can wait for them. The bundle embedded
+    is the smallest that draws the figures (:func:`plotly_bundle`); the ``<html>``
+    element names it in ``data-plotly-bundle``.
     """
     import plotly.io as pio
-    from plotly.offline import get_plotlyjs
 
     sections: list[tuple[str, str, list[Any]]] = []  # (id, heading, figures or html)
     if content.runs:
@@ -403,6 +474,9 @@ def report_html(content: ReportContent) -> str:
 
     parts: list[str] = []
     n_fig = 0
+    types = {t.type for _, _, items in sections for f in items if not isinstance(f, str)
+             for t in f.data}  # fmt: skip
+    bundle, plotly_js = plotly_bundle(types)
     config = {"displaylogo": False, "responsive": True}
     for sid, heading, items in sections:
         parts.append(f'<section id="{sid}"><h2>{html.escape(heading)}</h2>')
@@ -422,7 +496,7 @@ def report_html(content: ReportContent) -> str:
             parts.append(f'<div class="figure slungload-figure">{div}</div>')
         parts.append("</section>")
     nav = " ".join(f'<a href="#{sid}">{html.escape(h)}</a>' for sid, h, _ in sections)
-    notes = "".join(f"<p>{html.escape(n)}</p>" for n in content.notes)
+    notes = "".join(f"<p>{html.escape(n)}</p>" for n in [*content.notes, *_rate_note(content)])
     watcher = (
         "<script>(function(){var n="
         + str(n_fig)
@@ -435,8 +509,8 @@ def report_html(content: ReportContent) -> str:
     )
     title = html.escape(content.title)
     return (
-        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        f"<title>{title}</title><style>{_CSS}</style>"
-        f'<script type="text/javascript">{get_plotlyjs()}</script></head>'
+        f'<!DOCTYPE html>\n<html lang="en" data-plotly-bundle="{bundle}"><head>'
+        f'<meta charset="utf-8"><title>{title}</title><style>{_CSS}</style>'
+        f'<script type="text/javascript">{plotly_js}</script></head>'
         f"<body><h1>{title}</h1>{notes}<nav>{nav}</nav>{''.join(parts)}{watcher}</body></html>\n"
     )

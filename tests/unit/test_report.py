@@ -1,0 +1,133 @@
+"""The HTML report's payload: float32 traces at the rate stated, the plotly.js bundle chosen.
+
+What the browser draws of it is held by ``tests/integration/test_report_browser.py``;
+here: what goes into the file, read back from the file (the figure JSON plotly
+writes) and checked against the runs it was drawn from.
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import re
+
+import numpy as np
+import pytest
+
+from tests.viz_runs import short_runs
+
+pytest.importorskip("plotly", reason="the report needs plotly: pip install 'slungload[report]'")
+
+GL3D_SHA256 = "aab04dcd9c103a92b18723f8c837712fe820f325d0bcd2421e415e8124a75b9f"
+"""sha256 of plotly-gl3d.min.js as packed in npm plotly.js-gl3d-dist-min@4.1.1."""
+
+
+def _runs():
+    res = short_runs()
+    return {"PID": res["pid"], "fuzzy PID": res["fuzzy-pid"]}
+
+
+def _decoded(arr) -> np.ndarray:
+    """A trace array as plotly writes it: ``{"dtype", "bdata"}`` (base64) or a list."""
+    if isinstance(arr, dict):
+        return np.frombuffer(base64.b64decode(arr["bdata"]), dtype=np.dtype(arr["dtype"]))
+    return np.asarray(arr)
+
+
+def test_time_series_are_float32_at_the_report_rate():
+    import plotly.io as pio
+
+    from slungload.plots.report import REPORT_RATE_HZ, timeseries_figure
+
+    runs = _runs()
+    pid = runs["PID"]
+    every = round(1.0 / (REPORT_RATE_HZ * float(pid.t[1] - pid.t[0])))  # 1 kHz record -> 40
+    fig = json.loads(pio.to_json(timeseries_figure(runs), validate=False))
+    traces = fig["data"]
+    assert len(traces) == 3 + 5 * len(runs)  # desired x, y, z (no desired swing) + the runs
+    for tr in traces:
+        assert tr["x"]["dtype"] == "f4" and tr["y"]["dtype"] == "f4", tr["name"]
+        t = _decoded(tr["x"])
+        assert np.all(np.diff(t) == pytest.approx(1.0 / REPORT_RATE_HZ, abs=1e-6))
+    x_pid = next(tr for tr in traces if tr["name"] == "PID" and tr.get("yaxis", "y") == "y")
+    expect = pid["x"][::every].astype(np.float32)
+    np.testing.assert_array_equal(_decoded(x_pid["y"]), expect)
+    np.testing.assert_array_equal(_decoded(x_pid["x"]), pid.t[::every].astype(np.float32))
+
+
+def test_gains_and_trajectory_are_float32_at_the_report_rate():
+    import plotly.io as pio
+
+    from slungload.plots.report import REPORT_RATE_HZ, gains_figure, trajectory_figure
+    from tests.viz_runs import base_gains
+
+    fz = short_runs()["fuzzy-pid"]
+    n = int(fz.t[-1] * REPORT_RATE_HZ) + 1  # 3 s at 25 Hz: 76 points
+    for fig in (gains_figure(fz, base_gains(fz)), trajectory_figure(_runs())):
+        for tr in json.loads(pio.to_json(fig, validate=False))["data"]:
+            for axis in ("x", "y", "z") if tr["type"] == "scatter3d" else ("x", "y"):
+                assert tr[axis]["dtype"] == "f4"
+                assert _decoded(tr[axis]).size == n, (tr["name"], axis)
+
+
+def test_the_partial_bundle_is_the_one_from_npm_with_its_licence():
+    from slungload.plots import report
+
+    path = report._JS_DIR / report.GL3D_BUNDLE
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == GL3D_SHA256
+    licence = (report._JS_DIR / "LICENSE-plotly.js").read_text(encoding="utf-8")
+    assert licence.startswith("MIT License")
+
+
+def test_the_smallest_bundle_that_draws_the_figures_is_embedded(monkeypatch):
+    from plotly.offline import get_plotlyjs
+
+    from slungload.plots import report
+
+    full = get_plotlyjs()
+    same = report._js_version(full) == report._js_version(
+        (report._JS_DIR / report.GL3D_BUNDLE).read_text(encoding="utf-8")
+    )
+    assert same, "plotly.py brings another plotly.js: replace slungload/plots/js (its README)"
+    name, js = report.plotly_bundle({"scatter", "scatter3d", "surface"})
+    assert name == "gl3d" and len(js) < len(full) / 2
+    assert report.plotly_bundle({"scatter", "heatmap"}) == ("full", full)
+    # another plotly.js version than the bundle's: the full bundle, whatever the figures
+    monkeypatch.setattr(report, "_js_version", lambda js: "4.1.1" if "gl3d" in js[:80] else "9.9.9")
+    assert report.plotly_bundle({"scatter"})[0] == "full"
+
+
+def test_a_comparison_report_is_small_and_states_its_rate(tmp_path):
+    from slungload.cli.report import write_report
+    from slungload.compare import Comparison, write_comparison
+
+    folder = write_comparison(Comparison(dict(short_runs()), {}), tmp_path / "cmp")
+    html = write_report(folder).read_text(encoding="utf-8")
+    assert 'data-plotly-bundle="gl3d"' in html
+    assert '"dtype":"f8"' not in html and '"dtype":"f4"' in html
+    assert "25 Hz" in html  # the note under the title says at what rate traces are drawn
+    assert len(html.encode()) < 2.2e6  # 1.75 MB of plotly.js, the rest 3 s of traces
+
+
+def test_a_comparison_folder_is_written_again_bit_for_bit(tmp_path):
+    """Every file of a comparison folder, report included, from the same runs: same bytes.
+
+    The report names its folder; with the folder's name the same, the files are equal.
+    """
+    from slungload.cli.report import write_report
+    from slungload.compare import Comparison, write_comparison
+
+    folders = []
+    for sub in ("a", "b"):
+        folder = write_comparison(Comparison(dict(short_runs()), {}), tmp_path / sub / "cmp")
+        write_report(folder)
+        folders.append(folder)
+    names = sorted(p.name for p in folders[0].iterdir())
+    assert names == sorted(p.name for p in folders[1].iterdir())
+    assert {"report.html", "fig5_position.png", "timeseries_pid.parquet"} <= set(names)
+    for name in names:
+        a, b = ((f / name).read_bytes() for f in folders)
+        if name == "report.html":
+            a, b = (re.sub(rb"Results folder: [^<]*", b"", v) for v in (a, b))
+        assert a == b, name

@@ -9,12 +9,14 @@ Measured in this one run, side by side:
 * ``Result.save`` of one fuzzy PID run: every sample as float64 (``rate_hz=None``,
   the size of the old format) against the default (100 Hz, float32 Parquet, 10 Hz
   CSV), time and bytes;
-* a warm ``slungload compare`` in a fresh process, wall time and size of the folder
-  it writes, for this source tree and, with ``--before-src``, an older one (e.g. a
-  ``git worktree`` of the commit before, its ``src`` folder), runs alternated.
+* a warm ``slungload compare`` (``report.html`` included, as by default) in a
+  fresh process: wall time, its ratio to the simulations, and the size of the
+  folder it writes by file kind, for this source tree and, with ``--before-src``,
+  an older one (e.g. a ``git worktree`` of the commit before, its ``src`` folder),
+  runs alternated so that both see the same load.
 
-The ratio that matters: warm ``compare`` over its simulations (goal: at most 2).
-Not a test.
+The goals (issue 10): warm ``compare`` at most 2x its simulations, its folder
+under 10 MB. Not a test.
 """
 
 from __future__ import annotations
@@ -40,6 +42,19 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 def folder_bytes(folder: Path) -> int:
     return sum(p.stat().st_size for p in folder.rglob("*") if p.is_file())
+
+
+KINDS = ("html", "parquet", "csv", "png", "js")
+
+
+def bytes_by_kind(folder: Path) -> dict[str, int]:
+    """Bytes of the files of ``folder`` by suffix (:data:`KINDS`, the rest as "other")."""
+    out = dict.fromkeys((*KINDS, "other"), 0)
+    for p in folder.rglob("*"):
+        if p.is_file():
+            kind = p.suffix.lstrip(".")
+            out[kind if kind in KINDS else "other"] += p.stat().st_size
+    return out
 
 
 def cli_compare(src: Path, out: Path) -> float:
@@ -83,7 +98,7 @@ def main() -> None:
         if args.before_src is not None:
             trees.insert(0, ("before", args.before_src.resolve()))
         walls: dict[str, list[float]] = {name: [] for name, _ in trees}
-        sizes: dict[str, int] = {}
+        sizes: dict[str, dict[str, int]] = {}
         for name, src in trees:  # warm each tree's numba cache and bytecode
             cli_compare(src, Path(tmp) / name)
         sim_times = []
@@ -91,15 +106,18 @@ def main() -> None:
             sim_times.append(best_of(lambda: [simulate(s) for s in runs], 1))
             for name, src in trees:
                 walls[name].append(cli_compare(src, Path(tmp) / name))
-                sizes[name] = folder_bytes(Path(tmp) / name)
+                sizes[name] = bytes_by_kind(Path(tmp) / name)
         sims = min(sim_times)
         print(f"simulations of compare (4 runs of 60 s), in process: {sims:.2f} s")
+        print(f"wall times of each tree: {walls}")
         for name, _ in trees:
             w = min(walls[name])
+            kinds = ", ".join(f"{k} {v / 1e6:.2f}" for k, v in sizes[name].items() if v)
             print(
                 f"warm slungload compare, {name}: {w:.2f} s (median "
-                f"{statistics.median(walls[name]):.2f} s) = {w / sims:.2f}x its simulations; "
-                f"results folder {sizes[name] / 1e6:.1f} MB"
+                f"{statistics.median(walls[name]):.2f} s) = {w / sims:.2f}x its simulations "
+                f"({sims:.2f} s); results folder {sum(sizes[name].values()) / 1e6:.2f} MB "
+                f"(MB: {kinds})"
             )
 
 

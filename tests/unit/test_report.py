@@ -36,14 +36,12 @@ def _decoded(arr) -> np.ndarray:
 
 
 def test_time_series_are_float32_at_the_report_rate():
-    import plotly.io as pio
-
-    from slungload.plots.report import REPORT_RATE_HZ, timeseries_figure
+    from slungload.plots.report import REPORT_RATE_HZ, figure_json, timeseries_figure
 
     runs = _runs()
     pid = runs["PID"]
     every = round(1.0 / (REPORT_RATE_HZ * float(pid.t[1] - pid.t[0])))  # 1 kHz record -> 40
-    fig = json.loads(pio.to_json(timeseries_figure(runs), validate=False))
+    fig = json.loads(figure_json(timeseries_figure(runs)))  # as written into the page
     traces = fig["data"]
     assert len(traces) == 3 + 5 * len(runs)  # desired x, y, z (no desired swing) + the runs
     for tr in traces:
@@ -57,18 +55,69 @@ def test_time_series_are_float32_at_the_report_rate():
 
 
 def test_gains_and_trajectory_are_float32_at_the_report_rate():
-    import plotly.io as pio
-
-    from slungload.plots.report import REPORT_RATE_HZ, gains_figure, trajectory_figure
+    from slungload.plots.report import REPORT_RATE_HZ, figure_json, gains_figure, trajectory_figure
     from tests.viz_runs import base_gains
 
     fz = short_runs()["fuzzy-pid"]
     n = int(fz.t[-1] * REPORT_RATE_HZ) + 1  # 3 s at 25 Hz: 76 points
     for fig in (gains_figure(fz, base_gains(fz)), trajectory_figure(_runs())):
-        for tr in json.loads(pio.to_json(fig, validate=False))["data"]:
+        for tr in json.loads(figure_json(fig))["data"]:
             for axis in ("x", "y", "z") if tr["type"] == "scatter3d" else ("x", "y"):
                 assert tr[axis]["dtype"] == "f4"
                 assert _decoded(tr[axis]).size == n, (tr["name"], axis)
+
+
+def _all_figures():
+    from slungload.fuzzy import paper_tuner
+    from slungload.plots import report as r
+    from tests.viz_runs import base_gains
+
+    runs = _runs()
+    fz = short_runs()["fuzzy-pid"]
+    engine = paper_tuner()
+    (a, b), (ua, ub) = engine.input_names, engine.input_universes
+    ea, eb = np.linspace(*ua, 5), np.linspace(*ub, 7)
+    aa, bb = np.meshgrid(ea, eb, indexing="ij")
+    out = engine.evaluate({a: aa, b: bb})
+    surfaces = [r.Surface(n, ea, eb, np.asarray(v), a, b) for n, v in out.items()]
+    shares = r.ShareMap("shares", np.array([[0.25, np.nan], [0.5, 1.0]]), ["m1", "m2"], ["a", "b"])
+    return {
+        "trajectory": r.trajectory_figure(runs),
+        "timeseries": r.timeseries_figure(runs),
+        "gains": r.gains_figure(fz, base_gains(fz)),
+        "surfaces": r.surface_figure(surfaces),
+        "shares": r.share_map_figure(shares),
+    }
+
+
+def test_figures_are_what_plotly_py_validates_and_writes():
+    """plotly.py as the oracle: it accepts every property of every figure (it raises on
+    a wrong one) and writes the very JSON the report writes (typed arrays included)."""
+    import plotly.graph_objects as go
+    import plotly.io as pio
+
+    from slungload.plots.report import figure_json
+
+    for name, fig in _all_figures().items():
+        theirs = json.loads(pio.to_json(go.Figure(fig), validate=True))
+        assert json.loads(figure_json(fig)) == theirs, name
+
+
+def test_subplot_layout_is_make_subplots_layout():
+    """The shared-time-axis panels are laid out as plotly's make_subplots lays them out."""
+    from plotly.subplots import make_subplots
+
+    from slungload.plots.report import _stacked
+
+    for rows, spacing in ((5, 0.025), (3, 0.04)):
+        ref = make_subplots(rows=rows, cols=1, shared_xaxes=True, vertical_spacing=spacing)
+        ref = ref.to_plotly_json()["layout"]
+        mine = _stacked(rows, spacing)
+        assert set(mine) == {k for k in ref if k != "template"}
+        for key, axis in mine.items():
+            assert axis.keys() == ref[key].keys(), key
+            for prop, value in axis.items():
+                assert value == pytest.approx(ref[key][prop], abs=1e-12), (key, prop)
 
 
 def test_the_partial_bundle_is_the_one_from_npm_with_its_licence():
@@ -85,7 +134,7 @@ def test_the_smallest_bundle_that_draws_the_figures_is_embedded(monkeypatch):
 
     from slungload.plots import report
 
-    full = get_plotlyjs()
+    full = get_plotlyjs()  # plotly.py's own full bundle
     same = report._js_version(full) == report._js_version(
         (report._JS_DIR / report.GL3D_BUNDLE).read_text(encoding="utf-8")
     )

@@ -6,18 +6,25 @@ with plotly.js embedded once, so the file needs no network. Time series of one
 kind share their time axis inside a figure, so zooming one panel zooms all of
 them (linked zoom). Needs the ``report`` extra (plotly).
 
-What keeps the file small: traces are float32 (plotly.py >= 6 writes numpy arrays
-as base64 typed arrays, ``{"dtype": "f4", "bdata": ...}``) at most
-:data:`REPORT_RATE_HZ`; and a page whose figures are only lines and 3-D plots
-(scatter, scatter3d, surface: a ``compare`` or ``run`` folder) embeds plotly's
-official ``gl3d`` partial bundle (1.75 MB, MIT, from npm
-``plotly.js-gl3d-dist-min``, shipped in ``slungload/plots/js``) instead of the
-full one (4.8 MB), when it is the version of plotly.js that plotly.py brings.
+The figures are plotly figure dicts built here, not ``plotly.graph_objects``
+(whose property checks took longer than the rest of the report; the tests hold
+every figure to them), and written as plotly.py writes them. What keeps the
+file small: traces are float32 base64 typed arrays (``{"dtype": "f4", "bdata":
+...}``, read by plotly.js >= 2.28) at most :data:`REPORT_RATE_HZ`; and a page
+whose figures are only lines and 3-D plots (scatter, scatter3d, surface: a
+``compare`` or ``run`` folder) embeds plotly's official ``gl3d`` partial bundle
+(1.75 MB, MIT, from npm ``plotly.js-gl3d-dist-min``, shipped in
+``slungload/plots/js``) instead of the full one (4.8 MB), when it is the version
+of plotly.js that plotly.py brings.
 """
 
 from __future__ import annotations
 
+import base64
+import functools
 import html
+import importlib.util
+import json
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -122,65 +129,112 @@ def _f4(v: Any) -> np.ndarray:
     return np.ascontiguousarray(v, dtype=np.float32)
 
 
-def _go() -> Any:
-    import plotly.graph_objects as go
+def _plotly_dir() -> Path:
+    """The installed plotly package's folder (its bundle and templates), without importing it."""
+    spec = importlib.util.find_spec("plotly")
+    if spec is None or not spec.submodule_search_locations:
+        raise ImportError("plotly is not installed")
+    return Path(next(iter(spec.submodule_search_locations)))
 
-    return go
+
+@functools.cache
+def _template() -> dict[str, Any]:
+    """plotly.py's default figure template ("plotly"), as plotly.py puts it in every figure."""
+    path = _plotly_dir() / "package_data" / "templates" / "plotly.json"
+    return json.loads(path.read_text(encoding="utf-8"))
 
 
-def trajectory_figure(runs: Mapping[str, Any]) -> Any:
+def _figure(data: list[dict[str, Any]], layout: dict[str, Any]) -> dict[str, Any]:
+    """A plotly figure as a dict (``plotly.graph_objects.Figure(fig)`` makes it an object).
+
+    Built as plain data, not through ``plotly.graph_objects``: the objects check
+    every property as it is set, which took longer than the rest of the report.
+    The tests hold every figure to plotly.py's own validation.
+    """
+    return {"data": data, "layout": {"template": _template(), **layout}}
+
+
+def _colorscale(name: str) -> list[list[Any]]:
+    """plotly.py's named colour scale as the explicit list it writes (plotly.js has no ``_r``)."""
+    from _plotly_utils.colors import get_colorscale  # plotly's colour tables, no figure code
+
+    return get_colorscale(name)
+
+
+def _stacked(rows: int, spacing: float) -> dict[str, Any]:
+    """Layout of ``rows`` panels in one column on one shared time axis (as ``make_subplots``).
+
+    Row 1 at the top; every x axis follows the bottom one (``matches``), only the
+    bottom one shows its tick labels.
+    """
+    h = (1.0 - spacing * (rows - 1)) / rows
+    layout: dict[str, Any] = {}
+    for k in range(1, rows + 1):
+        sfx = "" if k == 1 else str(k)
+        top = 1.0 - (k - 1) * (h + spacing)
+        x: dict[str, Any] = {"anchor": f"y{sfx}", "domain": [0.0, 1.0]}
+        if k < rows:
+            x |= {"matches": f"x{rows}", "showticklabels": False}
+        layout[f"xaxis{sfx}"] = x
+        layout[f"yaxis{sfx}"] = {"anchor": f"x{sfx}", "domain": [max(top - h, 0.0), top]}
+    return layout
+
+
+def _axes(row: int) -> dict[str, str]:
+    sfx = "" if row == 1 else str(row)
+    return {"xaxis": f"x{sfx}", "yaxis": f"y{sfx}"}
+
+
+def trajectory_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
     """3-D paths of the UAV (solid) and the load (dotted) per run, and the desired path."""
-    go = _go()
-    fig = go.Figure()
     first = next(iter(runs.values()))
     s = _stride(first.t)
-    fig.add_trace(
-        go.Scatter3d(
-            x=_f4(first["x_ref"][::s]),
-            y=_f4(first["y_ref"][::s]),
-            z=_f4(first["z_ref"][::s]),
-            mode="lines",
-            name="desired",
-            line={"color": "black", "width": 4},
-        )
-    )
+    data = [
+        {
+            "type": "scatter3d",
+            "x": _f4(first["x_ref"][::s]),
+            "y": _f4(first["y_ref"][::s]),
+            "z": _f4(first["z_ref"][::s]),
+            "mode": "lines",
+            "name": "desired",
+            "line": {"color": "black", "width": 4},
+        }
+    ]
     for i, (label, r) in enumerate(runs.items()):
         c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
         s = _stride(r.t)
-        fig.add_trace(
-            go.Scatter3d(
-                x=_f4(r["x"][::s]),
-                y=_f4(r["y"][::s]),
-                z=_f4(r["z"][::s]),
-                mode="lines",
-                name=f"{label}: UAV",
-                line={"color": c, "width": 3},
+        for part, suffix, width, dash in (("UAV", "", 3, None), ("load", "_load", 2, "dot")):
+            line: dict[str, Any] = {"color": c, "width": width}
+            if dash:
+                line["dash"] = dash
+            data.append(
+                {
+                    "type": "scatter3d",
+                    "x": _f4(r[f"x{suffix}"][::s]),
+                    "y": _f4(r[f"y{suffix}"][::s]),
+                    "z": _f4(r[f"z{suffix}"][::s]),
+                    "mode": "lines",
+                    "name": f"{label}: {part}",
+                    "line": line,
+                }
             )
-        )
-        fig.add_trace(
-            go.Scatter3d(
-                x=_f4(r["x_load"][::s]),
-                y=_f4(r["y_load"][::s]),
-                z=_f4(r["z_load"][::s]),
-                mode="lines",
-                name=f"{label}: load",
-                line={"color": c, "width": 2, "dash": "dot"},
-            )
-        )
-    fig.update_layout(
-        height=600,
-        scene={"xaxis_title": "x (m)", "yaxis_title": "y (m)", "zaxis_title": "altitude z (m)"},
-        margin={"l": 0, "r": 0, "t": 30, "b": 0},
-        title="Spatial trajectory (drag to rotate)",
+    return _figure(
+        data,
+        {
+            "height": 600,
+            "scene": {
+                "xaxis": {"title": {"text": "x (m)"}},
+                "yaxis": {"title": {"text": "y (m)"}},
+                "zaxis": {"title": {"text": "altitude z (m)"}},
+            },
+            "margin": {"l": 0, "r": 0, "t": 30, "b": 0},
+            "title": {"text": "Spatial trajectory (drag to rotate)"},
+        },
     )
-    return fig
 
 
-def timeseries_figure(runs: Mapping[str, Any]) -> Any:
+def timeseries_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
     """Position (m) and swing angles (deg) against time; one shared (linked) time axis."""
-    go = _go()
-    from plotly.subplots import make_subplots
-
     rows = [
         ("x", POSITION_LABELS["x"], 1.0),
         ("y", POSITION_LABELS["y"], 1.0),
@@ -188,151 +242,200 @@ def timeseries_figure(runs: Mapping[str, Any]) -> Any:
         ("alpha", SWING_LABELS["alpha"], 180 / math.pi),
         ("beta", SWING_LABELS["beta"], 180 / math.pi),
     ]
-    fig = make_subplots(rows=len(rows), cols=1, shared_xaxes=True, vertical_spacing=0.025)
+    layout = _stacked(len(rows), 0.025)
+    data: list[dict[str, Any]] = []
     first = next(iter(runs.values()))
     for k, (name, label, scale) in enumerate(rows, start=1):
         if f"{name}_ref" in first.labels:
             s = _stride(first.t)
-            fig.add_trace(
-                go.Scatter(
-                    x=_f4(first.t[::s]),
-                    y=_f4(first[f"{name}_ref"][::s] * scale),
-                    name="desired",
-                    legendgroup="desired",
-                    showlegend=k == 1,
-                    line={"color": "black", "width": 1.5},
-                ),
-                row=k,
-                col=1,
+            data.append(
+                {
+                    "type": "scatter",
+                    "x": _f4(first.t[::s]),
+                    "y": _f4(first[f"{name}_ref"][::s] * scale),
+                    "name": "desired",
+                    "legendgroup": "desired",
+                    "showlegend": k == 1,
+                    "line": {"color": "black", "width": 1.5},
+                    **_axes(k),
+                }
             )
         for i, (run_label, r) in enumerate(runs.items()):
             c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
             s = _stride(r.t)
-            fig.add_trace(
-                go.Scatter(
-                    x=_f4(r.t[::s]),
-                    y=_f4(r[name][::s] * scale),
-                    name=run_label,
-                    legendgroup=run_label,
-                    showlegend=k == 1,
-                    line={"color": c, "width": 1.2},
-                ),
-                row=k,
-                col=1,
+            data.append(
+                {
+                    "type": "scatter",
+                    "x": _f4(r.t[::s]),
+                    "y": _f4(r[name][::s] * scale),
+                    "name": run_label,
+                    "legendgroup": run_label,
+                    "showlegend": k == 1,
+                    "line": {"color": c, "width": 1.2},
+                    **_axes(k),
+                }
             )
-        fig.update_yaxes(title_text=label, row=k, col=1)
-    fig.update_xaxes(title_text="time t (s)", row=len(rows), col=1)
-    fig.update_layout(
-        meta=TIME_META,
-        height=230 * len(rows),
-        title="Time series (zoom one panel: all follow)",
-        hovermode="x unified",
-        margin={"t": 40},
-    )
-    return fig
+        layout[f"yaxis{'' if k == 1 else k}"]["title"] = {"text": label}
+    layout[f"xaxis{len(rows)}"]["title"] = {"text": "time t (s)"}
+    layout |= {
+        "meta": TIME_META,
+        "height": 230 * len(rows),
+        "title": {"text": "Time series (zoom one panel: all follow)"},
+        "hovermode": "x unified",
+        "margin": {"t": 40},
+    }
+    return _figure(data, layout)
 
 
-def gains_figure(run: Any, base_gains: Mapping[str, tuple[float, float, float]]) -> Any:
+def gains_figure(
+    run: Any,
+    base_gains: Mapping[str, tuple[float, float, float]],
+    title: str = "Fuzzy-corrected gains relative to the base gains",
+) -> dict[str, Any]:
     """``K / K0`` of every channel over time, Kp, Ki, Kd panels on a linked time axis.
 
-    Each trace is the mean over short windows (:func:`slungload.plots.flight.envelope`).
+    Each trace is the mean over short windows (:func:`slungload.plots.flight.envelope`),
+    as many windows as the report's rate gives samples.
     """
-    go = _go()
-    from plotly.subplots import make_subplots
-
-    fig = make_subplots(rows=3, cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    layout = _stacked(3, 0.04)
+    data: list[dict[str, Any]] = []
+    windows = math.ceil(run.t.size / _stride(run.t))
     for j, k in enumerate(("kp", "ki", "kd")):
         for c in CHANNELS:
             k0 = base_gains.get(c, (0.0, 0.0, 0.0))[j]
             if k0 > 0:
                 # window means: a gain chattering at the sampling rate would paint a band
-                windows = math.ceil(run.t.size / _stride(run.t))
                 t, _, _, mean = envelope(run.t, run[f"{k}_{c}"] / k0, windows)
-                fig.add_trace(
-                    go.Scatter(
-                        x=_f4(t),
-                        y=_f4(mean),
-                        name=CHANNEL_LABELS[c],
-                        legendgroup=c,
-                        showlegend=j == 0,
-                        line={"width": 1},
-                    ),
-                    row=j + 1,
-                    col=1,
+                data.append(
+                    {
+                        "type": "scatter",
+                        "x": _f4(t),
+                        "y": _f4(mean),
+                        "name": CHANNEL_LABELS[c],
+                        "legendgroup": c,
+                        "showlegend": j == 0,
+                        "line": {"width": 1},
+                        **_axes(j + 1),
+                    }
                 )
         sym = f"{k[0].upper()}{k[1]}"
-        fig.update_yaxes(title_text=f"{sym} / {sym}0 (-)", row=j + 1, col=1)
-    fig.update_xaxes(title_text="time t (s)", row=3, col=1)
-    fig.update_layout(
-        meta=TIME_META,
-        height=650,
-        title="Fuzzy-corrected gains relative to the base gains",
-        margin={"t": 40},
-    )
-    return fig
+        layout[f"yaxis{'' if j == 0 else j + 1}"]["title"] = {"text": f"{sym} / {sym}0 (-)"}
+    layout["xaxis3"]["title"] = {"text": "time t (s)"}
+    layout |= {"meta": TIME_META, "height": 650, "title": {"text": title}, "margin": {"t": 40}}
+    return _figure(data, layout)
 
 
-def surface_figure(surfaces: Sequence[Surface]) -> Any:
-    """The tuner's control surfaces, one 3-D panel per output."""
-    go = _go()
-    from plotly.subplots import make_subplots
-
+def surface_figure(surfaces: Sequence[Surface]) -> dict[str, Any]:
+    """The tuner's control surfaces, one 3-D panel per output (side by side)."""
     n = len(surfaces)
-    fig = make_subplots(
-        rows=1,
-        cols=n,
-        specs=[[{"type": "surface"}] * n],
-        subplot_titles=[sf.name for sf in surfaces],
-    )
+    gap = 0.2 / n  # between panels, as make_subplots
+    w = (1.0 - gap * (n - 1)) / n
+    data: list[dict[str, Any]] = []
+    layout: dict[str, Any] = {}
+    annotations = []
     for i, sf in enumerate(surfaces, start=1):
-        fig.add_trace(
-            go.Surface(
-                x=_f4(sf.x),
-                y=_f4(sf.y),
-                z=_f4(np.asarray(sf.z).T),
-                colorscale="Viridis",
-                showscale=False,
-                name=sf.name,
-            ),
-            row=1,
-            col=i,
-        )
         key = "scene" if i == 1 else f"scene{i}"
-        fig.update_layout(
-            {key: {"xaxis_title": sf.x_label, "yaxis_title": sf.y_label, "zaxis_title": sf.name}}
+        x0 = (i - 1) * (w + gap)
+        data.append(
+            {
+                "type": "surface",
+                "x": _f4(sf.x),
+                "y": _f4(sf.y),
+                "z": _f4(np.asarray(sf.z).T),
+                "colorscale": _colorscale("Viridis"),
+                "showscale": False,
+                "name": sf.name,
+                "scene": key,
+            }
         )
-    fig.update_layout(
-        height=480, title="Fuzzy tuner: control surfaces", margin={"l": 0, "r": 0, "t": 60, "b": 0}
-    )
-    return fig
+        layout[key] = {
+            "domain": {"x": [x0, min(x0 + w, 1.0)], "y": [0.0, 1.0]},
+            "xaxis": {"title": {"text": sf.x_label}},
+            "yaxis": {"title": {"text": sf.y_label}},
+            "zaxis": {"title": {"text": sf.name}},
+        }
+        annotations.append(
+            {
+                "font": {"size": 16},
+                "showarrow": False,
+                "text": sf.name,
+                "x": x0 + w / 2,
+                "xanchor": "center",
+                "xref": "paper",
+                "y": 1.0,
+                "yanchor": "bottom",
+                "yref": "paper",
+            }
+        )
+    layout |= {
+        "annotations": annotations,
+        "height": 480,
+        "title": {"text": "Fuzzy tuner: control surfaces"},
+        "margin": {"l": 0, "r": 0, "t": 60, "b": 0},
+    }
+    return _figure(data, layout)
 
 
-def share_map_figure(m: ShareMap) -> Any:
+def share_map_figure(m: ShareMap) -> dict[str, Any]:
     """A share heat map (red: fuzzy PID wins more often, blue: PID)."""
-    go = _go()
     v = np.asarray(m.values, dtype=float)
     text = [["" if not np.isfinite(c) else f"{c:.0%}" for c in row] for row in v]
-    z = [[c if np.isfinite(c) else None for c in row] for row in v]
-    fig = go.Figure(
-        go.Heatmap(
-            z=z,
-            x=list(m.columns),
-            y=list(m.rows),
-            zmin=0,
-            zmax=1,
-            colorscale="RdBu_r",
-            text=text,
-            texttemplate="%{text}",
-            colorbar={"title": "share fuzzy PID wins"},
-        )
+    z = [[float(c) if np.isfinite(c) else None for c in row] for row in v]
+    trace = {
+        "type": "heatmap",
+        "z": z,
+        "x": list(m.columns),
+        "y": list(m.rows),
+        "zmin": 0,
+        "zmax": 1,
+        "colorscale": _colorscale("RdBu_r"),
+        "text": text,
+        "texttemplate": "%{text}",
+        "colorbar": {"title": {"text": "share fuzzy PID wins"}},
+    }
+    layout = {
+        "height": 160 + 26 * len(m.rows),
+        "title": {"text": m.title},
+        "yaxis": {"autorange": "reversed"},
+        "margin": {"t": 40},
+    }
+    return _figure([trace], layout)
+
+
+def _json_default(obj: Any) -> Any:
+    """Arrays as plotly's typed-array spec (little-endian, base64), numpy scalars as numbers."""
+    if isinstance(obj, np.ndarray):
+        code = {"f": f"f{obj.dtype.itemsize}"}.get(obj.dtype.kind)
+        if code not in ("f4", "f8"):
+            return obj.tolist()
+        a = np.ascontiguousarray(obj, dtype=obj.dtype.newbyteorder("<"))
+        spec: dict[str, Any] = {"dtype": code, "bdata": base64.b64encode(a.tobytes()).decode()}
+        if a.ndim > 1:
+            spec["shape"] = ", ".join(str(d) for d in a.shape)
+        return spec
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def figure_json(fig: Mapping[str, Any]) -> str:
+    """``fig`` as the JSON plotly.js reads; safe to put inside ``<script>``."""
+    text = json.dumps(fig, default=_json_default, separators=(",", ":"), allow_nan=False)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def _figure_div(fig: Mapping[str, Any], div_id: str, config: Mapping[str, Any]) -> str:
+    """One figure's ``div`` and the script that draws it (what ``plotly.io.to_html`` writes)."""
+    height = fig["layout"].get("height")
+    style = f"height:{height}px; width:100%;" if height else "height:100%; width:100%;"
+    data = figure_json(fig["data"])
+    layout = figure_json(fig["layout"])
+    return (
+        f'<div style="{style}"><div id="{div_id}" class="plotly-graph-div" '
+        'style="height:100%; width:100%;"></div><script>'
+        f'if (document.getElementById("{div_id}")) {{Plotly.newPlot("{div_id}", {data}, '
+        f"{layout}, {json.dumps(config)})}};</script></div>"
     )
-    fig.update_layout(
-        height=160 + 26 * len(m.rows),
-        title=m.title,
-        yaxis={"autorange": "reversed"},
-        margin={"t": 40},
-    )
-    return fig
 
 
 def _fmt(v: Any) -> str:
@@ -405,9 +508,7 @@ def plotly_bundle(trace_types: set[str]) -> tuple[str, str]:
     bundle is the plotly.js version plotly.py brings (its figures are written for
     that version); else plotly.py's full bundle. The name is ``"gl3d"`` or ``"full"``.
     """
-    from plotly.offline import get_plotlyjs
-
-    full = get_plotlyjs()
+    full = (_plotly_dir() / "package_data" / "plotly.min.js").read_text(encoding="utf-8")
     path = _JS_DIR / GL3D_BUNDLE
     if trace_types <= GL3D_TYPES and path.is_file():
         small = path.read_text(encoding="utf-8")
@@ -440,8 +541,6 @@ def report_html(content: ReportContent) -> str:
     is the smallest that draws the figures (:func:`plotly_bundle`); the ``<html>``
     element names it in ``data-plotly-bundle``.
     """
-    import plotly.io as pio
-
     sections: list[tuple[str, str, list[Any]]] = []  # (id, heading, figures or html)
     if content.runs:
         traj = trajectory_figure(content.trajectory_runs or content.runs)
@@ -458,9 +557,8 @@ def report_html(content: ReportContent) -> str:
     if content.gains:
         figs = []
         for label, (run, base) in content.gains.items():
-            f = gains_figure(run, base)
-            f.update_layout(title=f"{label}: fuzzy-corrected gains relative to the base gains")
-            figs.append(f)
+            title = f"{label}: fuzzy-corrected gains relative to the base gains"
+            figs.append(gains_figure(run, base, title))
         sections.append(("gains", "Gains over time", figs))
     if content.surfaces:
         sections.append(("surfaces", "Fuzzy control surfaces", [surface_figure(content.surfaces)]))
@@ -474,8 +572,8 @@ def report_html(content: ReportContent) -> str:
 
     parts: list[str] = []
     n_fig = 0
-    types = {t.type for _, _, items in sections for f in items if not isinstance(f, str)
-             for t in f.data}  # fmt: skip
+    types = {t["type"] for _, _, items in sections for f in items if not isinstance(f, str)
+             for t in f["data"]}  # fmt: skip
     bundle, plotly_js = plotly_bundle(types)
     config = {"displaylogo": False, "responsive": True}
     for sid, heading, items in sections:
@@ -485,14 +583,7 @@ def report_html(content: ReportContent) -> str:
                 parts.append(item)
                 continue
             n_fig += 1
-            div = pio.to_html(
-                item,
-                full_html=False,
-                include_plotlyjs=False,
-                config=config,
-                div_id=f"fig-{n_fig}",
-                validate=False,
-            )
+            div = _figure_div(item, f"fig-{n_fig}", config)
             parts.append(f'<div class="figure slungload-figure">{div}</div>')
         parts.append("</section>")
     nav = " ".join(f'<a href="#{sid}">{html.escape(h)}</a>' for sid, h, _ in sections)

@@ -15,6 +15,12 @@ Measured in this one run, side by side:
   an older one (e.g. a ``git worktree`` of the commit before, its ``src`` folder),
   runs alternated so that both see the same load.
 
+* the four simulations in a fresh process (imports, loading the numba cache and
+  the fuzzy query table, the runs, the interpreter's exit): the floor of a warm
+  ``compare`` in a fresh process;
+* the six figures of ``compare`` drawn from the same saved folder by each tree's
+  figure code (best of 2 in a process that drew them once), alternated.
+
 The goals (issue 10): warm ``compare`` at most 2x its simulations, its folder
 under 10 MB. Not a test.
 """
@@ -71,6 +77,55 @@ def cli_compare(src: Path, out: Path) -> float:
     return time.perf_counter() - t0
 
 
+FRESH_SIMS = """
+import sys, time
+t0 = time.perf_counter()
+from slungload.experiment import simulate
+from slungload.sim.scenario import load_scenario
+from slungload.studies.compare import without_swing_loop
+scen = [load_scenario("paper", controller=k) for k in ("pid", "fuzzy-pid")]
+for s in [*scen, *(without_swing_loop(s) for s in scen)]:
+    simulate(s)
+"""
+"""The four simulations alone in a fresh process: imports, numba cache, query table, runs."""
+
+DRAW = """
+import sys, time
+from slungload.cli.report import _base_gains
+from slungload.results_folder import read_results
+from slungload.studies.compare import draw_figures
+f = read_results(sys.argv[1])
+R = f.runs
+runs = {"PID": R["pid"], "fuzzy PID": R["fuzzy_pid"]}
+abl = {**runs, "PID, no swing loop": R["pid_no_swing"],
+       "fuzzy PID, no swing loop": R["fuzzy_pid_no_swing"]}
+jobs = [("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
+        ("fig5_position.png", "position_responses", (runs,)),
+        ("fig6_swing.png", "swing_responses", (runs,)),
+        ("tracking_errors.png", "tracking_errors", (runs,)),
+        ("fuzzy_gains.png", "fuzzy_gains", (R["fuzzy_pid"], _base_gains(R["fuzzy_pid"]))),
+        ("ablation_swing.png", "swing_responses", (abl,))]
+draw_figures(jobs, __import__("pathlib").Path(sys.argv[2]))  # imports, fonts, caches
+best = float("inf")
+for _ in range(int(sys.argv[3])):
+    t = time.perf_counter()
+    draw_figures(jobs, __import__("pathlib").Path(sys.argv[2]))
+    best = min(best, time.perf_counter() - t)
+print(best)
+"""
+"""The six figures of ``compare`` drawn from a saved folder, best of n, in the tree's code."""
+
+
+def run_code(src: Path, code: str, *args: str) -> tuple[float, str]:
+    """Wall time and stdout of ``python -c code args`` with ``src`` first on the path."""
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    t0 = time.perf_counter()
+    out = subprocess.run(
+        [sys.executable, "-c", code, *args], env=env, check=True, capture_output=True, text=True
+    )
+    return time.perf_counter() - t0, out.stdout
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before-src", type=Path, help="src folder of the version to compare with")
@@ -101,14 +156,27 @@ def main() -> None:
         sizes: dict[str, dict[str, int]] = {}
         for name, src in trees:  # warm each tree's numba cache and bytecode
             cli_compare(src, Path(tmp) / name)
-        sim_times = []
+        sim_times, fresh = [], []
         for _ in range(args.repeats):  # interleaved, so that the load of the machine is shared
             sim_times.append(best_of(lambda: [simulate(s) for s in runs], 1))
+            fresh.append(run_code(SRC, FRESH_SIMS)[0])
             for name, src in trees:
                 walls[name].append(cli_compare(src, Path(tmp) / name))
                 sizes[name] = bytes_by_kind(Path(tmp) / name)
         sims = min(sim_times)
         print(f"simulations of compare (4 runs of 60 s), in process: {sims:.2f} s")
+        print(
+            f"the same in a fresh process (imports, numba cache, exit): {min(fresh):.2f} s "
+            f"= {min(fresh) / sims:.2f}x: the floor of a warm compare"
+        )
+        draws: dict[str, list[float]] = {name: [] for name, _ in trees}
+        for _ in range(2):  # each tree's figure code on the same saved records, alternated
+            for name, src in trees:
+                saved, out = Path(tmp) / "this tree", Path(tmp) / f"figures {name}"
+                out.mkdir(exist_ok=True)
+                draws[name].append(float(run_code(src, DRAW, str(saved), str(out), "2")[1]))
+        for name, _ in trees:
+            print(f"the six figures of compare, {name}'s code: {min(draws[name]):.2f} s")
         print(f"wall times of each tree: {walls}")
         for name, _ in trees:
             w = min(walls[name])

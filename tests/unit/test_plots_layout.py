@@ -306,3 +306,19 @@ def test_fixed_layout_places_the_grid_in_inches():
             assert box.width * 10 == pytest.approx(w, abs=1e-12)
             assert box.y0 * 6 == pytest.approx(y0, abs=1e-12)
             assert box.height * 6 == pytest.approx(h, abs=1e-12)
+
+
+def test_fixed_layouts_without_title_or_zoom_keep_every_text_on_the_page():
+    """The margins follow the title and the zoom column: dropping them leaves no text off."""
+    from slungload.plots import flight
+
+    runs = _runs()
+    fz = short_runs()["fuzzy-pid"]
+    for name, fig in {
+        "fig5, no title, no zoom": flight.position_responses(runs, title=None, transient=None),
+        "fig6, no title": flight.swing_responses(runs, title=None),
+        "tracking, no title": flight.tracking_errors(runs, title=None),
+        "gains, no title": flight.fuzzy_gains(fz, base_gains(fz), title=None),
+    }.items():
+        bad = misplaced(fig) + overlaps(fig)
+        assert not bad, f"{name}: {bad}"

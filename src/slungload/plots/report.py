@@ -5,14 +5,31 @@
 with plotly.js embedded once, so the file needs no network. Time series of one
 kind share their time axis inside a figure, so zooming one panel zooms all of
 them (linked zoom). Needs the ``report`` extra (plotly).
+
+The figures are plotly figure dicts built here, not ``plotly.graph_objects``
+(whose property checks took longer than the rest of the report; the tests hold
+every figure to them), and written as plotly.py writes them. What keeps the
+file small: traces are float32 base64 typed arrays (``{"dtype": "f4", "bdata":
+...}``, read by plotly.js >= 2.28) at most :data:`REPORT_RATE_HZ`; and a page
+whose figures are only lines and 3-D plots (scatter, scatter3d, surface: a
+``compare`` or ``run`` folder) embeds plotly's official ``gl3d`` partial bundle
+(1.75 MB, MIT, from npm ``plotly.js-gl3d-dist-min``, shipped in
+``slungload/plots/js``) instead of the full one (4.8 MB), when it is the version
+of plotly.js that plotly.py brings.
 """
 
 from __future__ import annotations
 
+import base64
+import functools
 import html
+import importlib.util
+import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -26,8 +43,19 @@ from slungload.plots.flight import (
     envelope,
 )
 
-MAX_POINTS = 6000
-"""Samples per trace in the report (a 60 s run at 1 kHz is drawn at every 10th sample)."""
+REPORT_RATE_HZ = 25.0
+"""Highest sample rate of a trace in the report, Hz: a 60 s record is 1,501 points,
+more than the ~1,200 pixels a time axis spans on a screen; the time series of a
+results folder (100 Hz) are drawn at every 4th sample. Zoomed in, a swing period
+(about 2 s) is still drawn with some 50 points."""
+
+GL3D_TYPES = frozenset({"scatter", "scatter3d", "surface"})
+"""Trace types the embedded partial bundle (``plotly.js-gl3d-dist-min``) draws
+that the report uses (it also has cone, isosurface, mesh3d, streamtube, volume)."""
+
+_JS_DIR = Path(__file__).with_name("js")
+GL3D_BUNDLE = "plotly-gl3d.min.js"
+"""File name of the partial bundle in ``slungload/plots/js`` (its licence beside it)."""
 
 
 @dataclass(frozen=True)
@@ -88,69 +116,125 @@ class ReportContent:
     trajectory_runs: Mapping[str, Any] = field(default_factory=dict)
 
 
-def _stride(n: int) -> int:
-    return max(1, math.ceil(n / MAX_POINTS))
+def _stride(t: np.ndarray) -> int:
+    """Keep every k-th sample of a record sampled at times ``t`` (s) for <= REPORT_RATE_HZ."""
+    if t.size < 2:
+        return 1
+    dt = float(t[-1] - t[0]) / (t.size - 1)
+    return max(1, math.ceil(1.0 / (REPORT_RATE_HZ * dt) - 1e-6)) if dt > 0 else 1
 
 
-def _go() -> Any:
-    import plotly.graph_objects as go
+def _f4(v: Any) -> np.ndarray:
+    """``v`` as float32: a trace's data, written by plotly as a base64 ``f4`` typed array."""
+    return np.ascontiguousarray(v, dtype=np.float32)
 
-    return go
+
+def _plotly_dir() -> Path:
+    """The installed plotly package's folder (its bundle and templates), without importing it."""
+    spec = importlib.util.find_spec("plotly")
+    if spec is None or not spec.submodule_search_locations:
+        raise ImportError("plotly is not installed")
+    return Path(next(iter(spec.submodule_search_locations)))
 
 
-def trajectory_figure(runs: Mapping[str, Any]) -> Any:
+@functools.cache
+def _template() -> dict[str, Any]:
+    """plotly.py's default figure template ("plotly"), as plotly.py puts it in every figure."""
+    path = _plotly_dir() / "package_data" / "templates" / "plotly.json"
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def _figure(data: list[dict[str, Any]], layout: dict[str, Any]) -> dict[str, Any]:
+    """A plotly figure as a dict (``plotly.graph_objects.Figure(fig)`` makes it an object).
+
+    Built as plain data, not through ``plotly.graph_objects``: the objects check
+    every property as it is set, which took longer than the rest of the report.
+    The tests hold every figure to plotly.py's own validation.
+    """
+    return {"data": data, "layout": {"template": _template(), **layout}}
+
+
+def _colorscale(name: str) -> list[list[Any]]:
+    """plotly.py's named colour scale as the explicit list it writes (plotly.js has no ``_r``)."""
+    from _plotly_utils.colors import get_colorscale  # plotly's colour tables, no figure code
+
+    return get_colorscale(name)
+
+
+def _stacked(rows: int, spacing: float) -> dict[str, Any]:
+    """Layout of ``rows`` panels in one column on one shared time axis (as ``make_subplots``).
+
+    Row 1 at the top; every x axis follows the bottom one (``matches``), only the
+    bottom one shows its tick labels.
+    """
+    h = (1.0 - spacing * (rows - 1)) / rows
+    layout: dict[str, Any] = {}
+    for k in range(1, rows + 1):
+        sfx = "" if k == 1 else str(k)
+        top = 1.0 - (k - 1) * (h + spacing)
+        x: dict[str, Any] = {"anchor": f"y{sfx}", "domain": [0.0, 1.0]}
+        if k < rows:
+            x |= {"matches": f"x{rows}", "showticklabels": False}
+        layout[f"xaxis{sfx}"] = x
+        layout[f"yaxis{sfx}"] = {"anchor": f"x{sfx}", "domain": [max(top - h, 0.0), top]}
+    return layout
+
+
+def _axes(row: int) -> dict[str, str]:
+    sfx = "" if row == 1 else str(row)
+    return {"xaxis": f"x{sfx}", "yaxis": f"y{sfx}"}
+
+
+def trajectory_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
     """3-D paths of the UAV (solid) and the load (dotted) per run, and the desired path."""
-    go = _go()
-    fig = go.Figure()
     first = next(iter(runs.values()))
-    s = _stride(first.t.size)
-    fig.add_trace(
-        go.Scatter3d(
-            x=first["x_ref"][::s],
-            y=first["y_ref"][::s],
-            z=first["z_ref"][::s],
-            mode="lines",
-            name="desired",
-            line={"color": "black", "width": 4},
-        )
-    )
+    s = _stride(first.t)
+    data = [
+        {
+            "type": "scatter3d",
+            "x": _f4(first["x_ref"][::s]),
+            "y": _f4(first["y_ref"][::s]),
+            "z": _f4(first["z_ref"][::s]),
+            "mode": "lines",
+            "name": "desired",
+            "line": {"color": "black", "width": 4},
+        }
+    ]
     for i, (label, r) in enumerate(runs.items()):
         c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
-        s = _stride(r.t.size)
-        fig.add_trace(
-            go.Scatter3d(
-                x=r["x"][::s],
-                y=r["y"][::s],
-                z=r["z"][::s],
-                mode="lines",
-                name=f"{label}: UAV",
-                line={"color": c, "width": 3},
+        s = _stride(r.t)
+        for part, suffix, width, dash in (("UAV", "", 3, None), ("load", "_load", 2, "dot")):
+            line: dict[str, Any] = {"color": c, "width": width}
+            if dash:
+                line["dash"] = dash
+            data.append(
+                {
+                    "type": "scatter3d",
+                    "x": _f4(r[f"x{suffix}"][::s]),
+                    "y": _f4(r[f"y{suffix}"][::s]),
+                    "z": _f4(r[f"z{suffix}"][::s]),
+                    "mode": "lines",
+                    "name": f"{label}: {part}",
+                    "line": line,
+                }
             )
-        )
-        fig.add_trace(
-            go.Scatter3d(
-                x=r["x_load"][::s],
-                y=r["y_load"][::s],
-                z=r["z_load"][::s],
-                mode="lines",
-                name=f"{label}: load",
-                line={"color": c, "width": 2, "dash": "dot"},
-            )
-        )
-    fig.update_layout(
-        height=600,
-        scene={"xaxis_title": "x (m)", "yaxis_title": "y (m)", "zaxis_title": "altitude z (m)"},
-        margin={"l": 0, "r": 0, "t": 30, "b": 0},
-        title="Spatial trajectory (drag to rotate)",
+    return _figure(
+        data,
+        {
+            "height": 600,
+            "scene": {
+                "xaxis": {"title": {"text": "x (m)"}},
+                "yaxis": {"title": {"text": "y (m)"}},
+                "zaxis": {"title": {"text": "altitude z (m)"}},
+            },
+            "margin": {"l": 0, "r": 0, "t": 30, "b": 0},
+            "title": {"text": "Spatial trajectory (drag to rotate)"},
+        },
     )
-    return fig
 
 
-def timeseries_figure(runs: Mapping[str, Any]) -> Any:
+def timeseries_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
     """Position (m) and swing angles (deg) against time; one shared (linked) time axis."""
-    go = _go()
-    from plotly.subplots import make_subplots
-
     rows = [
         ("x", POSITION_LABELS["x"], 1.0),
         ("y", POSITION_LABELS["y"], 1.0),
@@ -158,150 +242,200 @@ def timeseries_figure(runs: Mapping[str, Any]) -> Any:
         ("alpha", SWING_LABELS["alpha"], 180 / math.pi),
         ("beta", SWING_LABELS["beta"], 180 / math.pi),
     ]
-    fig = make_subplots(rows=len(rows), cols=1, shared_xaxes=True, vertical_spacing=0.025)
+    layout = _stacked(len(rows), 0.025)
+    data: list[dict[str, Any]] = []
     first = next(iter(runs.values()))
     for k, (name, label, scale) in enumerate(rows, start=1):
         if f"{name}_ref" in first.labels:
-            s = _stride(first.t.size)
-            fig.add_trace(
-                go.Scatter(
-                    x=first.t[::s],
-                    y=first[f"{name}_ref"][::s] * scale,
-                    name="desired",
-                    legendgroup="desired",
-                    showlegend=k == 1,
-                    line={"color": "black", "width": 1.5},
-                ),
-                row=k,
-                col=1,
+            s = _stride(first.t)
+            data.append(
+                {
+                    "type": "scatter",
+                    "x": _f4(first.t[::s]),
+                    "y": _f4(first[f"{name}_ref"][::s] * scale),
+                    "name": "desired",
+                    "legendgroup": "desired",
+                    "showlegend": k == 1,
+                    "line": {"color": "black", "width": 1.5},
+                    **_axes(k),
+                }
             )
         for i, (run_label, r) in enumerate(runs.items()):
             c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
-            s = _stride(r.t.size)
-            fig.add_trace(
-                go.Scatter(
-                    x=r.t[::s],
-                    y=r[name][::s] * scale,
-                    name=run_label,
-                    legendgroup=run_label,
-                    showlegend=k == 1,
-                    line={"color": c, "width": 1.2},
-                ),
-                row=k,
-                col=1,
+            s = _stride(r.t)
+            data.append(
+                {
+                    "type": "scatter",
+                    "x": _f4(r.t[::s]),
+                    "y": _f4(r[name][::s] * scale),
+                    "name": run_label,
+                    "legendgroup": run_label,
+                    "showlegend": k == 1,
+                    "line": {"color": c, "width": 1.2},
+                    **_axes(k),
+                }
             )
-        fig.update_yaxes(title_text=label, row=k, col=1)
-    fig.update_xaxes(title_text="time t (s)", row=len(rows), col=1)
-    fig.update_layout(
-        meta=TIME_META,
-        height=230 * len(rows),
-        title="Time series (zoom one panel: all follow)",
-        hovermode="x unified",
-        margin={"t": 40},
-    )
-    return fig
+        layout[f"yaxis{'' if k == 1 else k}"]["title"] = {"text": label}
+    layout[f"xaxis{len(rows)}"]["title"] = {"text": "time t (s)"}
+    layout |= {
+        "meta": TIME_META,
+        "height": 230 * len(rows),
+        "title": {"text": "Time series (zoom one panel: all follow)"},
+        "hovermode": "x unified",
+        "margin": {"t": 40},
+    }
+    return _figure(data, layout)
 
 
-def gains_figure(run: Any, base_gains: Mapping[str, tuple[float, float, float]]) -> Any:
+def gains_figure(
+    run: Any,
+    base_gains: Mapping[str, tuple[float, float, float]],
+    title: str = "Fuzzy-corrected gains relative to the base gains",
+) -> dict[str, Any]:
     """``K / K0`` of every channel over time, Kp, Ki, Kd panels on a linked time axis.
 
-    Each trace is the mean over short windows (:func:`slungload.plots.flight.envelope`).
+    Each trace is the mean over short windows (:func:`slungload.plots.flight.envelope`),
+    as many windows as the report's rate gives samples.
     """
-    go = _go()
-    from plotly.subplots import make_subplots
-
-    fig = make_subplots(rows=3, cols=1, shared_xaxes=True, vertical_spacing=0.04)
+    layout = _stacked(3, 0.04)
+    data: list[dict[str, Any]] = []
+    windows = math.ceil(run.t.size / _stride(run.t))
     for j, k in enumerate(("kp", "ki", "kd")):
         for c in CHANNELS:
             k0 = base_gains.get(c, (0.0, 0.0, 0.0))[j]
             if k0 > 0:
                 # window means: a gain chattering at the sampling rate would paint a band
-                t, _, _, mean = envelope(run.t, run[f"{k}_{c}"] / k0, MAX_POINTS // 2)
-                fig.add_trace(
-                    go.Scatter(
-                        x=t,
-                        y=mean,
-                        name=CHANNEL_LABELS[c],
-                        legendgroup=c,
-                        showlegend=j == 0,
-                        line={"width": 1},
-                    ),
-                    row=j + 1,
-                    col=1,
+                t, _, _, mean = envelope(run.t, run[f"{k}_{c}"] / k0, windows)
+                data.append(
+                    {
+                        "type": "scatter",
+                        "x": _f4(t),
+                        "y": _f4(mean),
+                        "name": CHANNEL_LABELS[c],
+                        "legendgroup": c,
+                        "showlegend": j == 0,
+                        "line": {"width": 1},
+                        **_axes(j + 1),
+                    }
                 )
         sym = f"{k[0].upper()}{k[1]}"
-        fig.update_yaxes(title_text=f"{sym} / {sym}0 (-)", row=j + 1, col=1)
-    fig.update_xaxes(title_text="time t (s)", row=3, col=1)
-    fig.update_layout(
-        meta=TIME_META,
-        height=650,
-        title="Fuzzy-corrected gains relative to the base gains",
-        margin={"t": 40},
-    )
-    return fig
+        layout[f"yaxis{'' if j == 0 else j + 1}"]["title"] = {"text": f"{sym} / {sym}0 (-)"}
+    layout["xaxis3"]["title"] = {"text": "time t (s)"}
+    layout |= {"meta": TIME_META, "height": 650, "title": {"text": title}, "margin": {"t": 40}}
+    return _figure(data, layout)
 
 
-def surface_figure(surfaces: Sequence[Surface]) -> Any:
-    """The tuner's control surfaces, one 3-D panel per output."""
-    go = _go()
-    from plotly.subplots import make_subplots
-
+def surface_figure(surfaces: Sequence[Surface]) -> dict[str, Any]:
+    """The tuner's control surfaces, one 3-D panel per output (side by side)."""
     n = len(surfaces)
-    fig = make_subplots(
-        rows=1,
-        cols=n,
-        specs=[[{"type": "surface"}] * n],
-        subplot_titles=[sf.name for sf in surfaces],
-    )
+    gap = 0.2 / n  # between panels, as make_subplots
+    w = (1.0 - gap * (n - 1)) / n
+    data: list[dict[str, Any]] = []
+    layout: dict[str, Any] = {}
+    annotations = []
     for i, sf in enumerate(surfaces, start=1):
-        fig.add_trace(
-            go.Surface(
-                x=sf.x,
-                y=sf.y,
-                z=np.asarray(sf.z).T,
-                colorscale="Viridis",
-                showscale=False,
-                name=sf.name,
-            ),
-            row=1,
-            col=i,
-        )
         key = "scene" if i == 1 else f"scene{i}"
-        fig.update_layout(
-            {key: {"xaxis_title": sf.x_label, "yaxis_title": sf.y_label, "zaxis_title": sf.name}}
+        x0 = (i - 1) * (w + gap)
+        data.append(
+            {
+                "type": "surface",
+                "x": _f4(sf.x),
+                "y": _f4(sf.y),
+                "z": _f4(np.asarray(sf.z).T),
+                "colorscale": _colorscale("Viridis"),
+                "showscale": False,
+                "name": sf.name,
+                "scene": key,
+            }
         )
-    fig.update_layout(
-        height=480, title="Fuzzy tuner: control surfaces", margin={"l": 0, "r": 0, "t": 60, "b": 0}
-    )
-    return fig
+        layout[key] = {
+            "domain": {"x": [x0, min(x0 + w, 1.0)], "y": [0.0, 1.0]},
+            "xaxis": {"title": {"text": sf.x_label}},
+            "yaxis": {"title": {"text": sf.y_label}},
+            "zaxis": {"title": {"text": sf.name}},
+        }
+        annotations.append(
+            {
+                "font": {"size": 16},
+                "showarrow": False,
+                "text": sf.name,
+                "x": x0 + w / 2,
+                "xanchor": "center",
+                "xref": "paper",
+                "y": 1.0,
+                "yanchor": "bottom",
+                "yref": "paper",
+            }
+        )
+    layout |= {
+        "annotations": annotations,
+        "height": 480,
+        "title": {"text": "Fuzzy tuner: control surfaces"},
+        "margin": {"l": 0, "r": 0, "t": 60, "b": 0},
+    }
+    return _figure(data, layout)
 
 
-def share_map_figure(m: ShareMap) -> Any:
+def share_map_figure(m: ShareMap) -> dict[str, Any]:
     """A share heat map (red: fuzzy PID wins more often, blue: PID)."""
-    go = _go()
     v = np.asarray(m.values, dtype=float)
     text = [["" if not np.isfinite(c) else f"{c:.0%}" for c in row] for row in v]
-    z = [[c if np.isfinite(c) else None for c in row] for row in v]
-    fig = go.Figure(
-        go.Heatmap(
-            z=z,
-            x=list(m.columns),
-            y=list(m.rows),
-            zmin=0,
-            zmax=1,
-            colorscale="RdBu_r",
-            text=text,
-            texttemplate="%{text}",
-            colorbar={"title": "share fuzzy PID wins"},
-        )
+    z = [[float(c) if np.isfinite(c) else None for c in row] for row in v]
+    trace = {
+        "type": "heatmap",
+        "z": z,
+        "x": list(m.columns),
+        "y": list(m.rows),
+        "zmin": 0,
+        "zmax": 1,
+        "colorscale": _colorscale("RdBu_r"),
+        "text": text,
+        "texttemplate": "%{text}",
+        "colorbar": {"title": {"text": "share fuzzy PID wins"}},
+    }
+    layout = {
+        "height": 160 + 26 * len(m.rows),
+        "title": {"text": m.title},
+        "yaxis": {"autorange": "reversed"},
+        "margin": {"t": 40},
+    }
+    return _figure([trace], layout)
+
+
+def _json_default(obj: Any) -> Any:
+    """Arrays as plotly's typed-array spec (little-endian, base64), numpy scalars as numbers."""
+    if isinstance(obj, np.ndarray):
+        code = {"f": f"f{obj.dtype.itemsize}"}.get(obj.dtype.kind)
+        if code not in ("f4", "f8"):
+            return obj.tolist()
+        a = np.ascontiguousarray(obj, dtype=obj.dtype.newbyteorder("<"))
+        spec: dict[str, Any] = {"dtype": code, "bdata": base64.b64encode(a.tobytes()).decode()}
+        if a.ndim > 1:
+            spec["shape"] = ", ".join(str(d) for d in a.shape)
+        return spec
+    if isinstance(obj, np.generic):
+        return obj.item()
+    raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
+
+
+def figure_json(fig: Mapping[str, Any]) -> str:
+    """``fig`` as the JSON plotly.js reads; safe to put inside ``<script>``."""
+    text = json.dumps(fig, default=_json_default, separators=(",", ":"), allow_nan=False)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def _figure_div(fig: Mapping[str, Any], div_id: str, config: Mapping[str, Any]) -> str:
+    """One figure's ``div`` and the script that draws it (what ``plotly.io.to_html`` writes)."""
+    height = fig["layout"].get("height")
+    style = f"height:{height}px; width:100%;" if height else "height:100%; width:100%;"
+    data = figure_json(fig["data"])
+    layout = figure_json(fig["layout"])
+    return (
+        f'<div style="{style}"><div id="{div_id}" class="plotly-graph-div" '
+        'style="height:100%; width:100%;"></div><script>'
+        f'if (document.getElementById("{div_id}")) {{Plotly.newPlot("{div_id}", {data}, '
+        f"{layout}, {json.dumps(config)})}};</script></div>"
     )
-    fig.update_layout(
-        height=160 + 26 * len(m.rows),
-        title=m.title,
-        yaxis={"autorange": "reversed"},
-        margin={"t": 40},
-    )
-    return fig
 
 
 def _fmt(v: Any) -> str:
@@ -361,16 +495,52 @@ _LINK_TIME_JS = (
 )
 
 
+def _js_version(js: str) -> str | None:
+    """The version in the ``plotly.js vX.Y.Z`` banner at the top of a bundle."""
+    m = re.search(r"plotly\.js[^\n]*? v(\d+\.\d+\.\d+)", js[:500])
+    return m.group(1) if m else None
+
+
+def plotly_bundle(trace_types: set[str]) -> tuple[str, str]:
+    """``(name, JavaScript)`` of the plotly.js bundle to embed for figures of ``trace_types``.
+
+    The partial ``gl3d`` bundle when every type is in :data:`GL3D_TYPES` and the
+    bundle is the plotly.js version plotly.py brings (its figures are written for
+    that version); else plotly.py's full bundle. The name is ``"gl3d"`` or ``"full"``.
+    """
+    full = (_plotly_dir() / "package_data" / "plotly.min.js").read_text(encoding="utf-8")
+    path = _JS_DIR / GL3D_BUNDLE
+    if trace_types <= GL3D_TYPES and path.is_file():
+        small = path.read_text(encoding="utf-8")
+        if _js_version(small) == _js_version(full):
+            return "gl3d", small
+    return "full", full
+
+
+def _rate_note(content: ReportContent) -> list[str]:
+    """The sentence saying at what rate the time series are drawn (none without runs)."""
+    runs = [r for r in content.runs.values() if r.t.size > 1]
+    if not runs:
+        return []
+    r = runs[0]
+    dt = float(r.t[-1] - r.t[0]) / (r.t.size - 1)
+    k = _stride(r.t)
+    of = f"every {k}th sample of the {1 / dt:.4g} Hz records" if k > 1 else "every sample"
+    return [
+        f"Time series are drawn at {1 / (k * dt):.4g} Hz ({of}): finer than a screen shows "
+        "over the whole run, and smooth when zoomed to a swing period."
+    ]
+
+
 def report_html(content: ReportContent) -> str:
     """The report as one HTML document with plotly.js embedded (no network needed).
 
     Every plot is a ``div.slungload-figure`` holding one plotly graph; the page sets
     ``document.body.dataset.figures`` to their number and ``dataset.rendered`` to
-    how many have drawn, so a browser test can wait for them.
+    how many have drawn, so a browser test can wait for them. The bundle embedded
+    is the smallest that draws the figures (:func:`plotly_bundle`); the ``<html>``
+    element names it in ``data-plotly-bundle``.
     """
-    import plotly.io as pio
-    from plotly.offline import get_plotlyjs
-
     sections: list[tuple[str, str, list[Any]]] = []  # (id, heading, figures or html)
     if content.runs:
         traj = trajectory_figure(content.trajectory_runs or content.runs)
@@ -387,9 +557,8 @@ def report_html(content: ReportContent) -> str:
     if content.gains:
         figs = []
         for label, (run, base) in content.gains.items():
-            f = gains_figure(run, base)
-            f.update_layout(title=f"{label}: fuzzy-corrected gains relative to the base gains")
-            figs.append(f)
+            title = f"{label}: fuzzy-corrected gains relative to the base gains"
+            figs.append(gains_figure(run, base, title))
         sections.append(("gains", "Gains over time", figs))
     if content.surfaces:
         sections.append(("surfaces", "Fuzzy control surfaces", [surface_figure(content.surfaces)]))
@@ -403,6 +572,9 @@ def report_html(content: ReportContent) -> str:
 
     parts: list[str] = []
     n_fig = 0
+    types = {t["type"] for _, _, items in sections for f in items if not isinstance(f, str)
+             for t in f["data"]}  # fmt: skip
+    bundle, plotly_js = plotly_bundle(types)
     config = {"displaylogo": False, "responsive": True}
     for sid, heading, items in sections:
         parts.append(f'<section id="{sid}"><h2>{html.escape(heading)}</h2>')
@@ -411,18 +583,11 @@ def report_html(content: ReportContent) -> str:
                 parts.append(item)
                 continue
             n_fig += 1
-            div = pio.to_html(
-                item,
-                full_html=False,
-                include_plotlyjs=False,
-                config=config,
-                div_id=f"fig-{n_fig}",
-                validate=False,
-            )
+            div = _figure_div(item, f"fig-{n_fig}", config)
             parts.append(f'<div class="figure slungload-figure">{div}</div>')
         parts.append("</section>")
     nav = " ".join(f'<a href="#{sid}">{html.escape(h)}</a>' for sid, h, _ in sections)
-    notes = "".join(f"<p>{html.escape(n)}</p>" for n in content.notes)
+    notes = "".join(f"<p>{html.escape(n)}</p>" for n in [*content.notes, *_rate_note(content)])
     watcher = (
         "<script>(function(){var n="
         + str(n_fig)
@@ -435,8 +600,8 @@ def report_html(content: ReportContent) -> str:
     )
     title = html.escape(content.title)
     return (
-        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        f"<title>{title}</title><style>{_CSS}</style>"
-        f'<script type="text/javascript">{get_plotlyjs()}</script></head>'
+        f'<!DOCTYPE html>\n<html lang="en" data-plotly-bundle="{bundle}"><head>'
+        f'<meta charset="utf-8"><title>{title}</title><style>{_CSS}</style>'
+        f'<script type="text/javascript">{plotly_js}</script></head>'
         f"<body><h1>{title}</h1>{notes}<nav>{nav}</nav>{''.join(parts)}{watcher}</body></html>\n"
     )

@@ -53,6 +53,9 @@ class SavedRun(LabelledColumns):
         empty when missing.
     status : str
         "completed" or why it stopped.
+    events : ndarray, shape (k, 4)
+        Its cable events (metadata's ``cable_events``): rows time (s), kind (-1 slack,
+        +1 snap), impulse (N s), separation speed (m/s); empty for a taut-only run.
     """
 
     tag: str
@@ -62,6 +65,7 @@ class SavedRun(LabelledColumns):
     scenario: Any = None
     metrics: dict[str, Any] = field(default_factory=dict)
     status: str = "completed"
+    events: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 4)))
 
     @property
     def label(self) -> str:
@@ -159,7 +163,18 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
         scenario=scenario,
         metrics={str(r["metric"]): (r["value"], str(r.get("unit") or "")) for r in metrics},
         status=str(meta.get("status", "completed")),
+        events=_events(meta.get("cable_events", [])),
     )
+
+
+def _events(records: list[dict[str, Any]]) -> NDArray[np.float64]:
+    """``metadata.json``'s ``cable_events`` back as rows (experiment.cable_events' inverse)."""
+    rows = [
+        (float(e["t"]), 1.0 if e["kind"] == "snap" else -1.0, float(e["impulse"]),
+         float(e["separation_speed"]))
+        for e in records
+    ]  # fmt: skip
+    return np.array(rows, dtype=float).reshape(-1, 4)
 
 
 def _series_file(folder: Path, tag: str) -> Path | None:

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from slungload.plots.events import plotly_shapes
 from slungload.plots.flight import (
     CHANNEL_LABELS,
     CHANNELS,
@@ -277,6 +278,11 @@ def timeseries_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
             )
         layout[f"yaxis{'' if k == 1 else k}"]["title"] = {"text": label}
     layout[f"xaxis{len(rows)}"]["title"] = {"text": "time t (s)"}
+    # slack intervals shaded, snaps dashed, on the shared time axis (the bottom panel's)
+    colours = [CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)] for i in range(len(runs))]
+    shapes = [{**sh, "xref": f"x{len(rows)}"} for sh in plotly_shapes(runs, colours)]
+    if shapes:
+        layout["shapes"] = shapes
     layout |= {
         "meta": TIME_META,
         "height": 230 * len(rows),

@@ -28,7 +28,8 @@ from numba.extending import overload
 from numpy.typing import NDArray
 
 from slungload._jit import njit
-from slungload.fuzzy import FuzzyEngine, PackedEngine, evaluate_packed, paper_tuner
+from slungload.fuzzy import FuzzyEngine, PackedEngine, paper_tuner
+from slungload.fuzzy.compiled import EngineScratch, engine_scratch, evaluate_packed_with
 from slungload.fuzzy.table import cached_table, table_lookup
 
 __all__ = [
@@ -36,10 +37,13 @@ __all__ = [
     "NO_TUNER",
     "ChannelBank",
     "ChannelMemory",
+    "ExactTuner",
+    "TableTuner",
     "TunerPacked",
     "channel_law",
     "channel_rates",
     "channel_update",
+    "clipped_inputs",
     "fuzzy_outputs",
     "new_memory",
     "pack_tuner",
@@ -55,33 +59,47 @@ INFERENCE_MODES: tuple[str, ...] = ("exact", "table")
 KIND_PID, KIND_FUZZY = 0, 1
 
 
-class TunerPacked(NamedTuple):
-    """A two-input, three-output gain tuner as the kernel takes it.
+class TableTuner(NamedTuple):
+    """A two-input, three-output gain tuner as its query table (:mod:`slungload.fuzzy.table`).
 
-    ``universes`` = [e_lo, e_hi, ec_lo, ec_hi]; with ``use_table`` the outputs come
-    from ``table`` (3, n, n) on the grid ``table_geo`` = [e_lo, ec_lo, e_step, ec_step]
-    (:mod:`slungload.fuzzy.table`), else from exact inference on ``engine``.
+    ``universes`` = [e_lo, e_hi, ec_lo, ec_hi]; outputs from ``table`` (3, n, n) on the
+    grid ``table_geo`` = [e_lo, ec_lo, e_step, ec_step].
     """
 
-    engine: PackedEngine
     universes: NDArray[np.float64]
-    use_table: bool
     table: NDArray[np.float64]
     table_geo: NDArray[np.float64]
+
+
+class ExactTuner(NamedTuple):
+    """A two-input, three-output gain tuner evaluated by exact inference on ``engine``.
+
+    ``universes`` = [e_lo, e_hi, ec_lo, ec_hi]; ``scratch`` the evaluation's working
+    arrays, reused by every call (one call at a time: the kernels hold the GIL).
+    """
+
+    universes: NDArray[np.float64]
+    engine: PackedEngine
+    scratch: EngineScratch
+
+
+TunerPacked = TableTuner | ExactTuner
+"""A tuner as the kernels take it: its query table, or its engine for exact inference.
+
+Two types, not one with a switch: a kernel is compiled for the one it is given and
+carries only its arrays (every array a call passes costs)."""
 
 
 def pack_tuner(tuner: FuzzyEngine | None = None, inference: str = "exact") -> TunerPacked:
     """Pack ``tuner`` (default: the paper's) for :func:`channel_update`."""
     engine = tuner if tuner is not None else paper_tuner()
     (e_lo, e_hi), (ec_lo, ec_hi) = engine.input_universes
+    universes = np.array([e_lo, e_hi, ec_lo, ec_hi])
     if inference == "table":
         t = cached_table(engine)
-        table, geo = t.values, np.array([t.lo[0], t.lo[1], t.step[0], t.step[1]])
-    else:
-        table, geo = np.zeros((3, 2, 2)), np.array([0.0, 0.0, 1.0, 1.0])
-    return TunerPacked(
-        engine.compiled(), np.array([e_lo, e_hi, ec_lo, ec_hi]), inference == "table", table, geo
-    )
+        return TableTuner(universes, t.values, np.array([t.lo[0], t.lo[1], t.step[0], t.step[1]]))
+    packed = engine.compiled()
+    return ExactTuner(universes, packed, engine_scratch(packed))
 
 
 class ChannelBank(NamedTuple):
@@ -186,21 +204,23 @@ def channel_rates(bank, mem, c, raw_de, raw_dm, dt):  # type: ignore[no-untyped-
 
 
 @njit(cache=True, inline="always")
-def tuner_step(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
-    """The tuner at ``(e, ec)`` clipped to its universes.
-
-    The clipped inputs go into ``quantised[c]`` (2), the outputs into ``dk`` (3).
-    """
+def clipped_inputs(tuner, e, ec, quantised, c):  # type: ignore[no-untyped-def]
+    """``(e, ec)`` clipped to the tuner's universes, also written into ``quantised[c]``."""
     uni = tuner.universes
     eq = min(max(e, uni[0]), uni[1])
     ecq = min(max(ec, uni[2]), uni[3])
     quantised[c, 0] = eq
     quantised[c, 1] = ecq
-    if tuner.use_table:
-        g = tuner.table_geo
-        table_lookup(tuner.table, g[0], g[1], g[2], g[3], eq, ecq, dk)
-    else:
-        evaluate_packed(tuner.engine, eq, ecq, dk)
+    return eq, ecq
+
+
+@njit(cache=True)
+def tuner_step(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
+    """The tuner at ``(e, ec)`` clipped to its universes (:func:`fuzzy_outputs`).
+
+    The clipped inputs go into ``quantised[c]`` (2), the outputs into ``dk`` (3).
+    """
+    fuzzy_outputs(tuner, e, ec, quantised, c, dk)
 
 
 @njit(cache=True, inline="always")
@@ -241,7 +261,12 @@ NO_TUNER: tuple[()] = ()
 
 def fuzzy_outputs(tuner: Any, e: float, ec: float, quantised: NDArray[np.float64], c: int,
                   dk: NDArray[np.float64]) -> None:  # fmt: skip
-    """:func:`tuner_step` where ``tuner`` is a :class:`TunerPacked`; nothing for ``NO_TUNER``."""
+    """The tuner's outputs at ``(e, ec)`` into ``dk`` (3); nothing for ``NO_TUNER``.
+
+    ``(e, ec)`` are clipped to its universes and written into ``quantised[c]``. From
+    Python it runs the compiled :func:`tuner_step`; compiled kernels get the body for
+    the tuner's type.
+    """
     if tuner != NO_TUNER:
         tuner_step(tuner, e, ec, quantised, c, dk)
 
@@ -249,13 +274,26 @@ def fuzzy_outputs(tuner: Any, e: float, ec: float, quantised: NDArray[np.float64
 @overload(fuzzy_outputs)
 def _fuzzy_outputs_compiled(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
     # Chosen by the tuner's type where a kernel is compiled. For NO_TUNER there is no
-    # fuzzy code in the loop at all: a TunerPacked is a tuple of some twenty arrays,
-    # and with it in the loop numba no longer removes the reference counts of the
-    # arrays a PID step reads, which then cost many times its arithmetic. A call, not
-    # inlined: numba's inlining of an overload here changed the numbers.
+    # fuzzy code in the loop at all: a tuner is a tuple of arrays (the exact one some
+    # twenty), and with it in the loop numba no longer removes the reference counts of
+    # the arrays a PID step reads, which then cost many times its arithmetic. A call,
+    # not inlined: numba's inlining of an overload here changed the numbers.
     if isinstance(tuner, types.BaseTuple) and len(tuner) == 0:
         return lambda tuner, e, ec, quantised, c, dk: None
-    return lambda tuner, e, ec, quantised, c, dk: tuner_step(tuner, e, ec, quantised, c, dk)
+    if getattr(tuner, "instance_class", None) is TableTuner:
+
+        def table(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
+            eq, ecq = clipped_inputs(tuner, e, ec, quantised, c)
+            g = tuner.table_geo
+            table_lookup(tuner.table, g[0], g[1], g[2], g[3], eq, ecq, dk)
+
+        return table
+
+    def exact(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
+        eq, ecq = clipped_inputs(tuner, e, ec, quantised, c)
+        evaluate_packed_with(tuner.engine, tuner.scratch, eq, ecq, dk)
+
+    return exact
 
 
 @njit(cache=True)

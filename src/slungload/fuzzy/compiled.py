@@ -41,7 +41,15 @@ import numpy as np
 from slungload._jit import njit
 from slungload.fuzzy import membership as M
 
-__all__ = ["PackedEngine", "evaluate_batch", "evaluate_packed", "evaluate_packed_n"]
+__all__ = [
+    "EngineScratch",
+    "PackedEngine",
+    "engine_scratch",
+    "evaluate_batch",
+    "evaluate_packed",
+    "evaluate_packed_n",
+    "evaluate_packed_with",
+]
 
 
 class PackedEngine(NamedTuple):
@@ -463,6 +471,23 @@ def evaluate_packed_n(p, x, out):
     _kernel(p, x, out, mu, w, slotw, acc, kinks, cross)
 
 
+class EngineScratch(NamedTuple):
+    """Working arrays of one evaluation (:func:`evaluate_packed_with`), reused across calls."""
+
+    x: np.ndarray
+    mu: np.ndarray
+    w: np.ndarray
+    slotw: np.ndarray
+    acc: np.ndarray
+    kinks: np.ndarray
+    cross: np.ndarray
+
+
+def engine_scratch(p: PackedEngine) -> EngineScratch:
+    """Working arrays for evaluations of ``p`` at its inputs (every one is overwritten)."""
+    return EngineScratch(np.empty(int(p.meta[0])), *_scratch(p))
+
+
 @njit(cache=True)
 def evaluate_packed(p, e, ec, out):
     """Evaluate a two-input packed engine at ``(e, ec)``, writing ``out`` (n_outputs,).
@@ -479,11 +504,20 @@ def evaluate_packed(p, e, ec, out):
     """
     if p.meta[0] != 2:
         raise ValueError("evaluate_packed needs a two-input engine; use evaluate_packed_n")
-    x = np.empty(2)
+    mu, w, slotw, acc, kinks, cross = _scratch(p)
+    evaluate_packed_with(p, EngineScratch(np.empty(2), mu, w, slotw, acc, kinks, cross), e, ec, out)
+
+
+@njit(cache=True, inline="always")
+def evaluate_packed_with(p, s, e, ec, out):
+    """:func:`evaluate_packed` with its working arrays ``s`` (:func:`engine_scratch`) given.
+
+    The per-step form: no allocation. ``p`` must have two inputs (not checked here).
+    """
+    x = s.x
     x[0] = e
     x[1] = ec
-    mu, w, slotw, acc, kinks, cross = _scratch(p)
-    _kernel(p, x, out, mu, w, slotw, acc, kinks, cross)
+    _kernel(p, x, out, s.mu, s.w, s.slotw, s.acc, s.kinks, s.cross)
 
 
 @njit(cache=True)

@@ -18,6 +18,7 @@ the load still bounces has its last interval end at its last snap.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -236,16 +237,21 @@ def mark_runs(axes: Any, runs: Any, colours: Any = None) -> int:
     """
     axes = list(np.ravel(np.asarray(axes, dtype=object)))
     added = 0
+    for events, t0, t1, colour in _runs_with_events(runs, colours):
+        for j, ax in enumerate(axes):
+            added += mark_cable_events(ax, events, t0, t1, colour, labels=j == 0)
+    return added
+
+
+def _runs_with_events(runs: Any, colours: Any) -> Iterator[tuple[Any, float, float | None, Any]]:
+    """``(events, t_start, t_end, colour)`` of each run of ``runs`` that has cable events."""
     for i, run in enumerate(runs.values()):
         events = getattr(run, "events", None)
         if events is None or np.size(events) == 0:
             continue
         t = np.asarray(run.t, dtype=float)
         t0, t1 = (float(t[0]), float(t[-1])) if t.size else (0.0, None)
-        colour = SLACK_COLOUR if colours is None or len(runs) == 1 else colours[i]
-        for j, ax in enumerate(axes):
-            added += mark_cable_events(ax, events, t0, t1, colour, labels=j == 0)
-    return added
+        yield events, t0, t1, SLACK_COLOUR if colours is None or len(runs) == 1 else colours[i]
 
 
 def plotly_shapes(runs: Any, colours: Any = None) -> list[dict[str, Any]]:
@@ -257,13 +263,7 @@ def plotly_shapes(runs: Any, colours: Any = None) -> list[dict[str, Any]]:
     :func:`mark_runs` (plotly colour names: ``"tab:"`` prefixes are dropped).
     """
     shapes: list[dict[str, Any]] = []
-    for i, run in enumerate(runs.values()):
-        events = getattr(run, "events", None)
-        if events is None or np.size(events) == 0:
-            continue
-        t = np.asarray(run.t, dtype=float)
-        t0, t1 = (float(t[0]), float(t[-1])) if t.size else (0.0, None)
-        colour = SLACK_COLOUR if colours is None or len(runs) == 1 else colours[i]
+    for events, t0, t1, colour in _runs_with_events(runs, colours):
         colour = str(colour).removeprefix("tab:")
         rows = _rows(events)
         for a, b in slack_spans(rows, t0, t1):

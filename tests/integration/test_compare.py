@@ -82,3 +82,26 @@ def test_cli_compare_writes_and_refuses_to_overwrite(tmp_path, capsys):
     assert main(["compare", str(scenario), "--out", str(out)]) == 2
     assert "--overwrite" in capsys.readouterr().err
     assert sorted(p.name for p in out.iterdir()) == before
+
+
+def test_drawing_while_the_ablation_flies_writes_the_same_folder(comparison, tmp_path):
+    """The command draws the main runs' figures while the ablation runs fly in another
+    thread (the compiled loop runs without the GIL): the runs and every written file
+    are those of the plain serial path, byte for byte."""
+    import numpy as np
+
+    drawn = tmp_path / "drawn"
+    drawn.mkdir()
+    overlapped = run_comparison(
+        load_scenario("paper", overrides={"duration": 6.0}), draw_into=drawn
+    )
+    assert sorted(p.name for p in drawn.iterdir()) == sorted(FIGURES[:-1])  # not the ablation's
+    for part in ("results", "ablation"):
+        for kind, r in getattr(comparison, part).items():
+            assert np.array_equal(r.data, getattr(overlapped, part)[kind].data), (part, kind)
+    plain = write_comparison(comparison, tmp_path / "plain")
+    both = write_comparison(overlapped, tmp_path / "both", figures=drawn)
+    names = sorted(p.name for p in plain.iterdir())
+    assert names == sorted(p.name for p in both.iterdir())
+    for name in names:
+        assert (plain / name).read_bytes() == (both / name).read_bytes(), name

@@ -166,6 +166,29 @@ def test_same_seed_same_run_in_serial_and_in_parallel():
     assert serial[0] == serial[2] and serial[0] != serial[1]
 
 
+def test_runs_in_threads_at_once_are_the_runs_in_turn():
+    """The compiled loop runs without the GIL, so runs in threads overlap; each fuzzy
+    cascade evaluates its tuner with working arrays of its own, so they cannot mix:
+    fuzzy PID (exact and table) and PID, four runs at once, equal the runs in turn."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from slungload.sim.scenario import load_scenario
+
+    def run(args):
+        kind, inference = args
+        s = load_scenario("paper", controller=kind, overrides={
+            "duration": 3.0, "simulation": {"fuzzy_inference": inference}})  # fmt: skip
+        return simulate(s).data
+
+    jobs = [("fuzzy-pid", "exact"), ("fuzzy-pid", "exact"), ("fuzzy-pid", "table"),
+            ("pid", "exact")]  # fmt: skip
+    in_turn = [run(j) for j in jobs]
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        at_once = list(pool.map(run, jobs))
+    for a, b in zip(in_turn, at_once, strict=True):
+        assert np.array_equal(a, b)
+
+
 def test_the_python_reference_engine_is_deterministic_too():
     data = _gusty(5)
     data["duration"] = 0.5

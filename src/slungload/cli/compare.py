@@ -7,6 +7,7 @@ study forms (see ``docs/studies.md``); ``register(sub)`` adds the command.
 from __future__ import annotations
 
 import argparse
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -67,9 +68,14 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     check_out(args.out, args.overwrite)
     save_options(args, scenario)  # a bad --rate is refused before the runs
     check_animate(args)
-    comparison = run_comparison(scenario, ablation=not args.no_ablation, progress=say)
-    with figures_as_asked(args):
-        write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
+    save = save_options(args)
+    # the figures of the main runs are drawn while the ablation runs fly (another thread)
+    with tempfile.TemporaryDirectory() as drawn, figures_as_asked(args):
+        comparison = run_comparison(
+            scenario, not args.no_ablation, say, Path(drawn), save["rate_hz"]
+        )
+        write_comparison(comparison, args.out, overwrite=args.overwrite, figures=Path(drawn),
+                         **save)  # fmt: skip
     rc = report_comparison(comparison, args.out)
     maybe_write_report(args.out, getattr(args, "report", True))
     maybe_animate(args, args.out)

@@ -39,6 +39,7 @@ from slungload.control.channel import (
     NO_TUNER,
     ChannelBank,
     ChannelMemory,
+    ExactTuner,
     TunerPacked,
     channel_law,
     channel_rates,
@@ -75,6 +76,7 @@ from slungload.conventions import (
     TABLE1,
 )
 from slungload.errors import InputError
+from slungload.fuzzy.compiled import engine_scratch
 
 __all__ = [
     "CHANNELS", "INNER_CHANNELS", "OUTER_CHANNELS", "CascadeConfig", "CascadeController",
@@ -408,6 +410,10 @@ class CascadeController:
         if any(t is not fuzzy[0] for t in fuzzy):
             raise InputError("the fuzzy channels of one cascade must share one tuner")
         tuner = fuzzy[0] if fuzzy else NO_TUNER
+        if isinstance(tuner, ExactTuner):
+            # working arrays of its own: the compiled loop runs without the GIL, so two
+            # cascades may evaluate at once in two threads
+            tuner = tuner._replace(scratch=engine_scratch(tuner.engine))
         self._packed = pack_cascade(config, stack_banks([ch.bank for ch in chans]), tuner)
         self.memory = new_cascade_memory(self._packed)
         self._u = np.zeros(4)

@@ -75,7 +75,7 @@ class ExactTuner(NamedTuple):
     """A two-input, three-output gain tuner evaluated by exact inference on ``engine``.
 
     ``universes`` = [e_lo, e_hi, ec_lo, ec_hi]; ``scratch`` the evaluation's working
-    arrays, reused by every call (one call at a time: the kernels hold the GIL).
+    arrays, reused by every call (a cascade makes its own: its loop runs without the GIL).
     """
 
     universes: NDArray[np.float64]

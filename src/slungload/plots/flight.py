@@ -61,6 +61,18 @@ FORMATS = ("png", "pdf", "svg")
 """File formats :func:`save_figure` writes (pdf and svg are vector)."""
 
 
+def load_matplotlib() -> None:
+    """Import what drawing a figure needs (matplotlib, its Agg backend, 3-D axes).
+
+    The figures import it on first use; a command can call this ahead, in another
+    thread while its simulations run, so that drawing does not wait for it.
+    """
+    import matplotlib.backends.backend_agg
+    import matplotlib.figure
+    import matplotlib.ticker  # noqa: F401
+    import mpl_toolkits.mplot3d  # noqa: F401
+
+
 def new_figure(**kwargs: Any) -> Any:
     """A ``matplotlib.figure.Figure`` not attached to pyplot (nothing to close)."""
     from matplotlib.figure import Figure

@@ -379,7 +379,7 @@ def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: igno
     return after_advance(run, traj, mem, k, data, run.safety)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def closed_loop(run, plant, traj, cascade, cascade_memory, mem, data):  # type: ignore[no-untyped-def]
     """The whole run with the built-in cascade, compiled; return ``(rows, status)``."""
     start_run(run, traj, mem)
@@ -486,7 +486,7 @@ def finish_full(run, full, traj, mem, fmem, k, outputs, gains, data):  # type: i
     return after_advance(run, traj, mem, k, data, safety)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def closed_loop_full(run, full, traj, cascade, cascade_memory, mem, fmem, data):  # type: ignore[no-untyped-def]
     """:func:`closed_loop` on the full plant ``full``; return ``(rows, status)``."""
     start_run(run, traj, mem)

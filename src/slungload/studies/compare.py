@@ -11,7 +11,9 @@ from __future__ import annotations
 import functools
 import json
 import math
+import shutil
 from collections.abc import Callable, Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -246,29 +248,64 @@ def compare_scenarios(
     scenarios: Mapping[str, Scenario],
     ablation: bool = True,
     progress: Callable[[str], None] | None = None,
+    draw_into: Path | None = None,
+    rate_hz: float | None = DEFAULT_RATE_HZ,
 ) -> Comparison:
-    """Fly each ``{controller kind: scenario}`` (and each without its swing loop)."""
+    """Fly each ``{controller kind: scenario}`` (and each without its swing loop).
+
+    With ``draw_into`` (a folder), the figures of the main runs
+    (:func:`figure_jobs`, drawn from the records at ``rate_hz``) are drawn into it
+    while the ablation runs fly in a second thread: the compiled loop runs without
+    the GIL, so on two cores the drawing costs no wall time. Pass the folder to
+    :func:`write_comparison` as ``figures``. The runs are the same either way.
+    """
     say = progress or (lambda _msg: None)
-    results: dict[str, Result] = {}
-    abl: dict[str, Result] = {}
-    for kind, s in scenarios.items():
-        say(f"running {LABELS.get(kind, kind)} ...")
-        results[kind] = simulate(s)
-    if ablation:
+
+    def main_runs() -> dict[str, Result]:
+        out: dict[str, Result] = {}
+        for kind, s in scenarios.items():
+            say(f"running {LABELS.get(kind, kind)} ...")
+            out[kind] = simulate(s)
+        return out
+
+    def ablations() -> dict[str, Result]:
+        out: dict[str, Result] = {}
         for kind, s in scenarios.items():
             say(f"running {LABELS.get(kind, kind)} without the swing loop ...")
-            abl[kind] = simulate(without_swing_loop(s))
-    return Comparison(results, abl)
+            out[kind] = simulate(without_swing_loop(s))
+        return out
+
+    if draw_into is None:
+        results = main_runs()
+        return Comparison(results, ablations() if ablation else {})
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        pool.submit(_load_plotting)  # matplotlib imported while the main runs fly
+        results = main_runs()
+        flying = pool.submit(ablations) if ablation else None
+        draw_figures(figure_jobs(results, {}, rate_hz), draw_into)
+        return Comparison(results, flying.result() if flying is not None else {})
+
+
+def _load_plotting() -> None:
+    from slungload.plots import flight
+
+    flight.load_matplotlib()
 
 
 def run_comparison(
     scenario: Scenario,
     ablation: bool = True,
     progress: Callable[[str], None] | None = None,
+    draw_into: Path | None = None,
+    rate_hz: float | None = DEFAULT_RATE_HZ,
 ) -> Comparison:
-    """Fly ``scenario`` with PID and with fuzzy PID on every channel (and without swing loops)."""
+    """Fly ``scenario`` with PID and with fuzzy PID on every channel (and without swing loops).
+
+    ``draw_into``, ``rate_hz``: as :func:`compare_scenarios`.
+    """
     kinds = ("pid", "fuzzy-pid")
-    return compare_scenarios({k: scenario.with_controller(k) for k in kinds}, ablation, progress)
+    scenarios = {k: scenario.with_controller(k) for k in kinds}
+    return compare_scenarios(scenarios, ablation, progress, draw_into, rate_hz)
 
 
 def draw_figures(jobs: list[tuple[str, str, tuple[Any, ...]]], folder: Path) -> None:
@@ -281,6 +318,42 @@ def draw_figures(jobs: list[tuple[str, str, tuple[Any, ...]]], folder: Path) -> 
 
     for name, function, args in jobs:
         flight.save_figure(getattr(flight, function)(*args), folder / name)
+
+
+def figure_jobs(
+    results: Mapping[str, Result],
+    ablation: Mapping[str, Result],
+    rate_hz: float | None = DEFAULT_RATE_HZ,
+) -> list[tuple[str, str, tuple[Any, ...]]]:
+    """The comparison's figures as :func:`draw_figures` jobs, the ablation's last.
+
+    Drawn from the records at ``rate_hz`` (at most 100 Hz: a 60 s line of 6,000 points
+    is finer than any screen; None: 100 Hz); no ablation figure without ablation runs.
+    """
+    from slungload.plots import flight
+
+    plot_rate = DEFAULT_RATE_HZ if rate_hz is None else min(rate_hz, DEFAULT_RATE_HZ)
+    drawn = {k: r.decimated(plot_rate) for k, r in results.items()}
+    runs = {LABELS[k]: r for k, r in drawn.items()}
+    jobs: list[tuple[str, str, tuple[Any, ...]]] = [
+        ("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
+        ("fig5_position.png", "position_responses", (runs,)),
+        ("fig6_swing.png", "swing_responses", (runs,)),
+        ("tracking_errors.png", "tracking_errors", (runs,)),
+    ]
+    if "fuzzy-pid" in results:
+        sc = results["fuzzy-pid"].scenario.controller
+        base = {
+            c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in flight.CHANNELS
+        }
+        jobs.append(("fuzzy_gains.png", "fuzzy_gains", (drawn["fuzzy-pid"], base)))
+    if ablation:
+        abl_runs = {
+            **runs,
+            **{f"{LABELS[k]}, no swing loop": r.decimated(plot_rate) for k, r in ablation.items()},
+        }
+        jobs.append(("ablation_swing.png", "swing_responses", (abl_runs,)))
+    return jobs
 
 
 def split_unit(figure: str) -> tuple[str, str]:
@@ -320,16 +393,16 @@ def write_comparison(
     rate_hz: float | None = DEFAULT_RATE_HZ,
     timeseries: bool = True,
     csv_rate_hz: float | None = DEFAULT_CSV_RATE_HZ,
+    figures: Path | None = None,
 ) -> Path:
     """Write figures, tables, metrics, time series and scenarios of a comparison to ``folder``.
 
     ``rate_hz``, ``timeseries`` and ``csv_rate_hz`` are those of
-    :func:`slungload.experiment.save_result`. The figures are drawn from the
-    records at ``rate_hz`` (at most 100 Hz: a 60 s line of 6,000 points is finer
-    than any screen); the metrics are those of the full-rate records.
+    :func:`slungload.experiment.save_result`. The figures are :func:`figure_jobs`;
+    those already drawn into ``figures`` (:func:`compare_scenarios`' ``draw_into``,
+    at the same ``rate_hz``) are copied, the others drawn. The metrics are those of
+    the full-rate records.
     """
-    from slungload.plots import flight
-
     folder = Path(folder)
     res = comparison.results
     save: dict[str, Any] = {
@@ -337,37 +410,16 @@ def write_comparison(
         "timeseries": timeseries,
         "csv_rate_hz": csv_rate_hz,
     }
-    plot_rate = DEFAULT_RATE_HZ if rate_hz is None else min(rate_hz, DEFAULT_RATE_HZ)
-    drawn = {k: r.decimated(plot_rate) for k, r in res.items()}
-    runs = {LABELS[k]: r for k, r in drawn.items()}
+    jobs = figure_jobs(res, comparison.ablation, rate_hz)
+    done = {p.stem: p for p in figures.iterdir()} if figures is not None else {}
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for k, r in res.items():
             write_run_files(r, tmp, tag=k.replace("-", "_"), **save)
         for k, r in comparison.ablation.items():
             write_run_files(r, tmp, tag=f"{k.replace('-', '_')}_no_swing", **save)
-        jobs: list[tuple[str, str, tuple[Any, ...]]] = [
-            ("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
-            ("fig5_position.png", "position_responses", (runs,)),
-            ("fig6_swing.png", "swing_responses", (runs,)),
-            ("tracking_errors.png", "tracking_errors", (runs,)),
-        ]
-        if "fuzzy-pid" in res:
-            sc = res["fuzzy-pid"].scenario.controller
-            base = {
-                c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
-                for c in flight.CHANNELS
-            }
-            jobs.append(("fuzzy_gains.png", "fuzzy_gains", (drawn["fuzzy-pid"], base)))
-        if comparison.ablation:
-            abl_runs = {
-                **runs,
-                **{
-                    f"{LABELS[k]}, no swing loop": r.decimated(plot_rate)
-                    for k, r in comparison.ablation.items()
-                },
-            }
-            jobs.append(("ablation_swing.png", "swing_responses", (abl_runs,)))
-        draw_figures(jobs, tmp)
+        for path in done.values():
+            shutil.copyfile(path, tmp / path.name)
+        draw_figures([j for j in jobs if Path(j[0]).stem not in done], tmp)
         summary: dict[str, Any] = {"ours": {k: headline(r) for k, r in res.items()}}
         if paper_columns(res):
             summary["paper"] = PAPER_FIGURES

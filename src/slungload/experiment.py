@@ -230,6 +230,16 @@ def cable_events(events: NDArray[np.float64]) -> list[dict[str, float | str]]:
     ]
 
 
+def events_from_records(records: list[dict[str, Any]]) -> NDArray[np.float64]:
+    """:func:`cable_events`' records back as rows, shape (k, 4) (``Result.events``' layout)."""
+    rows = [
+        (float(e["t"]), 1.0 if e["kind"] == "snap" else -1.0, float(e["impulse"]),
+         float(e["separation_speed"]))
+        for e in records
+    ]  # fmt: skip
+    return np.array(rows, dtype=float).reshape(-1, 4)
+
+
 def _json_ready(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {k: _json_ready(v) for k, v in obj.items()}

@@ -142,7 +142,7 @@ def _json(path: Path) -> dict[str, Any]:
 
 
 def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
-    from slungload.experiment import load_timeseries
+    from slungload.experiment import events_from_records, load_timeseries
     from slungload.sim.scenario import load_scenario
 
     sfx = f"_{tag}" if tag else ""
@@ -163,18 +163,8 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
         scenario=scenario,
         metrics={str(r["metric"]): (r["value"], str(r.get("unit") or "")) for r in metrics},
         status=str(meta.get("status", "completed")),
-        events=_events(meta.get("cable_events", [])),
+        events=events_from_records(meta.get("cable_events", [])),
     )
-
-
-def _events(records: list[dict[str, Any]]) -> NDArray[np.float64]:
-    """``metadata.json``'s ``cable_events`` back as rows (experiment.cable_events' inverse)."""
-    rows = [
-        (float(e["t"]), 1.0 if e["kind"] == "snap" else -1.0, float(e["impulse"]),
-         float(e["separation_speed"]))
-        for e in records
-    ]  # fmt: skip
-    return np.array(rows, dtype=float).reshape(-1, 4)
 
 
 def _series_file(folder: Path, tag: str) -> Path | None:

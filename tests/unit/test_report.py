@@ -184,20 +184,20 @@ def test_a_comparison_folder_is_written_again_bit_for_bit(tmp_path):
 
 def test_cable_events_of_a_saved_run_are_marked_on_the_time_series(tmp_path):
     """A run's cable events go through metadata.json (experiment.cable_events) and back
-    (results_folder), then onto the time-series figure: one shaded rectangle per slack
-    interval, from the slack event to the last snap of its bounces (plots.events'
-    rule), and one dashed line per snap, at the times written; plotly.py validates."""
+    (events_from_records, as results_folder reads them), then onto the time-series
+    figure: one shaded rectangle per slack interval, from the slack event to the last
+    snap of its bounces (plots.events' rule), and one dashed line per snap, at the
+    times written; plotly.py validates."""
     import dataclasses
 
     import plotly.graph_objects as go
 
-    from slungload.experiment import cable_events
+    from slungload.experiment import cable_events, events_from_records
     from slungload.plots.report import timeseries_figure
-    from slungload.results_folder import _events
 
     # slack at 1.0 s, snaps at 1.5 s and, after a bounce, at 1.75 s
     events = np.array([[1.0, -1.0, 0.0, 0.0], [1.5, 1.0, 0.25, 0.8], [1.75, 1.0, 0.05, 0.2]])
-    back = _events(json.loads(json.dumps(cable_events(events))))
+    back = events_from_records(json.loads(json.dumps(cable_events(events))))
     assert np.array_equal(back, events)
     run = dataclasses.replace(short_runs()["pid"], events=back)
     fig = timeseries_figure({"PID": run})

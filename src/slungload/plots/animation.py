@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from slungload.plots.flight import CONTROLLER_COLOURS, new_figure
+from slungload.plots.flight import new_figure, run_colour
 
 ANIMATION_FORMATS = ("mp4", "gif")
 LOAD_COLOUR = "#d0006f"
@@ -131,7 +131,7 @@ class Animation:
 
     def _panel(self, i: int, n: int, label: str, r: Any, arm: float, cable: float) -> dict:
         ax = self.fig.add_subplot(1, n, i + 1, projection="3d")
-        colour = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)]
+        colour = run_colour(i)
         ax.plot(r["x_ref"], r["y_ref"], r["z_ref"], color="black", lw=0.8, alpha=0.6,
                 label="reference path")  # fmt: skip
         frame = Airframe(arm, 0.35 * arm)

@@ -143,8 +143,14 @@ def _root(fig: Any) -> Any:
     return getattr(fig, "figure", None) or fig
 
 
-def _colours(runs: Mapping[str, Any]) -> list[str]:
-    return [CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)] for i in range(len(runs))]
+def run_colour(i: int) -> str:
+    """The colour of the ``i``-th run of a figure (matplotlib name, ``"tab:"`` prefixed)."""
+    return CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)]
+
+
+def run_colours(runs: Mapping[str, Any]) -> list[str]:
+    """:func:`run_colour` of each run of ``runs``, in order."""
+    return [run_colour(i) for i in range(len(runs))]
 
 
 def trajectory_3d(runs: Mapping[str, Any], fig: Any = None, title: bool = True) -> Any:
@@ -225,7 +231,7 @@ def _response_figure(
     fig, made = _target(fig, figsize)
     names = tuple(series)
     full, zoom = _time_panels(fig, names, transient)
-    colours = _colours(runs)
+    colours = run_colours(runs)
     first = next(iter(runs.values()))
     for row, name in enumerate(names):
         ylabel, convert = series[name]
@@ -307,12 +313,12 @@ def tracking_errors(
     fig, made = _target(fig, (8.0, 7.0))
     axes = fig.subplots(3, 1, sharex=True)
     for ax, name in zip(axes, ("x", "y", "z"), strict=True):
-        for (label, r), c in zip(runs.items(), _colours(runs), strict=True):
+        for (label, r), c in zip(runs.items(), run_colours(runs), strict=True):
             ax.plot(r.t, r[f"{name}_ref"] - r[name], color=c, lw=0.9, label=label)
         ax.set_ylabel(f"error {name}_ref - {name} (m)")
         ax.set_yscale("symlog", linthresh=1e-3)
         ax.grid(True, alpha=0.3)
-    events.mark_runs(axes, runs, _colours(runs))  # slack shaded, snaps (plots/events.py)
+    events.mark_runs(axes, runs, run_colours(runs))  # slack shaded, snaps (plots/events.py)
     axes[0].legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time t (s)")
     if title:

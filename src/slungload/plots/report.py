@@ -38,10 +38,11 @@ from slungload.plots.events import plotly_shapes
 from slungload.plots.flight import (
     CHANNEL_LABELS,
     CHANNELS,
-    CONTROLLER_COLOURS,
     POSITION_LABELS,
     SWING_LABELS,
     envelope,
+    run_colour,
+    run_colours,
 )
 
 REPORT_RATE_HZ = 25.0
@@ -202,7 +203,7 @@ def trajectory_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
         }
     ]
     for i, (label, r) in enumerate(runs.items()):
-        c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
+        c = run_colour(i).removeprefix("tab:")
         s = _stride(r.t)
         for part, suffix, width, dash in (("UAV", "", 3, None), ("load", "_load", 2, "dot")):
             line: dict[str, Any] = {"color": c, "width": width}
@@ -262,7 +263,7 @@ def timeseries_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
                 }
             )
         for i, (run_label, r) in enumerate(runs.items()):
-            c = CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)].removeprefix("tab:")
+            c = run_colour(i).removeprefix("tab:")
             s = _stride(r.t)
             data.append(
                 {
@@ -279,8 +280,7 @@ def timeseries_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
         layout[f"yaxis{'' if k == 1 else k}"]["title"] = {"text": label}
     layout[f"xaxis{len(rows)}"]["title"] = {"text": "time t (s)"}
     # slack intervals shaded, snaps dashed, on the shared time axis (the bottom panel's)
-    colours = [CONTROLLER_COLOURS[i % len(CONTROLLER_COLOURS)] for i in range(len(runs))]
-    shapes = [{**sh, "xref": f"x{len(rows)}"} for sh in plotly_shapes(runs, colours)]
+    shapes = [{**sh, "xref": f"x{len(rows)}"} for sh in plotly_shapes(runs, run_colours(runs))]
     if shapes:
         layout["shapes"] = shapes
     layout |= {

@@ -48,26 +48,24 @@ def report_comparison(comparison: Any, out: str, header: str | None = None) -> i
     return 0 if all(r.ok for r in comparison.results.values()) else 1
 
 
-def positive_int(text: str) -> int:
-    """Argparse type: a whole number >= 1."""
+def _whole_at_least(text: str, low: int) -> int:
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+    if v < low:
+        raise argparse.ArgumentTypeError(f"must be >= {low}, got {v}")
     return v
+
+
+def positive_int(text: str) -> int:
+    """Argparse type: a whole number >= 1."""
+    return _whole_at_least(text, 1)
 
 
 def nonneg_int(text: str) -> int:
     """Argparse type: a whole number >= 0."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {v}")
-    return v
+    return _whole_at_least(text, 0)
 
 
 def positive_float(text: str) -> float:

@@ -186,7 +186,14 @@ class MPCController:
         self._every = round(ratio)
         self.limits = self.limits or limits_for(self.params)
         if self.lag is None:
-            self.lag = self.attitude.roll[1] / self.attitude.roll[0]
+            kp, kd = self.attitude.roll[0], self.attitude.roll[1]
+            if not kp > 0:
+                raise ConfigError(
+                    f"mpc: lag defaults to kd / kp of the roll channel (controller.phi), "
+                    f"which needs kp > 0, got kp = {kp!r}; set controller.phi.kp > 0 or "
+                    "mpc.lag (s, >= 0)"
+                )
+            self.lag = kd / kp
         if not self.lag >= 0:
             raise ConfigError(f"mpc: lag must be >= 0 s, got {self.lag!r}")
         self.Ad, self.Bd, self.Q, self.R, self.P, self.K = mpc_model(

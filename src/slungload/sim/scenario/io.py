@@ -8,7 +8,7 @@ import tomllib
 from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 from pydantic import BaseModel, ValidationError
 
@@ -17,18 +17,70 @@ from slungload.sim.scenario.messages import format_validation_error, model_at
 from slungload.sim.scenario.schema import CHANNELS, Scenario, unit_of
 
 BUILTIN_SCENARIOS = ("paper", "realistic", "slack-catch")
-_BUILTIN_BASE = {"realistic": "paper", "slack-catch": "paper"}
-"""Built-in scenarios written as differences from another built-in."""
+"""The scenarios shipped in ``slungload.data``, by name."""
+
+NO_BASE = "none"
+"""``base = "none"``: the file builds on nothing; what it leaves out is the schema's default."""
+DEFAULT_BASE = "paper"
+"""What a scenario without ``base`` builds on: the paper's experiment, tuned cascade included."""
+
+
+def builtin_data(name: str) -> dict[str, Any]:
+    """The data of built-in scenario ``name``, its own ``base`` resolved (no ``base`` key)."""
+    text = resources.files("slungload.data").joinpath(f"{name}.toml").read_text()
+    return resolve_base(tomllib.loads(text), f"built-in scenario '{name}'")
+
+
+def resolve_base(
+    data: Mapping[str, Any], source: str = "<dict>", name: str = "custom"
+) -> dict[str, Any]:
+    """``data`` merged over the scenario its ``base`` key names, without the ``base`` key.
+
+    ``base`` is a built-in name (:data:`BUILTIN_SCENARIOS`, default :data:`DEFAULT_BASE`)
+    or ``"none"`` (:data:`NO_BASE`): the file then holds all it means, the rest being
+    the schema's defaults (whose gains are zero). The base's ``name`` and
+    ``description`` are not inherited: without its own, the scenario is called ``name``
+    and described as built on its base.
+
+    Raises
+    ------
+    ConfigError
+        ``base`` is not one of those names.
+    """
+    base = data.get("base", DEFAULT_BASE)
+    rest = {k: v for k, v in data.items() if k != "base"}
+    if base == NO_BASE:
+        return rest
+    if not isinstance(base, str) or base not in BUILTIN_SCENARIOS:
+        allowed = ", ".join(f'"{n}"' for n in (*BUILTIN_SCENARIOS, NO_BASE))
+        raise ConfigError(
+            f"{source}: field 'base': the scenario this one builds on; allowed: {allowed} "
+            f'(default "{DEFAULT_BASE}"), got {base!r}'
+        )
+    parent = builtin_data(base)
+    parent["name"] = name
+    parent["description"] = f'built on the "{base}" scenario'
+    return deep_merge(parent, rest)
 
 
 def scenario_from_dict(
     data: Mapping[str, Any], source: str = "<dict>", base_dir: str | None = None
 ) -> Scenario:
-    """Validate ``data`` into a :class:`Scenario`; raise ConfigError naming ``source`` and field."""
+    """Validate ``data`` into a :class:`Scenario`; raise ConfigError naming ``source`` and field.
+
+    ``data`` builds on the scenario its ``base`` key names (default ``"paper"``; see
+    :func:`resolve_base`): ``{"plant": {"load_mass": 0.5}}`` is the paper's experiment
+    with that load. A complete scenario (``Scenario.to_dict()``) reads back unchanged.
+    """
     if not isinstance(data, Mapping):
         raise ConfigError(
             f"{source}: a scenario must be a table of keys, got {type(data).__name__}"
         )
+    return _validated(resolve_base(data, source), source, base_dir)
+
+
+def _validated(data: Mapping[str, Any], source: str, base_dir: str | None) -> Scenario:
+    """Validate resolved ``data`` (no ``base`` key) into a :class:`Scenario`."""
     if "base_dir" in data:
         raise ConfigError(
             f"{source}: field 'base_dir': unknown key (set by the loader, not a file)"
@@ -49,7 +101,8 @@ def load_scenario(
     Parameters
     ----------
     path_or_name : str or Path
-        ``"paper"`` (the paper's experiment, built in) or a path to a TOML file.
+        A built-in name (:data:`BUILTIN_SCENARIOS`) or a path to a TOML file. The
+        file builds on the scenario its ``base`` key names (default ``"paper"``).
     controller : {"pid", "fuzzy-pid"}, optional
         Put this controller kind on every channel.
     overrides : mapping, optional
@@ -64,10 +117,10 @@ def load_scenario(
     name = str(path_or_name)
     if name in BUILTIN_SCENARIOS and not Path(name).exists():
         text = resources.files("slungload.data").joinpath(f"{name}.toml").read_text()
-        source, base = f"built-in scenario '{name}'", None
+        source, folder = f"built-in scenario '{name}'", None
     else:
         path = Path(name)
-        source, base = str(path), str(path.resolve().parent)
+        source, folder = str(path), str(path.resolve().parent)
         try:
             text = path.read_text(encoding="utf-8")
         except FileNotFoundError:
@@ -86,12 +139,17 @@ def load_scenario(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{source}: malformed TOML: {exc}") from None
-    if base is None and name in _BUILTIN_BASE:
-        parent = resources.files("slungload.data").joinpath(f"{_BUILTIN_BASE[name]}.toml")
-        data = deep_merge(tomllib.loads(parent.read_text()), data)
+    if not isinstance(data, Mapping):  # pragma: no cover  (tomllib returns a dict)
+        raise ConfigError(f"{source}: a scenario must be a table of keys")
+    data = resolve_base(data, source, name if folder is None else Path(name).stem)
     if overrides:
+        if "base" in overrides:
+            raise ConfigError(
+                f"{source}: field 'base' cannot be overridden (it says what the file builds "
+                "on; edit the file)"
+            )
         data = deep_merge(data, overrides)
-    scenario = scenario_from_dict(data, source, base)
+    scenario = _validated(data, source, folder)
     if controller is not None:
         scenario = scenario.with_controller(controller)
     check_tuner(scenario, source)
@@ -127,9 +185,14 @@ def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, 
     A ``trajectory`` table whose ``kind`` changes is replaced, not merged: the fields
     of one kind of trajectory mean nothing to another. (Other tables with a ``kind``,
     such as ``controller``, are merged: there ``kind`` is one setting among many.)
+    An angle given in one unit replaces the same angle in the other: ``tilt_max_deg``
+    in ``update`` drops ``tilt_max`` of ``base``, and ``tilt_max`` drops ``tilt_max_deg``.
     """
     out = dict(base)
     for k, v in update.items():
+        other = k.removesuffix("_deg") if k.endswith("_deg") else f"{k}_deg"
+        if other in base and other not in update and not isinstance(v, Mapping):
+            del out[other]
         old = out.get(k)
         if (
             k in _VARIANT_TABLES
@@ -157,7 +220,9 @@ def scenario_to_toml(scenario: Scenario) -> str:
 
     Every key carries a comment with its meaning and unit (from the schema).
     """
-    data = scenario.to_dict()
+    # every key is written, so the file builds on nothing: it rereads to this scenario
+    # whatever the built-in scenarios become
+    data: dict[str, Any] = {"base": NO_BASE, **scenario.to_dict()}
     if scenario.controller.tuner != "paper":
         # relative paths are relative to the scenario's folder: write the resolved
         # path, so the copy in a results folder finds the same tuner file
@@ -193,8 +258,17 @@ def _write_table(
         _write_table(lines, sub, sub_path, sub_model)
 
 
+class _BaseKey:
+    """The ``base`` key's meaning, for the comment of written files (not a schema field)."""
+
+    description = 'the scenario this builds on: a built-in name, or "none" (all keys given)'
+    json_schema_extra: ClassVar[dict[str, str]] = {}
+
+
 def _field_info(model: type[BaseModel] | None, key: str) -> Any:
     """The field ``key`` of ``model``, by name or by its alias in files (``class``)."""
+    if model is Scenario and key == "base":
+        return _BaseKey
     if model is None:
         return None
     fields = model.model_fields

@@ -506,6 +506,42 @@ class ControllerConfig(_Strict):
         return getattr(self, name).kind or self.kind
 
 
+POSITION_CHANNELS = ("x", "y", "z")
+ATTITUDE_CHANNELS = ("phi", "theta", "psi")
+ATTITUDE_PD_KINDS = ("geometric", "mpc")
+"""Baselines whose attitude loop is the PD of ``[controller.phi]``, ``theta``, ``psi``."""
+
+
+def flight_problem(ctrl: ControllerConfig) -> str | None:
+    """Why the controller ``ctrl`` describes cannot fly, as a ``@field: ...`` message (or None).
+
+    A cascade whose position channels all have zero gains commands nothing (the UAV
+    falls); the geometric and MPC baselines need a proportional attitude gain (the
+    MPC's attitude lag is ``kd / kp`` of roll, a division by zero otherwise).
+    """
+    if ctrl.kind in CASCADE_KINDS:
+        gains = [
+            getattr(getattr(ctrl, c), g) for c in POSITION_CHANNELS for g in ("kp", "ki", "kd")
+        ]
+        if not any(gains):
+            return (
+                "@controller.x: the position channels controller.x, y and z all have "
+                "kp = ki = kd = 0, so the cascade commands nothing and the UAV falls; set "
+                'kp > 0 (and kd) on each, or leave out base = "none" to build on the '
+                "paper's tuned gains"
+            )
+    if ctrl.kind in ATTITUDE_PD_KINDS:
+        zero = [c for c in ATTITUDE_CHANNELS if getattr(ctrl, c).kp <= 0]
+        if zero:
+            fields = ", ".join(f"controller.{c}.kp" for c in zero)
+            return (
+                f"@controller.{zero[0]}.kp: controller.kind = {ctrl.kind!r} flies the attitude "
+                "PD of controller.phi, theta and psi, which needs kp > 0 (the MPC's attitude "
+                f"lag is kd / kp); {fields} = 0: set them > 0"
+            )
+    return None
+
+
 # -------------------------------------------------------------------------- baselines
 # Defaults are the controllers' own (slungload.control), defined there once.
 _LQI = LQIWeights()
@@ -838,6 +874,9 @@ class Scenario(_Strict):
     @model_validator(mode="after")
     def _consistent(self) -> Scenario:
         ctrl, sim = self.controller, self.simulation
+        problem = flight_problem(ctrl)
+        if problem:
+            raise ValueError(problem)
         ratio = ctrl.inner_period / sim.dt
         if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
@@ -937,6 +976,10 @@ class Scenario(_Strict):
         ctrl = self.controller.model_copy(
             update={"kind": kind, "class_path": None, "options": None, **channels}
         )
+        problem = flight_problem(ctrl)
+        if problem:
+            where, _, why = problem[1:].partition(": ")
+            raise ConfigError(f"scenario {self.name!r} flown by {kind!r}: field '{where}': {why}")
         return self.model_copy(update={"controller": ctrl})
 
     def to_dict(self) -> dict[str, Any]:

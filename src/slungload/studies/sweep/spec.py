@@ -15,7 +15,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from slungload.errors import ConfigError
-from slungload.sim.scenario import format_validation_error
+from slungload.sim.scenario import BUILTIN_SCENARIOS, format_validation_error
 
 FIXED_COLUMNS = ("run", "seed", "status", "reason", "t_end", "wall_time")
 NOT_REPRODUCIBLE = ("wall_time",)
@@ -117,7 +117,9 @@ class SweepSpec(_Strict):
     name: str = Field(default="sweep", description="label of the sweep")
     description: str = Field(default="", description="free text")
     base: str = Field(
-        default="paper", description='base scenario: a file (relative to the spec) or "paper"'
+        default="paper",
+        description="base scenario: a file (relative to the spec) or a built-in name "
+        '("paper", "realistic", "slack-catch")',
     )
     controller: Literal["pid", "fuzzy-pid"] | None = Field(
         default=None, description="put this controller on every channel"
@@ -179,12 +181,12 @@ class SweepSpec(_Strict):
     def base_path(self) -> str:
         """``base`` resolved against the spec's folder.
 
-        ``"paper"`` is the built-in scenario unless a file of that name is there.
+        A built-in name (``"paper"`` ...) is that scenario unless a file of that name is there.
         """
         p = Path(self.base)
         if self.base_dir is not None and not p.is_absolute():
             p = Path(self.base_dir) / p
-        if self.base == "paper" and not p.exists():
+        if self.base in BUILTIN_SCENARIOS and not p.exists():
             return self.base
         return str(p)
 

@@ -32,9 +32,12 @@ def handle_arena(args: argparse.Namespace) -> int | None:
     from slungload.studies.arena import arena_names, run_arena, write_arena
 
     names = arena_names(names_text)
-    scenario = load_scenario(args.scenario)
-    if getattr(args, "duration", None) is not None:
-        scenario = scenario.model_copy(update={"duration": args.duration})
+    duration = getattr(args, "duration", None)
+    scenario = load_scenario(
+        args.scenario,
+        overrides={"duration": duration} if duration is not None else None,
+        settings=getattr(args, "settings", ()),
+    )
     check_out(args.out, args.overwrite)
     arena = run_arena(scenario, names, progress=say)
     write_arena(arena, args.out, overwrite=args.overwrite)

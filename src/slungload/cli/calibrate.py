@@ -7,7 +7,15 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import (
+    add_set_option,
+    add_study_options,
+    check_out,
+    nonneg_int,
+    positive_int,
+    say,
+    scenario_help,
+)
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
 
@@ -25,9 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "paper's ordering at the calibrated choices), calibration.csv, calibration.json "
         "(with the convergence history) and calibration.png.",
     )
-    p.add_argument(
-        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
-    )
+    p.add_argument("scenario", nargs="?", default="paper", help=scenario_help("paper"))
     p.add_argument("--controller", choices=CONTROLLER_CHOICES, default="both",
                    help="which controller to calibrate (default: both)")  # fmt: skip
     p.add_argument("--budget", type=positive_int, default=1000,
@@ -42,6 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "table is about 6x faster)")  # fmt: skip
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
+    add_set_option(p)
     add_study_options(p, "results/calibrate")
     p.set_defaults(handler=_cmd_calibrate)
 
@@ -56,7 +63,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         overrides["simulation"] = {"fuzzy_inference": args.fuzzy_inference}
     if args.duration is not None:
         overrides["duration"] = args.duration
-    scenario = load_scenario(args.scenario, overrides=overrides or None)
+    scenario = load_scenario(args.scenario, overrides=overrides or None, settings=args.settings)
     bounds = load_bounds(args.bounds) if args.bounds is not None else None
     check_out(args.out, args.overwrite)
     pop, gens = de_schedule(args.budget, args.population)

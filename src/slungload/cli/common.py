@@ -7,6 +7,16 @@ import sys
 from typing import Any
 
 
+def scenario_help(default: str | None = None) -> str:
+    """The help of a scenario argument: a file or a built-in name (listed where defined)."""
+    from slungload.data import BUILTIN_SCENARIOS
+
+    names = ", ".join(BUILTIN_SCENARIOS)
+    return f"a scenario TOML file, or a built-in one: {names}" + (
+        f" (default: {default})" if default else ""
+    )
+
+
 def say(msg: str) -> None:
     """Progress and warnings go to stderr, so stdout holds only the results."""
     print(msg, file=sys.stderr, flush=True)
@@ -48,6 +58,27 @@ def report_comparison(comparison: Any, out: str, header: str | None = None) -> i
     return 0 if all(r.ok for r in comparison.results.values()) else 1
 
 
+def _setting(text: str) -> str:
+    """Argparse type of ``--set``: ``TABLE.KEY=VALUE`` (its value is checked on load)."""
+    from slungload.errors import ConfigError
+    from slungload.sim.scenario import parse_setting
+
+    try:
+        parse_setting(text)
+    except ConfigError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix(f"--set {text!r}: ")) from None
+    return text
+
+
+def add_set_option(p: argparse.ArgumentParser, what: str = "the scenario") -> None:
+    """Add ``--set TABLE.KEY=VALUE`` (repeatable) to a command that reads a scenario."""
+    p.add_argument("--set", dest="settings", action="append", default=[],
+                   metavar="TABLE.KEY=VALUE", type=_setting,
+                   help=f"change one key of {what}, typed and checked as in the file, "
+                   "e.g. --set plant.load_mass=0.5 (repeatable; the saved scenario holds "
+                   "it; docs/scenario.md)")  # fmt: skip
+
+
 def _whole_at_least(text: str, low: int) -> int:
     try:
         v = int(text)
@@ -79,8 +110,37 @@ def positive_float(text: str) -> float:
     return v
 
 
-def add_study_options(p: argparse.ArgumentParser, default_out: str | None) -> None:
-    """Add ``--workers`` and ``--duration`` (and ``--out``/``--overwrite`` if ``default_out``)."""
+def duration_override(args: argparse.Namespace) -> dict[str, Any] | None:
+    """``{"duration": --duration}``, or None when it was not given."""
+    duration = getattr(args, "duration", None)
+    return {"duration": duration} if duration is not None else None
+
+
+def tuned_with_settings(
+    scenarios: dict[str, Any], settings: list[str], overrides: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """Tuned ``scenarios`` with ``overrides`` and the ``--set`` ``settings``, each checked again."""
+    if not settings and not overrides:
+        return scenarios
+    from slungload.sim.scenario import deep_merge, settings_overrides
+    from slungload.studies.common import revalidated
+
+    change = deep_merge(overrides or {}, settings_overrides(settings))
+    if "base" in change:
+        from slungload.errors import ConfigError
+
+        raise ConfigError("--set base: 'base' cannot be set (a tuned scenario builds on nothing)")
+    words = " ".join(f"--set {t}" for t in settings) or "--duration"
+    return {k: revalidated(s, change, f"{k} with {words}") for k, s in scenarios.items()}
+
+
+def add_study_options(
+    p: argparse.ArgumentParser, default_out: str | None, workers_with: str | None = None
+) -> None:
+    """Add ``--workers`` and ``--duration`` (and ``--out``/``--overwrite`` if ``default_out``).
+
+    ``workers_with`` names the options ``--workers`` needs (said in its help).
+    """
     if default_out is not None:
         p.add_argument("--out", default=default_out, help=f"output folder (default: {default_out})")
         p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
@@ -88,7 +148,8 @@ def add_study_options(p: argparse.ArgumentParser, default_out: str | None) -> No
         "--workers",
         type=positive_int,
         default=None,
-        help="worker processes (default: the number of CPUs); results do not depend on it",
+        help="worker processes (default: the number of CPUs); results do not depend on it"
+        + (f"; only with {workers_with}" if workers_with else ""),
     )
     p.add_argument(
         "--duration",
@@ -129,8 +190,12 @@ def save_options(args: argparse.Namespace, scenario: Any = None) -> dict[str, An
     }
 
 
-def add_scheduler_option(p: argparse.ArgumentParser) -> None:
-    """Add ``--scheduler URL``: run the study's simulations on a Dask cluster."""
+def add_scheduler_option(p: argparse.ArgumentParser, only_with: str | None = None) -> None:
+    """Add ``--scheduler URL``: run the study's simulations on a Dask cluster.
+
+    ``only_with`` names the options it needs (said in its help).
+    """
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="run the simulations on a Dask cluster (tcp://HOST:PORT); "
-                   "--workers is then ignored")  # fmt: skip
+                   "--workers is then ignored"
+                   + (f"; only with {only_with}" if only_with else ""))  # fmt: skip

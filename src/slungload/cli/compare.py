@@ -16,11 +16,15 @@ from slungload.cli.arena import add_arena_arguments, handle_arena
 from slungload.cli.common import (
     add_save_options,
     add_scheduler_option,
+    add_set_option,
     add_study_options,
     check_out,
+    duration_override,
     report_comparison,
     save_options,
     say,
+    scenario_help,
+    tuned_with_settings,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.report import add_report_flag, maybe_write_report
@@ -38,9 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the scenarios slungload tune wrote; --sensitivity repeats the comparison over a "
         "grid of fuzzy-tuner settings. See docs/studies.md.",
     )
-    p.add_argument(
-        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
-    )
+    p.add_argument("scenario", nargs="?", default="paper", help=scenario_help("paper"))
+    add_set_option(p, "the scenario (with --tuned: of every tuned scenario)")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
     p.add_argument(
@@ -64,7 +67,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         rc = handle_compare_extras(args)
     if rc is not None:
         return rc
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, overrides=duration_override(args),
+                             settings=args.settings)  # fmt: skip
     check_out(args.out, args.overwrite)
     save_options(args, scenario)  # a bad --rate is refused before the runs
     check_animate(args)
@@ -105,8 +109,8 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
         help="with --sensitivity: a win needs a figure lower by more than this fraction "
         "(default: 0, strictly lower)",
     )
-    add_study_options(parser, None)
-    add_scheduler_option(parser)
+    add_study_options(parser, None, workers_with="--tuned or --sensitivity")
+    add_scheduler_option(parser, "--tuned or --sensitivity")
 
 
 def handle_compare_extras(args: argparse.Namespace) -> int | None:
@@ -115,9 +119,7 @@ def handle_compare_extras(args: argparse.Namespace) -> int | None:
         return _compare_tuned(args)
     if getattr(args, "sensitivity", False):
         return _compare_sensitivity(args)
-    given = [
-        f"--{k}" for k in ("workers", "duration", "margin", "scheduler") if getattr(args, k, None)
-    ]
+    given = [f"--{k}" for k in ("workers", "margin", "scheduler") if getattr(args, k, None)]
     if given:
         raise SlungloadError(f"{' and '.join(given)} only apply with --tuned or --sensitivity")
     return None
@@ -171,7 +173,6 @@ def tuned_scenarios(folder: Path, names: tuple[str, ...] | None = None) -> dict[
 
 
 def _compare_tuned(args: argparse.Namespace) -> int:
-    from slungload.studies.common import revalidated
     from slungload.studies.compare import compare_scenarios, write_comparison
 
     if args.scenario != "paper":
@@ -188,11 +189,7 @@ def _compare_tuned(args: argparse.Namespace) -> int:
 
         names = arena_names(args.controllers)
     found = tuned_scenarios(folder, names)
-    if args.duration is not None:
-        found = {
-            k: revalidated(s, {"duration": args.duration}, "compare --duration")
-            for k, s in found.items()
-        }
+    found = tuned_with_settings(found, args.settings, duration_override(args))
     if names is not None or set(found) != {"pid", "fuzzy-pid"}:
         return _tuned_arena(args, found)
     # the paper's comparison of the two tuned cascades, as before the arena had tuned files
@@ -227,7 +224,7 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
     from slungload.studies.sensitivity import SensitivityGrid, run_sensitivity, write_sensitivity
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, settings=args.settings)
     check_out(args.out, args.overwrite)
     grid = SensitivityGrid()
     n = len(grid.points())

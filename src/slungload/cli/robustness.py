@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_scheduler_option, add_study_options, check_out, say
+from slungload.cli.common import (
+    add_scheduler_option,
+    add_set_option,
+    add_study_options,
+    check_out,
+    say,
+    scenario_help,
+    tuned_with_settings,
+)
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.report import add_report_flag, maybe_write_report
 
@@ -33,9 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the share of conditions in which each has the lowest cost and, with both PID and "
         "fuzzy PID, the share of conditions where fuzzy PID wins.",
     )
-    r.add_argument(
-        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
-    )
+    r.add_argument("scenario", nargs="?", default="paper", help=scenario_help("paper"))
     r.add_argument("--controllers", metavar="NAMES", default="pid,fuzzy-pid",
                    help="comma-separated controllers, as for compare --controllers (pid, "
                    "fuzzy-pid, lqr, adrc, geometric, mpc, SHAPER+NAME, or all); each must be "
@@ -63,6 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="position integral limits of the cascade controllers (PID, fuzzy PID): "
                    "sized for the grid's loads and winds (default) or the scenario's as they "
                    "are; other controllers keep their own")  # fmt: skip
+    add_set_option(r, "the scenario (with --tuned: of every tuned scenario)")
     add_study_options(r, "results/robustness")
     add_scheduler_option(r)
     add_figure_options(r)
@@ -84,7 +91,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     )
 
     names = arena_names(args.controllers)
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, settings=args.settings)
     scenarios, sources = None, None
     if args.tuned is not None:
         if args.scenario != "paper":
@@ -93,7 +100,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
                 "the tuned scenarios are in DIR"
             )
         tuned = load_tuned(args.tuned, names)
-        scenarios = {c: s for c, (s, _) in tuned.items()}
+        scenarios = tuned_with_settings({c: s for c, (s, _) in tuned.items()}, args.settings)
         sources = {c: str(path) for c, (_, path) in tuned.items()}
     check_out(args.out, args.overwrite)
     d = GRIDS[args.grid]

@@ -9,11 +9,13 @@ from typing import Any
 from slungload.cli.animate import add_animate_flag, check_animate, maybe_animate
 from slungload.cli.common import (
     add_save_options,
+    add_set_option,
     cable_line,
     check_out,
     positive_float,
     save_options,
     say,
+    scenario_help,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
 
@@ -28,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "figures (3-D trajectory, position, swing angles, tracking errors; fuzzy gains for "
         "a fuzzy PID). Prints the position and swing figures. See docs/scenario.md.",
     )
-    p.add_argument("scenario", help='a scenario TOML file, or "paper" (built in)')
+    p.add_argument("scenario", help=scenario_help())
     p.add_argument(
         "--controller", choices=("pid", "fuzzy-pid"), help="put this controller on every channel"
     )
@@ -38,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         default=None,
         help="simulated time, s (default: the scenario's)",
     )
+    add_set_option(p)
     p.add_argument("--out", default="results/run", help="output folder (default: results/run)")
     p.add_argument("--overwrite", action="store_true", help="replace an existing output folder")
     add_save_options(p)
@@ -54,7 +57,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
 
     overrides = {"duration": args.duration} if args.duration is not None else None
-    scenario = load_scenario(args.scenario, controller=args.controller, overrides=overrides)
+    scenario = load_scenario(
+        args.scenario, controller=args.controller, overrides=overrides, settings=args.settings
+    )
     check_out(args.out, args.overwrite)
     save_options(args, scenario)  # a bad --rate is refused before the run
     check_animate(args)

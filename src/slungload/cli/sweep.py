@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload.cli.common import positive_int, say
+from slungload.cli.common import add_set_option, positive_int, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.plot import DEFAULT_METRIC, sweep_figure
 
@@ -45,6 +45,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="keep the runs of an existing (interrupted) output file and run only the rest",
     )
+    add_set_option(p, "the base scenario of every run (after the spec's [overrides])")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument(
         "--dry-run", action="store_true", help="check the spec, print the run count and stop"
@@ -60,6 +61,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from slungload.studies.sweep import SweepInterrupted, SweepPlan, load_spec, run_sweep
 
     spec = load_spec(args.spec)
+    if args.settings:
+        from slungload.sim.scenario import deep_merge, settings_overrides
+
+        change = settings_overrides(args.settings)
+        spec = spec.model_copy(update={"overrides": deep_merge(spec.overrides, change)})
     out = Path(args.out) if args.out else Path("results") / f"{Path(args.spec).stem}.parquet"
     plan = SweepPlan.from_spec(spec)  # every field checked before anything is printed or run
     if args.plot:

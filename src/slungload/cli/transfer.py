@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import (
+    add_set_option,
+    add_study_options,
+    check_out,
+    nonneg_int,
+    positive_int,
+    say,
+    scenario_help,
+)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,7 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "swing peaks and RMS, effort, cable events, status per run), claims.csv (every "
         "'A beats B' of SOURCE checked on TARGET) and the flown scenarios.",
     )
-    p.add_argument("--source", default="paper", help='scenario tuned on (default: "paper")')
+    p.add_argument("--source", default="paper", help="scenario tuned on: "
+                   + scenario_help("paper"))  # fmt: skip
     p.add_argument("--target", default="realistic",
                    help='scenario whose plant the gains fly on (default: "realistic")')  # fmt: skip
     p.add_argument("--controllers", default="pid,fuzzy-pid",
@@ -30,6 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tuned", metavar="DIR", default=None,
                    help="take tuned_<kind>.toml from DIR (slungload tune --out) instead of "
                    "tuning")  # fmt: skip
+    add_set_option(p, "both SOURCE and TARGET")
     add_study_options(p, "results/transfer")
     p.set_defaults(handler=_cmd_transfer)
 
@@ -54,7 +64,8 @@ def _cmd_transfer(args: argparse.Namespace) -> int:
             if not path.exists():
                 raise SlungloadError(f"{path}: missing (write it with slungload tune --out)")
             tuned[kind] = load_scenario(path)
-    source, target = load_scenario(args.source), load_scenario(args.target)
+    source = load_scenario(args.source, settings=args.settings)
+    target = load_scenario(args.target, settings=args.settings)
     check_out(args.out, args.overwrite)
     study = run_transfer(kinds, source, target, budget=args.budget, seed=args.seed,
                          tuned=tuned, workers=args.workers, duration=args.duration,

@@ -4,7 +4,15 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import (
+    add_set_option,
+    add_study_options,
+    check_out,
+    nonneg_int,
+    positive_int,
+    say,
+    scenario_help,
+)
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 
 BOTH = ("pid", "fuzzy-pid")
@@ -43,9 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "plus weighted swing ITAE). Writes tuned_NAME.toml (full scenario files) and "
         "tuning.json.",
     )
-    p.add_argument(
-        "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
-    )
+    p.add_argument("scenario", nargs="?", default="paper", help=scenario_help("paper"))
     p.add_argument("--controller", metavar="NAMES", default="both",
                    help="what to tune: comma-separated arena names (pid, fuzzy-pid, lqr, "
                    "adrc, geometric, mpc, SHAPER+NAME), both (pid and fuzzy-pid, the "
@@ -61,6 +67,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="each gain multiplier lies in [1/span, span] (default: 4)")  # fmt: skip
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
+    add_set_option(p)
     add_study_options(p, "results/tune")
     add_figure_options(p)
     p.set_defaults(handler=_cmd_tune)
@@ -71,7 +78,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     from slungload.studies.tuning import de_schedule, tune, write_tuning
 
     kinds = controller_names(args.controller)
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, settings=args.settings)
     check_out(args.out, args.overwrite)
     pop, gens = de_schedule(args.budget, args.population)
     results = {}

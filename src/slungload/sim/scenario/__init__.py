@@ -18,11 +18,15 @@ table of ``docs/scenario.md``).
 
 from slungload.sim.scenario.io import (
     BUILTIN_SCENARIOS,
+    NO_BASE,
     check_tuner,
     deep_merge,
     load_scenario,
+    parse_setting,
+    resolve_base,
     scenario_from_dict,
     scenario_to_toml,
+    settings_overrides,
 )
 from slungload.sim.scenario.messages import format_validation_error
 from slungload.sim.scenario.schema import (
@@ -67,6 +71,7 @@ __all__ = [
     "CHANNELS",
     "CONTROLLER_KINDS",
     "MAX_SAMPLES",
+    "NO_BASE",
     "PLANT_RENAMES",
     "SEED_MAX",
     "SHAPER_KINDS",
@@ -96,6 +101,9 @@ __all__ = [
     "deep_merge",
     "format_validation_error",
     "load_scenario",
+    "parse_setting",
+    "resolve_base",
     "scenario_from_dict",
     "scenario_to_toml",
+    "settings_overrides",
 ]

@@ -5,19 +5,17 @@ from __future__ import annotations
 import math
 import re
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any, ClassVar
 
 from pydantic import BaseModel, ValidationError
 
+from slungload.data import BUILTIN_SCENARIOS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario.messages import format_validation_error, model_at
 from slungload.sim.scenario.schema import CHANNELS, Scenario, unit_of
-
-BUILTIN_SCENARIOS = ("paper", "realistic", "slack-catch")
-"""The scenarios shipped in ``slungload.data``, by name."""
 
 NO_BASE = "none"
 """``base = "none"``: the file builds on nothing; what it leaves out is the schema's default."""
@@ -91,10 +89,48 @@ def _validated(data: Mapping[str, Any], source: str, base_dir: str | None) -> Sc
         raise ConfigError(format_validation_error(exc, source, Scenario)) from None
 
 
+SETTING_FORM = "TABLE.KEY=VALUE, e.g. plant.load_mass=0.5"
+
+
+def parse_setting(text: str) -> dict[str, Any]:
+    """One ``TABLE.KEY=VALUE`` (the command line's ``--set``) as a nested override.
+
+    ``VALUE`` is a TOML value (``0.5``, ``true``, ``"hover"``, ``[0, 0, 1]``); a bare
+    word that is not one (``hover``) is the string. The value is checked when the
+    scenario is validated, like the same key in a file.
+
+    Raises
+    ------
+    ConfigError
+        ``text`` is not of that form (no ``=``, an empty key or an empty part).
+    """
+    key, eq, raw = text.partition("=")
+    parts = key.strip().split(".")
+    if not eq or not raw.strip() or not all(p.strip() for p in parts):
+        raise ConfigError(f"--set {text!r}: expected {SETTING_FORM}")
+    try:
+        value: Any = tomllib.loads(f"v = {raw.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw.strip()
+    nested: dict[str, Any] = {parts[-1].strip(): value}
+    for part in reversed(parts[:-1]):
+        nested = {part.strip(): nested}
+    return nested
+
+
+def settings_overrides(settings: Sequence[str]) -> dict[str, Any]:
+    """Several ``TABLE.KEY=VALUE`` merged into one nested override, later ones winning."""
+    out: dict[str, Any] = {}
+    for text in settings:
+        out = deep_merge(out, parse_setting(text))
+    return out
+
+
 def load_scenario(
     path_or_name: str | Path = "paper",
     controller: str | None = None,
     overrides: Mapping[str, Any] | None = None,
+    settings: Sequence[str] = (),
 ) -> Scenario:
     """Load a scenario from a TOML file, or a built-in one by name.
 
@@ -108,6 +144,9 @@ def load_scenario(
     overrides : mapping, optional
         Nested dict merged into the file's data before validation, e.g.
         ``{"plant": {"load_mass": 0.5}}``.
+    settings : sequence of str, optional
+        ``"TABLE.KEY=VALUE"`` strings (the command line's ``--set``, :func:`parse_setting`)
+        merged last; an error they cause names them.
 
     Raises
     ------
@@ -142,13 +181,18 @@ def load_scenario(
     if not isinstance(data, Mapping):  # pragma: no cover  (tomllib returns a dict)
         raise ConfigError(f"{source}: a scenario must be a table of keys")
     data = resolve_base(data, source, name if folder is None else Path(name).stem)
-    if overrides:
-        if "base" in overrides:
+    for extra in (overrides or {}), settings_overrides(settings):
+        if "base" in extra:
             raise ConfigError(
                 f"{source}: field 'base' cannot be overridden (it says what the file builds "
                 "on; edit the file)"
             )
+    if overrides:
         data = deep_merge(data, overrides)
+    if settings:
+        _validated(data, source, folder)  # the file's own errors name the file alone
+        data = deep_merge(data, settings_overrides(settings))
+        source = f"{source} with " + " ".join(f"--set {t}" for t in settings)
     scenario = _validated(data, source, folder)
     if controller is not None:
         scenario = scenario.with_controller(controller)

@@ -105,12 +105,11 @@ def _iter_local(
 def _iter_dask(
     fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], scheduler: str, window: int | None
 ) -> Iterator[R]:
-    try:
-        from distributed import Client, as_completed
-    except ImportError:  # pragma: no cover - dask is in the [cluster] and [test] extras
-        raise ConfigError(
-            "--scheduler needs dask.distributed: pip install 'slungload[cluster]'"
-        ) from None
+    from slungload._extras import require_extra
+
+    require_extra("cluster", "--scheduler (a Dask cluster)")
+    from distributed import Client, as_completed
+
     try:
         client = Client(scheduler, set_as_default=False)
     except OSError as exc:

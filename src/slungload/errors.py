@@ -31,3 +31,11 @@ class SimulationError(SlungloadError):
 
 class OutputError(SlungloadError):
     """Results cannot be written where asked (folder exists, not writable, disk full)."""
+
+
+class MissingExtra(SlungloadError, ImportError):
+    """An optional dependency is not installed; the message names the extra that brings it.
+
+    Both a :class:`SlungloadError` (the command line exits 2) and an ``ImportError``
+    (what ``import slungload.envs`` without Gymnasium is expected to raise).
+    """

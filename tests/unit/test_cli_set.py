@@ -134,8 +134,9 @@ def test_compare_duration_applies_to_the_plain_comparison(tmp_path, capsys, monk
 
     monkeypatch.setattr("slungload.studies.compare.run_comparison", fake_run_comparison)
     code, _, err = _run(["compare", "--duration", "1", "--out", str(tmp_path / "c")], capsys)
-    assert "only apply" not in err
+    assert code == 130 and "only apply" not in err  # stopped by the fake, not refused
     assert seen == {"duration": 1.0}
     code, out, _ = _run(["compare", "--help"], capsys)
+    assert code == 0
     flat = " ".join(out.split())
     assert "results do not depend on it; only with --tuned or --sensitivity" in flat

@@ -109,6 +109,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = " ".join(str(v) for v in (args.command, sub_command) if v)
     prefix = f"slungload {command}"
     try:
+        if getattr(args, "scheduler", None):  # before the first simulation, not at it
+            from slungload._extras import require_extra
+
+            require_extra("cluster", "--scheduler (a Dask cluster)")
         return handler(args)
     except SlungloadError as exc:
         if debug:

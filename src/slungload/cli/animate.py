@@ -11,23 +11,27 @@ import argparse
 import sys
 from pathlib import Path
 
+from slungload._extras import install_hint, require_extra
 from slungload.cli.common import positive_float, say
 from slungload.conventions import TABLE1
-from slungload.errors import ConfigError, SlungloadError
+from slungload.errors import ConfigError, MissingExtra, SlungloadError
 
-EXTRA_HINT = "pip install 'slungload[animation]'"
+EXTRA_HINT = install_hint("animation")
 
 
 def _check_format(fmt: str) -> None:
     if fmt == "mp4":
         try:
-            import imageio_ffmpeg
-
+            imageio_ffmpeg = require_extra(
+                "animation", "MP4 output (imageio-ffmpeg bundles ffmpeg)"
+            )
             imageio_ffmpeg.get_ffmpeg_exe()
-        except (ImportError, RuntimeError):
+        except MissingExtra as exc:
+            raise MissingExtra(f"{exc}; or write a GIF with --format gif") from None
+        except RuntimeError:
             raise SlungloadError(
-                f"MP4 output needs imageio-ffmpeg (it bundles ffmpeg), which is not installed: "
-                f"{EXTRA_HINT}; or write a GIF with --format gif"
+                "MP4 output needs the ffmpeg binary of imageio-ffmpeg, which it cannot find: "
+                f"reinstall it ({EXTRA_HINT}), or write a GIF with --format gif"
             ) from None
 
 

@@ -13,25 +13,16 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from slungload._extras import require_extra
 from slungload.cli.common import say
-from slungload.errors import SlungloadError
+from slungload.errors import MissingExtra, SlungloadError
 
 REPORT_NAME = "report.html"
-EXTRA_HINT = "pip install 'slungload[report]'"
-
-
-class MissingExtra(SlungloadError):
-    """An optional dependency of a command is not installed (exit status 2)."""
 
 
 def require_plotly() -> None:
-    """Raise :class:`MissingExtra` naming the extra when plotly is not importable."""
-    try:
-        import plotly  # noqa: F401
-    except ImportError:
-        raise MissingExtra(
-            f"the HTML report needs plotly, which is not installed: {EXTRA_HINT}"
-        ) from None
+    """Raise :class:`~slungload.errors.MissingExtra` naming the extra when plotly is missing."""
+    require_extra("report", "the HTML report")
 
 
 def _base_gains(run: Any) -> dict[str, tuple[float, float, float]]:

@@ -74,11 +74,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
+    from slungload._extras import require_scenario_extras
     from slungload.sim.scenario import load_scenario
+    from slungload.studies.arena import arena_scenario
     from slungload.studies.tuning import de_schedule, tune, write_tuning
 
     kinds = controller_names(args.controller)
     scenario = load_scenario(args.scenario, settings=args.settings)
+    for kind in kinds:  # a missing extra fails before the first controller is tuned
+        require_scenario_extras(arena_scenario(scenario, kind))
     check_out(args.out, args.overwrite)
     pop, gens = de_schedule(args.budget, args.population)
     results = {}

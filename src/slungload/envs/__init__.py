@@ -8,8 +8,13 @@
 
 from __future__ import annotations
 
-from slungload.envs.env import DEFAULT_REWARD_WEIGHTS, SlungLoadEnv, observation_names
-from slungload.envs.vector import SlungLoadVectorEnv
+from slungload._extras import require_extra
+
+# before the modules that import it: a missing Gymnasium names the extra to install
+require_extra("rl", "slungload.envs (the Gymnasium environments)")
+
+from slungload.envs.env import DEFAULT_REWARD_WEIGHTS, SlungLoadEnv, observation_names  # noqa: E402
+from slungload.envs.vector import SlungLoadVectorEnv  # noqa: E402
 
 __all__ = [
     "DEFAULT_REWARD_WEIGHTS", "ENV_ID", "SlungLoadEnv", "SlungLoadVectorEnv",

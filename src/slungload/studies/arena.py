@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from slungload._extras import require_scenario_extras
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.control.shaping import SHAPERS
 from slungload.errors import ConfigError
@@ -177,6 +178,8 @@ def fly_arena(
 ) -> Arena:
     """Fly each ``{name: scenario}`` with its own controller, timed (``compare --tuned``)."""
     say = progress or (lambda _msg: None)
+    for run_scenario in scenarios.values():  # a missing extra fails before the first run
+        require_scenario_extras(run_scenario)
     results: dict[str, Result] = {}
     times: dict[str, NDArray[np.float64]] = {}
     for name, run_scenario in scenarios.items():

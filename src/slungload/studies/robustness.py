@@ -55,6 +55,7 @@ from typing import Any
 
 import numpy as np
 
+from slungload._extras import require_scenario_extras
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.errors import ConfigError
 from slungload.sim.scenario import ChannelConfig, Scenario
@@ -754,8 +755,8 @@ def run_robustness(
     if not names:
         raise ConfigError("robustness: give at least one controller")
     bases = {c: (scenarios or {}).get(c, scenario) for c in names}
-    for c in names:
-        controller_scenario(bases[c], c)  # every name checked before the first run
+    for c in names:  # every name (and the extra it needs) checked before the first run
+        require_scenario_extras(controller_scenario(bases[c], c))
     own = {c: integral_limits(bases[c], grid, "scenario") for c in names if _is_cascade(c)}
     flown = {
         c: integral_limits(bases[c], grid, limits, controller_knows_load)

@@ -6,19 +6,40 @@ the cached loop of ``sim/loop.py`` would still run the old plant. So the cache l
 in a folder named by a hash of every module's size and modification time, and any
 edit starts a fresh one (``$SLUNGLOAD_CACHE_DIR/numba-<hash>``, by default under
 ``~/.cache/slungload``). A ``NUMBA_CACHE_DIR`` set by the user is left alone.
+
+The folders of other source versions are removed (:func:`prune`) when a new version
+first compiles, once they have gone unused for :data:`PRUNE_AFTER_S` (a process of
+another installation may still be loading from one); ``slungload cache clear``
+removes them all. A compile (a cache miss, not a load) is announced once per process
+through :data:`slungload._notices.compile_notice`, which the command line sets.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import re
+import shutil
+import time
 from pathlib import Path
+from typing import Any
 
 import numba
+from numba.core import event
 
-__all__ = ["cache_dir", "njit", "source_key"]
+from slungload import _notices
+
+__all__ = [
+    "PRUNE_AFTER_S", "cache_dir", "cache_folders", "cache_tables", "clear", "current_folder",
+    "folder_size", "njit", "prune", "source_key",
+]  # fmt: skip
 
 njit = numba.njit
+
+PRUNE_AFTER_S = 3600.0
+"""A folder of another source version is removed once unused for this long, s."""
+_FOLDER = re.compile(r"numba-[0-9a-f]{16}")
+_USED = "last-used"  # touched on each import that uses the folder: its age is the folder's
 
 
 def cache_dir() -> Path:
@@ -43,5 +64,149 @@ def source_key(root: Path | None = None) -> str:
     return h.hexdigest()[:16]
 
 
+def current_folder() -> Path:
+    """The numba cache folder of this source version (it may not exist yet)."""
+    return cache_dir() / f"numba-{source_key()}"
+
+
+def cache_folders(root: Path | None = None) -> list[Path]:
+    """The ``numba-<hash>`` folders under ``root`` (default :func:`cache_dir`), sorted."""
+    root = cache_dir() if root is None else root
+    if not root.is_dir():
+        return []
+    return sorted(p for p in root.iterdir() if p.is_dir() and _FOLDER.fullmatch(p.name))
+
+
+def folder_size(path: Path) -> int:
+    """Bytes of the files under ``path`` (files that vanish meanwhile count 0)."""
+    total = 0
+    for f in path.rglob("*"):
+        try:
+            total += f.stat().st_size if f.is_file() else 0
+        except OSError:
+            pass
+    return total
+
+
+def _last_used(path: Path) -> float:
+    """When ``path`` was last used, s since the epoch: its marker's time, or its last compile.
+
+    A compile adds files to the folder of its source file (numba's layout), so the
+    newest of the folder, its sub-folders and the marker bounds the last use from below.
+    """
+    times = []
+    try:
+        for p in (path, path / _USED, *path.iterdir()):
+            try:
+                times.append(p.stat().st_mtime)
+            except OSError:
+                continue
+    except OSError:
+        return time.time()  # unreadable: treat as in use
+    return max(times, default=time.time())
+
+
+def _remove(path: Path) -> bool:
+    """Rename ``path`` aside (atomic: no process sees half a folder), then delete it."""
+    trash = path.with_name(f".trash-{path.name}-{os.getpid()}")
+    try:
+        path.rename(trash)
+    except OSError:  # gone already (another process pruned it), or refused
+        return False
+    shutil.rmtree(trash, ignore_errors=True)
+    return True
+
+
+def prune(
+    keep: Path | None = None, older_than: float = PRUNE_AFTER_S, root: Path | None = None
+) -> list[Path]:
+    """Remove the cache folders other than ``keep`` unused for ``older_than`` s; return them.
+
+    Parameters
+    ----------
+    keep : Path, optional
+        The folder to keep (default: this source version's, :func:`current_folder`).
+    older_than : float
+        A folder used less than this long ago stays, s.
+    root : Path, optional
+        Where the folders are (default :func:`cache_dir`).
+    """
+    keep = current_folder() if keep is None else keep
+    now = time.time()
+    removed = []
+    for path in cache_folders(root):
+        if path != keep and now - _last_used(path) >= older_than and _remove(path):
+            removed.append(path)
+    return removed
+
+
+def cache_tables(root: Path | None = None) -> list[Path]:
+    """The fuzzy tables cached under ``root`` (``table-<key>.npz``, slungload.fuzzy.table)."""
+    root = cache_dir() if root is None else root
+    return sorted(p for p in root.glob("table-*.npz") if p.is_file()) if root.is_dir() else []
+
+
+def clear(root: Path | None = None) -> list[tuple[Path, int]]:
+    """Remove every cache folder (this version's too) and table; return each with its bytes."""
+    removed = []
+    for path in cache_folders(root):
+        size = folder_size(path)
+        if _remove(path):
+            removed.append((path, size))
+    for path in cache_tables(root):
+        size = path.stat().st_size
+        try:
+            path.unlink()
+        except OSError:
+            continue
+        removed.append((path, size))
+    return removed
+
+
+def _use(folder: Path) -> None:
+    """Point numba at ``folder``; a new source version prunes the stale folders first."""
+    setattr(numba.config, "CACHE_DIR", str(folder))  # noqa: B010
+    try:
+        if folder.is_dir():
+            (folder / _USED).touch()
+        else:
+            prune(keep=folder, root=folder.parent)
+    except OSError:  # a read-only cache is numba's to report, not ours
+        pass
+
+
+class _CompileNotice(event.Listener):
+    """Says once per process that numba compiles, and how long that first compile took."""
+
+    def __init__(self) -> None:
+        self.said = False
+        self.depth = 0
+        self.start = 0.0
+
+    def on_start(self, ev: Any) -> None:
+        self.depth += 1
+        say = _notices.compile_notice
+        if say is None or self.said or self.depth > 1:
+            return
+        self.said, self.start = True, time.perf_counter()
+        fn = ev.data["dispatcher"].py_func
+        where = numba.config.CACHE_DIR  # type: ignore[attr-defined]
+        say(
+            f"compiling {fn.__module__}.{fn.__qualname__} and what it calls (once per "
+            f"version of slungload's source, then cached in {where}); "
+            "this can take minutes ..."
+        )
+
+    def on_end(self, ev: Any) -> None:
+        self.depth -= 1
+        say = _notices.compile_notice
+        if say is not None and self.depth == 0 and self.start:
+            say(f"compiled in {time.perf_counter() - self.start:.0f} s")
+            self.start = 0.0
+
+
+_NOTICE = _CompileNotice()
+event.register("numba:compile", _NOTICE)
+
 if not os.environ.get("NUMBA_CACHE_DIR"):
-    setattr(numba.config, "CACHE_DIR", str(cache_dir() / f"numba-{source_key()}"))  # noqa: B010
+    _use(current_folder())

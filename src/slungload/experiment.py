@@ -61,7 +61,8 @@ class Result(LabelledColumns):
     scenario : Scenario
         The exact scenario that produced the run.
     metadata : dict
-        Package and dependency versions, seed, platform.
+        Package and dependency versions, seed, platform; with ``controller_error``
+        from an exception, ``controller_traceback``: the traceback to the line that raised.
     events : ndarray, shape (k, 4)
         Cable events of the hybrid cable (``[cable] model = "hybrid"``): rows
         ``(time (s), kind (-1 slack, +1 snap), impulse (N s), separation speed (m/s))``;
@@ -203,6 +204,8 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
     if controller is not None:
         cls = type(controller)
         meta["controller"] = f"{cls.__module__}:{cls.__qualname__} (object given to simulate)"
+    if record.traceback:  # what the controller raised, to its line (slungload --debug)
+        meta["controller_traceback"] = record.traceback
     return Result(
         t=record.t,
         data=record.data,

@@ -37,7 +37,9 @@ def test_require_extra_returns_the_module_when_present():
 
 def test_import_envs_without_gymnasium_names_the_rl_extra(monkeypatch):
     _hide(monkeypatch, "gymnasium")
-    for name in [m for m in sys.modules if m == "slungload.envs" or m.startswith("slungload.envs.")]:
+    for name in [
+        m for m in sys.modules if m == "slungload.envs" or m.startswith("slungload.envs.")
+    ]:
         monkeypatch.delitem(sys.modules, name)
     with pytest.raises(ImportError, match=r"pip install 'slungload\[rl\]'"):
         importlib.import_module("slungload.envs")

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from slungload import __version__
 from slungload.cli import (
     animate,
+    cache,
     calibrate,
     compare,
     fuzzy,
@@ -31,7 +32,7 @@ Handler = Callable[[argparse.Namespace], int]
 
 COMMANDS = (
     run_command, compare, fuzzy, sweep, tune, robustness, calibrate, report, animate, plot,
-    transfer,
+    transfer, cache,
 )  # fmt: skip
 """The command modules, each with ``register(subparsers)``, in ``--help`` order."""
 
@@ -104,10 +105,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # argparse exits 2 on usage errors, 0 on --help
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     debug = debug or bool(getattr(args, "debug", False))
+    args.debug = debug  # the handlers show what only --debug shows (a controller's traceback)
     handler: Handler = args.handler
-    sub_command = getattr(args, "fuzzy_command", None) or getattr(args, "plot_command", None)
+    sub_command = (
+        getattr(args, "fuzzy_command", None)
+        or getattr(args, "plot_command", None)
+        or getattr(args, "cache_command", None)
+    )
     command = " ".join(str(v) for v in (args.command, sub_command) if v)
     prefix = f"slungload {command}"
+    from slungload import _notices
+
+    _notices.compile_notice = say  # "compiling ... (once, cached)" when numba compiles
     try:
         if getattr(args, "scheduler", None):  # before the first simulation, not at it
             from slungload._extras import require_extra

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import check_out, say
+from slungload.cli.common import check_out, say, show_tracebacks
 
 
 def add_arena_arguments(parser: argparse.ArgumentParser) -> None:
@@ -42,6 +42,7 @@ def handle_arena(args: argparse.Namespace) -> int | None:
     arena = run_arena(scenario, names, progress=say)
     write_arena(arena, args.out, overwrite=args.overwrite)
     print(arena.table())
+    show_tracebacks(args, arena.results)
     say(f"wrote {args.out}")
     failed = [k for k, r in arena.results.items() if r.status.value != "completed"]
     return 1 if failed else 0

@@ -38,6 +38,21 @@ def cable_line(result: Any) -> str:
     return summary_line(event_summary(result.events, t0, t1))
 
 
+def show_tracebacks(args: argparse.Namespace, results: Any) -> None:
+    """With ``--debug``: each run's controller traceback (``controller_error``) on stderr.
+
+    ``results`` is one Result or a mapping of label to Result.
+    """
+    runs = results.items() if hasattr(results, "items") else [("", results)]
+    raised = [(label, r.metadata.get("controller_traceback", "")) for label, r in runs]
+    raised = [(label, text) for label, text in raised if text]
+    if raised and not getattr(args, "debug", False):
+        say("(rerun with --debug to see the controller's traceback)")
+        return
+    for label, text in raised:
+        say(f"{label + ': ' if label else ''}the controller raised:\n{text.rstrip()}")
+
+
 def report_comparison(comparison: Any, out: str, header: str | None = None) -> int:
     """Print a comparison's tables and warnings; exit status 0 if every run completed."""
     if header:

@@ -16,6 +16,7 @@ from slungload.cli.common import (
     save_options,
     say,
     scenario_help,
+    show_tracebacks,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
 
@@ -84,6 +85,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
             '[cable] model = "hybrid" lets it go slack)'
         )
     print(f"status: {result.status.value}{': ' + result.reason if result.reason else ''}")
+    show_tracebacks(args, result)
     print(f"results written to {args.out}")
     maybe_animate(args, args.out)
     return 0 if result.ok else 1

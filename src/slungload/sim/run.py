@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import traceback
 from dataclasses import replace
+from types import TracebackType
+from typing import Any
 
 import numpy as np
 
@@ -31,6 +34,49 @@ from slungload.sim.simulator import (
 )
 
 __all__ = ["fly", "run_record"]
+
+
+class UpdateTrace:
+    """For one run, shadow a controller's ``update`` to keep the traceback of what it raises.
+
+    The loop turns an exception of ``update`` into ``controller_error`` and its one-line
+    reason; this keeps the lines that lead to it (``--debug`` shows them). The wrapper
+    is an instance attribute, so the controller's class, name and other attributes are
+    untouched; an object that refuses it (``__slots__``, frozen) runs unwrapped.
+    """
+
+    def __init__(self, controller: Any) -> None:
+        self.controller, self.text = controller, ""
+        self._own: dict[str, Any] | None = None
+
+    def __enter__(self) -> UpdateTrace:
+        update = self.controller.update
+
+        def traced(*args: Any, **kwargs: Any) -> Any:
+            try:
+                return update(*args, **kwargs)
+            except Exception as exc:
+                tb = exc.__traceback__.tb_next if exc.__traceback__ is not None else None
+                self.text = "".join(traceback.format_exception(type(exc), exc, tb))
+                raise
+
+        try:
+            own = vars(self.controller)
+            self._own = {"update": own["update"]} if "update" in own else {}
+            self.controller.update = traced
+        except (AttributeError, TypeError):  # no __dict__, __slots__, or frozen
+            self._own = None
+        return self
+
+    def __exit__(
+        self, kind: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
+    ) -> None:
+        if self._own is None:
+            return
+        if "update" in self._own:
+            self.controller.update = self._own["update"]
+        else:
+            del self.controller.update
 
 
 def run_record(scenario: Scenario, controller: Controller | None = None) -> RunRecord:
@@ -82,9 +128,13 @@ def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = N
             rows, code = closed_loop_full(
                 run, full, traj, cascade, cmem, new_loop_memory(), fmem, data
             )
-        reason = ""
+        reason, raised = "", ""
     else:
-        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, full, fmem)
+        with UpdateTrace(ctrl) as trace:
+            rows, code, reason = python_loop(
+                run, plant, traj, ctrl, data, setup.integrator, full, fmem
+            )
+        raised = trace.text
     t = np.arange(rows) * run.period
     if rows < data.shape[0]:
         data = data[:rows].copy()
@@ -102,5 +152,6 @@ def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = N
     if fmem is not None:
         events = fmem.event_log[: min(int(fmem.n_events[0]), fmem.event_log.shape[0])].copy()
     return RunRecord(
-        t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]), events=events
-    )
+        t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]), events=events,
+        traceback=raised if status is ExitStatus.CONTROLLER_ERROR else "",
+    )  # fmt: skip

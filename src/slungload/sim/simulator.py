@@ -106,6 +106,9 @@ class RunRecord(LabelledColumns):
     events : ndarray, shape (k, 4)
         Cable events of the hybrid cable, rows ``(time (s), kind (-1 slack, +1 snap),
         impulse (N s), separation speed (m/s))``; empty otherwise.
+    traceback : str
+        With ``controller_error`` from an exception: its formatted traceback, from the
+        controller's ``update`` down to the line that raised ("" otherwise).
     """
 
     t: NDArray[np.float64]
@@ -115,6 +118,7 @@ class RunRecord(LabelledColumns):
     slack_intervals: list[tuple[float, float]] = field(default_factory=list)
     labels: tuple[str, ...] = SIGNAL_NAMES
     events: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 4)))
+    traceback: str = ""
 
 
 STATUS_BY_CODE = {

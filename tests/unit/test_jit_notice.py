@@ -5,7 +5,6 @@ import sys
 import time
 
 import numba
-import pytest
 
 from slungload import _jit, _notices
 from slungload.cli import main
@@ -116,11 +115,16 @@ def test_library_calls_say_nothing_unless_asked(tmp_path, monkeypatch, capsys):
     assert not _jit._NOTICE.said
 
 
-@pytest.mark.parametrize("argv", [["cache", "info"]])
-def test_the_command_line_asks_for_the_notice(argv, monkeypatch, tmp_path):
-    monkeypatch.setenv("SLUNGLOAD_CACHE_DIR", str(tmp_path))
-    monkeypatch.setattr(_notices, "compile_notice", None)
+def test_the_command_line_asks_for_the_notice_while_it_runs(monkeypatch, tmp_path):
+    import slungload.cli.cache as cache_command
     from slungload.cli.common import say
 
-    assert main(argv) == 0
-    assert _notices.compile_notice is say
+    monkeypatch.setenv("SLUNGLOAD_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(_notices, "compile_notice", None)
+    seen = []
+    monkeypatch.setattr(
+        cache_command, "_cmd_info", lambda args: seen.append(_notices.compile_notice) or 0
+    )
+    assert main(["cache", "info"]) == 0
+    assert seen == [say]
+    assert _notices.compile_notice is None  # restored for the library calls that follow

@@ -143,3 +143,16 @@ def test_switching_a_zero_gain_file_to_the_cascade_is_refused(tmp_path):
     with pytest.raises(ConfigError) as info:
         s.with_controller("pid")
     assert "controller.x" in str(info.value) and "kp = ki = kd = 0" in str(info.value)
+
+
+def test_a_sweep_builds_on_any_builtin_and_on_a_file_with_its_own_base(tmp_path):
+    from slungload.studies.sweep import SweepPlan, load_spec
+
+    spec = tmp_path / "s.toml"
+    spec.write_text('base = "slack-catch"\n[[parameter]]\nfield = "seed"\nvalues = [1]\n')
+    assert SweepPlan.from_spec(load_spec(spec)).scenario(0).cable.model == "hybrid"
+    _write(tmp_path, "[plant]\nload_mass = 0.5\n", "heavy.toml")
+    spec.write_text('base = "heavy.toml"\n[[parameter]]\nfield = "seed"\nvalues = [1]\n')
+    run = SweepPlan.from_spec(load_spec(spec)).scenario(0)
+    assert run.plant.load_mass == 0.5
+    assert run.controller.x == load_scenario("paper").controller.x  # the file's base

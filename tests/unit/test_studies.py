@@ -505,7 +505,9 @@ def test_compare_extras_only_act_when_asked(tmp_path):
     with pytest.raises(SystemExit):
         p.parse_args(["--tuned", "x", "--sensitivity"])
     with pytest.raises(SlungloadError, match="only apply with"):
-        cli_compare.handle_compare_extras(p.parse_args(["--duration", "5"]))
+        cli_compare.handle_compare_extras(p.parse_args(["--margin", "0.1"]))
+    # --duration shortens every form of compare (its help offers it unconditionally)
+    assert cli_compare.handle_compare_extras(p.parse_args(["--duration", "5"])) is None
 
 
 def test_margin_turns_small_differences_into_ties():

@@ -116,7 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     prefix = f"slungload {command}"
     from slungload import _notices
 
-    _notices.compile_notice = say  # "compiling ... (once, cached)" when numba compiles
+    previous, _notices.compile_notice = _notices.compile_notice, say  # "compiling ..." once
     try:
         if getattr(args, "scheduler", None):  # before the first simulation, not at it
             from slungload._extras import require_extra
@@ -152,6 +152,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             "this is a bug in slungload; rerun with --debug for the traceback and report it"
         )
         return EXIT_INTERNAL
+    finally:  # library calls after the command stay silent
+        _notices.compile_notice = previous
 
 
 def run() -> None:

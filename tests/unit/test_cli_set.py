@@ -115,7 +115,8 @@ def test_sweep_set_changes_the_base_of_every_run(tmp_path):
     assert plan.scenario(0).plant.load_mass == 0.7
 
 
-def test_run_help_names_every_builtin_scenario(capsys):
+def test_run_help_names_every_builtin_scenario(capsys, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "200")  # argparse may wrap "slack-catch" at its hyphen
     code, out, _ = _run(["run", "--help"], capsys)
     assert code == 0
     flat = " ".join(out.split())
@@ -136,6 +137,7 @@ def test_compare_duration_applies_to_the_plain_comparison(tmp_path, capsys, monk
     code, _, err = _run(["compare", "--duration", "1", "--out", str(tmp_path / "c")], capsys)
     assert code == 130 and "only apply" not in err  # stopped by the fake, not refused
     assert seen == {"duration": 1.0}
+    monkeypatch.setenv("COLUMNS", "200")
     code, out, _ = _run(["compare", "--help"], capsys)
     assert code == 0
     flat = " ".join(out.split())

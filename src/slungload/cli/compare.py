@@ -189,7 +189,7 @@ def _compare_tuned(args: argparse.Namespace) -> int:
 
         names = arena_names(args.controllers)
     found = tuned_scenarios(folder, names)
-    found = tuned_with_settings(found, args.settings, duration_override(args))
+    found = tuned_with_settings(found, getattr(args, "settings", []), duration_override(args))
     if names is not None or set(found) != {"pid", "fuzzy-pid"}:
         return _tuned_arena(args, found)
     # the paper's comparison of the two tuned cascades, as before the arena had tuned files
@@ -224,7 +224,7 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
     from slungload.sim.scenario import load_scenario
     from slungload.studies.sensitivity import SensitivityGrid, run_sensitivity, write_sensitivity
 
-    scenario = load_scenario(args.scenario, settings=args.settings)
+    scenario = load_scenario(args.scenario, settings=getattr(args, "settings", []))
     check_out(args.out, args.overwrite)
     grid = SensitivityGrid()
     n = len(grid.points())

@@ -175,8 +175,12 @@ def _use(folder: Path) -> None:
         pass
 
 
+SLOW_COMPILE_S = 2.0
+"""A compile (with what it calls) at least this long is reported when it ends, s."""
+
+
 class _CompileNotice(event.Listener):
-    """Says once per process that numba compiles, and how long that first compile took."""
+    """Says once per process that numba compiles, then each compile that took long."""
 
     def __init__(self) -> None:
         self.said = False
@@ -186,23 +190,26 @@ class _CompileNotice(event.Listener):
     def on_start(self, ev: Any) -> None:
         self.depth += 1
         say = _notices.compile_notice
-        if say is None or self.said or self.depth > 1:
+        if say is None or self.depth > 1:
             return
-        self.said, self.start = True, time.perf_counter()
-        fn = ev.data["dispatcher"].py_func
-        where = numba.config.CACHE_DIR  # type: ignore[attr-defined]
-        say(
-            f"compiling {fn.__module__}.{fn.__qualname__} and what it calls (once per "
-            f"version of slungload's source, then cached in {where}); "
-            "this can take minutes ..."
-        )
+        self.start = time.perf_counter()
+        if not self.said:
+            self.said = True
+            where = numba.config.CACHE_DIR  # type: ignore[attr-defined]
+            say(
+                "compiling the simulation's kernels (once per version of slungload's "
+                f"source, then cached in {where}); this can take minutes ..."
+            )
 
     def on_end(self, ev: Any) -> None:
         self.depth -= 1
         say = _notices.compile_notice
-        if say is not None and self.depth == 0 and self.start:
-            say(f"compiled in {time.perf_counter() - self.start:.0f} s")
-            self.start = 0.0
+        if say is None or self.depth > 0 or not self.start:
+            return
+        took, self.start = time.perf_counter() - self.start, 0.0
+        if took >= SLOW_COMPILE_S:
+            fn = ev.data["dispatcher"].py_func
+            say(f"  compiled {fn.__module__}.{fn.__qualname__} ({took:.0f} s)")
 
 
 _NOTICE = _CompileNotice()

@@ -86,10 +86,18 @@ def test_the_notice_says_compiling_once_and_not_on_a_cache_load(tmp_path, monkey
     monkeypatch.setattr(_jit._NOTICE, "said", False)
     import notice_mod
 
+    monkeypatch.setattr(_jit, "SLOW_COMPILE_S", 0.0)  # report every compile's end
     assert notice_mod.plus_one(1) == 2 and notice_mod.plus_one(2) == 3
     assert len(lines) == 2
-    assert lines[0].startswith("compiling notice_mod.plus_one and what it calls (once")
-    assert str(tmp_path / "cache") in lines[0] and lines[1].startswith("compiled in ")
+    assert lines[0].startswith("compiling the simulation's kernels (once per version")
+    assert str(tmp_path / "cache") in lines[0]
+    assert lines[1].startswith("  compiled notice_mod.plus_one (")
+    # a second function compiles without a second announcement
+    (tmp_path / "notice_two.py").write_text(MODULE)
+    import notice_two
+
+    assert notice_two.plus_one(1) == 2
+    assert len(lines) == 3 and lines[2].startswith("  compiled notice_two.plus_one (")
 
     # a new process would load it: a fresh dispatcher of the same source hits the cache
     monkeypatch.delitem(sys.modules, "notice_mod")

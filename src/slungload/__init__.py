@@ -19,10 +19,14 @@ _LAZY = {
     "Result": ("slungload.experiment", "Result"),
     "SlungloadError": ("slungload.errors", "SlungloadError"),
     "ConfigError": ("slungload.errors", "ConfigError"),
+    "allow_python_controllers": ("slungload.control.trust", "allow_python_controllers"),
+    "register_kernel": ("slungload.control.kernels", "register_kernel"),
+    "CompiledController": ("slungload.control.interface", "CompiledController"),
 }
 
-__all__ = ["ConfigError", "Result", "Scenario", "SlungloadError", "__version__",
-           "load_scenario", "simulate"]  # fmt: skip
+__all__ = ["CompiledController", "ConfigError", "Result", "Scenario", "SlungloadError",
+           "__version__", "allow_python_controllers", "load_scenario", "register_kernel",
+           "simulate"]  # fmt: skip
 
 
 def __getattr__(name: str) -> Any:

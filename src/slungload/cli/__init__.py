@@ -44,6 +44,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"slungload {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the Python traceback on errors")
+    parser.add_argument(
+        ALLOW_PYTHON,
+        action="store_true",
+        help="let scenario files name a controller class of yours to import and run "
+        '([controller] kind = "python"); without it such a file is refused '
+        "(docs/controllers.md, 'What a scenario file can do')",
+    )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for command in COMMANDS:
@@ -77,14 +84,17 @@ EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1
 unwritable output; a bug in slungload; interrupted (Ctrl-C). See docs/errors.md."""
 
 
-def _split_debug(argv: Sequence[str]) -> tuple[list[str], bool]:
-    """Take ``--debug`` out of ``argv`` wherever it is (before a ``--``)."""
-    args, debug = list(argv), False
+ALLOW_PYTHON = "--allow-python-controller"
+
+
+def _split_flag(argv: Sequence[str], flag: str) -> tuple[list[str], bool]:
+    """Take ``flag`` out of ``argv`` wherever it is (before a ``--``); whether it was there."""
+    args, found = list(argv), False
     end = args.index("--") if "--" in args else len(args)
-    if "--debug" in args[:end]:
-        debug = True
-        args = [a for a in args[:end] if a != "--debug"] + args[end:]
-    return args, debug
+    if flag in args[:end]:
+        found = True
+        args = [a for a in args[:end] if a != flag] + args[end:]
+    return args, found
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -94,7 +104,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     on stderr and returns 2, without a traceback; ``--debug`` (anywhere on the line)
     re-raises it instead. See :data:`EXIT_OK` and the statuses beside it.
     """
-    argv, debug = _split_debug(sys.argv[1:] if argv is None else argv)
+    argv, debug = _split_flag(sys.argv[1:] if argv is None else argv, "--debug")
+    argv, allow_python = _split_flag(argv, ALLOW_PYTHON)
+    if allow_python:
+        from slungload.control.trust import allow_python_controllers
+
+        allow_python_controllers()
     parser = build_parser()
     try:
         args, extra = parser.parse_known_args(argv)

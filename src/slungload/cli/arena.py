@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import check_out, say
+from slungload.cli.common import check_out, kind_names, say
+from slungload.control.registry import SHAPER_PREFIXES
 
 
 def add_arena_arguments(parser: argparse.ArgumentParser) -> None:
@@ -17,9 +18,10 @@ def add_arena_arguments(parser: argparse.ArgumentParser) -> None:
         "--controllers",
         metavar="NAMES",
         help="the arena: fly the scenario with each named controller (comma-separated: "
-        "pid, fuzzy-pid, lqr, adrc, geometric, mpc, SHAPER+NAME with SHAPER zv, zvd or ei, "
-        "or all) and write one table with the paper's figures, RMSE, ITAE, swing peak and "
-        "RMS, effort and compute time per step (docs/controllers/arena.md)",
+        f"{kind_names()}, a class of yours as package.module:Name, SHAPER+NAME with SHAPER "
+        f"{', '.join(SHAPER_PREFIXES)}, or all) and write one table with the paper's "
+        "figures, RMSE, ITAE, swing peak and RMS, effort and compute time per step "
+        "(docs/controllers/arena.md)",
     )
 
 

@@ -134,3 +134,10 @@ def add_scheduler_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="run the simulations on a Dask cluster (tcp://HOST:PORT); "
                    "--workers is then ignored")  # fmt: skip
+
+
+def kind_names() -> str:
+    """The registry's controller kinds, comma-separated, for help texts."""
+    from slungload.control.registry import KINDS
+
+    return ", ".join(KINDS)

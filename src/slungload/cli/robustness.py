@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_scheduler_option, add_study_options, check_out, say
+from slungload.cli.common import add_scheduler_option, add_study_options, check_out, kind_names, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.report import add_report_flag, maybe_write_report
 
@@ -37,9 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
     )
     r.add_argument("--controllers", metavar="NAMES", default="pid,fuzzy-pid",
-                   help="comma-separated controllers, as for compare --controllers (pid, "
-                   "fuzzy-pid, lqr, adrc, geometric, mpc, SHAPER+NAME, or all); each must be "
-                   "a kind the scenario can fly (default: pid,fuzzy-pid)")  # fmt: skip
+                   help="comma-separated controllers, as for compare --controllers "
+                   f"({kind_names()}, package.module:Name, SHAPER+NAME, or all); each must "
+                   "be a kind the scenario can fly (default: pid,fuzzy-pid)")  # fmt: skip
     r.add_argument("--tuned", metavar="DIR", default=None,
                    help="fly each controller's tuned scenario DIR/tuned_NAME.toml (as written "
                    "by slungload tune) instead of SCENARIO")  # fmt: skip

@@ -36,17 +36,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _cmd_transfer(args: argparse.Namespace) -> int:
     from slungload.errors import SlungloadError
-    from slungload.sim.scenario import CONTROLLER_KINDS, load_scenario
+    from slungload.sim.scenario import load_scenario
+    from slungload.studies.arena import arena_names
     from slungload.studies.transfer import run_transfer, write_transfer
     from slungload.studies.tuning import tuned_filename
 
-    kinds = [k.strip() for k in args.controllers.split(",") if k.strip()]
-    bad = [k for k in kinds if k not in CONTROLLER_KINDS]
-    if bad or not kinds:
-        raise SlungloadError(
-            f"--controllers: unknown {', '.join(map(repr, bad)) or 'empty list'}; "
-            f"allowed: {', '.join(CONTROLLER_KINDS)}"
-        )
+    kinds = list(arena_names(args.controllers))
     tuned = {}
     if args.tuned is not None:
         for kind in kinds:

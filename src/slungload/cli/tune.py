@@ -4,11 +4,18 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import (
+    add_study_options,
+    check_out,
+    kind_names,
+    nonneg_int,
+    positive_int,
+    say,
+)
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 
 BOTH = ("pid", "fuzzy-pid")
-"""What ``--controller both`` (the default) tunes."""
+"""What ``--controller both`` (the default) tunes: the paper's two controllers."""
 
 
 def controller_names(text: str) -> tuple[str, ...]:
@@ -47,9 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
     )
     p.add_argument("--controller", metavar="NAMES", default="both",
-                   help="what to tune: comma-separated arena names (pid, fuzzy-pid, lqr, "
-                   "adrc, geometric, mpc, SHAPER+NAME), both (pid and fuzzy-pid, the "
-                   "default) or all (the arena's all)")  # fmt: skip
+                   help=f"what to tune: comma-separated arena names ({kind_names()}, a class "
+                   "of yours as package.module:Name with tuning_options, SHAPER+NAME), both "
+                   "(pid and fuzzy-pid, the default) or all (the arena's all)")  # fmt: skip
     p.add_argument("--budget", type=positive_int, default=200,
                    help="simulations per controller, exactly (default: 200)")  # fmt: skip
     p.add_argument("--seed", type=nonneg_int, default=0, help="random seed (default: 0)")

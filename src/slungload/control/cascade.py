@@ -48,7 +48,8 @@ from slungload.control.channel import (
     stack_banks,
     tuned_gains,
 )
-from slungload.control.interface import ReferencePoint
+from slungload.control.interface import CompiledController, ReferencePoint
+from slungload.control.kernels import register_kernel
 from slungload.conventions import (
     CH_ALPHA,
     CH_BETA,
@@ -343,8 +344,8 @@ def attitude_kernel(bank, tuner, cm, r, m, rd, md, period, veh, lim, y, ref, hel
 
 
 @njit(cache=True, inline="always")
-def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
-    """One call of the cascade; writes ``u`` (4) = [U1, U2, U3, U4], N.
+def cascade_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
+    """One call of the cascade ``params`` with its ``memory``; writes ``u`` (4) = [U1..U4], N.
 
     ``y`` (16) is the measurement, ``ref`` (12) the reference sample in
     :data:`~slungload.sim.trajectories.REFERENCE_SIZE` order. The outer loop
@@ -352,6 +353,7 @@ def cascade_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
     first, and its results are held in between; the attitude loop runs every call.
     The yaw reference is sampled here, at the attitude loop's rate.
     """
+    cp, mem = params, memory
     if mem.calls[0] % cp.outer_every == 0:
         outer_kernel(
             cp.channels, cp.tuner, mem.channels, mem.r, mem.m, mem.rd, mem.md, cp.outer_period,
@@ -422,6 +424,13 @@ class CascadeController:
     def packed(self) -> CascadePacked:
         """The cascade as :func:`cascade_step` and the compiled loop take it."""
         return self._packed
+
+    def compiled(self) -> CompiledController:
+        """The cascade as the compiled loop flies it: its kernels on its own bundles."""
+        ch = self.memory.channels
+        return CompiledController(
+            cascade_step, reset_cascade_memory, self._packed, self.memory, ch.output, ch.used
+        )
 
     @property
     def inner_period(self) -> float:
@@ -503,10 +512,14 @@ def new_cascade_memory(cp: CascadePacked) -> CascadeMemory:
 
 
 @njit(cache=True)
-def reset_cascade_memory(cp, mem):  # type: ignore[no-untyped-def]
+def reset_cascade_memory(params, memory):  # type: ignore[no-untyped-def]
     """Forget everything: channel memories, held outer results, the call counter."""
-    reset_memory(cp.channels, mem.channels)
+    mem = memory
+    reset_memory(params.channels, mem.channels)
     for i in range(3):
         mem.held[i] = 0.0
         mem.force[i] = 0.0
     mem.calls[0] = 0
+
+
+register_kernel(CascadePacked, cascade_step, reset_cascade_memory)

@@ -19,12 +19,12 @@ passed to its constructor (``docs/controllers.md``).
 
 from __future__ import annotations
 
-from typing import NamedTuple, Protocol, runtime_checkable
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["Controller", "ReferencePoint"]
+__all__ = ["CompiledController", "Controller", "ReferencePoint"]
 
 
 class ReferencePoint(NamedTuple):
@@ -95,3 +95,42 @@ class Controller(Protocol):
             moments divided by the arm length (N), as the plant takes them.
         """
         ...
+
+
+class CompiledController(NamedTuple):
+    """A controller as the compiled loop flies it (``docs/controllers.md``).
+
+    A controller object that has a method ``compiled()`` returning one of these is
+    flown in compiled code, with the same numbers as its ``update``: the kind's
+    ``update`` calls ``step`` on the same bundles.
+
+    Attributes
+    ----------
+    step : numba dispatcher
+        ``step(params, memory, y, ref, u)``, registered with
+        :func:`slungload.control.kernels.register_kernel` for ``type(params)``.
+    reset : numba dispatcher
+        ``reset(params, memory)``.
+    params : NamedTuple
+        The kind's constant bundle.
+    memory : NamedTuple
+        Its working arrays (the object's own: ``update`` and the loop share them).
+    outputs : ndarray, shape (8,), optional
+        The array ``step`` writes each channel's output into (recorded as ``out_*``);
+        default ``memory.outputs``.
+    gains : ndarray, shape (8, 3), optional
+        The array ``step`` writes each channel's gains into; default ``memory.gains``.
+    """
+
+    step: Any
+    reset: Any
+    params: Any
+    memory: Any
+    outputs: Any = None
+    gains: Any = None
+
+    def signals(self) -> tuple[Any, Any]:
+        """``(outputs, gains)``: the arrays the loop records each period."""
+        out = self.memory.outputs if self.outputs is None else self.outputs
+        gains = self.memory.gains if self.gains is None else self.gains
+        return out, gains

@@ -20,7 +20,7 @@ import numpy as np
 from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
-from slungload.control.cascade import CascadeController, reset_cascade_memory
+from slungload.control.interface import CompiledController
 from slungload.conventions import IPSI, STATE_NAMES
 from slungload.envs.kernels import (
     ACTION_MODES,
@@ -34,14 +34,23 @@ from slungload.envs.kernels import (
     vector_transition,
 )
 from slungload.errors import ConfigError
-from slungload.sim.build import RunSetup, build_controller, build_run, random_sequences
+from slungload.sim.build import (
+    RunSetup,
+    build_controller,
+    build_run,
+    cascade_config,
+    random_sequences,
+    scenario_controller,
+)
 from slungload.sim.loop import (
     COMPLETED,
     N_SIGNALS,
     RUNNING,
     SIGNAL_NAMES,
+    FullPlant,
+    new_full_memory,
     new_loop_memory,
-    start_run,
+    start_plant,
 )
 from slungload.sim.scenario import Scenario, load_scenario
 from slungload.sim.scenario.schema import SEED_MAX, PlantConfig
@@ -117,24 +126,19 @@ def _number(name: str, value: Any, low: float = 0.0, strict: bool = False) -> fl
     )
 
 
-def _optional_terms(sc: Scenario) -> list[tuple[str, bool]]:
-    """The optional plant terms (``docs/scenario.md``) and whether ``sc`` switches each on."""
-    opts = sc.plant_options()
-    return [
-        (f'[plant] attitude = "{opts.attitude}"', opts.attitude != "paper"),
-        ("[rotors]", opts.rotors is not None),
-        ("[air]", opts.air is not None),
-        ('[cable] model = "hybrid"', opts.cable is not None),
-    ]
-
-
 @dataclasses.dataclass(frozen=True)
 class EnvParts:
-    """What :func:`build_env_parts` builds: the scenario, its run and the env's settings."""
+    """What :func:`build_env_parts` builds: the scenario, its run and the env's settings.
+
+    ``controller`` is what the env steps (the scenario's own in residual mode, the
+    cascade of its channel tables in the attitude and thrust-moments modes) and
+    ``compiled`` its compiled form; each plant of a vector env gets a copy of its memory.
+    """
 
     scenario: Scenario
     setup: RunSetup
-    cascade: CascadeController
+    controller: Any
+    compiled: CompiledController
     packed: EnvPacked
     randomize: dict[str, tuple[float, float]]
     initial_spread: dict[int, float]
@@ -164,13 +168,6 @@ def build_env_parts(
     naming it and what is allowed.
     """
     sc = _scenario(scenario, overrides)
-    on = [name for name, term in _optional_terms(sc) if term]
-    if on:
-        raise ConfigError(
-            f"env option 'scenario': {sc.name!r} switches on {', '.join(on)}; the env steps "
-            "the paper's plant only (its kernels have no full plant yet): use a scenario "
-            "without the optional plant terms (docs/scenario.md), or slungload.simulate"
-        )
     _check_choice("action_mode", action_mode, tuple(ACTION_MODES))
     _check_choice("step_period", step_period, STEP_PERIODS)
     if isinstance(n_ahead, bool) or not isinstance(n_ahead, int) or n_ahead < 0:
@@ -203,8 +200,8 @@ def build_env_parts(
         _check_choice("initial_spread", key, STATE_NAMES)
         spread[STATE_NAMES.index(key)] = _number(f"initial_spread.{key}", width)
 
-    cascade = build_controller(sc)
-    setup = build_run(sc, cascade)  # type: ignore[arg-type]  # a read-only inner_period
+    controller, compiled = _env_controller(sc, action_mode)
+    setup = build_run(sc, controller)
     if terminate_on_slack is not None:
         if not isinstance(terminate_on_slack, bool):
             raise ConfigError(
@@ -212,8 +209,9 @@ def build_env_parts(
             )
         safety = dataclasses.replace(setup.safety, stop_on_slack=terminate_on_slack)
         setup = dataclasses.replace(setup, safety=safety)
-    cfg = cascade.config
-    substeps = cfg.outer_every if step_period == "outer" else 1
+    ctrl = sc.controller
+    substeps = round(ctrl.outer_period / ctrl.inner_period) if step_period == "outer" else 1
+    cfg = cascade_config(sc)  # the nominal vehicle and limits: the actions' scales
     veh, lim = cfg.vehicle, cfg.limits
     hover = veh.total_mass * veh.g
     u_max = lim.moment_max / veh.L
@@ -257,7 +255,40 @@ def build_env_parts(
         low=packed.obs_low.astype(np.float32), high=obs_high.astype(np.float32), dtype=np.float32
     )
     act_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(4,), dtype=np.float32)
-    return EnvParts(sc, setup, cascade, packed, rand, spread, obs_space, act_space)
+    return EnvParts(sc, setup, controller, compiled, packed, rand, spread, obs_space, act_space)
+
+
+def _env_controller(sc: Scenario, action_mode: str) -> tuple[Any, CompiledController]:
+    """What the env steps for ``action_mode`` and its compiled form, or ConfigError.
+
+    Residual mode flies the scenario's own controller (``[controller] kind``, behind its
+    ``[shaper]``); it must have a compiled step. The other modes fly the cascade of the
+    scenario's channel tables (the attitude mode its attitude loop).
+    """
+    if action_mode == "residual":
+        controller = scenario_controller(sc)
+        method = getattr(controller, "compiled", None)
+        form = method() if callable(method) else None
+        if form is None:
+            raise ConfigError(
+                f"env option 'action_mode': residual mode steps the scenario's own controller "
+                f"in compiled code, and {sc.name!r}'s controller.kind = "
+                f"{sc.controller.kind!r} ({type(controller).__name__}) has no compiled step "
+                "(docs/controllers.md, 'A compiled controller'); use action_mode = "
+                "'thrust-moments' or 'attitude', or a kind with a compiled step"
+            )
+        return controller, form
+    cascade = build_controller(sc)
+    return cascade, cascade.compiled()
+
+
+def episode_plant(setup: RunSetup) -> Any:
+    """The plant bundle of an episode: the paper's, or the full plant with fresh memory."""
+    if not setup.full_plant:
+        return setup.params.packed()
+    cable = setup.plant_options.cable
+    fmem = new_full_memory(cable.max_events_per_step if cable is not None else 8)
+    return FullPlant(setup.full_packed(), fmem)
 
 
 def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
@@ -360,8 +391,10 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self.observation_space = self.parts.observation_space
         self.action_space = self.parts.action_space
         self.keep_record = bool(keep_record)
-        self._cp = self.parts.cascade.packed()
-        self._cm = self.parts.cascade.memory
+        form = self.parts.compiled
+        self._cp, self._cm = form.params, form.memory
+        self._reset_controller = form.reset
+        outputs, gains = form.signals()
         self._mem = new_loop_memory()
         self._em = new_env_memory()
         self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
@@ -372,7 +405,9 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self._reward = np.zeros(1)
         self._status = np.zeros(1, dtype=np.int64)
         self._shared = (List([self.parts.packed]), List([self._traj]), List([self._cp]))
-        self._own = (List([self._cm]), List([self._mem]), List([self._em]))
+        self._own = (
+            List([self._cm]), List([outputs]), List([gains]), List([self._mem]), List([self._em])
+        )  # fmt: skip
         self._lists: Any = None
         self._run: Any = None
         self._plant: Any = None
@@ -390,12 +425,12 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         super().reset(seed=seed)
         self.episode = episode_setup(self.parts, self.np_random)
         self._run = self.episode.packed()
-        self._plant = self.episode.params.packed()
+        self._plant = episode_plant(self.episode)
         rows = self._run.n_control + 1 if self.keep_record else self.parts.packed.substeps + 1
         self._data = np.full((rows, N_SIGNALS), np.nan)
         self._lists = (List([self._run]), List([self._plant]), List([self._data]))
-        reset_cascade_memory(self._cp, self._cm)
-        start_run(self._run, self._traj, self._mem)
+        self._reset_controller(self._cp, self._cm)
+        start_plant(self._plant, self._run, self._traj, self._mem)
         em = self._em
         em.k[0] = 0
         em.yaw_sp[0] = self._run.x0[IPSI]
@@ -415,11 +450,11 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         if self._done:
             raise RuntimeError("SlungLoadEnv.step called before reset() or after the episode ended")
         self._actions[0] = np.asarray(action, dtype=np.float64).reshape(4)
-        (eps, trajs, cps), (cms, mems, ems), (runs, plants, datas) = (
+        (eps, trajs, cps), (cms, outs, gains, mems, ems), (runs, plants, datas) = (
             self._shared, self._own, self._lists
         )  # fmt: skip
         vector_transition(
-            eps, runs, plants, trajs, cps, cms, mems, ems, self._actions, datas,
+            eps, runs, plants, trajs, cps, cms, outs, gains, mems, ems, self._actions, datas,
             self._obs_rows, self._reward, self._status,
         )  # fmt: skip
         status, reward = int(self._status[0]), self._reward[0]
@@ -442,7 +477,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
             from slungload.envs.render import Renderer
 
             self._renderer = Renderer(self.render_mode, self.parts.setup.trajectory)
-        return self._renderer.draw(self.time, self._mem.x, self._plant.l)
+        return self._renderer.draw(self.time, self._mem.x, self.episode.params.l)  # type: ignore[union-attr]
 
     def close(self) -> None:
         """Close the render window, if any."""

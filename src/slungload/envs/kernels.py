@@ -3,11 +3,10 @@
 One env step (:func:`env_transition`) runs ``substeps`` controller periods of the
 closed loop of :mod:`slungload.sim.loop`, each exactly as the simulator runs one:
 the command ``u`` of the period (from the action, depending on the mode), then
-:func:`~slungload.sim.loop.record_period`, :func:`~slungload.sim.loop.advance_period`
-(``steps`` RK4 steps of ``dt`` with ``u`` held) and
-:func:`~slungload.sim.loop.after_advance` (sample the next period, check the state).
-The command of a period, per action mode (``a`` the action clipped to [-1, 1],
-``c = offset + scale * a``):
+:func:`~slungload.sim.loop.plant_finish` (record, advance the plant ``steps`` steps
+of ``dt`` with ``u`` held, sample the next period, check the state), on the paper's
+plant or the full one. The command of a period, per action mode (``a`` the action
+clipped to [-1, 1], ``c = offset + scale * a``):
 
 * ``THRUST_MOMENTS``: ``u = clip(c, u_low, u_high)``, held for the whole env step;
 * ``ATTITUDE``: ``c`` = [U1 (N), phi_d (rad), theta_d (rad), yaw rate r_d (rad/s)];
@@ -15,9 +14,9 @@ The command of a period, per action mode (``a`` the action clipped to [-1, 1],
   (:func:`~slungload.control.cascade.attitude_step`) flies U1 (clipped to
   [u_low[0], u_high[0]]), phi_d, theta_d and a yaw set-point that starts at the
   initial yaw and moves by ``r_d * period`` per period;
-* ``RESIDUAL``: every period the whole built-in cascade
-  (:func:`~slungload.control.cascade.cascade_step`) runs and ``c`` is added to its
-  ``u``, clipped to [u_low, u_high].
+* ``RESIDUAL``: every period the scenario's own controller, any compiled kind
+  (:func:`~slungload.control.kernels.controller_step`), runs and ``c`` is added to
+  its ``u``, clipped to [u_low, u_high].
 """
 
 from __future__ import annotations
@@ -26,17 +25,13 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba.extending import overload
 from numpy.typing import NDArray
 
 from slungload._jit import njit
-from slungload.control.cascade import attitude_step, cascade_step
-from slungload.sim.loop import (
-    COMPLETED,
-    RUNNING,
-    advance_period,
-    after_advance,
-    record_period,
-)
+from slungload.control.cascade import CascadePacked, attitude_step
+from slungload.control.kernels import controller_step
+from slungload.sim.loop import COMPLETED, RUNNING, plant_finish, plant_record
 from slungload.sim.trajectories import reference_kernel
 
 THRUST_MOMENTS, ATTITUDE, RESIDUAL = range(3)
@@ -165,13 +160,41 @@ def _clip(v, lo, hi):  # type: ignore[no-untyped-def]
     return min(max(v, lo), hi)
 
 
+def attitude_command(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[no-untyped-def]
+    """Attitude mode: the cascade's attitude loop flies ``cmd`` (compiled code only)."""
+    raise NotImplementedError("attitude_command is called from compiled code only")
+
+
+@overload(attitude_command, jit_options={"cache": True})
+def _attitude_command(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[no-untyped-def]
+    if getattr(params, "instance_class", None) is CascadePacked:
+
+        def cascade(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[no-untyped-def]
+            held = memory.held
+            held[0] = _clip(cmd[0], lo[0], hi[0])
+            held[1], held[2] = cmd[1], cmd[2]
+            attitude_step(params, memory, y, aref, u)
+
+        return cascade
+
+    # the env builds the cascade for the attitude mode (env.build_env_parts): never flown
+    def other(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[no-untyped-def]
+        for i in range(4):
+            u[i] = math.nan
+
+    return other
+
+
 @njit(cache=True, inline="always")
-def env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data):  # type: ignore[no-untyped-def]
+def env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data):  # type: ignore[no-untyped-def]
     """Run the controller periods of one env step; return the loop's status code.
 
-    ``RUNNING`` while the episode goes on; ``COMPLETED`` when period ``n_control``
-    (the scenario's duration) is reached, recorded in ``data``; else the failed
-    check's or the slack cable's code. See the module docstring for the command.
+    ``cp``, ``cm`` the controller's bundles (any compiled kind in residual mode, the
+    cascade in attitude mode), whose step writes ``outputs`` (8) and ``gains`` (8, 3);
+    ``plant`` the paper's or a :class:`~slungload.sim.loop.FullPlant`. ``RUNNING``
+    while the episode goes on; ``COMPLETED`` when period ``n_control`` (the scenario's
+    duration) is reached, recorded in ``data``; else the failed check's or the slack
+    cable's code. See the module docstring for the command.
     """
     cmd, u, y, lo, hi = em.cmd, mem.u, mem.y, ep.u_low, ep.u_high
     mode = ep.mode
@@ -180,44 +203,36 @@ def env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data):  # type: i
     if mode == THRUST_MOMENTS:
         for i in range(4):
             u[i] = _clip(cmd[i], lo[i], hi[i])
+        outputs, gains = em.no_outputs, em.no_gains
     elif mode == ATTITUDE:
-        held = cm.held
-        held[0] = _clip(cmd[0], lo[0], hi[0])
-        held[1], held[2] = cmd[1], cmd[2]
         em.aref[10] = cmd[3]
-    outputs = em.no_outputs if mode == THRUST_MOMENTS else cm.channels.output
-    gains = em.no_gains if mode == THRUST_MOMENTS else cm.channels.used
     k = em.k[0]
     status = RUNNING
     for _ in range(ep.substeps):
         if mode == RESIDUAL:
-            cascade_step(cp, cm, y, mem.ref, u)
+            controller_step(cp, cm, y, mem.ref, u)
             for i in range(4):
                 u[i] = _clip(u[i] + cmd[i], lo[i], hi[i])
         elif mode == ATTITUDE:
             em.aref[9] = em.yaw_sp[0]
-            attitude_step(cp, cm, y, em.aref, u)
+            attitude_command(cp, cm, cmd, lo, hi, em.aref, y, u)
             em.yaw_sp[0] += cmd[3] * run.period
-        status = record_period(run, plant, mem, k, outputs, gains, data)
+        status, _ = plant_finish(plant, run, traj, mem, k, outputs, gains, data)
         if status != RUNNING:
             break
-        advance_period(run, plant, mem)
-        status, _ = after_advance(run, traj, mem, k, data, run.safety)
         k += 1
-        if status != RUNNING:
-            break
         if k == run.n_control:
             # the last period: recorded (with the command held) and the episode ends
-            status = record_period(run, plant, mem, k, outputs, gains, data)
+            status = plant_record(plant, run, mem, k, outputs, gains, data)
             break
     em.k[0] = k
     return status
 
 
 @njit(cache=True, inline="always")
-def env_transition(ep, run, plant, traj, cp, cm, mem, em, action, data, obs):  # type: ignore[no-untyped-def]
+def env_transition(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs):  # type: ignore[no-untyped-def]
     """One env step: advance, reward, observe; return ``(status, reward)``."""
-    status = env_advance(ep, run, plant, traj, cp, cm, mem, em, action, data)
+    status = env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data)
     failed = status != RUNNING and status != COMPLETED
     reward = env_reward(ep, mem, action, failed)
     env_observe(ep, run, traj, mem, em, obs)
@@ -226,21 +241,36 @@ def env_transition(ep, run, plant, traj, cp, cm, mem, em, action, data, obs):  #
 
 @njit(cache=True)
 def vector_transition(
-    eps, runs, plants, trajs, cps, cms, mems, ems, actions, datas, obs, rewards, status
+    eps,
+    runs,
+    plants,
+    trajs,
+    cps,
+    cms,
+    outs,
+    gains,
+    mems,
+    ems,
+    actions,
+    datas,
+    obs,
+    rewards,
+    status,
 ):  # type: ignore[no-untyped-def]
     """:func:`env_transition` for each of ``len(runs)`` plants, in one compiled call.
 
     Every argument but the arrays is a typed list (passing one costs about 2 us, where
     a bundle of arrays costs 2 to 12 us): ``eps``, ``trajs`` and ``cps`` hold the one
-    env setting, trajectory and cascade all plants share; ``runs``, ``plants``,
-    ``cms``, ``mems``, ``ems``, ``datas`` one item per plant. ``actions`` (n, 4),
+    env setting, trajectory and controller constants all plants share; ``runs``,
+    ``plants``, ``cms`` (controller memories), ``outs``, ``gains`` (the arrays their
+    steps write), ``mems``, ``ems``, ``datas`` one item per plant. ``actions`` (n, 4),
     ``obs`` (n, n_obs), ``rewards`` (n,) and ``status`` (n,) are written row by row.
     """
     ep, traj, cp = eps[0], trajs[0], cps[0]
     for i in range(len(runs)):
         st, r = env_transition(
-            ep, runs[i], plants[i], traj, cp, cms[i], mems[i], ems[i], actions[i], datas[i],
-            obs[i],
+            ep, runs[i], plants[i], traj, cp, cms[i], outs[i], gains[i], mems[i], ems[i],
+            actions[i], datas[i], obs[i],
         )  # fmt: skip
         status[i] = st
         rewards[i] = r

@@ -12,12 +12,12 @@ from gymnasium.vector.utils import batch_space
 from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
-from slungload.control.cascade import new_cascade_memory, reset_cascade_memory
+from slungload.control.kernels import fresh_memory
 from slungload.conventions import IPSI
-from slungload.envs.env import build_env_parts, episode_setup
+from slungload.envs.env import build_env_parts, episode_plant, episode_setup
 from slungload.envs.kernels import env_observe, new_env_memory, vector_transition
 from slungload.errors import ConfigError
-from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory, start_run
+from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory, start_plant
 from slungload.sim.scenario import Scenario
 
 __all__ = ["SlungLoadVectorEnv"]
@@ -58,11 +58,17 @@ class SlungLoadVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.render_mode = None
-        cascade = self.parts.cascade
-        self._cp = cascade.packed()
+        form = self.parts.compiled
+        self._cp, self._reset_controller = form.params, form.reset
         self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
         rows = self.parts.packed.substeps + 1
-        self._cms = List([new_cascade_memory(self._cp) for _ in range(num_envs)])
+        # each plant's controller memory of its own, and the arrays its step writes
+        memories = [form._replace(memory=fresh_memory(form.memory)) for _ in range(num_envs)]
+        if form.outputs is not None:  # the signals live in the memory: find them again
+            memories = [_with_signals(form, m.memory) for m in memories]
+        self._cms = List([m.memory for m in memories])
+        self._outs = List([m.signals()[0] for m in memories])
+        self._gains = List([m.signals()[1] for m in memories])
         self._mems = List([new_loop_memory() for _ in range(num_envs)])
         self._ems = List([new_env_memory() for _ in range(num_envs)])
         self._datas = List([np.full((rows, N_SIGNALS), np.nan) for _ in range(num_envs)])
@@ -80,15 +86,15 @@ class SlungLoadVectorEnv(VectorEnv):
 
     def _reset_one(self, i: int) -> None:
         setup = episode_setup(self.parts, self._rngs[i])
-        run, plant = setup.packed(), setup.params.packed()
+        run, plant = setup.packed(), episode_plant(setup)
         if self._runs is None:
             self._runs = List([run] * self.num_envs)
             self._plants = List([plant] * self.num_envs)
         self._runs[i] = run
         self._plants[i] = plant
-        reset_cascade_memory(self._cp, self._cms[i])
+        self._reset_controller(self._cp, self._cms[i])
         mem, em = self._mems[i], self._ems[i]
-        start_run(run, self._traj, mem)
+        start_plant(plant, run, self._traj, mem)
         em.k[0] = 0
         em.yaw_sp[0] = run.x0[IPSI]
         em.aref[:] = 0.0
@@ -123,8 +129,9 @@ class SlungLoadVectorEnv(VectorEnv):
         resetting = np.flatnonzero(self._needs_reset)
         eps, trajs, cps = self._shared
         vector_transition(
-            eps, self._runs, self._plants, trajs, cps, self._cms, self._mems, self._ems,
-            self._actions, self._datas, self._obs, self._rewards, self._status,
+            eps, self._runs, self._plants, trajs, cps, self._cms, self._outs, self._gains,
+            self._mems, self._ems, self._actions, self._datas, self._obs, self._rewards,
+            self._status,
         )  # fmt: skip
         status = self._status
         terminated = (status != RUNNING) & (status != COMPLETED)
@@ -143,3 +150,28 @@ class SlungLoadVectorEnv(VectorEnv):
         """Simulated time of each sub-env, s."""
         period = self.parts.setup.control_period
         return np.array([em.k[0] * period for em in self._ems])
+
+
+def _with_signals(form: Any, memory: Any) -> Any:
+    """``form`` on ``memory`` with its outputs and gains arrays found in ``memory``.
+
+    A kind that names arrays outside ``memory.outputs`` / ``memory.gains`` (the cascade:
+    its channels' ``output`` and ``used``) names arrays inside its memory; the copy's
+    arrays at the same place are the ones its step writes.
+    """
+    where = {}
+    for name, target in (("outputs", form.outputs), ("gains", form.gains)):
+        where[name] = _find(form.memory, memory, target)
+    return form._replace(memory=memory, **where)
+
+
+def _find(original: Any, copy: Any, target: Any) -> Any:
+    """The array of ``copy`` at the place ``target`` has in ``original`` (same structure)."""
+    if original is target:
+        return copy
+    if isinstance(original, tuple):
+        for a, b in zip(original, copy, strict=True):
+            found = _find(a, b, target)
+            if found is not None:
+                return found
+    return None

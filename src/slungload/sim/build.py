@@ -20,7 +20,9 @@ from slungload.control.cascade import (
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
 from slungload.control.interface import Controller
 from slungload.control.pid import PID, PIDConfig, PIDGains
+from slungload.control.registry import KINDS, PYTHON_KIND, ControllerKind
 from slungload.control.shaping import ShapedController, scenario_shaper
+from slungload.control.trust import check_allowed
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import load_tuner
 from slungload.model.params import Params
@@ -91,8 +93,14 @@ def cascade_config(scenario: Scenario) -> CascadeConfig:
     )
 
 
-def controller_class(ref: str) -> type:
-    """The class named ``"package.module:Name"`` (``controller.class`` of a scenario)."""
+def controller_class(ref: str, trusted: bool = False) -> type:
+    """The class named ``"package.module:Name"`` (``controller.class`` of a scenario).
+
+    ``trusted``: a class of slungload's own registry; any other is imported only where
+    the user allowed it (:mod:`slungload.control.trust`).
+    """
+    if not trusted:
+        check_allowed(ref)
     module_name, _, attr = ref.partition(":")
     try:
         module = importlib.import_module(module_name)
@@ -131,42 +139,40 @@ def build_python_controller(scenario: Scenario) -> Controller:
     return obj
 
 
-BASELINE_CLASSES = {
-    "lqr": "slungload.control.lqr:LQIController",
-    "adrc": "slungload.control.adrc:ADRCController",
-    "geometric": "slungload.control.geometric:GeometricController",
-    "mpc": "slungload.control.mpc:MPCController",
-}
-"""``[controller] kind`` of a baseline -> its class (``docs/controllers/``)."""
+def require_extra(kind: ControllerKind) -> None:
+    """Raise ConfigError naming the extra to install where ``kind`` needs a missing module."""
+    for module in kind.requires:
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            raise ConfigError(
+                f'controller.kind: "{kind.name}" needs {module}, which is not installed: '
+                f"pip install 'slungload[{kind.extra}]'"
+            ) from None
 
 
 def build_baseline(scenario: Scenario) -> Controller:
-    """The baseline ``[controller] kind`` names, from its table (``[lqr]`` ...) and the scenario.
+    """The registry's kind that ``[controller] kind`` names, from its table and the scenario.
 
     Raises
     ------
     ConfigError
-        ``kind = "mpc"`` without osqp installed (the message says how to install it),
-        or a design that fails for the table's values (naming the table).
+        A kind whose extra is missing (the message says how to install it), or a
+        design that fails for the table's values (naming the table).
     """
-    kind = scenario.controller.kind
-    if kind == "mpc":
-        try:
-            import osqp  # noqa: F401  (the MPC's QP solver, extra "arena")
-        except ImportError:
-            raise ConfigError(
-                'controller.kind: "mpc" needs the QP solver osqp, which is not installed: '
-                "pip install 'slungload[arena]'"
-            ) from None
-    ref = BASELINE_CLASSES[kind]
-    cls: Any = controller_class(ref)  # a baseline class: it has from_scenario
+    entry = KINDS[scenario.controller.kind]
+    require_extra(entry)
+    ref = entry.class_path
+    cls: Any = controller_class(ref, trusted=True)  # a baseline class: it has from_scenario
+    where = f"[{entry.table}]" if entry.table else "[controller]"
     try:
         obj = cls.from_scenario(scenario)
     except SlungloadError as exc:
-        raise ConfigError(f"[{kind}]: {exc}") from None
+        raise ConfigError(f"{where}: {exc}") from None
     except Exception as exc:  # a design the table's values make impossible (no ARE solution)
         raise ConfigError(
-            f"[{kind}]: building {ref} from the scenario failed ({type(exc).__name__}: {exc})"
+            f"{where}: building the {entry.label} controller from the scenario failed "
+            f"({type(exc).__name__}: {exc}); see {entry.page} for what each field allows"
         ) from None
     check_controller(obj, scenario.simulation.dt, ref)
     return obj
@@ -337,19 +343,20 @@ class RunSetup:
 def scenario_controller(scenario: Scenario) -> CascadeController | Controller:
     """The controller ``scenario`` flies: what ``[controller] kind`` names, behind ``[shaper]``.
 
-    The cascade for ``"pid"`` and ``"fuzzy-pid"``, a baseline from its table for
-    ``"lqr"``, ``"adrc"``, ``"geometric"`` and ``"mpc"``, the user's class for
-    ``"python"``; wrapped in a :class:`~slungload.control.shaping.ShapedController`
-    when ``[shaper] kind`` is not ``"none"``.
+    The cascade for a cascade kind of the registry (:mod:`slungload.control.registry`),
+    any other kind from its table, the user's class for ``"python"`` (where the user
+    allowed it, :mod:`slungload.control.trust`); wrapped in a
+    :class:`~slungload.control.shaping.ShapedController` when ``[shaper] kind`` is not
+    ``"none"``.
     """
     kind = scenario.controller.kind
     ctrl: CascadeController | Controller
-    if kind == "python":
+    if kind == PYTHON_KIND:
         ctrl = build_python_controller(scenario)
-    elif kind in BASELINE_CLASSES:
-        ctrl = build_baseline(scenario)
-    else:
+    elif KINDS[kind].cascade:
         ctrl = build_controller(scenario)
+    else:
+        ctrl = build_baseline(scenario)
     shaper = scenario_shaper(scenario)
     if shaper is not None:
         ctrl = ShapedController(ctrl, shaper)

@@ -1,10 +1,10 @@
 """The closed loop, built of compiled kernels: sample, control, record, advance, check.
 
-Two skeletons share every kernel. :func:`closed_loop` is compiled whole and flies
-the built-in cascade (:func:`~slungload.control.cascade.cascade_step`);
-:func:`python_loop` calls any controller object from Python between the same
-kernels, so the plant still steps in compiled code. Per controller period ``k``
-(time ``t = k * period``):
+One skeleton, :func:`closed_loop`, flies every compiled controller on either plant:
+numba picks the controller's step (:func:`slungload.control.kernels.controller_step`)
+and the plant's pieces (:func:`plant_start`, :func:`plant_finish`) from the types of the
+bundles it is given. :func:`python_loop` calls a controller object from Python between
+the same plant kernels. Per controller period ``k`` (time ``t = k * period``):
 
 1. the reference at ``t``, the measurement (state plus that period's sensor noise)
    and the disturbance forces (steady wind plus that period's gust) are sampled;
@@ -23,12 +23,13 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba.extending import overload
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from slungload._jit import njit
-from slungload.control.cascade import attitude_kernel, cascade_step, outer_kernel
 from slungload.control.interface import Controller
+from slungload.control.kernels import controller_reset, controller_step
 from slungload.conventions import CHANNELS, INPUT_NAMES, N_STATES, STATE_NAMES
 from slungload.model.dynamics import (
     RK4Work,
@@ -168,8 +169,9 @@ class FullPlantPacked(NamedTuple):
 
     Its bundle ``plant``, initial 26-state ``xs0`` and cable mode ``mode0``, and the
     safety limits ``safety_slack`` (no beta limit) that apply while the cable is slack.
-    Kept apart from :class:`RunPacked` and :class:`LoopMemory` so that today's loop
-    carries none of it (every array in a tuple costs reference counts where it passes).
+    Kept apart from :class:`RunPacked` and :class:`LoopMemory` so that the loop on the
+    paper's plant carries none of it (every array in a tuple costs reference counts
+    where it passes).
     With ``has_air_gust``, row ``k`` of ``air_gusts`` (n_control + 1, 3; m/s) is the
     gust velocity of the air over period ``k`` (:mod:`slungload.sim.gusts`), added to
     the wind of the plant's drag.
@@ -262,7 +264,7 @@ def sample_period(run, traj, mem, k):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, inline="always")
 def plant_view(pk, xs, x):  # type: ignore[no-untyped-def]
-    """Today's 16-state ``x`` of the full plant's ``xs`` (26): what is measured and recorded.
+    """The 16-state ``x`` of the full plant's ``xs`` (26): what is measured and recorded.
 
     Slots 11..13 are the Euler-angle rates in every case (``docs/conventions.md``): with
     the rigid body they follow from its body rates by the Z-Y-X kinematics.
@@ -379,37 +381,9 @@ def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: igno
     return after_advance(run, traj, mem, k, data, run.safety)
 
 
-@njit(cache=True, nogil=True)
-def closed_loop(run, plant, traj, cascade, cascade_memory, mem, data):  # type: ignore[no-untyped-def]
-    """The whole run with the built-in cascade, compiled; return ``(rows, status)``."""
-    start_run(run, traj, mem)
-    cp, cm = cascade, cascade_memory
-    rows = 0
-    for k in range(run.n_control + 1):
-        # cascade_step's two kernels, each given its fields in the call itself: passed
-        # whole into an inlined kernel, the bundles' arrays cost a reference count each
-        # per call, more than the control law (control/cascade.py, after attitude_kernel)
-        if cm.calls[0] % cp.outer_every == 0:
-            outer_kernel(
-                cp.channels, cp.tuner, cm.channels, cm.r, cm.m, cm.rd, cm.md, cp.outer_period,
-                cp.swing_enabled, cp.vehicle, cp.limits, mem.y, mem.ref, cm.force, cm.held,
-            )  # fmt: skip
-        cm.calls[0] += 1
-        attitude_kernel(
-            cp.channels, cp.tuner, cm.channels, cm.r, cm.m, cm.rd, cm.md, cp.inner_period,
-            cp.vehicle, cp.limits, mem.y, mem.ref, cm.held, mem.u,
-        )  # fmt: skip
-        status, rows = finish_period(
-            run, plant, traj, mem, k, cm.channels.output, cm.channels.used, data
-        )
-        if status != RUNNING:
-            return rows, status
-    return rows, COMPLETED
-
-
 # ----------------------------------------------------------------------------- full plant
-# The same skeleton with the full plant of slungload.model.plant (any optional term on):
-# a loop of its own, so that today's loop above compiles without it and keeps its speed.
+# The pieces of a period on the full plant of slungload.model.plant (any optional term
+# on); the loop compiled for the paper's plant contains none of them.
 
 
 @njit(cache=True, inline="always")
@@ -486,51 +460,146 @@ def finish_full(run, full, traj, mem, fmem, k, outputs, gains, data):  # type: i
     return after_advance(run, traj, mem, k, data, safety)
 
 
+# ----------------------------------------------------------------------------- the loop
+# One skeleton for every plant and every controller: the plant's two pieces and the
+# controller's step are chosen by numba from the types of the bundles it is given
+# (plant_start, plant_finish below; control.kernels.controller_step), when it compiles
+# the loop for them. A kind or a plant is never named here.
+
+
+class FullPlant(NamedTuple):
+    """The full plant of a run and its working memory, as :func:`closed_loop` takes them."""
+
+    full: FullPlantPacked
+    memory: FullMemory
+
+
+def plant_start(plant, run, traj, mem):  # type: ignore[no-untyped-def]
+    """Set the initial state of ``plant`` and sample period 0 (compiled code only)."""
+    raise NotImplementedError("plant_start is called from compiled code only")
+
+
+def plant_finish(plant, run, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """Steps 3 to 5 of the module docstring for ``plant``; ``(status, rows)`` (compiled)."""
+    raise NotImplementedError("plant_finish is called from compiled code only")
+
+
+def _is_full(plant) -> bool:  # type: ignore[no-untyped-def]
+    return getattr(plant, "instance_class", None) is FullPlant
+
+
+@overload(plant_start, jit_options={"cache": True}, inline="always")
+def _plant_start(plant, run, traj, mem):  # type: ignore[no-untyped-def]
+    if _is_full(plant):
+
+        def full(plant, run, traj, mem):  # type: ignore[no-untyped-def]
+            start_run(run, traj, mem)
+            start_full(plant.full, mem, plant.memory)
+            sample_period(run, traj, mem, 0)  # measure the full plant's view
+
+        return full
+
+    def paper(plant, run, traj, mem):  # type: ignore[no-untyped-def]
+        start_run(run, traj, mem)
+
+    return paper
+
+
+@overload(plant_finish, jit_options={"cache": True}, inline="always")
+def _plant_finish(plant, run, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    if _is_full(plant):
+
+        def full(plant, run, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+            return finish_full(run, plant.full, traj, mem, plant.memory, k, outputs, gains, data)
+
+        return full
+
+    def paper(plant, run, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+        return finish_period(run, plant, traj, mem, k, outputs, gains, data)
+
+    return paper
+
+
+def plant_record(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """Write row ``k`` for the command in ``mem.u``; a status code (compiled code only)."""
+    raise NotImplementedError("plant_record is called from compiled code only")
+
+
+@overload(plant_record, jit_options={"cache": True}, inline="always")
+def _plant_record(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    if _is_full(plant):
+
+        def full(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+            return record_full(run, plant.full, mem, plant.memory, k, outputs, gains, data)
+
+        return full
+
+    def paper(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+        return record_period(run, plant, mem, k, outputs, gains, data)
+
+    return paper
+
+
+@njit(cache=True)
+def start_plant(plant, run, traj, mem):  # type: ignore[no-untyped-def]
+    """:func:`plant_start`, callable from Python (:func:`python_loop`)."""
+    plant_start(plant, run, traj, mem)
+
+
+@njit(cache=True)
+def finish_plant(plant, run, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """:func:`plant_finish`, callable from Python (:func:`python_loop`)."""
+    return plant_finish(plant, run, traj, mem, k, outputs, gains, data)
+
+
 @njit(cache=True, nogil=True)
-def closed_loop_full(run, full, traj, cascade, cascade_memory, mem, fmem, data):  # type: ignore[no-untyped-def]
-    """:func:`closed_loop` on the full plant ``full``; return ``(rows, status)``."""
-    start_run(run, traj, mem)
-    start_full(full, mem, fmem)
-    sample_period(run, traj, mem, 0)  # measure the full plant's view
-    channels = cascade_memory.channels
-    rows = 0
-    for k in range(run.n_control + 1):
-        cascade_step(cascade, cascade_memory, mem.y, mem.ref, mem.u)
-        status, rows = finish_full(
-            run, full, traj, mem, fmem, k, channels.output, channels.used, data
-        )
+def closed_loop(run, plant, traj, params, memory, outputs, gains, mem, data, k0, k1):  # type: ignore[no-untyped-def]
+    """Controller periods ``k0`` to ``k1 - 1`` of a run, compiled; return ``(rows, status)``.
+
+    ``plant`` is the paper's plant (``PlantPacked``) or a :class:`FullPlant`;
+    ``params``, ``memory`` a compiled controller's bundles (any kind registered with
+    :func:`~slungload.control.kernels.register_kernel`), whose step writes
+    ``outputs`` (8) and ``gains`` (8, 3). Period 0 starts the run (the plant's initial
+    state, the controller's reset). The status is ``RUNNING`` where period ``k1 - 1``
+    ended without a stop: the next call goes on with ``k0 = k1``. A run in pieces
+    gives the same numbers as a run in one call.
+    """
+    if k0 == 0:
+        plant_start(plant, run, traj, mem)
+        controller_reset(params, memory)
+    loop_y, loop_ref, loop_u = mem.y, mem.ref, mem.u
+    for k in range(k0, min(k1, run.n_control + 1)):
+        controller_step(params, memory, loop_y, loop_ref, loop_u)
+        status, rows = plant_finish(plant, run, traj, mem, k, outputs, gains, data)
         if status != RUNNING:
             return rows, status
-    return rows, COMPLETED
+    return k1, RUNNING
 
 
 def python_loop(
     run: RunPacked,
-    plant: PlantPacked,
+    plant: PlantPacked | FullPlant,
     traj: TrajectoryPacked,
     controller: Controller,
     data: NDArray[np.float64],
     integrator: str = "rk4",
-    full: FullPlantPacked | None = None,
-    fmem: FullMemory | None = None,
+    mem: LoopMemory | None = None,
 ) -> tuple[int, int, str]:
     """The whole run with any controller, called from Python; the plant steps compiled.
 
-    ``integrator = "solve_ivp"`` integrates each plant step with scipy's DOP853
-    (rtol 1e-10) instead of RK4, as a reference. ``full`` (with its memory ``fmem``)
-    flies the full plant instead (RK4). Returns ``(rows, status, reason)``; status
-    ``-2`` is a controller error, with the reason.
+    The same periods as :func:`closed_loop` (the same plant kernels), with the command
+    from ``controller.update``. ``integrator = "solve_ivp"`` integrates each plant step
+    of the paper's plant with scipy's DOP853 (rtol 1e-10) instead of RK4, as a
+    reference. Returns ``(rows, status, reason)``; status :data:`CONTROLLER_ERROR` is
+    a controller error, with the reason.
     """
-    mem = new_loop_memory()
-    start_run(run, traj, mem)
-    if full is not None:
-        fmem = new_full_memory() if fmem is None else fmem
-        start_full(full, mem, fmem)
-        sample_period(run, traj, mem, 0)
+    mem = new_loop_memory() if mem is None else mem
+    start_plant(plant, run, traj, mem)
     outputs = getattr(controller, "outputs", None)
     gains = getattr(controller, "gains", None)
     no_outputs, no_gains = np.full(8, np.nan), np.full((8, 3), np.nan)
     controller.reset()
+    reference_ivp = integrator != "rk4" and not isinstance(plant, FullPlant)
     for k in range(run.n_control + 1):
         t = k * run.period
         u, failure = command(controller, t, mem.y.copy(), reference_point(mem.ref))
@@ -539,22 +608,15 @@ def python_loop(
         mem.u[:] = u
         out = np.asarray(outputs, dtype=float) if outputs is not None else no_outputs
         g = np.asarray(gains(), dtype=float) if gains is not None else no_gains
-        if full is not None and fmem is not None:  # RK4 only (the scenario checks)
-            status = record_full(run, full, mem, fmem, k, out, g, data)
-            if status != RUNNING:
-                return k + 1, status, ""
-            advance_full(run, full, mem, fmem, k)
-            safety = full.safety_slack if fmem.mode[0] == SLACK else run.safety
-        else:
+        if reference_ivp:
+            assert not isinstance(plant, FullPlant)
             status = record_period(run, plant, mem, k, out, g, data)
             if status != RUNNING:
                 return k + 1, status, ""
-            if integrator == "rk4":
-                advance_period(run, plant, mem)
-            else:
-                _advance_solve_ivp(run, plant, mem, t)
-            safety = run.safety
-        status, rows = after_advance(run, traj, mem, k, data, safety)
+            _advance_solve_ivp(run, plant, mem, t)
+            status, rows = after_advance(run, traj, mem, k, data, run.safety)
+        else:
+            status, rows = finish_plant(plant, run, traj, mem, k, out, g, data)
         if status != RUNNING:
             return rows, status, ""
     return run.n_control + 1, COMPLETED, ""

@@ -4,19 +4,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 
-from slungload.control.cascade import CascadeController, new_cascade_memory
-from slungload.control.interface import Controller
+from slungload.control.interface import CompiledController, Controller
+from slungload.control.kernels import has_kernel
 from slungload.model.plant import SLACK
 from slungload.sim.build import RunSetup, build_run
 from slungload.sim.gusts import air_gust_velocities
 from slungload.sim.loop import (
     COL_TENSION,
     N_SIGNALS,
+    RUNNING,
+    FullMemory,
+    FullPlant,
     closed_loop,
-    closed_loop_full,
     new_full_memory,
     new_loop_memory,
     python_loop,
@@ -36,27 +39,59 @@ __all__ = ["fly", "run_record"]
 def run_record(scenario: Scenario, controller: Controller | None = None) -> RunRecord:
     """The raw record of one run of ``scenario`` (``controller`` replaces its own).
 
-    The built-in cascade runs compiled whole (``simulation.engine = "compiled"``, the
-    default) or through the Python loop (``"python"``); any other controller is called
-    from Python, between the same compiled plant kernels.
+    A controller with a compiled step (every built-in kind but the MPC, and any object
+    whose ``compiled()`` returns a :class:`~slungload.control.interface.CompiledController`)
+    runs in the compiled loop (``simulation.engine = "compiled"``, the default) or
+    through the Python loop (``"python"``); any other controller is called from
+    Python, between the same compiled plant kernels.
     """
     setup = build_run(scenario, controller)
-    compiled = (
-        controller is None
-        and scenario.simulation.engine == "compiled"
-        and isinstance(setup.controller, CascadeController)
-    )
+    compiled = scenario.simulation.engine == "compiled"
     return fly(setup, compiled, air_gust_velocities(scenario, setup.control_period))
 
 
+CHUNK_PERIODS = 1000
+"""Controller periods per call of the compiled loop: between two calls a pending
+interrupt (Ctrl-C) is seen, so a long run stops within a fraction of a second."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run; ``record`` holds the run up to the last finished period."""
+
+    def __init__(self, record: RunRecord) -> None:
+        super().__init__(f"interrupted at t = {record.t[-1] if len(record.t) else 0.0:.3f} s")
+        self.record = record
+
+
+def compiled_form(controller: object) -> CompiledController | None:
+    """The controller's :class:`CompiledController`, or None where it has none."""
+    method = getattr(controller, "compiled", None)
+    if not callable(method):
+        return None
+    form = method()
+    if form is None:
+        return None
+    if not isinstance(form, CompiledController) or not has_kernel(form.params):
+        raise TypeError(
+            f"{type(controller).__name__}.compiled() must return a CompiledController whose "
+            "params have a kernel registered with slungload.control.kernels.register_kernel"
+        )
+    return form
+
+
 def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = None) -> RunRecord:
-    """Fly ``setup``; ``compiled`` runs a built-in cascade in the compiled loop.
+    """Fly ``setup``; ``compiled`` runs a controller with a compiled step in the compiled loop.
 
     ``air_gusts`` (n_control + 1, 3; m/s): the air's gust velocity per control period
     (:func:`~slungload.sim.gusts.air_gust_velocities`; needs the full plant's air).
+
+    Raises
+    ------
+    RunInterrupted
+        On Ctrl-C, with the record up to the last finished period (status
+        ``interrupted``).
     """
     run = setup.packed()
-    plant = setup.params.packed()
     traj = setup.trajectory.packed()
     data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
     ctrl = setup.controller
@@ -71,20 +106,33 @@ def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = N
         full = full._replace(has_air_gust=True, air_gusts=np.ascontiguousarray(air_gusts))
     cable = setup.plant_options.cable
     fmem = None
+    plant: Any = setup.params.packed()
     if full is not None:
         fmem = new_full_memory(cable.max_events_per_step if cable is not None else 8)
-    if compiled and isinstance(ctrl, CascadeController) and setup.integrator == "rk4":
-        cascade = ctrl.packed()
-        cmem = new_cascade_memory(cascade)
-        if full is None or fmem is None:
-            rows, code = closed_loop(run, plant, traj, cascade, cmem, new_loop_memory(), data)
+        plant = FullPlant(full, fmem)
+    form = compiled_form(ctrl) if compiled and setup.integrator == "rk4" else None
+    mem = new_loop_memory()
+    rows, code, reason = 0, RUNNING, ""
+    try:
+        if form is not None:
+            outputs, gains = form.signals()
+            k = 0
+            while code == RUNNING:
+                rows, code = closed_loop(
+                    run, plant, traj, form.params, form.memory, outputs, gains, mem, data,
+                    k, k + CHUNK_PERIODS,
+                )  # fmt: skip
+                k += CHUNK_PERIODS
         else:
-            rows, code = closed_loop_full(
-                run, full, traj, cascade, cmem, new_loop_memory(), fmem, data
-            )
-        reason = ""
-    else:
-        rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, full, fmem)
+            rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, mem)
+    except KeyboardInterrupt:
+        done = _finished_rows(data)
+        t = np.arange(done) * run.period
+        record = RunRecord(
+            t, data[:done].copy(), ExitStatus.INTERRUPTED, "interrupted (Ctrl-C)",
+            slack_intervals(t, data[:done, COL_TENSION]), events=_events(fmem),
+        )  # fmt: skip
+        raise RunInterrupted(record) from None
     t = np.arange(rows) * run.period
     if rows < data.shape[0]:
         data = data[:rows].copy()
@@ -98,9 +146,19 @@ def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = N
             safety = replace(safety, beta_max=math.inf)  # no swing angles in free flight
         bad = failure_reason(float(t[-1]), data[-1, :16], np.array(ref), safety)
         reason = bad[1] if bad is not None else f"stopped at t = {t[-1]:.3f} s"
-    events = np.zeros((0, 4))
-    if fmem is not None:
-        events = fmem.event_log[: min(int(fmem.n_events[0]), fmem.event_log.shape[0])].copy()
     return RunRecord(
-        t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]), events=events
+        t, data, status, reason, slack_intervals(t, data[:, COL_TENSION]), events=_events(fmem)
     )
+
+
+def _events(fmem: FullMemory | None) -> np.ndarray:
+    """The cable events logged in ``fmem`` (none without the full plant)."""
+    if fmem is None:
+        return np.zeros((0, 4))
+    return fmem.event_log[: min(int(fmem.n_events[0]), fmem.event_log.shape[0])].copy()
+
+
+def _finished_rows(data: np.ndarray) -> int:
+    """Rows of ``data`` written whole (every row is written at once, time first)."""
+    written = ~np.isnan(data[:, 0])
+    return int(np.argmin(written)) if not written.all() else int(data.shape[0])

@@ -34,6 +34,7 @@ class ExitStatus(enum.Enum):
     SINGULAR_SWING = "singular_swing"
     SLACK_CABLE = "slack_cable"
     CONTROLLER_ERROR = "controller_error"
+    INTERRUPTED = "interrupted"
 
 
 @dataclass(frozen=True)

@@ -1,18 +1,21 @@
 """The anti-swing arena: every named controller on the same scenario, one table.
 
-Names: ``pid`` and ``fuzzy-pid`` (the scenario's cascade), ``lqr``, ``adrc``,
-``geometric``, ``mpc`` (``docs/controllers/``), and any of them behind an input
-shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (the scenario's ``[shaper]`` table
-with that kind: by default at the nominal plant's hover swing frequency, damping 0).
-``all`` is the six plus ``zvd+pid``. Each name is a scenario (:func:`arena_scenario`:
-``[controller] kind`` and ``[shaper] kind``) whose controller is built as any
-scenario's is.
+Names: every kind of the registry (:data:`slungload.control.registry.KINDS`: the
+scenario's cascade as ``pid`` and ``fuzzy-pid``, and the baselines of
+``docs/controllers/``), a class of the user's as ``package.module:Name``, and any of
+them behind an input shaper, ``zv+NAME``, ``zvd+NAME``, ``ei+NAME`` (the scenario's
+``[shaper]`` table with that kind: by default at the nominal plant's hover swing
+frequency, damping 0). ``all`` is every kind plus ``zvd+pid``. Each name is a scenario
+(:func:`arena_scenario`: ``[controller] kind`` and ``[shaper] kind``) whose controller
+is built as any scenario's is.
 
 Every controller flies the same plant, trajectory, disturbances, sensor noise and
-checks, through the same Python loop, so the compute time per step (the
-controller's ``update`` alone, wall clock, machine-dependent) is comparable. The
-table has the paper's figures plus RMSE, ITAE, swing peak and RMS, control effort
-and the compute time per step.
+checks, in the compiled loop where it has a compiled step (else through the Python
+loop). The compute time per step is the controller's ``update`` alone, timed after
+the run on the run's own measurements and references (wall clock, machine-dependent,
+after a warm-up call), so it is comparable across kinds. The table has the paper's
+figures plus RMSE, ITAE, swing peak and RMS, control effort and the compute time per
+step.
 """
 
 from __future__ import annotations
@@ -30,12 +33,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.control.shaping import SHAPERS
+from slungload.control.interface import ReferencePoint
+from slungload.control.registry import KINDS, PYTHON_KIND, SHAPER_PREFIXES, is_class_path, label
+from slungload.control.trust import allow_python_controllers
+from slungload.conventions import N_STATES
 from slungload.errors import ConfigError
 from slungload.experiment import Result, _json_ready, simulate, write_run_files
 from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import Scenario
-from slungload.studies.compare import LABELS, PAPER_FIGURES, _fmt, headline
+from slungload.studies.compare import PAPER_FIGURES, _fmt, headline
 
 __all__ = [
     "ARENA_CONTROLLERS",
@@ -50,23 +56,18 @@ __all__ = [
     "write_arena",
 ]
 
-ARENA_CONTROLLERS: tuple[str, ...] = ("pid", "fuzzy-pid", "lqr", "adrc", "geometric", "mpc")
+ARENA_CONTROLLERS: tuple[str, ...] = tuple(KINDS)
 """The arena's base controllers; each may be prefixed with a shaper (``zvd+pid``)."""
 
 ALL: tuple[str, ...] = (*ARENA_CONTROLLERS, "zvd+pid")
 """What ``all`` means."""
 
-ARENA_LABELS = {
-    **LABELS,
-    "lqr": "LQI",
-    "adrc": "ADRC",
-    "geometric": "geometric",
-    "mpc": "MPC",
-}
-
 
 def arena_names(text: str) -> tuple[str, ...]:
-    """Parse ``"pid,lqr,zvd+pid"`` or ``"all"`` into names, refusing unknown ones.
+    """Parse ``"pid,lqr,zvd+pid,my_pkg.mod:Mine"`` or ``"all"`` into names, refusing unknown ones.
+
+    A user's class named here is allowed to be imported (it was asked for by name,
+    :mod:`slungload.control.trust`).
 
     Raises
     ------
@@ -81,15 +82,24 @@ def arena_names(text: str) -> tuple[str, ...]:
         if n == "all":
             out.extend(ALL)
             continue
-        shaper, _, base = n.rpartition("+")
-        if base not in ARENA_CONTROLLERS or (shaper and shaper not in SHAPERS):
-            raise ConfigError(
-                f"--controllers: unknown controller {n!r}; allowed: "
-                f"{', '.join(ARENA_CONTROLLERS)}, all, or SHAPER+NAME with SHAPER one of "
-                f"{', '.join(SHAPERS)} (e.g. zvd+pid)"
-            )
+        check_arena_name(n)
+        base = n.rpartition("+")[2]
+        if is_class_path(base):
+            allow_python_controllers([base])
         out.append(n)
     return tuple(dict.fromkeys(out))  # in order, without repeats
+
+
+def check_arena_name(name: str) -> None:
+    """Raise ConfigError unless ``name`` is a kind, a class path or ``SHAPER+`` either."""
+    shaper, _, base = name.rpartition("+")
+    known = base in ARENA_CONTROLLERS or is_class_path(base)
+    if not known or (shaper and shaper not in SHAPER_PREFIXES) or name.count("+") > 1:
+        raise ConfigError(
+            f"--controllers: unknown controller {name!r}; allowed: "
+            f"{', '.join(ARENA_CONTROLLERS)}, all, a class of yours as package.module:Name, "
+            f"or SHAPER+NAME with SHAPER one of {', '.join(SHAPER_PREFIXES)} (e.g. zvd+pid)"
+        )
 
 
 def arena_scenario(scenario: Scenario, name: str) -> Scenario:
@@ -98,11 +108,24 @@ def arena_scenario(scenario: Scenario, name: str) -> Scenario:
     ``NAME`` becomes ``[controller] kind = NAME`` (:meth:`Scenario.with_controller`)
     and ``[shaper] kind = "none"``, ``SHAPER+NAME`` the same with ``[shaper] kind =
     SHAPER`` (at the shaper table's frequency, by default the nominal plant's hover
-    swing frequency); the result reproduces the run on its own (``slungload run``).
+    swing frequency); a class ``package.module:Name`` becomes ``kind = "python"`` with
+    that ``class`` (its ``[controller.options]`` kept where the scenario already flies
+    it). The result reproduces the run on its own (``slungload run``).
     """
-    arena_names(name)  # raises the message for an unknown name
+    check_arena_name(name)
     shaper, _, base = name.rpartition("+")
-    out = scenario.with_controller(base)
+    if is_class_path(base):
+        ctrl = scenario.controller
+        options = ctrl.options if ctrl.class_path == base else None
+        out = scenario.model_copy(
+            update={
+                "controller": ctrl.model_copy(
+                    update={"kind": PYTHON_KIND, "class_path": base, "options": options}
+                )
+            }
+        )
+    else:
+        out = scenario.with_controller(base)
     kind = shaper or "none"  # the name says it all: "pid" is the unshaped cascade
     if out.shaper.kind != kind:
         out = out.model_copy(update={"shaper": out.shaper.model_copy(update={"kind": kind})})
@@ -119,7 +142,7 @@ def arena_controller(scenario: Scenario, name: str) -> Any:
 
 
 class Timed:
-    """Any controller, with the wall-clock time of each ``update`` call recorded (s)."""
+    """Any controller flown from Python, the wall-clock time of each ``update`` recorded (s)."""
 
     def __init__(self, inner: Any) -> None:
         self.inner = inner
@@ -175,16 +198,56 @@ def run_arena(
 def fly_arena(
     scenarios: Mapping[str, Scenario], progress: Callable[[str], None] | None = None
 ) -> Arena:
-    """Fly each ``{name: scenario}`` with its own controller, timed (``compare --tuned``)."""
+    """Fly each ``{name: scenario}`` with its own controller, then time its steps."""
     say = progress or (lambda _msg: None)
     results: dict[str, Result] = {}
     times: dict[str, NDArray[np.float64]] = {}
     for name, run_scenario in scenarios.items():
-        say(f"running {ARENA_LABELS.get(name, name)} ...")
-        timed = Timed(scenario_controller(run_scenario))
-        results[name] = simulate(run_scenario, controller=timed)
-        times[name] = np.asarray(timed.times)
+        say(f"running {label(name)} ...")
+        results[name] = simulate(run_scenario)
+        times[name] = step_times(scenario_controller(run_scenario), results[name])
     return Arena(results, times)
+
+
+STEP_TIMING_CALLS = 2000
+"""``update`` calls timed per controller (after one untimed warm-up call)."""
+
+
+def step_times(
+    controller: Any, result: Result, calls: int = STEP_TIMING_CALLS
+) -> NDArray[np.float64]:
+    """Wall-clock time of each ``update`` call of ``controller`` on ``result``'s own periods, s.
+
+    The controller is reset and called on the run's recorded states and references of
+    its first ``calls`` periods, after one untimed call (which compiles or warms what
+    it needs), so a first-call cost is not reported as the controller's; then reset
+    again. A compiled kind's ``update`` calls its compiled step: the time includes the
+    one Python call around it.
+    """
+    names = result.labels
+    data = result.data
+    state = data[:, :N_STATES]
+    ref_cols = [names.index(c) for c in ("x_ref", "y_ref", "z_ref", "xd_ref", "yd_ref", "zd_ref")]
+    yaw_col = names.index("psi_ref")
+    period = float(result.t[1] - result.t[0]) if result.t.size > 1 else 0.0
+    n = min(calls, data.shape[0])
+    controller.reset()
+    out = np.empty(max(n - 1, 0))
+    for k in range(n):
+        r = data[k, ref_cols]
+        ref = ReferencePoint(
+            (r[0], r[1], r[2]), (r[3], r[4], r[5]), (0.0, 0.0, 0.0), data[k, yaw_col], 0.0, 0.0
+        )
+        y = np.ascontiguousarray(state[k])
+        if not np.all(np.isfinite(y)):
+            out = out[: max(k - 1, 0)]
+            break
+        start = time.perf_counter()
+        controller.update(k * period, y, ref)
+        if k:
+            out[k - 1] = time.perf_counter() - start
+    controller.reset()
+    return out
 
 
 def arena_name(scenario: Scenario) -> str:
@@ -194,7 +257,9 @@ def arena_name(scenario: Scenario) -> str:
     ConfigError.
     """
     kind = scenario.controller.kind
-    if kind not in ARENA_CONTROLLERS:
+    if kind == PYTHON_KIND and scenario.controller.class_path:
+        kind = scenario.controller.class_path
+    elif kind not in ARENA_CONTROLLERS:
         raise ConfigError(
             f"{scenario.name}: controller.kind {kind!r} is not an arena controller; allowed: "
             f"{', '.join(ARENA_CONTROLLERS)}"
@@ -221,9 +286,9 @@ def _columns(arena: Arena) -> list[tuple[str, Callable[[str], float | None]]]:
     heads = {k: arena_headline(r, arena.step_times[k]) for k, r in arena.results.items()}
     cols: list[tuple[str, Callable[[str], float | None]]] = []
     for k in arena.results:
-        cols.append((ARENA_LABELS.get(k, k), partial(_figure, heads[k])))
+        cols.append((label(k), partial(_figure, heads[k])))
         if k in PAPER_FIGURES:
-            cols.append((f"{ARENA_LABELS[k]} (paper)", partial(_figure, PAPER_FIGURES[k])))
+            cols.append((f"{label(k)} (paper)", partial(_figure, PAPER_FIGURES[k])))
     return cols
 
 
@@ -249,7 +314,7 @@ def arena_table(arena: Arena) -> str:
         cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
         lines.append("  ".join([n.ljust(w0), *cells]))
     status = [
-        f"{ARENA_LABELS.get(k, k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
+        f"{label(k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
         for k, r in arena.results.items()
     ]
     return "\n".join([*lines, "", "status: " + "; ".join(status)])
@@ -272,10 +337,10 @@ def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Pa
     from slungload.plots import flight
 
     folder = Path(folder)
-    runs = {ARENA_LABELS.get(k, k): r for k, r in arena.results.items()}
+    runs = {label(k): r for k, r in arena.results.items()}
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for k, r in arena.results.items():
-            write_run_files(r, tmp, tag=k.replace("-", "_").replace("+", "_"))
+            write_run_files(r, tmp, tag=arena_tag(k))
         figs: Mapping[str, Any] = {
             "position.png": flight.position_responses(runs),
             "swing.png": flight.swing_responses(runs),
@@ -294,3 +359,11 @@ def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Pa
         write_text_atomic(tmp / "arena.json", json.dumps(_json_ready(summary), indent=2) + "\n")
         write_text_atomic(tmp / "arena.md", arena_markdown(arena) + "\n")
     return folder
+
+
+def arena_tag(name: str) -> str:
+    """The file-name tag of an arena name: ``zvd+pid`` -> ``zvd_pid``, a class -> its name."""
+    base = name.rpartition("+")[2]
+    if is_class_path(base):
+        name = name.replace(base, label(base))
+    return name.replace("-", "_").replace("+", "_").replace(".", "_").replace(":", "_")

@@ -309,6 +309,8 @@ def run_transfer(
     if duration is not None:
         src = revalidated(src, {"duration": duration}, "transfer --duration")
         tgt = revalidated(tgt, {"duration": duration}, "transfer --duration")
+    from slungload.studies.arena import arena_scenario
+
     kinds = list(dict.fromkeys(controllers))
     if not kinds:
         raise ConfigError("transfer: give at least one controller")
@@ -318,9 +320,9 @@ def run_transfer(
     tuning: dict[str, Any] = {}
     origin: dict[str, str] = {}
     for kind in kinds:
-        default = src.with_controller(kind)
+        default = arena_scenario(src, kind)
         if kind in given:
-            best = given[kind].with_controller(kind)
+            best = arena_scenario(given[kind], kind)
             if duration is not None:
                 best = revalidated(best, {"duration": duration}, "transfer --duration")
             origin[kind] = "given"

@@ -65,6 +65,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.control import registry
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import Scenario, scenario_to_toml
 from slungload.studies.common import (
@@ -99,33 +100,7 @@ DEFAULT_BUDGET: int = 200
 DEFAULT_SPAN: float = 4.0
 """Each multiplier lies in ``[1 / span, span]``."""
 
-OUTER_CHANNELS = ("x", "y", "z", "alpha", "beta")
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """One searched parameter: a multiplier on some scenario values.
-
-    A channel parameter multiplies ``field`` of each controller channel in
-    ``channels``; a table parameter (``table`` set) multiplies ``table.field`` (of a
-    vector field, the ``components`` given). ``positive``: the starting value must be
-    > 0 (a value searched in log space cannot leave 0).
-    """
-
-    name: str
-    channels: tuple[str, ...] = ()
-    field: str = ""
-    positive: bool = True
-    table: str | None = None
-    components: tuple[int, ...] = ()
-
-    def targets(self) -> tuple[tuple[str, str, int | None], ...]:
-        """``(table or channel, field, component)`` of every value this parameter multiplies."""
-        if self.table is None:
-            return tuple((c, self.field, None) for c in self.channels)
-        if self.components:
-            return tuple((self.table, self.field, i) for i in self.components)
-        return ((self.table, self.field, None),)
+Parameter = registry.Parameter
 
 
 def target_label(target: tuple[str, str, int | None], table: bool) -> str:
@@ -145,6 +120,15 @@ def target_value(
     the nominal hover swing frequency.
     """
     where, name, i = target
+    if where == "options":  # a user's class: an entry of [controller.options]
+        options = scenario.controller.options or {}
+        if name not in options:
+            raise ConfigError(
+                f"{scenario.name}: controller.options.{name} is not set; a tuned option "
+                "needs a starting value in [controller.options]"
+            )
+        value = options[name]
+        return float(value[i] if i is not None else value)
     holder = getattr(scenario.controller if param.table is None else scenario, where)
     value = getattr(holder, name)
     if value is None and (where, name) == ("shaper", "frequency"):
@@ -154,55 +138,8 @@ def target_value(
     return float(value[i] if i is not None else value)
 
 
-def _table(name: str, *fields: str) -> tuple[Parameter, ...]:
-    """One parameter ``name.field`` per field of the table ``name``."""
-    return tuple(Parameter(f"{name}.{f}", field=f, table=name) for f in fields)
-
-
-_PID_PARAMETERS = (
-    Parameter("xy.kp", ("x", "y"), "kp"),
-    Parameter("xy.ki", ("x", "y"), "ki"),
-    Parameter("xy.kd", ("x", "y"), "kd"),
-    Parameter("z.kp", ("z",), "kp"),
-    Parameter("z.ki", ("z",), "ki"),
-    Parameter("z.kd", ("z",), "kd"),
-    Parameter("swing.kp", ("alpha", "beta"), "kp"),
-    Parameter("swing.kd", ("alpha", "beta"), "kd"),
-)
-_FUZZY_EXTRA = (
-    Parameter("ke", OUTER_CHANNELS, "ke"),
-    Parameter("kec", OUTER_CHANNELS, "kec"),
-    Parameter("scale_kp", OUTER_CHANNELS, "scale_kp", positive=False),
-    Parameter("scale_ki", OUTER_CHANNELS, "scale_ki", positive=False),
-    Parameter("scale_kd", OUTER_CHANNELS, "scale_kd", positive=False),
-)
-_LQR_PARAMETERS = _table(
-    "lqr", "position", "velocity", "swing", "swing_rate", "integral", "thrust", "moment"
-)
-_ADRC_PARAMETERS = (
-    *_table("adrc", "position_wc", "position_wo", "height_wc", "height_wo", "b0"),
-    Parameter("swing.kp", ("alpha", "beta"), "kp"),  # ADRC keeps the cascade's swing PD
-    Parameter("swing.kd", ("alpha", "beta"), "kd"),
-)
-_GEOMETRIC_PARAMETERS = (
-    Parameter("geometric.kx.xy", field="kx", table="geometric", components=(0, 1)),
-    Parameter("geometric.kx.z", field="kx", table="geometric", components=(2,)),
-    Parameter("geometric.kv.xy", field="kv", table="geometric", components=(0, 1)),
-    Parameter("geometric.kv.z", field="kv", table="geometric", components=(2,)),
-    *_table("geometric", "kq", "kw"),
-)
-_MPC_PARAMETERS = _table("mpc", "position", "velocity", "swing", "swing_rate", "force")
-_SHAPER_PARAMETERS = _table("shaper", "frequency")
-
-SPACES: dict[str, tuple[Parameter, ...]] = {
-    "pid": _PID_PARAMETERS,
-    "fuzzy-pid": _PID_PARAMETERS + _FUZZY_EXTRA,
-    "lqr": _LQR_PARAMETERS,
-    "adrc": _ADRC_PARAMETERS,
-    "geometric": _GEOMETRIC_PARAMETERS,
-    "mpc": _MPC_PARAMETERS,
-}
-"""The searched parameters of each base controller; ``SHAPER+NAME`` adds the shaper's frequency."""
+SPACES: dict[str, tuple[Parameter, ...]] = {k.name: k.tuning for k in registry.KINDS.values()}
+"""The searched parameters of each kind (the registry's); ``SHAPER+NAME`` adds the shaper's."""
 
 
 @dataclass(frozen=True)
@@ -261,6 +198,10 @@ class ParameterSpace:
                     vector[i] = value
                     tables[where][name] = tuple(vector)
         out = update_channels(scenario, channels) if channels else scenario
+        if "options" in tables:
+            options = {**(out.controller.options or {}), **tables.pop("options")}
+            ctrl = out.controller.model_copy(update={"options": options})
+            out = out.model_copy(update={"controller": ctrl})
         if tables:
             update = {k: getattr(out, k).model_copy(update=v) for k, v in tables.items()}
             out = out.model_copy(update=update)
@@ -275,16 +216,43 @@ def parameter_space(controller: str, span: float = DEFAULT_SPAN) -> ParameterSpa
     from slungload.studies.arena import arena_names
 
     shaper, _, base = controller.rpartition("+")
-    if base not in SPACES or controller.count("+") > 1 or controller in ("all", ""):
+    user = registry.is_class_path(base)
+    if (base not in SPACES and not user) or controller.count("+") > 1:
         raise ConfigError(
-            f"unknown controller {controller!r}; allowed: {', '.join(SPACES)}, or SHAPER+NAME "
+            f"unknown controller {controller!r}; allowed: {', '.join(SPACES)}, a class of yours "
+            "as package.module:Name (with a tuning_options attribute), or SHAPER+NAME "
             "(e.g. zvd+pid)"
         )
     arena_names(controller)  # a shaper it does not know raises the arena's message
     if not (isinstance(span, int | float) and math.isfinite(span) and span > 1):
         raise ConfigError(f"span must be a finite number > 1, got {span!r}")
-    params = SPACES[base] + (_SHAPER_PARAMETERS if shaper else ())
+    params = user_space(base) if user else SPACES[base]
+    params += registry.SHAPER_PARAMETERS if shaper else ()
     return ParameterSpace(controller, params, float(span))
+
+
+def user_space(class_path: str) -> tuple[Parameter, ...]:
+    """The tuning space a user's class declares: its ``tuning_options`` attribute.
+
+    ``tuning_options`` is a sequence of keys of ``[controller.options]``; each is
+    searched as a multiplier of its starting value, like a built-in's parameters
+    (``docs/controllers.md``, "Your own controller in the arena").
+    """
+    from slungload.sim.build import controller_class
+
+    cls = controller_class(class_path)
+    names = getattr(cls, "tuning_options", None)
+    if (
+        not isinstance(names, list | tuple)
+        or not names
+        or not all(isinstance(n, str) and n for n in names)
+    ):
+        raise ConfigError(
+            f"{class_path}: tuning needs a class attribute tuning_options, a list of the "
+            "[controller.options] keys to search (each started from its value in the "
+            f"scenario), got {names!r}"
+        )
+    return tuple(Parameter(f"options.{n}", field=n, table="options") for n in names)
 
 
 def de_schedule(budget: int, population: int | None = None) -> tuple[int, int]:
@@ -739,7 +707,9 @@ def tune(
 
 def tuned_filename(controller: str) -> str:
     """``tuned_pid.toml``, ``tuned_fuzzy_pid.toml``, ``tuned_lqr.toml``, ``tuned_zvd_pid.toml``."""
-    return f"tuned_{controller.replace('-', '_').replace('+', '_')}.toml"
+    from slungload.studies.arena import arena_tag
+
+    return f"tuned_{arena_tag(controller)}.toml"
 
 
 def write_tuning(

@@ -25,6 +25,7 @@ from slungload.control.adrc import ADRCBandwidths, ADRCController
 from slungload.control.geometric import GeometricController, GeometricGains
 from slungload.control.lqr import LQIController, LQIWeights
 from slungload.control.mpc import MPCController, MPCWeights
+from slungload.control.registry import KINDS, PYTHON_KIND
 from slungload.control.shaping import SHAPERS, make_shaper
 from slungload.errors import ConfigError
 from slungload.model.aero import AirParams
@@ -86,12 +87,28 @@ Vec3 = tuple[Finite, Finite, Finite]
 Bool = Annotated[bool, BeforeValidator(_boolean)]
 Text = Annotated[str, BeforeValidator(_text)]
 
-CASCADE_KINDS = ("pid", "fuzzy-pid")
+CASCADE_KINDS = tuple(k.name for k in KINDS.values() if k.cascade)
 """Controller kinds of the eight-channel cascade (set per channel)."""
-BASELINE_KINDS = ("lqr", "adrc", "geometric", "mpc")
+BASELINE_KINDS = tuple(k.name for k in KINDS.values() if not k.cascade)
 """The anti-swing baselines of ``docs/controllers/``, each configured by its own table."""
-CONTROLLER_KINDS = (*CASCADE_KINDS, *BASELINE_KINDS)
+CONTROLLER_KINDS = tuple(KINDS)
 """What :meth:`Scenario.with_controller` puts on a scenario (``"python"`` needs a class)."""
+
+
+def _one_of(allowed: tuple[str, ...]) -> Any:
+    """A validator of a text field that must be one of ``allowed`` (the registry's kinds)."""
+
+    def check(value: Any) -> Any:
+        if value is not None and value not in allowed:
+            choices = ", ".join(repr(a) for a in allowed)
+            raise ValueError(f"must be one of {choices}, got {value!r}")
+        return value
+
+    return check
+
+
+KindText = Annotated[str, BeforeValidator(_one_of((*CONTROLLER_KINDS, PYTHON_KIND))), Field()]
+ChannelKindText = Annotated[str, BeforeValidator(_one_of(CASCADE_KINDS))]
 SHAPER_KINDS = ("none", *SHAPERS)
 CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 ANGLE_STATES = ("phi", "theta", "psi", "alpha", "beta", "phid", "thetad", "psid", "alphad", "betad")
@@ -389,8 +406,9 @@ class ChannelConfig(_Strict):
     physical gain corrections: ``Kp = max(Kp0 + scale_kp * dKp, 0)``.
     """
 
-    kind: Literal["pid", "fuzzy-pid"] | None = field(
-        None, 'this channel\'s controller, "pid" or "fuzzy-pid" (default: controller.kind)'
+    kind: ChannelKindText | None = field(
+        None,
+        f"this channel's controller, one of {', '.join(CASCADE_KINDS)} (default: controller.kind)",
     )
     kp: NonNegFloat = field(0.0, "proportional gain (fuzzy PID: base Kp0)", "out/err")
     ki: NonNegFloat = field(0.0, "integral gain (fuzzy PID: base Ki0)", "out/(err s)")
@@ -438,11 +456,11 @@ class ControllerConfig(_Strict):
 
     model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
 
-    kind: Literal["pid", "fuzzy-pid", "lqr", "adrc", "geometric", "mpc", "python"] = field(
+    kind: KindText = field(
         "pid",
-        '"pid" or "fuzzy-pid" on every channel (a channel may override it); a baseline, '
-        '"lqr", "adrc", "geometric" or "mpc" (set by the table of that name; '
-        'docs/controllers/); or "python": a controller class of yours',
+        f"{' or '.join(CASCADE_KINDS)} on every channel (a channel may override it); a "
+        f"baseline, {', '.join(BASELINE_KINDS)} (set by the table of that name; "
+        f'docs/controllers/); or "{PYTHON_KIND}": a controller class of yours',
     )
     class_path: Text | None = field(
         None, 'with kind = "python": the class, as "package.module:Name"', alias="class"
@@ -482,7 +500,7 @@ class ControllerConfig(_Strict):
 
     @model_validator(mode="after")
     def _python_class(self) -> ControllerConfig:
-        if self.kind == "python":
+        if self.kind == PYTHON_KIND:
             if not self.class_path or ":" not in self.class_path:
                 raise ValueError(
                     '@class: kind = "python" needs class = "package.module:Name", got '

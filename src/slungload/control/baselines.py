@@ -19,6 +19,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from slungload._jit import njit
 from slungload.control.cascade import (
     Limits,
     VehicleConstants,
@@ -34,6 +35,7 @@ __all__ = [
     "AttitudeGains",
     "AttitudeLoop",
     "cable_cone",
+    "cable_cone_kernel",
     "hover_linearisation",
     "limits_for",
     "packed_vehicle",
@@ -217,10 +219,23 @@ def zoh(
     return e[:n, :n], e[:n, n:]
 
 
-def rotate_to_heading(psi: float, vx: float, vy: float) -> tuple[float, float]:
-    """A horizontal world vector expressed in the heading frame of yaw ``psi`` (rad)."""
+@njit(cache=True, inline="always")
+def rotate_to_heading(psi, vx, vy):  # type: ignore[no-untyped-def]
+    """A horizontal world vector expressed in the heading frame of yaw ``psi`` (rad).
+
+    A numba kernel (the compiled LQI inlines it); returns ``(v_forward, v_left)``.
+    """
     c, s = math.cos(psi), math.sin(psi)
     return c * vx + s * vy, -s * vx + c * vy
+
+
+@njit(cache=True, inline="always")
+def cable_cone_kernel(ax, ay, az, g):  # type: ignore[no-untyped-def]
+    """:func:`cable_cone` on the three components ``ax, ay, az`` (m/s^2); numba kernel."""
+    az = az + g
+    norm = math.sqrt(ax * ax + ay * ay + az * az)
+    nx, ny, nz = -ax / norm, -ay / norm, -az / norm
+    return math.atan2(-ny, -nz), math.asin(max(-1.0, min(1.0, nx)))
 
 
 def cable_cone(acc: Sequence[float], g: float) -> tuple[float, float]:
@@ -228,12 +243,11 @@ def cable_cone(acc: Sequence[float], g: float) -> tuple[float, float]:
 
     In a steady acceleration ``a`` (m/s^2) the cable lines up with ``-(a + g e_z)``;
     with ``n = (sin beta, -sin alpha cos beta, -cos alpha cos beta)`` this gives
-    ``beta = asin(n_x)`` and ``alpha = atan2(-n_y, -n_z)``.
+    ``beta = asin(n_x)`` and ``alpha = atan2(-n_y, -n_z)``. Runs
+    :func:`cable_cone_kernel`, which the compiled controllers inline.
     """
-    ax, ay, az = acc[0], acc[1], acc[2] + g
-    norm = math.sqrt(ax * ax + ay * ay + az * az)
-    nx, ny, nz = -ax / norm, -ay / norm, -az / norm
-    return math.atan2(-ny, -nz), math.asin(max(-1.0, min(1.0, nx)))
+    alpha, beta = cable_cone_kernel(float(acc[0]), float(acc[1]), float(acc[2]), float(g))
+    return float(alpha), float(beta)
 
 
 @dataclass(frozen=True)

@@ -23,14 +23,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from slungload._jit import njit
 from slungload.control.baselines import (
-    cable_cone,
+    cable_cone_kernel,
     hover_linearisation,
     limits_for,
     packed_vehicle,
@@ -42,7 +43,10 @@ from slungload.control.cascade import CHANNELS, Limits, allocate_thrust
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
-__all__ = ["LQIController", "LQIDesign", "LQIWeights", "lqi_design"]
+__all__ = [
+    "CompiledController", "LQIController", "LQIDesign", "LQIMemory", "LQIPacked", "LQIWeights",
+    "lqi_design", "lqi_kernel", "lqi_reset", "lqi_step", "new_lqi_memory", "wrap_angle",
+]  # fmt: skip
 
 # rows of C that the integrators integrate: x, y, z, psi
 _INTEGRATED = (0, 1, 2, 5)
@@ -173,6 +177,158 @@ def lqi_design(params: Params, weights: LQIWeights | None = None) -> LQIDesign:
     return LQIDesign(A, B, Q, R, K, P)
 
 
+class CompiledController(NamedTuple):
+    """A controller kind's compiled step: kernels and bundles (the loop's protocol)."""
+
+    step: Any  # the njit step kernel
+    reset: Any  # the njit reset kernel
+    params: Any  # XxxPacked
+    memory: Any  # XxxMemory
+
+
+class LQIPacked(NamedTuple):
+    """An LQI design as :func:`lqi_step` takes it (read-only by convention).
+
+    ``vehicle`` = [total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)] and
+    ``limits`` = [thrust_max (N), tilt_max (rad), moment_max (N m)] (the cascade's
+    ``VehicleConstants.packed()``, ``Limits.packed()``); ``K`` (4, 20) the gain (N per
+    state unit); ``inner_period`` the period (s) the integrators step by;
+    ``integral_limit`` the clamp of each integral (m s, rad s).
+    """
+
+    vehicle: NDArray[np.float64]
+    limits: NDArray[np.float64]
+    K: NDArray[np.float64]
+    inner_period: float
+    integral_limit: float
+
+
+class LQIMemory(NamedTuple):
+    """What :func:`lqi_step` keeps between calls.
+
+    ``xi`` (4) the integrals of the x, y, z (world frame, m s) and yaw (rad s)
+    errors; scratch ``z`` (20, the augmented heading-frame error), ``force`` (3, N)
+    and ``held`` (3, [U1 (N), phi (rad), theta (rad)] of the reference's thrust
+    vector); ``outputs`` (8) and ``gains`` (8, 3), all NaN (LQI has no channels).
+    """
+
+    xi: NDArray[np.float64]
+    z: NDArray[np.float64]
+    force: NDArray[np.float64]
+    held: NDArray[np.float64]
+    outputs: NDArray[np.float64]
+    gains: NDArray[np.float64]
+
+
+@njit(cache=True, inline="always")
+def wrap_angle(x, period):  # type: ignore[no-untyped-def]
+    """``math.remainder(x, period)``: ``x`` wrapped to ``[-period/2, period/2]``, exactly.
+
+    numba has no ``math.remainder``; this is CPython's algorithm (an exact ``fmod``,
+    ties to the even multiple), so it returns the same bits.
+    """
+    absx, absy = abs(x), abs(period)
+    m = np.fmod(absx, absy)
+    c = absy - m
+    if m < c:
+        r = m
+    elif m > c:
+        r = -c
+    else:  # half-way: round to the even multiple
+        r = m - 2.0 * np.fmod(0.5 * (absx - m), absy)
+    return math.copysign(1.0, x) * r
+
+
+@njit(cache=True, inline="always")
+def _clip(u, i, lo, hi):  # type: ignore[no-untyped-def]
+    """Clip ``u[i]`` to ``[lo, hi]``; False if it was outside (or NaN, which stays NaN)."""
+    v = u[i]
+    if v < lo:
+        u[i] = lo
+    elif v > hi:
+        u[i] = hi
+    return lo <= v <= hi
+
+
+@njit(cache=True, inline="always")
+def lqi_kernel(veh, lim, K, dt, cap, xi, z, force, held, y, ref, u):  # type: ignore[no-untyped-def]
+    """The LQI law of :func:`lqi_step` on its bundles' fields (arguments as theirs)."""
+    psi = y[5]
+    # [U1, phi, theta] of the reference's thrust vector (N, rad) into held
+    allocate_thrust(veh, lim, ref[6:9], 0.0, 0.0, 0.0, 0.0, 0.0, psi, force, held)
+    u1_ff, phi_ff, theta_ff = held[0], held[1], held[2]
+    alpha_ff, beta_ff = cable_cone_kernel(ref[6], ref[7], ref[8], veh[1])
+    e0, e1, e2 = y[0] - ref[0], y[1] - ref[1], y[2] - ref[2]
+    e_psi = wrap_angle(psi - ref[9], 2.0 * math.pi)
+    z[0], z[1] = rotate_to_heading(psi, e0, e1)
+    z[2] = e2
+    z[3], z[4], z[5] = y[3] - phi_ff, y[4] - theta_ff, e_psi
+    # the load's horizontal offset (beta, -alpha) rotates like a vector
+    beta_h, minus_alpha_h = rotate_to_heading(psi, y[7] - beta_ff, alpha_ff - y[6])
+    z[6], z[7] = -minus_alpha_h, beta_h
+    z[8], z[9] = rotate_to_heading(psi, y[8] - ref[3], y[9] - ref[4])
+    z[10] = y[10] - ref[5]
+    z[11], z[12], z[13] = y[11], y[12], y[13] - ref[10]
+    betad_h, minus_alphad_h = rotate_to_heading(psi, y[15], -y[14])
+    z[14], z[15] = -minus_alphad_h, betad_h
+    z[16], z[17] = rotate_to_heading(psi, xi[0], xi[1])
+    z[18], z[19] = xi[2], xi[3]
+    for i in range(4):  # u = -K z: a hand loop (numpy's BLAS sums in another order)
+        acc = 0.0
+        for j in range(20):
+            acc += K[i, j] * z[j]
+        u[i] = -acc
+    u[0] += u1_ff
+    u[3] += veh[5] * ref[11] / veh[2]
+    u_max = lim[2] / veh[2]
+    inside = _clip(u, 0, 0.0, lim[0])
+    inside &= _clip(u, 1, -u_max, u_max)
+    inside &= _clip(u, 2, -u_max, u_max)
+    inside &= _clip(u, 3, -u_max, u_max)
+    if inside:  # conditional integration: hold while any input is clipped
+        xi[0] = min(max(xi[0] + e0 * dt, -cap), cap)
+        xi[1] = min(max(xi[1] + e1 * dt, -cap), cap)
+        xi[2] = min(max(xi[2] + e2 * dt, -cap), cap)
+        xi[3] = min(max(xi[3] + e_psi * dt, -cap), cap)
+
+
+@njit(cache=True, nogil=True)
+def lqi_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
+    """One LQI period; writes ``u`` (4) = [U1, U2, U3, U4], N.
+
+    ``y`` (16) is the measurement in plant order, ``ref`` (12) the reference sample
+    in :data:`~slungload.sim.trajectories.REFERENCE_SIZE` order. ``memory.outputs``
+    and ``memory.gains`` stay NaN.
+    """
+    lqi_kernel(
+        params.vehicle, params.limits, params.K, params.inner_period, params.integral_limit,
+        memory.xi, memory.z, memory.force, memory.held, y, ref, u,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def lqi_reset(params, memory):  # type: ignore[no-untyped-def]
+    """Memory as after a reset: integrals and scratch zero, outputs and gains NaN."""
+    memory.xi[:] = 0.0
+    memory.z[:] = 0.0
+    memory.force[:] = 0.0
+    memory.held[:] = 0.0
+    memory.outputs[:] = np.nan
+    memory.gains[:] = np.nan
+
+
+def new_lqi_memory() -> LQIMemory:
+    """Fresh :class:`LQIMemory` (as after :func:`lqi_reset`)."""
+    return LQIMemory(
+        xi=np.zeros(4),
+        z=np.zeros(20),
+        force=np.zeros(3),
+        held=np.zeros(3),
+        outputs=np.full(len(CHANNELS), np.nan),
+        gains=np.full((len(CHANNELS), 3), np.nan),
+    )
+
+
 @dataclass
 class LQIController:
     """LQI at hover with heading-frame errors; the Python controller interface.
@@ -216,12 +372,17 @@ class LQIController:
             raise ConfigError("lqr: inner_period and integral_limit must be > 0")
         self.design = lqi_design(self.params, self.weights)
         self.vehicle = vehicle_constants(self.params)
-        self._packed = packed_vehicle(self.params, self.limits)
-        self._held = np.zeros(3)
-        self.outputs = np.full(len(CHANNELS), np.nan)
-        self._xi = np.zeros(4)
-        self._z = np.zeros(20)
-        self._force = np.zeros(3)
+        vehicle, limits = packed_vehicle(self.params, self.limits)
+        self._params = LQIPacked(
+            vehicle=vehicle,
+            limits=limits,
+            K=np.ascontiguousarray(self.design.K, dtype=np.float64),
+            inner_period=float(self.inner_period),
+            integral_limit=float(self.integral_limit),
+        )
+        self._memory = new_lqi_memory()
+        self._ref = np.zeros(12)
+        self._u = np.zeros(4)
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> LQIController:
@@ -244,12 +405,21 @@ class LQIController:
             options = {**options, "weights": {**kwargs["weights"], **options["weights"]}}
         return cls(**{**kwargs, **options})
 
+    @property
+    def outputs(self) -> NDArray[np.float64]:
+        """No channel outputs: all NaN, shape (8,) (``memory.outputs``)."""
+        return self._memory.outputs
+
+    def compiled(self) -> CompiledController:
+        """The kernels and bundles the compiled loop runs (the same :meth:`update` runs)."""
+        return CompiledController(lqi_step, lqi_reset, self._params, self._memory)
+
     def reset(self) -> None:
-        """Clear the integrators."""
-        self._xi[:] = 0.0
+        """Clear the integrators (:func:`lqi_reset`)."""
+        lqi_reset(self._params, self._memory)
 
     def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
-        """Return ``[U1, U2, U3, U4]`` (N) for this period.
+        """Return ``[U1, U2, U3, U4]`` (N) for this period (:func:`lqi_step`).
 
         Parameters
         ----------
@@ -260,49 +430,13 @@ class LQIController:
         reference : ReferencePoint
             Position, velocity, acceleration, yaw, yaw rate, yaw acceleration.
         """
-        y = measurement
-        pos, vel, acc, yaw_ref, yaw_rate, yaw_acc = reference
-        veh, lim = self.vehicle, self.limits
-        assert lim is not None
-        g = veh.g
-        psi = y[5]
-        held = self._held  # [U1, phi, theta] of the reference's thrust vector (N, rad)
-        allocate_thrust(
-            *self._packed, np.asarray(acc, dtype=float), 0.0, 0.0, 0.0, 0.0, 0.0, psi,
-            self._force, held,
-        )  # fmt: skip
-        u1_ff, phi_ff, theta_ff = held[0], held[1], held[2]
-        alpha_ff, beta_ff = cable_cone(acc, g)
-        e = (y[0] - pos[0], y[1] - pos[1], y[2] - pos[2])
-        e_psi = math.remainder(psi - yaw_ref, 2.0 * math.pi)
-        z = self._z
-        z[0], z[1] = rotate_to_heading(psi, e[0], e[1])
-        z[2] = e[2]
-        z[3], z[4], z[5] = y[3] - phi_ff, y[4] - theta_ff, e_psi
-        # the load's horizontal offset (beta, -alpha) rotates like a vector
-        beta_h, minus_alpha_h = rotate_to_heading(psi, y[7] - beta_ff, alpha_ff - y[6])
-        z[6], z[7] = -minus_alpha_h, beta_h
-        z[8], z[9] = rotate_to_heading(psi, y[8] - vel[0], y[9] - vel[1])
-        z[10] = y[10] - vel[2]
-        z[11], z[12], z[13] = y[11], y[12], y[13] - yaw_rate
-        betad_h, minus_alphad_h = rotate_to_heading(psi, y[15], -y[14])
-        z[14], z[15] = -minus_alphad_h, betad_h
-        xi = self._xi
-        z[16], z[17] = rotate_to_heading(psi, xi[0], xi[1])
-        z[18], z[19] = xi[2], xi[3]
-        u = -(self.design.K @ z)
-        u[0] += u1_ff
-        u[3] += veh.Iz * yaw_acc / veh.L
-        u_max = lim.moment_max / veh.L
-        clipped = np.clip(u, [0.0, -u_max, -u_max, -u_max], [lim.thrust_max, u_max, u_max, u_max])
-        if np.array_equal(clipped, u):
-            dt, cap = self.inner_period, self.integral_limit
-            xi[0] = min(max(xi[0] + e[0] * dt, -cap), cap)
-            xi[1] = min(max(xi[1] + e[1] * dt, -cap), cap)
-            xi[2] = min(max(xi[2] + e[2] * dt, -cap), cap)
-            xi[3] = min(max(xi[3] + e_psi * dt, -cap), cap)
-        return clipped
+        ref = self._ref
+        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
+        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        y = np.ascontiguousarray(measurement, dtype=np.float64)
+        lqi_step(self._params, self._memory, y, ref, self._u)
+        return self._u.copy()
 
     def gains(self) -> NDArray[np.float64]:
         """No channel gains: all NaN, shape (8, 3)."""
-        return np.full((len(CHANNELS), 3), np.nan)
+        return self._memory.gains.copy()

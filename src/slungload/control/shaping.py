@@ -24,11 +24,12 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from slungload._jit import njit
 from slungload.control.interface import Controller, ReferencePoint
 from slungload.errors import ConfigError
 
@@ -36,10 +37,16 @@ __all__ = [
     "SHAPERS",
     "ShapedController",
     "Shaper",
+    "ShaperMemory",
+    "ShaperPacked",
     "make_shaper",
+    "new_shaper_memory",
     "nominal_swing_frequency",
+    "pack_shaper",
     "residual_vibration",
     "scenario_shaper",
+    "shape_reference",
+    "shaper_reset",
 ]
 
 SHAPERS: tuple[str, ...] = ("zv", "zvd", "ei")
@@ -197,6 +204,93 @@ def scenario_shaper(scenario: Any) -> Shaper | None:
     return make_shaper(table.kind, w, table.damping, table.tolerance)
 
 
+class ShaperPacked(NamedTuple):
+    """A shaper as :func:`shape_reference` takes it (read-only by convention).
+
+    ``amplitudes`` and ``times`` (n,) the impulse train (-, s); ``inner_period`` the
+    time between two calls (s); ``size`` the length of the ring of past references
+    (``ceil(duration / inner_period) + 2``).
+    """
+
+    amplitudes: NDArray[np.float64]
+    times: NDArray[np.float64]
+    inner_period: float
+    size: int
+
+
+class ShaperMemory(NamedTuple):
+    """What :func:`shape_reference` keeps between calls.
+
+    ``ring`` (size, 9) the past references' position, velocity and acceleration
+    (call ``k`` in row ``k % size``); ``calls`` (1) the number of calls since the reset.
+    """
+
+    ring: NDArray[np.float64]
+    calls: NDArray[np.int64]
+
+
+def pack_shaper(shaper: Shaper, inner_period: float) -> ShaperPacked:
+    """``shaper`` called every ``inner_period`` (s) as :func:`shape_reference` takes it."""
+    return ShaperPacked(
+        amplitudes=np.array(shaper.amplitudes, dtype=np.float64),
+        times=np.array(shaper.times, dtype=np.float64),
+        inner_period=float(inner_period),
+        size=math.ceil(shaper.duration / inner_period) + 2,
+    )
+
+
+def new_shaper_memory(params: ShaperPacked) -> ShaperMemory:
+    """Fresh :class:`ShaperMemory` for ``params`` (as after :func:`shaper_reset`)."""
+    return ShaperMemory(ring=np.zeros((params.size, 9)), calls=np.zeros(1, dtype=np.int64))
+
+
+@njit(cache=True, nogil=True)
+def shape_reference(params, memory, ref):  # type: ignore[no-untyped-def]
+    """Store the reference sample ``ref`` (12) and overwrite ``ref[0:9]`` with the shaped one.
+
+    Call once per period, before the controller's step. ``ref`` is in
+    :data:`~slungload.sim.trajectories.REFERENCE_SIZE` order; position, velocity and
+    acceleration (0..8) become ``sum_i A_i r(t - t_i)``, the past references
+    interpolated linearly between the periods, taken as the first one before the
+    first call; yaw, its rate and acceleration (9..11) pass. No allocation.
+    """
+    amps, times, period, size = params.amplitudes, params.times, params.inner_period, params.size
+    ring, calls = memory.ring, memory.calls
+    k = calls[0]
+    row = k % size
+    for c in range(9):
+        ring[row, c] = ref[c]
+    if k == 0:  # the system at rest before the first reference
+        for r in range(size):
+            if r != row:
+                for c in range(9):
+                    ring[r, c] = ref[c]
+    calls[0] = k + 1
+    newest = k
+    for c in range(9):
+        ref[c] = 0.0
+    for i in range(amps.size):
+        steps = times[i] / period
+        j = math.floor(steps)
+        frac = steps - j
+        i0 = max(newest - j, 0) % size
+        i1 = max(newest - j - 1, 0) % size
+        a = amps[i]
+        if frac == 0.0 or i0 == i1:
+            for c in range(9):
+                ref[c] += a * ring[i0, c]
+        else:
+            for c in range(9):
+                ref[c] += a * ((1.0 - frac) * ring[i0, c] + frac * ring[i1, c])
+
+
+@njit(cache=True)
+def shaper_reset(params, memory):  # type: ignore[no-untyped-def]
+    """Memory as after a reset: no past references, the call counter at 0."""
+    memory.ring[:] = 0.0
+    memory.calls[0] = 0
+
+
 def _as_controller(inner: Any, scenario: Any, options: dict[str, Any]) -> Controller:
     if not isinstance(inner, str):
         return inner
@@ -230,15 +324,22 @@ class ShapedController:
     the reference is taken as the first one (the system at rest there). The
     shaped position, velocity and acceleration are the same convolution, so they
     remain each other's derivatives; yaw, its rate and acceleration pass unshaped.
+    :meth:`shaped` runs the kernel :func:`shape_reference` on
+    :meth:`shaper_compiled`'s bundles, as the compiled loop does in front of the
+    inner kind's step.
     """
 
     def __init__(self, inner: Controller, shaper: Shaper) -> None:
         self.inner = inner
         self.shaper = shaper
         self.inner_period = float(inner.inner_period)
-        self._size = math.ceil(shaper.duration / self.inner_period) + 2
-        self._ring = np.zeros((self._size, 9))
-        self._k = 0
+        self._params = pack_shaper(shaper, self.inner_period)
+        self._memory = new_shaper_memory(self._params)
+        self._ref = np.zeros(12)
+
+    def shaper_compiled(self) -> tuple[ShaperPacked, ShaperMemory]:
+        """The bundles :func:`shape_reference` and :func:`shaper_reset` take (the ones in use)."""
+        return self._params, self._memory
 
     @classmethod
     def from_scenario(
@@ -299,32 +400,16 @@ class ShapedController:
 
     def reset(self) -> None:
         """Forget the reference history and reset the inner controller."""
-        self._k = 0
+        shaper_reset(self._params, self._memory)
         self.inner.reset()
-
-    def _past(self, lag: float) -> NDArray[np.float64]:
-        """The stored reference ``lag`` seconds ago (linear interpolation)."""
-        steps = lag / self.inner_period
-        j = math.floor(steps)
-        frac = steps - j
-        newest = self._k - 1
-        i0 = max(newest - j, 0)
-        i1 = max(newest - j - 1, 0)
-        r0 = self._ring[i0 % self._size]
-        if frac == 0.0 or i0 == i1:
-            return r0
-        return (1.0 - frac) * r0 + frac * self._ring[i1 % self._size]
 
     def shaped(self, reference: ReferencePoint) -> ReferencePoint:
         """Store ``reference`` and return the shaped one (call once per period)."""
-        row = self._ring[self._k % self._size]
-        row[0:3], row[3:6], row[6:9] = reference[0], reference[1], reference[2]
-        if self._k == 0:
-            self._ring[:] = row
-        self._k += 1
-        s = np.zeros(9)
-        for a, t in zip(self.shaper.amplitudes, self.shaper.times, strict=True):
-            s += a * self._past(t)
+        ref = self._ref
+        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
+        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        shape_reference(self._params, self._memory, ref)
+        s = ref.tolist()
         return ReferencePoint(
             (s[0], s[1], s[2]),
             (s[3], s[4], s[5]),

@@ -32,10 +32,11 @@ import scipy.linalg
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
+from slungload._jit import njit
 from slungload.control.baselines import (
     AttitudeGains,
     AttitudeLoop,
-    cable_cone,
+    cable_cone_kernel,
     limits_for,
     scenario_data,
     translation_model,
@@ -46,7 +47,9 @@ from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
-__all__ = ["MPCController", "MPCWeights", "mpc_model"]
+__all__ = [
+    "MPCController", "MPCWeights", "mpc_bounds", "mpc_error_state", "mpc_model", "mpc_qp_vectors",
+]  # fmt: skip
 
 _NX, _NU = 10, 3
 
@@ -114,6 +117,82 @@ def mpc_model(
     P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
     K = np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad)
     return Ad, Bd, Q, R, P, K
+
+
+@njit(cache=True, nogil=True, inline="always")
+def mpc_error_state(y, ref, mt, g, force_est, x0):  # type: ignore[no-untyped-def]
+    """Write the QP's initial state into ``x0`` and return the steady cone ``(alpha, beta)``.
+
+    ``y`` (16) the measurement, ``ref`` (12) the reference sample
+    (:data:`~slungload.sim.trajectories.REFERENCE_SIZE` order), ``mt`` the total mass
+    (kg), ``g`` (m/s^2), ``force_est`` (3) the estimated applied force (N). ``x0`` (10,
+    or 13 with the lag): position errors (m), swing from the cone of the reference
+    acceleration (rad), velocity errors (m/s), swing rates (rad/s) and, with the lag,
+    the applied force minus the feed-forward ``mt (a_ref + g e_z)`` (N).
+    """
+    alpha_ff, beta_ff = cable_cone_kernel(ref[6], ref[7], ref[8], g)
+    x0[0], x0[1], x0[2] = y[0] - ref[0], y[1] - ref[1], y[2] - ref[2]
+    x0[3], x0[4] = y[IALPHA] - alpha_ff, y[IBETA] - beta_ff
+    x0[5], x0[6], x0[7] = y[8] - ref[3], y[9] - ref[4], y[10] - ref[5]
+    x0[8], x0[9] = y[IALPHAD], y[IBETAD]
+    if x0.size > _NX:
+        x0[10] = force_est[0] - mt * ref[6]
+        x0[11] = force_est[1] - mt * ref[7]
+        x0[12] = force_est[2] - mt * (ref[8] + g)
+    return alpha_ff, beta_ff
+
+
+@njit(cache=True, nogil=True)
+def mpc_qp_vectors(y, ref, force_est, F, Sx, consts, constrained, x0, q, l, u, work_q, work_x):  # type: ignore[no-untyped-def]
+    """:func:`mpc_error_state` into ``x0``, then :func:`mpc_bounds`: one call per MPC period.
+
+    Returns the steady cone ``(alpha, beta)`` (rad); arguments as the two kernels'.
+    """
+    alpha_ff, beta_ff = mpc_error_state(y, ref, consts[0], consts[1], force_est, x0)
+    mpc_bounds(F, Sx, x0, ref, alpha_ff, beta_ff, consts, constrained, q, l, u, work_q, work_x)
+    return alpha_ff, beta_ff
+
+
+@njit(cache=True, nogil=True, inline="always")
+def mpc_bounds(F, Sx, x0, ref, alpha_ff, beta_ff, consts, constrained, q, l, u, work_q, work_x):  # type: ignore[no-untyped-def]
+    """Write the QP's linear cost ``q`` and bounds ``l``, ``u`` for the error state ``x0``.
+
+    ``F`` (N nu, nx) and ``Sx`` (N nx, nx) the condensed cost and free response;
+    ``ref`` (12) the reference sample; ``alpha_ff, beta_ff`` its steady cone (rad);
+    ``consts`` = [total mass (kg), g (m/s^2), input scale (kg), tilt square
+    ``tan(tilt_max)/sqrt(2)``, thrust_max / scale (m/s^2), swing_max (rad)];
+    ``work_q`` (N nu) and ``work_x`` (N nx) scratch. The rows of ``l``, ``u``: per
+    step thrust and the four tilt rows, then the swing rows (upper, lower, slack >= 0).
+    The products are numpy's ``dot`` (the BLAS the Python path used).
+    """
+    n_u = work_q.size
+    np.dot(F, x0, work_q)
+    for i in range(n_u):
+        q[i] = 2.0 * work_q[i]
+    if not constrained:
+        return
+    mt, g, scale, c = consts[0], consts[1], consts[2], consts[3]
+    thrust_max, sw = consts[4], consts[5]
+    n = n_u // _NU
+    nx = x0.size
+    # feed-forward force over the scale: the reference's acceleration (plus g), m/s^2
+    fz0 = mt * (ref[8] + g) / scale
+    fx0, fy0 = mt * ref[6] / scale, mt * ref[7] / scale
+    for k in range(n):
+        r = 5 * k
+        l[r], u[r] = -fz0, thrust_max - fz0
+        # +-u_x - c u_z <= c fz0 -+ fx0: the total horizontal force inside the square
+        u[r + 1], u[r + 2] = c * fz0 - fx0, c * fz0 + fx0
+        u[r + 3], u[r + 4] = c * fz0 - fy0, c * fz0 + fy0
+    np.dot(Sx, x0, work_x)  # the free response; its swing angles are rows 3, 4 of each step
+    s1 = 5 * n
+    s2 = s1 + 2 * n
+    s3 = s2 + 2 * n
+    for k in range(n):
+        fa, fb = work_x[k * nx + 3], work_x[k * nx + 4]
+        u[s1 + 2 * k], u[s1 + 2 * k + 1] = sw - alpha_ff - fa, sw - beta_ff - fb
+        l[s2 + 2 * k], l[s2 + 2 * k + 1] = -sw - alpha_ff - fa, -sw - beta_ff - fb
+        l[s3 + 2 * k], l[s3 + 2 * k + 1] = 0.0, 0.0
 
 
 @dataclass
@@ -193,6 +272,8 @@ class MPCController:
             self.params, self.mpc_period, self.weights, self.lag
         )
         self._nx = self.Ad.shape[0]
+        self._x0 = np.zeros(self._nx)
+        self._ref = np.zeros(12)
         self._force_est = np.zeros(3)  # applied force through the lag, world frame, N
         self._force_cmd = np.zeros(3)
         self.loop = AttitudeLoop(self.params, self.limits, self.inner_period, self.attitude)
@@ -273,6 +354,13 @@ class MPCController:
         self._l = np.full(m, -np.inf)
         self._u = np.full(m, np.inf)
         self._n_var = N * nu + n_slack
+        mt = p.M + p.m
+        tilt_c = self._tilt_c if self.constrained else 0.0
+        self._consts = np.array(
+            [mt, p.g, self._scale, tilt_c, self.limits.thrust_max / self._scale, self.swing_max]
+        )
+        self._work_q = np.zeros(N * nu)
+        self._work_x = np.zeros(N * nx)
         self._solver = osqp.OSQP()
         self._solver.setup(
             sp.csc_matrix(np.triu(cost)),
@@ -287,71 +375,35 @@ class MPCController:
             verbose=False,
         )
 
-    def _bounds(self, x0: NDArray, f_ff: NDArray, cone: tuple[float, float]) -> None:
-        """The QP's linear cost and bounds for the error state ``x0`` and the feed-forward."""
-        N, nu = self.horizon, _NU
-        self._q[: N * nu] = 2.0 * (self._F @ x0)
-        if not self.constrained:
-            return
-        l, u = self._l, self._u
-        assert self.limits is not None
-        fz0 = f_ff[2] / self._scale  # reference vertical acceleration plus g, m/s^2
-        fx0, fy0 = f_ff[0] / self._scale, f_ff[1] / self._scale
-        c = self._tilt_c
-        thrust_max = self.limits.thrust_max / self._scale
-        tilt_l, tilt_u = l[: 5 * N], u[: 5 * N]
-        tilt_l[0::5], tilt_u[0::5] = -fz0, thrust_max - fz0
-        # +-u_x - c u_z <= c fz0 -+ fx0: the total horizontal force inside the square
-        tilt_u[1::5], tilt_u[2::5] = c * fz0 - fx0, c * fz0 + fx0
-        tilt_u[3::5], tilt_u[4::5] = c * fz0 - fy0, c * fz0 + fy0
-        free = self._sel @ (self._Sx @ x0)  # swing angles with zero inputs
-        alpha_ff, beta_ff = cone
-        sw = self.swing_max
-        ff = np.empty(2 * N)
-        ff[0::2], ff[1::2] = alpha_ff, beta_ff
-        s1 = 5 * N
-        u[s1 : s1 + 2 * N] = sw - ff - free
-        s2 = s1 + 2 * N
-        l[s2 : s2 + 2 * N] = -sw - ff - free
-        s3 = s2 + 2 * N
-        l[s3 : s3 + 2 * N] = 0.0
+    def _pack(self, ref: tuple) -> NDArray[np.float64]:
+        """The reference point as a (12,) sample (a reused array)."""
+        r = self._ref
+        r[0:3], r[3:6], r[6:9] = ref[0], ref[1], ref[2]
+        r[9], r[10], r[11] = ref[3], ref[4], ref[5]
+        return r
 
     def error_state(self, y: NDArray[np.float64], ref: tuple) -> tuple[NDArray, tuple]:
         """The QP's initial state: errors from the reference and the steady cone (SI).
 
         With a lag, also the estimated applied force minus the feed-forward force (N).
+        Runs :func:`mpc_error_state`.
         """
-        pos, vel, acc = ref[0], ref[1], ref[2]
         p = self.params
-        cone = cable_cone(acc, p.g)
-        x0 = np.array(
-            [
-                y[0] - pos[0],
-                y[1] - pos[1],
-                y[2] - pos[2],
-                y[IALPHA] - cone[0],
-                y[IBETA] - cone[1],
-                y[8] - vel[0],
-                y[9] - vel[1],
-                y[10] - vel[2],
-                y[IALPHAD],
-                y[IBETAD],
-            ]
-        )
-        if self._nx > _NX:
-            mt = p.M + p.m
-            f_ff = mt * np.array([acc[0], acc[1], acc[2] + p.g])
-            x0 = np.concatenate([x0, self._force_est - f_ff])
-        return x0, cone
+        yc = np.ascontiguousarray(y, dtype=np.float64)
+        cone = mpc_error_state(yc, self._pack(ref), p.M + p.m, p.g, self._force_est, self._x0)
+        return self._x0.copy(), cone
 
     def first_move(self, y: NDArray[np.float64], ref: tuple) -> NDArray[np.float64]:
-        """Solve the QP for measurement ``y`` and reference ``ref``: the force deviation (N)."""
-        p = self.params
-        mt = p.M + p.m
-        acc = ref[2]
-        f_ff = mt * np.array([acc[0], acc[1], acc[2] + p.g])
-        x0, cone = self.error_state(y, ref)
-        self._bounds(x0, f_ff, cone)
+        """Solve the QP for measurement ``y`` and reference ``ref``: the force deviation (N).
+
+        The error state and the QP's vectors come from :func:`mpc_qp_vectors`; OSQP solves.
+        """
+        x0 = self._x0
+        mpc_qp_vectors(
+            np.ascontiguousarray(y, dtype=np.float64), self._pack(ref), self._force_est,
+            self._F, self._Sx, self._consts, self.constrained, x0, self._q, self._l, self._u,
+            self._work_q, self._work_x,
+        )  # fmt: skip
         self._solver.update(q=self._q, l=self._l, u=self._u)
         res = self._solver.solve(raise_error=False)
         status = res.info.status

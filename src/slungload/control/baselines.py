@@ -36,6 +36,7 @@ __all__ = [
     "AttitudeLoop",
     "cable_cone",
     "cable_cone_kernel",
+    "heading_rotation",
     "hover_linearisation",
     "limits_for",
     "packed_vehicle",
@@ -225,7 +226,12 @@ def rotate_to_heading(psi, vx, vy):  # type: ignore[no-untyped-def]
 
     A numba kernel (the compiled LQI inlines it); returns ``(v_forward, v_left)``.
     """
-    c, s = math.cos(psi), math.sin(psi)
+    return heading_rotation(math.cos(psi), math.sin(psi), vx, vy)
+
+
+@njit(cache=True, inline="always")
+def heading_rotation(c, s, vx, vy):  # type: ignore[no-untyped-def]
+    """:func:`rotate_to_heading` with ``c, s = cos psi, sin psi`` given (one pair per period)."""
     return c * vx + s * vy, -s * vx + c * vy
 
 

@@ -32,10 +32,10 @@ from numpy.typing import NDArray
 from slungload._jit import njit
 from slungload.control.baselines import (
     cable_cone_kernel,
+    heading_rotation,
     hover_linearisation,
     limits_for,
     packed_vehicle,
-    rotate_to_heading,
     scenario_data,
     vehicle_constants,
 )
@@ -260,18 +260,19 @@ def lqi_kernel(veh, lim, K, dt, cap, xi, z, force, held, y, ref, u):  # type: ig
     alpha_ff, beta_ff = cable_cone_kernel(ref[6], ref[7], ref[8], veh[1])
     e0, e1, e2 = y[0] - ref[0], y[1] - ref[1], y[2] - ref[2]
     e_psi = wrap_angle(psi - ref[9], 2.0 * math.pi)
-    z[0], z[1] = rotate_to_heading(psi, e0, e1)
+    c, s = math.cos(psi), math.sin(psi)  # every horizontal pair into the heading frame
+    z[0], z[1] = heading_rotation(c, s, e0, e1)
     z[2] = e2
     z[3], z[4], z[5] = y[3] - phi_ff, y[4] - theta_ff, e_psi
     # the load's horizontal offset (beta, -alpha) rotates like a vector
-    beta_h, minus_alpha_h = rotate_to_heading(psi, y[7] - beta_ff, alpha_ff - y[6])
+    beta_h, minus_alpha_h = heading_rotation(c, s, y[7] - beta_ff, alpha_ff - y[6])
     z[6], z[7] = -minus_alpha_h, beta_h
-    z[8], z[9] = rotate_to_heading(psi, y[8] - ref[3], y[9] - ref[4])
+    z[8], z[9] = heading_rotation(c, s, y[8] - ref[3], y[9] - ref[4])
     z[10] = y[10] - ref[5]
     z[11], z[12], z[13] = y[11], y[12], y[13] - ref[10]
-    betad_h, minus_alphad_h = rotate_to_heading(psi, y[15], -y[14])
+    betad_h, minus_alphad_h = heading_rotation(c, s, y[15], -y[14])
     z[14], z[15] = -minus_alphad_h, betad_h
-    z[16], z[17] = rotate_to_heading(psi, xi[0], xi[1])
+    z[16], z[17] = heading_rotation(c, s, xi[0], xi[1])
     z[18], z[19] = xi[2], xi[3]
     for i in range(4):  # u = -K z: a hand loop (numpy's BLAS sums in another order)
         acc = 0.0

@@ -352,6 +352,8 @@ class LQIController:
     Saturation: ``U1`` is clipped to ``[0, thrust_max]`` and ``U2..U4`` to
     ``moment_max / L``; while any input is clipped the integrators hold
     (conditional integration). The tilt limit is not enforced by the law.
+    :meth:`update` runs the kernel :func:`lqi_step` on the bundles that
+    :meth:`compiled` hands to the compiled loop.
     """
 
     params: Params = field(default_factory=Params)

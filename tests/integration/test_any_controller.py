@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 import slungload
+from slungload.control.trust import ENV_VAR
 from slungload.errors import ConfigError
 from slungload.sim.build import build_controller
 from slungload.sim.scenario import scenario_from_dict
@@ -88,13 +89,20 @@ def test_builtin_cascade_as_an_object_equals_the_compiled_loop(kind):
     sc = short_scenario(initial={"z": 3.0, "alpha_deg": 8.0, "beta_deg": -5.0})
     sc = sc.with_controller(kind)
     compiled = slungload.simulate(sc)
-    python = slungload.simulate(sc, controller=build_controller(sc))
+    py = sc.model_copy(update={"simulation": sc.simulation.model_copy(update={"engine": "python"})})
+    python = slungload.simulate(py, controller=build_controller(sc))
     assert compiled.ok and python.ok
     np.testing.assert_array_equal(python.t, compiled.t)
     np.testing.assert_array_equal(python.data, compiled.data)
 
 
-def test_python_kind_in_a_scenario_builds_the_class_with_its_options(tmp_path):
+@pytest.fixture
+def allowed(monkeypatch):
+    """Scenario files of these tests name classes of the tests: allow importing them."""
+    monkeypatch.setenv(ENV_VAR, "*")
+
+
+def test_python_kind_in_a_scenario_builds_the_class_with_its_options(tmp_path, allowed):
     d = short_scenario().to_dict()
     d["controller"] = {
         "kind": "python",
@@ -137,7 +145,7 @@ def test_python_kind_in_a_scenario_builds_the_class_with_its_options(tmp_path):
         ({"kind": "pid", "class": "math:pi"}, 'class and options are for kind = "python"'),
     ],
 )
-def test_bad_python_controllers_get_clear_errors(controller, needle):
+def test_bad_python_controllers_get_clear_errors(controller, needle, allowed):
     d = short_scenario().to_dict()
     d["controller"] = controller
     with pytest.raises(ConfigError, match=None) as info:

@@ -126,13 +126,14 @@ def test_table_values_reach_the_flight():
 @pytest.mark.parametrize("kind", ["adrc", "geometric", "mpc"])
 def test_each_baseline_kind_flies_as_its_from_scenario(kind):
     """with_controller(kind), as sweeps and robustness use it, flies the class's object."""
-    from slungload.sim.build import BASELINE_CLASSES, controller_class
+    from slungload.control.registry import KINDS
+    from slungload.sim.build import controller_class
 
     if kind == "mpc":
         pytest.importorskip("osqp")
     scenario = slungload.load_scenario("paper", overrides={**SHORT, "duration": 1.0})
     via_kind = slungload.simulate(scenario.with_controller(kind))
-    obj = controller_class(BASELINE_CLASSES[kind]).from_scenario(scenario)
+    obj = controller_class(KINDS[kind].class_path, trusted=True).from_scenario(scenario)
     via_object = slungload.simulate(scenario, controller=obj)
     assert via_kind.ok
     np.testing.assert_array_equal(via_kind.data, via_object.data)

@@ -1,18 +1,18 @@
-"""The optional plant terms in the closed loop: off is today's loop, compiled equals Python."""
+"""The optional plant terms in the closed loop: off is the paper's plant, compiled equals Python."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from slungload.control.cascade import new_cascade_memory
 from slungload.errors import ConfigError
 from slungload.model.plant import EVENT_SLACK, EVENT_SNAP, TAUT, PlantOptions
 from slungload.sim.build import build_run
 from slungload.sim.loop import (
     COL_TENSION,
     N_SIGNALS,
-    closed_loop_full,
+    FullPlant,
+    closed_loop,
     new_full_memory,
     new_loop_memory,
 )
@@ -34,9 +34,9 @@ def _scenario(duration: float = 3.0, **overrides):
     return load_scenario("paper", overrides={"duration": duration, **overrides})
 
 
-def test_options_off_is_todays_loop():
-    """Explicitly off options take today's path; the full-plant path, forced on with every
-    option off, gives today's record too."""
+def test_options_off_is_the_papers_plant():
+    """Explicitly off options fly the paper's plant; the full plant, forced on with every
+    option off, gives the paper's plant's record too."""
     base = _scenario()
     explicit = _scenario(plant={"attitude": "paper"}, cable={"model": "taut"})
     assert explicit.plant_options() == PlantOptions()
@@ -45,11 +45,13 @@ def test_options_off_is_todays_loop():
     assert a.events.shape == (0, 4)
 
     setup = build_run(base)
-    run, cascade = setup.packed(), setup.controller.packed()
+    run, form = setup.packed(), setup.controller.compiled()
     data = np.full((run.n_control + 1, N_SIGNALS), np.nan)
-    rows, _ = closed_loop_full(
-        run, setup.full_packed(), setup.trajectory.packed(), cascade,
-        new_cascade_memory(cascade), new_loop_memory(), new_full_memory(), data,
+    plant = FullPlant(setup.full_packed(), new_full_memory())
+    outputs, gains = form.signals()
+    rows, _ = closed_loop(
+        run, plant, setup.trajectory.packed(), form.params, form.memory, outputs, gains,
+        new_loop_memory(), data, 0, run.n_control + 1,
     )  # fmt: skip
     np.testing.assert_allclose(data[:rows], a.data, rtol=0, atol=PLANT_OFF_ATOL)
 

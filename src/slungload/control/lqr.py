@@ -40,11 +40,13 @@ from slungload.control.baselines import (
     vehicle_constants,
 )
 from slungload.control.cascade import CHANNELS, Limits, allocate_thrust
+from slungload.control.interface import CompiledController
+from slungload.control.kernels import register_kernel
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
 __all__ = [
-    "CompiledController", "LQIController", "LQIDesign", "LQIMemory", "LQIPacked", "LQIWeights",
+    "LQIController", "LQIDesign", "LQIMemory", "LQIPacked", "LQIWeights",
     "lqi_design", "lqi_kernel", "lqi_reset", "lqi_step", "new_lqi_memory", "wrap_angle",
 ]  # fmt: skip
 
@@ -175,15 +177,6 @@ def lqi_design(params: Params, weights: LQIWeights | None = None) -> LQIDesign:
     P = scipy.linalg.solve_continuous_are(A, B, Q, R)
     K = np.linalg.solve(R, B.T @ P)
     return LQIDesign(A, B, Q, R, K, P)
-
-
-class CompiledController(NamedTuple):
-    """A controller kind's compiled step: kernels and bundles (the loop's protocol)."""
-
-    step: Any  # the njit step kernel
-    reset: Any  # the njit reset kernel
-    params: Any  # XxxPacked
-    memory: Any  # XxxMemory
 
 
 class LQIPacked(NamedTuple):
@@ -443,3 +436,6 @@ class LQIController:
     def gains(self) -> NDArray[np.float64]:
         """No channel gains: all NaN, shape (8, 3)."""
         return self._memory.gains.copy()
+
+
+register_kernel(LQIPacked, lqi_step, lqi_reset)

@@ -30,7 +30,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from slungload._jit import njit
-from slungload.control.interface import Controller, ReferencePoint
+from slungload.control.interface import CompiledController, Controller, ReferencePoint
+from slungload.control.kernels import controller_reset, controller_step, register_kernel
 from slungload.errors import ConfigError
 
 __all__ = [
@@ -291,6 +292,41 @@ def shaper_reset(params, memory):  # type: ignore[no-untyped-def]
     memory.calls[0] = 0
 
 
+class ShapedPacked(NamedTuple):
+    """A shaper in front of a compiled kind: the shaper's bundle and the kind's."""
+
+    shaper: ShaperPacked
+    inner: Any
+
+
+class ShapedMemory(NamedTuple):
+    """The shaper's memory, the kind's and the shaped reference (12)."""
+
+    shaper: ShaperMemory
+    inner: Any
+    ref: NDArray[np.float64]
+
+
+@njit(cache=True, nogil=True)
+def shaped_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
+    """The inner kind's step on the shaped reference (``ref`` itself is left as it is)."""
+    shaped = memory.ref
+    for i in range(12):
+        shaped[i] = ref[i]
+    shape_reference(params.shaper, memory.shaper, shaped)
+    controller_step(params.inner, memory.inner, y, shaped, u)
+
+
+@njit(cache=True)
+def shaped_reset(params, memory):  # type: ignore[no-untyped-def]
+    """Reset the shaper and the inner kind."""
+    shaper_reset(params.shaper, memory.shaper)
+    controller_reset(params.inner, memory.inner)
+
+
+register_kernel(ShapedPacked, shaped_step, shaped_reset)
+
+
 def _as_controller(inner: Any, scenario: Any, options: dict[str, Any]) -> Controller:
     if not isinstance(inner, str):
         return inner
@@ -336,6 +372,20 @@ class ShapedController:
         self._params = pack_shaper(shaper, self.inner_period)
         self._memory = new_shaper_memory(self._params)
         self._ref = np.zeros(12)
+
+    def compiled(self) -> CompiledController | None:
+        """The shaper in front of the inner kind's compiled step; None where it has none.
+
+        The inner kind's outputs and gains are its own arrays (its step writes them).
+        """
+        method = getattr(self.inner, "compiled", None)
+        inner = method() if callable(method) else None
+        if inner is None:
+            return None
+        outputs, gains = inner.signals()
+        params = ShapedPacked(self._params, inner.params)
+        memory = ShapedMemory(self._memory, inner.memory, np.zeros(12))
+        return CompiledController(shaped_step, shaped_reset, params, memory, outputs, gains)
 
     def shaper_compiled(self) -> tuple[ShaperPacked, ShaperMemory]:
         """The bundles :func:`shape_reference` and :func:`shaper_reset` take (the ones in use)."""

@@ -100,11 +100,16 @@ def _one_of(allowed: tuple[str, ...]) -> Any:
 
     def check(value: Any) -> Any:
         if value is not None and value not in allowed:
-            choices = ", ".join(repr(a) for a in allowed)
-            raise ValueError(f"must be one of {choices}, got {value!r}")
+            raise ValueError(f"should be {_quoted(allowed, repr)}, got {value!r}")
         return value
 
     return check
+
+
+def _quoted(names: tuple[str, ...], quote: Any = lambda n: f'"{n}"') -> str:
+    """``"a", "b" or "c"``: names as a field's description lists them."""
+    q = [quote(n) for n in names]
+    return ", ".join(q[:-1]) + f" or {q[-1]}" if len(q) > 1 else q[0]
 
 
 KindText = Annotated[str, BeforeValidator(_one_of((*CONTROLLER_KINDS, PYTHON_KIND))), Field()]
@@ -458,8 +463,8 @@ class ControllerConfig(_Strict):
 
     kind: KindText = field(
         "pid",
-        f"{' or '.join(CASCADE_KINDS)} on every channel (a channel may override it); a "
-        f"baseline, {', '.join(BASELINE_KINDS)} (set by the table of that name; "
+        f"{_quoted(CASCADE_KINDS)} on every channel (a channel may override it); a "
+        f"baseline, {_quoted(BASELINE_KINDS)} (set by the table of that name; "
         f'docs/controllers/); or "{PYTHON_KIND}": a controller class of yours',
     )
     class_path: Text | None = field(

@@ -25,7 +25,7 @@ from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
 from slungload.errors import ConfigError
-from slungload.sim.run import run_record
+from slungload.sim.run import RunInterrupted, run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
@@ -193,7 +193,24 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    record = run_record(scenario, controller)
+    try:
+        record = run_record(scenario, controller)
+    except RunInterrupted as exc:
+        raise SimulationInterrupted(_result(exc.record, scenario, controller)) from None
+    return _result(record, scenario, controller)
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``result`` is the run so far (status ``interrupted``)."""
+
+    def __init__(self, result: Result) -> None:
+        end = float(result.t[-1]) if result.t.size else 0.0
+        super().__init__(f"interrupted at t = {end:.3f} s")
+        self.result = result
+
+
+def _result(record: Any, scenario: Scenario, controller: Controller | None) -> Result:
+    """The :class:`Result` of a run's record: metadata and metrics added."""
     meta = {
         "versions": versions(),
         "seed": scenario.seed,
@@ -203,6 +220,7 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
     if controller is not None:
         cls = type(controller)
         meta["controller"] = f"{cls.__module__}:{cls.__qualname__} (object given to simulate)"
+    interrupted = record.status is ExitStatus.INTERRUPTED
     return Result(
         t=record.t,
         data=record.data,
@@ -210,7 +228,7 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
         status=record.status,
         reason=record.reason,
         slack_intervals=record.slack_intervals,
-        metrics=compute_metrics(record, scenario),
+        metrics=compute_metrics(record, scenario) if not interrupted or record.t.size > 1 else {},
         scenario=scenario,
         metadata=meta,
         events=record.events,

@@ -50,7 +50,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from slungload._io import atomic_folder
-    from slungload.experiment import simulate, write_run_files
+    from slungload.experiment import SimulationInterrupted, simulate, write_run_files
     from slungload.sim.scenario import load_scenario
 
     overrides = {"duration": args.duration} if args.duration is not None else None
@@ -59,7 +59,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     save_options(args, scenario)  # a bad --rate is refused before the run
     check_animate(args)
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
-    result = simulate(scenario)
+    try:
+        result = simulate(scenario)
+    except SimulationInterrupted as exc:
+        with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
+            write_run_files(exc.result, tmp, **save_options(args))
+        end = float(exc.result.t[-1]) if exc.result.t.size else 0.0
+        say(
+            f"slungload run: interrupted at t = {end:.3f} s of {scenario.duration:g} s; the "
+            f"record so far is in {args.out} (status: interrupted)"
+        )
+        return 130
     with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
         write_run_files(result, tmp, **save_options(args))
         if args.figures and result.t.size > 1:

@@ -413,7 +413,7 @@ class ChannelConfig(_Strict):
 
     kind: ChannelKindText | None = field(
         None,
-        f"this channel's controller, one of {', '.join(CASCADE_KINDS)} (default: controller.kind)",
+        f"this channel's controller, {_quoted(CASCADE_KINDS)} (default: controller.kind)",
     )
     kp: NonNegFloat = field(0.0, "proportional gain (fuzzy PID: base Kp0)", "out/err")
     ki: NonNegFloat = field(0.0, "integral gain (fuzzy PID: base Ki0)", "out/(err s)")

@@ -1,8 +1,8 @@
 """The closed loop and ``simulate`` of this source tree against an older one, side by side.
 
 Run: ``python benchmarks/bench_loop_versions.py --before-src OLD/src [--rounds 3]`` where
-``OLD`` is e.g. ``git worktree add /tmp/old 109c5f4`` (the last commit before the one-law
-refactor, whose loop is ``slungload.sim.compiled.run_compiled``). Each round runs the old and
+``OLD`` is e.g. ``git worktree add /tmp/old REV``, a checkout of another revision (one
+whose loop is ``slungload.sim.compiled.run_compiled`` works too). Each round runs the old and
 the new tree in fresh processes, alternated, best of five runs each, for PID and fuzzy PID on
 the paper scenario (60 s). Not a test.
 """

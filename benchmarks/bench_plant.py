@@ -7,7 +7,7 @@ what matter on a shared machine. Not a test.
 
 Rows:
 
-* ``paper (model.rk4_kernel)``: today's RK4 step of the 16-state plant (the loop's).
+* ``paper (model.rk4_kernel)``: the RK4 step of the paper's 16-state plant (the loop's).
 * ``plant_step, all off``: :func:`slungload.model.plant.plant_step` with every option off
   (the same model in the 26-state bundle, with the event machinery switched off).
 * ``rigid-body`` / ``+ rotors`` / ``+ air`` / ``+ hybrid cable``: options added one by one,
@@ -16,7 +16,7 @@ Rows:
   goes slack and snaps taut repeatedly: the price of locating events by bisection.
 
 Then the whole compiled closed loop (PID) on the built-in ``paper`` scenario (every
-option off: today's loop) and on ``realistic`` (every option on).
+option off: the paper plant's loop) and on ``realistic`` (every option on).
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ Measured in this one run, side by side:
 * a warm ``slungload compare`` (``report.html`` included, as by default) in a
   fresh process: wall time, its ratio to the simulations, and the size of the
   folder it writes by file kind, for this source tree and, with ``--before-src``,
-  an older one (e.g. a ``git worktree`` of the commit before, its ``src`` folder),
+  an older one (e.g. a ``git worktree`` of an older revision, its ``src`` folder),
   runs alternated so that both see the same load.
 
 * the four simulations in a fresh process (imports, loading the numba cache and
@@ -21,8 +21,8 @@ Measured in this one run, side by side:
 * the six figures of ``compare`` drawn from the same saved folder by each tree's
   figure code (best of 2 in a process that drew them once), alternated.
 
-The goals (issue 10): warm ``compare`` at most 2x its simulations, its folder
-under 10 MB. Not a test.
+What to read: warm ``compare`` against 2x its simulations, its folder against
+10 MB. Not a test.
 """
 
 from __future__ import annotations

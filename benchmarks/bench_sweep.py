@@ -4,7 +4,7 @@ The sweep: the paper scenario (60 s, PID on every channel) with the load mass,
 cable length and a constant wind force on the UAV (x and y) drawn at random.
 
     python benchmarks/bench_sweep.py                 # quick look: 40 runs, 200-run sweep
-    python benchmarks/bench_sweep.py --runs 10000    # the 10,000-run sweep
+    python benchmarks/bench_sweep.py --runs 10000    # the 10,000-run sweep
 
 Part 1 runs the same ``--speed-runs`` runs with ``workers=1`` (in this process) and
 ``workers=2`` and prints runs/s side by side. Part 2 runs ``--runs`` runs on

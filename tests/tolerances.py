@@ -60,7 +60,7 @@ LINEARIZATION_ATOL = 1e-6
 # MuJoCo against our plant over 3 s, UAV and load positions, m. Budget (see the
 # module docstring): load body inertia 1e-9 kg m^2 -> ~1e-7 m; force held over each
 # 1 ms step, sampled at its midpoint -> ~1e-6 m; RK4 and DOP853 < 1e-8 m. Measured
-# worst 1.4e-6 m; 1e-5 leaves a 7x margin (the brief's bound was 1e-4).
+# worst 1.4e-6 m; 1e-5 leaves a 7x margin (1e-4 would be the looser bound).
 MUJOCO_POSITION_ATOL = 1e-5
 # The initial MuJoCo state is built from ours by exact formulas: round-off only.
 MUJOCO_INITIAL_STATE_ATOL = 1e-12
@@ -90,7 +90,7 @@ FUZZY_HAND_ATOL = 1e-12
 # and the moment by as much times |z|, with h = range / 1000, slopes <= 3 / range
 # per set, at most 2 kinks per fired set (<= 14): a second-order error of about
 # 14 * 3 / 8 * 1e-6 / (area / range) ~ 1e-5 .. 1e-4 of the range. 1e-4 is the
-# figure the issue quotes for this comparison. Measured worst: 8.2e-6 (dKd).
+# figure quoted for this comparison. Measured worst: 8.2e-6 (dKd).
 SKFUZZY_CENTROID_RANGE_FRACTION = 1e-4
 # The same difference is second order in h: at 4x the resolution it must shrink by
 # at least this factor (16 in theory; 8 leaves room for the few cells that happen
@@ -130,7 +130,7 @@ GUST_STD_RTOL = 3e-2
 GUST_AUTOCORR_ATOL = 5e-2
 
 # --- gusts as air velocity (tests/integration/test_air_gusts.py) ---
-# The recorded cable tension against today's plant fed the drag computed by hand from
+# The recorded cable tension against the paper's plant fed the drag computed by hand from
 # the recorded velocity and that period's gust: the same float64 arithmetic in another
 # order (the drag's norm and products), on tensions ~2 N; round-off only. Measured
 # 0 (bit for bit at the samples checked); bound 1e-12 relative. A wrong gust sample
@@ -149,7 +149,7 @@ STUDY_STEADY_THRUST_RTOL = 2e-3
 STUDY_STEADY_PITCH_ATOL_DEG = 0.2
 
 # --- query tables (tests/unit/test_fuzzy_table.py) ---
-# The issue's target for table mode: worst deviation from exact inference at most
+# The target for table mode: worst deviation from exact inference at most
 # 1e-3 of each output's range (measured: 8.8e-4, 6.8e-4, 8.2e-4 at 200k points).
 TABLE_VS_EXACT_REL = 1e-3
 # At grid nodes bilinear interpolation returns the stored exact value; only the
@@ -327,7 +327,7 @@ BASELINE_POLES_ATOL = 1e-6
 # whose error dt w / 2 ~ 3e-4 of the amplitude, and lsim's ZOH of the step edges at
 # grid points (shifts of <= dt / 2, phase w dt / 2 ~ 3e-4). Bound 2e-3.
 SHAPER_LSIM_ATOL = 2e-3
-# The issue's criterion: the ZV-shaped residual swing of a step is at most 5 % of the
+# The criterion: the ZV-shaped residual swing of a step is at most 5 % of the
 # unshaped one (measured 1.4 % with the mode identified from the unshaped run).
 SHAPER_ZV_RESIDUAL_FRACTION = 0.05
 # Closed loop on the nonlinear plant with the PID cascade: the swing is not a single
@@ -361,7 +361,7 @@ GEOMETRIC_UDAAN_ATOL = 1e-12
 GEOMETRIC_FEEDFORWARD_RTOL = 1e-5
 # MPC first move against the DARE gain (tests/unit/test_mpc.py): with the constraints
 # inactive, OSQP's polishing solves the reduced KKT system exactly, so only round-off
-# separates the two (measured 4e-15 relative); the issue's bound is 1e-6.
+# separates the two (measured 4e-15 relative); the required bound is 1e-6.
 MPC_DARE_RTOL = 1e-6
 # OSQP's primal feasibility at eps_abs = eps_rel = 1e-6 on constraints of size ~20 N,
 # after polishing: a few 1e-5 N at worst.
@@ -379,16 +379,16 @@ MPC_SWING_BOUND_RTOL = 0.10
 # torques held over each step (site actuators), 5 s: the two integrate different
 # coordinates (Euler angles, quaternion), so they differ by their RK4 truncation errors,
 # C dt^4 ~ 1e-12 per unit time at rates ~1 rad/s. Measured 3e-14 rad (rotation angle
-# between the two attitudes) and rad/s; the issue's bound 1e-8 is kept.
+# between the two attitudes) and rad/s; the required bound 1e-8 is kept.
 RIGID_BODY_MUJOCO_ATOL = 1e-8
 # Torque-free rigid body, RK4 at 1 ms over 10 s from rates ~1 rad/s: world angular
 # momentum and rotational energy drift by the accumulated RK4 error, O(dt^4 w^5 T) ~
 # 1e-11 relative (measured 1.2e-13); 1e-9 keeps a margin and still catches a missing or
 # wrong-signed gyroscopic term or a kinematics error (wrong attitude -> H_world turns).
 RIGID_BODY_CONSERVATION_RTOL = 1e-9
-# With every option off the plant runs today's functions compiled: the derivative is the
-# same arithmetic (bit-identical, measured 0), and 2 s of RK4 against sim.integrators'
-# RK4 on model.dynamics_with_forces differ only by libm/LLVM last bits: the issue's 1e-12.
+# With every option off the plant runs the paper plant's functions compiled: the derivative
+# is the same arithmetic (bit-identical, measured 0), and 2 s of RK4 against
+# model.dynamics.rk4_kernel differ only by libm/LLVM last bits: 1e-12.
 PLANT_OFF_ATOL = 1e-12
 # Mixer arithmetic (a 4 x 4 inverse and a few sums on thrusts <= 10 N): round-off, N.
 MIXER_ATOL = 1e-12
@@ -397,7 +397,7 @@ MIXER_ATOL = 1e-12
 # 1e-11 here; 1e-9 relative to the scale of each signal catches any wrong coefficient.
 ANALYTIC_ODE_RTOL = 1e-9
 # Momentum across a snap: the impulse is equal and opposite, so only round-off of
-# v + J n / M and v_load - J n / m on velocities of a few m/s: the issue's 1e-12 (kg m/s).
+# v + J n / M and v_load - J n / m on velocities of a few m/s: 1e-12 (kg m/s).
 # Measured 1.1e-16 at the snap and 8.9e-16 over the run (energy: 2.2e-16 J).
 SNAP_MOMENTUM_ATOL = 1e-12
 # Kinetic energy lost at a snap against (1 - e^2) mu v_n^2 / 2: a handful of float64

@@ -4,7 +4,7 @@ The gust is a velocity of the air; its force is not given but the drag of the
 velocity relative to the air, ``F = -(c_lin + c_quad |v - w|) (v - w)`` with ``w`` the
 wind plus that period's gust. Oracles: a plant without drag cannot feel the air, so
 the gust must change nothing, bit for bit; with drag, the recorded cable tension at a
-sample equals today's plant (``derivative_kernel``, which takes forces as given) fed
+sample equals the paper's plant (``derivative_kernel``, which takes forces as given) fed
 the drag computed here by hand from the recorded velocity and the gust sample; the
 process has the std and the correlation of a first-order Gauss-Markov process.
 """

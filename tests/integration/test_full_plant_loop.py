@@ -1,4 +1,4 @@
-"""The optional plant terms in the closed loop: off is today's loop, compiled equals Python."""
+"""The optional plant terms in the closed loop: off is the paper's loop; compiled equals Python."""
 
 from __future__ import annotations
 
@@ -35,8 +35,8 @@ def _scenario(duration: float = 3.0, **overrides):
 
 
 def test_options_off_is_todays_loop():
-    """Explicitly off options take today's path; the full-plant path, forced on with every
-    option off, gives today's record too."""
+    """Explicitly off options take the paper plant's path; the full-plant path, forced on with
+    every option off, gives the paper plant's record too."""
     base = _scenario()
     explicit = _scenario(plant={"attitude": "paper"}, cable={"model": "taut"})
     assert explicit.plant_options() == PlantOptions()

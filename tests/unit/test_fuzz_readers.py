@@ -319,7 +319,7 @@ def test_scenario_mutated_structure_through_a_file(folder, data):
 
 # ------------------------------------------------------------------ found by fuzzing
 # Each was a crash (an exception other than a SlungloadError) in src/slungload/fuzzy/
-# that these fuzzers found; fixed in 09cdae6, kept as regression tests.
+# that these fuzzers found, kept as regression tests.
 def _free_tuner(**changes) -> dict:
     """A one-input, one-output tuner with free-form rules, with ``changes`` applied."""
     term = {"name": "A", "mf": "trimf", "params": [-1, 0, 1]}

@@ -22,7 +22,7 @@ from tests.tolerances import (
 )
 
 SETS = ["NB", "NM", "NS", "ZO", "PS", "PM", "PB"]
-# The tables, rows e = NB..PB, columns ec = NB..PB (typed here independently
+# The specified rule tables, rows e = NB..PB, columns ec = NB..PB (typed here independently
 # of the shipped TOML file).
 TABLES = {
     "dKp": "PB PB PM PM PS ZO ZO | PB PB PM PS PS ZO NS | PM PM PM PS ZO NS NS | "
@@ -119,7 +119,7 @@ def test_bound_equals_half_gaussian_centroid(tuner, name):
     assert _lone_end_gaussian_centroid(tuner, name) == pytest.approx(
         predicted, abs=TUNER_EULER_MACLAURIN_ATOL
     )
-    # the figures, about 2.521, 0.4202, 4.202: equal to half a unit of their last digit
+    # the quoted centroids, about 2.521, 0.4202, 4.202: equal to half a unit of their last digit
     quoted, half_unit = {"dKp": (2.521, 5e-4), "dKi": (0.4202, 5e-5), "dKd": (4.202, 5e-4)}[name]
     assert abs(quoted - predicted) <= half_unit
 

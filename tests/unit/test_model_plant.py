@@ -1,4 +1,4 @@
-"""The full plant with every option off is today's model; options are validated."""
+"""The full plant with every option off is the paper's model; options are validated."""
 
 from __future__ import annotations
 
@@ -53,7 +53,7 @@ def test_derivative_is_todays_model(opts, p):
 
 @pytest.mark.parametrize("opts", OFF)
 def test_trajectory_is_todays_model(opts):
-    """2 s of RK4 at 1 ms with time-varying input and forces, against today's RK4 step."""
+    """2 s of RK4 at 1 ms with time-varying input and forces, against the paper plant's RK4 step."""
     p = Params()
     x = np.zeros(16)
     x[6:8], x[14:16] = (0.4, -0.3), (1.0, -0.5)
@@ -70,7 +70,7 @@ def test_trajectory_is_todays_model(opts):
         assert mode == TAUT and n == 0
         rk4_kernel(p.packed(), u, ext[:6].copy(), x, dt, work)
     np.testing.assert_allclose(s[:16], x, rtol=0, atol=PLANT_OFF_ATOL)
-    # the load slots follow the swing angles (today's kinematics)
+    # the load slots follow the swing angles (the paper's kinematics)
     np.testing.assert_allclose(s[ILOAD : ILOAD + 3], load_position(x, p), atol=PLANT_OFF_ATOL)
     np.testing.assert_allclose(s[ILOADV : ILOADV + 3], load_velocity(x, p), atol=PLANT_OFF_ATOL)
 

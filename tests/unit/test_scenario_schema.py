@@ -106,7 +106,7 @@ def test_plant_keys_reach_the_models_symbols(tmp_path):
     assert (p.M, p.m, p.l, p.L, p.Ix, p.Iy, p.Iz, p.g) == (
         2.0, 0.5, 1.0, 0.25, 0.05, 0.06, 0.07, 9.80665,
     )  # fmt: skip
-    # the trap of issue 10: the cable length is what sets the swing frequency
+    # l is the cable, L the arm (the paper's symbols): the cable length sets the swing frequency
     assert p.swing_frequency == pytest.approx(math.sqrt((2.0 + 0.5) * 9.80665 / (2.0 * 1.0)))
     assert s.controller.nominal.load_mass == 0.4 and s.controller.nominal.uav_mass is None
 
@@ -218,7 +218,7 @@ def test_the_table_covers_every_key_with_a_meaning_and_floats_with_a_unit():
             if "float" in str(info.annotation) or "Finite" in str(info.annotation):
                 assert ref.unit_of(info), (label, name)
             assert f"`{name}`" in table, (label, name)
-    # the tables issue 10 found missing, by hand
+    # tables the generated reference must hold, listed by hand
     for head in ("`[sensors]`", "`[actuators]`", "`[disturbance]`", "`[controller.nominal]`"):
         assert head in table
     for key in ("gust_std_uav", "gust_std_load", "gust_tau", "motor_time_constant"):

@@ -8,7 +8,7 @@ computed by :class:`~slungload.control.pid.PID`::
     (dKp, dKi, dKd) = tuner(e_q, ec_q)
     Kp = max(Kp0 + scale_kp * dKp, 0)      (likewise Ki, Kd)
 
-and the step proceeds as a PID with these gains (seed paper, K = K0 + dK).
+and the step proceeds as a PID with these gains (Che et al., section 2.2: K = K0 + dK).
 The clamp at zero keeps every gain non-negative, so the loop never changes
 sign; it is only active when a correction exceeds its initial gain.
 """

@@ -168,7 +168,7 @@ def build_env_parts(
     if on:
         raise ConfigError(
             f"env option 'scenario': {sc.name!r} switches on {', '.join(on)}; the env steps "
-            "the paper's plant only (its kernels have no full plant yet): use a scenario "
+            "the paper's plant only (its kernels step no optional plant term): use a scenario "
             "without the optional plant terms (docs/scenario.md), or slungload.simulate"
         )
     _check_choice("action_mode", action_mode, tuple(ACTION_MODES))

@@ -1,4 +1,4 @@
-"""Fuzzy systems described in TOML, and the seed paper's gain tuner.
+"""Fuzzy systems described in TOML, and the paper's gain tuner (Che et al.).
 
 The shipped file ``slungload/data/paper_tuner.toml`` is the reference for the
 format (it is commented). In short:
@@ -324,7 +324,7 @@ def load_engine(path: str | Path) -> FuzzyEngine:
 
 
 def paper_tuner() -> FuzzyEngine:
-    """Return the seed paper's fuzzy gain tuner (section 2.2).
+    """Return the fuzzy gain tuner of Che et al., section 2.2.
 
     The shipped ``slungload/data/paper_tuner.toml``: inputs ``e``, ``ec`` on
     [-3, 3]; outputs ``dKp`` on [-3, 3], ``dKi`` on [-0.5, 0.5], ``dKd`` on

@@ -36,7 +36,7 @@ class CableParams:
     Attributes
     ----------
     model : {"taut", "hybrid"}
-        ``"taut"`` keeps today's always-taut model (tension may go negative and is
+        ``"taut"`` keeps the paper's always-taut model (tension may go negative and is
         only reported); ``"hybrid"`` lets the cable go slack.
     restitution : float
         Restitution coefficient ``e`` in [0, 1] of a snap (0: plastic, the cable

@@ -1,13 +1,13 @@
 """The full plant: the paper's model plus optional rigid-body attitude, rotors, air, slack cable.
 
-Every option is off by default, and then the plant is today's model
+Every option is off by default, and then the plant is the paper's model
 (:func:`slungload.model.dynamics.dynamics_with_forces`): the taut-cable translation and
 swing, the attitude, and the thrust map are *the same functions*, compiled here with
 numba, not copies.
 
 State (26 components, ``docs/conventions.md``)::
 
-    0..15   today's state: x, y, z, phi, theta, psi, alpha, beta, xd, yd, zd,
+    0..15   the paper's plant state: x, y, z, phi, theta, psi, alpha, beta, xd, yd, zd,
             then slots 11..13 (Euler-angle rates for attitude "paper", body rates
             p, q, r for "rigid-body"), alphad, betad
     16..19  rotor speeds w1..w4, rad/s (held at 0 without rotors)
@@ -245,7 +245,7 @@ def plant_derivative(
 
     Notes
     -----
-    Slots 0..15 are :func:`slungload.model.dynamics.derivative_kernel` (today's plant)
+    Slots 0..15 are :func:`slungload.model.dynamics.derivative_kernel` (the paper's plant)
     with ``U`` the rotors' wrench (or ``u``) and ``F`` the disturbance plus drag; the
     options then replace what they change: the attitude (rigid body), the translation
     and load (slack cable).
@@ -254,7 +254,7 @@ def plant_derivative(
     _forces(pk, mode, u, ext, s, U, F)
     for i in range(16, N_PLANT_STATES):
         dx[i] = 0.0
-    # today's plant (translation, swing, paper attitude) for the wrench U and forces F
+    # the paper's plant (translation, swing, paper attitude) for the wrench U and forces F
     derivative_kernel(p, U, F, s[:16], dx[:16], acc)
     if mode == SLACK:
         # UAV alone, load free; the taut-model values in the swing slots are dropped
@@ -553,12 +553,12 @@ def plant_state(
     rotor_speed: ArrayLike = (0.0, 0.0, 0.0, 0.0),
     load: tuple[ArrayLike, ArrayLike] | None = None,
 ) -> tuple[NDArray[np.float64], int]:
-    """A 26-component plant state and its cable mode from today's 16-component state.
+    """A 26-component plant state and its cable mode from the paper plant's 16-component state.
 
     Parameters
     ----------
     x : array_like, shape (16,)
-        Today's state (slots 11..13 body rates if the plant is run "rigid-body").
+        The paper plant's state (slots 11..13 body rates if the plant is run "rigid-body").
     params : Params, dict or None
         Plant parameters.
     rotor_speed : array_like, shape (4,)

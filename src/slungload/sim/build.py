@@ -266,8 +266,8 @@ class RunSetup:
     motor_time_constant : float
         First-order lag of the applied input behind the command, s (0: none).
     plant_options : PlantOptions
-        The optional plant terms (all off: today's plant, stepped by ``rk4_kernel``).
-        ``x0`` keeps today's convention (slots 11..13 Euler-angle rates) whatever
+        The optional plant terms (all off: the paper's plant, stepped by ``rk4_kernel``).
+        ``x0`` keeps the paper plant's convention (slots 11..13 Euler-angle rates) whatever
         they are; the rigid body starts from the body rates they imply.
     """
 

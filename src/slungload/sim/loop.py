@@ -168,7 +168,7 @@ class FullPlantPacked(NamedTuple):
 
     Its bundle ``plant``, initial 26-state ``xs0`` and cable mode ``mode0``, and the
     safety limits ``safety_slack`` (no beta limit) that apply while the cable is slack.
-    Kept apart from :class:`RunPacked` and :class:`LoopMemory` so that today's loop
+    Kept apart from :class:`RunPacked` and :class:`LoopMemory` so that the paper plant's loop
     carries none of it (every array in a tuple costs reference counts where it passes).
     With ``has_air_gust``, row ``k`` of ``air_gusts`` (n_control + 1, 3; m/s) is the
     gust velocity of the air over period ``k`` (:mod:`slungload.sim.gusts`), added to
@@ -262,7 +262,7 @@ def sample_period(run, traj, mem, k):  # type: ignore[no-untyped-def]
 
 @njit(cache=True, inline="always")
 def plant_view(pk, xs, x):  # type: ignore[no-untyped-def]
-    """Today's 16-state ``x`` of the full plant's ``xs`` (26): what is measured and recorded.
+    """The 16-state ``x`` of the full plant's ``xs`` (26): what is measured and recorded.
 
     Slots 11..13 are the Euler-angle rates in every case (``docs/conventions.md``): with
     the rigid body they follow from its body rates by the Z-Y-X kinematics.
@@ -409,7 +409,7 @@ def closed_loop(run, plant, traj, cascade, cascade_memory, mem, data):  # type: 
 
 # ----------------------------------------------------------------------------- full plant
 # The same skeleton with the full plant of slungload.model.plant (any optional term on):
-# a loop of its own, so that today's loop above compiles without it and keeps its speed.
+# a loop of its own, so that the paper plant's loop above compiles without it and keeps its speed.
 
 
 @njit(cache=True, inline="always")

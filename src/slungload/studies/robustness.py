@@ -1,6 +1,7 @@
 """Every controller, unchanged, over load mass, cable length and wind.
 
-The seed paper's claim is that fuzzy PID tracks better and swings less than PID.
+The claim of Che et al. ("Research on Anti-swing Control of UAV Hanging System
+Based on Fuzzy PID") is that fuzzy PID tracks better and swings less than PID.
 This study flies any set of controllers (by default PID and fuzzy PID; any kind
 the scenario can fly, ``scenario.with_controller(kind)``, and ``SHAPER+KIND``
 where the scenario has a ``[shaper]`` table), with the scenario's settings (or

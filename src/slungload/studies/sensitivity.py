@@ -1,6 +1,6 @@
 """How robust is the claim itself: PID against fuzzy PID over a grid of tuner settings.
 
-The seed paper's conclusion (fuzzy PID beats PID) is reached for one choice of
+The conclusion of Che et al. (fuzzy PID beats PID) is reached for one choice of
 fuzzy settings. This study repeats the comparison over the full grid of
 
 * output-scale multiplier ``s`` on ``scale_kp``, ``scale_ki``, ``scale_kd`` (0.5, 1, 2),

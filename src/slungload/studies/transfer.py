@@ -1,6 +1,6 @@
 """Controllers tuned on the paper's plant, flown on a realistic one: which conclusions survive.
 
-Issue 12's study. For each controller kind (``scenario.with_controller(kind)``: ``pid``,
+For each controller kind (``scenario.with_controller(kind)``: ``pid``,
 ``fuzzy-pid``, and any kind the scenario schema knows):
 
 1. its **default** gains are the source scenario's (``paper``); its **tuned** gains

@@ -1,6 +1,6 @@
 """Tune every arena controller with the same optimiser, the same budget and the same cost.
 
-The fair comparison of the issue: each controller (PID, fuzzy PID, and the
+A fair comparison: each controller (PID, fuzzy PID, and the
 baselines of the arena: LQI, ADRC, geometric, MPC, any of them behind a shaper)
 gets its parameters from the same seeded differential evolution
 (:func:`scipy.optimize.differential_evolution`), the same number of simulations

@@ -152,7 +152,7 @@ class _Strict(BaseModel):
 
 
 def _rename_advice(model: type[_Strict], old: list[str]) -> str:
-    """The message for keys of an earlier version: what to rename each to, with its meaning."""
+    """The message for keys the schema replaced: what to rename each to, with its meaning."""
     parts = []
     for k in old:
         new = model.renamed[k]

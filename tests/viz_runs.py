@@ -27,7 +27,7 @@ def short_runs() -> dict:
 
 def base_gains(result) -> dict:
     """``{channel: (kp0, ki0, kd0)}`` of a run's scenario."""
-    from slungload.plots.flight import CHANNELS
+    from slungload.conventions import CHANNELS
 
     sc = result.scenario.controller
     return {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in CHANNELS}

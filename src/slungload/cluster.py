@@ -18,7 +18,9 @@ Dask distributed cluster (``pip install 'slungload[cluster]'``). On the cluster
 every task has its own key; a task whose worker is lost is re-run by Dask on
 another worker, so tasks must be idempotent (pure functions of their arguments).
 Start workers with one thread each (``dask worker HOST:PORT --nthreads 1
---nworkers N``): the compiled loop holds the GIL.
+--nworkers N``): the compiled loop runs without the GIL (``nogil``), but a run's build,
+metrics and any controller flown through the Python loop hold it, so threads of one
+worker would mostly wait on each other.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Conventions defined once: state order and indices, inputs, channels, Table 1.
+"""Conventions defined once: state order and indices, inputs, the reference, channels, Table 1.
 
 Everything else imports these names; ``docs/conventions.md`` explains them (frames,
 Euler angles, the load kinematics, the sign of each swing angle).
@@ -31,9 +31,19 @@ INPUT_NAMES: tuple[str, ...] = ("U1", "U2", "U3", "U4")
 """Names of the 4 inputs, in order."""
 N_INPUTS = 4
 
+REFERENCE_SIZE = 12
+"""Length of a reference sample: position (3), velocity (3), acceleration (3), yaw, yaw rate,
+yaw acceleration (m, m/s, m/s^2, rad, rad/s, rad/s^2); :class:`ReferencePoint`'s order."""
+REF_POS, REF_VEL, REF_ACC = 0, 3, 6
+"""First slot of the reference's position, velocity and acceleration (x, y, z each)."""
+REF_YAW, REF_YAW_RATE, REF_YAW_ACC = 9, 10, 11
+"""Slots of the reference's yaw, yaw rate and yaw acceleration."""
+
 CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 """The eight control channels of the cascade, in the order outputs and gains are recorded."""
-OUTER_CHANNELS: tuple[str, ...] = ("x", "y", "z", "alpha", "beta")
+POSITION_CHANNELS: tuple[str, ...] = ("x", "y", "z")
+"""The position channels: the outer loop's integrators that carry the steady correction."""
+OUTER_CHANNELS: tuple[str, ...] = (*POSITION_CHANNELS, "alpha", "beta")
 INNER_CHANNELS: tuple[str, ...] = ("phi", "theta", "psi")
 CH_X, CH_Y, CH_Z, CH_PHI, CH_THETA, CH_PSI, CH_ALPHA, CH_BETA = range(8)
 

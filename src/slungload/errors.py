@@ -25,9 +25,5 @@ class FisError(SlungloadError):
     """A MATLAB ``.fis`` file is malformed or uses what the engine does not support."""
 
 
-class SimulationError(SlungloadError):
-    """A run left the model's domain (divergence, singular swing angle)."""
-
-
 class OutputError(SlungloadError):
     """Results cannot be written where asked (folder exists, not writable, disk full)."""

@@ -240,16 +240,27 @@ def events_from_records(records: list[dict[str, Any]]) -> NDArray[np.float64]:
     return np.array(rows, dtype=float).reshape(-1, 4)
 
 
-def _json_ready(obj: Any) -> Any:
+def json_ready(obj: Any) -> Any:
+    """``obj`` with what JSON cannot hold replaced: the one convention of every JSON file.
+
+    Dicts and lists are walked (tuples become lists), numpy scalars become Python numbers,
+    NaN becomes ``null`` and an infinity the string ``"inf"`` or ``"-inf"`` (a figure that
+    never settles), so :func:`json.dumps` writes standard JSON.
+    """
     if isinstance(obj, dict):
-        return {k: _json_ready(v) for k, v in obj.items()}
+        return {k: json_ready(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_json_ready(v) for v in obj]
+        return [json_ready(v) for v in obj]
     if isinstance(obj, float) and not math.isfinite(obj):
         return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
     if isinstance(obj, np.floating | np.integer):
-        return _json_ready(obj.item())
+        return json_ready(obj.item())
     return obj
+
+
+def json_text(obj: Any) -> str:
+    """``obj`` as the text of a JSON file: :func:`json_ready`, indented by 2, a final newline."""
+    return json.dumps(json_ready(obj), indent=2) + "\n"
 
 
 def flat_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, float]:
@@ -292,7 +303,7 @@ def metrics_json(metrics: dict[str, Any]) -> str:
         for part in path:
             node = node.setdefault(part, {})
         node[f"{leaf}_{m.unit_suffix(unit)}" if unit else leaf] = value
-    return json.dumps(_json_ready(out), indent=2) + "\n"
+    return json_text(out)
 
 
 def metrics_csv(metrics: dict[str, Any]) -> str:
@@ -545,9 +556,7 @@ def write_run_files(
     }
     if result.events.shape[0]:
         meta["cable_events"] = cable_events(result.events)
-    write_text_atomic(
-        folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n"
-    )
+    write_text_atomic(folder / f"metadata{sfx}.json", json_text(meta))
 
 
 def load_timeseries(path: str | Path) -> tuple[NDArray, NDArray, tuple[str, ...]]:

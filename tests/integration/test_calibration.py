@@ -13,10 +13,10 @@ import math
 import pytest
 
 from slungload.cli import main
-from slungload.compare import PAPER_FIGURES
 from slungload.experiment import simulate
 from slungload.sim.scenario import load_scenario
 from slungload.studies import calibration as cal
+from slungload.studies.compare import PAPER_FIGURES
 from tests import tolerances as tol
 
 SHORT = 20.0  # s: long enough for the metrics' 10 s final window and the x transient

@@ -25,7 +25,7 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def comparison_dir(tmp_path_factory) -> Path:
-    from slungload.compare import Comparison, write_comparison
+    from slungload.studies.compare import Comparison, write_comparison
 
     folder = tmp_path_factory.mktemp("report") / "cmp"
     write_comparison(Comparison(dict(short_runs()), {}), folder)

@@ -149,7 +149,7 @@ def test_the_smallest_bundle_that_draws_the_figures_is_embedded(monkeypatch):
 
 def test_a_comparison_report_is_small_and_states_its_rate(tmp_path):
     from slungload.cli.report import write_report
-    from slungload.compare import Comparison, write_comparison
+    from slungload.studies.compare import Comparison, write_comparison
 
     folder = write_comparison(Comparison(dict(short_runs()), {}), tmp_path / "cmp")
     html = write_report(folder).read_text(encoding="utf-8")
@@ -165,7 +165,7 @@ def test_a_comparison_folder_is_written_again_bit_for_bit(tmp_path):
     The report names its folder; with the folder's name the same, the files are equal.
     """
     from slungload.cli.report import write_report
-    from slungload.compare import Comparison, write_comparison
+    from slungload.studies.compare import Comparison, write_comparison
 
     folders = []
     for sub in ("a", "b"):

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from slungload.cli.common import positive_float
+from slungload.conventions import CHANNELS
 
 
 def add_figure_options(p: argparse.ArgumentParser) -> None:
@@ -45,9 +46,9 @@ def run_figures(result: Any) -> dict[str, Any]:
         "tracking_errors.png": flight.tracking_errors(runs),
     }
     sc = result.scenario.controller
-    if any(sc.channel_kind(c) == "fuzzy-pid" for c in flight.CHANNELS):
+    if any(sc.channel_kind(c) == "fuzzy-pid" for c in CHANNELS):
         base = {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd)
-                for c in flight.CHANNELS}  # fmt: skip
+                for c in CHANNELS}  # fmt: skip
         figs["fuzzy_gains.png"] = flight.fuzzy_gains(drawn, base)
     return figs
 

@@ -35,7 +35,7 @@ def require_plotly() -> None:
 
 
 def _base_gains(run: Any) -> dict[str, tuple[float, float, float]]:
-    from slungload.plots.flight import CHANNELS
+    from slungload.conventions import CHANNELS
 
     sc = run.scenario.controller
     return {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in CHANNELS}

@@ -3,7 +3,7 @@
 The public API::
 
     from slungload.fuzzy import paper_tuner
-    tuner = paper_tuner()                       # the seed's gain tuner
+    tuner = paper_tuner()                       # the paper's gain tuner
     tuner.evaluate({"e": 0.5, "ec": -1.0})      # {'dKp': array(...), 'dKi': ..., 'dKd': ...}
 
 See ``docs/fuzzy.md``.

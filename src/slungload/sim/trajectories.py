@@ -16,11 +16,16 @@ from numpy.typing import NDArray
 
 from slungload._jit import njit
 from slungload.control.interface import ReferencePoint
+from slungload.conventions import (
+    REF_ACC,
+    REF_POS,
+    REF_VEL,
+    REF_YAW,
+    REF_YAW_ACC,
+    REF_YAW_RATE,
+    REFERENCE_SIZE,
+)
 from slungload.errors import InputError
-
-REFERENCE_SIZE = 12
-"""Length of a reference sample: position (3), velocity (3), acceleration (3), yaw,
-yaw rate, yaw acceleration; the order of :class:`ReferencePoint`, flattened."""
 
 HELIX, HOVER, STEP, FIGURE8, WAYPOINTS = range(5)
 
@@ -61,13 +66,13 @@ def reference_kernel(tr, t, out):  # type: ignore[no-untyped-def]
         out[0], out[1], out[2] = r * cw, r * sw, z0 + c * t
         out[3], out[4], out[5] = -r * w * sw, r * w * cw, c
         out[6], out[7], out[8] = -r * w * w * cw, -r * w * w * sw, 0.0
-        out[9], out[10], out[11] = a * cy, -a * wy * sy, -a * wy * wy * cy
+        out[REF_YAW], out[REF_YAW_RATE], out[REF_YAW_ACC] = a * cy, -a * wy * sy, -a * wy * wy * cy
     elif tr.kind == HOVER:  # x, y, z, yaw
-        out[0], out[1], out[2], out[9] = par[0], par[1], par[2], par[3]
+        out[0], out[1], out[2], out[REF_YAW] = par[0], par[1], par[2], par[3]
     elif tr.kind == STEP:  # start (3), end (3), t_step, yaw
         off = 3 if t >= par[6] else 0
         out[0], out[1], out[2] = par[off], par[off + 1], par[off + 2]
-        out[9] = par[7]
+        out[REF_YAW] = par[7]
     elif tr.kind == FIGURE8:  # amplitude, omega, height, centre x, centre y, yaw
         a, w = par[0], par[1]
         s1, c1 = math.sin(w * t), math.cos(w * t)
@@ -75,11 +80,11 @@ def reference_kernel(tr, t, out):  # type: ignore[no-untyped-def]
         out[0], out[1], out[2] = par[3] + a * s1, par[4] + 0.5 * a * s2, par[2]
         out[3], out[4] = a * w * c1, a * w * c2
         out[6], out[7] = -a * w * w * s1, -2.0 * a * w * w * s2
-        out[9] = par[5]
+        out[REF_YAW] = par[5]
     else:  # waypoints: segment_time, yaw; points (n, 3)
         pts = tr.points
         T = par[0]
-        out[9] = par[1]
+        out[REF_YAW] = par[1]
         n = pts.shape[0]
         k = int(t // T) if t > 0 else 0
         if k >= n - 1:
@@ -100,8 +105,14 @@ def reference_kernel(tr, t, out):  # type: ignore[no-untyped-def]
 def reference_point(sample: NDArray[np.float64]) -> ReferencePoint:
     """A :class:`ReferencePoint` from a 12-sample of :func:`reference_kernel`."""
     v = [float(x) for x in sample]
+    p, d, a = REF_POS, REF_VEL, REF_ACC
     return ReferencePoint(
-        (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]), v[9], v[10], v[11]
+        (v[p], v[p + 1], v[p + 2]),
+        (v[d], v[d + 1], v[d + 2]),
+        (v[a], v[a + 1], v[a + 2]),
+        v[REF_YAW],
+        v[REF_YAW_RATE],
+        v[REF_YAW_ACC],
     )
 
 

@@ -1,15 +1,25 @@
-"""Studies built on many runs: fair tuning, robustness grids, sensitivity of the claim.
+"""Studies built on many runs: the paper's experiment, the arena, tuning, robustness and more.
 
 * :mod:`~slungload.studies.compare`: the paper's experiment, PID against fuzzy PID
   (``slungload compare``).
-* :mod:`~slungload.studies.tuning`: tune PID and fuzzy PID with the same optimiser,
+* :mod:`~slungload.studies.arena`: every named controller on one scenario, one table
+  (``slungload compare --controllers NAMES``).
+* :mod:`~slungload.studies.tuning`: tune any controller with the same optimiser,
   budget and cost (``slungload tune``).
-* :mod:`~slungload.studies.robustness`: both controllers, unchanged, over load mass,
+* :mod:`~slungload.studies.robustness`: controllers, unchanged, over load mass,
   cable length and wind (``slungload robustness``).
 * :mod:`~slungload.studies.sensitivity`: in what share of a grid of fuzzy-tuner
   settings fuzzy PID beats PID, per metric (``slungload compare --sensitivity``).
+* :mod:`~slungload.studies.calibration`: gains, initial state and metric definitions
+  searched for the paper's table (``slungload calibrate``).
+* :mod:`~slungload.studies.transfer`: tuned on the paper's plant, flown on a realistic
+  one (``slungload transfer``).
+* :mod:`~slungload.studies.sweep`: grid or random Monte Carlo over any scenario field, to
+  Parquet (``slungload sweep``).
 
-Every study takes a ``runner`` (default :func:`slungload.experiment.simulate`) and a
+:mod:`~slungload.studies.common` holds what they share (the cost, run summaries, win
+shares, the cell format), :mod:`~slungload.studies.figures` the arrays their heat maps
+draw. Every study takes a ``runner`` (default :func:`slungload.experiment.simulate`) and a
 ``workers`` count; results do not depend on ``workers``. See ``docs/studies.md``.
 """
 

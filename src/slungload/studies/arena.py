@@ -17,7 +17,6 @@ and the compute time per step.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -32,10 +31,11 @@ from numpy.typing import NDArray
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.control.shaping import SHAPERS
 from slungload.errors import ConfigError
-from slungload.experiment import Result, _json_ready, simulate, write_run_files
+from slungload.experiment import Result, json_text, simulate, write_run_files
 from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import Scenario
-from slungload.studies.compare import LABELS, PAPER_FIGURES, _fmt, headline
+from slungload.studies.common import fmt
+from slungload.studies.compare import LABELS, PAPER_FIGURES, headline
 
 __all__ = [
     "ARENA_CONTROLLERS",
@@ -246,7 +246,7 @@ def arena_table(arena: Arena) -> str:
     widths = [max(len(h), 8) for h, _ in cols]
     lines = ["  ".join([" " * w0, *(h.rjust(w) for (h, _), w in zip(cols, widths, strict=True))])]
     for n in names:
-        cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
+        cells = [fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
         lines.append("  ".join([n.ljust(w0), *cells]))
     status = [
         f"{ARENA_LABELS.get(k, k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
@@ -263,7 +263,7 @@ def arena_markdown(arena: Arena) -> str:
         "|" + "---|" * (len(cols) + 1),
     ]
     for n in _figure_names(arena):
-        rows.append("| " + " | ".join([n, *(_fmt(f(n)) for _, f in cols)]) + " |")
+        rows.append("| " + " | ".join([n, *(fmt(f(n)) for _, f in cols)]) + " |")
     return "\n".join(rows)
 
 
@@ -291,6 +291,6 @@ def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Pa
             },
             "note": "compute times are wall clock on the machine that ran the arena",
         }
-        write_text_atomic(tmp / "arena.json", json.dumps(_json_ready(summary), indent=2) + "\n")
+        write_text_atomic(tmp / "arena.json", json_text(summary))
         write_text_atomic(tmp / "arena.md", arena_markdown(arena) + "\n")
     return folder

@@ -37,7 +37,6 @@ duration)``, above every completed run; one that raises
 from __future__ import annotations
 
 import functools
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -49,10 +48,10 @@ from numpy.typing import NDArray
 
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.compare import LABELS, PAPER_FIGURES
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario, scenario_to_toml
 from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
+from slungload.studies.compare import LABELS, PAPER_FIGURES
 from slungload.studies.tuning import ParameterSpace, evolve, parameter_space
 
 __all__ = [
@@ -100,7 +99,8 @@ POSITION_FIGURES = ("x settling time (s)", "y settling time (s)", "z settling ti
 SWING_ERROR_FIGURES = ("alpha swing error (deg)", "beta swing error (deg)")
 SWING_RESPONSE_FIGURES = ("alpha response time (s)", "beta response time (s)")
 FIGURES = POSITION_FIGURES + SWING_ERROR_FIGURES + SWING_RESPONSE_FIGURES
-"""The paper's seven figures per controller (names of :data:`slungload.compare.PAPER_FIGURES`)."""
+"""The paper's seven figures per controller (names of
+:data:`slungload.studies.compare.PAPER_FIGURES`)."""
 
 POSITION_RESPONSES: dict[str, tuple[float, bool]] = {
     "settling 2 %": (0.02, False),
@@ -694,7 +694,7 @@ def calibrate(
         Processes (default ``os.cpu_count()``).
     paper : mapping, optional
         Target ``{figure: value}`` (s, deg; names of :data:`FIGURES`). Default the
-        paper's, :data:`slungload.compare.PAPER_FIGURES` ``[controller]``.
+        paper's, :data:`slungload.studies.compare.PAPER_FIGURES` ``[controller]``.
     space : CalibrationSpace, optional
         Default :func:`calibration_space` ``(controller)``.
     choices : DefinitionChoices, optional
@@ -931,7 +931,7 @@ def write_calibration(
     bounds, best vector, definitions, figures, ``D`` of every simulation and the
     best per generation), ``calibration.png`` (best ``D`` against simulations).
     """
-    from slungload.experiment import _json_ready
+    from slungload.experiment import json_text
     from slungload.plots import flight, studies
     from slungload.studies.common import rows_csv
 
@@ -946,7 +946,7 @@ def write_calibration(
                 "distance": calibration.paired.distance,
                 "figures_at_pid_definitions": calibration.paired.figures,
             }
-        write_text_atomic(tmp / "calibration.json", json.dumps(_json_ready(data), indent=2) + "\n")
+        write_text_atomic(tmp / "calibration.json", json_text(data))
         rows = [r for res in calibration.results.values() for r in res.rows()]
         write_text_atomic(tmp / "calibration.csv", rows_csv(rows))
         md = ["# Calibration against the paper's table", "", calibration.summary_markdown(),

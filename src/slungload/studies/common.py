@@ -29,7 +29,7 @@ import numpy as np
 
 from slungload.cluster import check_workers
 from slungload.errors import ConfigError, SlungloadError
-from slungload.metrics import itae
+from slungload.metrics import itae, tidy
 
 Runner = Callable[[Any], Any]
 """A function ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`)."""
@@ -302,13 +302,22 @@ def rows_csv(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def fmt(v: Any) -> str:
-    """A short human-readable cell."""
+    """A short human-readable cell, the one format of every printed and Markdown table.
+
+    A float is tidied (:func:`slungload.metrics.tidy`: no round-off noise, no ``-0``), then
+    written with 3 significant digits, or as a whole number from 100 up (``1868``, not
+    ``1.87e+03``). ``None`` and NaN are ``-`` (no figure), ``inf`` is ``never`` (a time
+    never reached), ``-inf`` stays ``-inf``; anything else is ``str(v)``.
+    """
+    if v is None:
+        return "-"
     if isinstance(v, float):
-        if math.isinf(v):
-            return "never" if v > 0 else "-inf"
+        v = tidy(v)
         if math.isnan(v):
             return "-"
-        return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.3g}"
+        if math.isinf(v):
+            return "never" if v > 0 else "-inf"
+        return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
     return str(v)
 
 

@@ -9,7 +9,6 @@ time series and the exact scenarios into one folder.
 from __future__ import annotations
 
 import functools
-import json
 import math
 import shutil
 from collections.abc import Callable, Mapping
@@ -20,16 +19,18 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import CHANNELS
 from slungload.experiment import (
     DEFAULT_CSV_RATE_HZ,
     DEFAULT_RATE_HZ,
     Result,
-    _json_ready,
+    json_text,
     simulate,
     write_run_files,
 )
 from slungload.metrics import tidy
 from slungload.sim.scenario import Scenario
+from slungload.studies.common import fmt
 
 PAPER_FIGURES: dict[str, dict[str, float]] = {
     # Che et al., section 3 (Figs. 5 and 6): seconds and degrees
@@ -139,19 +140,6 @@ def paper_note(results: Mapping[str, Result]) -> str:
     )
 
 
-def _fmt(v: float | None) -> str:
-    if v is None:
-        return "-"
-    v = tidy(v)
-    if math.isnan(v):
-        return "-"
-    if math.isinf(v):
-        return "never"
-    if abs(v) >= 100:
-        return f"{v:.0f}"
-    return f"{v:.3g}"
-
-
 def _lookup(figures: Mapping[str, float | None], name: str) -> float | None:
     return figures.get(name)
 
@@ -175,7 +163,7 @@ def comparison_table(results: Mapping[str, Result], paper: bool | None = None) -
     widths = [max(len(h), 8) for h, _ in cols]
     lines = ["  ".join([" " * w0, *(h.rjust(w) for (h, _), w in zip(cols, widths, strict=True))])]
     for n in names:
-        cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
+        cells = [fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
         lines.append("  ".join([n.ljust(w0), *cells]))
     return "\n".join(lines)
 
@@ -197,9 +185,9 @@ def table_markdown(results: Mapping[str, Result], paper: bool | None = None) -> 
     for n in names:
         cells = [n]
         for k in results:
-            cells.append(_fmt(heads[k].get(n)))
+            cells.append(fmt(heads[k].get(n)))
             if paper and k in PAPER_FIGURES:
-                cells.append(_fmt(PAPER_FIGURES[k].get(n)))
+                cells.append(fmt(PAPER_FIGURES[k].get(n)))
         rows.append("| " + " | ".join(cells) + " |")
     return "\n".join(rows)
 
@@ -330,8 +318,6 @@ def figure_jobs(
     Drawn from the records at ``rate_hz`` (at most 100 Hz: a 60 s line of 6,000 points
     is finer than any screen; None: 100 Hz); no ablation figure without ablation runs.
     """
-    from slungload.plots import flight
-
     plot_rate = DEFAULT_RATE_HZ if rate_hz is None else min(rate_hz, DEFAULT_RATE_HZ)
     drawn = {k: r.decimated(plot_rate) for k, r in results.items()}
     runs = {LABELS[k]: r for k, r in drawn.items()}
@@ -343,9 +329,7 @@ def figure_jobs(
     ]
     if "fuzzy-pid" in results:
         sc = results["fuzzy-pid"].scenario.controller
-        base = {
-            c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in flight.CHANNELS
-        }
+        base = {c: (getattr(sc, c).kp, getattr(sc, c).ki, getattr(sc, c).kd) for c in CHANNELS}
         jobs.append(("fuzzy_gains.png", "fuzzy_gains", (drawn["fuzzy-pid"], base)))
     if ablation:
         abl_runs = {
@@ -431,7 +415,7 @@ def write_comparison(
         if comparison.ablation:
             summary["ablation"] = {k: headline(r) for k, r in comparison.ablation.items()}
         summary = _tidy_all(summary)
-        write_text_atomic(tmp / "metrics.json", json.dumps(_json_ready(summary), indent=2) + "\n")
+        write_text_atomic(tmp / "metrics.json", json_text(summary))
         write_text_atomic(tmp / "metrics.csv", summary_csv(summary))
         md = table_markdown(res)
         if comparison.paper_note():

@@ -46,7 +46,6 @@ controller keeps its own integral action as its scenario sets it.
 from __future__ import annotations
 
 import itertools
-import json
 import math
 import typing
 from collections.abc import Mapping, Sequence
@@ -57,8 +56,9 @@ from typing import Any
 import numpy as np
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import POSITION_CHANNELS
 from slungload.errors import ConfigError
-from slungload.sim.scenario import ChannelConfig, Scenario
+from slungload.sim.scenario import PLANT_RENAMES, ChannelConfig, Scenario
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     Progress,
@@ -106,8 +106,6 @@ CONDITION_KEYS = ("load mass (kg)", "cable (m)", "wind x (N)", "gust std (N)")
 INTEGRAL_LIMIT_MODES = ("sized", "scenario")
 """``sized``: position integral limits sized for the grid; ``scenario``: as in the scenario."""
 
-POSITION_CHANNELS = ("x", "y", "z")
-
 
 def _check_levels(name: str, values: Sequence[float], positive: bool) -> tuple[float, ...]:
     out = tuple(float(v) for v in values)
@@ -150,16 +148,19 @@ class RobustnessGrid:
         ]
 
 
-def _nominal(scenario: Scenario, descriptive: str, symbol: str) -> float:
-    """A value of the controller's nominal model, or the plant's where it gives none."""
-    nom = scenario.controller.nominal
-    value = getattr(nom, descriptive)
+def _nominal(scenario: Scenario, symbol: str) -> float:
+    """A value of the controller's nominal model, or the plant's where it gives none.
+
+    ``symbol`` is the paper's (``"M"``, ``"m"``, ``"g"``, as in :class:`slungload.model.Params`);
+    :data:`~slungload.sim.scenario.PLANT_RENAMES` names its scenario key.
+    """
+    value = getattr(scenario.controller.nominal, PLANT_RENAMES[symbol])
     return float(value if value is not None else getattr(scenario.plant.params(), symbol))
 
 
 def _nominal_mass(scenario: Scenario) -> float:
     """The controller's nominal load mass, kg (the plant's unless ``[controller.nominal]``)."""
-    return _nominal(scenario, "load_mass", "m")
+    return _nominal(scenario, "m")
 
 
 def steady_correction(
@@ -181,8 +182,8 @@ def steady_correction(
         ``{"x": |a_x|, "y": |a_y|, "z": |a_z|}``, m/s^2.
     """
     plant = scenario.plant.params()
-    big_m = _nominal(scenario, "uav_mass", "M")
-    g = _nominal(scenario, "gravity", "g")
+    big_m = _nominal(scenario, "M")
+    g = _nominal(scenario, "g")
     m = condition["load mass (kg)"]
     m_nom = m if controller_knows_load else _nominal_mass(scenario)
     mt = big_m + m_nom
@@ -824,7 +825,7 @@ def write_robustness(study: RobustnessStudy, folder: str | Path, overwrite: bool
     (per metric, the share of conditions fuzzy PID wins, overall and per level of
     each varied quantity).
     """
-    from slungload.experiment import _json_ready
+    from slungload.experiment import json_text
     from slungload.plots import flight
     from slungload.studies import figures as studies
 
@@ -875,7 +876,7 @@ def write_robustness(study: RobustnessStudy, folder: str | Path, overwrite: bool
         md += ["## Every run", "", rows_markdown(study.rows, _MD_COLUMNS), ""]
         write_text_atomic(tmp / "robustness.md", "\n".join(md))
         data = {**summary, "rows": study.rows}
-        write_text_atomic(tmp / "robustness.json", json.dumps(_json_ready(data), indent=2) + "\n")
+        write_text_atomic(tmp / "robustness.json", json_text(data))
         flight.save_figure(_cost_figure(study), tmp / "robustness_costs.png")
         if study.pairs:
             fig = studies.robustness_heatmap(study)

@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import OUTER_CHANNELS
 from slungload.errors import ConfigError
 from slungload.fuzzy import FuzzyEngine, Rule, engine_to_dict
 from slungload.sim.scenario import Scenario
@@ -52,7 +53,6 @@ from slungload.studies.common import (
     update_channels,
     win_shares,
 )
-from slungload.studies.tuning import OUTER_CHANNELS
 
 __all__ = [
     "FACTORS",

@@ -18,7 +18,6 @@ For each controller kind (``scenario.with_controller(kind)``: ``pid``,
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -27,6 +26,7 @@ from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.errors import ConfigError
+from slungload.experiment import json_text
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.scenario.io import scenario_from_dict
 from slungload.studies.common import (
@@ -358,16 +358,6 @@ def run_transfer(
     )
 
 
-def _json_ready(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _json_ready(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_json_ready(x) for x in v]
-    return v
-
-
 def report_markdown(study: TransferStudy) -> str:
     """The study as a Markdown page: settings, the runs, the claims and the count."""
     s = study.settings
@@ -415,8 +405,7 @@ def write_transfer(study: TransferStudy, folder: str | Path, overwrite: bool = F
             "survival": study.survival(),
             "tuning": study.tuning,
         }
-        text = json.dumps(_json_ready(doc), indent=2, sort_keys=False)
-        write_text_atomic(tmp / "transfer.json", text + "\n")
+        write_text_atomic(tmp / "transfer.json", json_text(doc))
         for (kind, gains, plant), sc in study.scenarios.items():
             name = f"scenario_{kind}_{gains}_{plant}.toml".replace("-", "_")
             write_text_atomic(tmp / name, scenario_to_toml(sc))

@@ -65,6 +65,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import OUTER_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import Scenario, scenario_to_toml
 from slungload.studies.common import (
@@ -98,8 +99,6 @@ DEFAULT_BUDGET: int = 200
 
 DEFAULT_SPAN: float = 4.0
 """Each multiplier lies in ``[1 / span, span]``."""
-
-OUTER_CHANNELS = ("x", "y", "z", "alpha", "beta")
 
 
 @dataclass(frozen=True)

@@ -26,10 +26,10 @@ from slungload.control.geometric import GeometricController, GeometricGains
 from slungload.control.lqr import LQIController, LQIWeights
 from slungload.control.mpc import MPCController, MPCWeights
 from slungload.control.shaping import SHAPERS, make_shaper
+from slungload.conventions import CHANNELS, STATE_NAMES, TABLE1
 from slungload.errors import ConfigError
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
-from slungload.model.dynamics import STATE_NAMES
 from slungload.model.params import Params
 from slungload.model.plant import PlantOptions
 from slungload.model.rotors import RotorParams
@@ -93,7 +93,6 @@ BASELINE_KINDS = ("lqr", "adrc", "geometric", "mpc")
 CONTROLLER_KINDS = (*CASCADE_KINDS, *BASELINE_KINDS)
 """What :meth:`Scenario.with_controller` puts on a scenario (``"python"`` needs a class)."""
 SHAPER_KINDS = ("none", *SHAPERS)
-CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 ANGLE_STATES = ("phi", "theta", "psi", "alpha", "beta", "phid", "thetad", "psid", "alphad", "betad")
 
 
@@ -186,14 +185,14 @@ class PlantConfig(_Strict):
     """Plant parameters, Table 1 by default; :meth:`params` gives the model's symbols."""
 
     renamed: ClassVar[Mapping[str, str]] = PLANT_RENAMES
-    uav_mass: PosFloat = field(1.8, "UAV body mass M", "kg")
-    load_mass: PosFloat = field(0.2, "load mass m", "kg")
-    cable_length: PosFloat = field(0.3, "cable length l, suspension point to load", "m")
-    arm_length: PosFloat = field(0.2, "arm length L, body centre to rotor", "m")
-    inertia_x: PosFloat = field(0.03, "UAV moment of inertia Ix about body x", "kg m^2")
-    inertia_y: PosFloat = field(0.03, "UAV moment of inertia Iy about body y", "kg m^2")
-    inertia_z: PosFloat = field(0.04, "UAV moment of inertia Iz about body z", "kg m^2")
-    gravity: NonNegFloat = field(9.81, "gravitational acceleration g", "m/s^2")
+    uav_mass: PosFloat = field(TABLE1["M"], "UAV body mass M", "kg")
+    load_mass: PosFloat = field(TABLE1["m"], "load mass m", "kg")
+    cable_length: PosFloat = field(TABLE1["l"], "cable length l, suspension point to load", "m")
+    arm_length: PosFloat = field(TABLE1["L"], "arm length L, body centre to rotor", "m")
+    inertia_x: PosFloat = field(TABLE1["Ix"], "UAV moment of inertia Ix about body x", "kg m^2")
+    inertia_y: PosFloat = field(TABLE1["Iy"], "UAV moment of inertia Iy about body y", "kg m^2")
+    inertia_z: PosFloat = field(TABLE1["Iz"], "UAV moment of inertia Iz about body z", "kg m^2")
+    gravity: NonNegFloat = field(TABLE1["g"], "gravitational acceleration g", "m/s^2")
     attitude: Literal["paper", "rigid-body"] = field(
         "paper",
         'attitude model: "paper" (simplified Euler form) or "rigid-body" (body rates, '
@@ -376,10 +375,6 @@ class LimitsConfig(_Strict):
 
 
 # ---------------------------------------------------------------------------- control
-CHANNEL_UNITS = "out: m/s^2 on x y z alpha beta, rad/s^2 on phi theta psi; err: m or rad"
-"""The units of a channel's gains: ``out`` its output, ``err`` its error."""
-
-
 class ChannelConfig(_Strict):
     """One channel: PID gains, limits, and the fuzzy PID's quantisation and output scales.
 

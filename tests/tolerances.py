@@ -107,14 +107,14 @@ FUZZYLITE_EXACT_ATOL = 1e-10
 # integrals with h = range / 1000, plus the rules fuzzylite drops below 1e-6
 # (changing the aggregated set by <= 1e-6 pointwise); the same budget as scikit-fuzzy.
 FUZZYLITE_DEFAULT_RANGE_FRACTION = 1e-4
-# Bound of the seed tuner's outputs: the centroid of a lone end Gaussian on the same
+# Bound of the paper tuner's outputs: the centroid of a lone end Gaussian on the same
 # grid, reached at the corners; any point may exceed it by float round-off only.
 TUNER_BOUND_RTOL = 1e-12
 # That grid centroid against the closed form of a truncated half Gaussian plus the
 # Euler-Maclaurin term h^2 / (12 D) of the trapezoid rule: the next term is O(h^4)
 # (~1e-14 here) and the truncated far tail phi(-10) ~ 1e-23: 1e-10 is generous.
 TUNER_EULER_MACLAURIN_ATOL = 1e-10
-# Symmetry laws of the seed tuner's surfaces, where the tables make them exact:
+# Symmetry laws of the paper tuner's surfaces, where the tables make them exact:
 # mirrored points differ only by round-off of sums taken in opposite order.
 TUNER_SYMMETRY_ATOL = 1e-11
 
@@ -233,7 +233,7 @@ HELIX_TILT_CONTROLLER_RTOL = 2e-3
 # slowest transient is down to e^(-0.263 * 25) = 1.4e-3. Measured 6.8e-5.
 HELIX_CONSTANT_YAW_TILT_RTOL = 1e-3
 # Recorded fuzzy gains against K0 +- scale * max|dK| (max over a 121 x 121 grid
-# that contains the corners where the seed tuner attains it, see TUNER_BOUND_RTOL):
+# that contains the corners where the paper tuner attains it, see TUNER_BOUND_RTOL):
 # the bound itself is exact to round-off; relative to max(bound, 1).
 FUZZY_GAIN_BOUND_RTOL = 1e-9
 # Damping ratios of the linearised channels: at the tuner's rest point (Kd lowered

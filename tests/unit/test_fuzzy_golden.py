@@ -1,4 +1,4 @@
-"""The seed's tuner against golden outputs written by fuzzylite (runs without the binary)."""
+"""The paper's tuner against golden outputs written by fuzzylite (runs without the binary)."""
 
 from pathlib import Path
 

@@ -1,4 +1,4 @@
-"""The seed's gain tuner: its data file, set shapes, rule tables, bounds and symmetries."""
+"""The paper's gain tuner: its data file, set shapes, rule tables, bounds and symmetries."""
 
 import copy
 import math

@@ -9,7 +9,7 @@ resolution, so a table is built once per machine.
 
 Accuracy. The surfaces are continuous but have kinks (min/max inference), so the
 interpolation error falls like the grid step ``h``. With the default 1201 points
-(``h = 0.005`` on the seed tuner's [-3, 3], nodes on every set's corners) the worst
+(``h = 0.005`` on the paper tuner's [-3, 3], nodes on every set's corners) the worst
 deviation from exact inference measured at 200,000 random points is below 1e-3 of
 each output's range (``docs/fuzzy.md``; ``tests/unit/test_fuzzy_table.py``).
 """
@@ -28,7 +28,7 @@ from slungload.errors import InputError
 from slungload.fuzzy.engine import FuzzyEngine
 
 DEFAULT_TABLE_RESOLUTION = 1201
-"""Grid points per input of a query table (h = 0.005 on the seed tuner's universe)."""
+"""Grid points per input of a query table (h = 0.005 on the paper tuner's universe)."""
 
 TABLE_FORMAT_VERSION = 1
 

@@ -43,7 +43,9 @@ CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "alpha", "bet
 """The eight control channels of the cascade, in the order outputs and gains are recorded."""
 POSITION_CHANNELS: tuple[str, ...] = ("x", "y", "z")
 """The position channels: the outer loop's integrators that carry the steady correction."""
-OUTER_CHANNELS: tuple[str, ...] = (*POSITION_CHANNELS, "alpha", "beta")
+SWING_CHANNELS: tuple[str, ...] = ("alpha", "beta")
+"""The swing channels: the load's two angles."""
+OUTER_CHANNELS: tuple[str, ...] = (*POSITION_CHANNELS, *SWING_CHANNELS)
 INNER_CHANNELS: tuple[str, ...] = ("phi", "theta", "psi")
 CH_X, CH_Y, CH_Z, CH_PHI, CH_THETA, CH_PSI, CH_ALPHA, CH_BETA = range(8)
 

@@ -24,6 +24,7 @@ from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
+from slungload.conventions import INNER_CHANNELS, POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
 from slungload.sim.run import run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
@@ -160,9 +161,9 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     p = scenario.plant.params()
     return m.all_metrics(
         t,
-        cols(("x", "y", "z")),
+        cols(POSITION_CHANNELS),
         cols(("x_ref", "y_ref", "z_ref")),
-        cols(("alpha", "beta")),
+        cols(SWING_CHANNELS),
         cols(("U1", "U2", "U3", "U4")),
         (p.M + p.m) * p.g,
         window=window,
@@ -313,9 +314,9 @@ def metrics_csv(metrics: dict[str, Any]) -> str:
 
 
 _CHANNEL_UNITS = {  # (error unit, output unit) of each cascade channel
-    **{c: ("m", "m/s^2") for c in ("x", "y", "z")},
-    **{c: ("rad", "rad/s^2") for c in ("phi", "theta", "psi")},
-    **{c: ("rad", "m/s^2") for c in ("alpha", "beta")},
+    **{c: ("m", "m/s^2") for c in POSITION_CHANNELS},
+    **{c: ("rad", "rad/s^2") for c in INNER_CHANNELS},
+    **{c: ("rad", "m/s^2") for c in SWING_CHANNELS},
 }
 
 

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from slungload.conventions import OUTER_CHANNELS
 from slungload.errors import ConfigError
 from slungload.sim.simulator import LabelledColumns
 
@@ -80,7 +81,7 @@ class SavedRun(LabelledColumns):
         sc = getattr(self.scenario, "controller", None)
         if sc is None:
             return None
-        kinds = {sc.channel_kind(c) for c in ("x", "y", "z", "alpha", "beta")}
+        kinds = {sc.channel_kind(c) for c in OUTER_CHANNELS}
         return kinds.pop() if len(kinds) == 1 else None
 
 

@@ -16,6 +16,7 @@ from slungload.cli.common import (
     say,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
+from slungload.conventions import SWING_CHANNELS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -93,7 +94,7 @@ def summary_lines(metrics: dict[str, Any]) -> list[str]:
             f"overshoot {v['overshoot']:.4f} m"
         )
     swing = metrics.get("swing", {})
-    for name in ("alpha", "beta"):
+    for name in SWING_CHANNELS:
         if name in swing:
             v = swing[name]
             lines.append(

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.control.shaping import SHAPERS
+from slungload.conventions import SWING_CHANNELS
 from slungload.errors import ConfigError
 from slungload.experiment import Result, json_text, simulate, write_run_files
 from slungload.sim.build import scenario_controller
@@ -207,7 +208,7 @@ def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str,
     """The comparison's figures plus swing RMS and the compute time per step (us)."""
     out = headline(result)
     sm = result.metrics.get("swing", {})
-    for a in ("alpha", "beta"):
+    for a in SWING_CHANNELS:
         if a in sm:
             out[f"{a} swing RMS (deg)"] = math.degrees(sm[a]["rms"])
     if step_times.size:

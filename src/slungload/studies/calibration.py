@@ -48,6 +48,7 @@ from numpy.typing import NDArray
 
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario, scenario_to_toml
 from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
@@ -192,12 +193,12 @@ def figure_variants(
         fn = m.peak_abs if name == "peak" else m.rms
         out["swing_error"][name] = {
             f: math.degrees(fn(t, result[a]))
-            for a, f in zip(("alpha", "beta"), SWING_ERROR_FIGURES, strict=True)
+            for a, f in zip(SWING_CHANNELS, SWING_ERROR_FIGURES, strict=True)
         }
     for name in choices.swing_response:
         out["swing_response"][name] = {
             f: m.swing_response_time(t, result[a], band_rel=SWING_RESPONSES[name])
-            for a, f in zip(("alpha", "beta"), SWING_RESPONSE_FIGURES, strict=True)
+            for a, f in zip(SWING_CHANNELS, SWING_RESPONSE_FIGURES, strict=True)
         }
     return out
 

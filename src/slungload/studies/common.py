@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from slungload.cluster import check_workers
+from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.metrics import itae, tidy
 
@@ -83,9 +84,9 @@ def tracking_cost(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> fl
     if t.size < 2:
         return 2.0 * FAILURE_PENALTY
     cost = 0.0
-    for axis in ("x", "y", "z"):
+    for axis in POSITION_CHANNELS:
         cost += itae(t, result[f"{axis}_ref"] - result[axis])
-    for angle in ("alpha", "beta"):
+    for angle in SWING_CHANNELS:
         cost += swing_weight * itae(t, result[angle])
     return cost if math.isfinite(cost) else 2.0 * FAILURE_PENALTY
 

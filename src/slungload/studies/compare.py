@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.conventions import CHANNELS
+from slungload.conventions import CHANNELS, POSITION_CHANNELS, SWING_CHANNELS
 from slungload.experiment import (
     DEFAULT_CSV_RATE_HZ,
     DEFAULT_RATE_HZ,
@@ -62,19 +62,19 @@ def headline(result: Result) -> dict[str, float]:
     """Our figures under the paper's names, plus the ones the paper does not report."""
     pm, sm = result.metrics["position"], result.metrics["swing"]
     out: dict[str, float] = {}
-    for ax in ("x", "y", "z"):
+    for ax in POSITION_CHANNELS:
         out[f"{ax} settling time (s)"] = pm[ax]["settling_time"]
-    for a in ("alpha", "beta"):
+    for a in SWING_CHANNELS:
         out[f"{a} swing error (deg)"] = math.degrees(sm[a]["peak"])
-    for a in ("alpha", "beta"):
+    for a in SWING_CHANNELS:
         out[f"{a} response time (s)"] = sm[a]["response_time"]
-    for a in ("alpha", "beta"):
+    for a in SWING_CHANNELS:
         out[f"{a} steady swing (deg)"] = math.degrees(sm[a]["steady"])
-    for ax in ("x", "y", "z"):
+    for ax in POSITION_CHANNELS:
         out[f"{ax} overshoot (m)"] = pm[ax]["overshoot"]
-    for ax in ("x", "y", "z"):
+    for ax in POSITION_CHANNELS:
         out[f"{ax} RMSE (m)"] = pm[ax]["rmse"]
-    for ax in ("x", "y", "z"):
+    for ax in POSITION_CHANNELS:
         out[f"{ax} ITAE (m s^2)"] = pm[ax]["itae"]
     eff = result.metrics.get("effort", {})
     for k, v in eff.items():

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
 from slungload.experiment import json_text
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
@@ -117,9 +118,9 @@ def transfer_row(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dic
     row: dict[str, Any] = {"status": status, "cost (m s^2)": tracking_cost(result, swing_weight)}
     metrics = getattr(result, "metrics", None) or {}
     pos, swing = metrics.get("position", {}), metrics.get("swing", {})
-    for axis in ("x", "y", "z"):
+    for axis in POSITION_CHANNELS:
         row[f"{axis} RMSE (m)"] = pos.get(axis, {}).get("rmse", math.nan)
-    for angle in ("alpha", "beta"):
+    for angle in SWING_CHANNELS:
         row[f"{angle} peak (deg)"] = math.degrees(swing.get(angle, {}).get("peak", math.nan))
         row[f"{angle} RMS (deg)"] = math.degrees(swing.get(angle, {}).get("rms", math.nan))
     row["effort U1 (N s)"] = metrics.get("effort", {}).get("U1", math.nan)

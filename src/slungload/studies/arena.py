@@ -20,7 +20,6 @@ step.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -36,12 +35,13 @@ from slungload._io import atomic_folder, write_text_atomic
 from slungload.control.interface import ReferencePoint
 from slungload.control.registry import KINDS, PYTHON_KIND, SHAPER_PREFIXES, is_class_path, label
 from slungload.control.trust import allow_python_controllers
-from slungload.conventions import N_STATES
+from slungload.conventions import N_STATES, SWING_CHANNELS
 from slungload.errors import ConfigError
-from slungload.experiment import Result, _json_ready, simulate, write_run_files
+from slungload.experiment import Result, json_text, simulate, write_run_files
 from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import Scenario
-from slungload.studies.compare import PAPER_FIGURES, _fmt, headline
+from slungload.studies.common import fmt
+from slungload.studies.compare import PAPER_FIGURES, headline
 
 __all__ = [
     "ARENA_CONTROLLERS",
@@ -272,7 +272,7 @@ def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str,
     """The comparison's figures plus swing RMS and the compute time per step (us)."""
     out = headline(result)
     sm = result.metrics.get("swing", {})
-    for a in ("alpha", "beta"):
+    for a in SWING_CHANNELS:
         if a in sm:
             out[f"{a} swing RMS (deg)"] = math.degrees(sm[a]["rms"])
     if step_times.size:
@@ -311,7 +311,7 @@ def arena_table(arena: Arena) -> str:
     widths = [max(len(h), 8) for h, _ in cols]
     lines = ["  ".join([" " * w0, *(h.rjust(w) for (h, _), w in zip(cols, widths, strict=True))])]
     for n in names:
-        cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
+        cells = [fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
         lines.append("  ".join([n.ljust(w0), *cells]))
     status = [
         f"{label(k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
@@ -328,7 +328,7 @@ def arena_markdown(arena: Arena) -> str:
         "|" + "---|" * (len(cols) + 1),
     ]
     for n in _figure_names(arena):
-        rows.append("| " + " | ".join([n, *(_fmt(f(n)) for _, f in cols)]) + " |")
+        rows.append("| " + " | ".join([n, *(fmt(f(n)) for _, f in cols)]) + " |")
     return "\n".join(rows)
 
 
@@ -356,7 +356,7 @@ def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Pa
             },
             "note": "compute times are wall clock on the machine that ran the arena",
         }
-        write_text_atomic(tmp / "arena.json", json.dumps(_json_ready(summary), indent=2) + "\n")
+        write_text_atomic(tmp / "arena.json", json_text(summary))
         write_text_atomic(tmp / "arena.md", arena_markdown(arena) + "\n")
     return folder
 

@@ -1,6 +1,6 @@
 """Controllers tuned on the paper's plant, flown on a realistic one: which conclusions survive.
 
-Issue 12's study. For each controller kind (``scenario.with_controller(kind)``: ``pid``,
+For each controller kind (``scenario.with_controller(kind)``: ``pid``,
 ``fuzzy-pid``, and any kind the scenario schema knows):
 
 1. its **default** gains are the source scenario's (``paper``); its **tuned** gains
@@ -18,7 +18,6 @@ Issue 12's study. For each controller kind (``scenario.with_controller(kind)``: 
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -26,7 +25,9 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
+from slungload.experiment import json_text
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.scenario.io import scenario_from_dict
 from slungload.studies.common import (
@@ -117,9 +118,9 @@ def transfer_row(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dic
     row: dict[str, Any] = {"status": status, "cost (m s^2)": tracking_cost(result, swing_weight)}
     metrics = getattr(result, "metrics", None) or {}
     pos, swing = metrics.get("position", {}), metrics.get("swing", {})
-    for axis in ("x", "y", "z"):
+    for axis in POSITION_CHANNELS:
         row[f"{axis} RMSE (m)"] = pos.get(axis, {}).get("rmse", math.nan)
-    for angle in ("alpha", "beta"):
+    for angle in SWING_CHANNELS:
         row[f"{angle} peak (deg)"] = math.degrees(swing.get(angle, {}).get("peak", math.nan))
         row[f"{angle} RMS (deg)"] = math.degrees(swing.get(angle, {}).get("rms", math.nan))
     row["effort U1 (N s)"] = metrics.get("effort", {}).get("U1", math.nan)
@@ -360,16 +361,6 @@ def run_transfer(
     )
 
 
-def _json_ready(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _json_ready(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_json_ready(x) for x in v]
-    return v
-
-
 def report_markdown(study: TransferStudy) -> str:
     """The study as a Markdown page: settings, the runs, the claims and the count."""
     s = study.settings
@@ -417,8 +408,7 @@ def write_transfer(study: TransferStudy, folder: str | Path, overwrite: bool = F
             "survival": study.survival(),
             "tuning": study.tuning,
         }
-        text = json.dumps(_json_ready(doc), indent=2, sort_keys=False)
-        write_text_atomic(tmp / "transfer.json", text + "\n")
+        write_text_atomic(tmp / "transfer.json", json_text(doc))
         for (kind, gains, plant), sc in study.scenarios.items():
             name = f"scenario_{kind}_{gains}_{plant}.toml".replace("-", "_")
             write_text_atomic(tmp / name, scenario_to_toml(sc))

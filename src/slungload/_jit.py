@@ -65,7 +65,7 @@ def source_key(root: Path | None = None) -> str:
 
 
 def current_folder() -> Path:
-    """The numba cache folder of this source version (it may not exist yet)."""
+    """The numba cache folder of this source version (absent until the first compile)."""
     return cache_dir() / f"numba-{source_key()}"
 
 

@@ -24,8 +24,9 @@ from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
+from slungload.conventions import INNER_CHANNELS, POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
-from slungload.sim.run import run_record
+from slungload.sim.run import RunInterrupted, run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
@@ -161,9 +162,9 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     p = scenario.plant.params()
     return m.all_metrics(
         t,
-        cols(("x", "y", "z")),
+        cols(POSITION_CHANNELS),
         cols(("x_ref", "y_ref", "z_ref")),
-        cols(("alpha", "beta")),
+        cols(SWING_CHANNELS),
         cols(("U1", "U2", "U3", "U4")),
         (p.M + p.m) * p.g,
         window=window,
@@ -194,7 +195,24 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    record = run_record(scenario, controller)
+    try:
+        record = run_record(scenario, controller)
+    except RunInterrupted as exc:
+        raise SimulationInterrupted(_result(exc.record, scenario, controller)) from None
+    return _result(record, scenario, controller)
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``result`` is the run so far (status ``interrupted``)."""
+
+    def __init__(self, result: Result) -> None:
+        end = float(result.t[-1]) if result.t.size else 0.0
+        super().__init__(f"interrupted at t = {end:.3f} s")
+        self.result = result
+
+
+def _result(record: Any, scenario: Scenario, controller: Controller | None) -> Result:
+    """The :class:`Result` of a run's record: metadata and metrics added."""
     meta = {
         "versions": versions(),
         "seed": scenario.seed,
@@ -206,6 +224,7 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
         meta["controller"] = f"{cls.__module__}:{cls.__qualname__} (object given to simulate)"
     if record.traceback:  # what the controller raised, to its line (slungload --debug)
         meta["controller_traceback"] = record.traceback
+    interrupted = record.status is ExitStatus.INTERRUPTED
     return Result(
         t=record.t,
         data=record.data,
@@ -213,7 +232,7 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
         status=record.status,
         reason=record.reason,
         slack_intervals=record.slack_intervals,
-        metrics=compute_metrics(record, scenario),
+        metrics=compute_metrics(record, scenario) if not interrupted or record.t.size > 1 else {},
         scenario=scenario,
         metadata=meta,
         events=record.events,
@@ -243,16 +262,27 @@ def events_from_records(records: list[dict[str, Any]]) -> NDArray[np.float64]:
     return np.array(rows, dtype=float).reshape(-1, 4)
 
 
-def _json_ready(obj: Any) -> Any:
+def json_ready(obj: Any) -> Any:
+    """``obj`` with what JSON cannot hold replaced: the one convention of every JSON file.
+
+    Dicts and lists are walked (tuples become lists), numpy scalars become Python numbers,
+    NaN becomes ``null`` and an infinity the string ``"inf"`` or ``"-inf"`` (a figure that
+    never settles), so :func:`json.dumps` writes standard JSON.
+    """
     if isinstance(obj, dict):
-        return {k: _json_ready(v) for k, v in obj.items()}
+        return {k: json_ready(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_json_ready(v) for v in obj]
+        return [json_ready(v) for v in obj]
     if isinstance(obj, float) and not math.isfinite(obj):
         return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
     if isinstance(obj, np.floating | np.integer):
-        return _json_ready(obj.item())
+        return json_ready(obj.item())
     return obj
+
+
+def json_text(obj: Any) -> str:
+    """``obj`` as the text of a JSON file: :func:`json_ready`, indented by 2, a final newline."""
+    return json.dumps(json_ready(obj), indent=2) + "\n"
 
 
 def flat_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, float]:
@@ -295,7 +325,7 @@ def metrics_json(metrics: dict[str, Any]) -> str:
         for part in path:
             node = node.setdefault(part, {})
         node[f"{leaf}_{m.unit_suffix(unit)}" if unit else leaf] = value
-    return json.dumps(_json_ready(out), indent=2) + "\n"
+    return json_text(out)
 
 
 def metrics_csv(metrics: dict[str, Any]) -> str:
@@ -305,9 +335,9 @@ def metrics_csv(metrics: dict[str, Any]) -> str:
 
 
 _CHANNEL_UNITS = {  # (error unit, output unit) of each cascade channel
-    **{c: ("m", "m/s^2") for c in ("x", "y", "z")},
-    **{c: ("rad", "rad/s^2") for c in ("phi", "theta", "psi")},
-    **{c: ("rad", "m/s^2") for c in ("alpha", "beta")},
+    **{c: ("m", "m/s^2") for c in POSITION_CHANNELS},
+    **{c: ("rad", "rad/s^2") for c in INNER_CHANNELS},
+    **{c: ("rad", "m/s^2") for c in SWING_CHANNELS},
 }
 
 
@@ -548,9 +578,7 @@ def write_run_files(
     }
     if result.events.shape[0]:
         meta["cable_events"] = cable_events(result.events)
-    write_text_atomic(
-        folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n"
-    )
+    write_text_atomic(folder / f"metadata{sfx}.json", json_text(meta))
 
 
 def load_timeseries(path: str | Path) -> tuple[NDArray, NDArray, tuple[str, ...]]:

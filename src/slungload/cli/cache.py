@@ -55,7 +55,7 @@ def _cmd_info(args: argparse.Namespace) -> int:
     if not folders and not tables:
         print("  (empty)")
     if not user and current not in folders:
-        print(f"this source version ({current.name}) is not compiled yet")
+        print(f"this source version ({current.name}) has no compiled code: its first run compiles")
     print(f"total {_mb(total)} in {len(folders)} compiled folder(s)")
     return 0
 

@@ -214,3 +214,10 @@ def add_scheduler_option(p: argparse.ArgumentParser, only_with: str | None = Non
                    help="run the simulations on a Dask cluster (tcp://HOST:PORT); "
                    "--workers is then ignored"
                    + (f"; only with {only_with}" if only_with else ""))  # fmt: skip
+
+
+def kind_names() -> str:
+    """The registry's controller kinds, comma-separated, for help texts."""
+    from slungload.control.registry import KINDS
+
+    return ", ".join(KINDS)

@@ -9,6 +9,7 @@ from slungload.cli.common import (
     add_set_option,
     add_study_options,
     check_out,
+    kind_names,
     say,
     scenario_help,
     tuned_with_settings,
@@ -43,9 +44,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     r.add_argument("scenario", nargs="?", default="paper", help=scenario_help("paper"))
     r.add_argument("--controllers", metavar="NAMES", default="pid,fuzzy-pid",
-                   help="comma-separated controllers, as for compare --controllers (pid, "
-                   "fuzzy-pid, lqr, adrc, geometric, mpc, SHAPER+NAME, or all); each must be "
-                   "a kind the scenario can fly (default: pid,fuzzy-pid)")  # fmt: skip
+                   help="comma-separated controllers, as for compare --controllers "
+                   f"({kind_names()}, package.module:Name, SHAPER+NAME, or all); each must "
+                   "be a kind the scenario can fly (default: pid,fuzzy-pid)")  # fmt: skip
     r.add_argument("--tuned", metavar="DIR", default=None,
                    help="fly each controller's tuned scenario DIR/tuned_NAME.toml (as written "
                    "by slungload tune) instead of SCENARIO")  # fmt: skip

@@ -19,6 +19,7 @@ from slungload.cli.common import (
     show_tracebacks,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked, write_run_figures
+from slungload.conventions import SWING_CHANNELS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -54,7 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from slungload._io import atomic_folder
-    from slungload.experiment import simulate, write_run_files
+    from slungload.experiment import SimulationInterrupted, simulate, write_run_files
     from slungload.sim.scenario import load_scenario
 
     overrides = {"duration": args.duration} if args.duration is not None else None
@@ -65,7 +66,17 @@ def _cmd_run(args: argparse.Namespace) -> int:
     save_options(args, scenario)  # a bad --rate is refused before the run
     check_animate(args)
     say(f"running {args.scenario} ({scenario.duration:g} s simulated) ...")
-    result = simulate(scenario)
+    try:
+        result = simulate(scenario)
+    except SimulationInterrupted as exc:
+        with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
+            write_run_files(exc.result, tmp, **save_options(args))
+        end = float(exc.result.t[-1]) if exc.result.t.size else 0.0
+        say(
+            f"slungload run: interrupted at t = {end:.3f} s of {scenario.duration:g} s; the "
+            f"record so far is in {args.out} (status: interrupted)"
+        )
+        return 130
     with atomic_folder(args.out, overwrite=args.overwrite) as tmp:
         write_run_files(result, tmp, **save_options(args))
         if args.figures and result.t.size > 1:
@@ -100,7 +111,7 @@ def summary_lines(metrics: dict[str, Any]) -> list[str]:
             f"overshoot {v['overshoot']:.4f} m"
         )
     swing = metrics.get("swing", {})
-    for name in ("alpha", "beta"):
+    for name in SWING_CHANNELS:
         if name in swing:
             v = swing[name]
             lines.append(

@@ -34,6 +34,7 @@ def boom(tmp_path, monkeypatch):
     (tmp_path / "boom_ctrl.py").write_text(MODULE)
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.delitem(__import__("sys").modules, "boom_ctrl", raising=False)
+    monkeypatch.setenv("SLUNGLOAD_ALLOW_PYTHON_CONTROLLERS", "boom_ctrl:Boom")  # our own code
     scenario = tmp_path / "s.toml"
     scenario.write_text(
         'duration = 1.0\n[controller]\nkind = "python"\nclass = "boom_ctrl:Boom"\n'

@@ -37,15 +37,17 @@ def install_hint(extra: str) -> str:
     return f"pip install 'slungload[{extra}]'"
 
 
-def require_extra(extra: str, feature: str) -> ModuleType:
-    """Import the module of ``extra`` (:data:`EXTRA_MODULES`) for ``feature``, or say how to get it.
+def require_extra(extra: str, feature: str, modules: tuple[str, ...] | None = None) -> ModuleType:
+    """Import the modules of ``extra`` for ``feature``, or say how to get them.
 
     Parameters
     ----------
     extra : str
-        A key of :data:`EXTRA_MODULES` (``"arena"``, ``"rl"`` ...).
+        The extra of ``pyproject.toml`` (``"arena"``, ``"rl"`` ...).
     feature : str
         What needs it, for the message (``'controller.kind = "mpc"'``).
+    modules : tuple of str, optional
+        The modules to import (default: ``EXTRA_MODULES[extra]``); the first is returned.
 
     Raises
     ------
@@ -53,22 +55,25 @@ def require_extra(extra: str, feature: str) -> ModuleType:
         The module cannot be imported; the message names ``feature``, the module and
         the ``pip install`` line.
     """
-    module = EXTRA_MODULES[extra]
-    try:
-        __import__(module)  # the import statement's hook, so a test can hide the module
-    except ImportError:
-        raise MissingExtra(
-            f"{feature} needs {module}, which is not installed: {install_hint(extra)}"
-        ) from None
-    return sys.modules[module]
-
-
-_KIND_EXTRAS = {"mpc": ("arena", 'controller.kind = "mpc" (its QP solver)')}
-"""Controller kind -> (extra, feature) of what building it imports."""
+    names = modules or (EXTRA_MODULES[extra],)
+    for module in names:
+        try:
+            __import__(module)  # the import statement's hook, so a test can hide the module
+        except ImportError:
+            raise MissingExtra(
+                f"{feature} needs {module}, which is not installed: {install_hint(extra)}"
+            ) from None
+    return sys.modules[names[0]]
 
 
 def require_scenario_extras(scenario: Any) -> None:
-    """Raise :class:`MissingExtra` now if flying ``scenario`` would need a missing extra."""
-    need = _KIND_EXTRAS.get(scenario.controller.kind)
-    if need is not None:
-        require_extra(*need)
+    """Raise :class:`MissingExtra` now if flying ``scenario`` needs a missing extra.
+
+    What a controller kind needs is the registry's (``ControllerKind.extra`` and
+    ``requires``, :mod:`slungload.control.registry`).
+    """
+    from slungload.control.registry import KINDS
+
+    kind = KINDS.get(scenario.controller.kind)
+    if kind is not None and kind.extra:
+        require_extra(kind.extra, f'controller.kind = "{kind.name}"', kind.requires or None)

@@ -33,7 +33,7 @@ from typing import Any, TypeVar
 
 from slungload.errors import ConfigError
 
-__all__ = ["check_workers", "default_workers", "iter_unordered", "map_chunks"]
+__all__ = ["check_workers", "default_workers", "iter_unordered", "local_pool", "map_chunks"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -70,17 +70,32 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             proc.terminate()
 
 
-def _iter_local(
-    fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], workers: int, window: int
-) -> Iterator[R]:
-    if workers == 1:
-        for args in tasks:
-            yield fn(*args)
+@contextlib.contextmanager
+def local_pool(workers: int) -> Iterator[ProcessPoolExecutor | None]:
+    """``workers`` local processes that ignore Ctrl-C, kept for many batches (None if 1).
+
+    On leaving normally the pool is shut down after its tasks; on an exception
+    (Ctrl-C included) the tasks not started are cancelled and the workers ended at
+    once, so that no worker prints a traceback and nothing waits for a running task.
+    """
+    if workers <= 1:
+        yield None
         return
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
-    finished = False
     try:
-        pending: set[Future[R]] = set()
+        yield pool
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _iter_pool(
+    pool: ProcessPoolExecutor, fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], window: int
+) -> Iterator[R]:
+    """Stream ``fn(*args)`` on ``pool`` with at most ``window`` tasks in flight."""
+    pending: set[Future[R]] = set()
+    try:
         for args in tasks:
             pending.add(pool.submit(fn, *args))
             if len(pending) >= window:
@@ -94,12 +109,27 @@ def _iter_local(
                     pending.add(pool.submit(fn, *args))
                     break
                 yield result
-        finished = True
     finally:
-        if finished:
-            pool.shutdown(wait=True)
-        else:  # Ctrl-C, an exception, or the consumer stopped early
-            _stop_pool(pool)
+        for fut in pending:  # the consumer stopped early: what has not started is dropped
+            fut.cancel()
+
+
+def _iter_local(
+    fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], workers: int, window: int
+) -> Iterator[R]:
+    if workers == 1:
+        for args in tasks:
+            yield fn(*args)
+        return
+    with local_pool(workers) as pool:
+        assert pool is not None
+        finished = False
+        try:
+            yield from _iter_pool(pool, fn, tasks, window)
+            finished = True
+        finally:
+            if not finished:  # Ctrl-C, an exception, or the consumer stopped early
+                _stop_pool(pool)
 
 
 def _iter_dask(
@@ -164,6 +194,7 @@ def iter_unordered(
     workers: int | None = None,
     scheduler: str | None = None,
     window: int | None = None,
+    pool: ProcessPoolExecutor | None = None,
 ) -> Iterator[R]:
     """Run ``fn(*args)`` for every ``args`` of ``tasks``; yield results as they finish.
 
@@ -182,6 +213,9 @@ def iter_unordered(
     window : int, optional
         Tasks in flight at once (default twice the workers or Dask threads, at least 4
         on Dask).
+    pool : ProcessPoolExecutor, optional
+        A pool of :func:`local_pool` to run on (kept open by the caller between
+        batches, e.g. the generations of an optimiser); ``workers`` is then ignored.
 
     Yields
     ------
@@ -196,6 +230,9 @@ def iter_unordered(
     it = iter(tasks)
     if scheduler is not None:
         return _iter_dask(fn, it, scheduler, window)
+    if pool is not None:
+        size = getattr(pool, "_max_workers", None) or default_workers()
+        return _iter_pool(pool, fn, it, window if window is not None else 2 * size)
     n = check_workers(workers)
     return _iter_local(fn, it, n, window if window is not None else 2 * n)
 

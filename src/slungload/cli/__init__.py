@@ -115,10 +115,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise
         say(f"{prefix}: error: {_cli_words(str(exc))}")
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         if debug:
             raise
-        say(f"{prefix}: interrupted; results written so far are complete, none half-written")
+        from slungload.studies.journal import StudyInterrupted
+
+        if isinstance(exc, StudyInterrupted):  # a study that keeps its finished work
+            say(f"{prefix}: {exc}")
+        else:
+            say(f"{prefix}: interrupted; results written so far are complete, none half-written")
         return EXIT_INTERRUPTED
     except OSError as exc:  # an output the library writes directly (figures, ...)
         if debug:

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import add_study_options, nonneg_int, positive_int, say
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
 
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     add_study_options(p, "results/calibrate")
+    add_resume_option(p)
     p.set_defaults(handler=_cmd_calibrate)
 
 
@@ -58,25 +60,30 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         overrides["duration"] = args.duration
     scenario = load_scenario(args.scenario, overrides=overrides or None)
     bounds = load_bounds(args.bounds) if args.bounds is not None else None
-    check_out(args.out, args.overwrite)
+    check_study_out(args)
     pop, gens = de_schedule(args.budget, args.population)
     kinds = ("pid", "fuzzy-pid") if args.controller == "both" else (args.controller,)
     say(
         f"calibrate: {args.budget} simulations per controller = population {pop} x "
         f"{gens + 1}, seed {args.seed}"
     )
-    cal = run_calibration(
-        scenario,
-        kinds,
-        args.budget,
-        args.seed,
-        args.workers,
-        bounds=bounds,
-        population=args.population,
-        progress=say,
-        scheduler=args.scheduler,
-    )
-    write_calibration(cal, args.out, overwrite=args.overwrite)
+    settings = study_settings(args, scenario)
+    if args.bounds is not None:  # the bounds file's content, not only its name
+        settings["bounds"] = repr(bounds)
+    with journal_for(args, "calibrate", settings, args.budget * len(kinds)) as journal:
+        cal = run_calibration(
+            scenario,
+            kinds,
+            args.budget,
+            args.seed,
+            args.workers,
+            bounds=bounds,
+            population=args.population,
+            progress=say,
+            scheduler=args.scheduler,
+            journal=journal,
+        )
+        write_calibration(cal, args.out, overwrite=True)
     print(cal.summary_markdown())
     print()
     print(cal.table_markdown())

@@ -24,6 +24,7 @@ from slungload.cli.common import (
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.report import add_report_flag, maybe_write_report
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 from slungload.errors import SlungloadError
 
 
@@ -107,10 +108,13 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_study_options(parser, None)
     add_scheduler_option(parser)
+    add_resume_option(parser)
 
 
 def handle_compare_extras(args: argparse.Namespace) -> int | None:
     """Run ``compare --tuned`` or ``compare --sensitivity``; None when neither was given."""
+    if getattr(args, "resume", False) and not getattr(args, "sensitivity", False):
+        raise SlungloadError("--resume only applies with --sensitivity (the study that keeps runs)")
     if getattr(args, "tuned", None):
         return _compare_tuned(args)
     if getattr(args, "sensitivity", False):
@@ -228,21 +232,24 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
     from slungload.studies.sensitivity import SensitivityGrid, run_sensitivity, write_sensitivity
 
     scenario = load_scenario(args.scenario)
-    check_out(args.out, args.overwrite)
+    check_study_out(args)
     grid = SensitivityGrid()
     n = len(grid.points())
     say(f"sensitivity: {n} fuzzy PID settings against {len(grid.base_gain)} PID runs ...")
-    study = run_sensitivity(
-        scenario,
-        grid,
-        workers=args.workers,
-        duration=args.duration,
-        margin=args.margin,
-        progress=say,
-        scheduler=args.scheduler,
-    )
-    with figures_as_asked(args):
-        write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
+    settings = study_settings(args, scenario)
+    with journal_for(args, "sensitivity", settings, n + len(grid.base_gain)) as journal:
+        study = run_sensitivity(
+            scenario,
+            grid,
+            workers=args.workers,
+            duration=args.duration,
+            margin=args.margin,
+            progress=say,
+            scheduler=args.scheduler,
+            journal=journal,
+        )
+        with figures_as_asked(args):
+            write_sensitivity(study, args.out, overwrite=True, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")
     print(study.table())
     print(f"\ntables and heat map written to {args.out}/")

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_scheduler_option, add_study_options, check_out, say
+from slungload.cli.common import add_scheduler_option, add_study_options, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.report import add_report_flag, maybe_write_report
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -64,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "sized for the grid's loads and winds (default) or the scenario's as they "
                    "are; other controllers keep their own")  # fmt: skip
     add_study_options(r, "results/robustness")
+    add_resume_option(r)
     add_scheduler_option(r)
     add_figure_options(r)
     add_report_flag(r)
@@ -95,7 +97,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         tuned = load_tuned(args.tuned, names)
         scenarios = {c: s for c, (s, _) in tuned.items()}
         sources = {c: str(path) for c, (_, path) in tuned.items()}
-    check_out(args.out, args.overwrite)
+    check_study_out(args)
     d = GRIDS[args.grid]
     grid = RobustnessGrid(
         masses=args.masses or d.masses,
@@ -107,22 +109,25 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         controller_scenario((scenarios or {}).get(c, scenario), c)
     n, k = len(grid.conditions()), len(names)
     say(f"robustness: {n} conditions x {k} controller{'s' * (k > 1)} = {n * k} runs ...")
-    study = run_robustness(
-        scenario,
-        grid,
-        workers=args.workers,
-        duration=args.duration,
-        controller_knows_load=args.controller_knows_load,
-        margin=args.margin,
-        controllers=names,
-        progress=say,
-        limits=args.integral_limits,
-        scheduler=args.scheduler,
-        scenarios=scenarios,
-        sources=sources,
-    )
-    with figures_as_asked(args):
-        write_robustness(study, args.out, overwrite=args.overwrite)
+    settings = study_settings(args, scenario, *(scenarios or {}).values())
+    with journal_for(args, "robustness", settings, n * k) as journal:
+        study = run_robustness(
+            scenario,
+            grid,
+            workers=args.workers,
+            duration=args.duration,
+            controller_knows_load=args.controller_knows_load,
+            margin=args.margin,
+            controllers=names,
+            progress=say,
+            limits=args.integral_limits,
+            scheduler=args.scheduler,
+            scenarios=scenarios,
+            sources=sources,
+            journal=journal,
+        )
+        with figures_as_asked(args):
+            write_robustness(study, args.out, overwrite=True)
     print(study.headline())
     print()
     print(study.stats_markdown())

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import add_study_options, nonneg_int, positive_int, say
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -31,6 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="take tuned_<kind>.toml from DIR (slungload tune --out) instead of "
                    "tuning")  # fmt: skip
     add_study_options(p, "results/transfer")
+    add_resume_option(p)
     p.set_defaults(handler=_cmd_transfer)
 
 
@@ -55,11 +57,14 @@ def _cmd_transfer(args: argparse.Namespace) -> int:
                 raise SlungloadError(f"{path}: missing (write it with slungload tune --out)")
             tuned[kind] = load_scenario(path)
     source, target = load_scenario(args.source), load_scenario(args.target)
-    check_out(args.out, args.overwrite)
-    study = run_transfer(kinds, source, target, budget=args.budget, seed=args.seed,
-                         tuned=tuned, workers=args.workers, duration=args.duration,
-                         progress=say)  # fmt: skip
-    write_transfer(study, args.out, overwrite=args.overwrite)
+    check_study_out(args)
+    settings = study_settings(args, source, target, *tuned.values())
+    to_tune = sum(k not in tuned for k in kinds)
+    with journal_for(args, "transfer", settings, args.budget * to_tune + 4 * len(kinds)) as j:
+        study = run_transfer(kinds, source, target, budget=args.budget, seed=args.seed,
+                             tuned=tuned, workers=args.workers, duration=args.duration,
+                             progress=say, journal=j)  # fmt: skip
+        write_transfer(study, args.out, overwrite=True)
     print(study.table())
     print()
     n = study.survival()

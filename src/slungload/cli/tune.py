@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.common import add_study_options, nonneg_int, positive_int, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 BOTH = ("pid", "fuzzy-pid")
 """What ``--controller both`` (the default) tunes."""
@@ -41,7 +42,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "weights, a shaper's frequency: docs/studies.md) by seeded differential evolution "
         "with the same budget of simulations and the same cost (ITAE of the position error "
         "plus weighted swing ITAE). Writes tuned_NAME.toml (full scenario files) and "
-        "tuning.json.",
+        "tuning.json. Ctrl-C keeps every finished simulation in OUT/journal.jsonl; "
+        "--resume finishes the tuning to the same files.",
     )
     p.add_argument(
         "scenario", nargs="?", default="paper", help='scenario TOML file or "paper" (default)'
@@ -62,6 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     add_study_options(p, "results/tune")
+    add_resume_option(p)
     add_figure_options(p)
     p.set_defaults(handler=_cmd_tune)
 
@@ -72,26 +75,32 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
     kinds = controller_names(args.controller)
     scenario = load_scenario(args.scenario)
-    check_out(args.out, args.overwrite)
+    check_study_out(args)
     pop, gens = de_schedule(args.budget, args.population)
     results = {}
-    for kind in kinds:
-        say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1} ...")
-        results[kind] = tune(
-            scenario,
-            kind,
-            args.budget,
-            args.seed,
-            args.workers,
-            duration=args.duration,
-            swing_weight=args.swing_weight,
-            span=args.span,
-            population=args.population,
-            progress=say,
-            scheduler=args.scheduler,
-        )
-    with figures_as_asked(args):
-        write_tuning(results, args.out, overwrite=args.overwrite)
+    settings = study_settings(args, scenario)
+    with journal_for(args, "tune", settings, args.budget * len(kinds)) as journal:
+        for kind in kinds:
+            kept = len(journal.done(kind))
+            again = f" ({kept} kept from the journal)" if kept else ""
+            say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1}"
+                f"{again} ...")  # fmt: skip
+            results[kind] = tune(
+                scenario,
+                kind,
+                args.budget,
+                args.seed,
+                args.workers,
+                duration=args.duration,
+                swing_weight=args.swing_weight,
+                span=args.span,
+                population=args.population,
+                progress=say,
+                scheduler=args.scheduler,
+                journal=journal,
+            )
+        with figures_as_asked(args):
+            write_tuning(results, args.out, overwrite=True)
     for kind, res in results.items():
         print(
             f"{kind}: cost {res.start_cost:.6g} -> {res.cost:.6g} "

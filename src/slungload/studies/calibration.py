@@ -53,6 +53,7 @@ from slungload.compare import LABELS, PAPER_FIGURES
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario, scenario_to_toml
 from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
+from slungload.studies.journal import Journal
 from slungload.studies.tuning import ParameterSpace, evolve, parameter_space
 
 __all__ = [
@@ -677,6 +678,7 @@ def calibrate(
     population: int | None = None,
     progress: Progress | None = None,
     scheduler: str | None = None,
+    journal: Journal | None = None,
 ) -> CalibrationResult:
     """Search the open choices that bring ``controller``'s figures closest to ``paper``.
 
@@ -707,6 +709,9 @@ def calibrate(
         Called with a line of text after each generation.
     scheduler : str, optional
         Dask scheduler address ``"tcp://HOST:PORT"``.
+    journal : Journal, optional
+        Keeps every evaluation (part ``controller``); resumes an interrupted
+        calibration bit for bit (see :func:`slungload.studies.tuning.evolve`).
 
     Returns
     -------
@@ -742,6 +747,8 @@ def calibrate(
         scheduler=scheduler,
         label="D",
         desc=f"calibrating {controller}",
+        journal=journal,
+        part=controller,
     )
     i_best = int(np.argmin(history))
     x_best = evaluated[i_best]
@@ -885,12 +892,14 @@ def run_calibration(
     population: int | None = None,
     progress: Progress | None = None,
     scheduler: str | None = None,
+    journal: Journal | None = None,
 ) -> Calibration:
     """Calibrate each of ``controllers`` with the same optimiser, budget and seed.
 
     With both controllers, one more run: fuzzy PID on PID's calibrated scenario
     (:attr:`Calibration.paired`). ``bounds`` defaults to :class:`CalibrationBounds`
-    ``()``; the other parameters are those of :func:`calibrate`.
+    ``()``; the other parameters are those of :func:`calibrate` (one ``journal`` for
+    all the controllers, a part each).
     """
     bounds = bounds or CalibrationBounds()
     choices = bounds.choices
@@ -905,7 +914,7 @@ def run_calibration(
         say(f"calibrating {LABELS.get(kind, kind)}: {budget} simulations ...")
         results[kind] = calibrate(
             scenario, kind, budget, seed, workers, space=space, choices=choices,
-            runner=runner, population=population, scheduler=scheduler,
+            runner=runner, population=population, scheduler=scheduler, journal=journal,
             progress=functools.partial(_labelled, say, LABELS.get(kind, kind)),
         )  # fmt: skip
     paired = None

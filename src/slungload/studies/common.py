@@ -22,7 +22,7 @@ import csv
 import io
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -139,18 +139,15 @@ def _summary_task(task: tuple[Any, ...]) -> dict[str, Any]:
     return summary(result, swing_weight)
 
 
-def _indexed_summary(index: int, task: tuple[Any, ...]) -> tuple[int, dict[str, Any]]:
-    return index, _summary_task(task)
-
-
 @contextlib.contextmanager
-def executor(workers: int, tasks: int) -> Iterator[Executor | None]:
-    """A process pool of ``min(workers, tasks)`` processes, or None for serial work."""
-    n = min(workers, tasks)
-    if n <= 1:
-        yield None
-        return
-    with ProcessPoolExecutor(max_workers=n) as pool:
+def executor(workers: int, tasks: int) -> Iterator[ProcessPoolExecutor | None]:
+    """A process pool of ``min(workers, tasks)`` processes, or None for serial work.
+
+    Its workers ignore Ctrl-C (the parent stops them): :func:`slungload.cluster.local_pool`.
+    """
+    from slungload.cluster import local_pool
+
+    with local_pool(min(workers, tasks)) as pool:
         yield pool
 
 
@@ -174,6 +171,8 @@ def run_summaries(
     scheduler: str | None = None,
     desc: str = "runs",
     summary: Summary | None = None,
+    journal: Any = None,
+    part: str = "runs",
 ) -> list[dict[str, Any]]:
     """Run every scenario and return its :func:`summarise` row, in the order given.
 
@@ -183,26 +182,28 @@ def run_summaries(
     processes, or the Dask cluster at ``scheduler`` (``runner`` and the scenarios
     must pickle: a top-level function). The rows do not depend on where they ran.
     On a terminal a progress bar with an ETA is shown; ``progress`` (if given) gets
-    one line per finished run.
+    one line per finished run. With a :class:`~slungload.studies.journal.Journal`,
+    each row is kept in its ``part`` as its run finishes, and the rows it already
+    holds (an interrupted study resumed) are not run again; every row is the one
+    read back from JSON either way (:func:`slungload.studies.journal.run_indexed`).
     """
-    from slungload.cluster import iter_unordered
+    from slungload.studies.journal import run_indexed
 
     if runner is None:
         from slungload.experiment import simulate
 
         runner = simulate
     n_workers = check_workers(workers)
-    tasks = [(i, (runner, s, swing_weight, summary or summarise)) for i, s in enumerate(scenarios)]
+    tasks = [(runner, s, swing_weight, summary or summarise) for s in scenarios]
     rows: list[dict[str, Any]] = [{} for _ in tasks]
+    kept = len(journal.done(part)) if journal is not None else 0
     with progress_bar(len(tasks), desc) as bar:
-        done = iter_unordered(
-            _indexed_summary, tasks, workers=min(n_workers, max(1, len(tasks))),
-            scheduler=scheduler,
-        )  # fmt: skip
+        done = run_indexed(_summary_task, tasks, journal=journal, part=part,
+                           workers=n_workers, scheduler=scheduler)  # fmt: skip
         for k, (i, row) in enumerate(done, start=1):
             rows[i] = row
             bar.update(1)
-            if progress is not None and bar.disable:  # no bar: one line per run instead
+            if progress is not None and bar.disable and k > kept:  # no bar: a line per run
                 progress(f"run {k}/{len(tasks)}: {row['status']}, cost {row['cost']:.4g}")
     return rows
 

@@ -76,6 +76,7 @@ from slungload.studies.common import (
     summarise,
     win_shares,
 )
+from slungload.studies.journal import Journal
 
 __all__ = [
     "CONDITION_KEYS",
@@ -698,6 +699,7 @@ def run_robustness(
     scheduler: str | None = None,
     scenarios: Mapping[str, Scenario] | None = None,
     sources: Mapping[str, str] | None = None,
+    journal: Journal | None = None,
 ) -> RobustnessStudy:
     """Fly every controller of ``controllers`` in every condition of ``grid``.
 
@@ -734,6 +736,9 @@ def run_robustness(
         (e.g. its tuned scenario, :func:`load_tuned`).
     sources : mapping, optional
         ``{controller: text}`` saying where each scenario came from (reported).
+    journal : Journal, optional
+        Keeps every finished run (and skips those it holds): an interrupted study
+        resumes to the same rows (:mod:`slungload.studies.journal`).
 
     Returns
     -------
@@ -773,7 +778,7 @@ def run_robustness(
             )
     summaries = run_summaries(
         runs, runner, workers, swing_weight, progress, scheduler=scheduler, desc="robustness",
-        summary=robustness_summary,
+        summary=robustness_summary, journal=journal,
     )  # fmt: skip
     rows = [{**k, **s} for k, s in zip(keys, summaries, strict=True)]
     pairs: list[dict[str, Any]] = []

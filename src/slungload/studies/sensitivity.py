@@ -52,6 +52,7 @@ from slungload.studies.common import (
     update_channels,
     win_shares,
 )
+from slungload.studies.journal import Journal
 from slungload.studies.tuning import OUTER_CHANNELS
 
 __all__ = [
@@ -262,6 +263,7 @@ def run_sensitivity(
     margin: float = 0.0,
     progress: Progress | None = None,
     scheduler: str | None = None,
+    journal: Journal | None = None,
 ) -> SensitivityStudy:
     """Compare PID and fuzzy PID at every point of ``grid`` (default 54 points, 57 runs).
 
@@ -283,6 +285,9 @@ def run_sensitivity(
         Called with a line of text after every run (when no progress bar is shown).
     scheduler : str, optional
         Dask scheduler ``tcp://HOST:PORT`` (see :mod:`slungload.cluster`).
+    journal : Journal, optional
+        Keeps every finished run (and skips those it holds): an interrupted study
+        resumes to the same rows (:mod:`slungload.studies.journal`).
 
     Returns
     -------
@@ -307,7 +312,7 @@ def run_sensitivity(
         ]
         summaries = run_summaries(
             pid_scen + fz_scen, runner, workers, swing_weight, progress,
-            scheduler=scheduler, desc="sensitivity",
+            scheduler=scheduler, desc="sensitivity", journal=journal,
         )  # fmt: skip
     pid_rows = [
         {"base_gain": g, **s}

@@ -40,6 +40,7 @@ from slungload.studies.common import (
     rows_markdown,
     tracking_cost,
 )
+from slungload.studies.journal import Journal
 
 __all__ = [
     "COLUMNS",
@@ -135,13 +136,14 @@ def transfer_row(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dic
     return row
 
 
-def _row_task(index: int, runner: Runner, scenario: Scenario, swing_weight: float) -> tuple:
+def _row_task(task: tuple[Runner, Scenario, float]) -> dict[str, Any]:
     from slungload.errors import SlungloadError
 
+    runner, scenario, swing_weight = task
     try:
-        return index, transfer_row(runner(scenario), swing_weight)
+        return transfer_row(runner(scenario), swing_weight)
     except SlungloadError as exc:
-        return index, {"status": f"error: {exc}", "cost (m s^2)": 2.0 * FAILURE_PENALTY}
+        return {"status": f"error: {exc}", "cost (m s^2)": 2.0 * FAILURE_PENALTY}
 
 
 def _better(a: float, b: float) -> int:
@@ -266,6 +268,7 @@ def run_transfer(
     runner: Runner | None = None,
     tune_fn: Callable[..., Any] | None = None,
     progress: Progress | None = None,
+    journal: Journal | None = None,
 ) -> TransferStudy:
     """Tune each controller on ``source``, fly defaults and tuned on both plants.
 
@@ -293,9 +296,13 @@ def run_transfer(
         Stand-in for :func:`~slungload.studies.tuning.tune` (tests).
     progress : callable, optional
         Receives a line of text per step.
+    journal : Journal, optional
+        Keeps every finished tuning evaluation (part ``tune KIND``) and flight (part
+        ``flights``); an interrupted study resumes to the same files
+        (:mod:`slungload.studies.journal`).
     """
-    from slungload.cluster import iter_unordered
     from slungload.studies.common import revalidated
+    from slungload.studies.journal import run_indexed
     from slungload.studies.tuning import tune
 
     say = progress or (lambda _line: None)
@@ -326,8 +333,11 @@ def run_transfer(
             origin[kind] = "given"
         else:
             say(f"tuning {kind} on {src.name}: {budget} simulations ...")
+            more: dict[str, Any] = {}
+            if journal is not None:  # a stand-in tune_fn need not take a journal
+                more = {"journal": journal, "part": f"tune {kind}"}
             res = tune_fn(src, kind, budget, seed, n_workers, runner=runner,
-                          swing_weight=swing_weight, progress=progress)  # fmt: skip
+                          swing_weight=swing_weight, progress=progress, **more)  # fmt: skip
             best = res.scenario
             tuning[kind] = res.to_dict()
             origin[kind] = f"tuned here (budget {budget}, seed {seed})"
@@ -337,8 +347,9 @@ def run_transfer(
     keys = list(flights)
     say(f"flying {len(keys)} runs ({', '.join(kinds)} x default/tuned x {src.name}/{tgt.name}) ...")
     results: list[dict[str, Any]] = [{} for _ in keys]
-    tasks = [(i, runner, flights[k], swing_weight) for i, k in enumerate(keys)]
-    for i, row in iter_unordered(_row_task, tasks, workers=min(n_workers, len(tasks))):
+    tasks = [(runner, flights[k], swing_weight) for k in keys]
+    for i, row in run_indexed(_row_task, tasks, journal=journal, part="flights",
+                              workers=n_workers):  # fmt: skip
         results[i] = row
     rows = []
     for (kind, gains, plant), r in zip(keys, results, strict=True):

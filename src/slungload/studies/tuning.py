@@ -53,6 +53,7 @@ Evaluation is ``updating="deferred"`` through an order-preserving map over
 
 from __future__ import annotations
 
+import functools
 import inspect
 import json
 import math
@@ -78,6 +79,7 @@ from slungload.studies.common import (
     tracking_cost,
     update_channels,
 )
+from slungload.studies.journal import Journal
 
 __all__ = [
     "DEFAULT_BUDGET",
@@ -353,8 +355,18 @@ class _Objective:
         return tracking_cost(result, self.swing_weight)
 
 
+def _evaluate_point(func: Any, x: NDArray[np.float64]) -> dict[str, Any]:
+    """One optimiser evaluation as the journal keeps it: the point and its objective."""
+    return {"x": x, "f": float(func(x))}
+
+
 class _RecordingMap:
-    """A map-like for ``differential_evolution(workers=...)`` that records every evaluation."""
+    """A map-like for ``differential_evolution(workers=...)`` that records every evaluation.
+
+    With a journal, evaluation ``k`` (in the optimiser's order) is kept in ``part``
+    as it finishes; one the journal holds is not run again but replayed: the
+    optimiser must propose the journaled point (bit for bit), and gets its value.
+    """
 
     def __init__(
         self,
@@ -364,6 +376,8 @@ class _RecordingMap:
         progress: Progress | None,
         scheduler: str | None = None,
         label: str = "cost",
+        journal: Journal | None = None,
+        part: str = "",
     ):
         self.pool = pool
         self.label = label
@@ -371,24 +385,35 @@ class _RecordingMap:
         self.population = population
         self.generations = generations
         self.progress = progress
+        self.journal = journal
+        self.part = part
         self.x: list[NDArray[np.float64]] = []
         self.f: list[float] = []
         self.bar: Any = None  # a progress bar (tqdm) updated per population, if set
 
     def __call__(self, func: Any, iterable: Any) -> list[float]:
-        xs = [np.array(x, dtype=float) for x in iterable]
-        if self.scheduler is not None:
-            from slungload.cluster import map_chunks
+        from slungload.studies.journal import run_indexed
 
-            ys = map_chunks(func, xs, scheduler=self.scheduler, chunk_size=1)
-        elif self.pool is None:
-            ys = list(map(func, xs))
-        else:
-            ys = list(self.pool.map(func, xs))
+        xs = [np.array(x, dtype=float) for x in iterable]
+        start = len(self.f)
+        ys: list[float] = [math.nan] * len(xs)
+        fn = functools.partial(_evaluate_point, func)
+        for i, rec in run_indexed(fn, xs, journal=self.journal, part=self.part, start=start,
+                                  scheduler=self.scheduler, pool=self.pool):  # fmt: skip
+            x = xs[i - start]
+            if not np.array_equal(np.asarray(rec["x"], dtype=float), x):
+                where = self.journal.path if self.journal is not None else "the journal"
+                raise ConfigError(
+                    f"{where}: evaluation {i} of {self.part or 'the optimiser'} was at "
+                    "another point than the optimiser proposes now (other settings, scipy "
+                    "or slungload version); cannot resume"
+                )
+            ys[i - start] = float(rec["f"])
+            if self.bar is not None:
+                self.bar.update(1)
         self.x += xs
-        self.f += [float(y) for y in ys]
+        self.f += ys
         if self.bar is not None:
-            self.bar.update(len(xs))
             self.bar.set_postfix_str(f"best {self.label} {min(self.f):.4g}", refresh=False)
         if self.progress is not None and (self.bar is None or self.bar.disable):
             gen = len(self.f) // self.population - 1  # 0: the initial population
@@ -526,6 +551,8 @@ def evolve(
     scheduler: str | None = None,
     label: str = "cost",
     desc: str = "optimising",
+    journal: Journal | None = None,
+    part: str = "",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int]:
     """Minimise ``objective`` with exactly ``budget`` evaluations: the tuner's optimiser.
 
@@ -560,6 +587,14 @@ def evolve(
     desc : str
         The progress bar's title (a bar with an ETA is shown when stderr is a
         terminal; otherwise ``progress`` gets one line per generation).
+    journal : Journal, optional
+        Keeps every evaluation ``{"x", "f"}`` in ``part`` as it finishes; when it
+        already holds some (an interrupted run resumed), the same seeded optimiser
+        replays them (no simulation) and proposes the same next points, so the
+        result is bit for bit that of an uninterrupted run
+        (:mod:`slungload.studies.journal`).
+    part : str
+        The journal's part for this optimisation (one per controller).
 
     Returns
     -------
@@ -588,7 +623,7 @@ def evolve(
         executor(workers if scheduler is None else 1, pop) as pool,
         progress_bar(budget, desc) as bar,
     ):
-        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label)
+        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label, journal, part)
         mapper.bar = bar
         differential_evolution(
             objective,
@@ -624,6 +659,8 @@ def tune(
     population: int | None = None,
     progress: Progress | None = None,
     scheduler: str | None = None,
+    journal: Journal | None = None,
+    part: str | None = None,
 ) -> TuneResult:
     """Tune ``controller``'s gains on ``scenario`` by seeded differential evolution.
 
@@ -662,6 +699,11 @@ def tune(
         Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
         evaluated on the cluster (one task per member) instead of local processes. The
         result is the same as with local workers.
+    journal : Journal, optional
+        Keeps every evaluation; resumes an interrupted tuning bit for bit (see
+        :func:`evolve`).
+    part : str, optional
+        The journal's part (default ``controller``).
 
     Returns
     -------
@@ -702,6 +744,8 @@ def tune(
         progress=progress,
         scheduler=scheduler,
         desc=f"tuning {controller}",
+        journal=journal,
+        part=controller if part is None else part,
     )
     best = int(np.argmin(history))
     x_best = evaluated[best]

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from slungload.errors import ConfigError, OutputError, SlungloadError
+from slungload.studies.journal import StudyInterrupted
 from slungload.studies.sweep.parquet import RowWriter, result_schema, sweep_metadata
 from slungload.studies.sweep.plan import Runner, RunOutput, SweepPlan, run_chunk
 from slungload.studies.sweep.spec import SweepSpec, load_spec
@@ -44,13 +45,11 @@ class SweepSummary:
         return done / self.wall_time if self.wall_time > 0 else math.nan
 
 
-class SweepInterrupted(KeyboardInterrupt):
+class SweepInterrupted(StudyInterrupted):
     """Ctrl-C stopped the sweep; ``summary`` says what was kept in the file."""
 
     def __init__(self, summary: SweepSummary) -> None:
-        super().__init__(
-            f"sweep interrupted: {summary.written} of {summary.runs} runs kept in {summary.out}"
-        )
+        super().__init__("sweep", summary.written, summary.runs, summary.out, "runs")
         self.summary = summary
 
 

@@ -27,6 +27,7 @@ from slungload.control.interface import Controller
 from slungload.errors import ConfigError
 from slungload.sim.run import run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
+from slungload.sim.scenario.inputs import copy_inputs
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
@@ -468,10 +469,13 @@ def save_result(
     """Write a run into ``folder``, atomically.
 
     Files: ``scenario.toml`` (the exact resolved scenario: ``slungload run
-    folder/scenario.toml`` reproduces the run bit for bit), ``metrics.json``
+    folder/scenario.toml`` reproduces the run bit for bit; the files it reads, such
+    as a fuzzy tuner, are copied into ``inputs/`` and the scenario reads the copies,
+    see :mod:`slungload.sim.scenario.inputs`), ``metrics.json``
     and ``metrics.csv`` (every figure with its unit, angles in degrees),
-    ``metadata.json`` (status, reason, slack intervals, versions, seed, and the
-    saved time series' rate, file names and signal units), and, unless
+    ``metadata.json`` (status, reason, slack intervals, versions, seed, the
+    saved time series' rate, file names and signal units, and the copied inputs
+    with their SHA-256 and a user controller's module and version), and, unless
     ``timeseries=False``, ``timeseries.parquet`` (at ``rate_hz``; see
     :func:`timeseries_parquet`) and ``timeseries_<csv rate>hz.csv`` (at
     ``csv_rate_hz``; None: no CSV).
@@ -520,7 +524,10 @@ def write_run_files(
     sfx = f"_{tag}" if tag else ""
     every = decimation(result, rate_hz)
     csv_every = decimation(result, csv_rate_hz) if csv_rate_hz is not None else None
-    write_text_atomic(folder / f"scenario{sfx}.toml", scenario_to_toml(result.scenario))
+    # the files the scenario reads are copied in, and the saved scenario reads the copies
+    references, inputs = copy_inputs(result.scenario, folder)
+    text = scenario_to_toml(result.scenario, tuner=references.get("controller.tuner"))
+    write_text_atomic(folder / f"scenario{sfx}.toml", text)
     write_text_atomic(folder / f"metrics{sfx}.json", metrics_json(result.metrics))
     write_text_atomic(folder / f"metrics{sfx}.csv", metrics_csv(result.metrics))
     full_rate = 1.0 / float(result.scenario.controller.inner_period)
@@ -543,6 +550,8 @@ def write_run_files(
         "slack_intervals": result.slack_intervals,
         "timeseries": saved,
     }
+    if inputs:
+        meta["inputs"] = inputs
     if result.events.shape[0]:
         meta["cable_events"] = cable_events(result.events)
     write_text_atomic(

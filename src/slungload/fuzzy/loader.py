@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 from functools import lru_cache
 from pathlib import Path
 
@@ -18,7 +19,8 @@ def load_tuner(ref: str | Path = PAPER) -> FuzzyEngine:
     """The fuzzy tuner ``ref`` names: ``"paper"`` (built in), a .toml or a MATLAB .fis file.
 
     Used by scenarios (``controller.tuner``), the simulator and ``slungload fuzzy
-    --tuner``. Engines are immutable, so each file is read once per path (cached).
+    --tuner``. Engines are immutable, so each file is parsed once per content (cached
+    by path and SHA-256: a file edited while the process runs is read again).
 
     Parameters
     ----------
@@ -38,11 +40,18 @@ def load_tuner(ref: str | Path = PAPER) -> FuzzyEngine:
         malformed tuner (the reader's message, with file and line; a
         :class:`~slungload.errors.FisError` for .fis files).
     """
-    return _load(str(ref))
+    ref = str(ref)
+    digest = ""
+    if ref != PAPER:
+        try:
+            digest = hashlib.sha256(Path(ref).read_bytes()).hexdigest()
+        except OSError:
+            digest = ""  # _load says what is wrong with the file
+    return _load(ref, digest)
 
 
 @lru_cache(maxsize=8)
-def _load(ref: str) -> FuzzyEngine:
+def _load(ref: str, digest: str) -> FuzzyEngine:
     if ref == PAPER:
         return paper_tuner()
     path = Path(ref)

@@ -309,18 +309,14 @@ def study_journal(
     journal = Journal(folder, study, settings, resume=resume)
     try:
         yield journal
-    except KeyboardInterrupt as exc:
+    except BaseException as exc:
         journal.close()
-        if isinstance(exc, StudyInterrupted):
-            raise
-        journal.mark_interrupted()
-        raise StudyInterrupted(study, journal.count, journal.total, journal.path) from None
-    except BaseException:
-        journal.close()
-        if journal.count == 0 and folder.exists():  # nothing finished: nothing to keep
+        if journal.count == 0:  # nothing finished: nothing to keep, no folder left behind
             shutil.rmtree(folder, ignore_errors=True)
         else:
             journal.mark_interrupted()
+        if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, StudyInterrupted):
+            raise StudyInterrupted(study, journal.count, journal.total, journal.path) from None
         raise
     finally:
         journal.close()

@@ -94,6 +94,10 @@ def load_scenario(
     scenario = scenario_from_dict(data, source, base)
     if controller is not None:
         scenario = scenario.with_controller(controller)
+    if base is not None:  # a scenario saved in a results folder: its copied inputs unchanged
+        from slungload.sim.scenario.inputs import check_copied_inputs
+
+        check_copied_inputs(Path(name))
     check_tuner(scenario, source)
     return scenario
 
@@ -152,13 +156,17 @@ HEADER = (
 )
 
 
-def scenario_to_toml(scenario: Scenario) -> str:
+def scenario_to_toml(scenario: Scenario, *, tuner: str | None = None) -> str:
     """The scenario as TOML that :func:`load_scenario` reads back to an equal scenario.
 
     Every key carries a comment with its meaning and unit (from the schema).
+    ``tuner`` replaces the ``controller.tuner`` written (a results folder writes the
+    path of its own copy, relative to the file: :mod:`slungload.sim.scenario.inputs`).
     """
     data = scenario.to_dict()
-    if scenario.controller.tuner != "paper":
+    if tuner is not None:
+        data["controller"]["tuner"] = tuner
+    elif scenario.controller.tuner != "paper":
         # relative paths are relative to the scenario's folder: write the resolved
         # path, so the copy in a results folder finds the same tuner file
         data["controller"]["tuner"] = str(Path(scenario.tuner_path()).absolute())

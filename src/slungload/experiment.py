@@ -26,8 +26,8 @@ from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
 from slungload.errors import ConfigError
 from slungload.sim.run import run_record
-from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
-from slungload.sim.scenario.inputs import copy_inputs
+from slungload.sim.scenario import Scenario, load_scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
@@ -525,8 +525,7 @@ def write_run_files(
     every = decimation(result, rate_hz)
     csv_every = decimation(result, csv_rate_hz) if csv_rate_hz is not None else None
     # the files the scenario reads are copied in, and the saved scenario reads the copies
-    references, inputs = copy_inputs(result.scenario, folder)
-    text = scenario_to_toml(result.scenario, tuner=references.get("controller.tuner"))
+    text, inputs = saved_scenario_toml(result.scenario, folder)
     write_text_atomic(folder / f"scenario{sfx}.toml", text)
     write_text_atomic(folder / f"metrics{sfx}.json", metrics_json(result.metrics))
     write_text_atomic(folder / f"metrics{sfx}.csv", metrics_csv(result.metrics))

@@ -11,17 +11,19 @@ from __future__ import annotations
 import hashlib
 import json
 import tomllib
+import warnings
 from importlib import resources
 from pathlib import Path
 
 import pytest
 
 from slungload.cli import main
+from slungload.errors import ConfigError
 from slungload.experiment import load_timeseries, simulate
 from slungload.fuzzy import paper_tuner
 from slungload.fuzzy.fis import write_fis
-from slungload.sim.scenario import scenario_from_dict
-from slungload.sim.scenario.inputs import InputChangedWarning, check_copied_inputs
+from slungload.sim.scenario import load_scenario, scenario_from_dict
+from slungload.sim.scenario.inputs import InputChangedWarning
 
 PAPER_TOML = resources.files("slungload").joinpath("data", "paper.toml").read_text("utf-8")
 
@@ -58,6 +60,8 @@ def test_the_folder_reruns_from_its_copy_after_the_original_is_edited(tmp_path, 
     assert rec["file"] == "inputs/my.fis"
     assert rec["sha256"] == hashlib.sha256(original).hexdigest()
     assert rec["copied from"] == str((src / "my.fis").absolute())
+    manifest = json.loads((first / "inputs" / "manifest.json").read_text())
+    assert manifest["files"]["my.fis"] == {k: rec[k] for k in ("sha256", "copied from")}
 
     # edit the original: the product t-norm instead of min changes the fuzzy gains
     text = original.decode().replace("AndMethod='min'", "AndMethod='prod'")
@@ -83,8 +87,8 @@ def test_a_tampered_or_missing_copy_is_refused_naming_the_file(tmp_path, capsys)
     capsys.readouterr()
     assert main(["run", str(first / "scenario.toml"), "--out", str(tmp_path / "again")]) == 2
     err = capsys.readouterr().err
-    assert str(copy) in err and "changed since the run was saved" in err
-    assert "metadata.json" in err and "Traceback" not in err
+    assert str(copy) in err and "changed since it was saved" in err
+    assert "inputs/manifest.json" in err and "Traceback" not in err
     assert not (tmp_path / "again").exists()
     copy.unlink()
     assert main(["run", str(first / "scenario.toml"), "--out", str(tmp_path / "again")]) == 2
@@ -98,7 +102,7 @@ def test_a_compare_folder_holds_one_copy_for_all_its_runs(tmp_path, capsys):
     assert main(["compare", str(src / "short.toml"), "--out", str(out), "--no-ablation",
                  "--no-timeseries", "--no-report"]) in (0, 1)  # fmt: skip
     capsys.readouterr()
-    assert sorted(p.name for p in (out / "inputs").iterdir()) == ["my.fis"]
+    assert sorted(p.name for p in (out / "inputs").iterdir()) == ["manifest.json", "my.fis"]
     for tag in ("pid", "fuzzy_pid"):
         saved = tomllib.loads((out / f"scenario_{tag}.toml").read_text())
         assert saved["controller"]["tuner"] == "inputs/my.fis"
@@ -119,11 +123,13 @@ def test_a_user_controller_is_recorded_by_module_and_version_and_a_change_warns(
     assert rec["module"] == "tests.integration.test_any_controller"
     assert rec["sha256"] == hashlib.sha256(source.read_bytes()).hexdigest()
     assert "version" in rec and "distribution" in rec
-    check_copied_inputs(tmp_path / "run" / "scenario.toml")  # unchanged: silent
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # unchanged: silent
+        load_scenario(tmp_path / "run" / "scenario.toml")
     rec["sha256"] = "0" * 64
     (tmp_path / "run" / "metadata.json").write_text(json.dumps(meta))
     with pytest.warns(InputChangedWarning, match="test_any_controller:FromScenario"):
-        check_copied_inputs(tmp_path / "run" / "scenario.toml")
+        load_scenario(tmp_path / "run" / "scenario.toml")
 
 
 def test_a_tuner_file_edited_while_the_process_runs_is_read_again(tmp_path):
@@ -134,3 +140,21 @@ def test_a_tuner_file_edited_while_the_process_runs_is_read_again(tmp_path):
     assert load_tuner(path).and_method == "min"
     path.write_text(path.read_text().replace("AndMethod='min'", "AndMethod='prod'"))
     assert load_tuner(path).and_method == "prod"
+
+
+def test_a_tune_folder_carries_its_tuner_and_its_scenario_reads_the_copy(tmp_path, capsys):
+    src = _project(tmp_path)
+    out = tmp_path / "tuned"
+    argv = ["tune", str(src / "short.toml"), "--controller", "fuzzy-pid", "--budget", "10",
+            "--workers", "1", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    saved = tomllib.loads((out / "tuned_fuzzy_pid.toml").read_text())
+    assert saved["controller"]["tuner"] == "inputs/my.fis"
+    assert (out / "inputs" / "my.fis").read_bytes() == (src / "my.fis").read_bytes()
+    (src / "my.fis").unlink()  # the folder does not need the original
+    tuned = load_scenario(out / "tuned_fuzzy_pid.toml")
+    assert Path(tuned.tuner_path()) == (out / "inputs" / "my.fis").resolve()
+    (out / "inputs" / "my.fis").write_text("changed")
+    capsys.readouterr()
+    with pytest.raises(ConfigError, match=r"inputs/my.fis: changed since it was saved"):
+        load_scenario(out / "tuned_fuzzy_pid.toml")

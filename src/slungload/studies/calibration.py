@@ -51,7 +51,8 @@ from slungload import metrics as m
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.compare import LABELS, PAPER_FIGURES
 from slungload.errors import ConfigError, SlungloadError
-from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario, scenario_to_toml
+from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
 from slungload.studies.journal import Journal
 from slungload.studies.tuning import ParameterSpace, evolve, parameter_space
@@ -947,7 +948,8 @@ def write_calibration(
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for kind, res in calibration.results.items():
-            write_text_atomic(tmp / calibrated_filename(kind), scenario_to_toml(res.scenario))
+            text = saved_scenario_toml(res.scenario, tmp)[0]  # its tuner copied into inputs/
+            write_text_atomic(tmp / calibrated_filename(kind), text)
         data: dict[str, Any] = {k: r.to_dict() for k, r in calibration.results.items()}
         data["ordering"] = calibration.ordering()
         if calibration.paired is not None:

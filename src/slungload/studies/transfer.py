@@ -27,7 +27,8 @@ from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.errors import ConfigError
-from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
+from slungload.sim.scenario import Scenario, load_scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.sim.scenario.io import scenario_from_dict
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
@@ -430,5 +431,5 @@ def write_transfer(study: TransferStudy, folder: str | Path, overwrite: bool = F
         write_text_atomic(tmp / "transfer.json", text + "\n")
         for (kind, gains, plant), sc in study.scenarios.items():
             name = f"scenario_{kind}_{gains}_{plant}.toml".replace("-", "_")
-            write_text_atomic(tmp / name, scenario_to_toml(sc))
+            write_text_atomic(tmp / name, saved_scenario_toml(sc, tmp)[0])
     return Path(folder)

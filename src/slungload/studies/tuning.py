@@ -67,7 +67,8 @@ from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
 from slungload.errors import ConfigError, SlungloadError
-from slungload.sim.scenario import Scenario, scenario_to_toml
+from slungload.sim.scenario import Scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
@@ -802,7 +803,8 @@ def write_tuning(
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for kind, res in results.items():
-            write_text_atomic(tmp / tuned_filename(kind), scenario_to_toml(res.scenario))
+            text = saved_scenario_toml(res.scenario, tmp)[0]  # its tuner copied into inputs/
+            write_text_atomic(tmp / tuned_filename(kind), text)
         data = {kind: res.to_dict() for kind, res in results.items()}
         write_text_atomic(tmp / "tuning.json", json.dumps(data, indent=2) + "\n")
         flight.save_figure(studies.tuning_history(results), tmp / "tuning.png")

@@ -1,21 +1,23 @@
 """What a scenario reads besides its own file, copied into a results folder and checked.
 
-A results folder reruns bit for bit only if everything its ``scenario.toml`` reads
-is in it. The files a scenario reads are listed in :data:`FILE_FIELDS` (the fuzzy
+A results folder reruns bit for bit only if everything its scenario files read is
+in it. The files a scenario reads are listed in :data:`FILE_FIELDS` (the fuzzy
 tuner, ``controller.tuner = "my.fis"``; trajectories, waypoints included, are
-written in the scenario itself). :func:`copy_inputs` copies each into the folder's
-``inputs/`` and gives the scenario's TOML pointing at the copy by a path relative to
-the folder; the metadata of the run records each copy with its SHA-256
+written in the scenario itself). :func:`saved_scenario_toml` (through
+:func:`copy_inputs`) copies each into the folder's ``inputs/``, records it with its
+SHA-256 in ``inputs/manifest.json``, and gives the scenario's TOML pointing at the
+copy by a path relative to the folder; a run's metadata records the same
 (``"inputs"``). A user controller (``kind = "python"``) is code, not a file the
 folder can hold: its class, module, distribution and version, and the SHA-256 of
-the module's source, are recorded instead.
+the module's source, are recorded in the run's metadata instead.
 
-Loading ``FOLDER/scenario[_tag].toml`` (:func:`check_copied_inputs`, called by
-:func:`slungload.sim.scenario.load_scenario`) checks every copy against the
-SHA-256 its ``metadata[_tag].json`` records and refuses a copy that differs or is
-missing, naming the file; a user controller whose installed version or source
-differs gives a warning (the run is then the new code's, which the folder cannot
-restore).
+Loading a scenario file (:func:`check_copied_inputs`, called by
+:func:`slungload.sim.scenario.load_scenario`) that reads a copy in an ``inputs/``
+folder with a manifest checks the copy against the SHA-256 recorded there and
+refuses a copy that differs or is missing, naming the file; a saved run's user
+controller whose installed version or source differs from its
+``metadata[_tag].json`` gives a warning (the rerun is then the new code's, which
+the folder cannot restore).
 """
 
 from __future__ import annotations
@@ -32,15 +34,20 @@ from slungload.errors import ConfigError
 __all__ = [
     "FILE_FIELDS",
     "INPUTS_FOLDER",
+    "MANIFEST",
     "InputChangedWarning",
     "check_copied_inputs",
     "controller_record",
     "copy_inputs",
+    "saved_scenario_toml",
     "sha256_of",
 ]
 
 INPUTS_FOLDER = "inputs"
 """Where a results folder keeps its copies of the files its scenarios read."""
+
+MANIFEST = "manifest.json"
+"""``inputs/manifest.json``: ``{"files": {NAME: {"sha256", "copied from"}}}`` of the copies."""
 
 FILE_FIELDS = ("controller.tuner",)
 """The scenario fields that name a file to read (every other input is in the scenario)."""
@@ -64,8 +71,17 @@ def _copy_name(folder: Path, source: Path, digest: str) -> str:
     return f"{INPUTS_FOLDER}/{source.stem}-{digest[:12]}{source.suffix}"
 
 
+def _read_manifest(folder: Path) -> dict[str, Any]:
+    try:
+        data = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    files = data.get("files") if isinstance(data, dict) else None
+    return files if isinstance(files, dict) else {}
+
+
 def copy_inputs(scenario: Any, folder: str | Path) -> tuple[dict[str, str], dict[str, Any]]:
-    """Copy the files ``scenario`` reads into ``folder/inputs/``.
+    """Copy the files ``scenario`` reads into ``folder/inputs/`` and record them.
 
     Parameters
     ----------
@@ -79,7 +95,7 @@ def copy_inputs(scenario: Any, folder: str | Path) -> tuple[dict[str, str], dict
         ``{field: path of the copy relative to folder}``, e.g. ``{"controller.tuner":
         "inputs/my.fis"}``; written into the saved scenario instead of the original.
     records : dict
-        ``{field: {"file", "sha256", "copied from"}}`` for the run's metadata, plus
+        ``{field: {"file", "sha256", "copied from"}}`` for a run's metadata, plus
         ``"controller.class"`` (:func:`controller_record`) for a user controller.
 
     Raises
@@ -87,6 +103,8 @@ def copy_inputs(scenario: Any, folder: str | Path) -> tuple[dict[str, str], dict
     ConfigError
         A file the scenario reads cannot be read (naming the field and the file).
     """
+    from slungload._io import write_text_atomic
+
     folder = Path(folder)
     references: dict[str, str] = {}
     records: dict[str, Any] = {}
@@ -101,18 +119,33 @@ def copy_inputs(scenario: Any, folder: str | Path) -> tuple[dict[str, str], dict
                 f"the results folder: {exc.strerror or exc}"
             ) from None
         rel = _copy_name(folder, source, digest)
-        (folder / INPUTS_FOLDER).mkdir(exist_ok=True)
+        inputs = folder / INPUTS_FOLDER
+        inputs.mkdir(exist_ok=True)
         if not (folder / rel).exists():
             shutil.copyfile(source, folder / rel)
+        record = {"sha256": digest, "copied from": str(source.absolute())}
+        files = _read_manifest(inputs)
+        if files.get(Path(rel).name) != record:
+            files[Path(rel).name] = record
+            text = json.dumps({"files": dict(sorted(files.items()))}, indent=2) + "\n"
+            write_text_atomic(inputs / MANIFEST, text)
         references["controller.tuner"] = rel
-        records["controller.tuner"] = {
-            "file": rel,
-            "sha256": digest,
-            "copied from": str(source.absolute()),
-        }
+        records["controller.tuner"] = {"file": rel, **record}
     if scenario.controller.kind == "python" and scenario.controller.class_path:
         records["controller.class"] = controller_record(scenario.controller.class_path)
     return references, records
+
+
+def saved_scenario_toml(scenario: Any, folder: str | Path) -> tuple[str, dict[str, Any]]:
+    """``scenario`` as the TOML a results folder saves: reading the copies of its inputs.
+
+    Copies the files it reads into ``folder/inputs/`` (:func:`copy_inputs`) and
+    returns the scenario's text pointing at them, with the records for metadata.
+    """
+    from slungload.sim.scenario.io import scenario_to_toml
+
+    references, records = copy_inputs(scenario, folder)
+    return scenario_to_toml(scenario, tuner=references.get("controller.tuner")), records
 
 
 def controller_record(class_path: str) -> dict[str, Any]:
@@ -160,21 +193,44 @@ def _metadata_of(scenario_file: Path) -> Path | None:
     return scenario_file.with_name(f"metadata{tag}.json")
 
 
-def check_copied_inputs(scenario_file: str | Path) -> None:
-    """Refuse a saved scenario whose copied inputs changed since the run was saved.
+def check_copied_inputs(scenario_file: str | Path, scenario: Any) -> None:
+    """Refuse a saved scenario whose copied inputs changed since they were saved.
 
-    For ``FOLDER/scenario[_tag].toml`` with a ``metadata[_tag].json`` recording
-    ``"inputs"``: every copied file must exist and have the recorded SHA-256; a
-    user controller whose version or module source differs gives an
+    Every file ``scenario`` reads from an ``inputs/`` folder with a
+    ``manifest.json`` (a results folder's copy) must exist and have the SHA-256
+    recorded there. For ``FOLDER/scenario[_tag].toml``, a user controller whose
+    version or module source differs from its ``metadata[_tag].json`` gives an
     :class:`InputChangedWarning`. Any other file is not checked.
 
     Raises
     ------
     ConfigError
         A copy is missing or differs; the message names the file, the field and the
-        metadata that records it.
+        manifest that records it.
     """
     scenario_file = Path(scenario_file)
+    ref = scenario.tuner_path()
+    if ref != "paper":
+        copy = Path(ref)
+        files = _read_manifest(copy.parent) if copy.parent.name == INPUTS_FOLDER else {}
+        rec = files.get(copy.name)
+        if isinstance(rec, dict):
+            manifest = f"{INPUTS_FOLDER}/{MANIFEST}"
+            try:
+                digest = sha256_of(copy)
+            except OSError:
+                raise ConfigError(
+                    f"{copy}: missing; {scenario_file} reads it (field 'controller.tuner') "
+                    f"and {manifest} records its SHA-256: restore the copy of "
+                    f"{rec.get('copied from', 'the original')}"
+                ) from None
+            if digest != rec.get("sha256"):
+                raise ConfigError(
+                    f"{copy}: changed since it was saved (SHA-256 {digest[:12]}..., "
+                    f"{manifest} records {str(rec.get('sha256'))[:12]}...); {scenario_file} "
+                    "(field 'controller.tuner') would not rerun the saved run: restore the "
+                    "file, or rerun from a scenario of your own"
+                )
     meta_path = _metadata_of(scenario_file)
     if meta_path is None or not meta_path.is_file():
         return
@@ -182,28 +238,7 @@ def check_copied_inputs(scenario_file: str | Path) -> None:
         inputs = json.loads(meta_path.read_text(encoding="utf-8")).get("inputs") or {}
     except (OSError, ValueError, AttributeError):
         return  # not a metadata file of ours: nothing recorded to check
-    folder = scenario_file.parent
-    for field in FILE_FIELDS:
-        rec = inputs.get(field)
-        if not isinstance(rec, dict) or "file" not in rec:
-            continue
-        copy = folder / str(rec["file"])
-        try:
-            digest = sha256_of(copy)
-        except OSError:
-            raise ConfigError(
-                f"{copy}: missing; {scenario_file} reads it (field '{field}') and "
-                f"{meta_path.name} records its SHA-256: restore the copy of "
-                f"{rec.get('copied from', 'the original')}"
-            ) from None
-        if digest != rec.get("sha256"):
-            raise ConfigError(
-                f"{copy}: changed since the run was saved (SHA-256 {digest[:12]}..., "
-                f"{meta_path.name} records {str(rec.get('sha256'))[:12]}...); "
-                f"{scenario_file} (field '{field}') would not rerun the saved run: restore "
-                "the file, or rerun from a scenario of your own"
-            )
-    cls = inputs.get("controller.class")
+    cls = inputs.get("controller.class") if isinstance(inputs, dict) else None
     if isinstance(cls, dict) and cls.get("class"):
         now = controller_record(str(cls["class"]))
         changed = [k for k in ("version", "sha256") if cls.get(k) != now.get(k)]

@@ -97,7 +97,7 @@ def load_scenario(
     if base is not None:  # a scenario saved in a results folder: its copied inputs unchanged
         from slungload.sim.scenario.inputs import check_copied_inputs
 
-        check_copied_inputs(Path(name))
+        check_copied_inputs(Path(name), scenario)
     check_tuner(scenario, source)
     return scenario
 

@@ -159,3 +159,30 @@ def test_ctrl_c_in_tune_with_workers_keeps_the_work_and_resumes(tmp_path, monkey
     assert sorted(a) == sorted(b)
     for name in a:
         assert a[name] == b[name], name
+
+
+def test_a_journal_the_optimiser_does_not_replay_is_refused(tmp_path, monkeypatch, capsys):
+    argv = ["tune", "--controller", "pid", "--budget", "10", "--duration", SHORT, "--workers", "1"]
+    out = tmp_path / "t"
+    with monkeypatch.context() as m:
+        m.setattr(experiment, "simulate", StopAfter(3))
+        assert main([*argv, "--out", str(out)]) == 130
+    lines = (out / JOURNAL_FILE).read_text().splitlines()
+    rec = json.loads(lines[2])  # evaluation 1: a point of the initial Latin hypercube
+    rec["v"]["x"][0] += 1e-12  # as another optimiser (another scipy) would have proposed
+    lines[2] = json.dumps(rec)
+    (out / JOURNAL_FILE).write_text("\n".join(lines) + "\n")
+    capsys.readouterr()
+    assert main([*argv, "--out", str(out), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert "evaluation 1 of pid was at another point" in err and "internal error" not in err
+
+
+def test_bad_input_found_by_the_optimiser_runs_is_bad_input_not_a_bug(tmp_path, capsys):
+    # calibrate reads figures over the final 10 s: a 2 s run cannot give them
+    argv = ["calibrate", "--controller", "pid", "--budget", "10", "--duration", "2",
+            "--workers", "1", "--out", str(tmp_path / "c")]  # fmt: skip
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "window = 10.0 s is longer than the record" in err and "internal error" not in err
+    assert not (tmp_path / "c").exists()  # nothing finished, nothing left behind

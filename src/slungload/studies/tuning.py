@@ -361,6 +361,14 @@ def _evaluate_point(func: Any, x: NDArray[np.float64]) -> dict[str, Any]:
     return {"x": x, "f": float(func(x))}
 
 
+class _Stopped(Exception):
+    """Carries a SlungloadError through scipy, which rewraps a ValueError as RuntimeError."""
+
+    def __init__(self, error: SlungloadError) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
 class _RecordingMap:
     """A map-like for ``differential_evolution(workers=...)`` that records every evaluation.
 
@@ -393,6 +401,12 @@ class _RecordingMap:
         self.bar: Any = None  # a progress bar (tqdm) updated per population, if set
 
     def __call__(self, func: Any, iterable: Any) -> list[float]:
+        try:
+            return self._evaluate(func, iterable)
+        except SlungloadError as exc:  # bad input found by a run: the CLI's exit 2, not a bug
+            raise _Stopped(exc) from None
+
+    def _evaluate(self, func: Any, iterable: Any) -> list[float]:
         from slungload.studies.journal import run_indexed
 
         xs = [np.array(x, dtype=float) for x in iterable]
@@ -626,19 +640,22 @@ def evolve(
     ):
         mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label, journal, part)
         mapper.bar = bar
-        differential_evolution(
-            objective,
-            list(bounds),
-            maxiter=gens,
-            init=init,
-            x0=np.asarray(x0, dtype=float),
-            polish=False,
-            tol=0.0,
-            atol=-math.inf,
-            updating="deferred",
-            workers=mapper,
-            **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
-        )
+        try:
+            differential_evolution(
+                objective,
+                list(bounds),
+                maxiter=gens,
+                init=init,
+                x0=np.asarray(x0, dtype=float),
+                polish=False,
+                tol=0.0,
+                atol=-math.inf,
+                updating="deferred",
+                workers=mapper,
+                **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
+            )
+        except _Stopped as stop:
+            raise stop.error from None
     history = np.array(mapper.f)
     evaluated = np.array(mapper.x)
     if history.size != budget:  # pragma: no cover - guarded by de_schedule and atol=-inf

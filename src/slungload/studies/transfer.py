@@ -28,7 +28,8 @@ from slungload._io import atomic_folder, write_text_atomic
 from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
 from slungload.experiment import json_text
-from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
+from slungload.sim.scenario import Scenario, load_scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.sim.scenario.io import scenario_from_dict
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
@@ -41,6 +42,7 @@ from slungload.studies.common import (
     rows_markdown,
     tracking_cost,
 )
+from slungload.studies.journal import Journal
 
 __all__ = [
     "COLUMNS",
@@ -136,13 +138,14 @@ def transfer_row(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dic
     return row
 
 
-def _row_task(index: int, runner: Runner, scenario: Scenario, swing_weight: float) -> tuple:
+def _row_task(task: tuple[Runner, Scenario, float]) -> dict[str, Any]:
     from slungload.errors import SlungloadError
 
+    runner, scenario, swing_weight = task
     try:
-        return index, transfer_row(runner(scenario), swing_weight)
+        return transfer_row(runner(scenario), swing_weight)
     except SlungloadError as exc:
-        return index, {"status": f"error: {exc}", "cost (m s^2)": 2.0 * FAILURE_PENALTY}
+        return {"status": f"error: {exc}", "cost (m s^2)": 2.0 * FAILURE_PENALTY}
 
 
 def _better(a: float, b: float) -> int:
@@ -267,6 +270,7 @@ def run_transfer(
     runner: Runner | None = None,
     tune_fn: Callable[..., Any] | None = None,
     progress: Progress | None = None,
+    journal: Journal | None = None,
 ) -> TransferStudy:
     """Tune each controller on ``source``, fly defaults and tuned on both plants.
 
@@ -294,9 +298,13 @@ def run_transfer(
         Stand-in for :func:`~slungload.studies.tuning.tune` (tests).
     progress : callable, optional
         Receives a line of text per step.
+    journal : Journal, optional
+        Keeps every finished tuning evaluation (part ``tune KIND``) and flight (part
+        ``flights``); an interrupted study resumes to the same files
+        (:mod:`slungload.studies.journal`).
     """
-    from slungload.cluster import iter_unordered
     from slungload.studies.common import revalidated
+    from slungload.studies.journal import run_indexed
     from slungload.studies.tuning import tune
 
     say = progress or (lambda _line: None)
@@ -329,8 +337,11 @@ def run_transfer(
             origin[kind] = "given"
         else:
             say(f"tuning {kind} on {src.name}: {budget} simulations ...")
+            more: dict[str, Any] = {}
+            if journal is not None:  # a stand-in tune_fn need not take a journal
+                more = {"journal": journal, "part": f"tune {kind}"}
             res = tune_fn(src, kind, budget, seed, n_workers, runner=runner,
-                          swing_weight=swing_weight, progress=progress)  # fmt: skip
+                          swing_weight=swing_weight, progress=progress, **more)  # fmt: skip
             best = res.scenario
             tuning[kind] = res.to_dict()
             origin[kind] = f"tuned here (budget {budget}, seed {seed})"
@@ -340,8 +351,9 @@ def run_transfer(
     keys = list(flights)
     say(f"flying {len(keys)} runs ({', '.join(kinds)} x default/tuned x {src.name}/{tgt.name}) ...")
     results: list[dict[str, Any]] = [{} for _ in keys]
-    tasks = [(i, runner, flights[k], swing_weight) for i, k in enumerate(keys)]
-    for i, row in iter_unordered(_row_task, tasks, workers=min(n_workers, len(tasks))):
+    tasks = [(runner, flights[k], swing_weight) for k in keys]
+    for i, row in run_indexed(_row_task, tasks, journal=journal, part="flights",
+                              workers=n_workers):  # fmt: skip
         results[i] = row
     rows = []
     for (kind, gains, plant), r in zip(keys, results, strict=True):
@@ -411,5 +423,5 @@ def write_transfer(study: TransferStudy, folder: str | Path, overwrite: bool = F
         write_text_atomic(tmp / "transfer.json", json_text(doc))
         for (kind, gains, plant), sc in study.scenarios.items():
             name = f"scenario_{kind}_{gains}_{plant}.toml".replace("-", "_")
-            write_text_atomic(tmp / name, scenario_to_toml(sc))
+            write_text_atomic(tmp / name, saved_scenario_toml(sc, tmp)[0])
     return Path(folder)

@@ -15,8 +15,9 @@ import pytest
 
 import slungload
 from slungload.cli import main
+from slungload.control.trust import ENV_VAR
 from slungload.errors import ConfigError
-from slungload.studies.arena import ALL, arena_names, run_arena, write_arena
+from slungload.studies.arena import ALL, STEP_TIMING_CALLS, arena_names, run_arena, write_arena
 
 SHORT = {"duration": 2.0, "simulation": {"engine": "python"}}
 
@@ -35,7 +36,8 @@ def test_arena_pid_is_the_scenarios_pid(tmp_path):
     own = slungload.simulate(scenario.with_controller("pid"))
     np.testing.assert_array_equal(arena.results["pid"].data[:, :16], own.data[:, :16])
     assert all(r.status.value == "completed" for r in arena.results.values())
-    assert all(t.size == own.t.size for t in arena.step_times.values())
+    # each controller's update timed on the run's first periods, after a warm-up call
+    assert all(t.size == min(STEP_TIMING_CALLS, own.t.size) - 1 for t in arena.step_times.values())
     table = arena.table()
     for row in ("x RMSE (m)", "beta swing RMS (deg)", "compute per step, p99 (us)", "PID (paper)"):
         assert row in table
@@ -54,7 +56,8 @@ def test_arena_pid_is_the_scenarios_pid(tmp_path):
         "slungload.control.geometric:GeometricController",
     ],
 )
-def test_scenario_file_reaches_each_baseline(cls):
+def test_scenario_file_reaches_each_baseline(cls, monkeypatch):
+    monkeypatch.setenv(ENV_VAR, cls)  # a file naming a class runs only when allowed
     from slungload.studies.arena import arena_controller
 
     over = {**SHORT, "controller": {"kind": "python", "class": cls}}
@@ -73,8 +76,9 @@ def test_cli_refuses_an_unknown_controller(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-def test_scenario_file_reaches_a_shaped_baseline():
+def test_scenario_file_reaches_a_shaped_baseline(monkeypatch):
     """kind = "python" with the shaper's class and an inner controller by name."""
+    monkeypatch.setenv(ENV_VAR, "slungload.control.shaping:ShapedController")
     from slungload.control.lqr import LQIController
     from slungload.control.shaping import ShapedController, make_shaper
 

@@ -201,8 +201,10 @@ def test_rgb_array_frame():
         ({"render_mode": "ansi"}, "'render_mode': got 'ansi'; allowed: 'rgb_array', 'human'"),
         ({"scenario": 3}, "'scenario': a Scenario, a built-in name or a TOML path, got int"),
         ({"overrides": {"duration": -1}}, "duration"),
-        ({"scenario": "realistic"}, "'scenario': 'realistic' switches on .plant. attitude"),
-        ({"overrides": {"air": {}}}, "switches on .air.; the env steps the paper's plant only"),
+        (
+            {"overrides": {"controller": {"kind": "mpc"}}},
+            "residual mode steps the scenario's own controller in compiled code",
+        ),
     ],
 )
 def test_bad_options_are_config_errors(options, message):

@@ -330,6 +330,11 @@ register_kernel(ShapedPacked, shaped_step, shaped_reset)
 def _as_controller(inner: Any, scenario: Any, options: dict[str, Any]) -> Controller:
     if not isinstance(inner, str):
         return inner
+    from slungload.control.registry import KINDS
+    from slungload.control.trust import check_allowed
+
+    if inner not in {k.class_path for k in KINDS.values()}:
+        check_allowed(inner, "controller.options.inner")  # a user's class runs its code
     module_name, _, attr = inner.partition(":")
     try:
         cls = getattr(importlib.import_module(module_name), attr)

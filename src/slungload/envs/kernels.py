@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from slungload._jit import njit
 from slungload.control.cascade import CascadePacked, attitude_step
 from slungload.control.kernels import controller_step
-from slungload.sim.loop import COMPLETED, RUNNING, plant_finish, plant_record
+from slungload.sim.loop import COMPLETED, RUNNING, SLACK_CABLE, plant_finish, plant_record
 from slungload.sim.trajectories import reference_kernel
 
 THRUST_MOMENTS, ATTITUDE, RESIDUAL = range(3)
@@ -218,9 +218,11 @@ def env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, d
             attitude_command(cp, cm, cmd, lo, hi, em.aref, y, u)
             em.yaw_sp[0] += cmd[3] * run.period
         status, _ = plant_finish(plant, run, traj, mem, k, outputs, gains, data)
+        if status == SLACK_CABLE:  # stopped at the record: the plant did not advance
+            break
+        k += 1  # the plant advanced, whether or not its state then failed a check
         if status != RUNNING:
             break
-        k += 1
         if k == run.n_control:
             # the last period: recorded (with the command held) and the episode ends
             status = plant_record(plant, run, mem, k, outputs, gains, data)

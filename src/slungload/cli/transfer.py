@@ -8,12 +8,12 @@ from pathlib import Path
 from slungload.cli.common import (
     add_set_option,
     add_study_options,
-    check_out,
     nonneg_int,
     positive_int,
     say,
     scenario_help,
 )
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -41,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "tuning")  # fmt: skip
     add_set_option(p, "both SOURCE and TARGET")
     add_study_options(p, "results/transfer")
+    add_resume_option(p)
     p.set_defaults(handler=_cmd_transfer)
 
 
@@ -61,11 +62,14 @@ def _cmd_transfer(args: argparse.Namespace) -> int:
             tuned[kind] = load_scenario(path)
     source = load_scenario(args.source, settings=args.settings)
     target = load_scenario(args.target, settings=args.settings)
-    check_out(args.out, args.overwrite)
-    study = run_transfer(kinds, source, target, budget=args.budget, seed=args.seed,
-                         tuned=tuned, workers=args.workers, duration=args.duration,
-                         progress=say)  # fmt: skip
-    write_transfer(study, args.out, overwrite=args.overwrite)
+    check_study_out(args)
+    settings = study_settings(args, source, target, *tuned.values())
+    to_tune = sum(k not in tuned for k in kinds)
+    with journal_for(args, "transfer", settings, args.budget * to_tune + 4 * len(kinds)) as j:
+        study = run_transfer(kinds, source, target, budget=args.budget, seed=args.seed,
+                             tuned=tuned, workers=args.workers, duration=args.duration,
+                             progress=say, journal=j)  # fmt: skip
+        write_transfer(study, args.out, overwrite=True)
     print(study.table())
     print()
     n = study.survival()

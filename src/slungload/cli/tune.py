@@ -7,7 +7,6 @@ import argparse
 from slungload.cli.common import (
     add_set_option,
     add_study_options,
-    check_out,
     kind_names,
     nonneg_int,
     positive_int,
@@ -15,6 +14,7 @@ from slungload.cli.common import (
     scenario_help,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
+from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 BOTH = ("pid", "fuzzy-pid")
 """What ``--controller both`` (the default) tunes: the paper's two controllers."""
@@ -50,7 +50,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "weights, a shaper's frequency: docs/studies.md) by seeded differential evolution "
         "with the same budget of simulations and the same cost (ITAE of the position error "
         "plus weighted swing ITAE). Writes tuned_NAME.toml (full scenario files) and "
-        "tuning.json.",
+        "tuning.json. Ctrl-C keeps every finished simulation in OUT/journal.jsonl; "
+        "--resume finishes the tuning to the same files.",
     )
     p.add_argument("scenario", nargs="?", default="paper", help=scenario_help("paper"))
     p.add_argument("--controller", metavar="NAMES", default="both",
@@ -70,6 +71,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     add_set_option(p)
     add_study_options(p, "results/tune")
+    add_resume_option(p)
     add_figure_options(p)
     p.set_defaults(handler=_cmd_tune)
 
@@ -84,26 +86,32 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, settings=args.settings)
     for kind in kinds:  # a missing extra fails before the first controller is tuned
         require_scenario_extras(arena_scenario(scenario, kind))
-    check_out(args.out, args.overwrite)
+    check_study_out(args)
     pop, gens = de_schedule(args.budget, args.population)
     results = {}
-    for kind in kinds:
-        say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1} ...")
-        results[kind] = tune(
-            scenario,
-            kind,
-            args.budget,
-            args.seed,
-            args.workers,
-            duration=args.duration,
-            swing_weight=args.swing_weight,
-            span=args.span,
-            population=args.population,
-            progress=say,
-            scheduler=args.scheduler,
-        )
-    with figures_as_asked(args):
-        write_tuning(results, args.out, overwrite=args.overwrite)
+    settings = study_settings(args, scenario)
+    with journal_for(args, "tune", settings, args.budget * len(kinds)) as journal:
+        for kind in kinds:
+            kept = len(journal.done(kind))
+            again = f" ({kept} kept from the journal)" if kept else ""
+            say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1}"
+                f"{again} ...")  # fmt: skip
+            results[kind] = tune(
+                scenario,
+                kind,
+                args.budget,
+                args.seed,
+                args.workers,
+                duration=args.duration,
+                swing_weight=args.swing_weight,
+                span=args.span,
+                population=args.population,
+                progress=say,
+                scheduler=args.scheduler,
+                journal=journal,
+            )
+        with figures_as_asked(args):
+            write_tuning(results, args.out, overwrite=True)
     for kind, res in results.items():
         print(
             f"{kind}: cost {res.start_cost:.6g} -> {res.cost:.6g} "

@@ -24,19 +24,61 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from slungload.control.baselines import AttitudeLoop, limits_for, scenario_data
-from slungload.control.cascade import CHANNELS, Limits
-from slungload.control.pid import PID, PIDConfig, PIDGains
-from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD, IPSI, IVX, IVY, IVZ, IX, IY, IZ
+from slungload._jit import njit
+from slungload.control.baselines import (
+    attitude_setpoints,
+    limits_for,
+    packed_vehicle,
+    scenario_data,
+)
+from slungload.control.cascade import CHANNELS, Limits, allocate_thrust, attitude_moments
+from slungload.control.channel import (
+    ChannelBank,
+    ChannelMemory,
+    channel_law,
+    channel_rates,
+    new_memory,
+    reset_memory,
+    stack_banks,
+)
+from slungload.control.pid import PID, PIDConfig, PIDGains, pid_bank
+from slungload.conventions import (
+    CH_ALPHA,
+    CH_BETA,
+    CH_PHI,
+    CH_PSI,
+    CH_THETA,
+    CH_X,
+    CH_Y,
+    CH_Z,
+    IALPHA,
+    IALPHAD,
+    IBETA,
+    IBETAD,
+    IP,
+    IPSI,
+    IQ,
+    IR,
+    IVX,
+    IVY,
+    IVZ,
+    IX,
+    IY,
+    IZ,
+)
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
-__all__ = ["ADRC", "ADRCBandwidths", "ADRCConfig", "ADRCController", "eso_error_2pct_time"]
+__all__ = [
+    "ADRC", "ADRCBandwidths", "ADRCConfig", "ADRCController", "ADRCMemory", "ADRCPacked",
+    "ESOMemory", "adrc_reset", "adrc_step", "eso_error_2pct_time", "eso_law", "eso_settings",
+    "eso_update", "new_eso_memory", "reset_eso",
+]  # fmt: skip
 
 ADRC_CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi")
 """The channels ADRC replaces; the swing channels keep the paper's PD."""
@@ -93,6 +135,95 @@ def eso_error_2pct_time(wo: float) -> float:
     return 0.5 * (lo + hi) / wo
 
 
+class ESOMemory(NamedTuple):
+    """State of ``n`` ADRC channels, one row each, mutated by :func:`eso_law`.
+
+    ``z`` (n, 3) the ESO's estimates of ``y``, ``yd`` and ``f``; ``last`` (n, 3) the
+    last output ``u``, the known input of that period and the reference rate ``rd``;
+    ``started`` (n,) 1 once the observer has seen a measurement; ``terms`` (n, 3)
+    the law's terms ``wc^2 (r - z1)``, ``-z3`` and ``2 wc (rd - z2)`` over ``b0``.
+    """
+
+    z: NDArray[np.float64]
+    last: NDArray[np.float64]
+    started: NDArray[np.int64]
+    terms: NDArray[np.float64]
+
+
+def eso_settings(configs: list[ADRCConfig]) -> NDArray[np.float64]:
+    """Rows ``[wc, wo, b0, output_limit, wo^3]`` of ``configs``, as :func:`eso_law` takes them."""
+    # wo^3 by Python's pow, once: the same number the observer has always used
+    return np.array([[c.wc, c.wo, c.b0, c.output_limit, c.wo**3] for c in configs], dtype=float)
+
+
+def new_eso_memory(n: int) -> ESOMemory:
+    """Fresh memory of ``n`` ADRC channels (as after a reset)."""
+    return ESOMemory(np.zeros((n, 3)), np.zeros((n, 3)), np.zeros(n, dtype=np.int64),
+                     np.zeros((n, 3)))  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def reset_eso(z, last, started, terms):  # type: ignore[no-untyped-def]
+    """Clear the observers and the reference memory of every row."""
+    for c in range(started.shape[0]):
+        started[c] = 0
+        for j in range(3):
+            z[c, j] = 0.0
+            last[c, j] = 0.0
+            terms[c, j] = 0.0
+
+
+@njit(cache=True, inline="always")
+def eso_law(settings, z, last, started, terms, c, reference, measurement, dt, rd, md, known,
+            has_known):  # type: ignore[no-untyped-def]  # fmt: skip
+    """One period of ADRC channel ``c`` (the module docstring's law); return its output.
+
+    ``settings`` rows are :func:`eso_settings`'; ``z``, ``last``, ``started``,
+    ``terms`` the fields of :class:`ESOMemory`. The ESO advances by ``dt`` (s) with
+    the last output and known input, then the law gives the new output from the
+    reference ``reference``, ``rd`` and the measurement ``measurement``; ``md``, the
+    measured rate, only starts the observer. ``has_known``: the caller adds ``known``
+    to this output before the plant (and feeds the reference acceleration itself,
+    so the law adds no ``rdd``).
+    """
+    wc, wo, b0, limit, wo3 = (
+        settings[c, 0], settings[c, 1], settings[c, 2], settings[c, 3], settings[c, 4]
+    )  # fmt: skip
+    if started[c] == 0:  # start the observer on the first measurement
+        z[c, 0], z[c, 1], z[c, 2] = measurement, md, 0.0
+        started[c] = 1
+        rdd = 0.0
+    else:
+        e = measurement - z[c, 0]
+        z0 = z[c, 0] + dt * (z[c, 1] + 3.0 * wo * e)
+        z1 = z[c, 1] + dt * (z[c, 2] + b0 * last[c, 0] + last[c, 1] + 3.0 * wo * wo * e)
+        z2 = z[c, 2] + dt * (wo3 * e)
+        z[c, 0], z[c, 1], z[c, 2] = z0, z1, z2
+        rdd = (rd - last[c, 2]) / dt
+    if has_known:
+        rdd = 0.0
+        last[c, 1] = known
+    else:
+        last[c, 1] = 0.0
+    last[c, 2] = rd
+    p = wc * wc * (reference - z[c, 0]) / b0
+    d = 2.0 * wc * (rd - z[c, 1]) / b0
+    i = -z[c, 2] / b0
+    terms[c, 0], terms[c, 1], terms[c, 2] = p, i, d
+    u = min(max(p + d + i + rdd / b0, -limit), limit)
+    last[c, 0] = u
+    return u
+
+
+@njit(cache=True)
+def eso_update(settings, mem, c, reference, measurement, dt, rd, md, known, has_known):  # type: ignore[no-untyped-def]
+    """:func:`eso_law` on an :class:`ESOMemory` (what :meth:`ADRC.update` calls)."""
+    return eso_law(
+        settings, mem.z, mem.last, mem.started, mem.terms, c, reference, measurement, dt, rd,
+        md, known, has_known,
+    )  # fmt: skip
+
+
 class ADRC:
     """A linear ADRC channel with the :class:`~slungload.control.cascade.Channel` interface.
 
@@ -107,25 +238,57 @@ class ADRC:
     p_term, i_term, d_term : float
         The law's terms of the last output: ``wc^2 (r - z1)``, ``-z3`` (the
         disturbance rejection) and ``2 wc (rd - z2)``, divided by ``b0``.
+
+    Notes
+    -----
+    The step is :func:`eso_law`, the kernel :func:`adrc_step` runs too; the channel
+    is row ``index`` of ``settings`` and ``memory`` (its own one-row bundles, or a
+    row of an :class:`ADRCController`'s, see :meth:`in_bank`).
     """
 
     def __init__(self, config: ADRCConfig) -> None:
+        self._bind(config, eso_settings([config]), new_eso_memory(1), 0)
+
+    @classmethod
+    def in_bank(
+        cls, config: ADRCConfig, settings: NDArray[np.float64], memory: ESOMemory, index: int
+    ) -> ADRC:
+        """The channel of row ``index`` of ``settings`` and ``memory`` (shared, not copied)."""
+        ch = cls.__new__(cls)
+        ch._bind(config, settings, memory, index)
+        return ch
+
+    def _bind(
+        self, config: ADRCConfig, settings: NDArray[np.float64], memory: ESOMemory, index: int
+    ) -> None:
         self.config = config
-        self.z = np.zeros(3)
-        self.p_term = self.i_term = self.d_term = 0.0
-        self._u = 0.0
-        self._known = 0.0
-        self._rd_prev: float | None = None
-        self._started = False
+        self.settings = settings
+        self.memory = memory
+        self.index = index
+        self.z = memory.z[index]  # a view: the row the kernel advances
+
+    @property
+    def p_term(self) -> float:
+        """``wc^2 (r - z1) / b0`` of the last output."""
+        return float(self.memory.terms[self.index, 0])
+
+    @property
+    def i_term(self) -> float:
+        """``-z3 / b0`` of the last output (the disturbance rejection)."""
+        return float(self.memory.terms[self.index, 1])
+
+    @property
+    def d_term(self) -> float:
+        """``2 wc (rd - z2) / b0`` of the last output."""
+        return float(self.memory.terms[self.index, 2])
 
     def reset(self) -> None:
         """Clear the observer and the reference memory."""
-        self.z[:] = 0.0
-        self.p_term = self.i_term = self.d_term = 0.0
-        self._u = 0.0
-        self._known = 0.0
-        self._rd_prev = None
-        self._started = False
+        mem, c = self.memory, self.index
+        mem.z[c] = 0.0
+        mem.last[c] = 0.0
+        mem.started[c] = 0
+        mem.terms[c] = 0.0
 
     def update(
         self,
@@ -154,31 +317,20 @@ class ADRC:
             enters the observer's model, so ``f`` excludes it; and the law then adds
             no ``rdd`` of its own (the caller feeds the reference acceleration).
         """
-        c = self.config
-        wo, wc, b0 = c.wo, c.wc, c.b0
-        z = self.z
-        if not self._started:  # start the observer on the first measurement
-            z[:] = (measurement, 0.0 if measurement_rate is None else measurement_rate, 0.0)
-            self._started = True
-        else:
-            e = measurement - z[0]
-            z0 = z[0] + dt * (z[1] + 3.0 * wo * e)
-            z1 = z[1] + dt * (z[2] + b0 * self._u + self._known + 3.0 * wo * wo * e)
-            z2 = z[2] + dt * (wo**3 * e)
-            z[0], z[1], z[2] = z0, z1, z2
-        rd = 0.0 if reference_rate is None else reference_rate
-        rdd = 0.0 if self._rd_prev is None else (rd - self._rd_prev) / dt
-        if known_input is not None:
-            rdd = 0.0
-        self._known = 0.0 if known_input is None else known_input
-        self._rd_prev = rd
-        self.p_term = wc * wc * (reference - z[0]) / b0
-        self.d_term = 2.0 * wc * (rd - z[1]) / b0
-        self.i_term = -z[2] / b0
-        u = self.p_term + self.d_term + self.i_term + rdd / b0
-        u = min(max(u, -c.output_limit), c.output_limit)
-        self._u = u
-        return u
+        return float(
+            eso_update(
+                self.settings,
+                self.memory,
+                self.index,
+                float(reference),
+                float(measurement),
+                float(dt),
+                0.0 if reference_rate is None else float(reference_rate),
+                0.0 if measurement_rate is None else float(measurement_rate),
+                0.0 if known_input is None else float(known_input),
+                known_input is not None,
+            )
+        )
 
 
 @dataclass(frozen=True)
@@ -194,6 +346,145 @@ class ADRCBandwidths:
     height: tuple[float, float] = (1.7, 10.0)
     tilt: tuple[float, float] = (20.0, 100.0)
     yaw: tuple[float, float] = (10.0, 60.0)
+
+
+class CompiledController(NamedTuple):
+    step: Any  # the njit step kernel
+    reset: Any  # the njit reset kernel
+    params: Any  # XxxPacked
+    memory: Any  # XxxMemory
+
+
+class ADRCPacked(NamedTuple):
+    """An :class:`ADRCController` as :func:`adrc_step` takes it (read-only by convention).
+
+    ``vehicle`` = [total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)];
+    ``limits`` = [thrust_max (N), tilt_max (rad), moment_max (N m)]; the outer loop
+    runs every ``outer_every`` calls with period ``outer_period`` (s), the attitude
+    loop every call with ``inner_period`` (s); ``eso`` the :func:`eso_settings` rows
+    of the ADRC channels x, y, z, phi, theta, psi (:data:`ADRC_CHANNELS`);
+    ``swing`` the PD channels alpha, beta (rows 0, 1), run when ``swing_enabled``.
+    """
+
+    vehicle: NDArray[np.float64]
+    limits: NDArray[np.float64]
+    outer_every: int
+    outer_period: float
+    inner_period: float
+    swing_enabled: bool
+    eso: NDArray[np.float64]
+    swing: ChannelBank
+
+
+class ADRCMemory(NamedTuple):
+    """What :func:`adrc_step` keeps between calls.
+
+    ``eso`` the ADRC channels' memory (rows :data:`ADRC_CHANNELS`), ``swing`` the
+    swing channels', ``force`` (3, N) and ``held`` = [U1 (N), phi_d (rad), theta_d
+    (rad)] of the last outer period, the call counter ``calls``, scratch ``r``,
+    ``m``, ``rd``, ``md`` (3 each: roll, pitch, yaw), and the recorded ``outputs``
+    (8, :data:`~slungload.conventions.CHANNELS` order, m/s^2 and rad/s^2) and
+    ``gains`` (8, 3; NaN: ADRC has no PID gains).
+    """
+
+    eso: ESOMemory
+    swing: ChannelMemory
+    force: NDArray[np.float64]
+    held: NDArray[np.float64]
+    calls: NDArray[np.int64]
+    r: NDArray[np.float64]
+    m: NDArray[np.float64]
+    rd: NDArray[np.float64]
+    md: NDArray[np.float64]
+    outputs: NDArray[np.float64]
+    gains: NDArray[np.float64]
+
+
+@njit(cache=True, inline="always")
+def adrc_outer(settings, z, last, started, terms, swing, sm, period, swing_enabled, veh, lim, y,
+               ref, force, held, outputs):  # type: ignore[no-untyped-def]  # fmt: skip
+    """The outer loop of :func:`adrc_step` on its parts (arguments as its fields).
+
+    The swing PD (through the cascade's channel kernels), the position ESOs told the
+    known part of their acceleration, the cascade's composition and limits
+    (``allocate_thrust``).
+    """
+    ua = ub = 0.0
+    if swing_enabled:  # rows 0, 1: alpha, beta; references 0
+        channel_rates(swing, sm, 0, 0.0 - y[IALPHAD], -y[IALPHAD], period)
+        ua = channel_law(swing, sm, 0, 0.0 - y[IALPHA], period)
+        channel_rates(swing, sm, 1, 0.0 - y[IBETAD], -y[IBETAD], period)
+        ub = channel_law(swing, sm, 1, 0.0 - y[IBETA], period)
+    ax = eso_law(settings, z, last, started, terms, 0, ref[0], y[IX], period, ref[3], y[IVX],
+                 ref[6] - ub, True)  # fmt: skip
+    ay = eso_law(settings, z, last, started, terms, 1, ref[1], y[IY], period, ref[4], y[IVY],
+                 ref[7] + ua, True)  # fmt: skip
+    az = eso_law(settings, z, last, started, terms, 2, ref[2], y[IZ], period, ref[5], y[IVZ],
+                 ref[8], True)  # fmt: skip
+    outputs[CH_X], outputs[CH_Y], outputs[CH_Z] = ax, ay, az
+    outputs[CH_ALPHA], outputs[CH_BETA] = ua, ub
+    allocate_thrust(veh, lim, ref[6:9], ax, ay, az, ua, ub, y[IPSI], force, held)
+
+
+@njit(cache=True, inline="always")
+def adrc_attitude(settings, z, last, started, terms, r, m, rd, md, period, veh, lim, y, ref, held,
+                  u, outputs):  # type: ignore[no-untyped-def]  # fmt: skip
+    """The attitude loop of :func:`adrc_step`: ``AttitudeLoop``'s, with ADRC channels."""
+    attitude_setpoints(held, y, ref, r, m, rd, md)
+    for c in range(3):
+        outputs[CH_PHI + c] = eso_law(settings, z, last, started, terms, 3 + c, r[c], m[c],
+                                      period, rd[c], md[c], 0.0, False)  # fmt: skip
+    u[0] = held[0]
+    attitude_moments(veh, lim, outputs[CH_PHI], outputs[CH_THETA], outputs[CH_PSI], y[IP], y[IQ],
+                     y[IR], ref[11], u)  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def adrc_step(p, mem, y, ref, u):  # type: ignore[no-untyped-def]
+    """One call of the ADRC cascade; writes ``u`` (4) = [U1, U2, U3, U4], N.
+
+    ``y`` (16) is the measurement, ``ref`` (12) the reference sample in
+    :data:`~slungload.sim.trajectories.REFERENCE_SIZE` order. The outer loop runs on
+    every ``outer_every``-th call, starting with the first, and its results are held
+    in between; the attitude loop runs every call. Writes ``mem.outputs``.
+    """
+    e = mem.eso
+    if mem.calls[0] % p.outer_every == 0:
+        adrc_outer(
+            p.eso, e.z, e.last, e.started, e.terms, p.swing, mem.swing, p.outer_period,
+            p.swing_enabled, p.vehicle, p.limits, y, ref, mem.force, mem.held, mem.outputs,
+        )  # fmt: skip
+    mem.calls[0] += 1
+    adrc_attitude(
+        p.eso, e.z, e.last, e.started, e.terms, mem.r, mem.m, mem.rd, mem.md, p.inner_period,
+        p.vehicle, p.limits, y, ref, mem.held, u, mem.outputs,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def adrc_reset(p, mem):  # type: ignore[no-untyped-def]
+    """``mem`` as after a reset: observers, swing channels, held results, counter, records."""
+    e = mem.eso
+    reset_eso(e.z, e.last, e.started, e.terms)
+    reset_memory(p.swing, mem.swing)
+    for i in range(3):
+        mem.force[i] = 0.0
+        mem.held[i] = 0.0
+    mem.calls[0] = 0
+    for i in range(mem.outputs.shape[0]):
+        mem.outputs[i] = 0.0
+        for j in range(3):
+            mem.gains[i, j] = np.nan
+
+
+def _row_memory(mem: ChannelMemory, i: int) -> ChannelMemory:
+    """Row ``i`` of ``mem`` as a one-channel memory of views (the scratch ``dk`` shared)."""
+    row = slice(i, i + 1)
+    return mem._replace(
+        integral=mem.integral[row], rates=mem.rates[row], started=mem.started[row],
+        used=mem.used[row], terms=mem.terms[row], quantised=mem.quantised[row],
+        output=mem.output[row],
+    )  # fmt: skip
 
 
 @dataclass
@@ -226,8 +517,10 @@ class ADRCController:
     position ESO is told the known part (``a_ref - u_beta`` etc.), so its ``f`` is
     the unknown rest (the load's pull, wind, model error) and the swing loop is not
     cancelled as a disturbance. The limits and the attitude loop are the cascade's
-    own kernels (through :class:`~slungload.control.baselines.AttitudeLoop`), with
-    ADRC channels.
+    own kernels (``allocate_thrust``, and ``AttitudeLoop``'s setpoints and
+    ``attitude_moments``), with ADRC channels. :meth:`update` runs
+    :func:`adrc_step`, the kernel :meth:`compiled` hands the compiled loop;
+    ``channels`` holds the channels as objects sharing its memory.
     """
 
     params: Params = field(default_factory=Params)
@@ -263,23 +556,34 @@ class ADRCController:
             "theta": (bw.tilt, math.inf),
             "psi": (bw.yaw, math.inf),
         }
-        self.channels: dict[str, Any] = {
-            name: ADRC(ADRCConfig(wc=wc, wo=wo, b0=self.b0, output_limit=lim))
-            for name, ((wc, wo), lim) in groups.items()
-        }
+        configs = [
+            ADRCConfig(wc=wc, wo=wo, b0=self.b0, output_limit=lim)
+            for (wc, wo), lim in groups.values()
+        ]
         kp, kd = self.swing
-        for name in ("alpha", "beta"):
-            self.channels[name] = PID(
-                PIDConfig(gains=PIDGains(kp, 0.0, kd), output_limits=(-5.0, 5.0))
-            )
-        self.loop = AttitudeLoop(
-            self.params,
-            self.limits,
-            self.inner_period,
-            channels={c: self.channels[c] for c in ("phi", "theta", "psi")},
-        )
-        self.outputs = np.zeros(len(CHANNELS))
-        self._k = 0
+        swing_config = PIDConfig(gains=PIDGains(kp, 0.0, kd), output_limits=(-5.0, 5.0))
+        swing_bank = stack_banks([pid_bank(swing_config)] * 2)
+        veh, lim = packed_vehicle(self.params, self.limits)
+        self._params = ADRCPacked(
+            veh, lim, self.outer_every, float(self.outer_period), float(self.inner_period),
+            bool(self.swing_enabled), eso_settings(configs), swing_bank,
+        )  # fmt: skip
+        self._memory = ADRCMemory(
+            eso=new_eso_memory(len(ADRC_CHANNELS)), swing=new_memory(swing_bank),
+            force=np.zeros(3), held=np.zeros(3), calls=np.zeros(1, dtype=np.int64),
+            r=np.zeros(3), m=np.zeros(3), rd=np.zeros(3), md=np.zeros(3),
+            outputs=np.zeros(len(CHANNELS)), gains=np.full((len(CHANNELS), 3), np.nan),
+        )  # fmt: skip
+        self.channels: dict[str, Any] = {
+            name: ADRC.in_bank(cfg, self._params.eso, self._memory.eso, i)
+            for i, (name, cfg) in enumerate(zip(ADRC_CHANNELS, configs, strict=True))
+        }
+        for i, name in enumerate(("alpha", "beta")):
+            pid = PID(swing_config)
+            pid.memory = _row_memory(self._memory.swing, i)
+            self.channels[name] = pid
+        self._ref = np.zeros(12)
+        self._u = np.zeros(4)
 
     @classmethod
     def from_scenario(cls, scenario: Any, **options: Any) -> ADRCController:
@@ -308,37 +612,33 @@ class ADRCController:
             options = {**options, "bandwidths": {**kwargs["bandwidths"], **options["bandwidths"]}}
         return cls(**{**kwargs, **options})
 
+    @property
+    def outputs(self) -> NDArray[np.float64]:
+        """Each channel's last output, shape (8,), :data:`CHANNELS` order (m/s^2, rad/s^2)."""
+        return self._memory.outputs
+
+    @property
+    def force(self) -> NDArray[np.float64]:
+        """The limited force of the last outer period, inertial frame, N, shape (3,)."""
+        return self._memory.force
+
+    def compiled(self) -> CompiledController:
+        """:func:`adrc_step`, :func:`adrc_reset` and this controller's bundles (shared)."""
+        return CompiledController(adrc_step, adrc_reset, self._params, self._memory)
+
     def reset(self) -> None:
         """Reset every channel and the rate counter."""
-        for ch in self.channels.values():
-            ch.reset()
-        self.loop.reset()
-        self._k = 0
-        self.outputs[:] = 0.0
-
-    def _outer(self, y: NDArray[np.float64], ref: tuple) -> None:
-        ch, out = self.channels, self.outputs
-        dt = self.outer_period
-        pos, vel, acc = ref[0], ref[1], ref[2]
-        if self.swing_enabled:
-            ua = ch["alpha"].update(0.0, y[IALPHA], dt, 0.0, y[IALPHAD])
-            ub = ch["beta"].update(0.0, y[IBETA], dt, 0.0, y[IBETAD])
-        else:
-            ua = ub = 0.0
-        known = (acc[0] - ub, acc[1] + ua, acc[2])
-        ax = ch["x"].update(pos[0], y[IX], dt, vel[0], y[IVX], known[0])
-        ay = ch["y"].update(pos[1], y[IY], dt, vel[1], y[IVY], known[1])
-        az = ch["z"].update(pos[2], y[IZ], dt, vel[2], y[IVZ], known[2])
-        out[0], out[1], out[2], out[6], out[7] = ax, ay, az, ua, ub
-        self.loop.set_accelerations(acc, ax, ay, az, ua, ub, y[IPSI])
+        adrc_reset(self._params, self._memory)
 
     def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
         """Return ``[U1, U2, U3, U4]`` (N) for this inner period."""
-        if self._k % self.outer_every == 0:
-            self._outer(measurement, reference)
-        self._k += 1
-        return self.loop.command(measurement, reference, self.outputs)
+        ref = self._ref
+        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
+        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        y = np.ascontiguousarray(measurement, dtype=np.float64)
+        adrc_step(self._params, self._memory, y, ref, self._u)
+        return self._u.copy()
 
     def gains(self) -> NDArray[np.float64]:
         """Not PID gains: all NaN, shape (8, 3)."""
-        return np.full((len(CHANNELS), 3), np.nan)
+        return self._memory.gains.copy()

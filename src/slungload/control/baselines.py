@@ -13,30 +13,49 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
+from slungload._jit import njit
 from slungload.control.cascade import (
     Limits,
     VehicleConstants,
     allocate_thrust,
     attitude_moments,
 )
-from slungload.control.pid import PID, PIDConfig, PIDGains
-from slungload.conventions import IP, IPHI, IPSI, IQ, IR, ITHETA
+from slungload.control.channel import (
+    ChannelBank,
+    ChannelMemory,
+    channel_law,
+    channel_rates,
+    new_memory,
+    reset_memory,
+    stack_banks,
+)
+from slungload.control.pid import PIDConfig, PIDGains, pid_bank
+from slungload.conventions import CH_PHI, CH_PSI, IP, IPHI, IPSI, IQ, IR, ITHETA
 from slungload.model.dynamics import dynamics, translational_accelerations
 from slungload.model.params import Params
 
 __all__ = [
     "AttitudeGains",
     "AttitudeLoop",
+    "AttitudeMemory",
+    "AttitudePacked",
+    "attitude_command",
+    "attitude_loop_step",
+    "attitude_setpoints",
     "cable_cone",
+    "force_kernel",
     "hover_linearisation",
     "limits_for",
+    "new_attitude_memory",
+    "pack_attitude",
     "packed_vehicle",
+    "reset_attitude_memory",
     "rotate_to_heading",
     "scenario_data",
     "translation_model",
@@ -253,6 +272,119 @@ def packed_vehicle(params: Params, limits: Limits) -> tuple[NDArray, NDArray]:
     return vehicle_constants(params).packed(), limits.packed()
 
 
+class AttitudePacked(NamedTuple):
+    """The attitude loop as its kernels take it (read-only by convention).
+
+    ``vehicle`` = [total mass (kg), g (m/s^2), L (m), Ix, Iy, Iz (kg m^2)];
+    ``limits`` = [thrust_max (N), tilt_max (rad), moment_max (N m)];
+    ``inner_period`` the attitude period (s); ``channels`` the PD channels of
+    roll, pitch and yaw (rows 0, 1, 2: a :class:`~slungload.control.channel.ChannelBank`).
+    """
+
+    vehicle: NDArray[np.float64]
+    limits: NDArray[np.float64]
+    inner_period: float
+    channels: ChannelBank
+
+
+class AttitudeMemory(NamedTuple):
+    """What the attitude loop keeps between calls.
+
+    ``channels`` the roll, pitch and yaw channels' memory; ``force`` (3, N) the
+    limited thrust vector; ``held`` = [U1 (N), phi_d (rad), theta_d (rad)]; scratch
+    (3 each, rows as ``channels``) for the channels' references ``r``,
+    measurements ``m`` and their rates ``rd``, ``md``, and ``acc`` (3, m/s^2) for
+    :func:`force_kernel`.
+    """
+
+    channels: ChannelMemory
+    force: NDArray[np.float64]
+    held: NDArray[np.float64]
+    r: NDArray[np.float64]
+    m: NDArray[np.float64]
+    rd: NDArray[np.float64]
+    md: NDArray[np.float64]
+    acc: NDArray[np.float64]
+
+
+def pack_attitude(params: Params, limits: Limits, inner_period: float,
+                  gains: AttitudeGains) -> AttitudePacked:  # fmt: skip
+    """The attitude loop of ``params``, ``limits`` and PD ``gains`` as its kernels take it."""
+    veh, lim = packed_vehicle(params, limits)
+    bank = stack_banks(
+        [
+            pid_bank(PIDConfig(gains=PIDGains(kp, 0.0, kd), derivative_on="error"))
+            for kp, kd in (gains.roll, gains.pitch, gains.yaw)
+        ]
+    )
+    return AttitudePacked(veh, lim, float(inner_period), bank)
+
+
+def new_attitude_memory(ap: AttitudePacked) -> AttitudeMemory:
+    """Fresh memory for the attitude loop ``ap`` (as after a reset)."""
+    return AttitudeMemory(new_memory(ap.channels), *(np.zeros(3) for _ in range(7)))
+
+
+@njit(cache=True)
+def reset_attitude_memory(ap, mem):  # type: ignore[no-untyped-def]
+    """Forget the channels' memory, the force and the held thrust and attitude references."""
+    reset_memory(ap.channels, mem.channels)
+    for i in range(3):
+        mem.force[i] = 0.0
+        mem.held[i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def force_kernel(veh, lim, fx, fy, fz, psi, acc, force, held):  # type: ignore[no-untyped-def]
+    """Command the thrust vector ``(fx, fy, fz)`` (world frame, N) at measured yaw ``psi`` (rad).
+
+    Limited as the cascade limits its force (:func:`~slungload.control.cascade.allocate_thrust`
+    of the acceleration ``f / Mt - g e3``, ``acc`` (3) its scratch); writes ``force`` (3, N)
+    and ``held`` = [U1 (N), phi_d (rad), theta_d (rad)].
+    """
+    mt, g = veh[0], veh[1]
+    acc[0], acc[1], acc[2] = fx / mt, fy / mt, fz / mt - g
+    allocate_thrust(veh, lim, acc, 0.0, 0.0, 0.0, 0.0, 0.0, psi, force, held)
+
+
+@njit(cache=True, inline="always")
+def attitude_setpoints(held, y, ref, r, m, rd, md):  # type: ignore[no-untyped-def]
+    """References, measurements and their rates of roll, pitch, yaw into ``r, m, rd, md`` (3).
+
+    Roll and pitch track ``held[1:3]`` (rad) with zero reference rates, yaw the
+    reference ``ref[9]``, ``ref[10]`` (rad, rad/s); the measured rates are ``p, q, r``.
+    """
+    r[0], m[0], rd[0], md[0] = held[1], y[IPHI], 0.0, y[IP]
+    r[1], m[1], rd[1], md[1] = held[2], y[ITHETA], 0.0, y[IQ]
+    r[2], m[2], rd[2], md[2] = ref[9], y[IPSI], ref[10], y[IR]
+
+
+@njit(cache=True, inline="always")
+def attitude_command(bank, cm, r, m, rd, md, period, veh, lim, y, ref, held, u, outputs):  # type: ignore[no-untyped-def]
+    """One attitude period on the PD channels ``bank``: writes ``u`` (4) = [U1..U4] (N).
+
+    The channels run through the cascade's kernels (``channel_rates``,
+    ``channel_law``), their outputs (rad/s^2) land in ``outputs[3:6]``; the moments
+    are :func:`~slungload.control.cascade.attitude_moments` with the yaw reference's
+    acceleration ``ref[11]`` fed forward. ``period`` is the attitude period (s).
+    """
+    attitude_setpoints(held, y, ref, r, m, rd, md)
+    for c in range(3):
+        channel_rates(bank, cm, c, rd[c] - md[c], -md[c], period)
+        outputs[3 + c] = channel_law(bank, cm, c, r[c] - m[c], period)
+    u[0] = held[0]
+    attitude_moments(veh, lim, outputs[3], outputs[4], outputs[5], y[IP], y[IQ], y[IR], ref[11], u)
+
+
+@njit(cache=True)
+def attitude_loop_step(ap, mem, y, ref, u, outputs):  # type: ignore[no-untyped-def]
+    """:func:`attitude_command` on the bundles ``ap``, ``mem`` (what the Python loop calls)."""
+    attitude_command(
+        ap.channels, mem.channels, mem.r, mem.m, mem.rd, mem.md, ap.inner_period, ap.vehicle,
+        ap.limits, y, ref, mem.held, u, outputs,
+    )  # fmt: skip
+
+
 @dataclass
 class AttitudeLoop:
     """The cascade's attitude loop on its own: thrust vector and yaw in, ``[U1..U4]`` out.
@@ -266,63 +398,57 @@ class AttitudeLoop:
     inner_period : float
         Period of the attitude loop, s.
     gains : AttitudeGains
-        Roll, pitch and yaw PD gains (used when ``channels`` is not given).
-    channels : dict, optional
-        ``"phi"``, ``"theta"``, ``"psi"`` channels with the cascade's ``Channel``
-        interface (default: PD channels with ``gains``).
+        Roll, pitch and yaw PD gains.
 
     Notes
     -----
-    Calls the cascade's kernels :func:`~slungload.control.cascade.allocate_thrust`
-    (thrust and tilt limits, roll and pitch of the thrust vector at the measured yaw)
-    and :func:`~slungload.control.cascade.attitude_moments` (gyroscopic
-    cancellation, yaw feed-forward, moment limits): the same code as the cascade.
+    The Python face of the kernels :func:`force_kernel` (thrust vector in),
+    :func:`~slungload.control.cascade.allocate_thrust` (the cascade's composition of
+    accelerations in) and :func:`attitude_command` (one attitude period), on
+    :attr:`packed` and :attr:`memory`: the same code as the cascade, and as the
+    compiled controllers that embed this loop (ADRC, geometric).
     """
 
     params: Params
     limits: Limits
     inner_period: float = 0.001
     gains: AttitudeGains = field(default_factory=AttitudeGains)
-    channels: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
-        self.vehicle, self.limit_values = packed_vehicle(self.params, self.limits)
-        if self.channels is None:
-            self.channels = {
-                name: PID(PIDConfig(gains=PIDGains(kp, 0.0, kd), derivative_on="error"))
-                for name, (kp, kd) in (
-                    ("phi", self.gains.roll),
-                    ("theta", self.gains.pitch),
-                    ("psi", self.gains.yaw),
-                )
-            }
-        self.bank: dict[str, Any] = self.channels
-        self.force = np.zeros(3)
-        self.held = np.zeros(3)  # [U1 (N), phi_d (rad), theta_d (rad)]
-        self._zero3 = np.zeros(3)
+        self.packed = pack_attitude(self.params, self.limits, self.inner_period, self.gains)
+        self.memory = new_attitude_memory(self.packed)
+        self.vehicle, self.limit_values = self.packed.vehicle, self.packed.limits
+        self._ref = np.zeros(12)
+        self._u = np.zeros(4)
+
+    @property
+    def force(self) -> NDArray[np.float64]:
+        """The limited thrust vector of the last command, world frame, N, shape (3,)."""
+        return self.memory.force
+
+    @property
+    def held(self) -> NDArray[np.float64]:
+        """``[U1 (N), phi_d (rad), theta_d (rad)]`` of the last command, shape (3,)."""
+        return self.memory.held
 
     @property
     def thrust(self) -> float:
         """Total thrust of the last command, N."""
-        return float(self.held[0])
+        return float(self.memory.held[0])
 
     def reset(self) -> None:
         """Clear the channels' memory."""
-        for ch in self.bank.values():
-            ch.reset()
-        self.force[:] = 0.0
-        self.held[:] = 0.0
+        reset_attitude_memory(self.packed, self.memory)
 
     def set_force(self, force: Sequence[float] | NDArray[np.float64], psi: float) -> None:
         """Command a thrust vector (world frame, N) at measured yaw ``psi`` (rad).
 
         The force is limited as the cascade limits it (``self.force`` holds the result).
         """
-        mt, g = self.vehicle[0], self.vehicle[1]
-        acc = np.array([force[0] / mt, force[1] / mt, force[2] / mt - g])
-        allocate_thrust(
-            self.vehicle, self.limit_values, acc, 0.0, 0.0, 0.0, 0.0, 0.0, psi,
-            self.force, self.held,
+        mem = self.memory
+        force_kernel(
+            self.vehicle, self.limit_values, float(force[0]), float(force[1]), float(force[2]),
+            float(psi), mem.acc, mem.force, mem.held,
         )  # fmt: skip
 
     def set_accelerations(
@@ -330,21 +456,19 @@ class AttitudeLoop:
         psi: float,
     ) -> None:  # fmt: skip
         """Command the cascade's composition ``Mt (a_ref + a - swing terms)`` (m/s^2)."""
+        mem = self.memory
         allocate_thrust(
             self.vehicle, self.limit_values, np.asarray(acc_ref, dtype=float), ax, ay, az,
-            ua, ub, psi, self.force, self.held,
+            ua, ub, psi, mem.force, mem.held,
         )  # fmt: skip
 
     def gains_table(self) -> NDArray[np.float64]:
         """The attitude channels' gains in the rows of ``phi``, ``theta``, ``psi``, shape (8, 3).
 
-        Columns ``(kp, ki, kd)``; NaN in the other rows and for channels without gains.
+        Columns ``(kp, ki, kd)``; NaN in the other rows.
         """
         g = np.full((8, 3), np.nan)
-        for i, name in ((3, "phi"), (4, "theta"), (5, "psi")):
-            used = getattr(self.bank[name], "gains", None)
-            if used is not None:
-                g[i] = (used.kp, used.ki, used.kd)
+        g[CH_PHI : CH_PSI + 1] = self.packed.channels.gains
         return g
 
     def command(
@@ -352,17 +476,11 @@ class AttitudeLoop:
     ) -> NDArray[np.float64]:
         """One attitude period: ``[U1, U2, U3, U4]`` (N); writes ``outputs[3:6]`` (rad/s^2).
 
-        The yaw reference is this period's (the cascade samples it at the attitude rate).
+        The yaw reference is this period's (the cascade samples it at the attitude rate);
+        ``outputs`` is a float64 array of shape (8,).
         """
-        y, ch, dt = measurement, self.bank, self.inner_period
-        a_phi = ch["phi"].update(self.held[1], y[IPHI], dt, 0.0, y[IP])
-        a_theta = ch["theta"].update(self.held[2], y[ITHETA], dt, 0.0, y[IQ])
-        a_psi = ch["psi"].update(reference[3], y[IPSI], dt, reference[4], y[IR])
-        outputs[3], outputs[4], outputs[5] = a_phi, a_theta, a_psi
-        u = np.empty(4)
-        u[0] = self.held[0]
-        attitude_moments(
-            self.vehicle, self.limit_values, a_phi, a_theta, a_psi, y[IP], y[IQ], y[IR],
-            reference[5], u,
-        )  # fmt: skip
-        return u
+        ref = self._ref
+        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        y = np.ascontiguousarray(measurement, dtype=np.float64)
+        attitude_loop_step(self.packed, self.memory, y, ref, self._u, outputs)
+        return self._u.copy()

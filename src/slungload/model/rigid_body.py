@@ -139,17 +139,23 @@ def rotation_matrix(phi: float, theta: float, psi: float) -> NDArray[np.float64]
     two are the other columns of the same product (e.g. Stevens, Lewis & Johnson,
     *Aircraft Control and Simulation*, eq. 1.3-20, transposed).
     """
+    R = np.empty((3, 3))
+    rotation_into(phi, theta, psi, R)
+    return R
+
+
+@njit(cache=True, inline="always")
+def rotation_into(phi, theta, psi, R):  # type: ignore[no-untyped-def]
+    """:func:`rotation_matrix` written into ``R`` (3, 3): no allocation, for compiled loops."""
     cphi, sphi = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     cpsi, spsi = math.cos(psi), math.sin(psi)
     bz = thrust_world_kernel(1.0, phi, theta, psi)
-    R = np.empty((3, 3))
     R[0, 0], R[1, 0], R[2, 0] = cth * cpsi, cth * spsi, -sth
     R[0, 1] = sphi * sth * cpsi - cphi * spsi
     R[1, 1] = sphi * sth * spsi + cphi * cpsi
     R[2, 1] = sphi * cth
     R[0, 2], R[1, 2], R[2, 2] = bz[0], bz[1], bz[2]
-    return R
 
 
 @njit(cache=True)

@@ -448,28 +448,29 @@ def adrc_step(p, mem, y, ref, u):  # type: ignore[no-untyped-def]
     every ``outer_every``-th call, starting with the first, and its results are held
     in between; the attitude loop runs every call. Writes ``mem.outputs``.
     """
-    e = mem.eso
+    # the bundles' fields taken out in the calls themselves (docs/controllers.md)
     if mem.calls[0] % p.outer_every == 0:
         adrc_outer(
-            p.eso, e.z, e.last, e.started, e.terms, p.swing, mem.swing, p.outer_period,
-            p.swing_enabled, p.vehicle, p.limits, y, ref, mem.force, mem.held, mem.outputs,
+            p.eso, mem.eso.z, mem.eso.last, mem.eso.started, mem.eso.terms, p.swing, mem.swing,
+            p.outer_period, p.swing_enabled, p.vehicle, p.limits, y, ref, mem.force, mem.held,
+            mem.outputs,
         )  # fmt: skip
     mem.calls[0] += 1
     adrc_attitude(
-        p.eso, e.z, e.last, e.started, e.terms, mem.r, mem.m, mem.rd, mem.md, p.inner_period,
-        p.vehicle, p.limits, y, ref, mem.held, u, mem.outputs,
+        p.eso, mem.eso.z, mem.eso.last, mem.eso.started, mem.eso.terms, mem.r, mem.m, mem.rd,
+        mem.md, p.inner_period, p.vehicle, p.limits, y, ref, mem.held, u, mem.outputs,
     )  # fmt: skip
 
 
 @njit(cache=True)
 def adrc_reset(p, mem):  # type: ignore[no-untyped-def]
-    """``mem`` as after a reset: observers, swing channels, held results, counter, records."""
+    """``mem`` as fresh: observers, swing channels, held results, counter, scratch, records."""
     e = mem.eso
     reset_eso(e.z, e.last, e.started, e.terms)
     reset_memory(p.swing, mem.swing)
     for i in range(3):
-        mem.force[i] = 0.0
-        mem.held[i] = 0.0
+        mem.force[i] = mem.held[i] = 0.0
+        mem.r[i] = mem.m[i] = mem.rd[i] = mem.md[i] = 0.0
     mem.calls[0] = 0
     for i in range(mem.outputs.shape[0]):
         mem.outputs[i] = 0.0

@@ -42,6 +42,15 @@ def test_compiled_loop_equals_the_objects_update(name):
     np.testing.assert_array_equal(a.data, b.data)
 
 
+def test_the_so3_law_on_the_full_plant_is_compiled_as_it_flies_in_python():
+    """The geometric controller's SO(3) law, on the rigid-body plant of ``realistic``."""
+    sc = arena_scenario(load_scenario("realistic", overrides={"duration": 1.0}), "geometric")
+    assert slungload.sim.build.scenario_controller(sc).law == "so3"
+    a, b = run_record(sc), run_record(_python_engine(sc))
+    assert a.status is b.status
+    np.testing.assert_array_equal(a.data, b.data)
+
+
 def test_kinds_without_a_compiled_step_say_so():
     assert [k for k, v in KINDS.items() if not v.compiled] == ["mpc"]
 

@@ -99,7 +99,7 @@ R = f.runs
 runs = {"PID": R["pid"], "fuzzy PID": R["fuzzy_pid"]}
 abl = {**runs, "PID, no swing loop": R["pid_no_swing"],
        "fuzzy PID, no swing loop": R["fuzzy_pid_no_swing"]}
-jobs = [("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
+jobs = [("fig4_trajectory.png", "trajectory_views", (runs,)),
         ("fig5_position.png", "position_responses", (runs,)),
         ("fig6_swing.png", "swing_responses", (runs,)),
         ("tracking_errors.png", "tracking_errors", (runs,)),

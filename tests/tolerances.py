@@ -452,3 +452,16 @@ GEOMETRIC_SO3_DECAY_RTOL = 3e-3
 # angular acceleration (a few 1e-2 rad/s^2); bound 1e-3 of the largest component. A
 # wrong sign, axis or gain (e.g. kR = J kd) misses it by order 1. Measured 4.0e-5.
 GEOMETRIC_SO3_LINEARISATION_RTOL = 1e-3
+# A slack cable's parabola against the closed-form arc length of a parabola,
+# L = sqrt(c^2 + 16 h^2) / 2 + c^2 / (8 h) asinh(4 h / c) (chord c, sag h): the
+# drawn polyline of n points is shorter than the curve by O(1/n^2); with 2001
+# points and a sag of order l the gap is below 1e-6 l.
+SLACK_CABLE_LENGTH_RTOL = 1e-6
+# A slack cable in a frame: the pixels of its colour lie off the straight segment
+# between the projected UAV and load by at least this share of the projected sag of
+# the drawn curve's midpoint (anti-aliasing and the 1.6 pt stroke blur its edge by
+# about a pixel; a straight cable gives 0).
+SLACK_CABLE_SAG_SHARE = 0.5
+# Text of a figure at a journal width, in points after placement: nothing smaller
+# (the journals' minimum, IEEE and Elsevier: 7-8 pt); 1e-6 pt absorbs float round-off.
+MIN_TEXT_PT_ATOL = 1e-6

@@ -33,6 +33,24 @@ RUN_LABELS = {
 """Display name of a run by the tag its files carry (``timeseries_<tag>``)."""
 
 
+def tag_kind(tag: str) -> str:
+    """The run name a file tag stands for: ``"zvd_pid"`` -> ``"zvd+pid"``.
+
+    ``"fuzzy_pid_no_swing"`` -> ``"fuzzy-pid, no swing loop"``.
+
+    Tags are names with ``-`` and ``+`` written ``_`` (``write_run_files``); a
+    leading shaper (``zv``, ``zvd``, ``ei``) is followed by ``+``.
+    """
+    from slungload.plots.style import SHAPERS
+
+    base = tag.removesuffix("_no_swing")
+    variant = ", no swing loop" if base != tag else ""
+    shaper, _, rest = base.partition("_")
+    if shaper in SHAPERS and rest:
+        return f"{shaper}+{rest.replace('_', '-')}{variant}"
+    return f"{base.replace('_', '-')}{variant}"
+
+
 @dataclass(frozen=True)
 class SavedRun(LabelledColumns):
     """One saved run: its time series and what else the folder holds about it.
@@ -69,10 +87,17 @@ class SavedRun(LabelledColumns):
 
     @property
     def label(self) -> str:
-        """Display name (``PID``, ``fuzzy PID``, ...; a single run by its controller)."""
-        if not self.tag and self.controller:
-            return RUN_LABELS.get(self.controller.replace("-", "_"), self.controller)
-        return RUN_LABELS.get(self.tag, self.tag.replace("_", " "))
+        """Display name (``PID``, ``fuzzy PID``, ``LQI``, ``ZVD + PID``, ...).
+
+        From :func:`slungload.plots.style.controller_label` of the kind the file tag
+        names (a single run, tag "", by its controller), so the report, the
+        animation and the printed tables say the same.
+        """
+        from slungload.plots.style import controller_label
+
+        if not self.tag:
+            return controller_label(self.controller) if self.controller else RUN_LABELS[""]
+        return controller_label(tag_kind(self.tag))
 
     @property
     def controller(self) -> str | None:
@@ -218,7 +243,7 @@ def summary_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     One row per figure: ``{"figure": name, "<kind> (ours)": v, "<kind> (paper)": v, ...}``,
     the paper's column beside ours where the summary has it.
     """
-    from slungload.studies.compare import LABELS
+    from slungload.plots.style import controller_label
 
     ours, paper = summary.get("ours", {}), summary.get("paper", {})
     if not ours:
@@ -230,8 +255,8 @@ def summary_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     for n in names:
         row: dict[str, Any] = {"figure": n}
         for kind, figures in ours.items():
-            row[f"{LABELS.get(kind, kind)} (ours)"] = figures.get(n)
+            row[f"{controller_label(kind)} (ours)"] = figures.get(n)
             if kind in paper:
-                row[f"{LABELS.get(kind, kind)} (paper)"] = paper[kind].get(n)
+                row[f"{controller_label(kind)} (paper)"] = paper[kind].get(n)
         rows.append(row)
     return rows

@@ -10,7 +10,7 @@ from slungload.sim.scenario import load_scenario, scenario_to_toml
 from slungload.studies.compare import PAPER_FIGURES, headline, run_comparison, write_comparison
 
 PNG = b"\x89PNG\r\n\x1a\n"
-FIGURES = ("fig4_trajectory_3d.png", "fig5_position.png", "fig6_swing.png",
+FIGURES = ("fig4_trajectory.png", "fig5_position.png", "fig6_swing.png",
            "tracking_errors.png", "fuzzy_gains.png", "ablation_swing.png")  # fmt: skip
 
 

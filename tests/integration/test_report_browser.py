@@ -45,6 +45,19 @@ def robustness_dir(tmp_path_factory) -> Path:
     return folder
 
 
+@pytest.fixture(scope="module")
+def arena_dir(tmp_path_factory) -> Path:
+    import numpy as np
+
+    from slungload.studies.arena import Arena, write_arena
+
+    res = short_runs()
+    times = {k: np.full(4, 3e-6 * (i + 1)) for i, k in enumerate(("pid", "fuzzy-pid"))}
+    folder = tmp_path_factory.mktemp("report") / "arena"
+    write_arena(Arena({"pid": res["pid"], "fuzzy-pid": res["fuzzy-pid"]}, times), folder)
+    return folder
+
+
 def _write(folder: Path) -> Path:
     from slungload.cli import main
 
@@ -162,3 +175,42 @@ def test_robustness_report_renders_its_map(robustness_dir, tmp_path):
     assert 'data-plotly-bundle="full"' in report.read_text(encoding="utf-8")  # a heat map
     figures, _ = _check_in_browser(report, tmp_path / "report_robustness.png", 1)
     assert figures[0]["svgMarks"] > 0  # the heat map image
+
+
+BEST_MARKS = """
+(() => {
+  const table = document.querySelector('#metrics table');
+  const heads = Array.from(table.querySelectorAll('thead th')).map(th => th.textContent);
+  const rows = Array.from(table.querySelectorAll('tbody tr')).map(tr => {
+    const cells = Array.from(tr.querySelectorAll('td'));
+    return {figure: cells[0].textContent,
+            best: cells.map((td, i) => td.classList.contains('best') ? heads[i] : null)
+                       .filter(h => h),
+            bold: cells.filter(td => td.classList.contains('best'))
+                       .every(td => getComputedStyle(td).fontWeight >= 600)};
+  });
+  const answer = document.querySelector('#answer');
+  return {rows: rows, tables: document.querySelectorAll('table').length,
+          answerTop: answer ? answer.getBoundingClientRect().top : null,
+          metricsTop: table.getBoundingClientRect().top,
+          answer: answer ? answer.textContent : ''};
+})()
+"""
+
+
+def test_arena_report_marks_the_best_of_each_row_and_answers_on_top(arena_dir, tmp_path):
+    from slungload.plots.report import best_columns, compared_columns
+    from slungload.results_folder import read_results
+
+    report = _write(arena_dir)
+    rows = read_results(arena_dir).tables["arena"]
+    cols = compared_columns(list(rows[0]))
+    expected = {str(r["figure"]): best_columns(r, cols) for r in rows}
+    _, seen = _check_in_browser(report, tmp_path / "report_arena.png", 4, BEST_MARKS)
+    assert seen["tables"] == 1  # the metrics, shown once
+    drawn = {r["figure"]: r["best"] for r in seen["rows"]}
+    assert drawn == expected
+    assert sum(map(len, drawn.values())) > 0
+    assert all(r["bold"] for r in seen["rows"])  # the mark is visible, not only a class
+    assert seen["answerTop"] is not None and seen["answerTop"] < seen["metricsTop"]
+    assert "fuzzy PID" in seen["answer"] or "PID" in seen["answer"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -95,3 +96,104 @@ def test_mp4_frame_count_by_ffmpeg(tmp_path):
     frames, seconds = imageio_ffmpeg.count_frames_and_secs(str(path))
     assert frames == len(anim) == 6
     assert seconds == pytest.approx(len(anim) / 5, abs=1 / 5)
+
+
+def test_slack_cable_has_the_cable_length_by_the_arc_length_of_a_parabola():
+    """Closed form: a parabola of chord c and sag h is sqrt(c²+16h²)/2 + c²/(8h) asinh(4h/c)."""
+    from slungload.plots.animation import slack_cable
+    from tests.tolerances import SLACK_CABLE_LENGTH_RTOL
+
+    a = np.array([0.0, 0.0, 1.0])
+    for b, length in ((np.array([0.2, 0.0, 1.0]), 0.3), (np.array([0.05, 0.1, 0.8]), 0.5)):
+        pts = slack_cable(a, b, length, samples=2001)
+        np.testing.assert_allclose(pts[0], a, atol=1e-15)
+        np.testing.assert_allclose(pts[-1], b, atol=1e-15)
+        c = float(np.linalg.norm(b - a))
+        mid = pts[1000] - 0.5 * (a + b)
+        h = float(np.linalg.norm(mid))
+        closed = math.sqrt(c**2 + 16 * h**2) / 2 + c**2 / (8 * h) * math.asinh(4 * h / c)
+        assert closed == pytest.approx(length, rel=SLACK_CABLE_LENGTH_RTOL)
+        assert mid[2] < 0  # it sags downwards
+    # a chord as long as the cable: the straight segment
+    b = np.array([0.0, 0.3, 1.0])
+    pts = slack_cable(a, b, 0.3)
+    np.testing.assert_allclose(pts, a + np.linspace(0, 1, pts.shape[0])[:, None] * (b - a))
+
+
+def test_event_frame_times_slow_down_inside_the_windows():
+    from slungload.plots.animation import event_frame_times, event_windows
+
+    # a slack interval 1.0-1.2 s closed by a snap at 1.2 s, margin 0.5: window 0.5-1.7 s
+    events = np.array([[1.0, -1, 0, 0], [1.2, 1, 0.1, 0.3]])
+    w = event_windows(events, 0.0, 3.0)
+    np.testing.assert_allclose(w, [[0.5, 1.7]])
+    t = event_frame_times(0.0, 3.0, fps=10, speed=1.0, windows=w, event_speed=0.1)
+    steps = np.diff(t)
+    inside = (t[:-1] >= 0.5) & (t[:-1] < 1.7 - 1e-9)
+    np.testing.assert_allclose(steps[inside], 0.01, rtol=1e-9)  # 0.1 / 10 fps
+    assert np.all(steps[~inside] <= 0.1 + 1e-12)
+    assert t.size == 5 + 120 + 13 + 1  # 0-0.5 by 0.1, 0.5-1.7 by 0.01, 1.7-3.0 by 0.1, end
+
+
+@functools.cache
+def _slack_catch():
+    from slungload.experiment import simulate
+    from slungload.sim.scenario import load_scenario
+
+    s = load_scenario(
+        "slack-catch", overrides={"duration": 0.5, "simulation": {"engine": "python"}}
+    )
+    return s, simulate(s)
+
+
+@pytest.mark.slow
+def test_a_slack_cable_is_drawn_slack_and_the_snaps_marked():
+    """slack-catch: frames where the record says slack show a curved cable, not a segment."""
+    from matplotlib.colors import to_rgb
+
+    from slungload.plots.animation import SLACK_CABLE_COLOUR, Animation
+    from tests.tolerances import SLACK_CABLE_SAG_SHARE
+
+    scenario, result = _slack_catch()
+    p = scenario.plant.params()
+    anim = Animation({"pid": result}, {"pid": p.L}, {"pid": p.l}, fps=10, speed=1,
+                     event_speed=0.1, dpi=80)  # fmt: skip
+    slack = [k for k in range(len(anim)) if anim.is_slack(k)]
+    assert len(slack) >= 10  # slowed down: the ~0.23 s slack interval spans many frames
+    target = np.array(to_rgb(SLACK_CABLE_COLOUR)) * 255
+
+    def sag(k):  # the drawn curve's midpoint off the chord, m
+        pts = anim.cable_points(k)
+        return float(np.linalg.norm(pts[pts.shape[0] // 2] - 0.5 * (pts[0] + pts[-1])))
+
+    k = max(slack, key=sag)
+    img = anim.render(k).astype(float)
+    u, v = np.array(anim.uav_pixel(k)), np.array(anim.load_pixel(k))
+    pts = anim.cable_points(k)
+    mid = np.array(anim.pixel(pts[pts.shape[0] // 2]))
+
+    def off_segment(q):
+        d = v - u
+        s = np.clip(((q - u) @ d) / (d @ d), 0, 1)
+        return np.linalg.norm(q - (u + s[..., None] * d), axis=-1)
+
+    sag_px = float(off_segment(mid[None])[0])
+    assert sag_px > 5.0, "the test frame's cable should sag visibly"
+    box = anim.panels[0]["ax"].bbox  # the 3-D view only (the legend holds the colour too)
+    height = anim.fig.bbox.height
+    view = np.zeros(img.shape[:2], bool)
+    view[int(height - box.y1) : int(height - box.y0), int(box.x0) : int(box.x1)] = True
+    mask = np.all(np.abs(img - target) < 30, axis=2) & view
+    rows, cols = np.nonzero(mask)
+    assert rows.size > 20, "no slack-coloured cable in a slack frame"
+    seen = off_segment(np.stack([cols, rows], axis=1).astype(float))
+    assert seen.max() >= SLACK_CABLE_SAG_SHARE * sag_px
+    # after the last snap the cable is taut: no slack colour, a straight segment
+    taut = [k for k in range(len(anim)) if anim.times[k] > result.events[-1, 0] + 0.05]
+    img = anim.render(taut[0]).astype(float)
+    assert not np.any(np.all(np.abs(img - target) < 30, axis=2) & view)
+    # a snap is written in the panel for SNAP_MARK_S after it
+    snap_t = result.events[result.events[:, 1] > 0, 0][0]
+    k = next(k for k in range(len(anim)) if anim.times[k] >= snap_t)
+    anim.render(k)
+    assert anim.panels[0]["state"].get_text().startswith("snap ")

@@ -171,7 +171,8 @@ def test_human_render_draws_without_a_display():
     env.reset(seed=0)  # human mode draws on reset and on every step
     env.step(np.zeros(4))
     assert env.render() is None
-    assert len(env._renderer.fig.axes) == 2 and len(env._renderer.path) == 3
+    # the reset state and one step (drawn twice, on the step and by render: one point)
+    assert len(env._renderer.fig.axes) == 2 and len(env._renderer.path) == 2
     env.close()
 
 
@@ -225,3 +226,29 @@ def test_make_vec_builds_the_compiled_vector_env():
     assert vec.observation_space.contains(obs) and rewards.shape == (3,)
     with pytest.raises(ConfigError, match="num_envs: must be a whole number >= 1, got 0"):
         SlungLoadVectorEnv(0)
+
+
+def test_a_frame_drawn_at_the_end_shows_the_reference_and_every_recorded_step():
+    """Rendered once, after steps the env recorded: the path holds every step, the
+    reference runs from the start to 2 s ahead (its points: the trajectory's own)."""
+    from slungload.envs.render import LOOK_AHEAD_S
+
+    env = SlungLoadEnv("paper", overrides=SHORT, render_mode="rgb_array")
+    env.reset(seed=0)
+    traj = env.parts.setup.trajectory
+    env.render()
+    renderer = env._renderer
+    for _ in range(3):
+        env.step(np.zeros(4))
+        renderer.record(env.time, env.state)  # what the env's step hands the renderer
+    env.render()
+    assert len(renderer.path) == 4  # the reset state and three steps, none drawn twice
+    past, ahead = renderer.reference_path(env.time)
+    np.testing.assert_allclose(past[0], traj.reference(0.0).position, atol=1e-12)
+    np.testing.assert_allclose(ahead[-1], traj.reference(env.time + LOOK_AHEAD_S).position,
+                               atol=1e-12)  # fmt: skip
+    ax = renderer.fig.axes[1]  # the top view
+    drawn = {ln.get_label(): ln for ln in ax.get_lines()}
+    assert {"reference", "reference now", "UAV path", "load"} <= set(drawn)
+    np.testing.assert_allclose(drawn["UAV path"].get_xdata(), [p[0] for p in renderer.path])
+    env.close()

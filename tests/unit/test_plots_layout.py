@@ -1,7 +1,9 @@
 """Figures as a reader sees them: no overlapping text, zoomed start-up, vector output.
 
 Text extents come from matplotlib's renderer (``get_window_extent``), the oracle
-for what ends up on the page.
+for what ends up on the page. Every figure of ``compare``, the arena and the
+studies is also drawn at the one-column preset (3.5 in): no text below 7 pt once
+the figure is placed at the column's width, none overlapping another.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import itertools
 import numpy as np
 import pytest
 
-from tests.tolerances import TEXT_OVERLAP_PX
+from tests.tolerances import MIN_TEXT_PT_ATOL, TEXT_OVERLAP_PX
 from tests.viz_runs import base_gains, short_runs
 
 pytest.importorskip("matplotlib")
@@ -19,7 +21,16 @@ pytest.importorskip("matplotlib")
 
 def _runs():
     res = short_runs()
-    return {"PID": res["pid"], "fuzzy PID": res["fuzzy-pid"]}
+    return {"pid": res["pid"], "fuzzy-pid": res["fuzzy-pid"]}
+
+
+ARENA = ("pid", "fuzzy-pid", "lqr", "adrc", "geometric", "mpc", "zvd+pid")
+
+
+def _arena_runs():
+    """The arena's seven names (the two short runs, repeated): its legends and labels."""
+    res = short_runs()
+    return {n: res["pid"] if i % 2 == 0 else res["fuzzy-pid"] for i, n in enumerate(ARENA)}
 
 
 def _texts(fig):
@@ -80,8 +91,18 @@ def _figure(name):
     cols = ["whole grid", "output scale ×0.5", "tuner as defined (e = ref - y)",
             "tuner mirrored (e -> -e)", "base gains K0 ×2"]  # fmt: skip
     rows = ["cost", "x RMSE (m)", "alpha swing error (deg)", "beta response time (s)"]
+    ablation = {**runs, **{f"{k}, no swing loop": r for k, r in runs.items()}}
+    arena = _arena_runs()
+    costs = {k: rng.uniform(0.5, 30.0, 12) for k in ARENA}
     build = {
-        "fig4": lambda: flight.trajectory_3d(runs),
+        "fig4": lambda: flight.trajectory_views(runs),
+        "ablation": lambda: flight.swing_responses(ablation),
+        "arena_position": lambda: flight.position_responses(arena),
+        "arena_swing": lambda: flight.swing_responses(arena),
+        "arena_tracking": lambda: flight.tracking_errors(arena),
+        "arena_fig4": lambda: flight.trajectory_views(arena),
+        "tuning": lambda: studies.tuning_history({k: rng.uniform(1, 9, 30) for k in ARENA[:2]}),
+        "costs": lambda: studies.cost_strip(costs, {"lqr": 2}, title="Cost per controller"),
         "fig5": lambda: flight.position_responses(runs),
         "fig6": lambda: flight.swing_responses(runs),
         "tracking": lambda: flight.tracking_errors(runs),
@@ -104,8 +125,12 @@ def _figure(name):
     return build[name]()
 
 
-FIGURES = ("fig4", "fig5", "fig6", "tracking", "gains", "sets", "surfaces", "shares",
-           "sweep_scatter", "sweep_heatmap")  # fmt: skip
+FIGURES = ("fig4", "fig5", "fig6", "tracking", "gains", "ablation", "arena_position",
+           "arena_swing", "arena_tracking", "arena_fig4", "sets", "surfaces", "shares",
+           "tuning", "costs", "sweep_scatter", "sweep_heatmap")  # fmt: skip
+"""Every figure of compare (Figs. 4-6, tracking, gains, ablation), the arena (its seven
+controllers), the studies (share maps, tuning, robustness costs, sweeps) and the fuzzy
+commands."""
 
 
 @pytest.mark.parametrize("name", FIGURES)
@@ -132,8 +157,8 @@ def test_start_up_zoom_panels_show_the_transient():
     for fig, names in ((flight.position_responses(runs), ("x", "y", "z")),
                        (flight.swing_responses(runs), ("alpha", "beta"))):  # fmt: skip
         axes = fig.axes
-        assert len(axes) == 2 * len(names)
-        zoom = axes[1::2]
+        assert len(axes) == 2 * (len(names) + 1)  # and the difference row
+        zoom = axes[1::2][: len(names)]
         for ax, name in zip(zoom, names, strict=True):
             assert ax.get_xlim() == pytest.approx(flight.TRANSIENT)
             lo, hi = ax.get_ylim()
@@ -155,7 +180,7 @@ def test_ax_and_fig_arguments_draw_into_what_is_given():
     subs = parent.subfigures(1, 2)
     assert flight.position_responses(runs, fig=subs[0]) is subs[0]
     assert flight.fuzzy_gains(fz, base_gains(fz), fig=subs[1]) is subs[1]
-    assert len(parent.axes) == 6 + 6
+    assert len(parent.axes) == 8 + 6  # x, y, z, difference (two columns); 3 x 2 gains grid
     fig = Figure()
     ax = fig.add_subplot()
     assert studies.share_heatmap(np.eye(2), ["a", "b"], ["c", "d"], None, ax=ax) is fig
@@ -179,7 +204,7 @@ def test_vector_formats_are_vector_and_reproducible():
     from PIL import Image
 
     w, h = Image.open(io.BytesIO(png)).size
-    assert (w, h) == (round(9.0 * 200), round(5.5 * 200))
+    assert w == round(9.0 * 200) and abs(h - fig.get_size_inches()[1] * 200) <= 1
     again = flight.swing_responses(_runs())  # the same runs give the same file, bit for bit
     assert flight.figure_bytes(again, "pdf") == pdf
     assert flight.figure_bytes(again, "svg") == svg
@@ -224,7 +249,8 @@ def test_envelope_by_hand():
 # Fixed layouts (no layout engine): geometry by hand, every text on the page
 # --------------------------------------------------------------------------- #
 
-FLIGHT = ("fig4", "fig5", "fig6", "tracking", "gains")
+FLIGHT = ("fig4", "fig5", "fig6", "tracking", "gains", "ablation", "arena_position",
+          "arena_swing", "arena_tracking", "arena_fig4")  # fmt: skip
 
 
 def misplaced(fig, atol: float = TEXT_OVERLAP_PX) -> list[str]:
@@ -241,7 +267,7 @@ def misplaced(fig, atol: float = TEXT_OVERLAP_PX) -> list[str]:
     canvas.draw()
     renderer = canvas.get_renderer()
     page = fig.bbox
-    flat = [ax for ax in fig.axes if ax.name != "3d"]
+    flat = [ax for ax in fig.axes if ax.name != "3d" and ax.get_visible()]
     ticks_3d = {
         id(lab)
         for ax in fig.axes
@@ -322,3 +348,161 @@ def test_fixed_layouts_without_title_or_zoom_keep_every_text_on_the_page():
     }.items():
         bad = misplaced(fig) + overlaps(fig)
         assert not bad, f"{name}: {bad}"
+
+
+# --------------------------------------------------------------------------- #
+# Journal sizes: the one-column preset
+# --------------------------------------------------------------------------- #
+
+
+def small_texts(fig, column_in: float, min_pt: float, atol: float = MIN_TEXT_PT_ATOL) -> list[str]:
+    """Drawn texts smaller than ``min_pt`` once ``fig`` is placed ``column_in`` inches wide.
+
+    A text's size on the page is its font size times the placement scale
+    (column width / figure width); only texts the renderer draws (a box of
+    non-zero extent, :func:`_texts`) count.
+    """
+    scale = column_in / fig.get_size_inches()[0]
+    found = []
+    for t, bb in _texts(fig):
+        pt = t.get_fontsize() * scale
+        if pt < min_pt - atol:
+            found.append(f"{t.get_text()!r}: {pt:.2f} pt ({bb.height:.0f} px high)")
+    return found
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_one_column_figures_have_journal_sized_text_and_no_overlaps(name):
+    from slungload.plots.style import COLUMN_WIDTHS, MIN_FONT_PT, figure_style
+
+    with figure_style("one-column", titles=False):
+        fig = _figure(name)
+    column = COLUMN_WIDTHS["one-column"]
+    assert fig.get_size_inches()[0] == pytest.approx(column)  # placed at 100 %
+    bad = small_texts(fig, column, MIN_FONT_PT)
+    assert not bad, f"{name}: text below {MIN_FONT_PT} pt: {bad}"
+    bad = overlaps(fig)
+    assert not bad, f"{name}: overlapping labels: {bad}"
+    if name in FLIGHT:
+        bad = misplaced(fig)
+        assert not bad, f"{name}: {bad}"
+
+
+@pytest.mark.parametrize("name", ("fig5", "gains", "arena_swing", "shares"))
+def test_two_column_figures_with_titles(name):
+    from slungload.plots.style import COLUMN_WIDTHS, MIN_FONT_PT, figure_style
+
+    with figure_style("two-column"):
+        fig = _figure(name)
+    column = COLUMN_WIDTHS["two-column"]
+    assert fig.get_size_inches()[0] == pytest.approx(column)
+    assert not small_texts(fig, column, MIN_FONT_PT)
+    assert not overlaps(fig)
+    if name in FLIGHT:
+        assert fig.texts, "the figure title is drawn"  # suptitle
+        assert not misplaced(fig)
+
+
+def test_small_text_check_catches_text_shrunk_by_placement():
+    """The checker itself: 10 pt text in a 9 in figure placed at 3.5 in is 3.9 pt."""
+    from slungload.plots.flight import new_figure
+
+    fig = new_figure(figsize=(9.0, 3.0))
+    ax = fig.add_subplot()
+    ax.set_xlabel("time t (s)", fontsize=10)
+    bad = small_texts(fig, 3.5, 7.0)
+    assert any("time t (s)" in b and "3.89 pt" in b for b in bad)
+    assert not [b for b in small_texts(fig, 9.0, 7.0) if "time t" in b]
+
+
+def test_no_title_drops_every_title():
+    from slungload.plots import flight
+    from slungload.plots.style import figure_style
+
+    runs = _runs()
+    with figure_style(None, titles=False):
+        figs = [flight.position_responses(runs), flight.tracking_errors(runs),
+                flight.trajectory_views(runs)]  # fmt: skip
+    for fig in figs:
+        assert fig._suptitle is None or not fig._suptitle.get_text()
+
+
+def test_one_colour_and_label_per_controller_in_every_figure():
+    """PID is blue and "PID" in Figs. 4-6 and the tracking errors, whatever it is called."""
+    from matplotlib.colors import to_hex
+
+    from slungload.plots import flight
+    from slungload.plots.style import controller_colour, controller_label
+
+    runs = _runs()
+    for fig in (flight.trajectory_views(runs), flight.position_responses(runs),
+                flight.swing_responses(runs), flight.tracking_errors(runs)):  # fmt: skip
+        lines = [ln for ax in fig.axes for ln in ax.get_lines()]
+        for kind, label, colour in (("pid", "PID", "#1f77b4"), ("fuzzy-pid", "fuzzy PID",
+                                                                "#d62728")):  # fmt: skip
+            mine = [ln for ln in lines if ln.get_label() == label]
+            assert mine, label
+            assert {to_hex(ln.get_color()) for ln in mine} == {colour}
+            assert to_hex(controller_colour(kind)) == colour
+    # the kind, its label and a variant name the same controller
+    assert controller_label("lqr") == controller_label("LQI") == "LQI"
+    assert controller_colour("LQI") == controller_colour("lqr")
+    assert controller_label("zvd+pid") == controller_label("ZVD + PID") == "ZVD + PID"
+    assert controller_label("fuzzy-pid, no swing loop") == "fuzzy PID, no swing loop"
+    assert controller_colour("pid, no swing loop") == controller_colour("pid")
+    arena = {controller_colour(n) for n in ARENA}
+    assert len(arena) == len(ARENA)  # seven controllers, seven colours
+
+
+def test_difference_panel_holds_the_second_run_minus_the_first():
+    from slungload.plots import flight
+
+    runs = _runs()
+    fig = flight.position_responses(runs)
+    diff_ax = fig.axes[2 * 3]  # rows x, y, z, then the difference; full column first
+    a, b = runs["pid"], runs["fuzzy-pid"]
+    lines = {ln.get_label(): ln for ln in diff_ax.get_lines()}
+    for name in ("x", "y", "z"):
+        np.testing.assert_allclose(lines[name].get_ydata(), b[name] - a[name], rtol=0, atol=0)
+    assert diff_ax.get_ylabel().startswith("difference")
+    assert len(flight.position_responses({"pid": a}).axes) == 2 * 3  # one run: none
+
+
+def test_zoom_panels_have_y_labels():
+    from slungload.plots import flight
+
+    fig = flight.swing_responses(_runs())
+    zoom = fig.axes[1::2]
+    assert [ax.get_ylabel() for ax in zoom] == ["α (deg)", "β (deg)", "Δ (deg)"]
+
+
+def test_fuzzy_gains_draws_only_panels_with_data():
+    from slungload.plots import flight
+
+    fz = short_runs()["fuzzy-pid"]
+    base = base_gains(fz)
+    panels = flight.gain_panels(base)
+    expected = sum(any(base[c][j] > 0 for c in group) for group in flight.GAIN_GROUP_CHANNELS
+                   for j in range(3))  # fmt: skip
+    fig = flight.fuzzy_gains(fz, base)
+    shown = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(shown) == len(panels) == expected
+    assert all(ax.get_lines() for ax in shown)  # every panel drawn has data
+    assert not any("no channel" in t.get_text() for ax in fig.axes for t in ax.texts)
+
+
+def test_fig4_shows_the_top_view_the_start_up_and_the_load_relative_to_the_uav():
+    from slungload.plots import flight
+
+    runs = _runs()
+    fig = flight.trajectory_views(runs)
+    top, start, rel = fig.axes[:3]
+    r = runs["pid"]
+    line = next(ln for ln in rel.get_lines() if len(ln.get_xdata()) == r.t.size)
+    np.testing.assert_allclose(line.get_xdata(), 100 * (r["x_load"] - r["x"]))
+    np.testing.assert_allclose(line.get_ydata(), 100 * (r["y_load"] - r["y"]))
+    sel = r.t <= flight.TRANSIENT[1]
+    pid = next(ln for ln in start.get_lines() if ln.get_label() == "PID")
+    np.testing.assert_allclose(pid.get_xdata(), r["x"][sel])
+    for ax in (top, start, rel):
+        assert ax.get_aspect() == 1.0  # equal scales: a circle looks round

@@ -209,3 +209,55 @@ def test_cable_events_of_a_saved_run_are_marked_on_the_time_series(tmp_path):
     assert sorted(s["x0"] for s in lines) == [1.5, 1.75]
     assert all(s["xref"] == "x5" and s["yref"] == "paper" for s in shapes)
     assert "shapes" not in timeseries_figure({"PID": short_runs()["pid"]})["layout"]
+
+
+def test_best_of_each_row_by_hand():
+    """Lower is better, in magnitude; inf is worst, NaN no value, the paper never competes."""
+    from slungload.plots.report import answer, best_columns, compared_columns
+
+    cols = compared_columns(["figure", "PID (ours)", "PID (paper)", "LQI (ours)", "MPC (ours)"])
+    assert cols == ["PID (ours)", "LQI (ours)", "MPC (ours)"]
+    row = {"figure": "x RMSE (m)", "PID (ours)": 0.3, "PID (paper)": 0.01, "LQI (ours)": 0.2,
+           "MPC (ours)": "inf"}  # fmt: skip
+    assert best_columns(row, cols) == ["LQI (ours)"]
+    assert best_columns({"PID (ours)": -0.1, "LQI (ours)": 0.2}, cols) == ["PID (ours)"]
+    assert best_columns({"PID (ours)": 0.2, "LQI (ours)": 0.2, "MPC (ours)": 0.5}, cols) == [
+        "PID (ours)", "LQI (ours)"]  # fmt: skip
+    assert best_columns({"PID (ours)": 0.2, "LQI (ours)": 0.2}, cols) == []  # all equal
+    assert best_columns({"PID (ours)": 0.2, "LQI (ours)": "nan"}, cols) == []  # one value
+    metrics = [("a", {"PID (ours)": 1.0, "LQI (ours)": 2.0}),
+               ("b", {"PID (ours)": 3.0, "LQI (ours)": 2.0}),
+               ("c", {"PID (ours)": 3.0, "LQI (ours)": 2.0})]  # fmt: skip
+    assert answer(metrics) == [("LQI (ours)", ["b", "c"]), ("PID (ours)", ["a"])]
+
+
+def test_an_arena_report_shows_its_table_once_with_the_best_marked_and_the_answer_on_top(
+    tmp_path,
+):
+    from slungload.cli.report import write_report
+    from slungload.results_folder import read_results
+    from slungload.studies.arena import Arena, arena_table, write_arena
+
+    res = short_runs()
+    times = {"pid": np.full(5, 2e-6), "fuzzy-pid": np.array([9e-3, 5e-6, 6e-6, 5e-6, 7e-6])}
+    arena = Arena({"pid": res["pid"], "fuzzy-pid": res["fuzzy-pid"]}, times)
+    folder = write_arena(arena, tmp_path / "arena")
+    html = write_report(folder).read_text(encoding="utf-8")
+    assert html.count("x RMSE (m)") >= 1
+    assert html.count("<table>") == 1  # the arena's table is the metrics table, once
+    rows = read_results(folder).tables["arena"]
+    from slungload.plots.report import best_columns, compared_columns
+
+    cols = compared_columns(list(rows[0]))
+    expected = sum(len(best_columns(r, cols)) for r in rows)
+    assert expected > 0 and html.count('<td class="best"') == expected
+    assert html.index('id="answer"') < html.index('id="metrics"')
+    # names: the printed table's and the report's are the same
+    printed = arena_table(arena).splitlines()[0].split()
+    assert "PID" in printed and "fuzzy" in printed
+    assert "PID (ours)" in html and "fuzzy PID (ours)" in html
+    # the first call is reported apart from the steady per-step figures
+    fz = next(r for r in rows if r["figure"] == "compute, first call (us)")
+    assert fz["fuzzy PID (ours)"] == pytest.approx(9000.0)
+    med = next(r for r in rows if r["figure"] == "compute per step, median (us)")
+    assert med["fuzzy PID (ours)"] == pytest.approx(5.5)  # median of the other four

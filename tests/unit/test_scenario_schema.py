@@ -329,7 +329,7 @@ def test_run_writes_figures_and_prints_swing_in_degrees(tmp_path, capsys):
     code = main([*argv, "--out", str(out)])
     assert code == 0
     text = capsys.readouterr().out
-    for name in ("fig4_trajectory_3d", "fig5_position", "fig6_swing", "tracking_errors",
+    for name in ("fig4_trajectory", "fig5_position", "fig6_swing", "tracking_errors",
                  "fuzzy_gains"):  # fmt: skip
         assert (out / f"{name}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     assert tomllib.loads((out / "scenario.toml").read_text())["duration"] == 2.0

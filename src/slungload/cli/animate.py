@@ -16,6 +16,19 @@ from slungload.conventions import TABLE1
 from slungload.errors import ConfigError, SlungloadError
 
 EXTRA_HINT = "pip install 'slungload[animation]'"
+EVENT_SPEED = 0.25
+"""Default simulated seconds per second of video around cable events (8x slower than 2)."""
+
+
+def _nonneg_float(text: str) -> float:
+    """Argparse type: a finite number >= 0."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not (v >= 0 and v != float("inf")):
+        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text!r}")
+    return v
 
 
 def _check_format(fmt: str) -> None:
@@ -33,6 +46,8 @@ def _check_format(fmt: str) -> None:
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``animate`` command to ``sub``."""
+    from slungload.plots.animation import VIEWS
+
     p = sub.add_parser(
         "animate",
         help="a video of a results folder: UAV, cable, load, path (side by side to compare)",
@@ -49,6 +64,26 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="frames per second of the video (default: 25)")  # fmt: skip
     p.add_argument("--speed", type=positive_float, default=2.0,
                    help="simulated seconds per second of video (default: 2)")  # fmt: skip
+    p.add_argument("--event-speed", type=positive_float, default=EVENT_SPEED,
+                   help="simulated seconds per second of video from 0.5 s before to 0.5 s "
+                   "after each slack interval and snap of the cable (default: "
+                   f"{EVENT_SPEED:g}: slowed down where the events happen; the --speed "
+                   "value for none)")  # fmt: skip
+    p.add_argument(
+        "--start",
+        type=_nonneg_float,
+        default=None,
+        help="first simulated time shown, s (default: the record's start)",
+    )
+    p.add_argument(
+        "--end",
+        type=positive_float,
+        default=None,
+        help="last simulated time shown, s (default: the record's end)",
+    )
+    p.add_argument("--view", choices=tuple(VIEWS), default="auto",
+                   help="camera: auto (default: looking at the plane of the larger swing), "
+                   "oblique, x-z (along y), y-z (along x) or top")  # fmt: skip
     p.add_argument("--trail", type=positive_float, default=4.0,
                    help="seconds of the load's past path drawn (default: 4)")  # fmt: skip
     p.add_argument("--dpi", type=positive_float, default=100.0,
@@ -106,8 +141,16 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     plants = {r.label: r.scenario.plant.params() for r in chosen.values() if r.scenario}
     arms = {k: plants[k].L if k in plants else TABLE1["L"] for k in runs}
     cables = {k: plants[k].l if k in plants else TABLE1["l"] for k in runs}
-    anim = Animation(runs, arms, cables, fps=args.fps, speed=args.speed, trail=args.trail,
-                     dpi=args.dpi)  # fmt: skip
+    start, end = getattr(args, "start", None), getattr(args, "end", None)
+    if start is not None and end is not None and not end > start:
+        raise ConfigError(f"--start {start:g} and --end {end:g}: --end must be after --start")
+    try:
+        anim = Animation(runs, arms, cables, fps=args.fps, speed=args.speed, trail=args.trail,
+                         dpi=args.dpi, start=start, end=end,
+                         event_speed=getattr(args, "event_speed", EVENT_SPEED),
+                         view=getattr(args, "view", "auto"))  # fmt: skip
+    except ValueError as exc:  # a window outside the record
+        raise ConfigError(f"{folder.path}: --start/--end: {exc}") from None
     n = len(anim)
     if not args.quiet:
         say(f"animating {', '.join(runs)}: {n} frames at {args.fps:g} fps -> {out}")
@@ -128,7 +171,10 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     finally:
         if bar is not None:
             bar.close()
-    print(f"animation written to {out} ({n} frames, {n / args.fps:.1f} s at {args.fps:g} fps)")
+    slow = len(anim.event_windows)
+    around = f", slowed down around {slow} cable event window(s)" if slow else ""
+    print(f"animation written to {out} ({n} frames, {n / args.fps:.1f} s at {args.fps:g} fps"
+          f"{around})")  # fmt: skip
     return 0
 
 
@@ -153,5 +199,6 @@ def maybe_animate(args: argparse.Namespace, folder: str | Path) -> None:
         return
     video = argparse.Namespace(results=str(folder), out=None, fmt=fmt, fps=25.0, speed=2.0,
                                trail=4.0, dpi=100.0, runs=None, overwrite=True,
-                               quiet=False)  # fmt: skip
+                               quiet=False, start=None, end=None, event_speed=EVENT_SPEED,
+                               view="auto")  # fmt: skip
     _cmd_animate(video)

@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import check_out, say
+from slungload.cli.figure_options import figures_as_asked
+from slungload.cli.report import maybe_write_report
 
 
 def add_arena_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,8 +39,10 @@ def handle_arena(args: argparse.Namespace) -> int | None:
         scenario = scenario.model_copy(update={"duration": args.duration})
     check_out(args.out, args.overwrite)
     arena = run_arena(scenario, names, progress=say)
-    write_arena(arena, args.out, overwrite=args.overwrite)
+    with figures_as_asked(args):
+        write_arena(arena, args.out, overwrite=args.overwrite)
     print(arena.table())
     say(f"wrote {args.out}")
+    maybe_write_report(args.out, getattr(args, "report", True))
     failed = [k for k, r in arena.results.items() if r.status.value != "completed"]
     return 1 if failed else 0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload.cli.figure_options import add_figure_options
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.errors import ConfigError
 
 
@@ -67,7 +67,8 @@ def _cmd_surface(args: argparse.Namespace) -> int:
     engine = _load(args.tuner)
     if len(engine.inputs) != 2:
         raise ConfigError(f"{args.tuner}: a control surface needs 2 inputs")
-    fig = plot_surfaces(engine, points=args.points)
+    with figures_as_asked(args):
+        fig = plot_surfaces(engine, points=args.points)
     print(f"wrote {_save(fig, args)}")
     return 0
 
@@ -76,7 +77,8 @@ def _cmd_sets(args: argparse.Namespace) -> int:
     from slungload.plots.fuzzy import plot_sets
 
     engine = _load(args.tuner)
-    fig = plot_sets(engine)
+    with figures_as_asked(args):
+        fig = plot_sets(engine)
     print(f"wrote {_save(fig, args)}")
     return 0
 

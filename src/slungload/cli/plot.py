@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from slungload.cli.figure_options import add_figure_options
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.errors import ConfigError
 
 DEFAULT_METRIC = "swing.beta.peak"
@@ -53,10 +53,58 @@ def _parameters(path: Path, table: Any) -> tuple[list[str], str]:
     return fields, str(spec.get("mode", "grid"))
 
 
+def parameter_label(field: str) -> str:
+    """The axis label of a swept scenario field: its meaning and unit from the schema.
+
+    ``"plant.m"`` -> ``"load mass m (kg)"``, ``"disturbance.wind_force_uav.0"`` ->
+    ``"constant force on the UAV, x (N)"`` (an index names the component of a
+    vector whose meaning lists them, ``[x, y, z]``); a field the schema does not
+    know is returned as it is.
+    """
+    import re
+
+    from pydantic import BaseModel
+
+    from slungload.sim.scenario.messages import submodel_of, union_variants
+    from slungload.sim.scenario.schema import Scenario, unit_of
+
+    model: type[BaseModel] | None = Scenario
+    info = None
+    parts = field.split(".")
+    index: int | None = None
+    for k, part in enumerate(parts):
+        if model is None:
+            if part.isdigit() and k == len(parts) - 1 and info is not None:
+                index = int(part)
+                break
+            return field
+        info = model.model_fields.get(part)
+        if info is None:
+            return field
+        variants = union_variants(info)
+        if variants and k + 1 < len(parts):
+            nxt = parts[k + 1]
+            model = next((m for m in variants.values() if nxt in m.model_fields), None)
+        else:
+            model = submodel_of(info.annotation)
+    if info is None or model is not None:
+        return field
+    # the schema's pointers to the docs are for the reader of a file, not of an axis
+    meaning = re.sub(r"\s*\([^)]*docs/[^)]*\)", "", info.description or parts[-1]).strip()
+    unit = unit_of(info)
+    if index is not None:
+        names = re.search(r"\[([^\]]+)\]", meaning)
+        comps = [c.strip() for c in names.group(1).split(",")] if names else []
+        meaning = re.sub(r"\s*\[[^\]]+\]", "", meaning)
+        comp = comps[index] if index < len(comps) else f"[{index}]"
+        meaning = f"{meaning}, {comp}"
+    return f"{meaning} ({unit})" if unit else meaning
+
+
 def sweep_figure(path: str | Path, metric: str = DEFAULT_METRIC) -> Any:
     """The figure of ``metric`` over the swept parameters of the sweep file ``path``."""
     from slungload.metrics import metric_unit, to_display
-    from slungload.plots import studies
+    from slungload.plots import studies, style
     from slungload.plots.flight import new_figure
     from slungload.studies.sweep import read_results
 
@@ -87,19 +135,23 @@ def sweep_figure(path: str | Path, metric: str = DEFAULT_METRIC) -> Any:
                 sel = ok & (cols[fields[0]] == xv) & (cols[fields[1]] == yv)
                 if sel.any():
                     grid[i, j] = float(np.mean(y[sel]))
-        return studies.sweep_heatmap(
-            grid, list(xs), list(ys), fields[0], fields[1], f"mean {zlabel}", title=title
-        )
+        return studies.sweep_heatmap(grid, list(xs), list(ys), parameter_label(fields[0]),
+                                     parameter_label(fields[1]), f"mean {zlabel}",
+                                     title=title)  # fmt: skip
     k = len(fields)
     ncol = min(k, 2)
     nrow = math.ceil(k / ncol)
-    fig = new_figure(figsize=(5.5 * ncol, 3.8 * nrow))
+    s = style.current()
+    if s.width is not None and s.width < 5.0:
+        ncol, nrow = 1, k  # one column: panels one under the other
+    fig = new_figure(figsize=s.size((5.5 * ncol, 3.8 * nrow), lambda w: 0.68 * w / ncol * nrow))
     axes = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False)).ravel()
     for ax, f in zip(axes, fields, strict=False):
-        studies.sweep_scatter(cols[f], y, f, zlabel, failed=failed, ax=ax)
+        studies.sweep_scatter(cols[f], y, parameter_label(f), zlabel, failed=failed, ax=ax)
     for ax in axes[k:]:
         ax.set_visible(False)
-    fig.suptitle(title)
+    if s.titles:
+        fig.suptitle(title)
     return fig
 
 
@@ -120,7 +172,8 @@ def _cmd_plot_sweep(args: argparse.Namespace) -> int:
         out = src.with_name(f"{src.stem}_{args.metric.replace('.', '_')}.{fmt or 'png'}")
     if not out.parent.is_dir():
         raise ConfigError(f"{out}: folder {out.parent} does not exist")
-    fig = sweep_figure(src, args.metric)
-    written = save_figure(fig, out, dpi=args.dpi)
+    with figures_as_asked(args):
+        fig = sweep_figure(src, args.metric)
+        written = save_figure(fig, out, dpi=args.dpi)
     print(f"wrote {written}")
     return 0

@@ -126,8 +126,11 @@ def report_content(path: str | Path) -> Any:
     elif folder.summary.get("paper_not_shown"):
         notes.append(f"Metrics: {folder.summary['paper_not_shown']}.")
     tables = {}
-    if "arena" in folder.tables:
-        tables["Arena"] = folder.tables["arena"]
+    if "arena" in folder.tables:  # the arena's table is the metrics table, shown once
+        metrics = [(str(r["figure"]), {k: v for k, v in r.items() if k != "figure"})
+                   for r in folder.tables["arena"]]  # fmt: skip
+    else:
+        metrics = _metrics_rows(folder)
     if "robustness" in folder.tables:
         tables["Robustness: every run"] = folder.tables["robustness"]
     title = f"slungload report: {folder.path.name or folder.path}"
@@ -135,7 +138,7 @@ def report_content(path: str | Path) -> Any:
         title=title,
         runs=runs,
         trajectory_runs=main,
-        metrics=_metrics_rows(folder),
+        metrics=metrics,
         gains=gains,
         surfaces=_surfaces(folder.main_runs),
         maps=_maps(folder),

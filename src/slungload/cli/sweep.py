@@ -102,8 +102,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.plot:
         from slungload.plots.flight import save_figure
 
-        fig = sweep_figure(summary.out, args.plot)
         name = f"{Path(summary.out).stem}_{args.plot.replace('.', '_')}.png"
         with figures_as_asked(args):
+            fig = sweep_figure(summary.out, args.plot)
             print(f"figure written to {save_figure(fig, Path(summary.out).with_name(name))}")
     return 0

@@ -41,9 +41,8 @@ from slungload.plots.flight import (
     POSITION_LABELS,
     SWING_LABELS,
     envelope,
-    run_colour,
-    run_colours,
 )
+from slungload.plots.style import controller_colour_css, controller_dash, controller_label
 
 REPORT_RATE_HZ = 25.0
 """Highest sample rate of a trace in the report, Hz: a 60 s record is 1,501 points,
@@ -202,8 +201,8 @@ def trajectory_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
             "line": {"color": "black", "width": 4},
         }
     ]
-    for i, (label, r) in enumerate(runs.items()):
-        c = run_colour(i).removeprefix("tab:")
+    for label, r in runs.items():
+        c = controller_colour_css(label)
         s = _stride(r.t)
         for part, suffix, width, dash in (("UAV", "", 3, None), ("load", "_load", 2, "dot")):
             line: dict[str, Any] = {"color": c, "width": width}
@@ -216,7 +215,7 @@ def trajectory_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
                     "y": _f4(r[f"y{suffix}"][::s]),
                     "z": _f4(r[f"z{suffix}"][::s]),
                     "mode": "lines",
-                    "name": f"{label}: {part}",
+                    "name": f"{controller_label(label)}: {part}",
                     "line": line,
                 }
             )
@@ -262,25 +261,29 @@ def timeseries_figure(runs: Mapping[str, Any]) -> dict[str, Any]:
                     **_axes(k),
                 }
             )
-        for i, (run_label, r) in enumerate(runs.items()):
-            c = run_colour(i).removeprefix("tab:")
+        for run_label, r in runs.items():
+            c = controller_colour_css(run_label)
             s = _stride(r.t)
+            line = {"color": c, "width": 1.2}
+            if controller_dash(run_label) != "-":
+                line["dash"] = "dash"
             data.append(
                 {
                     "type": "scatter",
                     "x": _f4(r.t[::s]),
                     "y": _f4(r[name][::s] * scale),
-                    "name": run_label,
+                    "name": controller_label(run_label),
                     "legendgroup": run_label,
                     "showlegend": k == 1,
-                    "line": {"color": c, "width": 1.2},
+                    "line": line,
                     **_axes(k),
                 }
             )
         layout[f"yaxis{'' if k == 1 else k}"]["title"] = {"text": label}
     layout[f"xaxis{len(rows)}"]["title"] = {"text": "time t (s)"}
     # slack intervals shaded, snaps dashed, on the shared time axis (the bottom panel's)
-    shapes = [{**sh, "xref": f"x{len(rows)}"} for sh in plotly_shapes(runs, run_colours(runs))]
+    colours = [controller_colour_css(k) for k in runs]
+    shapes = [{**sh, "xref": f"x{len(rows)}"} for sh in plotly_shapes(runs, colours)]
     if shapes:
         layout["shapes"] = shapes
     layout |= {
@@ -459,13 +462,93 @@ def _fmt(v: Any) -> str:
     return html.escape(str(v))
 
 
-def _table(rows: Sequence[Mapping[str, Any]], first: str | None = None) -> str:
+def _number(v: Any) -> float | None:
+    """``v`` as a float (JSON's "inf" and "nan" too), None for anything else."""
+    if isinstance(v, bool) or v is None:
+        return None
+    if isinstance(v, str):
+        if v not in ("inf", "-inf", "nan"):
+            return None
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return None
+
+
+def compared_columns(columns: Sequence[str]) -> list[str]:
+    """The columns of a metrics table that compete: ours, not the paper's (``"... (paper)"``)."""
+    return [c for c in columns if not c.endswith("(paper)") and c != "figure"]
+
+
+def best_columns(values: Mapping[str, Any], compared: Sequence[str]) -> list[str]:
+    """The columns of ``compared`` holding the best value of one metrics row.
+
+    Every figure of the tables is better lower (times, errors, swing, overshoot,
+    effort, compute time), in magnitude: the best is the smallest ``|value|``
+    (``inf``, "never settled", is worst; NaN is no value). Ties are all best; a
+    row with fewer than two values, or where all are equal, has none.
+    """
+    nums = {c: _number(values.get(c)) for c in compared}
+    finite = {c: abs(v) for c, v in nums.items() if v is not None and math.isfinite(v)}
+    given = [v for v in nums.values() if v is not None and not math.isnan(v)]
+    if len(given) < 2 or not finite:
+        return []
+    low = min(finite.values())
+    best = [c for c, v in finite.items() if v <= low * (1 + 1e-12) + 1e-15]
+    return [] if len(best) == len(given) else best
+
+
+def answer(metrics: Sequence[tuple[str, Mapping[str, Any]]]) -> list[tuple[str, list[str]]]:
+    """Which controller is best at what: ``[(column, [figures it is best at])]``, most first.
+
+    From :func:`best_columns` of every row; a column best at nothing is left out.
+    """
+    cols: list[str] = []
+    for _, vals in metrics:
+        cols += [c for c in vals if c not in cols]
+    compared = compared_columns(cols)
+    wins: dict[str, list[str]] = {c: [] for c in compared}
+    for name, vals in metrics:
+        for c in best_columns(vals, compared):
+            wins[c].append(name)
+    ranked = sorted(compared, key=lambda c: (-len(wins[c]), compared.index(c)))
+    return [(c, wins[c]) for c in ranked if wins[c]]
+
+
+def _answer_html(metrics: Sequence[tuple[str, Mapping[str, Any]]]) -> str:
+    """The answer at the top of the page: each controller and the figures it is best at."""
+    found = answer(metrics)
+    if not found:
+        return ""
+    total = len(metrics)
+    items = "".join(
+        f'<li><b class="answer-controller">{html.escape(c.removesuffix(" (ours)"))}</b>: '
+        f"best at {len(names)} of {total} figures ({html.escape(', '.join(names))})</li>"
+        for c, names in found
+    )
+    return (
+        '<section id="answer"><h2>Which controller is best at what</h2>'
+        f"<ul>{items}</ul><p>Lowest value of each figure (lower is better for every "
+        'figure in the table; marked <span class="best">like this</span> in the metrics '
+        "table below).</p></section>"
+    )
+
+
+def _table(rows: Sequence[Mapping[str, Any]], mark_best: bool = False) -> str:
     cols: list[str] = []
     for r in rows:
         cols += [k for k in r if k not in cols]
+    compared = compared_columns(cols) if mark_best else []
     head = "".join(f"<th>{html.escape(c)}</th>" for c in cols)
+
+    def cell(r: Mapping[str, Any], c: str, best: list[str]) -> str:
+        if c in best:
+            return f'<td class="best" title="best of the row">{_fmt(r.get(c))}</td>'
+        return f"<td>{_fmt(r.get(c))}</td>"
+
     body = "".join(
-        "<tr>" + "".join(f"<td>{_fmt(r.get(c))}</td>" for c in cols) + "</tr>" for r in rows
+        "<tr>" + "".join(cell(r, c, best_columns(r, compared)) for c in cols) + "</tr>"
+        for r in rows
     )
     table = f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
     return f'<div class="table">{table}</div>'
@@ -479,6 +562,8 @@ td, th { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
 td:first-child, th:first-child { text-align: left; }
 th { background: #f3f3f3; } .paper { color: #666; } .figure { margin: 1em 0; }
 nav a { margin-right: 1em; } .table { overflow-x: auto; }
+.best { font-weight: bold; background: #d9f2d9; }
+#answer ul { margin: 0.3em 0; } #answer h2 { margin-top: 0.8em; }
 """
 
 
@@ -559,7 +644,7 @@ def report_html(content: ReportContent) -> str:
         rows = [
             {"figure": name, **{c: vals.get(c) for c in cols}} for name, vals in content.metrics
         ]
-        sections.append(("metrics", "Metrics", [_table(rows)]))
+        sections.append(("metrics", "Metrics", [_table(rows, mark_best=True)]))
     if content.gains:
         figs = []
         for label, (run, base) in content.gains.items():
@@ -609,5 +694,6 @@ def report_html(content: ReportContent) -> str:
         f'<!DOCTYPE html>\n<html lang="en" data-plotly-bundle="{bundle}"><head>'
         f'<meta charset="utf-8"><title>{title}</title><style>{_CSS}</style>'
         f'<script type="text/javascript">{plotly_js}</script></head>'
-        f"<body><h1>{title}</h1>{notes}<nav>{nav}</nav>{''.join(parts)}{watcher}</body></html>\n"
+        f"<body><h1>{title}</h1>{_answer_html(content.metrics)}{notes}<nav>{nav}</nav>"
+        f"{''.join(parts)}{watcher}</body></html>\n"
     )

@@ -33,6 +33,7 @@ from slungload._io import atomic_folder, write_text_atomic
 from slungload.control.shaping import SHAPERS
 from slungload.errors import ConfigError
 from slungload.experiment import Result, _json_ready, simulate, write_run_files
+from slungload.plots.style import controller_label
 from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import Scenario
 from slungload.studies.compare import LABELS, PAPER_FIGURES, _fmt, headline
@@ -180,7 +181,7 @@ def fly_arena(
     results: dict[str, Result] = {}
     times: dict[str, NDArray[np.float64]] = {}
     for name, run_scenario in scenarios.items():
-        say(f"running {ARENA_LABELS.get(name, name)} ...")
+        say(f"running {controller_label(name)} ...")
         timed = Timed(scenario_controller(run_scenario))
         results[name] = simulate(run_scenario, controller=timed)
         times[name] = np.asarray(timed.times)
@@ -211,9 +212,13 @@ def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str,
         if a in sm:
             out[f"{a} swing RMS (deg)"] = math.degrees(sm[a]["rms"])
     if step_times.size:
+        # the first call compiles or fills caches (10-14 ms for fuzzy PID, geometric):
+        # reported apart, not as the controller's cost per step
         us = step_times * 1e6
-        out["compute per step, median (us)"] = float(np.median(us))
-        out["compute per step, p99 (us)"] = float(np.percentile(us, 99))
+        steady = us[1:] if us.size > 1 else us
+        out["compute per step, median (us)"] = float(np.median(steady))
+        out["compute per step, p99 (us)"] = float(np.percentile(steady, 99))
+        out["compute, first call (us)"] = float(us[0])
     return out
 
 
@@ -221,9 +226,9 @@ def _columns(arena: Arena) -> list[tuple[str, Callable[[str], float | None]]]:
     heads = {k: arena_headline(r, arena.step_times[k]) for k, r in arena.results.items()}
     cols: list[tuple[str, Callable[[str], float | None]]] = []
     for k in arena.results:
-        cols.append((ARENA_LABELS.get(k, k), partial(_figure, heads[k])))
+        cols.append((controller_label(k), partial(_figure, heads[k])))
         if k in PAPER_FIGURES:
-            cols.append((f"{ARENA_LABELS[k]} (paper)", partial(_figure, PAPER_FIGURES[k])))
+            cols.append((f"{controller_label(k)} (paper)", partial(_figure, PAPER_FIGURES[k])))
     return cols
 
 
@@ -249,7 +254,7 @@ def arena_table(arena: Arena) -> str:
         cells = [_fmt(f(n)).rjust(w) for (_, f), w in zip(cols, widths, strict=True)]
         lines.append("  ".join([n.ljust(w0), *cells]))
     status = [
-        f"{ARENA_LABELS.get(k, k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
+        f"{controller_label(k)}: {r.status.value}" + (f" ({r.reason})" if r.reason else "")
         for k, r in arena.results.items()
     ]
     return "\n".join([*lines, "", "status: " + "; ".join(status)])
@@ -272,7 +277,7 @@ def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Pa
     from slungload.plots import flight
 
     folder = Path(folder)
-    runs = {ARENA_LABELS.get(k, k): r for k, r in arena.results.items()}
+    runs = dict(arena.results)  # by name: plots.style labels and colours them
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for k, r in arena.results.items():
             write_run_files(r, tmp, tag=k.replace("-", "_").replace("+", "_"))

@@ -334,9 +334,9 @@ def figure_jobs(
 
     plot_rate = DEFAULT_RATE_HZ if rate_hz is None else min(rate_hz, DEFAULT_RATE_HZ)
     drawn = {k: r.decimated(plot_rate) for k, r in results.items()}
-    runs = {LABELS[k]: r for k, r in drawn.items()}
+    runs = dict(drawn)  # by kind: plots.style names and colours each run
     jobs: list[tuple[str, str, tuple[Any, ...]]] = [
-        ("fig4_trajectory_3d.png", "trajectory_3d", (runs,)),
+        ("fig4_trajectory.png", "trajectory_views", (runs,)),
         ("fig5_position.png", "position_responses", (runs,)),
         ("fig6_swing.png", "swing_responses", (runs,)),
         ("tracking_errors.png", "tracking_errors", (runs,)),
@@ -350,7 +350,7 @@ def figure_jobs(
     if ablation:
         abl_runs = {
             **runs,
-            **{f"{LABELS[k]}, no swing loop": r.decimated(plot_rate) for k, r in ablation.items()},
+            **{f"{k}, no swing loop": r.decimated(plot_rate) for k, r in ablation.items()},
         }
         jobs.append(("ablation_swing.png", "swing_responses", (abl_runs,)))
     return jobs

@@ -162,7 +162,10 @@ def open_page(url: str, timeout: float = 60.0) -> Iterator[Page]:
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=10) as fh:
             targets = json.load(fh)
         target = next(t for t in targets if t.get("type") == "page")
-        ws = websocket.create_connection(target["webSocketDebuggerUrl"], timeout=timeout)
+        # no Origin header: Chromium >= 111 refuses DevTools connections from other origins
+        ws = websocket.create_connection(
+            target["webSocketDebuggerUrl"], timeout=timeout, suppress_origin=True
+        )
         page = Page(ws)
         for domain in ("Runtime", "Log", "Network", "Page"):
             page.send(f"{domain}.enable")

@@ -170,3 +170,30 @@ def test_run_command_flies_a_baseline_kind(tmp_path, capsys):
     assert rc == 0, capsys.readouterr().err
     saved = slungload.load_scenario(tmp_path / "out" / "scenario.toml")
     assert saved.controller.kind == "adrc" and saved.adrc.tilt_wc == 22.0
+
+
+@pytest.mark.slow
+def test_cli_arena_writes_its_report_with_the_printed_names(tmp_path, capsys):
+    """compare --controllers writes report.html as compare does; names as in the table."""
+    pytest.importorskip("plotly")
+    from slungload.sim.scenario import scenario_to_toml
+
+    path = tmp_path / "short.toml"
+    path.write_text(scenario_to_toml(slungload.load_scenario("paper", overrides=SHORT)))
+    out = tmp_path / "arena"
+    argv = ["compare", str(path), "--controllers", "pid,lqr,zvd+pid", "--out", str(out),
+            "--width", "one-column"]  # fmt: skip
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    header = printed.splitlines()[0]
+    for name in ("PID", "LQI", "ZVD + PID"):
+        assert name in header
+    html = (out / "report.html").read_text(encoding="utf-8")
+    for name in ("PID (ours)", "LQI (ours)", "ZVD + PID (ours)"):
+        assert name in html
+    assert '<td class="best"' in html and 'id="answer"' in html
+    assert "interactive report written to" in printed
+    from PIL import Image
+
+    with Image.open(out / "swing.png") as im:  # --width one-column: 3.5 in at 150 dpi
+        assert im.size[0] == round(3.5 * 150)

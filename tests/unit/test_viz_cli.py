@@ -74,6 +74,10 @@ def test_plot_sweep_scatter_draws_every_run(tmp_path):
         (["animate", "{tmp}", "--out", "{tmp}/a.avi"], "must end in .mp4 or .gif"),
         (["fuzzy", "sets", "{tmp}/x.jpg"], "must end in .png or .pdf or .svg"),
         (["fuzzy", "sets", "{tmp}/x.png", "--format", "svg"], "must end in .svg"),
+        (["fuzzy", "sets", "{tmp}/x.png", "--width", "1"], "allowed: one-column (3.5 in)"),
+        (["plot", "sweep", "{tmp}/s.parquet", "--width", "wide"], "two-column (7.16 in)"),
+        (["animate", "{tmp}", "--view", "under"], "invalid choice: 'under'"),
+        (["animate", "{tmp}", "--start", "-1"], "must be finite and >= 0"),
     ],
 )  # fmt: skip
 def test_bad_input_exits_2_naming_what_is_wrong(tmp_path, capsys, argv, message):
@@ -162,9 +166,42 @@ def test_report_shows_an_arena_table_beside_the_paper(tmp_path):
              "paper": {"pid": {"beta swing error (deg)": 5.7}}}  # fmt: skip
     (tmp_path / "arena.json").write_text(json.dumps(arena))
     content = report_content(tmp_path)
-    rows = content.tables["Arena"]
-    assert rows == [
-        {"figure": "x RMSE (m)", "PID (ours)": 0.12, "PID (paper)": None, "lqr (ours)": 0.1},
-        {"figure": "beta swing error (deg)", "PID (ours)": 7.5, "PID (paper)": 5.7,
-         "lqr (ours)": 5.0},
-    ]  # fmt: skip
+    assert "Arena" not in content.tables  # the arena's table is the metrics table, once
+    assert content.metrics == [
+        ("x RMSE (m)", {"PID (ours)": 0.12, "PID (paper)": None, "LQI (ours)": 0.1}),
+        ("beta swing error (deg)", {"PID (ours)": 7.5, "PID (paper)": 5.7, "LQI (ours)": 5.0}),
+    ]  # the names of the printed table (LQI, not lqr)
+
+
+def test_plot_sweep_names_its_axes_from_the_schema_and_says_what_it_wrote(tmp_path, capsys):
+    from slungload.cli.plot import parameter_label, sweep_figure
+
+    out = _sweep(tmp_path, [{"field": WIND, "values": [0.1, 0.2, 0.5]},
+                            {"field": "initial.alpha", "values": [0.3, 0.6]}])  # fmt: skip
+    ax = sweep_figure(out, "swing.beta.peak").axes[0]
+    # the schema: wind_force_uav "constant force on the UAV [x, y, z]" in N, index 0 is x
+    assert ax.get_xlabel() == "constant force on the UAV, x (N)"
+    assert ax.get_ylabel() == "swing angle alpha (rad)"
+    assert parameter_label("plant.load_mass") == "load mass m (kg)"
+    assert parameter_label("no.such.field") == "no.such.field"
+    assert main(["plot", "sweep", str(out), "--width", "one-column", "--no-title"]) == 0
+    written = tmp_path / "s_swing_beta_peak.png"
+    assert capsys.readouterr().out.strip() == f"wrote {written}"
+    from PIL import Image
+
+    with Image.open(written) as im:
+        assert im.size[0] == round(3.5 * 150)
+
+
+def test_animate_refuses_a_window_outside_the_record(tmp_path, capsys):
+    from slungload.compare import Comparison, write_comparison
+    from tests.viz_runs import short_runs
+
+    folder = tmp_path / "cmp"
+    write_comparison(Comparison(dict(short_runs()), {}), folder)
+    argv = ["animate", str(folder), "--format", "gif", "--start", "2", "--end", "1"]
+    assert main(argv) == 2
+    assert "--end must be after --start" in capsys.readouterr().err
+    assert main(["animate", str(folder), "--format", "gif", "--start", "50"]) == 2
+    assert "holds no frame" in capsys.readouterr().err
+    assert not list(folder.glob("animation*"))

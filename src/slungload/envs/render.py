@@ -3,9 +3,9 @@
 Each frame shows the reference path from the episode's start to now (dashed grey)
 and the next :data:`LOOK_AHEAD_S` of it (dotted), the reference point now (x), the
 UAV's path so far (blue), the UAV (square), the cable and the load (red). The UAV's
-path holds every state handed to :meth:`Renderer.record` (the env calls it on every
-step) and every state drawn, so a frame drawn only at the end of an episode still
-shows the whole flight.
+path holds every state handed to :meth:`Renderer.record` and every state drawn, so
+a frame drawn only at the end of an episode shows the whole flight when each step's
+state was recorded.
 """
 
 from __future__ import annotations

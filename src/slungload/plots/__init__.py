@@ -8,5 +8,6 @@ Every figure function returns a ``matplotlib.figure.Figure`` not attached to pyp
 and never calls ``show()``. Single-panel functions take ``ax=None`` (an Axes to draw
 into; a new figure when None); multi-panel ones take ``fig=None`` (a ``Figure`` or
 ``SubFigure``). :func:`slungload.plots.flight.save_figure` writes PNG, PDF or SVG
-atomically.
+atomically. :mod:`slungload.plots.style` gives every controller its one label and
+colour, and the journal sizes (:func:`slungload.plots.style.figure_style`).
 """

@@ -282,7 +282,8 @@ def trajectory_views(
     heads = (f"top view, 0-{t_end:g} s", f"start-up, {t_lo:g}-{t_hi:g} s", "load under the UAV")
     for ax, head in zip((ax_top, ax_start, ax_rel), heads, strict=True):
         ax.set_title(head, fontsize=s.font("normal"))
-        ax.set_aspect("equal", adjustable="datalim")
+        # the start-up keeps its limits (the window's samples): its box gives way instead
+        ax.set_aspect("equal", adjustable="box" if ax is ax_start else "datalim")
         ax.grid(True, alpha=0.3)
         ax.locator_params(nbins=4)
     for ax in (ax_top, ax_start):

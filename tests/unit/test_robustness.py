@@ -264,7 +264,7 @@ def test_cost_strip_draws_every_completed_cost():
     x_pid = dots[0].get_xdata()
     assert np.all(np.abs(x_pid - 0) <= 0.18) and np.argsort(x_pid).tolist() == [1, 0, 2]
     labels = [t.get_text() for t in ax.get_xticklabels()]
-    assert labels == ["PID", "lqr\n(1 failed)"]
+    assert labels == ["PID", "LQI\n(1 failed)"]  # the names of the printed tables
 
 
 @pytest.fixture

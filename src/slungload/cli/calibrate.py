@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import add_study_options, check_out, nonneg_int, positive_int, say
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
 
@@ -43,6 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--scheduler", metavar="URL", default=None,
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     add_study_options(p, "results/calibrate")
+    add_figure_options(p)
     p.set_defaults(handler=_cmd_calibrate)
 
 
@@ -76,7 +78,8 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
         progress=say,
         scheduler=args.scheduler,
     )
-    write_calibration(cal, args.out, overwrite=args.overwrite)
+    with figures_as_asked(args):
+        write_calibration(cal, args.out, overwrite=args.overwrite)
     print(cal.summary_markdown())
     print()
     print(cal.table_markdown())

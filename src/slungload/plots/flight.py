@@ -598,15 +598,11 @@ def fuzzy_gains(
     if narrow:
         slots = [(i, 0) for i in range(len(panels))]
         nrows, ncols = len(panels), 1
-    else:
-        rows_of = [sum(p[0] == g for p in panels) for g in range(2)]
-        nrows, ncols = max(rows_of), 2 if all(rows_of) else 1
-        seen = [0, 0]
-        slots = []
-        for g, _, _ in panels:
-            col = g if ncols == 2 else 0
-            slots.append((seen[col], col))
-            seen[col] += 1
+    else:  # a row per gain (Kp, Ki, Kd) that some channel has, a column per group
+        gains = sorted({j for _, j, _ in panels})
+        groups = sorted({g for g, _, _ in panels})
+        nrows, ncols = len(gains), len(groups)
+        slots = [(gains.index(j), groups.index(g)) for g, j, _ in panels]
     width = s.width if s.width is not None else 10.0
     row_h = 0.95 if narrow else (1.3 if s.journal else 2.0)
     top = (0.75 if title else 0.4) * em if ncols == 2 else (0.5 if title else 0.15) * em

@@ -958,6 +958,7 @@ def write_calibration(
         fig = studies.tuning_history(calibration.results)
         ax = fig.axes[0]
         ax.set_ylabel("distance D (RMS log-ratio to the paper)")
-        ax.set_title("Calibration: same optimiser and budget")
+        if ax.get_title():  # not with --no-title
+            ax.set_title("Calibration: same optimiser and budget")
         flight.save_figure(fig, tmp / "calibration.png")
     return folder

@@ -322,7 +322,7 @@ class Animation:
         (snap,) = ax.plot([], [], [], "*", color=SLACK_COLOUR, ms=16, mec="black", mew=0.5,
                           label="snap")  # fmt: skip
         (ref,) = ax.plot([], [], [], "x", color="black", ms=6, label="reference now")
-        half = max(0.5, 1.5 * (cable + arm))
+        half = max(0.4, 1.1 * (cable + arm))  # the load (within l) and the rotors in view
         ax.set_box_aspect((1, 1, 1))
         alpha = np.abs(np.asarray(r["alpha"], dtype=float))
         beta = np.abs(np.asarray(r["beta"], dtype=float))
@@ -432,7 +432,7 @@ class Animation:
             h, ax = p["half"], p["ax"]
             ax.set_xlim(centre[0] - h, centre[0] + h)
             ax.set_ylim(centre[1] - h, centre[1] + h)
-            ax.set_zlim(centre[2] - 1.5 * h, centre[2] + 0.5 * h)
+            ax.set_zlim(centre[2] - h, centre[2] + h)
             p["text"].set_text(
                 f"t = {time:6.2f} s\nα = {math.degrees(c['alpha'][j]):+6.2f}°\n"
                 f"β = {math.degrees(c['beta'][j]):+6.2f}°"

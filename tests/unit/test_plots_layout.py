@@ -506,3 +506,18 @@ def test_fig4_shows_the_top_view_the_start_up_and_the_load_relative_to_the_uav()
     np.testing.assert_allclose(pid.get_xdata(), r["x"][sel])
     for ax in (top, start, rel):
         assert ax.get_aspect() == 1.0  # equal scales: a circle looks round
+
+
+def test_a_figure_passed_in_keeps_the_tick_size_of_its_other_axes():
+    from matplotlib.figure import Figure
+
+    from slungload.plots import studies
+    from slungload.plots.style import figure_style
+
+    fig = Figure()
+    mine, theirs = fig.subplots(1, 2)
+    theirs.tick_params(labelsize=13)
+    with figure_style("two-column"):
+        studies.sweep_scatter(np.arange(3.0), np.arange(3.0), "a (m)", "b (s)", ax=mine)
+    assert theirs.xaxis.get_major_ticks()[0].label1.get_fontsize() == 13
+    assert mine.xaxis.get_major_ticks()[0].label1.get_fontsize() == 7.0

@@ -287,19 +287,27 @@ def styled(function: F) -> F:
     """Draw the figure of ``function`` in the current style's text sizes.
 
     The rc settings hold while the figure is built; tick labels, which matplotlib
-    makes when the figure is drawn, get their size fixed on every axes, so the
-    figure looks the same wherever it is saved.
+    makes when the figure is drawn, get their size fixed on the axes the function
+    made or was given (``ax=``), so the figure looks the same wherever it is
+    saved; other axes of a figure passed in keep theirs.
     """
 
     @functools.wraps(function)
     def draw(*args: Any, **kwargs: Any) -> Any:
         import matplotlib
+        from matplotlib.axes import Axes
 
         s = current()
+        values = (*args, *kwargs.values())
+        given = [v for v in values if isinstance(v, Axes)]
+        figures = [v.figure if isinstance(v, Axes) else v for v in values]
+        before = {id(a) for f in figures if isinstance(getattr(f, "axes", None), list)
+                  for a in f.axes}  # fmt: skip
         with matplotlib.rc_context(s.rc()):  # type: ignore[arg-type]  # keys are rc names
             fig = function(*args, **kwargs)
         for ax in getattr(fig, "axes", []):
-            ax.tick_params(labelsize=s.font("small"))
+            if id(ax) not in before or ax in given:
+                ax.tick_params(labelsize=s.font("small"))
         return fig
 
     return draw  # type: ignore[return-value]

@@ -29,6 +29,7 @@ from slungload.experiment import (
     write_run_files,
 )
 from slungload.metrics import tidy
+from slungload.plots.style import controller_label
 from slungload.sim.scenario import Scenario
 
 PAPER_FIGURES: dict[str, dict[str, float]] = {
@@ -54,7 +55,8 @@ PAPER_FIGURES: dict[str, dict[str, float]] = {
 }
 """The figures the paper reports, to print beside ours."""
 
-LABELS = {"pid": "PID", "fuzzy-pid": "fuzzy PID"}
+LABELS = {k: controller_label(k) for k in ("pid", "fuzzy-pid")}
+"""The comparison's controllers by label (:func:`slungload.plots.style.controller_label`)."""
 
 
 def headline(result: Result) -> dict[str, float]:

@@ -422,10 +422,15 @@ def _response_figure(
             _zoom_limits(zoom[-1], lines, transient)
             full[-1].axvspan(*transient, color="0.85", alpha=0.5, lw=0, zorder=0)
             zoom[-1].set_ylabel(f"Δ ({unit})")
-        full[-1].set_ylabel(f"Δ ({unit})" if short else f"difference Δ ({unit})")
-        full[-1].legend(loc="upper right", ncol=len(names), fontsize=s.font("small"),
-                        title=f"Δ = {controller_label(kb)} - {controller_label(ka)}",
-                        title_fontsize=s.font("small"), frameon=True)  # fmt: skip
+        what = f"{controller_label(kb)} - {controller_label(ka)}"
+        if short:  # narrow: the label says what is subtracted, the legend only the signals
+            full[-1].set_ylabel(f"{what} ({unit})")
+            full[-1].legend(loc="best", ncol=len(names), fontsize=s.font("small"),
+                            handlelength=1.6, columnspacing=0.8, borderpad=0.3)  # fmt: skip
+        else:
+            full[-1].set_ylabel(f"difference Δ ({unit})")
+            full[-1].legend(loc="upper right", ncol=len(names), fontsize=s.font("small"),
+                            title=f"Δ = {what}", title_fontsize=s.font("small"))  # fmt: skip
     colours = run_colours(runs)
     panels = [*full, *zoom]
     events.mark_runs(panels[: len(names)] + zoom[: len(names)], runs, colours)

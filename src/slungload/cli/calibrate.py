@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import add_study_options, nonneg_int, positive_int, say
+from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 CONTROLLER_CHOICES = ("pid", "fuzzy-pid", "both")
@@ -45,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="evaluate each generation on a Dask cluster (tcp://HOST:PORT)")  # fmt: skip
     add_study_options(p, "results/calibrate")
     add_resume_option(p)
+    add_figure_options(p)
     p.set_defaults(handler=_cmd_calibrate)
 
 
@@ -83,7 +85,8 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             journal=journal,
         )
-        write_calibration(cal, args.out, overwrite=True)
+        with figures_as_asked(args):
+            write_calibration(cal, args.out, overwrite=True)
     print(cal.summary_markdown())
     print()
     print(cal.table_markdown())

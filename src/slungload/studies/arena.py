@@ -210,7 +210,7 @@ def fly_arena(
 
 
 STEP_TIMING_CALLS = 2000
-"""``update`` calls timed per controller (after one untimed warm-up call)."""
+"""``update`` calls timed per controller (the first reported apart)."""
 
 
 def step_times(
@@ -219,10 +219,9 @@ def step_times(
     """Wall-clock time of each ``update`` call of ``controller`` on ``result``'s own periods, s.
 
     The controller is reset and called on the run's recorded states and references of
-    its first ``calls`` periods, after one untimed call (which compiles or warms what
-    it needs), so a first-call cost is not reported as the controller's; then reset
-    again. A compiled kind's ``update`` calls its compiled step: the time includes the
-    one Python call around it.
+    its first ``calls`` periods, then reset again. The first call compiles or warms what
+    it needs: :func:`arena_headline` reports it apart. A compiled kind's ``update`` calls
+    its compiled step: the time includes the one Python call around it.
     """
     names = result.labels
     data = result.data
@@ -232,7 +231,7 @@ def step_times(
     period = float(result.t[1] - result.t[0]) if result.t.size > 1 else 0.0
     n = min(calls, data.shape[0])
     controller.reset()
-    out = np.empty(max(n - 1, 0))
+    out = np.empty(n)
     for k in range(n):
         r = data[k, ref_cols]
         ref = ReferencePoint(
@@ -240,12 +239,11 @@ def step_times(
         )
         y = np.ascontiguousarray(state[k])
         if not np.all(np.isfinite(y)):
-            out = out[: max(k - 1, 0)]
+            out = out[:k]
             break
         start = time.perf_counter()
         controller.update(k * period, y, ref)
-        if k:
-            out[k - 1] = time.perf_counter() - start
+        out[k] = time.perf_counter() - start
     controller.reset()
     return out
 
@@ -276,9 +274,13 @@ def arena_headline(result: Result, step_times: NDArray[np.float64]) -> dict[str,
         if a in sm:
             out[f"{a} swing RMS (deg)"] = math.degrees(sm[a]["rms"])
     if step_times.size:
+        # the first call compiles or fills caches (10-14 ms for fuzzy PID, geometric):
+        # reported apart, not as the controller's cost per step
         us = step_times * 1e6
-        out["compute per step, median (us)"] = float(np.median(us))
-        out["compute per step, p99 (us)"] = float(np.percentile(us, 99))
+        steady = us[1:] if us.size > 1 else us
+        out["compute per step, median (us)"] = float(np.median(steady))
+        out["compute per step, p99 (us)"] = float(np.percentile(steady, 99))
+        out["compute, first call (us)"] = float(us[0])
     return out
 
 
@@ -337,7 +339,7 @@ def write_arena(arena: Arena, folder: str | Path, overwrite: bool = False) -> Pa
     from slungload.plots import flight
 
     folder = Path(folder)
-    runs = {label(k): r for k, r in arena.results.items()}
+    runs = dict(arena.results)  # by name: plots.style labels and colours them
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for k, r in arena.results.items():
             write_run_files(r, tmp, tag=arena_tag(k))

@@ -464,6 +464,8 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         info: dict[str, Any] = {"time": self.time}
         if self._done:
             info["status"] = STATUS_BY_CODE[int(status)].value
+        if self._renderer is not None:
+            self._renderer.record(self.time, self._mem.x)  # the path between two frames
         if self.render_mode == "human":
             self.render()
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info

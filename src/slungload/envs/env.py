@@ -437,6 +437,10 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         em.aref[:] = 0.0
         env_observe(self.parts.packed, self._run, self._traj, self._mem, em, self._obs)
         self._done = False
+        if self.render_mode is not None and self._renderer is None:
+            from slungload.envs.render import Renderer
+
+            self._renderer = Renderer(self.render_mode, self.parts.setup.trajectory)
         if self._renderer is not None:
             self._renderer.clear()
         if self.render_mode == "human":

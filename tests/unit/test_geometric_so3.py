@@ -307,7 +307,8 @@ def test_bad_options():
         SO3Gains(kR=(1.0, 1.0), kW=(1.0, 1.0, 1.0))  # type: ignore[arg-type]
 
 
-def test_bad_option_through_a_scenario_file_names_it():
+def test_bad_option_through_a_scenario_file_names_it(monkeypatch):
+    monkeypatch.setenv("SLUNGLOAD_ALLOW_PYTHON_CONTROLLERS", "*")  # the file names a class
     scenario = slungload.load_scenario(
         "paper",
         overrides={

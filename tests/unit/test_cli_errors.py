@@ -108,14 +108,48 @@ SCENARIO_CASES = [
         {"s.toml": "[plant]\ninertia_z = 0\n"},
         ["plant.inertia_z", "greater than 0"],
     ),
-    ("zero time step", {"s.toml": "[simulation]\ndt = 0.0\n"}, ["simulation.dt", "greater than 0"]),
+    (
+        "zero time step",
+        {"s.toml": "[simulation]\ndt = 0.0\n"},
+        ["simulation.dt", "greater than or equal to 0.000001"],
+    ),
+    (
+        "time step below its bound",
+        {"s.toml": "[simulation]\ndt = 1e-300\n"},
+        ["simulation.dt", "greater than or equal to 0.000001", "(got 1e-300)"],
+    ),
+    (
+        "more plant steps than the limit",
+        {"s.toml": "duration = 300.0\n[simulation]\ndt = 1e-6\n"},
+        ["simulation.dt", "3e+08 plant steps", "the limit is 1e+08", "lengthen dt"],
+    ),
+    (
+        "inner period so small the ratio overflows",
+        {"s.toml": "[controller]\ninner_period = 5e-324\n"},
+        ["controller.outer_period", "whole multiple", "5e-324"],
+    ),
+    (
+        "gravity below its bound",
+        {"s.toml": "[plant]\ngravity = 1e-300\n"},
+        ["plant.gravity", "greater than or equal to 0.001"],
+    ),
+    (
+        "a record larger than the memory limit",
+        {"s.toml": "duration = 10000.0\n"},
+        ["duration", "1e+07 samples", "10.4 GB", "the limit is 4 GB", "lengthen controller"],
+    ),
+    (
+        "a duration whose sample count overflows",
+        {"s.toml": "duration = 1e306\n"},
+        ["duration", "inf samples", "the limit is 4 GB"],
+    ),
     ("negative duration", {"s.toml": "duration = -1.0\n"}, ["duration", "greater than 0"]),
     (
         "duration not a whole number of periods",
         {"s.toml": "duration = 1.0005\n"},
         ["duration", "whole multiple", "inner_period"],
     ),
-    ("absurd duration", {"s.toml": "duration = 1e9\n"}, ["duration", "samples", "at most"]),
+    ("absurd duration", {"s.toml": "duration = 1e9\n"}, ["duration", "samples", "the limit is"]),
     (
         "control period not a multiple of dt",
         {"s.toml": "[simulation]\ndt = 0.0007\n"},

@@ -35,10 +35,29 @@ from slungload.model.plant import PlantOptions
 from slungload.model.rotors import RotorParams
 from slungload.sim import trajectories as traj
 
-MAX_SAMPLES = 10_000_000
-"""Largest number of recorded samples (``duration / controller.inner_period``) of one run.
+RECORD_BYTES_PER_SAMPLE = 1040
+"""Memory a run needs per recorded sample (one per ``controller.inner_period``), bytes.
 
-Each sample is a row of ~60 float64 values, so this bounds a run's memory at ~5 GB."""
+Measured: the peak resident memory of ``slungload run`` grows by 1040 bytes a sample
+(369.6 MB at 10^5 samples, 673.9 MB at 4 x 10^5): the record's ~60 float64 columns and
+the copies made while the metrics are computed and the time series saved."""
+
+MAX_RUN_MEMORY = 4_000_000_000
+"""Largest memory a run's record may need before it starts, bytes (4 GB)."""
+
+MAX_SAMPLES = MAX_RUN_MEMORY // RECORD_BYTES_PER_SAMPLE
+"""Largest number of recorded samples (``duration / controller.inner_period``) of one run."""
+
+MIN_DT = 1e-6
+"""Smallest plant step, s: below it a run of seconds takes hours and RK4's round-off grows."""
+
+MIN_GRAVITY = 1e-3
+"""Smallest gravity of a scenario, m/s^2 (Phobos has 5.7e-3): the thrust limits and the
+cascade's hover terms scale with g, and with g^2 they underflow to zero."""
+
+MAX_STEPS = 100_000_000
+"""Largest number of plant steps (``duration / simulation.dt``) of one run (2 to 20 us
+a step: up to about half an hour)."""
 
 SEED_MAX = 2**63 - 1  # TOML integers are 64-bit
 
@@ -81,6 +100,7 @@ _Num = BeforeValidator(_number)
 PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Num]
 NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Num]
 Finite = Annotated[float, Field(allow_inf_nan=False), _Num]
+Gravity = Annotated[float, Field(ge=MIN_GRAVITY, allow_inf_nan=False), _Num]
 Limit = Annotated[float, Field(gt=0, allow_inf_nan=True), _Num]  # inf = no limit; NaN fails gt
 Vec3 = tuple[Finite, Finite, Finite]
 Bool = Annotated[bool, BeforeValidator(_boolean)]
@@ -193,7 +213,7 @@ class PlantConfig(_Strict):
     inertia_x: PosFloat = field(0.03, "UAV moment of inertia Ix about body x", "kg m^2")
     inertia_y: PosFloat = field(0.03, "UAV moment of inertia Iy about body y", "kg m^2")
     inertia_z: PosFloat = field(0.04, "UAV moment of inertia Iz about body z", "kg m^2")
-    gravity: NonNegFloat = field(9.81, "gravitational acceleration g", "m/s^2")
+    gravity: Gravity = field(9.81, "gravitational acceleration g", "m/s^2")
     attitude: Literal["paper", "rigid-body"] = field(
         "paper",
         'attitude model: "paper" (simplified Euler form) or "rigid-body" (body rates, '
@@ -307,7 +327,7 @@ class SimulationConfig(_Strict):
     """Integration settings and the checks that stop a run."""
 
     angle_fields: ClassVar[tuple[str, ...]] = ("beta_max", "attitude_max", "rate_max")
-    dt: PosFloat = field(0.001, "plant integration step", "s")
+    dt: PosFloat = field(0.001, "plant integration step", "s", ge=MIN_DT)
     integrator: Literal["rk4", "solve_ivp"] = field(
         "rk4", '"rk4", or "solve_ivp" (DOP853 over each step; needs engine = "python")'
     )
@@ -424,7 +444,7 @@ class VehicleNominal(_Strict):
     inertia_x: PosFloat | None = field(None, "inertia Ix the controller assumes", "kg m^2")
     inertia_y: PosFloat | None = field(None, "inertia Iy the controller assumes", "kg m^2")
     inertia_z: PosFloat | None = field(None, "inertia Iz the controller assumes", "kg m^2")
-    gravity: NonNegFloat | None = field(None, "gravity g the controller assumes", "m/s^2")
+    gravity: Gravity | None = field(None, "gravity g the controller assumes", "m/s^2")
 
 
 class ControllerConfig(_Strict):
@@ -473,7 +493,7 @@ class ControllerConfig(_Strict):
     @model_validator(mode="after")
     def _rates(self) -> ControllerConfig:
         ratio = self.outer_period / self.inner_period
-        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+        if not math.isfinite(ratio) or ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
                 f"@outer_period: must be a whole multiple of controller.inner_period "
                 f"({self.inner_period!r} s), got {self.outer_period!r} s"
@@ -839,7 +859,7 @@ class Scenario(_Strict):
     def _consistent(self) -> Scenario:
         ctrl, sim = self.controller, self.simulation
         ratio = ctrl.inner_period / sim.dt
-        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+        if not math.isfinite(ratio) or ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
                 f"@controller.inner_period: must be a whole multiple of simulation.dt "
                 f"({sim.dt!r} s), got {ctrl.inner_period!r} s"
@@ -850,16 +870,26 @@ class Scenario(_Strict):
                 f"({ctrl.outer_period!r} s), got {self.duration!r} s"
             )
         samples = self.duration / ctrl.inner_period
+        if samples > MAX_SAMPLES or not math.isfinite(samples):  # before round(): inf
+            raise ValueError(
+                f"@duration: {self.duration!r} s at controller.inner_period "
+                f"{ctrl.inner_period!r} s is {samples:.3g} samples, "
+                f"{samples * RECORD_BYTES_PER_SAMPLE / 1e9:.3g} GB of memory "
+                f"({RECORD_BYTES_PER_SAMPLE} bytes a sample); the limit is "
+                f"{MAX_RUN_MEMORY / 1e9:g} GB ({MAX_SAMPLES:,} samples): shorten duration "
+                "or lengthen controller.inner_period"
+            )
         if abs(samples - round(samples)) > 1e-9 * max(1.0, samples):
             raise ValueError(
                 f"@duration: must be a whole multiple of controller.inner_period "
                 f"({ctrl.inner_period!r} s), got {self.duration!r} s"
             )
-        if samples > MAX_SAMPLES:
+        steps = self.duration / sim.dt
+        if steps > MAX_STEPS:
             raise ValueError(
-                f"@duration: {self.duration!r} s at controller.inner_period "
-                f"{ctrl.inner_period!r} s is {samples:.3g} samples; at most {MAX_SAMPLES:,} "
-                "fit in memory (shorten the run or lengthen the period)"
+                f"@simulation.dt: {self.duration!r} s at simulation.dt {sim.dt!r} s is "
+                f"{steps:.3g} plant steps; the limit is {MAX_STEPS:.0e} (at 2 to 20 us a "
+                "step, half an hour): lengthen dt or shorten duration"
             )
         if abs(self.initial.beta) >= sim.beta_max:
             raise ValueError(

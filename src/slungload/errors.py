@@ -31,3 +31,20 @@ class SimulationError(SlungloadError):
 
 class OutputError(SlungloadError):
     """Results cannot be written where asked (folder exists, not writable, disk full)."""
+
+
+SHOWN_LENGTH = 80
+"""Most characters of an offending value echoed in a message (:func:`shown`)."""
+
+
+def shown(value: object, limit: int = SHOWN_LENGTH) -> str:
+    """``repr(value)`` for a message, cut to ``limit`` characters with the length said.
+
+    A message echoes what it refuses; a 200,000-element list must not become a
+    megabyte of stderr, so the middle is left out: ``[0.0, 0.0, ... (1,400,002
+    characters)``.
+    """
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[: max(limit - 30, 10)]}... ({len(text):,} characters)"

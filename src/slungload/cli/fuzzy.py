@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import re
 from pathlib import Path
 
 from slungload.cli.figure_options import add_figure_options
 from slungload.errors import ConfigError
+
+
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-inf$")
+"""A negative number on the command line, with an exponent (``-1e-3``) or ``-inf``."""
 
 
 def _load(ref: str | None):
@@ -123,4 +128,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     v = fsub.add_parser("eval", help="evaluate the tuner at one point and print the outputs")
     v.add_argument("values", type=float, nargs="+", help="input values in order (e ec)")
     v.add_argument("--tuner", help=tuner_help)
+    # argparse takes "-1e-3" for an option (its pattern knows no exponent); no option
+    # of eval looks like a number, so every number is a value
+    v._negative_number_matcher = NEGATIVE_NUMBER
     v.set_defaults(handler=_cmd_eval)

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from slungload.errors import ConfigError, InputError
+from slungload.errors import ConfigError, InputError, shown
 from slungload.fuzzy import norms
 from slungload.fuzzy.compiled import PackedEngine, evaluate_batch
 from slungload.fuzzy.defuzzify import defuzzify, quadrature_weights
@@ -25,7 +25,7 @@ MAX_RESOLUTION = 100_001  # output grid points; the packed engine holds ~28 rows
 
 def _check_choice(field: str, value: str, allowed: Sequence[str]) -> None:
     if value not in allowed:
-        raise ConfigError(f"{field} must be one of {', '.join(allowed)}; got {value!r}")
+        raise ConfigError(f"{field} must be one of {', '.join(allowed)}; got {shown(value)}")
 
 
 @dataclass(frozen=True)

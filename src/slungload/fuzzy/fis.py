@@ -25,7 +25,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from slungload.errors import ConfigError, FisError
+from slungload.errors import ConfigError, FisError, shown
 from slungload.fuzzy import norms
 from slungload.fuzzy.engine import FuzzyEngine
 from slungload.fuzzy.membership import make_mf
@@ -40,6 +40,13 @@ _MF = re.compile(r"^'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]$")
 _RULE = re.compile(r"^([^,(]*),([^(]*)\(([^)]*)\)\s*:\s*(\S+)$")
 _IGNORED_SYSTEM_KEYS = {"Version", "DisableStructuralChecks"}
 
+MAX_VARIABLES = 64
+"""Largest ``NumInputs`` or ``NumOutputs`` read (checked before anything is built)."""
+MAX_SETS = 100
+"""Largest ``NumMFs`` of a variable read."""
+MAX_RULES = 10_000
+"""Largest ``NumRules`` (and number of rule lines) read."""
+
 
 def _num(token: str) -> float:
     return float(token)
@@ -48,20 +55,28 @@ def _num(token: str) -> float:
 def _int(token: str, what: str) -> int:
     v = float(token)
     if not math.isfinite(v) or v != int(v):
-        raise ValueError(f"{what} must be an integer, got {token!r}")
+        raise ValueError(f"{what} must be an integer, got {shown(token)}")
     return int(v)
+
+
+def _count(token: str, what: str, most: int) -> int:
+    """A count such as ``NumMFs``: a whole number in ``0..most``, checked before any use."""
+    n = _int(token, what)
+    if not 0 <= n <= most:
+        raise ValueError(f"{what} must be between 0 and {most}, got {shown(token)}")
+    return n
 
 
 def _string(value: str) -> str:
     if len(value) >= 2 and value[0] == value[-1] == "'":
         return value[1:-1]
-    raise ValueError(f"expected a quoted string '...', got {value}")
+    raise ValueError(f"expected a quoted string '...', got {shown(value)}")
 
 
 def _vector(value: str) -> list[float]:
     v = value.strip()
     if not (v.startswith("[") and v.endswith("]")):
-        raise ValueError(f"expected a vector [a b ...], got {value}")
+        raise ValueError(f"expected a vector [a b ...], got {shown(value)}")
     return [_num(t) for t in v[1:-1].replace(",", " ").split()]
 
 
@@ -116,6 +131,11 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
     def fail(lineno: int, msg: str) -> FisError:
         return FisError(f"{src}:{lineno}: {msg}")
 
+    def once(seen: dict, key: Any, lineno: int, where: str, label: str) -> None:
+        # MATLAB takes the last of two equal keys; a file that says two things is refused
+        if key in seen:
+            raise fail(lineno, f"{where}: {label} appears twice (first at line {seen[key][0]})")
+
     for lineno, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if not line or line[0] in "%#":
@@ -132,7 +152,7 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
                 idx = int(m.group(2) or m.group(3))
                 if (kind, idx) in variables:
                     raise fail(lineno, f"section [{name}] appears twice")
-                current = {"line": lineno, "mfs": {}, "keys": {}}
+                current = {"line": lineno, "mfs": {}, "keys": {}, "head": name}
                 variables[(kind, idx)] = current
                 section = kind
             continue
@@ -147,19 +167,24 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
             continue
         m = _KEYVAL.match(line)
         if not m:
-            raise fail(lineno, f"expected key=value, got {line!r}")
+            raise fail(lineno, f"expected key=value, got {shown(line)}")
         key, value = m.group(1), m.group(2).strip()
         if section == "System":
+            once(system, key, lineno, "[System]", f"key {key!r}")
             system[key] = (lineno, value)
             continue
         assert current is not None
+        head = f"[{current['head']}]"
         mfm = re.fullmatch(r"MF(\d+)", key)
         if mfm:
             mm = _MF.match(value)
             if not mm:
-                raise fail(lineno, f"expected MFk='name':'type',[params], got {line!r}")
-            current["mfs"][int(mfm.group(1))] = (lineno, mm.group(1), mm.group(2), mm.group(3))
+                raise fail(lineno, f"expected MFk='name':'type',[params], got {shown(line)}")
+            k = int(mfm.group(1))
+            once(current["mfs"], k, lineno, head, f"key {key!r}")
+            current["mfs"][k] = (lineno, mm.group(1), mm.group(2), mm.group(3))
         elif key in ("Name", "Range", "NumMFs"):
+            once(current["keys"], key, lineno, head, f"key {key!r}")
             current["keys"][key] = (lineno, value)
         else:
             raise fail(
@@ -211,9 +236,13 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
                 raise fail(ln, f"{key}={s!r} is not supported; allowed: {', '.join(table)}")
             methods[field] = s
         counts = {}
-        for key in ("NumInputs", "NumOutputs", "NumRules"):
+        for key, most in (
+            ("NumInputs", MAX_VARIABLES),
+            ("NumOutputs", MAX_VARIABLES),
+            ("NumRules", MAX_RULES),
+        ):
             ln, v = sys_get(key)
-            counts[key] = _int(v, key)
+            counts[key] = _count(v, key, most)
     except ValueError as exc:
         if isinstance(exc, FisError):
             raise
@@ -241,7 +270,7 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
                 if len(rng) != 2:
                     raise ValueError(f"Range must be [min max], got {keys['Range'][1]}")
                 ln = keys["NumMFs"][0]
-                nmf = _int(keys["NumMFs"][1], "NumMFs")
+                nmf = _count(keys["NumMFs"][1], "NumMFs", MAX_SETS)
             except ValueError as exc:
                 raise fail(ln, str(exc)) from None
             if sorted(sec["mfs"]) != list(range(1, nmf + 1)):
@@ -271,11 +300,13 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
     outputs = build("output", counts["NumOutputs"])
 
     # ---- rules
+    if len(rule_lines) > MAX_RULES:
+        raise fail(rule_lines[MAX_RULES][0], f"more than {MAX_RULES} rules")
     rules = []
     for lineno, line in rule_lines:
         m = _RULE.match(line)
         if not m:
-            raise fail(lineno, f"expected 'i1 i2 ..., o1 o2 ... (weight) : 1|2', got {line!r}")
+            raise fail(lineno, f"expected 'i1 i2 ..., o1 o2 ... (weight) : 1|2', got {shown(line)}")
         try:
             ante = [_int(t, "a set index") for t in m.group(1).split()]
             cons = [_int(t, "a set index") for t in m.group(2).split()]

@@ -25,7 +25,7 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 
 __all__ = [
     "MF_CLASSES",
@@ -67,9 +67,13 @@ class MembershipFunction:
         for f in fields(self):
             value = getattr(self, f.name)
             if not isinstance(value, int | float) or isinstance(value, bool):
-                raise _fail(self.matlab_name, f"parameter {f.name} must be a number, got {value!r}")
+                raise _fail(
+                    self.matlab_name, f"parameter {f.name} must be a number, got {shown(value)}"
+                )
             if not math.isfinite(float(value)):
-                raise _fail(self.matlab_name, f"parameter {f.name} must be finite, got {value!r}")
+                raise _fail(
+                    self.matlab_name, f"parameter {f.name} must be finite, got {shown(value)}"
+                )
             object.__setattr__(self, f.name, float(value))
         self._validate()
 

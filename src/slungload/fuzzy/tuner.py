@@ -29,7 +29,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.fuzzy.engine import FuzzyEngine
 from slungload.fuzzy.membership import MembershipFunction, make_mf
 from slungload.fuzzy.rules import Rule
@@ -60,18 +60,18 @@ def _universe(source: str, field: str, value: Any) -> tuple[float, float]:
         or len(value) != 2
         or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
     ):
-        raise _err(source, field, f"must be [min, max] (two numbers), got {value!r}")
+        raise _err(source, field, f"must be [min, max] (two numbers), got {shown(value)}")
     lo, hi = float(value[0]), float(value[1])
     if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(hi - lo)):
-        raise _err(source, field, f"needs finite min, max and width, got {value!r}")
+        raise _err(source, field, f"needs finite min, max and width, got {shown(value)}")
     if not lo < hi:
-        raise _err(source, field, f"needs min < max, got {value!r}")
+        raise _err(source, field, f"needs min < max, got {shown(value)}")
     return lo, hi
 
 
 def _name(source: str, field: str, value: Any) -> str:
     if not isinstance(value, str):
-        raise _err(source, field, f"must be a string, got {value!r}")
+        raise _err(source, field, f"must be a string, got {shown(value)}")
     return value
 
 

@@ -112,10 +112,17 @@ def check_tuner(scenario: Scenario, source: str = "<scenario>") -> None:
     ctrl = scenario.controller
     if not any(ctrl.channel_kind(c) == "fuzzy-pid" for c in CHANNELS):
         return
+    from slungload.control.fuzzy_pid import FuzzyPIDConfig
+    from slungload.control.pid import PIDConfig, PIDGains
+
+    path = scenario.tuner_path()
     try:
-        load_tuner(scenario.tuner_path())
+        engine = load_tuner(path)
+        # the cascade's own check of the tuner's shape (2 inputs, 3 outputs), here at load
+        FuzzyPIDConfig(PIDConfig(PIDGains(0.0, 0.0, 0.0)), 1.0, 1.0, 0.0, 0.0, 0.0, tuner=engine)
     except SlungloadError as exc:
-        raise type(exc)(f"{source}: field 'controller.tuner': {exc}") from None
+        msg = str(exc).replace("FuzzyPIDConfig.tuner", f"{path}: a tuner")
+        raise type(exc)(f"{source}: field 'controller.tuner': {msg}") from None
 
 
 _VARIANT_TABLES = ("trajectory",)

@@ -14,6 +14,7 @@ from typing import Any, get_args
 
 from pydantic import BaseModel, ValidationError
 
+from slungload.errors import shown
 from slungload.sim.scenario.schema import unit_of
 
 Loc = list[Any]
@@ -163,7 +164,7 @@ def describe_error(
     elif show_got and isinstance(got, list | tuple):
         msg += " (got a list)"
     elif show_got and got is not None:
-        msg += f" (got {got!r})"
+        msg += f" (got {shown(got)})"
     return loc, msg
 
 

@@ -26,7 +26,7 @@ from slungload.control.geometric import GeometricController, GeometricGains
 from slungload.control.lqr import LQIController, LQIWeights
 from slungload.control.mpc import MPCController, MPCWeights
 from slungload.control.shaping import SHAPERS, make_shaper
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
 from slungload.model.dynamics import STATE_NAMES
@@ -67,28 +67,30 @@ def _number(value: Any) -> Any:
     if isinstance(value, bool | np.bool_):
         raise ValueError(f"must be a number, got the boolean {value!r}")
     if isinstance(value, str | bytes):
-        raise ValueError(f"must be a number, got the string {value!r} (write numbers unquoted)")
+        raise ValueError(
+            f"must be a number, got the string {shown(value)} (write numbers unquoted)"
+        )
     return value
 
 
 def _whole(value: Any) -> Any:
     """Accept whole numbers only (not 1.0, not true)."""
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
-        raise ValueError(f"must be a whole number (an integer), got {value!r}")
+        raise ValueError(f"must be a whole number (an integer), got {shown(value)}")
     return int(value)
 
 
 def _boolean(value: Any) -> Any:
     """Accept true or false only (not 1, not "yes")."""
     if not isinstance(value, bool | np.bool_):
-        raise ValueError(f"must be true or false, got {value!r}")
+        raise ValueError(f"must be true or false, got {shown(value)}")
     return bool(value)
 
 
 def _text(value: Any) -> Any:
     """Accept valid Unicode strings only."""
     if not isinstance(value, str):
-        raise ValueError(f"must be a string, got {value!r}")
+        raise ValueError(f"must be a string, got {shown(value)}")
     try:
         value.encode("utf-8")
     except UnicodeEncodeError:

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from slungload.errors import ConfigError, SlungloadError
+from slungload.errors import ConfigError, SlungloadError, shown
 from slungload.sim.scenario import Scenario, load_scenario, scenario_from_dict
 from slungload.studies.sweep.spec import Parameter, SweepSpec
 
@@ -189,7 +189,7 @@ class SweepPlan:
                     )
                 candidates = self._bounds(p)
             for v in candidates:
-                where = f"{src}: parameter[{k}] {p.field} = {v!r}"
+                where = f"{src}: parameter[{k}] {p.field} = {shown(v)}"
                 try:
                     self._scenario({p.field: v}, None, where)
                 except ConfigError as exc:

@@ -40,9 +40,7 @@ def test_fis_duplicate_key_is_refused_naming_file_section_and_key(tmp_path, afte
     first = _lineno(text, after)
     with pytest.raises(FisError) as exc:
         fuzzy.read_fis(p)
-    assert str(exc.value) == (
-        f"{p}:{first + 1}: {where} appears twice (first at line {first})"
-    )
+    assert str(exc.value) == (f"{p}:{first + 1}: {where} appears twice (first at line {first})")
 
 
 def test_fis_duplicate_key_from_the_command_line(tmp_path, capsys):

@@ -9,7 +9,6 @@ from pathlib import Path
 from slungload.cli.figure_options import add_figure_options
 from slungload.errors import ConfigError
 
-
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-inf$")
 """A negative number on the command line, with an exponent (``-1e-3``) or ``-inf``."""
 

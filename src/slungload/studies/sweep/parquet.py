@@ -72,6 +72,7 @@ class RowWriter:
         self.done = np.zeros(n_runs, dtype=bool)
         self.written = 0
         self.failed = 0
+        self.in_file = 0  # rows whose row group was written: what the file holds if closed now
         self._buffer: list[dict[str, Any]] = []
         self._width = max(6, len(str(n_runs - 1)))
         try:
@@ -90,7 +91,9 @@ class RowWriter:
         try:
             old = pq.ParquetFile(path)
         except (OSError, ValueError, pa.ArrowException) as exc:
-            raise ConfigError(f"{path}: cannot resume from it: {exc}") from None
+            raise ConfigError(
+                f"{path}: cannot resume from it: {exc} (pass overwrite=True to start again)"
+            ) from None
         if not old.schema_arrow.remove_metadata().equals(self.schema.remove_metadata()):
             raise ConfigError(f"{path}: its columns are not this sweep's; cannot resume")
         copied = 0
@@ -104,6 +107,7 @@ class RowWriter:
                 self.failed += sum(s != "completed" for s in status)
                 self._pq.write_table(pa.Table.from_batches([batch], schema=self.schema))
                 copied += batch.num_rows
+                self.in_file += batch.num_rows
         self.written += copied
         return copied
 
@@ -141,6 +145,7 @@ class RowWriter:
             known = set(self.schema.names)
             rows = [{k: v for k, v in r.items() if k in known} for r in self._buffer]
             self._pq.write_table(pa.Table.from_pylist(rows, schema=self.schema))
+            self.in_file += len(rows)
             self._buffer = []
 
     def discard(self) -> None:
@@ -151,18 +156,61 @@ class RowWriter:
             self.tmp.unlink()
 
     def close(self, state: str) -> None:
-        """Flush, record ``state`` (complete, interrupted, failed) and rename into place."""
+        """Flush, record ``state`` (complete, interrupted, failed) and rename into place.
+
+        The file at ``out`` is only ever a whole Parquet file whose metadata tells the
+        truth: if the last rows cannot be written (a value that does not fit its column,
+        a full disk), the rows written before are kept with ``state = failed`` and their
+        count, and :class:`~slungload.errors.OutputError` says so; if the file cannot be
+        finished at all, the temporary is removed and ``out`` is left as it was.
+
+        Raises
+        ------
+        OutputError
+            The buffered rows or the file could not be written.
+        """
+        lost, why = 0, ""
         try:
             self.flush()
-        finally:
+        except Exception as exc:  # a row that does not fit, or the disk: keep what was written
+            lost, why = len(self._buffer), f"{type(exc).__name__}: {exc}"
+            self._buffer, state = [], "failed"
+        try:
             self._pq.add_key_value_metadata(
-                {"slungload.sweep.state": state, "slungload.sweep.rows": str(self.written)}
+                {"slungload.sweep.state": state, "slungload.sweep.rows": str(self.in_file)}
             )
             self._pq.close()
+            _check_whole(self.tmp, self.in_file)
             umask = os.umask(0o022)
             os.umask(umask)
             os.chmod(self.tmp, 0o666 & ~umask)  # not mkstemp's private 0600
             os.replace(self.tmp, self.out)
+        except Exception as exc:
+            self.discard()
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            raise OutputError(
+                f"{self.out}: cannot write the results file: {reason}; nothing was "
+                f"replaced ({self.written} runs finished, none saved)"
+            ) from None
+        if lost:
+            raise OutputError(
+                f"{self.out}: cannot write the last {lost} rows ({why}); the file holds the "
+                f"{self.in_file} rows written before (state = failed): run again with "
+                "resume=True for the rest"
+            )
+
+
+def _check_whole(path: Path, rows: int) -> None:
+    """Raise unless ``path`` reads back as a Parquet file of ``rows`` rows."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        found = pq.ParquetFile(path).metadata.num_rows
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        raise OutputError(f"{path}: not a whole Parquet file after writing: {exc}") from None
+    if found != rows:
+        raise OutputError(f"{path}: holds {found} rows after writing, not {rows}")
 
 
 def read_results(path: str | Path) -> Any:

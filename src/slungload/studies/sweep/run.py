@@ -213,7 +213,9 @@ def _check_same_sweep(path: Path, plan: SweepPlan) -> None:
     try:
         meta = sweep_metadata(path)
     except (OSError, ValueError) as exc:
-        raise ConfigError(f"{path}: cannot resume from it: {exc}") from None
+        raise ConfigError(
+            f"{path}: cannot resume from it: {exc} (pass overwrite=True to start again)"
+        ) from None
     old = meta.get("slungload.sweep.spec")
     if old is None:
         raise ConfigError(f"{path}: not a slungload sweep file; cannot resume from it")

@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.sim.scenario import format_validation_error
 
 FIXED_COLUMNS = ("run", "seed", "status", "reason", "t_end", "wall_time")
@@ -22,6 +22,7 @@ NOT_REPRODUCIBLE = ("wall_time",)
 """Columns that differ between two runs of the same sweep (left out of equality checks)."""
 
 Scalar = bool | int | float | str
+INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
 
 
 class _Strict(BaseModel):
@@ -80,9 +81,15 @@ class Parameter(_Strict):
             kinds = {value_kind(v) for v in self.values}
             if len(kinds) > 1 and kinds != {"int", "float"}:
                 raise ValueError(f"values must share one type, got {sorted(kinds)}")
-            for v in self.values:
+            for i, v in enumerate(self.values):
                 if isinstance(v, float) and not math.isfinite(v):
                     raise ValueError(f"values must be finite, got {v}")
+                if value_kind(v) == "int" and not INT64_MIN <= v <= INT64_MAX:
+                    # the results file stores whole numbers as 64-bit integers
+                    raise ValueError(
+                        f"@values.{i}: the whole number {shown(v)} does not fit a 64-bit "
+                        f"integer (-2^63 .. 2^63 - 1); write it as a float ({float(v):.3g})"
+                    )
         parts = self.field.split(".")
         if any(not p for p in parts):
             raise ValueError(f"field {self.field!r} is not a dotted path like 'plant.load_mass'")

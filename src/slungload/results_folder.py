@@ -186,7 +186,10 @@ def read_results(folder: str | Path) -> ResultsFolder:
     ConfigError
         ``folder`` does not exist or holds neither a run nor a study table.
     """
+    from slungload._io import recover_folder
+
     path = Path(folder)
+    recover_folder(path)  # a results folder a killed --overwrite left set aside
     if not path.is_dir():
         raise ConfigError(f"{path}: no such folder (write one with slungload run, compare, ...)")
     order = {"pid": 0, "fuzzy_pid": 1}

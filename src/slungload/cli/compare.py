@@ -23,7 +23,7 @@ from slungload.cli.common import (
     say,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
-from slungload.cli.report import add_report_flag, maybe_write_report
+from slungload.cli.report import add_report_flag, report_inside
 from slungload.errors import SlungloadError
 
 
@@ -74,10 +74,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         comparison = run_comparison(
             scenario, not args.no_ablation, say, Path(drawn), save["rate_hz"]
         )
-        write_comparison(comparison, args.out, overwrite=args.overwrite, figures=Path(drawn),
-                         **save)  # fmt: skip
+        with report_inside(getattr(args, "report", True)):
+            write_comparison(comparison, args.out, overwrite=args.overwrite,
+                             figures=Path(drawn), **save)  # fmt: skip
     rc = report_comparison(comparison, args.out)
-    maybe_write_report(args.out, getattr(args, "report", True))
     maybe_animate(args, args.out)
     return rc
 
@@ -200,9 +200,8 @@ def _compare_tuned(args: argparse.Namespace) -> int:
     check_out(args.out, args.overwrite)
     check_animate(args)
     comparison = compare_scenarios(scenarios, ablation=not args.no_ablation, progress=say)
-    with figures_as_asked(args):
+    with figures_as_asked(args), report_inside(getattr(args, "report", True)):
         write_comparison(comparison, args.out, overwrite=args.overwrite, **save_options(args))
-    maybe_write_report(args.out, getattr(args, "report", True))
     maybe_animate(args, args.out)
     return report_comparison(
         comparison, args.out, header="tuned against tuned (same optimiser, budget and cost)"
@@ -241,10 +240,9 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
         progress=say,
         scheduler=args.scheduler,
     )
-    with figures_as_asked(args):
+    with figures_as_asked(args), report_inside(getattr(args, "report", True)):
         write_sensitivity(study, args.out, overwrite=args.overwrite, scenario=scenario)
     print("share of the grid where fuzzy PID beats PID, per metric")
     print(study.table())
     print(f"\ntables and heat map written to {args.out}/")
-    maybe_write_report(args.out, getattr(args, "report", True))
     return 0

@@ -10,6 +10,8 @@ draws it. ``compare``, ``robustness`` and ``compare --sensitivity`` call
 from __future__ import annotations
 
 import argparse
+import contextlib
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -100,12 +102,20 @@ def _maps(folder: Any) -> list[Any]:
     return maps
 
 
-def report_content(path: str | Path) -> Any:
-    """Everything :func:`slungload.plots.report.report_html` shows of the folder ``path``."""
+def report_content(path: str | Path, shown_as: str | Path | None = None) -> Any:
+    """Everything :func:`slungload.plots.report.report_html` shows of the folder ``path``.
+
+    ``shown_as`` is the folder's name in the report when ``path`` is the temporary
+    folder it is built in (default ``path``).
+    """
+    from dataclasses import replace
+
     from slungload.plots.report import ReportContent
     from slungload.results_folder import read_results
 
     folder = read_results(path)
+    if shown_as is not None:
+        folder = replace(folder, path=Path(shown_as))
     recorded = folder.recorded
     runs = {r.label: r for r in recorded.values()}
     main = {r.label: r for k, r in recorded.items() if k in folder.main_runs}
@@ -144,7 +154,9 @@ def report_content(path: str | Path) -> Any:
     )
 
 
-def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
+def write_report(
+    folder: str | Path, out: str | Path | None = None, shown_as: str | Path | None = None
+) -> Path:
     """Write the report of ``folder`` to ``out`` (default ``folder/report.html``), atomically."""
     require_plotly()
     from slungload._io import write_text_atomic
@@ -159,20 +171,33 @@ def write_report(folder: str | Path, out: str | Path | None = None) -> Path:
         raise SlungloadError(f"{target}: the report is an HTML file; name it *.html")
     if not target.parent.is_dir():
         raise SlungloadError(f"{target}: folder {target.parent} does not exist")
-    write_text_atomic(target, report_html(report_content(folder)))
+    write_text_atomic(target, report_html(report_content(folder, shown_as)))
     return target
 
 
-def maybe_write_report(folder: str | Path, enabled: bool) -> None:
-    """After a study: write its report unless disabled; without plotly, say how to get it."""
+@contextlib.contextmanager
+def report_inside(enabled: bool) -> Iterator[None]:
+    """Write the report into the study's folder before it moves into place, unless disabled.
+
+    The report is part of the folder's atomic move (:func:`slungload._io.finishing`):
+    Ctrl-C while it is drawn leaves no folder, not one without its report. Without
+    plotly, say how to get it and write the folder without a report.
+    """
+    from slungload._io import finishing
+
+    def step(tmp: Path, folder: Path) -> None:
+        try:
+            write_report(tmp, shown_as=folder)
+        except MissingExtra as exc:
+            say(f"note: no HTML report ({exc})")
+            return
+        print(f"interactive report written to {folder / REPORT_NAME}")
+
     if not enabled:
+        yield
         return
-    try:
-        target = write_report(folder)
-    except MissingExtra as exc:
-        say(f"note: no HTML report ({exc})")
-        return
-    print(f"interactive report written to {target}")
+    with finishing(step):
+        yield
 
 
 def add_report_flag(p: argparse.ArgumentParser) -> None:

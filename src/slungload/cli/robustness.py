@@ -6,7 +6,7 @@ import argparse
 
 from slungload.cli.common import add_scheduler_option, add_study_options, check_out, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
-from slungload.cli.report import add_report_flag, maybe_write_report
+from slungload.cli.report import add_report_flag, report_inside
 
 
 def _float_list(text: str) -> tuple[float, ...]:
@@ -121,7 +121,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         scenarios=scenarios,
         sources=sources,
     )
-    with figures_as_asked(args):
+    with figures_as_asked(args), report_inside(getattr(args, "report", True)):
         write_robustness(study, args.out, overwrite=args.overwrite)
     print(study.headline())
     print()
@@ -135,5 +135,4 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     if failed:
         say(f"warning: {failed} of {len(study.rows)} runs did not complete")
     print(f"\ntables written to {args.out}/")
-    maybe_write_report(args.out, getattr(args, "report", True))
     return 0

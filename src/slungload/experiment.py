@@ -24,7 +24,7 @@ from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.sim.run import run_record
 from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
@@ -555,18 +555,39 @@ def load_timeseries(path: str | Path) -> tuple[NDArray, NDArray, tuple[str, ...]
 
     ``path`` is a ``timeseries.parquet`` file, a results folder holding one, or
     a ``.npz`` file of the older format (and of sweep traces).
+
+    Raises
+    ------
+    ConfigError
+        The file is missing, truncated or not a time series (no ``t`` column, columns
+        that are not numbers, object arrays in a ``.npz``); the message names it.
     """
     path = Path(path)
     if path.is_dir():
         path = path / "timeseries.parquet"
-    if path.suffix == ".npz":
-        with np.load(path) as z:
-            return z["t"], z["data"], tuple(str(s) for s in z["labels"])
-    import pyarrow.parquet as pq
+    try:
+        if path.suffix == ".npz":
+            with np.load(path, allow_pickle=False) as z:
+                t, data, labels = z["t"], z["data"], tuple(str(s) for s in z["labels"])
+        else:
+            import pyarrow.parquet as pq
 
-    table = pq.read_table(path)
-    names = tuple(table.column_names)
-    t = table.column("t").to_numpy()
-    labels = tuple(n for n in names if n != "t")
-    data = np.column_stack([table.column(n).to_numpy().astype(np.float64) for n in labels])
+            table = pq.read_table(path)
+            names = tuple(table.column_names)
+            t = table.column("t").to_numpy()
+            labels = tuple(n for n in names if n != "t")
+            data = np.column_stack([table.column(n).to_numpy().astype(np.float64) for n in labels])
+        t, data = np.asarray(t, dtype=np.float64), np.asarray(data, dtype=np.float64)
+    except MemoryError:
+        raise
+    except Exception as exc:  # pyarrow's, numpy's and zipfile's errors of a bad file
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise ConfigError(
+            f"{path}: not a readable time series ({type(exc).__name__}: {shown(why)})"
+        ) from None
+    if t.ndim != 1 or data.ndim != 2 or data.shape != (t.size, len(labels)):
+        raise ConfigError(
+            f"{path}: not a time series: t of shape {t.shape}, data of shape {data.shape}, "
+            f"{len(labels)} labels"
+        )
     return t, data, labels

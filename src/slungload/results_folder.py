@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.sim.simulator import LabelledColumns
 
 RUN_LABELS = {
@@ -117,6 +117,35 @@ class ResultsFolder:
         return {k: r for k, r in self.runs.items() if not k.endswith("no_swing")}
 
 
+def inside(folder: Path, name: str, named_in: str = "") -> Path:
+    """``folder / name``, refused unless it stays inside ``folder`` (symlinks followed).
+
+    A results folder may come from anyone: a file it names (``metadata.json``'s
+    ``timeseries.file``) or holds (a symlink) must not make a reader open a file
+    elsewhere. ``named_in`` says where ``name`` was read, for the message.
+
+    Raises
+    ------
+    ConfigError
+        ``name`` is absolute, climbs out with ``..``, or resolves outside ``folder``.
+    """
+    where = f"{named_in}: " if named_in else ""
+    rel = Path(name)
+    if rel.is_absolute() or rel.drive or ".." in rel.parts or not rel.parts:
+        raise ConfigError(
+            f"{where}{shown(name)} is not a file of the results folder {folder} (a folder "
+            "names its own files by a relative name, without '..')"
+        )
+    path = folder / rel
+    root = folder.resolve()
+    if not path.resolve().is_relative_to(root):
+        raise ConfigError(
+            f"{where}{path}: leads outside the results folder {folder} (a symlink to "
+            f"{path.resolve()}); not read"
+        )
+    return path
+
+
 def _cell(v: str) -> Any:
     try:
         return float(v)
@@ -135,10 +164,12 @@ TABLES = ("sensitivity_pairs", "sensitivity_runs", "robustness_pairs", "robustne
 
 
 def _json(path: Path) -> dict[str, Any]:
+    path = inside(path.parent, path.name)  # a symlink out is refused, not read
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return {}
+    return data if isinstance(data, dict) else {}
 
 
 def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
@@ -150,10 +181,10 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
         t, data, labels = load_timeseries(series)
     else:
         t, data, labels = np.empty(0), np.empty((0, 0)), ()
-    scen_path = folder / f"scenario{sfx}.toml"
+    scen_path = inside(folder, f"scenario{sfx}.toml")
     scenario = load_scenario(scen_path) if scen_path.exists() else None
     meta = _json(folder / f"metadata{sfx}.json")
-    csv_path = folder / f"metrics{sfx}.csv"
+    csv_path = inside(folder, f"metrics{sfx}.csv")
     metrics = read_table(csv_path) if csv_path.exists() else []
     return SavedRun(
         tag=tag,
@@ -172,9 +203,10 @@ def _series_file(folder: Path, tag: str) -> Path | None:
     sfx = f"_{tag}" if tag else ""
     saved = _json(folder / f"metadata{sfx}.json").get("timeseries", {})
     if isinstance(saved, dict) and saved.get("file"):
-        path = folder / str(saved["file"])
+        named = f"{folder / f'metadata{sfx}.json'}: field 'timeseries.file'"
+        path = inside(folder, str(saved["file"]), named)
         return path if path.exists() else None
-    old = folder / f"timeseries{sfx}.npz"
+    old = inside(folder, f"timeseries{sfx}.npz")
     return old if old.exists() else None
 
 
@@ -202,7 +234,9 @@ def read_results(folder: str | Path) -> ResultsFolder:
     for tag in sorted(tags, key=rank):
         if (path / f"scenario{'_' + tag if tag else ''}.toml").exists():
             runs[tag] = _read_run(path, tag, _series_file(path, tag))
-    tables = {n: read_table(path / f"{n}.csv") for n in TABLES if (path / f"{n}.csv").exists()}
+    tables = {
+        n: read_table(inside(path, f"{n}.csv")) for n in TABLES if (path / f"{n}.csv").exists()
+    }
     arena = _json(path / "arena.json")
     if "ours" in arena:
         tables["arena"] = summary_rows(arena)

@@ -149,9 +149,11 @@ def tuned_scenarios(folder: Path, names: tuple[str, ...] | None = None) -> dict[
                 f"{folder}: no tuned files (tuned_pid.toml, tuned_lqr.toml, ...: "
                 f"write them with slungload tune --out {folder})"
             )
+    from slungload.results_folder import inside
+
     out: dict[str, Any] = {}
     for path in paths:
-        s = load_scenario(path)
+        s = load_scenario(inside(folder, path.name))  # a symlink out of the folder: refused
         name = arena_name(s)
         if tuned_filename(name) != path.name:
             raise SlungloadError(

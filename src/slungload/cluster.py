@@ -26,6 +26,9 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import sys
+import threading
+import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -53,9 +56,44 @@ def check_workers(workers: int | None) -> int:
     return workers
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C is for the parent, which stops the pool."""
+def _worker_init(parent: int) -> None:
+    """Worker initializer: Ctrl-C is for the parent; the worker ends when the parent does.
+
+    A parent killed outright (SIGKILL, the out-of-memory killer) cannot stop its pool,
+    and a worker blocked on its task queue would wait forever. On Linux the kernel
+    kills the worker with its parent (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); elsewhere,
+    and as a second guard, a watchdog thread ends it once it is no longer the parent's.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    if os.getppid() != parent:  # the parent died before the guard was set
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when its parent ends (no-op elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+
+
+WATCHDOG_PERIOD = 1.0
+"""Seconds between a worker's checks that its parent is alive (where the kernel does not)."""
+
+
+def _watch_parent(parent: int) -> None:
+    while True:
+        time.sleep(WATCHDOG_PERIOD)
+        if os.getppid() != parent:  # re-parented: the parent is gone
+            os._exit(1)
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
@@ -77,7 +115,9 @@ def _iter_local(
         for args in tasks:
             yield fn(*args)
         return
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(
+        max_workers=workers, initializer=_worker_init, initargs=(os.getpid(),)
+    )
     finished = False
     try:
         pending: set[Future[R]] = set()

@@ -24,6 +24,7 @@ Start workers with one thread each (``dask worker HOST:PORT --nthreads 1
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import signal
 import sys
@@ -31,10 +32,10 @@ import threading
 import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from typing import Any, TypeVar
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, ServiceLost
 
 __all__ = ["check_workers", "default_workers", "iter_unordered", "map_chunks"]
 
@@ -151,6 +152,25 @@ def _iter_dask(
         raise ConfigError(
             "--scheduler needs dask.distributed: pip install 'slungload[cluster]'"
         ) from None
+    quiet = [logging.getLogger(n) for n in ("distributed.client", "distributed.comm")]
+    levels = [q.level for q in quiet]
+    for q in quiet:  # its reconnect tracebacks: the lost scheduler is our message
+        q.setLevel(logging.CRITICAL)
+    try:
+        yield from _run_on_dask(fn, tasks, scheduler, window, Client, as_completed)
+    finally:
+        for q, level in zip(quiet, levels, strict=True):
+            q.setLevel(level)
+
+
+def _run_on_dask(
+    fn: Callable[..., R],
+    tasks: Iterator[tuple[Any, ...]],
+    scheduler: str,
+    window: int | None,
+    Client: Any,
+    as_completed: Any,
+) -> Iterator[R]:
     try:
         client = Client(scheduler, set_as_default=False)
     except OSError as exc:
@@ -181,7 +201,12 @@ def _iter_dask(
         ac = as_completed(first, loop=client.loop)
         del first
         for fut in ac:
-            result = fut.result()  # a lost worker's task is re-run by the scheduler
+            try:
+                result = fut.result()  # a lost worker's task is re-run by the scheduler
+            except (CancelledError, OSError, TimeoutError) as exc:  # the scheduler is gone
+                first_line = (str(exc).splitlines() or [""])[0]
+                lost = f"{type(exc).__name__}{': ' if first_line else ''}{first_line}"
+                raise ServiceLost(f"lost the Dask scheduler at {scheduler} ({lost})") from None
             futures.discard(fut)
             fut.release()
             del fut

@@ -33,6 +33,10 @@ class OutputError(SlungloadError):
     """Results cannot be written where asked (folder exists, not writable, disk full)."""
 
 
+class ServiceLost(SlungloadError):
+    """A service the work ran on went away (the Dask scheduler); what finished is kept."""
+
+
 SHOWN_LENGTH = 80
 """Most characters of an offending value echoed in a message (:func:`shown`)."""
 

@@ -64,7 +64,8 @@ def _wait_for(condition, what):
 def local_cluster(tmp_path, n_workers):
     """A ``dask scheduler`` and ``n_workers`` ``dask worker`` processes on 127.0.0.1.
 
-    Yields ``(address, worker processes)``; everything is torn down on exit.
+    Yields ``(address, worker processes, scheduler process)``; everything is torn down
+    on exit.
     """
     from distributed import Client
 
@@ -91,7 +92,7 @@ def local_cluster(tmp_path, n_workers):
         procs += workers
         with Client(address, set_as_default=False) as client:
             client.wait_for_workers(n_workers, timeout=STARTUP_TIMEOUT)
-        yield address, workers
+        yield address, workers, procs[0]
     finally:
         for p in reversed(procs):
             if p.poll() is None:
@@ -105,7 +106,7 @@ def local_cluster(tmp_path, n_workers):
 
 @pytest.mark.slow
 def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(tmp_path):
-    with local_cluster(tmp_path, 2) as (address, workers):
+    with local_cluster(tmp_path, 2) as (address, workers, _):
         killed = []
 
         def kill_one_worker(done, total):
@@ -133,3 +134,35 @@ def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(
         assert cluster.map_chunks(abs, items, scheduler=address, chunk_size=3) == list(
             map(abs, items)
         )
+
+
+@pytest.mark.slow
+def test_a_lost_scheduler_keeps_the_finished_runs_and_says_so(tmp_path):
+    from slungload.errors import ServiceLost
+    from slungload.studies.sweep import sweep_metadata
+
+    out = tmp_path / "dask.parquet"
+    with local_cluster(tmp_path, 1) as (address, _, scheduler):
+        lost = []
+
+        def kill_the_scheduler(done, total):
+            if not lost:
+                scheduler.send_signal(signal.SIGKILL)
+                scheduler.wait()
+                lost.append(done)
+
+        with pytest.raises(ServiceLost) as exc:
+            run_sweep(_spec(), out, scheduler=address, chunk_size=2, callback=kill_the_scheduler)
+    kept = lost[0]
+    assert str(exc.value).startswith(f"lost the Dask scheduler at {address} (")
+    assert str(exc.value).endswith(
+        f"the {kept} finished runs are in {out} (state = failed): run again with "
+        "resume=True for the rest"
+    )
+    assert "\n" not in str(exc.value)
+    meta = sweep_metadata(out)
+    assert (meta["slungload.sweep.state"], meta["slungload.sweep.rows"]) == ("failed", str(kept))
+    summary = run_sweep(_spec(), out, workers=1, resume=True)
+    assert (summary.kept, summary.written, summary.state) == (kept, 40, "complete")
+    run_sweep(_spec(), tmp_path / "local.parquet", workers=1)
+    assert_rows_equal(_rows(out), _rows(tmp_path / "local.parquet"))

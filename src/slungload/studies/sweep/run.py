@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from slungload.errors import ConfigError, OutputError, SlungloadError
+from slungload.errors import ConfigError, OutputError, ServiceLost, SlungloadError
 from slungload.studies.sweep.parquet import RowWriter, result_schema, sweep_metadata
 from slungload.studies.sweep.plan import Runner, RunOutput, SweepPlan, run_chunk
 from slungload.studies.sweep.spec import SweepSpec, load_spec
@@ -164,6 +164,7 @@ def run_sweep(
     start = time.perf_counter()
     state = "failed"
     lost_worker = False
+    lost_service = ""
     try:
         kept = writer.copy_from(resume_from) if resume_from is not None else 0
     except BaseException:
@@ -191,10 +192,17 @@ def run_sweep(
         state = "interrupted"
     except BrokenExecutor:
         lost_worker = True
+    except ServiceLost as exc:
+        lost_service = str(exc)
     finally:
         if bar is not None:
             bar.close()
         writer.close(state)
+    if lost_service:
+        raise ServiceLost(
+            f"{lost_service}; the {writer.written} finished runs are in {out} (state = "
+            "failed): run again with resume=True for the rest"
+        )
     if lost_worker:
         raise SlungloadError(
             f"a worker process died (killed, or out of memory); the {writer.written} finished "

@@ -69,3 +69,29 @@ def test_unwritable_cache_is_ignored(tmp_path, tuner):
     blocker.write_text("not a folder")
     t = cached_table(tuner, resolution=31, directory=blocker / "sub")
     assert t.values.shape == (3, 31, 31)
+
+
+def test_the_disk_cache_keeps_the_most_recently_used_tables_within_its_bounds(
+    tmp_path, monkeypatch
+):
+    from slungload.fuzzy import table as table_mod
+
+    monkeypatch.setattr(table_mod, "TABLE_CACHE_COUNT", 3)
+    tuner = paper_tuner()
+
+    def cached():
+        return {p.name for p in tmp_path.glob("table-*.npz")}
+
+    def name(resolution):
+        return f"table-{table_mod.engine_key(tuner, resolution)}.npz"
+
+    for resolution in (11, 12, 13):
+        cached_table(tuner, resolution=resolution, directory=tmp_path)
+    cached_table(tuner, resolution=11, directory=tmp_path)  # used again: now the newest
+    cached_table(tuner, resolution=14, directory=tmp_path)  # the fourth: 12 goes
+    assert cached() == {name(11), name(13), name(14)}
+
+    one = (tmp_path / name(14)).stat().st_size
+    monkeypatch.setattr(table_mod, "TABLE_CACHE_BYTES", 2 * one + one // 2)
+    cached_table(tuner, resolution=15, directory=tmp_path)  # bytes bound: two fit
+    assert len(cached()) == 2 and name(15) in cached() and name(14) in cached()

@@ -104,6 +104,12 @@ def engine_key(engine: FuzzyEngine, resolution: int) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+TABLE_CACHE_COUNT = 8
+"""Most query tables kept in the disk cache (the least recently used are removed)."""
+TABLE_CACHE_BYTES = 400_000_000
+"""Most bytes of query tables kept in the disk cache (a 1201-point table is 34.6 MB)."""
+
+
 def cached_table(
     engine: FuzzyEngine,
     resolution: int = DEFAULT_TABLE_RESOLUTION,
@@ -111,13 +117,18 @@ def cached_table(
 ) -> QueryTable:
     """The engine's query table from the disk cache, building and storing it if absent.
 
+    The cache (``$SLUNGLOAD_CACHE_DIR``, default ``~/.cache/slungload``) keeps at most
+    :data:`TABLE_CACHE_COUNT` tables and :data:`TABLE_CACHE_BYTES` bytes: each use marks
+    a table as recent, and the least recently used ones beyond either bound are removed.
     A cache that cannot be read or written is ignored (the table is built in memory).
     """
     folder = Path(directory) if directory is not None else cache_dir()
     path = folder / f"table-{engine_key(engine, resolution)}.npz"
     try:
-        with np.load(path) as z:
-            return QueryTable(z["lo"], z["hi"], z["values"], tuple(str(s) for s in z["names"]))
+        with np.load(path, allow_pickle=False) as z:
+            found = QueryTable(z["lo"], z["hi"], z["values"], tuple(str(s) for s in z["names"]))
+        _mark_used(path)
+        return found
     except (OSError, KeyError, ValueError):
         pass
     table = build_table(engine, resolution)
@@ -131,9 +142,46 @@ def cached_table(
         np.savez(buf, lo=table.lo, hi=table.hi, values=table.values,
                  names=np.array(table.output_names))  # fmt: skip
         write_bytes_atomic(path, buf.getvalue())
+        _mark_used(path)
+        _prune(folder, keep=path)
     except (OSError, ValueError):
         pass
     return table
+
+
+def _cached(folder: Path) -> list[tuple[int, int, Path]]:
+    """``(last use ns, bytes, path)`` of the cached tables, the most recently used first."""
+    out = []
+    for p in folder.glob("table-*.npz"):
+        try:
+            st = p.stat()
+        except OSError:
+            continue
+        out.append((st.st_mtime_ns, st.st_size, p))
+    return sorted(out, reverse=True)
+
+
+def _mark_used(path: Path) -> None:
+    """Make ``path`` the most recently used table (its modification time, strictly last)."""
+    import os
+    import time
+
+    newest = max((t for t, _, _ in _cached(path.parent)), default=0)
+    stamp = max(time.time_ns(), newest + 1)
+    os.utime(path, ns=(stamp, stamp))
+
+
+def _prune(folder: Path, keep: Path) -> None:
+    """Remove the least recently used tables beyond the count and size bounds."""
+    total = 0
+    for k, (_, size, p) in enumerate(_cached(folder)):
+        total += size
+        if p != keep and (k >= TABLE_CACHE_COUNT or total > TABLE_CACHE_BYTES):
+            try:
+                p.unlink()
+            except OSError:
+                continue
+            total -= size
 
 
 @njit(cache=True)

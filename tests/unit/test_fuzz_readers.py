@@ -5,13 +5,19 @@ dropped, duplicated or cut; a token or value replaced by another type, NaN,
 inf, a huge or negative number; a table replaced by a value). Whatever the
 input, a reader either returns or raises one of our errors
 (:class:`slungload.errors.SlungloadError`, a ``ValueError``): never another
-exception. Bounded (``max_examples``) so it runs in CI in seconds.
+exception. Bounded (``max_examples``) so it runs in CI in seconds; ``tools/fuzz_readers.py``
+runs the same tests with many more examples and a seed of your choice.
+
+The command-line cases go through ``main`` as a user would (``sweep --dry-run``
+checks a spec and its base scenario without running it, ``fuzzy eval`` reads a
+tuner): exit status 0 or 2, never a traceback, and a refusal names the file.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
@@ -22,16 +28,22 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from slungload import fuzzy
+from slungload.cli import main
 from slungload.errors import SlungloadError
 from slungload.fuzzy.fis import fis_text
 from slungload.sim.scenario import load_scenario, scenario_from_dict, scenario_to_toml
+from slungload.studies.sweep import SweepPlan, load_spec, spec_from_dict
 
+_SEED = os.environ.get("SLUNGLOAD_FUZZ_SEED")  # set by tools/fuzz_readers.py
 FUZZ = settings(
-    max_examples=100,
+    max_examples=int(os.environ.get("SLUNGLOAD_FUZZ_EXAMPLES", "100")),
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
-    derandomize=True,  # the same cases on every run: CI failures reproduce
+    derandomize=_SEED is None,  # the same cases on every CI run: failures reproduce
+    database=None,
 )
+CLI_FUZZ = settings(FUZZ, max_examples=max(10, FUZZ.max_examples // 5))
+"""The command-line cases cost more per example (a parser, a scenario build)."""
 
 PAPER_FIS = fis_text(fuzzy.paper_tuner())
 PAPER_TUNER_TOML = (
@@ -42,6 +54,40 @@ PAPER_SCENARIO_TOML = (
 )
 PAPER_TUNER = tomllib.loads(PAPER_TUNER_TOML)
 PAPER_SCENARIO = tomllib.loads(PAPER_SCENARIO_TOML)
+SWEEP_SPEC_TOML = """\
+base = "paper"
+mode = "random"
+samples = 20
+seed = 1
+seeds = "per-run"
+record_traces = false
+chunk_size = 4
+
+[overrides]
+duration = 20.0
+disturbance = { gust_std_uav = 0.3, gust_tau = 0.5 }
+
+[[parameter]]
+field = "plant.load_mass"
+low = 0.05
+high = 0.5
+
+[[parameter]]
+field = "plant.cable_length"
+low = 0.2
+high = 1.0
+distribution = "loguniform"
+
+[[parameter]]
+field = "controller.x.kp"
+values = [1.5, 2.5, 3.5]
+
+[[parameter]]
+field = "seed"
+low = 0
+high = 1000
+"""
+SWEEP_SPEC = tomllib.loads(SWEEP_SPEC_TOML)
 
 
 @pytest.fixture(scope="module")
@@ -315,6 +361,67 @@ def test_scenario_mutated_structure_through_a_file(folder, data):
         return  # not representable in TOML (a non-table root)
     p.write_text(text, encoding="utf-8", errors="surrogatepass")
     _only_our_errors(load_scenario, p)
+
+
+# ------------------------------------------------------------------ sweep specs
+def _plan(spec_or_path) -> None:
+    spec = load_spec(spec_or_path) if isinstance(spec_or_path, Path) else spec_or_path
+    SweepPlan.from_spec(spec)
+
+
+@FUZZ
+@given(text=mutated_lines(SWEEP_SPEC_TOML))
+def test_sweep_spec_mutated_lines(folder, text):
+    p = folder / "sw.toml"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _only_our_errors(_plan, p)
+
+
+@FUZZ
+@given(data=mutated(SWEEP_SPEC))
+def test_sweep_spec_mutated_structure(data):
+    try:
+        spec = spec_from_dict(data, "fuzz.toml")
+    except SlungloadError:
+        return
+    _only_our_errors(_plan, spec)
+
+
+# ------------------------------------------------------------------ the command line
+def _exits_cleanly(capsys, argv, *files: Path) -> None:
+    """``main(argv)`` exits 0 or 2, without a traceback; a refusal names one of ``files``."""
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code in (0, 2), (code, err)
+    assert "Traceback" not in err and "internal error" not in err, err
+    if code == 2:
+        assert any(str(f) in err for f in files), err
+
+
+@CLI_FUZZ
+@given(text=mutated_lines(PAPER_SCENARIO_TOML))
+def test_cli_scenario_mutated_lines(folder, capsys, text):
+    scenario = folder / "cli_s.toml"
+    scenario.write_text(text, encoding="utf-8", errors="surrogatepass")
+    spec = folder / "cli_sw.toml"
+    spec.write_text('base = "cli_s.toml"\n')
+    _exits_cleanly(capsys, ["sweep", str(spec), "--dry-run"], scenario, spec)
+
+
+@CLI_FUZZ
+@given(text=mutated_lines(SWEEP_SPEC_TOML))
+def test_cli_sweep_spec_mutated_lines(folder, capsys, text):
+    spec = folder / "cli_sw2.toml"
+    spec.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _exits_cleanly(capsys, ["sweep", str(spec), "--dry-run"], spec)
+
+
+@CLI_FUZZ
+@given(text=mutated_lines(PAPER_FIS))
+def test_cli_fis_mutated_lines(folder, capsys, text):
+    p = folder / "cli.fis"
+    p.write_text(text, encoding="utf-8", errors="surrogatepass")
+    _exits_cleanly(capsys, ["fuzzy", "eval", "0.5", "-1e-3", "--tuner", str(p)], p)
 
 
 # ------------------------------------------------------------------ found by fuzzing

@@ -10,9 +10,10 @@ tests with ``--examples`` examples each, drawn from ``--seed``:
     python tools/fuzz_readers.py                       # 5000 examples a test, seed 0
     python tools/fuzz_readers.py --examples 20000 --seed 7 -k fis
 
-``--examples 500`` (6,800 examples in all) took 52 s on the 2-core test machine. A failure prints the falsifying example
-(hypothesis shrinks it); add it to the "found by fuzzing" cases of the test file
-once fixed. Extra arguments go to pytest (``-k``, ``-x``, ``-n 4`` with xdist).
+``--examples 500`` (6,800 examples in all) took 52 s on the 2-core test machine.
+A failure prints the falsifying example (hypothesis shrinks it); add it to the
+"found by fuzzing" cases of the test file once fixed. Extra arguments go to pytest
+(``-k``, ``-x``, ``-n 4`` with xdist).
 """
 
 from __future__ import annotations

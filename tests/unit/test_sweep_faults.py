@@ -120,3 +120,35 @@ def test_resume_from_a_truncated_file_names_it(tmp_path, capsys):
     assert main(["sweep", str(spec), "--out", str(out), "--resume", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert f"{out}: cannot resume from it" in err and "--overwrite to start again" in err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            'mode = "random"\nsamples = 1000000000000\n',
+            "field 'samples': must be less than or equal to 100000000 (got 1000000000000)",
+        ),
+        (
+            '[[parameter]]\nfield = "plant.load_mass"\nlow = 0.1\nhigh = 0.5\n'
+            "num = 1000000000000\n",
+            "field 'parameter[0].num (plant.load_mass)': must be less than or equal to 100000000",
+        ),
+        (
+            '[[parameter]]\nfield = "plant.load_mass"\nlow = 0.1\nhigh = 0.5\nnum = 100000\n'
+            '[[parameter]]\nfield = "plant.cable_length"\nlow = 0.1\nhigh = 0.5\n'
+            "num = 100000\n",
+            "the grid has 100000 x 100000 = 1e+10 runs; at most 100,000,000",
+        ),
+    ],
+)
+def test_a_sweep_too_large_to_keep_track_of_is_refused_before_it_starts(
+    tmp_path, capsys, text, message
+):
+    # it was "out of memory", exit 1, after allocating the grid or the run table
+    spec = tmp_path / "big.toml"
+    spec.write_text(text)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "o.parquet"), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert f"{spec}: " in err and message in err, err
+    assert not (tmp_path / "o.parquet").exists()

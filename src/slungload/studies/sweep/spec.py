@@ -23,6 +23,8 @@ NOT_REPRODUCIBLE = ("wall_time",)
 
 Scalar = bool | int | float | str
 INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
+MAX_RUNS = 100_000_000
+"""Most runs of one sweep (its bookkeeping takes a byte a run; at 10 runs/s, four months)."""
 
 
 class _Strict(BaseModel):
@@ -50,7 +52,7 @@ class Parameter(_Strict):
     low: float | None = Field(default=None, description="lower end of the range")
     high: float | None = Field(default=None, description="upper end of the range")
     num: int | None = Field(
-        default=None, ge=1, strict=True, description="grid points from low to high"
+        default=None, ge=1, le=MAX_RUNS, strict=True, description="grid points from low to high"
     )
     distribution: Literal["uniform", "loguniform"] = Field(
         default="uniform", description='"uniform" or "loguniform" over [low, high]'
@@ -133,7 +135,7 @@ class SweepSpec(_Strict):
         default="grid", description='"grid" (every combination) or "random" (samples draws)'
     )
     samples: int | None = Field(  # strict: true is not 1
-        default=None, ge=1, strict=True, description="random mode: number of runs"
+        default=None, ge=1, le=MAX_RUNS, strict=True, description="random mode: number of runs"
     )
     seed: int = Field(default=0, ge=0, strict=True, description="the sweep's seed")
     seeds: Literal["per-run", "base"] = Field(
@@ -173,6 +175,13 @@ class SweepSpec(_Strict):
                 )
             if self.mode == "random" and p.num is not None:
                 raise ValueError(f"parameter[{k}] ({p.field}): num goes with grid mode")
+        if self.mode == "grid":
+            sizes = [len(p.values) if p.values is not None else p.num or 1 for p in self.parameter]
+            if math.prod(sizes) > MAX_RUNS:
+                raise ValueError(
+                    f"the grid has {' x '.join(map(str, sizes))} = {math.prod(sizes):.3g} runs; "
+                    f'at most {MAX_RUNS:,}: fewer values, or mode = "random" with samples'
+                )
         return self
 
     @property

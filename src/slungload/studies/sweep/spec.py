@@ -86,7 +86,11 @@ class Parameter(_Strict):
             for i, v in enumerate(self.values):
                 if isinstance(v, float) and not math.isfinite(v):
                     raise ValueError(f"values must be finite, got {v}")
-                if value_kind(v) == "int" and not INT64_MIN <= v <= INT64_MAX:
+                if (
+                    isinstance(v, int)
+                    and not isinstance(v, bool)
+                    and not (INT64_MIN <= v <= INT64_MAX)
+                ):
                     # the results file stores whole numbers as 64-bit integers
                     raise ValueError(
                         f"@values.{i}: the whole number {shown(v)} does not fit a 64-bit "

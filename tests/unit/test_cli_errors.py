@@ -108,15 +108,11 @@ SCENARIO_CASES = [
         {"s.toml": "[plant]\ninertia_z = 0\n"},
         ["plant.inertia_z", "greater than 0"],
     ),
-    (
-        "zero time step",
-        {"s.toml": "[simulation]\ndt = 0.0\n"},
-        ["simulation.dt", "greater than or equal to 0.000001"],
-    ),
+    ("zero time step", {"s.toml": "[simulation]\ndt = 0.0\n"}, ["simulation.dt", "greater than 0"]),
     (
         "time step below its bound",
         {"s.toml": "[simulation]\ndt = 1e-300\n"},
-        ["simulation.dt", "greater than or equal to 0.000001", "(got 1e-300)"],
+        ["simulation.dt", "must be at least 1e-06 s", "got 1e-300"],
     ),
     (
         "more plant steps than the limit",

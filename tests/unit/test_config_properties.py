@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 from slungload.errors import ConfigError
 from slungload.sim.scenario import Scenario, load_scenario, scenario_from_dict, scenario_to_toml
+from slungload.sim.scenario.schema import MIN_GRAVITY
 
 PLANT_KEYS = (
     "uav_mass", "load_mass", "cable_length", "arm_length", "inertia_x", "inertia_y", "inertia_z",
@@ -34,6 +35,7 @@ PROPS = settings(
 finite = st.floats(allow_nan=False, allow_infinity=False)
 positive = st.floats(min_value=1e-6, max_value=1e6, allow_nan=False)
 nonneg = st.one_of(st.just(0.0), positive)
+gravity = st.floats(min_value=MIN_GRAVITY, max_value=1e6, allow_nan=False)
 small_angle = st.floats(min_value=-1.2, max_value=1.2, allow_nan=False)  # |.| < 85 deg
 text = st.text(alphabet=st.characters(blacklist_categories=("Cs",)), max_size=20)
 vec3 = st.tuples(finite, finite, finite).map(list)
@@ -86,7 +88,7 @@ def scenarios(draw) -> dict:
         "description": draw(text),
         "duration": duration,
         "seed": draw(st.integers(0, 2**63 - 1)),
-        "plant": {k: draw(positive) for k in PLANT_KEYS} | {"gravity": draw(nonneg)},
+        "plant": {k: draw(positive) for k in PLANT_KEYS} | {"gravity": draw(gravity)},
         "initial": {k: draw(small_angle) for k in ("phi", "theta", "alpha", "beta")}
         | {k: draw(finite) for k in ("x", "y", "z", "psi", "xd", "betad")},
         "trajectory": draw(trajectories()),

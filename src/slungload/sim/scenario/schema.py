@@ -329,7 +329,7 @@ class SimulationConfig(_Strict):
     """Integration settings and the checks that stop a run."""
 
     angle_fields: ClassVar[tuple[str, ...]] = ("beta_max", "attitude_max", "rate_max")
-    dt: PosFloat = field(0.001, "plant integration step", "s", ge=MIN_DT)
+    dt: PosFloat = field(0.001, "plant integration step", "s")
     integrator: Literal["rk4", "solve_ivp"] = field(
         "rk4", '"rk4", or "solve_ivp" (DOP853 over each step; needs engine = "python")'
     )
@@ -353,6 +353,15 @@ class SimulationConfig(_Strict):
     on_slack: Literal["flag", "stop"] = field(
         "flag", 'slack cable: "flag" (record the intervals) or "stop" the run'
     )
+
+    @field_validator("dt")
+    @classmethod
+    def _dt_bound(cls, dt: float) -> float:
+        if dt < MIN_DT:
+            raise ValueError(
+                f"must be at least {MIN_DT:g} s (a run of seconds would take hours), got {dt!r}"
+            )
+        return dt
 
     @model_validator(mode="after")
     def _engine(self) -> SimulationConfig:

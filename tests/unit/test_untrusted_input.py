@@ -161,3 +161,20 @@ def test_fuzzy_eval_reads_negative_numbers_with_exponents(capsys, values):
     want = fuzzy.paper_tuner().evaluate([float(v) for v in values])
     names = fuzzy.paper_tuner().output_names
     assert capsys.readouterr().out == "".join(f"{n} = {float(want[n]):.12g}\n" for n in names)
+
+
+def test_a_study_switching_to_fuzzy_pid_checks_the_tuner_before_it_runs(tmp_path, capsys):
+    # the scenario flies PID, so loading it reads no tuner; compare flies fuzzy PID too
+    (tmp_path / "t1.toml").write_text(ONE_BY_ONE)
+    s = tmp_path / "s.toml"
+    s.write_text('[controller]\nkind = "pid"\ntuner = "t1.toml"\n')
+    scenario = load_scenario(s)
+    with pytest.raises(SlungloadError) as exc:
+        scenario.with_controller("fuzzy-pid", str(s))
+    assert str(exc.value).startswith(
+        f"{s}: field 'controller.tuner': {tmp_path / 't1.toml'}: a tuner needs 2 inputs"
+    )
+    assert main(["compare", str(s), "--out", str(tmp_path / "o"), "--no-ablation"]) == 2
+    err = capsys.readouterr().err
+    assert f"field 'controller.tuner': {tmp_path / 't1.toml'}: a tuner needs 2 inputs" in err
+    assert not (tmp_path / "o").exists()

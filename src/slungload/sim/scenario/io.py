@@ -93,7 +93,7 @@ def load_scenario(
         data = deep_merge(data, overrides)
     scenario = scenario_from_dict(data, source, base)
     if controller is not None:
-        scenario = scenario.with_controller(controller)
+        scenario = scenario.with_controller(controller, source)
     check_tuner(scenario, source)
     return scenario
 

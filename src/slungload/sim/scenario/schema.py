@@ -961,12 +961,14 @@ class Scenario(_Strict):
             cable=self.cable.params() if self.cable.model == "hybrid" else None,
         )
 
-    def with_controller(self, kind: str) -> Scenario:
+    def with_controller(self, kind: str, source: str | None = None) -> Scenario:
         """A copy flown by ``kind``, one of :data:`CONTROLLER_KINDS`.
 
         ``"pid"`` or ``"fuzzy-pid"`` goes on every channel; a baseline (``"lqr"`` ...)
         is configured by its own table. The channel tables keep their gains either way
-        (the baselines read the attitude and swing channels).
+        (the baselines read the attitude and swing channels). With ``"fuzzy-pid"`` the
+        tuner is read now, so that a bad one is refused naming ``source`` (default the
+        scenario's name), ``controller.tuner`` and its file, before anything runs.
         """
         if kind not in CONTROLLER_KINDS:
             raise ConfigError(
@@ -978,7 +980,12 @@ class Scenario(_Strict):
         ctrl = self.controller.model_copy(
             update={"kind": kind, "class_path": None, "options": None, **channels}
         )
-        return self.model_copy(update={"controller": ctrl})
+        out = self.model_copy(update={"controller": ctrl})
+        if kind == "fuzzy-pid":
+            from slungload.sim.scenario.io import check_tuner
+
+            check_tuner(out, source if source is not None else f"scenario {self.name!r}")
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as plain data (TOML-ready: no None values)."""

@@ -43,6 +43,19 @@ def test_fis_duplicate_key_is_refused_naming_file_section_and_key(tmp_path, afte
     assert str(exc.value) == (f"{p}:{first + 1}: {where} appears twice (first at line {first})")
 
 
+@pytest.mark.parametrize("section", ["[System]", "[Rules]"])
+def test_fis_section_given_twice_is_refused(tmp_path, section):
+    text = PAPER_FIS + f"\n{section}\n"
+    p = tmp_path / "twice.fis"
+    p.write_text(text, encoding="utf-8")
+    first, second = _lineno(text, section), _lineno(text, section, 2)
+    with pytest.raises(FisError) as exc:
+        fuzzy.read_fis(p)
+    assert str(exc.value) == (
+        f"{p}:{second}: {section}: the section appears twice (first at line {first})"
+    )
+
+
 def test_fis_duplicate_key_from_the_command_line(tmp_path, capsys):
     p = tmp_path / "dup.fis"
     p.write_text(PAPER_FIS.replace("Range=[-3 3]", "Range=[-3 3]\nRange=[-1 1]", 1))

@@ -127,6 +127,7 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
     rule_lines: list[tuple[int, str]] = []
     section: str | None = None
     current: dict | None = None
+    seen_sections: dict[str, tuple[int]] = {}
 
     def fail(lineno: int, msg: str) -> FisError:
         return FisError(f"{src}:{lineno}: {msg}")
@@ -143,10 +144,10 @@ def _parse(text: str, src: str, options: dict[str, Any]) -> FuzzyEngine:
         m = _SECTION.match(line)
         if m:
             name = m.group(1)
-            if name == "System":
-                section, current = "System", None
-            elif name == "Rules":
-                section, current = "Rules", None
+            if name in ("System", "Rules"):
+                once(seen_sections, name, lineno, f"[{name}]", "the section")
+                seen_sections[name] = (lineno,)
+                section, current = name, None
             else:
                 kind = "input" if m.group(2) else "output"
                 idx = int(m.group(2) or m.group(3))

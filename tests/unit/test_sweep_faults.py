@@ -152,3 +152,25 @@ def test_a_sweep_too_large_to_keep_track_of_is_refused_before_it_starts(
     err = capsys.readouterr().err
     assert f"{spec}: " in err and message in err, err
     assert not (tmp_path / "o.parquet").exists()
+
+
+def test_ctrl_c_while_the_last_rows_are_written_keeps_a_whole_file(tmp_path, monkeypatch):
+    real = pq.ParquetWriter.write_table
+    out = tmp_path / "s.parquet"
+    monkeypatch.setattr(parquet, "ROW_GROUP_ROWS", 5)
+    calls = []
+
+    def interrupted_on_the_last(writer, table, *args, **kwargs):
+        calls.append(1)
+        if len(calls) >= 4:  # the fourth row group, and again as close() writes it
+            raise KeyboardInterrupt
+        return real(writer, table, *args, **kwargs)
+
+    monkeypatch.setattr(pq.ParquetWriter, "write_table", interrupted_on_the_last)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
+    monkeypatch.undo()
+    meta = sweep_metadata(out)
+    assert (meta["slungload.sweep.state"], meta["slungload.sweep.rows"]) == ("interrupted", "15")
+    assert [r["run"] for r in _rows(out)] == list(range(15))
+    assert _no_temporaries(tmp_path) == []

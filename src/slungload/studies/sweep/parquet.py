@@ -169,12 +169,14 @@ class RowWriter:
         OutputError
             The buffered rows or the file could not be written.
         """
-        lost, why = 0, ""
+        lost, why, stopped = 0, "", None
         try:
             self.flush()
         except Exception as exc:  # a row that does not fit, or the disk: keep what was written
             lost, why = len(self._buffer), f"{type(exc).__name__}: {exc}"
             self._buffer, state = [], "failed"
+        except BaseException as exc:  # Ctrl-C during the flush: keep what was written
+            self._buffer, state, stopped = [], "interrupted", exc
         try:
             self._pq.add_key_value_metadata(
                 {"slungload.sweep.state": state, "slungload.sweep.rows": str(self.in_file)}
@@ -185,13 +187,17 @@ class RowWriter:
             os.umask(umask)
             os.chmod(self.tmp, 0o666 & ~umask)  # not mkstemp's private 0600
             os.replace(self.tmp, self.out)
-        except Exception as exc:
+        except BaseException as exc:
             self.discard()
+            if not isinstance(exc, Exception):
+                raise
             reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
             raise OutputError(
                 f"{self.out}: cannot write the results file: {reason}; nothing was "
                 f"replaced ({self.written} runs finished, none saved)"
             ) from None
+        if stopped is not None:
+            raise stopped
         if lost:
             raise OutputError(
                 f"{self.out}: cannot write the last {lost} rows ({why}); the file holds the "

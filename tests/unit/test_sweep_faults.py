@@ -49,23 +49,33 @@ def test_whole_number_too_large_for_its_column_is_refused_naming_the_field(tmp_p
     assert not out.exists() and _no_temporaries(tmp_path) == []
 
 
-def test_full_disk_keeps_the_rows_written_before_marked_failed_and_resumable(tmp_path, monkeypatch):
+def test_full_disk_keeps_the_rows_written_before_marked_failed_and_resumable(
+    tmp_path, monkeypatch
+):
     monkeypatch.setattr(parquet, "ROW_GROUP_ROWS", 5)
     full = full_disk_after(pq.ParquetWriter.write_table, 2)
     monkeypatch.setattr(pq.ParquetWriter, "write_table", full)
     out = tmp_path / "s.parquet"
+    partial = tmp_path / "s.partial.parquet"
     with pytest.raises(OutputError) as exc:
         run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
     assert str(exc.value).startswith(f"{out}: cannot write the last 5 rows (OSError: ")
-    assert "the file holds the 10 rows written before (state = failed)" in str(exc.value)
-    meta = sweep_metadata(out)
+    assert str(exc.value).endswith(
+        f"nothing was written there: the 10 rows written before are in {partial} (state = "
+        "failed): run again with resume=True to keep them and run the rest"
+    )
+    assert not out.exists()  # no file that looks like results
+    meta = sweep_metadata(partial)
     assert (meta["slungload.sweep.state"], meta["slungload.sweep.rows"]) == ("failed", "10")
-    assert [r["run"] for r in _rows(out)] == list(range(10))
+    assert [r["run"] for r in _rows(partial)] == list(range(10))
     assert _no_temporaries(tmp_path) == []
+    with pytest.raises(OutputError, match=r"s\.partial\.parquet: the rows of a sweep whose"):
+        run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)  # neither resume nor not
 
-    monkeypatch.undo()  # space again: resume runs the 10 others
+    monkeypatch.undo()  # space again: resume keeps the 10 and runs the 10 others
     summary = run_sweep(_fake_spec(), out, workers=1, runner=fake_runner, resume=True)
     assert (summary.kept, summary.written, summary.state) == (10, 20, "complete")
+    assert not partial.exists()
     run_sweep(_fake_spec(), tmp_path / "ref.parquet", workers=1, runner=fake_runner)
     assert_rows_equal(_rows(out), _rows(tmp_path / "ref.parquet"))
 
@@ -98,14 +108,16 @@ def test_a_row_that_does_not_fit_is_not_written_as_complete(tmp_path):
     writer.add(RunOutput(rows, {}))
     with pytest.raises(OutputError) as exc:
         writer.close("complete")
+    partial = tmp_path / "s.partial.parquet"
     assert str(exc.value) == (
         f"{out}: cannot write the last 3 rows (OverflowError: Python int too large to convert "
-        "to C long); the file holds the 0 rows written before (state = failed): run again "
-        "with resume=True for the rest"
+        f"to C long); nothing was written there: the 0 rows written before are in {partial} "
+        "(state = failed): run again with resume=True to keep them and run the rest"
     )
-    meta = sweep_metadata(out)
+    assert not out.exists()
+    meta = sweep_metadata(partial)
     assert (meta["slungload.sweep.state"], meta["slungload.sweep.rows"]) == ("failed", "0")
-    assert read_results(out).num_rows == 0
+    assert read_results(partial).num_rows == 0
     assert _no_temporaries(tmp_path) == []
 
 
@@ -170,7 +182,9 @@ def test_ctrl_c_while_the_last_rows_are_written_keeps_a_whole_file(tmp_path, mon
     with pytest.raises(KeyboardInterrupt):
         run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
     monkeypatch.undo()
-    meta = sweep_metadata(out)
+    assert not out.exists()
+    partial = tmp_path / "s.partial.parquet"
+    meta = sweep_metadata(partial)
     assert (meta["slungload.sweep.state"], meta["slungload.sweep.rows"]) == ("interrupted", "15")
-    assert [r["run"] for r in _rows(out)] == list(range(15))
+    assert [r["run"] for r in _rows(partial)] == list(range(15))
     assert _no_temporaries(tmp_path) == []

@@ -62,6 +62,11 @@ def result_schema(plan: SweepPlan) -> Any:
     return pa.schema(fields, metadata=meta)
 
 
+def partial_path(out: Path) -> Path:
+    """Where the rows of a sweep whose last write failed are kept: ``NAME.partial.parquet``."""
+    return out.with_name(f"{out.stem}.partial{out.suffix or '.parquet'}")
+
+
 class RowWriter:
     """Rows into a temporary Parquet file, renamed into place by :meth:`close`."""
 
@@ -159,10 +164,12 @@ class RowWriter:
         """Flush, record ``state`` (complete, interrupted, failed) and rename into place.
 
         The file at ``out`` is only ever a whole Parquet file whose metadata tells the
-        truth: if the last rows cannot be written (a value that does not fit its column,
-        a full disk), the rows written before are kept with ``state = failed`` and their
-        count, and :class:`~slungload.errors.OutputError` says so; if the file cannot be
-        finished at all, the temporary is removed and ``out`` is left as it was.
+        truth. If the last rows cannot be written (a value that does not fit its column,
+        a full disk, Ctrl-C during the write), nothing is renamed to ``out``: the rows
+        written before are kept in :func:`partial_path` (``state = failed`` or
+        ``interrupted``, with their count), where ``resume=True`` finds them; if the
+        file cannot be finished at all, the temporary is removed. Either way ``out`` is
+        left as it was and :class:`~slungload.errors.OutputError` says so.
 
         Raises
         ------
@@ -186,7 +193,8 @@ class RowWriter:
             umask = os.umask(0o022)
             os.umask(umask)
             os.chmod(self.tmp, 0o666 & ~umask)  # not mkstemp's private 0600
-            os.replace(self.tmp, self.out)
+            target = self.out if not (lost or stopped) else partial_path(self.out)
+            os.replace(self.tmp, target)
         except BaseException as exc:
             self.discard()
             if not isinstance(exc, Exception):
@@ -200,9 +208,9 @@ class RowWriter:
             raise stopped
         if lost:
             raise OutputError(
-                f"{self.out}: cannot write the last {lost} rows ({why}); the file holds the "
-                f"{self.in_file} rows written before (state = failed): run again with "
-                "resume=True for the rest"
+                f"{self.out}: cannot write the last {lost} rows ({why}); nothing was written "
+                f"there: the {self.in_file} rows written before are in {target} (state = "
+                "failed): run again with resume=True to keep them and run the rest"
             )
 
 

@@ -18,7 +18,12 @@ from typing import Any
 import numpy as np
 
 from slungload.errors import ConfigError, OutputError, ServiceLost, SlungloadError
-from slungload.studies.sweep.parquet import RowWriter, result_schema, sweep_metadata
+from slungload.studies.sweep.parquet import (
+    RowWriter,
+    partial_path,
+    result_schema,
+    sweep_metadata,
+)
 from slungload.studies.sweep.plan import Runner, RunOutput, SweepPlan, run_chunk
 from slungload.studies.sweep.spec import SweepSpec, load_spec
 
@@ -72,6 +77,12 @@ def _check_out(out: Path, overwrite: bool, traces_dir: Path | None, resume: bool
         raise OutputError(
             f"{out}: output file exists; pass overwrite=True to replace it "
             "(or resume=True to run only the runs it lacks)"
+        )
+    partial = partial_path(out)
+    if partial.exists() and not overwrite:
+        raise OutputError(
+            f"{partial}: the rows of a sweep whose last write failed; pass resume=True to "
+            "keep them and run the rest (or overwrite=True to start again)"
         )
     if traces_dir is not None and traces_dir.exists() and not overwrite:
         raise OutputError(f"{traces_dir}: traces folder exists; pass overwrite=True to replace it")
@@ -145,9 +156,11 @@ def run_sweep(
     out = Path(out)
     traces_dir = out.with_name(out.stem + ".traces") if spec.record_traces else None
     _check_out(out, overwrite, traces_dir, resume)
-    resume_from = out if resume and out.exists() else None
-    if resume_from is not None:
-        _check_same_sweep(resume_from, plan)
+    partial = partial_path(out)
+    sources = [p for p in (out, partial) if resume and p.exists()]
+    for p in sources:
+        _check_same_sweep(p, plan)
+    resume_from = sources[0] if sources else None
     n = plan.n_runs
     n_workers = 1 if scheduler is not None else cluster.check_workers(workers)
     size = chunk_size or spec.chunk_size
@@ -166,7 +179,7 @@ def run_sweep(
     lost_worker = False
     lost_service = ""
     try:
-        kept = writer.copy_from(resume_from) if resume_from is not None else 0
+        kept = sum(writer.copy_from(p) for p in sources)
     except BaseException:
         writer.discard()
         raise
@@ -198,6 +211,8 @@ def run_sweep(
         if bar is not None:
             bar.close()
         writer.close(state)
+    if state == "complete" and partial.exists() and (resume or overwrite):
+        partial.unlink()  # its rows are in the complete file (resume), or replaced
     if lost_service:
         raise ServiceLost(
             f"{lost_service}; the {writer.written} finished runs are in {out} (state = "

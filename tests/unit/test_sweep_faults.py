@@ -49,9 +49,7 @@ def test_whole_number_too_large_for_its_column_is_refused_naming_the_field(tmp_p
     assert not out.exists() and _no_temporaries(tmp_path) == []
 
 
-def test_full_disk_keeps_the_rows_written_before_marked_failed_and_resumable(
-    tmp_path, monkeypatch
-):
+def test_full_disk_keeps_the_rows_written_before_marked_failed_and_resumable(tmp_path, monkeypatch):
     monkeypatch.setattr(parquet, "ROW_GROUP_ROWS", 5)
     full = full_disk_after(pq.ParquetWriter.write_table, 2)
     monkeypatch.setattr(pq.ParquetWriter, "write_table", full)

@@ -18,7 +18,9 @@ Dask distributed cluster (``pip install 'slungload[cluster]'``). On the cluster
 every task has its own key; a task whose worker is lost is re-run by Dask on
 another worker, so tasks must be idempotent (pure functions of their arguments).
 Start workers with one thread each (``dask worker HOST:PORT --nthreads 1
---nworkers N``): the compiled loop holds the GIL.
+--nworkers N``): the compiled loop runs without the GIL (``nogil``), but a run's build,
+metrics and any controller flown through the Python loop hold it, so threads of one
+worker would mostly wait on each other.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ from typing import Any, TypeVar
 
 from slungload.errors import ConfigError, ServiceLost
 
-__all__ = ["check_workers", "default_workers", "iter_unordered", "map_chunks"]
+__all__ = ["check_workers", "default_workers", "iter_unordered", "local_pool", "map_chunks"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -109,19 +111,34 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             proc.terminate()
 
 
-def _iter_local(
-    fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], workers: int, window: int
-) -> Iterator[R]:
-    if workers == 1:
-        for args in tasks:
-            yield fn(*args)
+@contextlib.contextmanager
+def local_pool(workers: int) -> Iterator[ProcessPoolExecutor | None]:
+    """``workers`` local processes that ignore Ctrl-C, kept for many batches (None if 1).
+
+    On leaving normally the pool is shut down after its tasks; on an exception
+    (Ctrl-C included) the tasks not started are cancelled and the workers ended at
+    once, so that no worker prints a traceback and nothing waits for a running task.
+    """
+    if workers <= 1:
+        yield None
         return
     pool = ProcessPoolExecutor(
         max_workers=workers, initializer=_worker_init, initargs=(os.getpid(),)
     )
-    finished = False
     try:
-        pending: set[Future[R]] = set()
+        yield pool
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    pool.shutdown(wait=True)
+
+
+def _iter_pool(
+    pool: ProcessPoolExecutor, fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], window: int
+) -> Iterator[R]:
+    """Stream ``fn(*args)`` on ``pool`` with at most ``window`` tasks in flight."""
+    pending: set[Future[R]] = set()
+    try:
         for args in tasks:
             pending.add(pool.submit(fn, *args))
             if len(pending) >= window:
@@ -135,12 +152,27 @@ def _iter_local(
                     pending.add(pool.submit(fn, *args))
                     break
                 yield result
-        finished = True
     finally:
-        if finished:
-            pool.shutdown(wait=True)
-        else:  # Ctrl-C, an exception, or the consumer stopped early
-            _stop_pool(pool)
+        for fut in pending:  # the consumer stopped early: what has not started is dropped
+            fut.cancel()
+
+
+def _iter_local(
+    fn: Callable[..., R], tasks: Iterator[tuple[Any, ...]], workers: int, window: int
+) -> Iterator[R]:
+    if workers == 1:
+        for args in tasks:
+            yield fn(*args)
+        return
+    with local_pool(workers) as pool:
+        assert pool is not None
+        finished = False
+        try:
+            yield from _iter_pool(pool, fn, tasks, window)
+            finished = True
+        finally:
+            if not finished:  # Ctrl-C, an exception, or the consumer stopped early
+                _stop_pool(pool)
 
 
 def _iter_dask(
@@ -229,6 +261,7 @@ def iter_unordered(
     workers: int | None = None,
     scheduler: str | None = None,
     window: int | None = None,
+    pool: ProcessPoolExecutor | None = None,
 ) -> Iterator[R]:
     """Run ``fn(*args)`` for every ``args`` of ``tasks``; yield results as they finish.
 
@@ -247,6 +280,9 @@ def iter_unordered(
     window : int, optional
         Tasks in flight at once (default twice the workers or Dask threads, at least 4
         on Dask).
+    pool : ProcessPoolExecutor, optional
+        A pool of :func:`local_pool` to run on (kept open by the caller between
+        batches, e.g. the generations of an optimiser); ``workers`` is then ignored.
 
     Yields
     ------
@@ -261,6 +297,9 @@ def iter_unordered(
     it = iter(tasks)
     if scheduler is not None:
         return _iter_dask(fn, it, scheduler, window)
+    if pool is not None:
+        size = getattr(pool, "_max_workers", None) or default_workers()
+        return _iter_pool(pool, fn, it, window if window is not None else 2 * size)
     n = check_workers(workers)
     return _iter_local(fn, it, n, window if window is not None else 2 * n)
 

@@ -24,9 +24,11 @@ from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
+from slungload.conventions import INNER_CHANNELS, POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError, shown
-from slungload.sim.run import run_record
-from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
+from slungload.sim.run import RunInterrupted, run_record
+from slungload.sim.scenario import Scenario, load_scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")
@@ -160,9 +162,9 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     p = scenario.plant.params()
     return m.all_metrics(
         t,
-        cols(("x", "y", "z")),
+        cols(POSITION_CHANNELS),
         cols(("x_ref", "y_ref", "z_ref")),
-        cols(("alpha", "beta")),
+        cols(SWING_CHANNELS),
         cols(("U1", "U2", "U3", "U4")),
         (p.M + p.m) * p.g,
         window=window,
@@ -193,7 +195,24 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
     """
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    record = run_record(scenario, controller)
+    try:
+        record = run_record(scenario, controller)
+    except RunInterrupted as exc:
+        raise SimulationInterrupted(_result(exc.record, scenario, controller)) from None
+    return _result(record, scenario, controller)
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during :func:`simulate`; ``result`` is the run so far (status ``interrupted``)."""
+
+    def __init__(self, result: Result) -> None:
+        end = float(result.t[-1]) if result.t.size else 0.0
+        super().__init__(f"interrupted at t = {end:.3f} s")
+        self.result = result
+
+
+def _result(record: Any, scenario: Scenario, controller: Controller | None) -> Result:
+    """The :class:`Result` of a run's record: metadata and metrics added."""
     meta = {
         "versions": versions(),
         "seed": scenario.seed,
@@ -203,6 +222,7 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
     if controller is not None:
         cls = type(controller)
         meta["controller"] = f"{cls.__module__}:{cls.__qualname__} (object given to simulate)"
+    interrupted = record.status is ExitStatus.INTERRUPTED
     return Result(
         t=record.t,
         data=record.data,
@@ -210,7 +230,7 @@ def simulate(scenario: Scenario | str | Path, controller: Controller | None = No
         status=record.status,
         reason=record.reason,
         slack_intervals=record.slack_intervals,
-        metrics=compute_metrics(record, scenario),
+        metrics=compute_metrics(record, scenario) if not interrupted or record.t.size > 1 else {},
         scenario=scenario,
         metadata=meta,
         events=record.events,
@@ -240,16 +260,27 @@ def events_from_records(records: list[dict[str, Any]]) -> NDArray[np.float64]:
     return np.array(rows, dtype=float).reshape(-1, 4)
 
 
-def _json_ready(obj: Any) -> Any:
+def json_ready(obj: Any) -> Any:
+    """``obj`` with what JSON cannot hold replaced: the one convention of every JSON file.
+
+    Dicts and lists are walked (tuples become lists), numpy scalars become Python numbers,
+    NaN becomes ``null`` and an infinity the string ``"inf"`` or ``"-inf"`` (a figure that
+    never settles), so :func:`json.dumps` writes standard JSON.
+    """
     if isinstance(obj, dict):
-        return {k: _json_ready(v) for k, v in obj.items()}
+        return {k: json_ready(v) for k, v in obj.items()}
     if isinstance(obj, list | tuple):
-        return [_json_ready(v) for v in obj]
+        return [json_ready(v) for v in obj]
     if isinstance(obj, float) and not math.isfinite(obj):
         return None if math.isnan(obj) else ("inf" if obj > 0 else "-inf")
     if isinstance(obj, np.floating | np.integer):
-        return _json_ready(obj.item())
+        return json_ready(obj.item())
     return obj
+
+
+def json_text(obj: Any) -> str:
+    """``obj`` as the text of a JSON file: :func:`json_ready`, indented by 2, a final newline."""
+    return json.dumps(json_ready(obj), indent=2) + "\n"
 
 
 def flat_metrics(metrics: dict[str, Any], prefix: str = "") -> dict[str, float]:
@@ -292,7 +323,7 @@ def metrics_json(metrics: dict[str, Any]) -> str:
         for part in path:
             node = node.setdefault(part, {})
         node[f"{leaf}_{m.unit_suffix(unit)}" if unit else leaf] = value
-    return json.dumps(_json_ready(out), indent=2) + "\n"
+    return json_text(out)
 
 
 def metrics_csv(metrics: dict[str, Any]) -> str:
@@ -302,9 +333,9 @@ def metrics_csv(metrics: dict[str, Any]) -> str:
 
 
 _CHANNEL_UNITS = {  # (error unit, output unit) of each cascade channel
-    **{c: ("m", "m/s^2") for c in ("x", "y", "z")},
-    **{c: ("rad", "rad/s^2") for c in ("phi", "theta", "psi")},
-    **{c: ("rad", "m/s^2") for c in ("alpha", "beta")},
+    **{c: ("m", "m/s^2") for c in POSITION_CHANNELS},
+    **{c: ("rad", "rad/s^2") for c in INNER_CHANNELS},
+    **{c: ("rad", "m/s^2") for c in SWING_CHANNELS},
 }
 
 
@@ -468,10 +499,13 @@ def save_result(
     """Write a run into ``folder``, atomically.
 
     Files: ``scenario.toml`` (the exact resolved scenario: ``slungload run
-    folder/scenario.toml`` reproduces the run bit for bit), ``metrics.json``
+    folder/scenario.toml`` reproduces the run bit for bit; the files it reads, such
+    as a fuzzy tuner, are copied into ``inputs/`` and the scenario reads the copies,
+    see :mod:`slungload.sim.scenario.inputs`), ``metrics.json``
     and ``metrics.csv`` (every figure with its unit, angles in degrees),
-    ``metadata.json`` (status, reason, slack intervals, versions, seed, and the
-    saved time series' rate, file names and signal units), and, unless
+    ``metadata.json`` (status, reason, slack intervals, versions, seed, the
+    saved time series' rate, file names and signal units, and the copied inputs
+    with their SHA-256 and a user controller's module and version), and, unless
     ``timeseries=False``, ``timeseries.parquet`` (at ``rate_hz``; see
     :func:`timeseries_parquet`) and ``timeseries_<csv rate>hz.csv`` (at
     ``csv_rate_hz``; None: no CSV).
@@ -520,7 +554,9 @@ def write_run_files(
     sfx = f"_{tag}" if tag else ""
     every = decimation(result, rate_hz)
     csv_every = decimation(result, csv_rate_hz) if csv_rate_hz is not None else None
-    write_text_atomic(folder / f"scenario{sfx}.toml", scenario_to_toml(result.scenario))
+    # the files the scenario reads are copied in, and the saved scenario reads the copies
+    text, inputs = saved_scenario_toml(result.scenario, folder)
+    write_text_atomic(folder / f"scenario{sfx}.toml", text)
     write_text_atomic(folder / f"metrics{sfx}.json", metrics_json(result.metrics))
     write_text_atomic(folder / f"metrics{sfx}.csv", metrics_csv(result.metrics))
     full_rate = 1.0 / float(result.scenario.controller.inner_period)
@@ -543,11 +579,11 @@ def write_run_files(
         "slack_intervals": result.slack_intervals,
         "timeseries": saved,
     }
+    if inputs:
+        meta["inputs"] = inputs
     if result.events.shape[0]:
         meta["cable_events"] = cable_events(result.events)
-    write_text_atomic(
-        folder / f"metadata{sfx}.json", json.dumps(_json_ready(meta), indent=2) + "\n"
-    )
+    write_text_atomic(folder / f"metadata{sfx}.json", json_text(meta))
 
 
 def load_timeseries(path: str | Path) -> tuple[NDArray, NDArray, tuple[str, ...]]:

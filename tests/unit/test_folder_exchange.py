@@ -80,7 +80,7 @@ def test_killed_in_the_window_without_exchange_the_next_start_restores_it(tmp_pa
     folder = tmp_path / "results"
     _old_folder(folder)
     _kill_at("set-aside", folder, no_exchange=True)
-    assert not folder.exists()  # the window: the old folder set aside, the new not yet in
+    assert not folder.exists()  # the window: the old folder set aside, the new one not in place
     if reader == "read":
         with pytest.raises(ConfigError, match="no results found"):  # restored, then read
             read_results(folder)

@@ -22,14 +22,15 @@ import csv
 import io
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 import numpy as np
 
 from slungload.cluster import check_workers
+from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
-from slungload.metrics import itae
+from slungload.metrics import itae, tidy
 
 Runner = Callable[[Any], Any]
 """A function ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`)."""
@@ -83,9 +84,9 @@ def tracking_cost(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> fl
     if t.size < 2:
         return 2.0 * FAILURE_PENALTY
     cost = 0.0
-    for axis in ("x", "y", "z"):
+    for axis in POSITION_CHANNELS:
         cost += itae(t, result[f"{axis}_ref"] - result[axis])
-    for angle in ("alpha", "beta"):
+    for angle in SWING_CHANNELS:
         cost += swing_weight * itae(t, result[angle])
     return cost if math.isfinite(cost) else 2.0 * FAILURE_PENALTY
 
@@ -139,18 +140,15 @@ def _summary_task(task: tuple[Any, ...]) -> dict[str, Any]:
     return summary(result, swing_weight)
 
 
-def _indexed_summary(index: int, task: tuple[Any, ...]) -> tuple[int, dict[str, Any]]:
-    return index, _summary_task(task)
-
-
 @contextlib.contextmanager
-def executor(workers: int, tasks: int) -> Iterator[Executor | None]:
-    """A process pool of ``min(workers, tasks)`` processes, or None for serial work."""
-    n = min(workers, tasks)
-    if n <= 1:
-        yield None
-        return
-    with ProcessPoolExecutor(max_workers=n) as pool:
+def executor(workers: int, tasks: int) -> Iterator[ProcessPoolExecutor | None]:
+    """A process pool of ``min(workers, tasks)`` processes, or None for serial work.
+
+    Its workers ignore Ctrl-C (the parent stops them): :func:`slungload.cluster.local_pool`.
+    """
+    from slungload.cluster import local_pool
+
+    with local_pool(min(workers, tasks)) as pool:
         yield pool
 
 
@@ -174,6 +172,8 @@ def run_summaries(
     scheduler: str | None = None,
     desc: str = "runs",
     summary: Summary | None = None,
+    journal: Any = None,
+    part: str = "runs",
 ) -> list[dict[str, Any]]:
     """Run every scenario and return its :func:`summarise` row, in the order given.
 
@@ -183,26 +183,28 @@ def run_summaries(
     processes, or the Dask cluster at ``scheduler`` (``runner`` and the scenarios
     must pickle: a top-level function). The rows do not depend on where they ran.
     On a terminal a progress bar with an ETA is shown; ``progress`` (if given) gets
-    one line per finished run.
+    one line per finished run. With a :class:`~slungload.studies.journal.Journal`,
+    each row is kept in its ``part`` as its run finishes, and the rows it already
+    holds (an interrupted study resumed) are not run again; every row is the one
+    read back from JSON either way (:func:`slungload.studies.journal.run_indexed`).
     """
-    from slungload.cluster import iter_unordered
+    from slungload.studies.journal import run_indexed
 
     if runner is None:
         from slungload.experiment import simulate
 
         runner = simulate
     n_workers = check_workers(workers)
-    tasks = [(i, (runner, s, swing_weight, summary or summarise)) for i, s in enumerate(scenarios)]
+    tasks = [(runner, s, swing_weight, summary or summarise) for s in scenarios]
     rows: list[dict[str, Any]] = [{} for _ in tasks]
+    kept = len(journal.done(part)) if journal is not None else 0
     with progress_bar(len(tasks), desc) as bar:
-        done = iter_unordered(
-            _indexed_summary, tasks, workers=min(n_workers, max(1, len(tasks))),
-            scheduler=scheduler,
-        )  # fmt: skip
+        done = run_indexed(_summary_task, tasks, journal=journal, part=part,
+                           workers=n_workers, scheduler=scheduler)  # fmt: skip
         for k, (i, row) in enumerate(done, start=1):
             rows[i] = row
             bar.update(1)
-            if progress is not None and bar.disable:  # no bar: one line per run instead
+            if progress is not None and bar.disable and k > kept:  # no bar: a line per run
                 progress(f"run {k}/{len(tasks)}: {row['status']}, cost {row['cost']:.4g}")
     return rows
 
@@ -302,13 +304,22 @@ def rows_csv(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def fmt(v: Any) -> str:
-    """A short human-readable cell."""
+    """A short human-readable cell, the one format of every printed and Markdown table.
+
+    A float is tidied (:func:`slungload.metrics.tidy`: no round-off noise, no ``-0``), then
+    written with 3 significant digits, or as a whole number from 100 up (``1868``, not
+    ``1.87e+03``). ``None`` and NaN are ``-`` (no figure), ``inf`` is ``never`` (a time
+    never reached), ``-inf`` stays ``-inf``; anything else is ``str(v)``.
+    """
+    if v is None:
+        return "-"
     if isinstance(v, float):
-        if math.isinf(v):
-            return "never" if v > 0 else "-inf"
+        v = tidy(v)
         if math.isnan(v):
             return "-"
-        return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.3g}"
+        if math.isinf(v):
+            return "never" if v > 0 else "-inf"
+        return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
     return str(v)
 
 

@@ -1,6 +1,6 @@
 """How robust is the claim itself: PID against fuzzy PID over a grid of tuner settings.
 
-The seed paper's conclusion (fuzzy PID beats PID) is reached for one choice of
+The conclusion of Che et al. (fuzzy PID beats PID) is reached for one choice of
 fuzzy settings. This study repeats the comparison over the full grid of
 
 * output-scale multiplier ``s`` on ``scale_kp``, ``scale_ki``, ``scale_kd`` (0.5, 1, 2),
@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import OUTER_CHANNELS
 from slungload.errors import ConfigError
 from slungload.fuzzy import FuzzyEngine, Rule, engine_to_dict
 from slungload.sim.scenario import Scenario
@@ -52,7 +53,7 @@ from slungload.studies.common import (
     update_channels,
     win_shares,
 )
-from slungload.studies.tuning import OUTER_CHANNELS
+from slungload.studies.journal import Journal
 
 __all__ = [
     "FACTORS",
@@ -262,6 +263,7 @@ def run_sensitivity(
     margin: float = 0.0,
     progress: Progress | None = None,
     scheduler: str | None = None,
+    journal: Journal | None = None,
 ) -> SensitivityStudy:
     """Compare PID and fuzzy PID at every point of ``grid`` (default 54 points, 57 runs).
 
@@ -283,6 +285,9 @@ def run_sensitivity(
         Called with a line of text after every run (when no progress bar is shown).
     scheduler : str, optional
         Dask scheduler ``tcp://HOST:PORT`` (see :mod:`slungload.cluster`).
+    journal : Journal, optional
+        Keeps every finished run (and skips those it holds): an interrupted study
+        resumes to the same rows (:mod:`slungload.studies.journal`).
 
     Returns
     -------
@@ -307,7 +312,7 @@ def run_sensitivity(
         ]
         summaries = run_summaries(
             pid_scen + fz_scen, runner, workers, swing_weight, progress,
-            scheduler=scheduler, desc="sensitivity",
+            scheduler=scheduler, desc="sensitivity", journal=journal,
         )  # fmt: skip
     pid_rows = [
         {"base_gain": g, **s}

@@ -1,6 +1,6 @@
 """Controllers tuned on the paper's plant, flown on a realistic one: which conclusions survive.
 
-Issue 12's study. For each controller kind (``scenario.with_controller(kind)``: ``pid``,
+For each controller kind (``scenario.with_controller(kind)``: ``pid``,
 ``fuzzy-pid``, and any kind the scenario schema knows):
 
 1. its **default** gains are the source scenario's (``paper``); its **tuned** gains
@@ -18,7 +18,6 @@ Issue 12's study. For each controller kind (``scenario.with_controller(kind)``: 
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -26,8 +25,11 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
-from slungload.sim.scenario import Scenario, load_scenario, scenario_to_toml
+from slungload.experiment import json_text
+from slungload.sim.scenario import Scenario, load_scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.sim.scenario.io import scenario_from_dict
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
@@ -40,6 +42,7 @@ from slungload.studies.common import (
     rows_markdown,
     tracking_cost,
 )
+from slungload.studies.journal import Journal
 
 __all__ = [
     "COLUMNS",
@@ -117,9 +120,9 @@ def transfer_row(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dic
     row: dict[str, Any] = {"status": status, "cost (m s^2)": tracking_cost(result, swing_weight)}
     metrics = getattr(result, "metrics", None) or {}
     pos, swing = metrics.get("position", {}), metrics.get("swing", {})
-    for axis in ("x", "y", "z"):
+    for axis in POSITION_CHANNELS:
         row[f"{axis} RMSE (m)"] = pos.get(axis, {}).get("rmse", math.nan)
-    for angle in ("alpha", "beta"):
+    for angle in SWING_CHANNELS:
         row[f"{angle} peak (deg)"] = math.degrees(swing.get(angle, {}).get("peak", math.nan))
         row[f"{angle} RMS (deg)"] = math.degrees(swing.get(angle, {}).get("rms", math.nan))
     row["effort U1 (N s)"] = metrics.get("effort", {}).get("U1", math.nan)
@@ -135,13 +138,14 @@ def transfer_row(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dic
     return row
 
 
-def _row_task(index: int, runner: Runner, scenario: Scenario, swing_weight: float) -> tuple:
+def _row_task(task: tuple[Runner, Scenario, float]) -> dict[str, Any]:
     from slungload.errors import SlungloadError
 
+    runner, scenario, swing_weight = task
     try:
-        return index, transfer_row(runner(scenario), swing_weight)
+        return transfer_row(runner(scenario), swing_weight)
     except SlungloadError as exc:
-        return index, {"status": f"error: {exc}", "cost (m s^2)": 2.0 * FAILURE_PENALTY}
+        return {"status": f"error: {exc}", "cost (m s^2)": 2.0 * FAILURE_PENALTY}
 
 
 def _better(a: float, b: float) -> int:
@@ -266,6 +270,7 @@ def run_transfer(
     runner: Runner | None = None,
     tune_fn: Callable[..., Any] | None = None,
     progress: Progress | None = None,
+    journal: Journal | None = None,
 ) -> TransferStudy:
     """Tune each controller on ``source``, fly defaults and tuned on both plants.
 
@@ -293,9 +298,13 @@ def run_transfer(
         Stand-in for :func:`~slungload.studies.tuning.tune` (tests).
     progress : callable, optional
         Receives a line of text per step.
+    journal : Journal, optional
+        Keeps every finished tuning evaluation (part ``tune KIND``) and flight (part
+        ``flights``); an interrupted study resumes to the same files
+        (:mod:`slungload.studies.journal`).
     """
-    from slungload.cluster import iter_unordered
     from slungload.studies.common import revalidated
+    from slungload.studies.journal import run_indexed
     from slungload.studies.tuning import tune
 
     say = progress or (lambda _line: None)
@@ -309,6 +318,8 @@ def run_transfer(
     if duration is not None:
         src = revalidated(src, {"duration": duration}, "transfer --duration")
         tgt = revalidated(tgt, {"duration": duration}, "transfer --duration")
+    from slungload.studies.arena import arena_scenario
+
     kinds = list(dict.fromkeys(controllers))
     if not kinds:
         raise ConfigError("transfer: give at least one controller")
@@ -318,16 +329,19 @@ def run_transfer(
     tuning: dict[str, Any] = {}
     origin: dict[str, str] = {}
     for kind in kinds:
-        default = src.with_controller(kind)
+        default = arena_scenario(src, kind)
         if kind in given:
-            best = given[kind].with_controller(kind)
+            best = arena_scenario(given[kind], kind)
             if duration is not None:
                 best = revalidated(best, {"duration": duration}, "transfer --duration")
             origin[kind] = "given"
         else:
             say(f"tuning {kind} on {src.name}: {budget} simulations ...")
+            more: dict[str, Any] = {}
+            if journal is not None:  # a stand-in tune_fn need not take a journal
+                more = {"journal": journal, "part": f"tune {kind}"}
             res = tune_fn(src, kind, budget, seed, n_workers, runner=runner,
-                          swing_weight=swing_weight, progress=progress)  # fmt: skip
+                          swing_weight=swing_weight, progress=progress, **more)  # fmt: skip
             best = res.scenario
             tuning[kind] = res.to_dict()
             origin[kind] = f"tuned here (budget {budget}, seed {seed})"
@@ -337,8 +351,9 @@ def run_transfer(
     keys = list(flights)
     say(f"flying {len(keys)} runs ({', '.join(kinds)} x default/tuned x {src.name}/{tgt.name}) ...")
     results: list[dict[str, Any]] = [{} for _ in keys]
-    tasks = [(i, runner, flights[k], swing_weight) for i, k in enumerate(keys)]
-    for i, row in iter_unordered(_row_task, tasks, workers=min(n_workers, len(tasks))):
+    tasks = [(runner, flights[k], swing_weight) for k in keys]
+    for i, row in run_indexed(_row_task, tasks, journal=journal, part="flights",
+                              workers=n_workers):  # fmt: skip
         results[i] = row
     rows = []
     for (kind, gains, plant), r in zip(keys, results, strict=True):
@@ -356,16 +371,6 @@ def run_transfer(
     return TransferStudy(
         src.name, tgt.name, rows, claims(rows, src.name, tgt.name), flights, settings, tuning
     )
-
-
-def _json_ready(v: Any) -> Any:
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    if isinstance(v, dict):
-        return {k: _json_ready(x) for k, x in v.items()}
-    if isinstance(v, list | tuple):
-        return [_json_ready(x) for x in v]
-    return v
 
 
 def report_markdown(study: TransferStudy) -> str:
@@ -415,9 +420,8 @@ def write_transfer(study: TransferStudy, folder: str | Path, overwrite: bool = F
             "survival": study.survival(),
             "tuning": study.tuning,
         }
-        text = json.dumps(_json_ready(doc), indent=2, sort_keys=False)
-        write_text_atomic(tmp / "transfer.json", text + "\n")
+        write_text_atomic(tmp / "transfer.json", json_text(doc))
         for (kind, gains, plant), sc in study.scenarios.items():
             name = f"scenario_{kind}_{gains}_{plant}.toml".replace("-", "_")
-            write_text_atomic(tmp / name, scenario_to_toml(sc))
+            write_text_atomic(tmp / name, saved_scenario_toml(sc, tmp)[0])
     return Path(folder)

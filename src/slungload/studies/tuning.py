@@ -1,6 +1,6 @@
 """Tune every arena controller with the same optimiser, the same budget and the same cost.
 
-The fair comparison of the issue: each controller (PID, fuzzy PID, and the
+A fair comparison: each controller (PID, fuzzy PID, and the
 baselines of the arena: LQI, ADRC, geometric, MPC, any of them behind a shaper)
 gets its parameters from the same seeded differential evolution
 (:func:`scipy.optimize.differential_evolution`), the same number of simulations
@@ -53,6 +53,7 @@ Evaluation is ``updating="deferred"`` through an order-preserving map over
 
 from __future__ import annotations
 
+import functools
 import inspect
 import json
 import math
@@ -65,8 +66,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.control import registry
 from slungload.errors import ConfigError, SlungloadError
-from slungload.sim.scenario import Scenario, scenario_to_toml
+from slungload.sim.scenario import Scenario
+from slungload.sim.scenario.inputs import saved_scenario_toml
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
@@ -78,6 +81,7 @@ from slungload.studies.common import (
     tracking_cost,
     update_channels,
 )
+from slungload.studies.journal import Journal
 
 __all__ = [
     "DEFAULT_BUDGET",
@@ -99,33 +103,7 @@ DEFAULT_BUDGET: int = 200
 DEFAULT_SPAN: float = 4.0
 """Each multiplier lies in ``[1 / span, span]``."""
 
-OUTER_CHANNELS = ("x", "y", "z", "alpha", "beta")
-
-
-@dataclass(frozen=True)
-class Parameter:
-    """One searched parameter: a multiplier on some scenario values.
-
-    A channel parameter multiplies ``field`` of each controller channel in
-    ``channels``; a table parameter (``table`` set) multiplies ``table.field`` (of a
-    vector field, the ``components`` given). ``positive``: the starting value must be
-    > 0 (a value searched in log space cannot leave 0).
-    """
-
-    name: str
-    channels: tuple[str, ...] = ()
-    field: str = ""
-    positive: bool = True
-    table: str | None = None
-    components: tuple[int, ...] = ()
-
-    def targets(self) -> tuple[tuple[str, str, int | None], ...]:
-        """``(table or channel, field, component)`` of every value this parameter multiplies."""
-        if self.table is None:
-            return tuple((c, self.field, None) for c in self.channels)
-        if self.components:
-            return tuple((self.table, self.field, i) for i in self.components)
-        return ((self.table, self.field, None),)
+Parameter = registry.Parameter
 
 
 def target_label(target: tuple[str, str, int | None], table: bool) -> str:
@@ -145,6 +123,15 @@ def target_value(
     the nominal hover swing frequency.
     """
     where, name, i = target
+    if where == "options":  # a user's class: an entry of [controller.options]
+        options = scenario.controller.options or {}
+        if name not in options:
+            raise ConfigError(
+                f"{scenario.name}: controller.options.{name} is not set; a tuned option "
+                "needs a starting value in [controller.options]"
+            )
+        value = options[name]
+        return float(value[i] if i is not None else value)
     holder = getattr(scenario.controller if param.table is None else scenario, where)
     value = getattr(holder, name)
     if value is None and (where, name) == ("shaper", "frequency"):
@@ -154,55 +141,8 @@ def target_value(
     return float(value[i] if i is not None else value)
 
 
-def _table(name: str, *fields: str) -> tuple[Parameter, ...]:
-    """One parameter ``name.field`` per field of the table ``name``."""
-    return tuple(Parameter(f"{name}.{f}", field=f, table=name) for f in fields)
-
-
-_PID_PARAMETERS = (
-    Parameter("xy.kp", ("x", "y"), "kp"),
-    Parameter("xy.ki", ("x", "y"), "ki"),
-    Parameter("xy.kd", ("x", "y"), "kd"),
-    Parameter("z.kp", ("z",), "kp"),
-    Parameter("z.ki", ("z",), "ki"),
-    Parameter("z.kd", ("z",), "kd"),
-    Parameter("swing.kp", ("alpha", "beta"), "kp"),
-    Parameter("swing.kd", ("alpha", "beta"), "kd"),
-)
-_FUZZY_EXTRA = (
-    Parameter("ke", OUTER_CHANNELS, "ke"),
-    Parameter("kec", OUTER_CHANNELS, "kec"),
-    Parameter("scale_kp", OUTER_CHANNELS, "scale_kp", positive=False),
-    Parameter("scale_ki", OUTER_CHANNELS, "scale_ki", positive=False),
-    Parameter("scale_kd", OUTER_CHANNELS, "scale_kd", positive=False),
-)
-_LQR_PARAMETERS = _table(
-    "lqr", "position", "velocity", "swing", "swing_rate", "integral", "thrust", "moment"
-)
-_ADRC_PARAMETERS = (
-    *_table("adrc", "position_wc", "position_wo", "height_wc", "height_wo", "b0"),
-    Parameter("swing.kp", ("alpha", "beta"), "kp"),  # ADRC keeps the cascade's swing PD
-    Parameter("swing.kd", ("alpha", "beta"), "kd"),
-)
-_GEOMETRIC_PARAMETERS = (
-    Parameter("geometric.kx.xy", field="kx", table="geometric", components=(0, 1)),
-    Parameter("geometric.kx.z", field="kx", table="geometric", components=(2,)),
-    Parameter("geometric.kv.xy", field="kv", table="geometric", components=(0, 1)),
-    Parameter("geometric.kv.z", field="kv", table="geometric", components=(2,)),
-    *_table("geometric", "kq", "kw"),
-)
-_MPC_PARAMETERS = _table("mpc", "position", "velocity", "swing", "swing_rate", "force")
-_SHAPER_PARAMETERS = _table("shaper", "frequency")
-
-SPACES: dict[str, tuple[Parameter, ...]] = {
-    "pid": _PID_PARAMETERS,
-    "fuzzy-pid": _PID_PARAMETERS + _FUZZY_EXTRA,
-    "lqr": _LQR_PARAMETERS,
-    "adrc": _ADRC_PARAMETERS,
-    "geometric": _GEOMETRIC_PARAMETERS,
-    "mpc": _MPC_PARAMETERS,
-}
-"""The searched parameters of each base controller; ``SHAPER+NAME`` adds the shaper's frequency."""
+SPACES: dict[str, tuple[Parameter, ...]] = {k.name: k.tuning for k in registry.KINDS.values()}
+"""The searched parameters of each kind (the registry's); ``SHAPER+NAME`` adds the shaper's."""
 
 
 @dataclass(frozen=True)
@@ -261,6 +201,10 @@ class ParameterSpace:
                     vector[i] = value
                     tables[where][name] = tuple(vector)
         out = update_channels(scenario, channels) if channels else scenario
+        if "options" in tables:
+            options = {**(out.controller.options or {}), **tables.pop("options")}
+            ctrl = out.controller.model_copy(update={"options": options})
+            out = out.model_copy(update={"controller": ctrl})
         if tables:
             update = {k: getattr(out, k).model_copy(update=v) for k, v in tables.items()}
             out = out.model_copy(update=update)
@@ -275,16 +219,43 @@ def parameter_space(controller: str, span: float = DEFAULT_SPAN) -> ParameterSpa
     from slungload.studies.arena import arena_names
 
     shaper, _, base = controller.rpartition("+")
-    if base not in SPACES or controller.count("+") > 1 or controller in ("all", ""):
+    user = registry.is_class_path(base)
+    if (base not in SPACES and not user) or controller.count("+") > 1:
         raise ConfigError(
-            f"unknown controller {controller!r}; allowed: {', '.join(SPACES)}, or SHAPER+NAME "
+            f"unknown controller {controller!r}; allowed: {', '.join(SPACES)}, a class of yours "
+            "as package.module:Name (with a tuning_options attribute), or SHAPER+NAME "
             "(e.g. zvd+pid)"
         )
     arena_names(controller)  # a shaper it does not know raises the arena's message
     if not (isinstance(span, int | float) and math.isfinite(span) and span > 1):
         raise ConfigError(f"span must be a finite number > 1, got {span!r}")
-    params = SPACES[base] + (_SHAPER_PARAMETERS if shaper else ())
+    params = user_space(base) if user else SPACES[base]
+    params += registry.SHAPER_PARAMETERS if shaper else ()
     return ParameterSpace(controller, params, float(span))
+
+
+def user_space(class_path: str) -> tuple[Parameter, ...]:
+    """The tuning space a user's class declares: its ``tuning_options`` attribute.
+
+    ``tuning_options`` is a sequence of keys of ``[controller.options]``; each is
+    searched as a multiplier of its starting value, like a built-in's parameters
+    (``docs/controllers.md``, "Your own controller in the arena").
+    """
+    from slungload.sim.build import controller_class
+
+    cls = controller_class(class_path)
+    names = getattr(cls, "tuning_options", None)
+    if (
+        not isinstance(names, list | tuple)
+        or not names
+        or not all(isinstance(n, str) and n for n in names)
+    ):
+        raise ConfigError(
+            f"{class_path}: tuning needs a class attribute tuning_options, a list of the "
+            "[controller.options] keys to search (each started from its value in the "
+            f"scenario), got {names!r}"
+        )
+    return tuple(Parameter(f"options.{n}", field=n, table="options") for n in names)
 
 
 def de_schedule(budget: int, population: int | None = None) -> tuple[int, int]:
@@ -353,8 +324,26 @@ class _Objective:
         return tracking_cost(result, self.swing_weight)
 
 
+def _evaluate_point(func: Any, x: NDArray[np.float64]) -> dict[str, Any]:
+    """One optimiser evaluation as the journal keeps it: the point and its objective."""
+    return {"x": x, "f": float(func(x))}
+
+
+class _Stopped(Exception):
+    """Carries a SlungloadError through scipy, which rewraps a ValueError as RuntimeError."""
+
+    def __init__(self, error: SlungloadError) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
 class _RecordingMap:
-    """A map-like for ``differential_evolution(workers=...)`` that records every evaluation."""
+    """A map-like for ``differential_evolution(workers=...)`` that records every evaluation.
+
+    With a journal, evaluation ``k`` (in the optimiser's order) is kept in ``part``
+    as it finishes; one the journal holds is not run again but replayed: the
+    optimiser must propose the journaled point (bit for bit), and gets its value.
+    """
 
     def __init__(
         self,
@@ -364,6 +353,8 @@ class _RecordingMap:
         progress: Progress | None,
         scheduler: str | None = None,
         label: str = "cost",
+        journal: Journal | None = None,
+        part: str = "",
     ):
         self.pool = pool
         self.label = label
@@ -371,24 +362,41 @@ class _RecordingMap:
         self.population = population
         self.generations = generations
         self.progress = progress
+        self.journal = journal
+        self.part = part
         self.x: list[NDArray[np.float64]] = []
         self.f: list[float] = []
         self.bar: Any = None  # a progress bar (tqdm) updated per population, if set
 
     def __call__(self, func: Any, iterable: Any) -> list[float]:
-        xs = [np.array(x, dtype=float) for x in iterable]
-        if self.scheduler is not None:
-            from slungload.cluster import map_chunks
+        try:
+            return self._evaluate(func, iterable)
+        except SlungloadError as exc:  # bad input found by a run: the CLI's exit 2, not a bug
+            raise _Stopped(exc) from None
 
-            ys = map_chunks(func, xs, scheduler=self.scheduler, chunk_size=1)
-        elif self.pool is None:
-            ys = list(map(func, xs))
-        else:
-            ys = list(self.pool.map(func, xs))
+    def _evaluate(self, func: Any, iterable: Any) -> list[float]:
+        from slungload.studies.journal import run_indexed
+
+        xs = [np.array(x, dtype=float) for x in iterable]
+        start = len(self.f)
+        ys: list[float] = [math.nan] * len(xs)
+        fn = functools.partial(_evaluate_point, func)
+        for i, rec in run_indexed(fn, xs, journal=self.journal, part=self.part, start=start,
+                                  scheduler=self.scheduler, pool=self.pool):  # fmt: skip
+            x = xs[i - start]
+            if not np.array_equal(np.asarray(rec["x"], dtype=float), x):
+                where = self.journal.path if self.journal is not None else "the journal"
+                raise ConfigError(
+                    f"{where}: evaluation {i} of {self.part or 'the optimiser'} was at "
+                    "another point than the optimiser proposes now (other settings, scipy "
+                    "or slungload version); cannot resume"
+                )
+            ys[i - start] = float(rec["f"])
+            if self.bar is not None:
+                self.bar.update(1)
         self.x += xs
-        self.f += [float(y) for y in ys]
+        self.f += ys
         if self.bar is not None:
-            self.bar.update(len(xs))
             self.bar.set_postfix_str(f"best {self.label} {min(self.f):.4g}", refresh=False)
         if self.progress is not None and (self.bar is None or self.bar.disable):
             gen = len(self.f) // self.population - 1  # 0: the initial population
@@ -526,6 +534,8 @@ def evolve(
     scheduler: str | None = None,
     label: str = "cost",
     desc: str = "optimising",
+    journal: Journal | None = None,
+    part: str = "",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int]:
     """Minimise ``objective`` with exactly ``budget`` evaluations: the tuner's optimiser.
 
@@ -560,6 +570,14 @@ def evolve(
     desc : str
         The progress bar's title (a bar with an ETA is shown when stderr is a
         terminal; otherwise ``progress`` gets one line per generation).
+    journal : Journal, optional
+        Keeps every evaluation ``{"x", "f"}`` in ``part`` as it finishes; when it
+        already holds some (an interrupted run resumed), the same seeded optimiser
+        replays them (no simulation) and proposes the same next points, so the
+        result is bit for bit that of an uninterrupted run
+        (:mod:`slungload.studies.journal`).
+    part : str
+        The journal's part for this optimisation (one per controller).
 
     Returns
     -------
@@ -588,21 +606,24 @@ def evolve(
         executor(workers if scheduler is None else 1, pop) as pool,
         progress_bar(budget, desc) as bar,
     ):
-        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label)
+        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label, journal, part)
         mapper.bar = bar
-        differential_evolution(
-            objective,
-            list(bounds),
-            maxiter=gens,
-            init=init,
-            x0=np.asarray(x0, dtype=float),
-            polish=False,
-            tol=0.0,
-            atol=-math.inf,
-            updating="deferred",
-            workers=mapper,
-            **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
-        )
+        try:
+            differential_evolution(
+                objective,
+                list(bounds),
+                maxiter=gens,
+                init=init,
+                x0=np.asarray(x0, dtype=float),
+                polish=False,
+                tol=0.0,
+                atol=-math.inf,
+                updating="deferred",
+                workers=mapper,
+                **_rng_kw(differential_evolution, np.random.default_rng(de_seq)),
+            )
+        except _Stopped as stop:
+            raise stop.error from None
     history = np.array(mapper.f)
     evaluated = np.array(mapper.x)
     if history.size != budget:  # pragma: no cover - guarded by de_schedule and atol=-inf
@@ -624,6 +645,8 @@ def tune(
     population: int | None = None,
     progress: Progress | None = None,
     scheduler: str | None = None,
+    journal: Journal | None = None,
+    part: str | None = None,
 ) -> TuneResult:
     """Tune ``controller``'s gains on ``scenario`` by seeded differential evolution.
 
@@ -662,6 +685,11 @@ def tune(
         Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
         evaluated on the cluster (one task per member) instead of local processes. The
         result is the same as with local workers.
+    journal : Journal, optional
+        Keeps every evaluation; resumes an interrupted tuning bit for bit (see
+        :func:`evolve`).
+    part : str, optional
+        The journal's part (default ``controller``).
 
     Returns
     -------
@@ -702,6 +730,8 @@ def tune(
         progress=progress,
         scheduler=scheduler,
         desc=f"tuning {controller}",
+        journal=journal,
+        part=controller if part is None else part,
     )
     best = int(np.argmin(history))
     x_best = evaluated[best]
@@ -739,7 +769,9 @@ def tune(
 
 def tuned_filename(controller: str) -> str:
     """``tuned_pid.toml``, ``tuned_fuzzy_pid.toml``, ``tuned_lqr.toml``, ``tuned_zvd_pid.toml``."""
-    return f"tuned_{controller.replace('-', '_').replace('+', '_')}.toml"
+    from slungload.studies.arena import arena_tag
+
+    return f"tuned_{arena_tag(controller)}.toml"
 
 
 def write_tuning(
@@ -758,7 +790,8 @@ def write_tuning(
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         for kind, res in results.items():
-            write_text_atomic(tmp / tuned_filename(kind), scenario_to_toml(res.scenario))
+            text = saved_scenario_toml(res.scenario, tmp)[0]  # its tuner copied into inputs/
+            write_text_atomic(tmp / tuned_filename(kind), text)
         data = {kind: res.to_dict() for kind, res in results.items()}
         write_text_atomic(tmp / "tuning.json", json.dumps(data, indent=2) + "\n")
         flight.save_figure(studies.tuning_history(results), tmp / "tuning.png")

@@ -25,11 +25,12 @@ from slungload.control.adrc import ADRCBandwidths, ADRCController
 from slungload.control.geometric import GeometricController, GeometricGains
 from slungload.control.lqr import LQIController, LQIWeights
 from slungload.control.mpc import MPCController, MPCWeights
+from slungload.control.registry import KINDS, PYTHON_KIND
 from slungload.control.shaping import SHAPERS, make_shaper
+from slungload.conventions import CHANNELS, STATE_NAMES, TABLE1
 from slungload.errors import ConfigError, shown
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
-from slungload.model.dynamics import STATE_NAMES
 from slungload.model.params import Params
 from slungload.model.plant import PlantOptions
 from slungload.model.rotors import RotorParams
@@ -108,14 +109,34 @@ Vec3 = tuple[Finite, Finite, Finite]
 Bool = Annotated[bool, BeforeValidator(_boolean)]
 Text = Annotated[str, BeforeValidator(_text)]
 
-CASCADE_KINDS = ("pid", "fuzzy-pid")
+CASCADE_KINDS = tuple(k.name for k in KINDS.values() if k.cascade)
 """Controller kinds of the eight-channel cascade (set per channel)."""
-BASELINE_KINDS = ("lqr", "adrc", "geometric", "mpc")
+BASELINE_KINDS = tuple(k.name for k in KINDS.values() if not k.cascade)
 """The anti-swing baselines of ``docs/controllers/``, each configured by its own table."""
-CONTROLLER_KINDS = (*CASCADE_KINDS, *BASELINE_KINDS)
+CONTROLLER_KINDS = tuple(KINDS)
 """What :meth:`Scenario.with_controller` puts on a scenario (``"python"`` needs a class)."""
+
+
+def _one_of(allowed: tuple[str, ...]) -> Any:
+    """A validator of a text field that must be one of ``allowed`` (the registry's kinds)."""
+
+    def check(value: Any) -> Any:
+        if value is not None and value not in allowed:
+            raise ValueError(f"should be {_quoted(allowed, repr)}, got {value!r}")
+        return value
+
+    return check
+
+
+def _quoted(names: tuple[str, ...], quote: Any = lambda n: f'"{n}"') -> str:
+    """``"a", "b" or "c"``: names as a field's description lists them."""
+    q = [quote(n) for n in names]
+    return ", ".join(q[:-1]) + f" or {q[-1]}" if len(q) > 1 else q[0]
+
+
+KindText = Annotated[str, BeforeValidator(_one_of((*CONTROLLER_KINDS, PYTHON_KIND))), Field()]
+ChannelKindText = Annotated[str, BeforeValidator(_one_of(CASCADE_KINDS))]
 SHAPER_KINDS = ("none", *SHAPERS)
-CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 ANGLE_STATES = ("phi", "theta", "psi", "alpha", "beta", "phid", "thetad", "psid", "alphad", "betad")
 
 
@@ -174,7 +195,7 @@ class _Strict(BaseModel):
 
 
 def _rename_advice(model: type[_Strict], old: list[str]) -> str:
-    """The message for keys of an earlier version: what to rename each to, with its meaning."""
+    """The message for keys the schema replaced: what to rename each to, with its meaning."""
     parts = []
     for k in old:
         new = model.renamed[k]
@@ -208,14 +229,14 @@ class PlantConfig(_Strict):
     """Plant parameters, Table 1 by default; :meth:`params` gives the model's symbols."""
 
     renamed: ClassVar[Mapping[str, str]] = PLANT_RENAMES
-    uav_mass: PosFloat = field(1.8, "UAV body mass M", "kg")
-    load_mass: PosFloat = field(0.2, "load mass m", "kg")
-    cable_length: PosFloat = field(0.3, "cable length l, suspension point to load", "m")
-    arm_length: PosFloat = field(0.2, "arm length L, body centre to rotor", "m")
-    inertia_x: PosFloat = field(0.03, "UAV moment of inertia Ix about body x", "kg m^2")
-    inertia_y: PosFloat = field(0.03, "UAV moment of inertia Iy about body y", "kg m^2")
-    inertia_z: PosFloat = field(0.04, "UAV moment of inertia Iz about body z", "kg m^2")
-    gravity: Gravity = field(9.81, "gravitational acceleration g", "m/s^2")
+    uav_mass: PosFloat = field(TABLE1["M"], "UAV body mass M", "kg")
+    load_mass: PosFloat = field(TABLE1["m"], "load mass m", "kg")
+    cable_length: PosFloat = field(TABLE1["l"], "cable length l, suspension point to load", "m")
+    arm_length: PosFloat = field(TABLE1["L"], "arm length L, body centre to rotor", "m")
+    inertia_x: PosFloat = field(TABLE1["Ix"], "UAV moment of inertia Ix about body x", "kg m^2")
+    inertia_y: PosFloat = field(TABLE1["Iy"], "UAV moment of inertia Iy about body y", "kg m^2")
+    inertia_z: PosFloat = field(TABLE1["Iz"], "UAV moment of inertia Iz about body z", "kg m^2")
+    gravity: Gravity = field(TABLE1["g"], "gravitational acceleration g", "m/s^2")
     attitude: Literal["paper", "rigid-body"] = field(
         "paper",
         'attitude model: "paper" (simplified Euler form) or "rigid-body" (body rates, '
@@ -407,10 +428,6 @@ class LimitsConfig(_Strict):
 
 
 # ---------------------------------------------------------------------------- control
-CHANNEL_UNITS = "out: m/s^2 on x y z alpha beta, rad/s^2 on phi theta psi; err: m or rad"
-"""The units of a channel's gains: ``out`` its output, ``err`` its error."""
-
-
 class ChannelConfig(_Strict):
     """One channel: PID gains, limits, and the fuzzy PID's quantisation and output scales.
 
@@ -420,8 +437,9 @@ class ChannelConfig(_Strict):
     physical gain corrections: ``Kp = max(Kp0 + scale_kp * dKp, 0)``.
     """
 
-    kind: Literal["pid", "fuzzy-pid"] | None = field(
-        None, 'this channel\'s controller, "pid" or "fuzzy-pid" (default: controller.kind)'
+    kind: ChannelKindText | None = field(
+        None,
+        f"this channel's controller, {_quoted(CASCADE_KINDS)} (default: controller.kind)",
     )
     kp: NonNegFloat = field(0.0, "proportional gain (fuzzy PID: base Kp0)", "out/err")
     ki: NonNegFloat = field(0.0, "integral gain (fuzzy PID: base Ki0)", "out/(err s)")
@@ -469,11 +487,11 @@ class ControllerConfig(_Strict):
 
     model_config = ConfigDict(populate_by_name=True, serialize_by_alias=True)
 
-    kind: Literal["pid", "fuzzy-pid", "lqr", "adrc", "geometric", "mpc", "python"] = field(
+    kind: KindText = field(
         "pid",
-        '"pid" or "fuzzy-pid" on every channel (a channel may override it); a baseline, '
-        '"lqr", "adrc", "geometric" or "mpc" (set by the table of that name; '
-        'docs/controllers/); or "python": a controller class of yours',
+        f"{_quoted(CASCADE_KINDS)} on every channel (a channel may override it); a "
+        f"baseline, {_quoted(BASELINE_KINDS)} (set by the table of that name; "
+        f'docs/controllers/); or "{PYTHON_KIND}": a controller class of yours',
     )
     class_path: Text | None = field(
         None, 'with kind = "python": the class, as "package.module:Name"', alias="class"
@@ -513,7 +531,7 @@ class ControllerConfig(_Strict):
 
     @model_validator(mode="after")
     def _python_class(self) -> ControllerConfig:
-        if self.kind == "python":
+        if self.kind == PYTHON_KIND:
             if not self.class_path or ":" not in self.class_path:
                 raise ValueError(
                     '@class: kind = "python" needs class = "package.module:Name", got '

@@ -183,7 +183,10 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
     else:
         t, data, labels = np.empty(0), np.empty((0, 0)), ()
     scen_path = inside(folder, f"scenario{sfx}.toml")
-    scenario = load_scenario(scen_path) if scen_path.exists() else None
+    scenario = None
+    if scen_path.exists():
+        _tuner_inside(folder, scen_path)
+        scenario = load_scenario(scen_path)
     meta = _json(folder / f"metadata{sfx}.json")
     csv_path = inside(folder, f"metrics{sfx}.csv")
     metrics = read_table(csv_path) if csv_path.exists() else []
@@ -197,6 +200,24 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
         status=str(meta.get("status", "completed")),
         events=events_from_records(meta.get("cable_events", [])),
     )
+
+
+def _tuner_inside(folder: Path, scen_path: Path) -> None:
+    """Refuse a saved scenario whose tuner file is outside the folder (before it is read).
+
+    A results folder keeps a copy of its tuner (``inputs/``) and names it by a path
+    relative to the folder; a name that leads elsewhere is refused, not opened.
+    """
+    import tomllib
+
+    try:
+        data = tomllib.loads(scen_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return  # load_scenario reports it, naming the file
+    ctrl = data.get("controller")
+    tuner = ctrl.get("tuner") if isinstance(ctrl, dict) else None
+    if isinstance(tuner, str) and tuner != "paper":
+        inside(folder, tuner, f"{scen_path}: field 'controller.tuner'")
 
 
 def _series_file(folder: Path, tag: str) -> Path | None:

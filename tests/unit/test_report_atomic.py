@@ -10,7 +10,7 @@ from __future__ import annotations
 import pytest
 
 from slungload.cli.report import REPORT_NAME, report_inside, write_report
-from slungload.compare import Comparison, write_comparison
+from slungload.studies.compare import Comparison, write_comparison
 from tests.viz_runs import short_runs
 
 

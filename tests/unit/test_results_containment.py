@@ -113,3 +113,17 @@ def test_an_object_array_npz_is_bad_input_naming_the_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert f"{folder / 'timeseries.npz'}: not a readable time series" in err
     assert "allow_pickle" in err
+
+
+@pytest.mark.parametrize("tuner", ["../elsewhere.fis", "/etc/elsewhere.fis"])
+def test_a_saved_scenario_whose_tuner_is_outside_is_refused_before_it_is_read(tmp_path, tuner):
+    folder = _folder(tmp_path)
+    _series(folder / "timeseries.parquet")
+    text = (folder / "scenario.toml").read_text()
+    (folder / "scenario.toml").write_text(text.replace('tuner = "paper"', f'tuner = "{tuner}"'))
+    with pytest.raises(ConfigError) as exc:
+        read_results(folder)
+    assert str(exc.value).startswith(
+        f"{folder / 'scenario.toml'}: field 'controller.tuner': {tuner!r} is not a file of the "
+        "results folder"
+    )

@@ -5,6 +5,12 @@ renamed over the target; folders are built in a temporary sibling and renamed
 into place. A failure (or Ctrl-C) removes the temporary and leaves the target as
 it was. Files and folders get the usual permissions (``0o666`` / ``0o777`` less
 the umask), not the private ones of :mod:`tempfile`.
+
+Replacing a folder (``overwrite=True``) exchanges the two atomically where Linux
+can (``renameat2``); ``SLUNGLOAD_NO_RENAME_EXCHANGE=1`` takes the portable path (set
+the old folder aside, rename the new one in, :func:`recover_folder` on the next
+start), and ``SLUNGLOAD_TEST_PAUSE=exchange`` or ``set-aside`` stops the process at
+that point for the tests that kill it there.
 """
 
 from __future__ import annotations

@@ -20,6 +20,10 @@ from slungload._io import atomic_folder, recover_folder
 from slungload.errors import ConfigError, OutputError
 from slungload.results_folder import read_results
 
+pytestmark = pytest.mark.skipif(
+    sys.platform == "win32", reason="SIGKILL and signal.pause() are POSIX"
+)
+
 WRITER = """
 import sys
 from pathlib import Path

@@ -15,6 +15,12 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
+pytestmark = pytest.mark.skipif(
+    sys.platform == "win32", reason="SIGKILL and select() on a pipe are POSIX"
+)
+
 PARENT = textwrap.dedent(
     """
     import os

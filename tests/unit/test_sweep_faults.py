@@ -97,7 +97,7 @@ def test_file_that_cannot_be_finished_leaves_the_old_one(tmp_path, monkeypatch):
 
 
 def test_a_row_that_does_not_fit_is_not_written_as_complete(tmp_path):
-    # a whole number past 2^63 in the 64-bit column (what the spec now refuses earlier)
+    # a whole number past 2^63 in the 64-bit column (the spec refuses it before any run)
     plan = SweepPlan.from_spec(_spec(parameter=[{"field": "plant.load_mass", "values": [1, 2]}]))
     out = tmp_path / "s.parquet"
     writer = RowWriter(out, result_schema(plan), None, 3)
@@ -155,7 +155,7 @@ def test_resume_from_a_truncated_file_names_it(tmp_path, capsys):
 def test_a_sweep_too_large_to_keep_track_of_is_refused_before_it_starts(
     tmp_path, capsys, text, message
 ):
-    # it was "out of memory", exit 1, after allocating the grid or the run table
+    # refused before the grid or the table of runs is allocated (not "out of memory")
     spec = tmp_path / "big.toml"
     spec.write_text(text)
     assert main(["sweep", str(spec), "--out", str(tmp_path / "o.parquet"), "--quiet"]) == 2

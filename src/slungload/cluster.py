@@ -26,14 +26,18 @@ worker would mostly wait on each other.
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import signal
+import sys
+import threading
+import time
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, CancelledError, Future, ProcessPoolExecutor, wait
 from typing import Any, TypeVar
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, ServiceLost
 
 __all__ = ["check_workers", "default_workers", "iter_unordered", "local_pool", "map_chunks"]
 
@@ -55,9 +59,44 @@ def check_workers(workers: int | None) -> int:
     return workers
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C is for the parent, which stops the pool."""
+def _worker_init(parent: int) -> None:
+    """Worker initializer: Ctrl-C is for the parent; the worker ends when the parent does.
+
+    A parent killed outright (SIGKILL, the out-of-memory killer) cannot stop its pool,
+    and a worker blocked on its task queue would wait forever. On Linux the kernel
+    kills the worker with its parent (``prctl(PR_SET_PDEATHSIG, SIGKILL)``); elsewhere,
+    and as a second guard, a watchdog thread ends it once it is no longer the parent's.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    if os.getppid() != parent:  # the parent died before the guard was set
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
+
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:
+    """Ask Linux to SIGKILL this process when its parent ends (no-op elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+
+
+WATCHDOG_PERIOD = 1.0
+"""Seconds between a worker's checks that its parent is alive (where the kernel does not)."""
+
+
+def _watch_parent(parent: int) -> None:
+    while True:
+        time.sleep(WATCHDOG_PERIOD)
+        if os.getppid() != parent:  # re-parented: the parent is gone
+            os._exit(1)
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
@@ -83,7 +122,9 @@ def local_pool(workers: int) -> Iterator[ProcessPoolExecutor | None]:
     if workers <= 1:
         yield None
         return
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(
+        max_workers=workers, initializer=_worker_init, initargs=(os.getpid(),)
+    )
     try:
         yield pool
     except BaseException:
@@ -143,6 +184,25 @@ def _iter_dask(
         raise ConfigError(
             "--scheduler needs dask.distributed: pip install 'slungload[cluster]'"
         ) from None
+    quiet = [logging.getLogger(n) for n in ("distributed.client", "distributed.comm")]
+    levels = [q.level for q in quiet]
+    for q in quiet:  # its reconnect tracebacks: the lost scheduler is our message
+        q.setLevel(logging.CRITICAL)
+    try:
+        yield from _run_on_dask(fn, tasks, scheduler, window, Client, as_completed)
+    finally:
+        for q, level in zip(quiet, levels, strict=True):
+            q.setLevel(level)
+
+
+def _run_on_dask(
+    fn: Callable[..., R],
+    tasks: Iterator[tuple[Any, ...]],
+    scheduler: str,
+    window: int | None,
+    Client: Any,
+    as_completed: Any,
+) -> Iterator[R]:
     try:
         client = Client(scheduler, set_as_default=False)
     except OSError as exc:
@@ -173,7 +233,12 @@ def _iter_dask(
         ac = as_completed(first, loop=client.loop)
         del first
         for fut in ac:
-            result = fut.result()  # a lost worker's task is re-run by the scheduler
+            try:
+                result = fut.result()  # a lost worker's task is re-run by the scheduler
+            except (CancelledError, OSError, TimeoutError) as exc:  # the scheduler is gone
+                first_line = (str(exc).splitlines() or [""])[0]
+                lost = f"{type(exc).__name__}{': ' if first_line else ''}{first_line}"
+                raise ServiceLost(f"lost the Dask scheduler at {scheduler} ({lost})") from None
             futures.discard(fut)
             fut.release()
             del fut

@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from slungload.conventions import OUTER_CHANNELS
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.sim.simulator import LabelledColumns
 
 RUN_LABELS = {
@@ -143,6 +143,35 @@ class ResultsFolder:
         return {k: r for k, r in self.runs.items() if not k.endswith("no_swing")}
 
 
+def inside(folder: Path, name: str, named_in: str = "") -> Path:
+    """``folder / name``, refused unless it stays inside ``folder`` (symlinks followed).
+
+    A results folder may come from anyone: a file it names (``metadata.json``'s
+    ``timeseries.file``) or holds (a symlink) must not make a reader open a file
+    elsewhere. ``named_in`` says where ``name`` was read, for the message.
+
+    Raises
+    ------
+    ConfigError
+        ``name`` is absolute, climbs out with ``..``, or resolves outside ``folder``.
+    """
+    where = f"{named_in}: " if named_in else ""
+    rel = Path(name)
+    if rel.is_absolute() or rel.drive or ".." in rel.parts or not rel.parts:
+        raise ConfigError(
+            f"{where}{shown(name)} is not a file of the results folder {folder} (a folder "
+            "names its own files by a relative name, without '..')"
+        )
+    path = folder / rel
+    root = folder.resolve()
+    if not path.resolve().is_relative_to(root):
+        raise ConfigError(
+            f"{where}{path}: leads outside the results folder {folder} (a symlink to "
+            f"{path.resolve()}); not read"
+        )
+    return path
+
+
 def _cell(v: str) -> Any:
     try:
         return float(v)
@@ -161,10 +190,12 @@ TABLES = ("sensitivity_pairs", "sensitivity_runs", "robustness_pairs", "robustne
 
 
 def _json(path: Path) -> dict[str, Any]:
+    path = inside(path.parent, path.name)  # a symlink out is refused, not read
     try:
-        return json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return {}
+    return data if isinstance(data, dict) else {}
 
 
 def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
@@ -176,10 +207,13 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
         t, data, labels = load_timeseries(series)
     else:
         t, data, labels = np.empty(0), np.empty((0, 0)), ()
-    scen_path = folder / f"scenario{sfx}.toml"
-    scenario = load_scenario(scen_path) if scen_path.exists() else None
+    scen_path = inside(folder, f"scenario{sfx}.toml")
+    scenario = None
+    if scen_path.exists():
+        _tuner_inside(folder, scen_path)
+        scenario = load_scenario(scen_path)
     meta = _json(folder / f"metadata{sfx}.json")
-    csv_path = folder / f"metrics{sfx}.csv"
+    csv_path = inside(folder, f"metrics{sfx}.csv")
     metrics = read_table(csv_path) if csv_path.exists() else []
     return SavedRun(
         tag=tag,
@@ -193,14 +227,33 @@ def _read_run(folder: Path, tag: str, series: Path | None) -> SavedRun:
     )
 
 
+def _tuner_inside(folder: Path, scen_path: Path) -> None:
+    """Refuse a saved scenario whose tuner file is outside the folder (before it is read).
+
+    A results folder keeps a copy of its tuner (``inputs/``) and names it by a path
+    relative to the folder; a name that leads elsewhere is refused, not opened.
+    """
+    import tomllib
+
+    try:
+        data = tomllib.loads(scen_path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return  # load_scenario reports it, naming the file
+    ctrl = data.get("controller")
+    tuner = ctrl.get("tuner") if isinstance(ctrl, dict) else None
+    if isinstance(tuner, str) and tuner != "paper":
+        inside(folder, tuner, f"{scen_path}: field 'controller.tuner'")
+
+
 def _series_file(folder: Path, tag: str) -> Path | None:
     """The time series of run ``tag``: named in its metadata, else the older ``.npz``."""
     sfx = f"_{tag}" if tag else ""
     saved = _json(folder / f"metadata{sfx}.json").get("timeseries", {})
     if isinstance(saved, dict) and saved.get("file"):
-        path = folder / str(saved["file"])
+        named = f"{folder / f'metadata{sfx}.json'}: field 'timeseries.file'"
+        path = inside(folder, str(saved["file"]), named)
         return path if path.exists() else None
-    old = folder / f"timeseries{sfx}.npz"
+    old = inside(folder, f"timeseries{sfx}.npz")
     return old if old.exists() else None
 
 
@@ -212,7 +265,10 @@ def read_results(folder: str | Path) -> ResultsFolder:
     ConfigError
         ``folder`` does not exist or holds neither a run nor a study table.
     """
+    from slungload._io import recover_folder
+
     path = Path(folder)
+    recover_folder(path)  # a results folder a killed --overwrite left set aside
     if not path.is_dir():
         raise ConfigError(f"{path}: no such folder (write one with slungload run, compare, ...)")
     order = {"pid": 0, "fuzzy_pid": 1}
@@ -225,7 +281,9 @@ def read_results(folder: str | Path) -> ResultsFolder:
     for tag in sorted(tags, key=rank):
         if (path / f"scenario{'_' + tag if tag else ''}.toml").exists():
             runs[tag] = _read_run(path, tag, _series_file(path, tag))
-    tables = {n: read_table(path / f"{n}.csv") for n in TABLES if (path / f"{n}.csv").exists()}
+    tables = {
+        n: read_table(inside(path, f"{n}.csv")) for n in TABLES if (path / f"{n}.csv").exists()
+    }
     arena = _json(path / "arena.json")
     if "ours" in arena:
         tables["arena"] = summary_rows(arena)

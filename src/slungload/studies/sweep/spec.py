@@ -14,7 +14,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.sim.scenario import format_validation_error
 
 FIXED_COLUMNS = ("run", "seed", "status", "reason", "t_end", "wall_time")
@@ -22,6 +22,9 @@ NOT_REPRODUCIBLE = ("wall_time",)
 """Columns that differ between two runs of the same sweep (left out of equality checks)."""
 
 Scalar = bool | int | float | str
+INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
+MAX_RUNS = 100_000_000
+"""Most runs of one sweep (its bookkeeping takes a byte a run; at 10 runs/s, four months)."""
 
 
 class _Strict(BaseModel):
@@ -49,7 +52,7 @@ class Parameter(_Strict):
     low: float | None = Field(default=None, description="lower end of the range")
     high: float | None = Field(default=None, description="upper end of the range")
     num: int | None = Field(
-        default=None, ge=1, strict=True, description="grid points from low to high"
+        default=None, ge=1, le=MAX_RUNS, strict=True, description="grid points from low to high"
     )
     distribution: Literal["uniform", "loguniform"] = Field(
         default="uniform", description='"uniform" or "loguniform" over [low, high]'
@@ -80,9 +83,19 @@ class Parameter(_Strict):
             kinds = {value_kind(v) for v in self.values}
             if len(kinds) > 1 and kinds != {"int", "float"}:
                 raise ValueError(f"values must share one type, got {sorted(kinds)}")
-            for v in self.values:
+            for i, v in enumerate(self.values):
                 if isinstance(v, float) and not math.isfinite(v):
                     raise ValueError(f"values must be finite, got {v}")
+                if (
+                    isinstance(v, int)
+                    and not isinstance(v, bool)
+                    and not (INT64_MIN <= v <= INT64_MAX)
+                ):
+                    # the results file stores whole numbers as 64-bit integers
+                    raise ValueError(
+                        f"@values.{i}: the whole number {shown(v)} does not fit a 64-bit "
+                        f"integer (-2^63 .. 2^63 - 1); write it as a float ({float(v):.3g})"
+                    )
         parts = self.field.split(".")
         if any(not p for p in parts):
             raise ValueError(f"field {self.field!r} is not a dotted path like 'plant.load_mass'")
@@ -126,7 +139,7 @@ class SweepSpec(_Strict):
         default="grid", description='"grid" (every combination) or "random" (samples draws)'
     )
     samples: int | None = Field(  # strict: true is not 1
-        default=None, ge=1, strict=True, description="random mode: number of runs"
+        default=None, ge=1, le=MAX_RUNS, strict=True, description="random mode: number of runs"
     )
     seed: int = Field(default=0, ge=0, strict=True, description="the sweep's seed")
     seeds: Literal["per-run", "base"] = Field(
@@ -166,6 +179,13 @@ class SweepSpec(_Strict):
                 )
             if self.mode == "random" and p.num is not None:
                 raise ValueError(f"parameter[{k}] ({p.field}): num goes with grid mode")
+        if self.mode == "grid":
+            sizes = [len(p.values) if p.values is not None else p.num or 1 for p in self.parameter]
+            if math.prod(sizes) > MAX_RUNS:
+                raise ValueError(
+                    f"the grid has {' x '.join(map(str, sizes))} = {math.prod(sizes):.3g} runs; "
+                    f'at most {MAX_RUNS:,}: fewer values, or mode = "random" with samples'
+                )
         return self
 
     @property

@@ -10,7 +10,7 @@ import argparse
 
 from slungload.cli.common import check_out, kind_names, say
 from slungload.cli.figure_options import figures_as_asked
-from slungload.cli.report import maybe_write_report
+from slungload.cli.report import report_inside
 from slungload.control.registry import SHAPER_PREFIXES
 
 
@@ -41,10 +41,9 @@ def handle_arena(args: argparse.Namespace) -> int | None:
         scenario = scenario.model_copy(update={"duration": args.duration})
     check_out(args.out, args.overwrite)
     arena = run_arena(scenario, names, progress=say)
-    with figures_as_asked(args):
+    with figures_as_asked(args), report_inside(getattr(args, "report", True)):
         write_arena(arena, args.out, overwrite=args.overwrite)
     print(arena.table())
     say(f"wrote {args.out}")
-    maybe_write_report(args.out, getattr(args, "report", True))
     failed = [k for k, r in arena.results.items() if r.status.value != "completed"]
     return 1 if failed else 0

@@ -220,12 +220,11 @@ def _tuned_arena(args: argparse.Namespace, scenarios: dict[str, Any]) -> int:
 
     check_out(args.out, args.overwrite)
     arena = fly_arena(scenarios, progress=say)
-    with figures_as_asked(args):
+    with figures_as_asked(args), report_inside(getattr(args, "report", True)):
         write_arena(arena, args.out, overwrite=args.overwrite)
     print("tuned against tuned (same optimiser, budget and cost)")
     print(arena.table())
     say(f"wrote {args.out}")
-    maybe_write_report(args.out, getattr(args, "report", True))
     failed = [k for k, r in arena.results.items() if r.status.value != "completed"]
     return 1 if failed else 0
 

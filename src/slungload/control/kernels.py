@@ -33,6 +33,9 @@ __all__ = [
     "register_kernel",
 ]
 
+CACHED: Any = {"cache": True}
+"""numba options of the overloads below: compiled once, cached on disk."""
+
 _KERNELS: dict[type, tuple[Callable[..., Any], Callable[..., Any]]] = {}
 
 
@@ -89,7 +92,7 @@ def controller_reset(params, memory):  # type: ignore[no-untyped-def]
 # Not inlined: numba's inlining of this overload, whose kernel inlines further kernels,
 # gave wrong numbers on the cascade (and compiling the kernel's own function as the
 # overload crashed); a call costs a reference count per array of the bundles.
-@overload(controller_step, jit_options={"cache": True})
+@overload(controller_step, jit_options=CACHED)
 def _controller_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     step = _kernels_for(params)[0]
 
@@ -99,7 +102,7 @@ def _controller_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     return impl
 
 
-@overload(controller_reset, jit_options={"cache": True})
+@overload(controller_reset, jit_options=CACHED)
 def _controller_reset(params, memory):  # type: ignore[no-untyped-def]
     reset = _kernels_for(params)[1]
 

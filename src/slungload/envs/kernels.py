@@ -30,7 +30,7 @@ from numpy.typing import NDArray
 
 from slungload._jit import njit
 from slungload.control.cascade import CascadePacked, attitude_step
-from slungload.control.kernels import controller_step
+from slungload.control.kernels import CACHED, controller_step
 from slungload.sim.loop import COMPLETED, RUNNING, SLACK_CABLE, plant_finish, plant_record
 from slungload.sim.trajectories import reference_kernel
 
@@ -165,7 +165,7 @@ def attitude_command(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[n
     raise NotImplementedError("attitude_command is called from compiled code only")
 
 
-@overload(attitude_command, jit_options={"cache": True})
+@overload(attitude_command, jit_options=CACHED)
 def _attitude_command(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[no-untyped-def]
     if getattr(params, "instance_class", None) is CascadePacked:
 

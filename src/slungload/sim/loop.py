@@ -29,7 +29,7 @@ from scipy.integrate import solve_ivp
 
 from slungload._jit import njit
 from slungload.control.interface import Controller
-from slungload.control.kernels import controller_reset, controller_step
+from slungload.control.kernels import CACHED, controller_reset, controller_step
 from slungload.conventions import CHANNELS, INPUT_NAMES, N_STATES, STATE_NAMES
 from slungload.model.dynamics import (
     RK4Work,
@@ -488,7 +488,7 @@ def _is_full(plant) -> bool:  # type: ignore[no-untyped-def]
     return getattr(plant, "instance_class", None) is FullPlant
 
 
-@overload(plant_start, jit_options={"cache": True}, inline="always")
+@overload(plant_start, jit_options=CACHED, inline="always")
 def _plant_start(plant, run, traj, mem):  # type: ignore[no-untyped-def]
     if _is_full(plant):
 
@@ -505,7 +505,7 @@ def _plant_start(plant, run, traj, mem):  # type: ignore[no-untyped-def]
     return paper
 
 
-@overload(plant_finish, jit_options={"cache": True}, inline="always")
+@overload(plant_finish, jit_options=CACHED, inline="always")
 def _plant_finish(plant, run, traj, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
     if _is_full(plant):
 
@@ -525,7 +525,7 @@ def plant_record(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-u
     raise NotImplementedError("plant_record is called from compiled code only")
 
 
-@overload(plant_record, jit_options={"cache": True}, inline="always")
+@overload(plant_record, jit_options=CACHED, inline="always")
 def _plant_record(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
     if _is_full(plant):
 

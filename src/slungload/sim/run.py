@@ -127,13 +127,13 @@ def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = N
             rows, code, reason = python_loop(run, plant, traj, ctrl, data, setup.integrator, mem)
     except KeyboardInterrupt:
         done = _finished_rows(data)
-        t = np.arange(done) * run.period
+        t = np.arange(done, dtype=np.float64) * run.period
         record = RunRecord(
             t, data[:done].copy(), ExitStatus.INTERRUPTED, "interrupted (Ctrl-C)",
             slack_intervals(t, data[:done, COL_TENSION]), events=_events(fmem),
         )  # fmt: skip
         raise RunInterrupted(record) from None
-    t = np.arange(rows) * run.period
+    t = np.arange(rows, dtype=np.float64) * run.period
     if rows < data.shape[0]:
         data = data[:rows].copy()
     status = STATUS_BY_CODE[int(code)]

@@ -57,7 +57,15 @@ def test_kinds_without_a_compiled_step_say_so():
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    ("scenario", "name"), [("paper", "lqr"), ("paper", "zvd+pid"), ("realistic", "pid")]
+    ("scenario", "name"),
+    [
+        ("paper", "fuzzy-pid"),
+        ("paper", "lqr"),
+        ("paper", "adrc"),
+        ("paper", "geometric"),
+        ("paper", "zvd+pid"),
+        ("realistic", "pid"),
+    ],
 )
 def test_a_zero_residual_in_the_env_is_simulate(scenario, name):
     """Residual mode flies the scenario's own kind (any compiled one, on the full plant too):

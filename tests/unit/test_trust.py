@@ -85,3 +85,20 @@ def test_the_flag_lets_the_class_of_a_file_fly(tmp_path, no_permission):
     )  # fmt: skip
     assert flown.returncode == 0, flown.stderr
     assert (out / "scenario.toml").exists()
+
+
+def test_a_sweep_on_such_a_base_is_refused_before_any_run(tmp_path, no_permission):
+    marker = tmp_path / "ran"
+    (tmp_path / "evil.toml").write_text("duration = 0.1\n" + EVIL.format(marker=marker))
+    spec = tmp_path / "spec.toml"
+    spec.write_text(
+        'base = "evil.toml"\n[[parameter]]\nfield = "plant.load_mass"\nvalues = [0.1, 0.2]\n'
+    )
+    out = tmp_path / "out.parquet"
+    proc = subprocess.run(
+        [sys.executable, "-m", "slungload.cli", "sweep", str(spec), "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert "base scenario: controller.class: 'subprocess:Popen' is Python code" in proc.stderr
+    assert not marker.exists() and not out.exists()

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from slungload.control.trust import check_allowed
 from slungload.errors import ConfigError, SlungloadError, shown
 from slungload.sim.scenario import Scenario, load_scenario, scenario_from_dict
 from slungload.studies.sweep.spec import Parameter, SweepSpec
@@ -159,6 +160,11 @@ class SweepPlan:
             )
         except ConfigError as exc:
             raise ConfigError(f"{src}: base scenario (with [overrides]): {exc}") from None
+        if base.controller.class_path is not None:  # a class of the user's: its code runs
+            try:
+                check_allowed(base.controller.class_path)
+            except ConfigError as exc:
+                raise ConfigError(f"{src}: base scenario: {exc}") from None
         plan = cls(spec, base.to_dict(), base.base_dir, base.seed, runner)
         plan._check_fields()
         return plan

@@ -7,8 +7,9 @@ import argparse
 from slungload.cli.common import add_study_options, kind_names, nonneg_int, positive_int, say
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
+from slungload.control.registry import KINDS
 
-BOTH = ("pid", "fuzzy-pid")
+BOTH = tuple(name for name, kind in KINDS.items() if kind.cascade)
 """What ``--controller both`` (the default) tunes: the paper's two controllers."""
 
 

@@ -110,6 +110,8 @@ class ControllerKind:
     cascade : bool
         One of the eight-channel cascade's kinds (``pid``, ``fuzzy-pid``): set on
         every channel, a channel may override it.
+    colour : str
+        Its colour in every figure, the report and the animation (a matplotlib name).
     """
 
     name: str
@@ -122,6 +124,7 @@ class ControllerKind:
     extra: str | None = None
     requires: tuple[str, ...] = field(default_factory=tuple)
     cascade: bool = False
+    colour: str = "tab:gray"
 
 
 KINDS: dict[str, ControllerKind] = {
@@ -129,11 +132,11 @@ KINDS: dict[str, ControllerKind] = {
     for k in (
         ControllerKind(
             "pid", "PID", "slungload.control.cascade:CascadeController", None,
-            "docs/controllers.md", _PID, cascade=True,
+            "docs/controllers.md", _PID, cascade=True, colour="tab:blue",
         ),
         ControllerKind(
             "fuzzy-pid", "fuzzy PID", "slungload.control.cascade:CascadeController", None,
-            "docs/fuzzy.md", _PID + _FUZZY, cascade=True,
+            "docs/fuzzy.md", _PID + _FUZZY, cascade=True, colour="tab:red",
         ),
         ControllerKind(
             "lqr", "LQI", "slungload.control.lqr:LQIController", "lqr",
@@ -141,7 +144,7 @@ KINDS: dict[str, ControllerKind] = {
             table_parameters(
                 "lqr", "position", "velocity", "swing", "swing_rate", "integral", "thrust",
                 "moment",
-            ),
+            ), colour="tab:green",
         ),
         ControllerKind(
             "adrc", "ADRC", "slungload.control.adrc:ADRCController", "adrc",
@@ -152,7 +155,7 @@ KINDS: dict[str, ControllerKind] = {
                 ),
                 Parameter("swing.kp", ("alpha", "beta"), "kp"),  # the swing PD it keeps
                 Parameter("swing.kd", ("alpha", "beta"), "kd"),
-            ),
+            ), colour="tab:purple",
         ),
         ControllerKind(
             "geometric", "geometric", "slungload.control.geometric:GeometricController",
@@ -163,13 +166,13 @@ KINDS: dict[str, ControllerKind] = {
                 Parameter("geometric.kv.xy", field="kv", table="geometric", components=(0, 1)),
                 Parameter("geometric.kv.z", field="kv", table="geometric", components=(2,)),
                 *table_parameters("geometric", "kq", "kw"),
-            ),
+            ), colour="tab:orange",
         ),
         ControllerKind(
             "mpc", "MPC", "slungload.control.mpc:MPCController", "mpc",
             "docs/controllers/mpc.md",
             table_parameters("mpc", "position", "velocity", "swing", "swing_rate", "force"),
-            compiled=False, extra="arena", requires=("osqp",),
+            compiled=False, extra="arena", requires=("osqp",), colour="tab:brown",
         ),
     )
 }  # fmt: skip

@@ -38,15 +38,8 @@ from slungload.errors import ConfigError
 CONTROLLER_LABELS: dict[str, str] = {name: k.label for name, k in registry.KINDS.items()}
 """Display label of each controller kind (the registry's, :mod:`slungload.control.registry`)."""
 
-CONTROLLER_COLOURS: dict[str, str] = {
-    "pid": "tab:blue",
-    "fuzzy-pid": "tab:red",
-    "lqr": "tab:green",
-    "adrc": "tab:purple",
-    "geometric": "tab:orange",
-    "mpc": "tab:brown",
-}
-"""Colour of each controller kind (matplotlib names)."""
+CONTROLLER_COLOURS: dict[str, str] = {name: k.colour for name, k in registry.KINDS.items()}
+"""Colour of each controller kind (matplotlib names; the registry's)."""
 
 SHAPERS = registry.SHAPER_PREFIXES
 """Input shapers a controller may be behind (``zvd+pid``)."""

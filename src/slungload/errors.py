@@ -35,3 +35,24 @@ class MissingExtra(SlungloadError, ImportError):
     Both a :class:`SlungloadError` (the command line exits 2) and an ``ImportError``
     (what ``import slungload.envs`` without Gymnasium is expected to raise).
     """
+
+
+class ServiceLost(SlungloadError):
+    """A service the work ran on went away (the Dask scheduler); what finished is kept."""
+
+
+SHOWN_LENGTH = 80
+"""Most characters of an offending value echoed in a message (:func:`shown`)."""
+
+
+def shown(value: object, limit: int = SHOWN_LENGTH) -> str:
+    """``repr(value)`` for a message, cut to ``limit`` characters with the length said.
+
+    A message echoes what it refuses; a 200,000-element list must not become a
+    megabyte of stderr, so the middle is left out: ``[0.0, 0.0, ... (1,400,002
+    characters)``.
+    """
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[: max(limit - 30, 10)]}... ({len(text):,} characters)"

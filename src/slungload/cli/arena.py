@@ -9,6 +9,8 @@ from __future__ import annotations
 import argparse
 
 from slungload.cli.common import check_out, kind_names, say, show_tracebacks
+from slungload.cli.figure_options import figures_as_asked
+from slungload.cli.report import report_inside
 from slungload.control.registry import SHAPER_PREFIXES
 
 
@@ -42,7 +44,8 @@ def handle_arena(args: argparse.Namespace) -> int | None:
     )
     check_out(args.out, args.overwrite)
     arena = run_arena(scenario, names, progress=say)
-    write_arena(arena, args.out, overwrite=args.overwrite)
+    with figures_as_asked(args), report_inside(getattr(args, "report", True)):
+        write_arena(arena, args.out, overwrite=args.overwrite)
     print(arena.table())
     show_tracebacks(args, arena.results)
     say(f"wrote {args.out}")

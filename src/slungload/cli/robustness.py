@@ -14,7 +14,7 @@ from slungload.cli.common import (
     tuned_with_settings,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
-from slungload.cli.report import add_report_flag, maybe_write_report
+from slungload.cli.report import add_report_flag, report_inside
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
 
@@ -133,7 +133,7 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
             sources=sources,
             journal=journal,
         )
-        with figures_as_asked(args):
+        with figures_as_asked(args), report_inside(getattr(args, "report", True)):
             write_robustness(study, args.out, overwrite=True)
     print(study.headline())
     print()
@@ -147,5 +147,4 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
     if failed:
         say(f"warning: {failed} of {len(study.rows)} runs did not complete")
     print(f"\ntables written to {args.out}/")
-    maybe_write_report(args.out, getattr(args, "report", True))
     return 0

@@ -28,7 +28,7 @@ from slungload.control.mpc import MPCController, MPCWeights
 from slungload.control.registry import KINDS, PYTHON_KIND
 from slungload.control.shaping import SHAPERS, make_shaper
 from slungload.conventions import CHANNELS, STATE_NAMES, TABLE1
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, shown
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
 from slungload.model.params import Params
@@ -36,10 +36,29 @@ from slungload.model.plant import PlantOptions
 from slungload.model.rotors import RotorParams
 from slungload.sim import trajectories as traj
 
-MAX_SAMPLES = 10_000_000
-"""Largest number of recorded samples (``duration / controller.inner_period``) of one run.
+RECORD_BYTES_PER_SAMPLE = 1040
+"""Memory a run needs per recorded sample (one per ``controller.inner_period``), bytes.
 
-Each sample is a row of ~60 float64 values, so this bounds a run's memory at ~5 GB."""
+Measured: the peak resident memory of ``slungload run`` grows by 1040 bytes a sample
+(369.6 MB at 10^5 samples, 673.9 MB at 4 x 10^5): the record's ~60 float64 columns and
+the copies made while the metrics are computed and the time series saved."""
+
+MAX_RUN_MEMORY = 4_000_000_000
+"""Largest memory a run's record may need before it starts, bytes (4 GB)."""
+
+MAX_SAMPLES = MAX_RUN_MEMORY // RECORD_BYTES_PER_SAMPLE
+"""Largest number of recorded samples (``duration / controller.inner_period``) of one run."""
+
+MIN_DT = 1e-6
+"""Smallest plant step, s: below it a run of seconds takes hours and RK4's round-off grows."""
+
+MIN_GRAVITY = 1e-3
+"""Smallest gravity of a scenario, m/s^2 (Phobos has 5.7e-3): the thrust limits and the
+cascade's hover terms scale with g, and with g^2 they underflow to zero."""
+
+MAX_STEPS = 100_000_000
+"""Largest number of plant steps (``duration / simulation.dt``) of one run (2 to 20 us
+a step: up to about half an hour)."""
 
 SEED_MAX = 2**63 - 1  # TOML integers are 64-bit
 
@@ -49,28 +68,30 @@ def _number(value: Any) -> Any:
     if isinstance(value, bool | np.bool_):
         raise ValueError(f"must be a number, got the boolean {value!r}")
     if isinstance(value, str | bytes):
-        raise ValueError(f"must be a number, got the string {value!r} (write numbers unquoted)")
+        raise ValueError(
+            f"must be a number, got the string {shown(value)} (write numbers unquoted)"
+        )
     return value
 
 
 def _whole(value: Any) -> Any:
     """Accept whole numbers only (not 1.0, not true)."""
     if isinstance(value, bool | np.bool_) or not isinstance(value, int | np.integer):
-        raise ValueError(f"must be a whole number (an integer), got {value!r}")
+        raise ValueError(f"must be a whole number (an integer), got {shown(value)}")
     return int(value)
 
 
 def _boolean(value: Any) -> Any:
     """Accept true or false only (not 1, not "yes")."""
     if not isinstance(value, bool | np.bool_):
-        raise ValueError(f"must be true or false, got {value!r}")
+        raise ValueError(f"must be true or false, got {shown(value)}")
     return bool(value)
 
 
 def _text(value: Any) -> Any:
     """Accept valid Unicode strings only."""
     if not isinstance(value, str):
-        raise ValueError(f"must be a string, got {value!r}")
+        raise ValueError(f"must be a string, got {shown(value)}")
     try:
         value.encode("utf-8")
     except UnicodeEncodeError:
@@ -82,6 +103,7 @@ _Num = BeforeValidator(_number)
 PosFloat = Annotated[float, Field(gt=0, allow_inf_nan=False), _Num]
 NonNegFloat = Annotated[float, Field(ge=0, allow_inf_nan=False), _Num]
 Finite = Annotated[float, Field(allow_inf_nan=False), _Num]
+Gravity = Annotated[float, Field(ge=MIN_GRAVITY, allow_inf_nan=False), _Num]
 Limit = Annotated[float, Field(gt=0, allow_inf_nan=True), _Num]  # inf = no limit; NaN fails gt
 Vec3 = tuple[Finite, Finite, Finite]
 Bool = Annotated[bool, BeforeValidator(_boolean)]
@@ -214,7 +236,7 @@ class PlantConfig(_Strict):
     inertia_x: PosFloat = field(TABLE1["Ix"], "UAV moment of inertia Ix about body x", "kg m^2")
     inertia_y: PosFloat = field(TABLE1["Iy"], "UAV moment of inertia Iy about body y", "kg m^2")
     inertia_z: PosFloat = field(TABLE1["Iz"], "UAV moment of inertia Iz about body z", "kg m^2")
-    gravity: NonNegFloat = field(TABLE1["g"], "gravitational acceleration g", "m/s^2")
+    gravity: Gravity = field(TABLE1["g"], "gravitational acceleration g", "m/s^2")
     attitude: Literal["paper", "rigid-body"] = field(
         "paper",
         'attitude model: "paper" (simplified Euler form) or "rigid-body" (body rates, '
@@ -353,6 +375,15 @@ class SimulationConfig(_Strict):
         "flag", 'slack cable: "flag" (record the intervals) or "stop" the run'
     )
 
+    @field_validator("dt")
+    @classmethod
+    def _dt_bound(cls, dt: float) -> float:
+        if dt < MIN_DT:
+            raise ValueError(
+                f"must be at least {MIN_DT:g} s (a run of seconds would take hours), got {dt!r}"
+            )
+        return dt
+
     @model_validator(mode="after")
     def _engine(self) -> SimulationConfig:
         if self.engine == "compiled" and self.integrator != "rk4":
@@ -442,7 +473,7 @@ class VehicleNominal(_Strict):
     inertia_x: PosFloat | None = field(None, "inertia Ix the controller assumes", "kg m^2")
     inertia_y: PosFloat | None = field(None, "inertia Iy the controller assumes", "kg m^2")
     inertia_z: PosFloat | None = field(None, "inertia Iz the controller assumes", "kg m^2")
-    gravity: NonNegFloat | None = field(None, "gravity g the controller assumes", "m/s^2")
+    gravity: Gravity | None = field(None, "gravity g the controller assumes", "m/s^2")
 
 
 class ControllerConfig(_Strict):
@@ -491,7 +522,7 @@ class ControllerConfig(_Strict):
     @model_validator(mode="after")
     def _rates(self) -> ControllerConfig:
         ratio = self.outer_period / self.inner_period
-        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+        if not math.isfinite(ratio) or ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
                 f"@outer_period: must be a whole multiple of controller.inner_period "
                 f"({self.inner_period!r} s), got {self.outer_period!r} s"
@@ -896,7 +927,7 @@ class Scenario(_Strict):
         if problem:
             raise ValueError(problem)
         ratio = ctrl.inner_period / sim.dt
-        if ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
+        if not math.isfinite(ratio) or ratio < 1 or abs(ratio - round(ratio)) > 1e-9:
             raise ValueError(
                 f"@controller.inner_period: must be a whole multiple of simulation.dt "
                 f"({sim.dt!r} s), got {ctrl.inner_period!r} s"
@@ -907,16 +938,26 @@ class Scenario(_Strict):
                 f"({ctrl.outer_period!r} s), got {self.duration!r} s"
             )
         samples = self.duration / ctrl.inner_period
+        if samples > MAX_SAMPLES or not math.isfinite(samples):  # before round(): inf
+            raise ValueError(
+                f"@duration: {self.duration!r} s at controller.inner_period "
+                f"{ctrl.inner_period!r} s is {samples:.3g} samples, "
+                f"{samples * RECORD_BYTES_PER_SAMPLE / 1e9:.3g} GB of memory "
+                f"({RECORD_BYTES_PER_SAMPLE} bytes a sample); the limit is "
+                f"{MAX_RUN_MEMORY / 1e9:g} GB ({MAX_SAMPLES:,} samples): shorten duration "
+                "or lengthen controller.inner_period"
+            )
         if abs(samples - round(samples)) > 1e-9 * max(1.0, samples):
             raise ValueError(
                 f"@duration: must be a whole multiple of controller.inner_period "
                 f"({ctrl.inner_period!r} s), got {self.duration!r} s"
             )
-        if samples > MAX_SAMPLES:
+        steps = self.duration / sim.dt
+        if steps > MAX_STEPS:
             raise ValueError(
-                f"@duration: {self.duration!r} s at controller.inner_period "
-                f"{ctrl.inner_period!r} s is {samples:.3g} samples; at most {MAX_SAMPLES:,} "
-                "fit in memory (shorten the run or lengthen the period)"
+                f"@simulation.dt: {self.duration!r} s at simulation.dt {sim.dt!r} s is "
+                f"{steps:.3g} plant steps; the limit is {MAX_STEPS:.0e} (at 2 to 20 us a "
+                "step, half an hour): lengthen dt or shorten duration"
             )
         if abs(self.initial.beta) >= sim.beta_max:
             raise ValueError(
@@ -977,12 +1018,14 @@ class Scenario(_Strict):
             cable=self.cable.params() if self.cable.model == "hybrid" else None,
         )
 
-    def with_controller(self, kind: str) -> Scenario:
+    def with_controller(self, kind: str, source: str | None = None) -> Scenario:
         """A copy flown by ``kind``, one of :data:`CONTROLLER_KINDS`.
 
         ``"pid"`` or ``"fuzzy-pid"`` goes on every channel; a baseline (``"lqr"`` ...)
         is configured by its own table. The channel tables keep their gains either way
-        (the baselines read the attitude and swing channels).
+        (the baselines read the attitude and swing channels). With ``"fuzzy-pid"`` the
+        tuner is read now, so that a bad one is refused naming ``source`` (default the
+        scenario's name), ``controller.tuner`` and its file, before anything runs.
         """
         if kind not in CONTROLLER_KINDS:
             raise ConfigError(
@@ -997,8 +1040,14 @@ class Scenario(_Strict):
         problem = flight_problem(ctrl)
         if problem:
             where, _, why = problem[1:].partition(": ")
-            raise ConfigError(f"scenario {self.name!r} flown by {kind!r}: field '{where}': {why}")
-        return self.model_copy(update={"controller": ctrl})
+            name = source if source is not None else f"scenario {self.name!r}"
+            raise ConfigError(f"{name} flown by {kind!r}: field '{where}': {why}")
+        out = self.model_copy(update={"controller": ctrl})
+        if kind == "fuzzy-pid":
+            from slungload.sim.scenario.io import check_tuner
+
+            check_tuner(out, source if source is not None else f"scenario {self.name!r}")
+        return out
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as plain data (TOML-ready: no None values)."""

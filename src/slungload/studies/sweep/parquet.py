@@ -62,6 +62,11 @@ def result_schema(plan: SweepPlan) -> Any:
     return pa.schema(fields, metadata=meta)
 
 
+def partial_path(out: Path) -> Path:
+    """Where the rows of a sweep whose last write failed are kept: ``NAME.partial.parquet``."""
+    return out.with_name(f"{out.stem}.partial{out.suffix or '.parquet'}")
+
+
 class RowWriter:
     """Rows into a temporary Parquet file, renamed into place by :meth:`close`."""
 
@@ -72,6 +77,7 @@ class RowWriter:
         self.done = np.zeros(n_runs, dtype=bool)
         self.written = 0
         self.failed = 0
+        self.in_file = 0  # rows whose row group was written: what the file holds if closed now
         self._buffer: list[dict[str, Any]] = []
         self._width = max(6, len(str(n_runs - 1)))
         try:
@@ -90,7 +96,9 @@ class RowWriter:
         try:
             old = pq.ParquetFile(path)
         except (OSError, ValueError, pa.ArrowException) as exc:
-            raise ConfigError(f"{path}: cannot resume from it: {exc}") from None
+            raise ConfigError(
+                f"{path}: cannot resume from it: {exc} (pass overwrite=True to start again)"
+            ) from None
         if not old.schema_arrow.remove_metadata().equals(self.schema.remove_metadata()):
             raise ConfigError(f"{path}: its columns are not this sweep's; cannot resume")
         copied = 0
@@ -104,6 +112,7 @@ class RowWriter:
                 self.failed += sum(s != "completed" for s in status)
                 self._pq.write_table(pa.Table.from_batches([batch], schema=self.schema))
                 copied += batch.num_rows
+                self.in_file += batch.num_rows
         self.written += copied
         return copied
 
@@ -141,6 +150,7 @@ class RowWriter:
             known = set(self.schema.names)
             rows = [{k: v for k, v in r.items() if k in known} for r in self._buffer]
             self._pq.write_table(pa.Table.from_pylist(rows, schema=self.schema))
+            self.in_file += len(rows)
             self._buffer = []
 
     def discard(self) -> None:
@@ -151,18 +161,70 @@ class RowWriter:
             self.tmp.unlink()
 
     def close(self, state: str) -> None:
-        """Flush, record ``state`` (complete, interrupted, failed) and rename into place."""
+        """Flush, record ``state`` (complete, interrupted, failed) and rename into place.
+
+        The file at ``out`` is only ever a whole Parquet file whose metadata tells the
+        truth. If the last rows cannot be written (a value that does not fit its column,
+        a full disk, Ctrl-C during the write), nothing is renamed to ``out``: the rows
+        written before are kept in :func:`partial_path` (``state = failed`` or
+        ``interrupted``, with their count), where ``resume=True`` finds them; if the
+        file cannot be finished at all, the temporary is removed. Either way ``out`` is
+        left as it was and :class:`~slungload.errors.OutputError` says so.
+
+        Raises
+        ------
+        OutputError
+            The buffered rows or the file could not be written.
+        """
+        lost, why, stopped = 0, "", None
         try:
             self.flush()
-        finally:
+        except Exception as exc:  # a row that does not fit, or the disk: keep what was written
+            lost, why = len(self._buffer), f"{type(exc).__name__}: {exc}"
+            self._buffer, state = [], "failed"
+        except BaseException as exc:  # Ctrl-C during the flush: keep what was written
+            self._buffer, state, stopped = [], "interrupted", exc
+        try:
             self._pq.add_key_value_metadata(
-                {"slungload.sweep.state": state, "slungload.sweep.rows": str(self.written)}
+                {"slungload.sweep.state": state, "slungload.sweep.rows": str(self.in_file)}
             )
             self._pq.close()
+            _check_whole(self.tmp, self.in_file)
             umask = os.umask(0o022)
             os.umask(umask)
             os.chmod(self.tmp, 0o666 & ~umask)  # not mkstemp's private 0600
-            os.replace(self.tmp, self.out)
+            target = self.out if not (lost or stopped) else partial_path(self.out)
+            os.replace(self.tmp, target)
+        except BaseException as exc:
+            self.discard()
+            if not isinstance(exc, Exception):
+                raise
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            raise OutputError(
+                f"{self.out}: cannot write the results file: {reason}; nothing was "
+                f"replaced ({self.written} runs finished, none saved)"
+            ) from None
+        if stopped is not None:
+            raise stopped
+        if lost:
+            raise OutputError(
+                f"{self.out}: cannot write the last {lost} rows ({why}); nothing was written "
+                f"there: the {self.in_file} rows written before are in {target} (state = "
+                "failed): run again with resume=True to keep them and run the rest"
+            )
+
+
+def _check_whole(path: Path, rows: int) -> None:
+    """Raise unless ``path`` reads back as a Parquet file of ``rows`` rows."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    try:
+        found = pq.ParquetFile(path).metadata.num_rows
+    except (OSError, ValueError, pa.ArrowException) as exc:
+        raise OutputError(f"{path}: not a whole Parquet file after writing: {exc}") from None
+    if found != rows:
+        raise OutputError(f"{path}: holds {found} rows after writing, not {rows}")
 
 
 def read_results(path: str | Path) -> Any:

@@ -17,9 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from slungload.errors import ConfigError, OutputError, SlungloadError
+from slungload.errors import ConfigError, OutputError, ServiceLost, SlungloadError
 from slungload.studies.journal import StudyInterrupted
-from slungload.studies.sweep.parquet import RowWriter, result_schema, sweep_metadata
+from slungload.studies.sweep.parquet import (
+    RowWriter,
+    partial_path,
+    result_schema,
+    sweep_metadata,
+)
 from slungload.studies.sweep.plan import Runner, RunOutput, SweepPlan, run_chunk
 from slungload.studies.sweep.spec import SweepSpec, load_spec
 
@@ -71,6 +76,12 @@ def _check_out(out: Path, overwrite: bool, traces_dir: Path | None, resume: bool
         raise OutputError(
             f"{out}: output file exists; pass overwrite=True to replace it "
             "(or resume=True to run only the runs it lacks)"
+        )
+    partial = partial_path(out)
+    if partial.exists() and not overwrite:
+        raise OutputError(
+            f"{partial}: the rows of a sweep whose last write failed; pass resume=True to "
+            "keep them and run the rest (or overwrite=True to start again)"
         )
     if traces_dir is not None and traces_dir.exists() and not overwrite:
         raise OutputError(f"{traces_dir}: traces folder exists; pass overwrite=True to replace it")
@@ -144,9 +155,11 @@ def run_sweep(
     out = Path(out)
     traces_dir = out.with_name(out.stem + ".traces") if spec.record_traces else None
     _check_out(out, overwrite, traces_dir, resume)
-    resume_from = out if resume and out.exists() else None
-    if resume_from is not None:
-        _check_same_sweep(resume_from, plan)
+    partial = partial_path(out)
+    sources = [p for p in (out, partial) if resume and p.exists()]
+    for p in sources:
+        _check_same_sweep(p, plan)
+    resume_from = sources[0] if sources else None
     n = plan.n_runs
     n_workers = 1 if scheduler is not None else cluster.check_workers(workers)
     size = chunk_size or spec.chunk_size
@@ -163,8 +176,9 @@ def run_sweep(
     start = time.perf_counter()
     state = "failed"
     lost_worker = False
+    lost_service = ""
     try:
-        kept = writer.copy_from(resume_from) if resume_from is not None else 0
+        kept = sum(writer.copy_from(p) for p in sources)
     except BaseException:
         writer.discard()
         raise
@@ -190,10 +204,19 @@ def run_sweep(
         state = "interrupted"
     except BrokenExecutor:
         lost_worker = True
+    except ServiceLost as exc:
+        lost_service = str(exc)
     finally:
         if bar is not None:
             bar.close()
         writer.close(state)
+    if state == "complete" and partial.exists() and (resume or overwrite):
+        partial.unlink()  # its rows are in the complete file (resume), or replaced
+    if lost_service:
+        raise ServiceLost(
+            f"{lost_service}; the {writer.written} finished runs are in {out} (state = "
+            "failed): run again with resume=True for the rest"
+        )
     if lost_worker:
         raise SlungloadError(
             f"a worker process died (killed, or out of memory); the {writer.written} finished "
@@ -212,7 +235,9 @@ def _check_same_sweep(path: Path, plan: SweepPlan) -> None:
     try:
         meta = sweep_metadata(path)
     except (OSError, ValueError) as exc:
-        raise ConfigError(f"{path}: cannot resume from it: {exc}") from None
+        raise ConfigError(
+            f"{path}: cannot resume from it: {exc} (pass overwrite=True to start again)"
+        ) from None
     old = meta.get("slungload.sweep.spec")
     if old is None:
         raise ConfigError(f"{path}: not a slungload sweep file; cannot resume from it")

@@ -63,7 +63,7 @@ def test_compare_all_without_osqp_fails_before_the_first_flight(tmp_path, monkey
     code = main(["compare", "--controllers", "all", "--out", str(out)])
     err = capsys.readouterr().err
     assert code == EXIT_BAD_INPUT, err
-    assert "pip install 'slungload[arena]'" in err and 'controller.kind = "mpc"' in err
+    assert "pip install 'slungload[arena]'" in err and '"mpc"' in err and "osqp" in err
     assert "Traceback" not in err and not out.exists()
 
 

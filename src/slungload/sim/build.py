@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from slungload._extras import require_scenario_extras
 from slungload.control.cascade import (
     CHANNELS,
     CascadeConfig,
@@ -20,7 +21,7 @@ from slungload.control.cascade import (
 from slungload.control.fuzzy_pid import FuzzyPID, FuzzyPIDConfig
 from slungload.control.interface import Controller
 from slungload.control.pid import PID, PIDConfig, PIDGains
-from slungload.control.registry import KINDS, PYTHON_KIND, ControllerKind
+from slungload.control.registry import KINDS, PYTHON_KIND
 from slungload.control.shaping import ShapedController, scenario_shaper
 from slungload.control.trust import check_allowed
 from slungload.errors import ConfigError, SlungloadError
@@ -139,18 +140,6 @@ def build_python_controller(scenario: Scenario) -> Controller:
     return obj
 
 
-def require_extra(kind: ControllerKind) -> None:
-    """Raise ConfigError naming the extra to install where ``kind`` needs a missing module."""
-    for module in kind.requires:
-        try:
-            importlib.import_module(module)
-        except ImportError:
-            raise ConfigError(
-                f'controller.kind: "{kind.name}" needs {module}, which is not installed: '
-                f"pip install 'slungload[{kind.extra}]'"
-            ) from None
-
-
 def build_baseline(scenario: Scenario) -> Controller:
     """The registry's kind that ``[controller] kind`` names, from its table and the scenario.
 
@@ -161,7 +150,7 @@ def build_baseline(scenario: Scenario) -> Controller:
         design that fails for the table's values (naming the table).
     """
     entry = KINDS[scenario.controller.kind]
-    require_extra(entry)
+    require_scenario_extras(scenario)
     ref = entry.class_path
     cls: Any = controller_class(ref, trusted=True)  # a baseline class: it has from_scenario
     where = f"[{entry.table}]" if entry.table else "[controller]"

@@ -192,17 +192,7 @@ def run_arena(
     names: Sequence[str],
     progress: Callable[[str], None] | None = None,
 ) -> Arena:
-    """Fly ``scenario`` with every controller in ``names``.
-
-    Every extra a named kind needs is checked before the first run (ConfigError naming
-    the extra to install).
-    """
-    from slungload.sim.build import require_extra
-
-    for name in names:
-        base = name.rpartition("+")[2]
-        if base in KINDS:
-            require_extra(KINDS[base])
+    """Fly ``scenario`` with every controller in ``names`` (:func:`fly_arena`)."""
     return fly_arena({name: arena_scenario(scenario, name) for name in names}, progress)
 
 

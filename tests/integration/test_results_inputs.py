@@ -110,7 +110,10 @@ def test_a_compare_folder_holds_one_copy_for_all_its_runs(tmp_path, capsys):
         assert meta["inputs"]["controller.tuner"]["file"] == "inputs/my.fis"
 
 
-def test_a_user_controller_is_recorded_by_module_and_version_and_a_change_warns(tmp_path):
+def test_a_user_controller_is_recorded_by_module_and_version_and_a_change_warns(
+    tmp_path, monkeypatch
+):
+    monkeypatch.setenv("SLUNGLOAD_ALLOW_PYTHON_CONTROLLERS", "*")  # the file names a class
     d = scenario_from_dict(tomllib.loads(PAPER_TOML.replace("duration = 60.0", "duration = 0.2")))
     data = d.to_dict()
     user = "tests.integration.test_any_controller:FromScenario"

@@ -10,15 +10,16 @@ import numpy as np
 import pytest
 
 from slungload import conventions
+from slungload.control import registry
 from slungload.experiment import json_ready, json_text
 from slungload.sim.scenario import schema
 from slungload.sim.trajectories import Helix, reference_kernel
-from slungload.studies import common, compare, robustness, sensitivity, tuning
+from slungload.studies import common, compare, robustness, sensitivity
 
 
 def test_channel_tuples_are_the_conventions_own():
     assert schema.CHANNELS is conventions.CHANNELS
-    assert tuning.OUTER_CHANNELS is conventions.OUTER_CHANNELS
+    assert registry.OUTER_CHANNELS is conventions.OUTER_CHANNELS
     assert sensitivity.OUTER_CHANNELS is conventions.OUTER_CHANNELS
     assert robustness.POSITION_CHANNELS is conventions.POSITION_CHANNELS
     assert conventions.OUTER_CHANNELS == ("x", "y", "z", "alpha", "beta")

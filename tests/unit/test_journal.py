@@ -104,7 +104,7 @@ def test_the_folder_checks_before_a_study(tmp_path):
 
 def test_run_indexed_runs_only_what_the_journal_lacks(tmp_path):
     j = Journal(tmp_path / "s", "t", {})
-    j.record("p", 11, 99.0)  # item 1 (index 11): kept from an earlier run
+    j.record("p", 11, 99.0)  # item 1 (index 11): kept from an interrupted run
     fn = Counting()
     out = dict(run_indexed(fn, [1.0, 2.0, 3.0], journal=j, part="p", start=10))
     assert out == {10: 1.0, 11: 99.0, 12: 9.0} and fn.calls == [1.0, 3.0]

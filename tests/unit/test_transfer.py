@@ -129,7 +129,8 @@ def test_run_transfer_with_fakes(tmp_path):
 def test_cli_refuses_unknown_controllers(capsys):
     assert main(["transfer", "--controllers", "pid,nope"]) == 2
     err = capsys.readouterr().err
-    assert "--controllers: unknown 'nope'; allowed: pid" in err and "Traceback" not in err
+    assert "--controllers: unknown controller 'nope'; allowed: pid, fuzzy-pid" in err
+    assert "Traceback" not in err
 
 
 def test_cli_refuses_a_missing_tuned_file(tmp_path, capsys):

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from slungload.cli import main
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, MissingExtra
 from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import load_scenario
 from slungload.studies import common, tuning
@@ -208,7 +208,9 @@ def test_a_design_the_table_makes_impossible_is_a_config_error_naming_the_table(
          "yaw_integral"), 0.0,
     )  # fmt: skip
     s = paper.model_copy(update={"lqr": paper.lqr.model_copy(update=zero)})
-    with pytest.raises(ConfigError, match=r"^\[lqr\]: building slungload.control.lqr"):
+    with pytest.raises(
+        ConfigError, match=r"^\[lqr\]: building the LQI controller from the scenario failed"
+    ):
         build_run(s.with_controller("lqr"))
 
 
@@ -217,6 +219,6 @@ def test_tuning_an_mpc_without_osqp_fails_before_any_run(paper, monkeypatch):
 
     monkeypatch.setitem(sys.modules, "osqp", None)
     calls = []
-    with pytest.raises(ConfigError, match=r"pip install 'slungload\[arena\]'"):
+    with pytest.raises(MissingExtra, match=r"pip install 'slungload\[arena\]'"):
         tuning.tune(paper, "mpc", 10, workers=1, runner=calls.append)
     assert calls == []

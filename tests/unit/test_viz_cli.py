@@ -194,8 +194,7 @@ def test_plot_sweep_names_its_axes_from_the_schema_and_says_what_it_wrote(tmp_pa
 
 
 def test_animate_refuses_a_window_outside_the_record(tmp_path, capsys):
-    from slungload.compare import Comparison, write_comparison
-
+    from slungload.studies.compare import Comparison, write_comparison
     from tests.viz_runs import short_runs
 
     folder = tmp_path / "cmp"

@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import typing
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,9 +56,10 @@ import numpy as np
 
 from slungload._extras import require_scenario_extras
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.control.registry import KINDS
 from slungload.conventions import POSITION_CHANNELS
 from slungload.errors import ConfigError
-from slungload.sim.scenario import PLANT_RENAMES, ChannelConfig, Scenario
+from slungload.sim.scenario import PLANT_RENAMES, Scenario
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     Progress,
@@ -278,21 +278,12 @@ _EFFORT_PREFIX = "effort "
 
 
 def cascade_kinds() -> tuple[str, ...]:
-    """The controller kinds a cascade channel can fly, read from the scenario schema.
+    """The controller kinds of the eight-channel cascade (the registry's).
 
     The integral-limit sizing changes fields of the cascade's position channels, so
-    it applies to these kinds only (``("pid", "fuzzy-pid")`` today).
+    it applies to these kinds only.
     """
-    annotation = ChannelConfig.model_fields["kind"].annotation
-    kinds: list[str] = []
-    stack = [annotation]
-    while stack:
-        a = stack.pop(0)
-        if typing.get_origin(a) is typing.Literal:
-            kinds += [str(v) for v in typing.get_args(a)]
-        else:
-            stack += list(typing.get_args(a))
-    return tuple(kinds)
+    return tuple(name for name, kind in KINDS.items() if kind.cascade)
 
 
 def _base_kind(name: str) -> str:

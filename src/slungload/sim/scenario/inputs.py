@@ -166,7 +166,7 @@ def controller_record(class_path: str) -> dict[str, Any]:
     if dist is not None:
         try:
             version = md.version(dist)
-        except md.PackageNotFoundError:  # pragma: no cover - listed yet not found
+        except md.PackageNotFoundError:  # pragma: no cover - listed, but not found
             version = None
     digest = None
     try:

@@ -49,6 +49,19 @@ OUTER_CHANNELS: tuple[str, ...] = (*POSITION_CHANNELS, *SWING_CHANNELS)
 INNER_CHANNELS: tuple[str, ...] = ("phi", "theta", "psi")
 CH_X, CH_Y, CH_Z, CH_PHI, CH_THETA, CH_PSI, CH_ALPHA, CH_BETA = range(8)
 
+PLANT_KEYS: dict[str, str] = {
+    "M": "uav_mass",
+    "m": "load_mass",
+    "l": "cable_length",
+    "L": "arm_length",
+    "Ix": "inertia_x",
+    "Iy": "inertia_y",
+    "Iz": "inertia_z",
+    "g": "gravity",
+}
+"""Paper symbol (as in :class:`slungload.model.Params`) -> the scenario's descriptive key
+(``[plant]``, ``[controller.nominal]``)."""
+
 TABLE1: dict[str, float] = {
     "M": 1.8,
     "m": 0.2,

@@ -73,3 +73,13 @@ def test_json_convention():
 def test_one_cell_format(value, cell):
     assert common.fmt(value) == cell
     assert compare.fmt is common.fmt
+
+
+def test_every_recorded_signal_has_its_unit():
+    """A signal added to the record's declaration without a unit fails here, not silently."""
+    from slungload.experiment import signal_units
+    from slungload.sim.loop import SIGNAL_NAMES
+
+    units = signal_units(SIGNAL_NAMES)
+    assert not [n for n in SIGNAL_NAMES if not units[n]]
+    assert units["beta"] == "rad" and units["tension"] == "N" and units["kp_x"] == "(m/s^2)/(m)"

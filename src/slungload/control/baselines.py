@@ -36,7 +36,7 @@ from slungload.control.channel import (
     stack_banks,
 )
 from slungload.control.pid import PIDConfig, PIDGains, pid_bank
-from slungload.conventions import CH_PHI, CH_PSI, IP, IPHI, IPSI, IQ, IR, ITHETA
+from slungload.conventions import CH_PHI, CH_PSI, IP, IPHI, IPSI, IQ, IR, ITHETA, PLANT_KEYS
 from slungload.model.dynamics import dynamics, translational_accelerations
 from slungload.model.params import Params
 
@@ -102,15 +102,7 @@ def limits_for(
 
 
 # descriptive scenario keys of [controller.nominal] -> the paper's symbols (Params)
-_NOMINAL_KEYS = {
-    "uav_mass": "M",
-    "load_mass": "m",
-    "arm_length": "L",
-    "inertia_x": "Ix",
-    "inertia_y": "Iy",
-    "inertia_z": "Iz",
-    "gravity": "g",
-}
+_NOMINAL_KEYS = {key: symbol for symbol, key in PLANT_KEYS.items()}
 
 
 def scenario_data(scenario: Any) -> dict[str, Any]:

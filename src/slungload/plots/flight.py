@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from slungload.conventions import INNER_CHANNELS, OUTER_CHANNELS
 from slungload.plots import events, style
 from slungload.plots.style import controller_colour, controller_dash, controller_label, styled
 
-CHANNELS = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 CHANNEL_LABELS = {
     "x": "x",
     "y": "y",
@@ -543,7 +543,7 @@ GAIN_STYLES = {
 }
 """Colour and dash per channel in :func:`fuzzy_gains` (told apart without colour too)."""
 GAIN_GROUPS = ("position and swing channels", "attitude channels")
-GAIN_GROUP_CHANNELS = (("x", "y", "z", "alpha", "beta"), ("phi", "theta", "psi"))
+GAIN_GROUP_CHANNELS = (OUTER_CHANNELS, INNER_CHANNELS)
 
 
 def gain_panels(

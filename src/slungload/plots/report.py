@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from slungload.conventions import CHANNELS
 from slungload.plots.events import plotly_shapes
 from slungload.plots.flight import (
     CHANNEL_LABELS,
-    CHANNELS,
     POSITION_LABELS,
     SWING_LABELS,
     envelope,

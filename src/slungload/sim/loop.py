@@ -69,7 +69,9 @@ SIGNAL_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("tension", ("tension",)),
     ("load", ("x_load", "y_load", "z_load")),
 )
-"""The recorded signals, group by group: the one declaration of the record's columns.
+"""The recorded signals, group by group: the one declaration of the record's columns (their
+units: :func:`slungload.experiment.signal_units`, which has one for every name here, a test
+holds).
 
 ``state`` the 16 states; ``reference`` the reference position (m), velocity (m/s)
 and yaw (rad); ``input`` U1..U4 (N); ``output`` each channel's output (m/s^2 or

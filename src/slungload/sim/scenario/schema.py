@@ -27,7 +27,14 @@ from slungload.control.lqr import LQIController, LQIWeights
 from slungload.control.mpc import MPCController, MPCWeights
 from slungload.control.registry import KINDS, PYTHON_KIND
 from slungload.control.shaping import SHAPERS, make_shaper
-from slungload.conventions import CHANNELS, STATE_NAMES, TABLE1
+from slungload.conventions import (
+    CHANNELS,
+    INNER_CHANNELS,
+    PLANT_KEYS,
+    POSITION_CHANNELS,
+    STATE_NAMES,
+    TABLE1,
+)
 from slungload.errors import ConfigError, shown
 from slungload.model.aero import AirParams
 from slungload.model.cable import CableParams
@@ -211,16 +218,7 @@ def _rename_advice(model: type[_Strict], old: list[str]) -> str:
 
 
 # ------------------------------------------------------------------------------- plant
-PLANT_RENAMES = {
-    "M": "uav_mass",
-    "m": "load_mass",
-    "l": "cable_length",
-    "L": "arm_length",
-    "Ix": "inertia_x",
-    "Iy": "inertia_y",
-    "Iz": "inertia_z",
-    "g": "gravity",
-}
+PLANT_RENAMES = PLANT_KEYS
 """Paper symbol (as in :class:`slungload.model.Params`) -> scenario key, ``[plant]`` and
 ``[controller.nominal]``."""
 
@@ -555,8 +553,7 @@ class ControllerConfig(_Strict):
         return getattr(self, name).kind or self.kind
 
 
-POSITION_CHANNELS = ("x", "y", "z")
-ATTITUDE_CHANNELS = ("phi", "theta", "psi")
+ATTITUDE_CHANNELS = INNER_CHANNELS
 ATTITUDE_PD_KINDS = ("geometric", "mpc")
 """Baselines whose attitude loop is the PD of ``[controller.phi]``, ``theta``, ``psi``."""
 

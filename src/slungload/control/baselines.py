@@ -55,6 +55,7 @@ __all__ = [
     "hover_linearisation",
     "limits_for",
     "new_attitude_memory",
+    "nominal_params",
     "pack_attitude",
     "packed_vehicle",
     "reset_attitude_memory",
@@ -105,6 +106,18 @@ def limits_for(
 _NOMINAL_KEYS = {key: symbol for symbol, key in PLANT_KEYS.items()}
 
 
+def nominal_params(scenario: Any) -> Params:
+    """The plant the controller assumes: ``[plant]`` with ``[controller.nominal]`` applied.
+
+    The one place the two are merged (the cascade's builder reads it too).
+    """
+    values = scenario.plant.params().to_dict()
+    for key, value in scenario.controller.nominal.model_dump().items():
+        if value is not None:  # the paper's symbol or its descriptive scenario key
+            values[_NOMINAL_KEYS.get(key, key)] = value
+    return Params(**values)
+
+
 def scenario_data(scenario: Any) -> dict[str, Any]:
     """Nominal plant, limits, periods and attitude gains of a scenario, read as plain data.
 
@@ -121,11 +134,7 @@ def scenario_data(scenario: Any) -> dict[str, Any]:
         ``attitude`` (AttitudeGains from ``[controller.phi]``, ``theta``, ``psi``).
     """
     ctrl = scenario.controller
-    values = scenario.plant.params().to_dict()
-    for key, value in ctrl.nominal.model_dump().items():
-        if value is not None:  # the paper's symbol or its descriptive scenario key
-            values[_NOMINAL_KEYS.get(key, key)] = value
-    params = Params(**values)
+    params = nominal_params(scenario)
     lim = scenario.limits
     return {
         "params": params,

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from slungload._extras import require_scenario_extras
+from slungload.control.baselines import nominal_params
 from slungload.control.cascade import (
     CHANNELS,
     CascadeConfig,
@@ -68,20 +69,15 @@ def build_channel(
 
 def cascade_config(scenario: Scenario) -> CascadeConfig:
     """Rates, limits and nominal vehicle constants of the scenario's cascade."""
-    plant, ctrl, lim = scenario.plant, scenario.controller, scenario.limits
-    nom = {k: v for k, v in ctrl.nominal.model_dump().items() if v is not None}
-    merged = {**plant.model_dump(), **nom}
-    total_mass = merged["uav_mass"] + merged["load_mass"]
+    ctrl, lim = scenario.controller, scenario.limits
+    nominal = nominal_params(scenario)
+    total_mass = nominal.M + nominal.m
     vehicle = VehicleConstants(
-        total_mass=total_mass,
-        g=merged["gravity"],
-        L=merged["arm_length"],
-        Ix=merged["inertia_x"],
-        Iy=merged["inertia_y"],
-        Iz=merged["inertia_z"],
-    )
+        total_mass=total_mass, g=nominal.g, L=nominal.L, Ix=nominal.Ix, Iy=nominal.Iy,
+        Iz=nominal.Iz,
+    )  # fmt: skip
     limits = Limits(
-        thrust_max=lim.thrust_max_ratio * total_mass * merged["gravity"],
+        thrust_max=lim.thrust_max_ratio * total_mass * nominal.g,
         tilt_max=lim.tilt_max,
         moment_max=lim.moment_max,
     )

@@ -16,7 +16,7 @@ import pytest
 import slungload
 from slungload.cli import main
 from slungload.control.trust import ENV_VAR
-from slungload.errors import ConfigError
+from slungload.errors import ConfigError, MissingExtra
 from slungload.studies.arena import ALL, STEP_TIMING_CALLS, arena_names, run_arena, write_arena
 
 SHORT = {"duration": 2.0, "simulation": {"engine": "python"}}
@@ -164,7 +164,7 @@ def test_mpc_without_osqp_says_how_to_install_it(monkeypatch):
 
     monkeypatch.setitem(sys.modules, "osqp", None)  # import osqp raises ImportError
     scenario = slungload.load_scenario("paper", controller="mpc")
-    with pytest.raises(ConfigError, match=r"pip install 'slungload\[arena\]'"):
+    with pytest.raises(MissingExtra, match=r"pip install 'slungload\[arena\]'"):
         build_run(scenario)
 
 
@@ -190,7 +190,7 @@ def test_cli_arena_writes_its_report_with_the_printed_names(tmp_path, capsys):
             "--width", "one-column"]  # fmt: skip
     assert main(argv) == 0
     printed = capsys.readouterr().out
-    header = printed.splitlines()[0]
+    header = next(line for line in printed.splitlines() if "PID" in line)
     for name in ("PID", "LQI", "ZVD + PID"):
         assert name in header
     html = (out / "report.html").read_text(encoding="utf-8")

@@ -98,7 +98,7 @@ def test_calibration_on_a_dask_cluster_equals_local(tmp_path):
     base = load_scenario("paper", overrides={"duration": 10.0})
     kw = {"budget": 10, "seed": 4}
     local = cal.calibrate(base, "pid", workers=1, **kw)
-    with local_cluster(tmp_path, 1) as (address, _):
+    with local_cluster(tmp_path, 1) as (address, _, _):
         remote = cal.calibrate(base, "pid", scheduler=address, **kw)
     assert remote.history.tolist() == local.history.tolist()
     assert remote.best.figures == local.best.figures

@@ -44,7 +44,7 @@ def test_compare_tuned_flies_every_tuned_file_in_one_table(tuned, tmp_path, caps
     rc = main(["compare", "--tuned", str(folder), "--out", str(out)])
     text = capsys.readouterr().out
     assert rc == 0
-    assert "LQI" in text and "zvd+pid" in text and "x ITAE (m s^2)" in text
+    assert "LQI" in text and "ZVD + PID" in text and "x ITAE (m s^2)" in text
     assert list(json.loads((out / "arena.json").read_text())["ours"]) == ["lqr", "zvd+pid"]
     # --controllers picks; a name without its tuned file is refused before any run
     rc = main(

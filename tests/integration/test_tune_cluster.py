@@ -15,7 +15,7 @@ def test_tuning_on_a_dask_cluster_equals_local_tuning(tmp_path):
     scenario = load_scenario("paper")
     kw = {"budget": 10, "seed": 3, "duration": 1.0}
     local = tune(scenario, "pid", workers=1, **kw)
-    with local_cluster(tmp_path, 1) as (address, _):
+    with local_cluster(tmp_path, 1) as (address, _, _):
         remote = tune(scenario, "pid", scheduler=address, **kw)
     assert len(remote.history) == len(local.history) == 10
     assert remote.history.tolist() == local.history.tolist()
@@ -29,7 +29,7 @@ def test_robustness_on_a_dask_cluster_equals_local(tmp_path):
     scenario = load_scenario("paper", overrides={"duration": 1.0})
     grid = RobustnessGrid(masses=(0.1, 0.5), cables=(0.3,), winds=(0.0, 2.0))
     local = run_robustness(scenario, grid, workers=1)
-    with local_cluster(tmp_path, 1) as (address, _):
+    with local_cluster(tmp_path, 1) as (address, _, _):
         remote = run_robustness(scenario, grid, scheduler=address)
     assert len(remote.rows) == len(local.rows) == 8
     assert remote.rows == local.rows  # same runs, same order, bit for bit

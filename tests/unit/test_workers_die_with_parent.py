@@ -31,7 +31,8 @@ PARENT = textwrap.dedent(
 
 
     def busy(i):
-        print(os.getpid(), flush=True)
+        sys.stdout.write(f"{os.getpid()}\\n")  # one write: two workers share the pipe
+        sys.stdout.flush()
         time.sleep(300)  # a long run: the parent is killed meanwhile
 
 
@@ -54,7 +55,12 @@ def test_sigkill_of_the_parent_ends_its_workers(tmp_path):
     )
     os.close(w)  # from here only the parent and its workers hold it
     try:
-        pids = [int(proc.stdout.readline()) for _ in range(2)]  # both workers are busy
+        pids: list[int] = []
+        while len(pids) < 2:  # both workers are busy (other output, if any, is not a pid)
+            line = proc.stdout.readline()
+            assert line, "the parent ended before both workers started"
+            if line.strip().isdigit():
+                pids.append(int(line))
         assert len(set(pids)) == 2 and proc.pid not in pids
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=60)

@@ -126,8 +126,14 @@ def test_resume_with_other_settings_is_refused_naming_them(tmp_path, monkeypatch
 
 @pytest.mark.slow
 def test_ctrl_c_in_tune_with_workers_keeps_the_work_and_resumes(tmp_path, monkeypatch, capsys):
-    """A real SIGINT to the process group, as a terminal's Ctrl-C: no worker traceback."""
-    argv = ["tune", "--controller", "pid", "--budget", "20", "--duration", "5", "--workers", "2"]
+    """A real SIGINT to the process group, as a terminal's Ctrl-C: no worker traceback.
+
+    Fuzzy PID with exact inference over 20 s (about 0.3 s a run) so that the interrupt,
+    sent once the journal holds a few runs, comes while most of the budget is still ahead.
+    """
+    argv = [
+        "tune", "--controller", "fuzzy-pid", "--budget", "40", "--duration", "20", "--workers", "2",
+    ]  # fmt: skip
     part, full = tmp_path / "part", tmp_path / "full"
     src = str(Path(experiment.__file__).parents[1])
     env = {**os.environ, "PYTHONPATH": src + os.pathsep + os.environ.get("PYTHONPATH", "")}
@@ -152,7 +158,7 @@ def test_ctrl_c_in_tune_with_workers_keeps_the_work_and_resumes(tmp_path, monkey
     assert "Traceback" not in text and "KeyboardInterrupt" not in text
     assert "kept in" in text and "--resume" in text
     kept = len(journal_records(part))
-    assert 6 <= kept < 20
+    assert 6 <= kept < 40
     assert main([*argv, "--out", str(part), "--resume"]) == 0
     assert main([*argv, "--out", str(full)]) == 0
     a, b = folder_bytes(full), folder_bytes(part)

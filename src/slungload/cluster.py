@@ -291,7 +291,7 @@ def iter_unordered(
     Notes
     -----
     Stopping the iteration early (Ctrl-C, an exception, or ``close()``) cancels the
-    tasks not yet finished and ends the local worker processes.
+    unfinished tasks and ends the local worker processes.
     """
     it = iter(tasks)
     if scheduler is not None:

@@ -28,7 +28,7 @@ from slungload.conventions import INNER_CHANNELS, POSITION_CHANNELS, SWING_CHANN
 from slungload.errors import ConfigError, shown
 from slungload.sim.run import RunInterrupted, run_record
 from slungload.sim.scenario import Scenario, load_scenario
-from slungload.sim.scenario.inputs import saved_scenario_toml
+from slungload.sim.scenario.io import saved_scenario_toml
 from slungload.sim.simulator import ExitStatus, LabelledColumns, RunRecord
 
 DEPENDENCIES = ("numpy", "scipy", "matplotlib", "numba", "pydantic", "tomli_w", "pyarrow", "tqdm")

@@ -41,8 +41,8 @@ from slungload.errors import ConfigError
 from slungload.experiment import Result, json_text, simulate, write_run_files
 from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import Scenario
-from slungload.studies.common import fmt
-from slungload.studies.compare import PAPER_FIGURES, headline
+from slungload.studies.common import fmt, headline
+from slungload.studies.compare import PAPER_FIGURES
 
 __all__ = [
     "ARENA_CONTROLLERS",
@@ -140,31 +140,6 @@ def arena_controller(scenario: Scenario, name: str) -> Any:
     of :func:`arena_scenario`): one way to build a controller.
     """
     return scenario_controller(arena_scenario(scenario, name))
-
-
-class Timed:
-    """Any controller flown from Python, the wall-clock time of each ``update`` recorded (s)."""
-
-    def __init__(self, inner: Any) -> None:
-        self.inner = inner
-        self.inner_period = inner.inner_period
-        self.times: list[float] = []
-        if hasattr(inner, "outputs"):
-            self.outputs = inner.outputs
-        if callable(getattr(inner, "gains", None)):
-            self.gains = inner.gains
-
-    def reset(self) -> None:
-        """Reset the inner controller and the timings."""
-        self.inner.reset()
-        self.times = []
-
-    def update(self, t: float, measurement: NDArray[np.float64], reference: Any) -> Any:
-        """The inner controller's command; its compute time is appended to :attr:`times`."""
-        start = time.perf_counter()
-        u = self.inner.update(t, measurement, reference)
-        self.times.append(time.perf_counter() - start)
-        return u
 
 
 @dataclass(frozen=True)

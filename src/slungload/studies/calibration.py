@@ -51,7 +51,7 @@ from slungload._io import atomic_folder, write_text_atomic
 from slungload.conventions import SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario
-from slungload.sim.scenario.inputs import saved_scenario_toml
+from slungload.sim.scenario.io import saved_scenario_toml
 from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
 from slungload.studies.compare import LABELS, PAPER_FIGURES
 from slungload.studies.journal import Journal

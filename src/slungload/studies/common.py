@@ -98,17 +98,39 @@ def _steady_mean(t: np.ndarray, x: np.ndarray, window: float) -> float:
     return float(np.mean(x[sel]))
 
 
+def headline(result: Any) -> dict[str, float]:
+    """Our figures under the paper's names, plus the ones the paper does not report."""
+    pm, sm = result.metrics["position"], result.metrics["swing"]
+    out: dict[str, float] = {}
+    for ax in POSITION_CHANNELS:
+        out[f"{ax} settling time (s)"] = pm[ax]["settling_time"]
+    for a in SWING_CHANNELS:
+        out[f"{a} swing error (deg)"] = math.degrees(sm[a]["peak"])
+    for a in SWING_CHANNELS:
+        out[f"{a} response time (s)"] = sm[a]["response_time"]
+    for a in SWING_CHANNELS:
+        out[f"{a} steady swing (deg)"] = math.degrees(sm[a]["steady"])
+    for ax in POSITION_CHANNELS:
+        out[f"{ax} overshoot (m)"] = pm[ax]["overshoot"]
+    for ax in POSITION_CHANNELS:
+        out[f"{ax} RMSE (m)"] = pm[ax]["rmse"]
+    for ax in POSITION_CHANNELS:
+        out[f"{ax} ITAE (m s^2)"] = pm[ax]["itae"]
+    eff = result.metrics.get("effort", {})
+    for k, v in eff.items():
+        out[f"effort {k} (N s)"] = v
+    return out
+
+
 def summarise(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> dict[str, Any]:
     """One run as a flat row: status, cost, the headline figures and steady thrust and tilt.
 
-    The headline figures are those of :func:`slungload.studies.compare.headline` (settling
+    The headline figures are those of :func:`headline` (settling
     times, swing peaks, response times, steady swing, overshoot, RMSE, ITAE, effort;
     lower is better for every one). ``steady thrust (N)`` and ``steady pitch/roll
     (deg)`` are means of ``U1``, ``theta`` and ``phi`` over the final
     :data:`STEADY_WINDOW` s (or the whole run if shorter).
     """
-    from slungload.studies.compare import headline
-
     status = getattr(result.status, "value", str(result.status))
     row: dict[str, Any] = {
         "status": status,

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from slungload._io import atomic_folder, write_text_atomic
-from slungload.conventions import CHANNELS, POSITION_CHANNELS, SWING_CHANNELS
+from slungload.conventions import CHANNELS
 from slungload.experiment import (
     DEFAULT_CSV_RATE_HZ,
     DEFAULT_RATE_HZ,
@@ -31,7 +31,7 @@ from slungload.experiment import (
 from slungload.metrics import tidy
 from slungload.plots.style import controller_label
 from slungload.sim.scenario import Scenario
-from slungload.studies.common import fmt
+from slungload.studies.common import fmt, headline
 
 PAPER_FIGURES: dict[str, dict[str, float]] = {
     # Che et al., section 3 (Figs. 5 and 6): seconds and degrees
@@ -58,30 +58,6 @@ PAPER_FIGURES: dict[str, dict[str, float]] = {
 
 LABELS = {k: controller_label(k) for k in ("pid", "fuzzy-pid")}
 """The comparison's controllers by label (:func:`slungload.plots.style.controller_label`)."""
-
-
-def headline(result: Result) -> dict[str, float]:
-    """Our figures under the paper's names, plus the ones the paper does not report."""
-    pm, sm = result.metrics["position"], result.metrics["swing"]
-    out: dict[str, float] = {}
-    for ax in POSITION_CHANNELS:
-        out[f"{ax} settling time (s)"] = pm[ax]["settling_time"]
-    for a in SWING_CHANNELS:
-        out[f"{a} swing error (deg)"] = math.degrees(sm[a]["peak"])
-    for a in SWING_CHANNELS:
-        out[f"{a} response time (s)"] = sm[a]["response_time"]
-    for a in SWING_CHANNELS:
-        out[f"{a} steady swing (deg)"] = math.degrees(sm[a]["steady"])
-    for ax in POSITION_CHANNELS:
-        out[f"{ax} overshoot (m)"] = pm[ax]["overshoot"]
-    for ax in POSITION_CHANNELS:
-        out[f"{ax} RMSE (m)"] = pm[ax]["rmse"]
-    for ax in POSITION_CHANNELS:
-        out[f"{ax} ITAE (m s^2)"] = pm[ax]["itae"]
-    eff = result.metrics.get("effort", {})
-    for k, v in eff.items():
-        out[f"effort {k} (N s)"] = v
-    return out
 
 
 EXPERIMENT_FIELDS = ("plant", "initial", "trajectory", "duration", "disturbance", "sensors",

@@ -29,8 +29,7 @@ from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
 from slungload.experiment import json_text
 from slungload.sim.scenario import Scenario, load_scenario
-from slungload.sim.scenario.inputs import saved_scenario_toml
-from slungload.sim.scenario.io import scenario_from_dict
+from slungload.sim.scenario.io import saved_scenario_toml, scenario_from_dict
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,

@@ -69,7 +69,7 @@ from slungload._io import atomic_folder, write_text_atomic
 from slungload.control import registry
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import Scenario
-from slungload.sim.scenario.inputs import saved_scenario_toml
+from slungload.sim.scenario.io import saved_scenario_toml
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,

@@ -3,7 +3,7 @@
 A results folder reruns bit for bit only if everything its scenario files read is
 in it. The files a scenario reads are listed in :data:`FILE_FIELDS` (the fuzzy
 tuner, ``controller.tuner = "my.fis"``; trajectories, waypoints included, are
-written in the scenario itself). :func:`saved_scenario_toml` (through
+written in the scenario itself). :func:`slungload.sim.scenario.io.saved_scenario_toml` (through
 :func:`copy_inputs`) copies each into the folder's ``inputs/``, records it with its
 SHA-256 in ``inputs/manifest.json``, and gives the scenario's TOML pointing at the
 copy by a path relative to the folder; a run's metadata records the same
@@ -39,7 +39,6 @@ __all__ = [
     "check_copied_inputs",
     "controller_record",
     "copy_inputs",
-    "saved_scenario_toml",
     "sha256_of",
 ]
 
@@ -134,18 +133,6 @@ def copy_inputs(scenario: Any, folder: str | Path) -> tuple[dict[str, str], dict
     if scenario.controller.kind == "python" and scenario.controller.class_path:
         records["controller.class"] = controller_record(scenario.controller.class_path)
     return references, records
-
-
-def saved_scenario_toml(scenario: Any, folder: str | Path) -> tuple[str, dict[str, Any]]:
-    """``scenario`` as the TOML a results folder saves: reading the copies of its inputs.
-
-    Copies the files it reads into ``folder/inputs/`` (:func:`copy_inputs`) and
-    returns the scenario's text pointing at them, with the records for metadata.
-    """
-    from slungload.sim.scenario.io import scenario_to_toml
-
-    references, records = copy_inputs(scenario, folder)
-    return scenario_to_toml(scenario, tuner=references.get("controller.tuner")), records
 
 
 def controller_record(class_path: str) -> dict[str, Any]:

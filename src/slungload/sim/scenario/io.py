@@ -13,9 +13,10 @@ from typing import Any, ClassVar
 from pydantic import BaseModel, ValidationError
 
 from slungload.data import BUILTIN_SCENARIOS
-from slungload.errors import ConfigError, SlungloadError
+from slungload.errors import ConfigError
 from slungload.sim.scenario.messages import format_validation_error, model_at
 from slungload.sim.scenario.schema import CHANNELS, Scenario, unit_of
+from slungload.sim.scenario.tuner import check_tuner
 
 NO_BASE = "none"
 """``base = "none"``: the file builds on nothing; what it leaves out is the schema's default."""
@@ -204,33 +205,6 @@ def load_scenario(
     return scenario
 
 
-def check_tuner(scenario: Scenario, source: str = "<scenario>") -> None:
-    """Read the fuzzy tuner of ``scenario`` now if a channel uses it, so a bad file fails on load.
-
-    Raises
-    ------
-    SlungloadError
-        The tuner file is missing or malformed; the message names ``source``,
-        ``controller.tuner`` and the tuner file (with its line for ``.fis``).
-    """
-    from slungload.fuzzy import load_tuner
-
-    ctrl = scenario.controller
-    if not any(ctrl.channel_kind(c) == "fuzzy-pid" for c in CHANNELS):
-        return
-    from slungload.control.fuzzy_pid import FuzzyPIDConfig
-    from slungload.control.pid import PIDConfig, PIDGains
-
-    path = scenario.tuner_path()
-    try:
-        engine = load_tuner(path)
-        # the cascade's own check of the tuner's shape (2 inputs, 3 outputs), here at load
-        FuzzyPIDConfig(PIDConfig(PIDGains(0.0, 0.0, 0.0)), 1.0, 1.0, 0.0, 0.0, 0.0, tuner=engine)
-    except SlungloadError as exc:
-        msg = str(exc).replace("FuzzyPIDConfig.tuner", f"{path}: a tuner")
-        raise type(exc)(f"{source}: field 'controller.tuner': {msg}") from None
-
-
 _VARIANT_TABLES = ("trajectory",)
 
 
@@ -374,3 +348,16 @@ def _comment(info: Any, units: Mapping[str, str] | None = None) -> str:
     if units and unit:
         unit = re.sub(r"\b(out|err)\b", lambda m: units[m.group(1)], unit)
     return f"  # {info.description}" + (f", {unit}" if unit and unit != "1" else "")
+
+
+def saved_scenario_toml(scenario: Any, folder: str | Path) -> tuple[str, dict[str, Any]]:
+    """``scenario`` as the TOML a results folder saves: reading the copies of its inputs.
+
+    Copies the files it reads into ``folder/inputs/``
+    (:func:`~slungload.sim.scenario.inputs.copy_inputs`) and returns the scenario's text
+    pointing at them, with the records for metadata.
+    """
+    from slungload.sim.scenario.inputs import copy_inputs
+
+    references, records = copy_inputs(scenario, folder)
+    return scenario_to_toml(scenario, tuner=references.get("controller.tuner")), records

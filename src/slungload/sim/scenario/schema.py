@@ -1041,7 +1041,7 @@ class Scenario(_Strict):
             raise ConfigError(f"{name} flown by {kind!r}: field '{where}': {why}")
         out = self.model_copy(update={"controller": ctrl})
         if kind == "fuzzy-pid":
-            from slungload.sim.scenario.io import check_tuner
+            from slungload.sim.scenario.tuner import check_tuner
 
             check_tuner(out, source if source is not None else f"scenario {self.name!r}")
         return out

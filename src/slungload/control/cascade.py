@@ -237,6 +237,16 @@ class CascadeMemory(NamedTuple):
     rd: NDArray[np.float64]
     md: NDArray[np.float64]
 
+    @property
+    def outputs(self) -> NDArray[np.float64]:
+        """Each channel's last output (8): what the loop records as ``out_*``."""
+        return self.channels.output
+
+    @property
+    def gains(self) -> NDArray[np.float64]:
+        """The gains each channel used last (8, 3): what the loop records as ``kp_*`` ..."""
+        return self.channels.used
+
 
 @njit(cache=True, inline="always")
 def allocate_thrust(veh, lim, acc_ref, ax, ay, az, ua, ub, psi, force, held):  # type: ignore[no-untyped-def]
@@ -427,10 +437,7 @@ class CascadeController:
 
     def compiled(self) -> CompiledController:
         """The cascade as the compiled loop flies it: its kernels on its own bundles."""
-        ch = self.memory.channels
-        return CompiledController(
-            cascade_step, reset_cascade_memory, self._packed, self.memory, ch.output, ch.used
-        )
+        return CompiledController(cascade_step, reset_cascade_memory, self._packed, self.memory)
 
     @property
     def inner_period(self) -> float:

@@ -114,23 +114,17 @@ class CompiledController(NamedTuple):
     params : NamedTuple
         The kind's constant bundle.
     memory : NamedTuple
-        Its working arrays (the object's own: ``update`` and the loop share them).
-    outputs : ndarray, shape (8,), optional
-        The array ``step`` writes each channel's output into (recorded as ``out_*``);
-        default ``memory.outputs``.
-    gains : ndarray, shape (8, 3), optional
-        The array ``step`` writes each channel's gains into; default ``memory.gains``.
+        Its working arrays (the object's own: ``update`` and the loop share them), with
+        ``memory.outputs`` (8) and ``memory.gains`` (8, 3), the arrays ``step`` writes each
+        channel's output and gains into (recorded as ``out_*``, ``kp_*`` ...): fields, or
+        properties naming arrays deeper in the memory.
     """
 
     step: Any
     reset: Any
     params: Any
     memory: Any
-    outputs: Any = None
-    gains: Any = None
 
     def signals(self) -> tuple[Any, Any]:
         """``(outputs, gains)``: the arrays the loop records each period."""
-        out = self.memory.outputs if self.outputs is None else self.outputs
-        gains = self.memory.gains if self.gains is None else self.gains
-        return out, gains
+        return self.memory.outputs, self.memory.gains

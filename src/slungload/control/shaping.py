@@ -306,6 +306,16 @@ class ShapedMemory(NamedTuple):
     inner: Any
     ref: NDArray[np.float64]
 
+    @property
+    def outputs(self) -> NDArray[np.float64]:
+        """The inner kind's channel outputs (8), which its step writes."""
+        return self.inner.outputs
+
+    @property
+    def gains(self) -> NDArray[np.float64]:
+        """The inner kind's channel gains (8, 3), which its step writes."""
+        return self.inner.gains
+
 
 @njit(cache=True, nogil=True)
 def shaped_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
@@ -379,18 +389,14 @@ class ShapedController:
         self._ref = np.zeros(12)
 
     def compiled(self) -> CompiledController | None:
-        """The shaper in front of the inner kind's compiled step; None where it has none.
-
-        The inner kind's outputs and gains are its own arrays (its step writes them).
-        """
+        """The shaper in front of the inner kind's compiled step; None where it has none."""
         method = getattr(self.inner, "compiled", None)
         inner = method() if callable(method) else None
         if inner is None:
             return None
-        outputs, gains = inner.signals()
         params = ShapedPacked(self._params, inner.params)
         memory = ShapedMemory(self._memory, inner.memory, np.zeros(12))
-        return CompiledController(shaped_step, shaped_reset, params, memory, outputs, gains)
+        return CompiledController(shaped_step, shaped_reset, params, memory)
 
     def shaper_compiled(self) -> tuple[ShaperPacked, ShaperMemory]:
         """The bundles :func:`shape_reference` and :func:`shaper_reset` take (the ones in use)."""

@@ -47,8 +47,6 @@ from slungload.sim.loop import (
     N_SIGNALS,
     RUNNING,
     SIGNAL_NAMES,
-    FullPlant,
-    new_full_memory,
     new_loop_memory,
     start_plant,
 )
@@ -282,15 +280,6 @@ def _env_controller(sc: Scenario, action_mode: str) -> tuple[Any, CompiledContro
     return cascade, cascade.compiled()
 
 
-def episode_plant(setup: RunSetup) -> Any:
-    """The plant bundle of an episode: the paper's, or the full plant with fresh memory."""
-    if not setup.full_plant:
-        return setup.params.packed()
-    cable = setup.plant_options.cable
-    fmem = new_full_memory(cable.max_events_per_step if cable is not None else 8)
-    return FullPlant(setup.full_packed(), fmem)
-
-
 def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
     """The run of one episode: plant parameters, initial state, gusts and noise from ``rng``.
 
@@ -425,7 +414,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         super().reset(seed=seed)
         self.episode = episode_setup(self.parts, self.np_random)
         self._run = self.episode.packed()
-        self._plant = episode_plant(self.episode)
+        self._plant = self.episode.plant_bundle()
         rows = self._run.n_control + 1 if self.keep_record else self.parts.packed.substeps + 1
         self._data = np.full((rows, N_SIGNALS), np.nan)
         self._lists = (List([self._run]), List([self._plant]), List([self._data]))

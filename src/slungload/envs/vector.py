@@ -14,7 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.kernels import fresh_memory
 from slungload.conventions import IPSI
-from slungload.envs.env import build_env_parts, episode_plant, episode_setup
+from slungload.envs.env import build_env_parts, episode_setup
 from slungload.envs.kernels import env_observe, new_env_memory, vector_transition
 from slungload.errors import ConfigError
 from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory, start_plant
@@ -63,12 +63,10 @@ class SlungLoadVectorEnv(VectorEnv):
         self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
         rows = self.parts.packed.substeps + 1
         # each plant's controller memory of its own, and the arrays its step writes
-        memories = [form._replace(memory=fresh_memory(form.memory)) for _ in range(num_envs)]
-        if form.outputs is not None:  # the signals live in the memory: find them again
-            memories = [_with_signals(form, m.memory) for m in memories]
-        self._cms = List([m.memory for m in memories])
-        self._outs = List([m.signals()[0] for m in memories])
-        self._gains = List([m.signals()[1] for m in memories])
+        memories = [fresh_memory(form.memory) for _ in range(num_envs)]
+        self._cms = List(memories)
+        self._outs = List([m.outputs for m in memories])
+        self._gains = List([m.gains for m in memories])
         self._mems = List([new_loop_memory() for _ in range(num_envs)])
         self._ems = List([new_env_memory() for _ in range(num_envs)])
         self._datas = List([np.full((rows, N_SIGNALS), np.nan) for _ in range(num_envs)])
@@ -86,7 +84,7 @@ class SlungLoadVectorEnv(VectorEnv):
 
     def _reset_one(self, i: int) -> None:
         setup = episode_setup(self.parts, self._rngs[i])
-        run, plant = setup.packed(), episode_plant(setup)
+        run, plant = setup.packed(), setup.plant_bundle()
         if self._runs is None:
             self._runs = List([run] * self.num_envs)
             self._plants = List([plant] * self.num_envs)
@@ -150,28 +148,3 @@ class SlungLoadVectorEnv(VectorEnv):
         """Simulated time of each sub-env, s."""
         period = self.parts.setup.control_period
         return np.array([em.k[0] * period for em in self._ems])
-
-
-def _with_signals(form: Any, memory: Any) -> Any:
-    """``form`` on ``memory`` with its outputs and gains arrays found in ``memory``.
-
-    A kind that names arrays outside ``memory.outputs`` / ``memory.gains`` (the cascade:
-    its channels' ``output`` and ``used``) names arrays inside its memory; the copy's
-    arrays at the same place are the ones its step writes.
-    """
-    where = {}
-    for name, target in (("outputs", form.outputs), ("gains", form.gains)):
-        where[name] = _find(form.memory, memory, target)
-    return form._replace(memory=memory, **where)
-
-
-def _find(original: Any, copy: Any, target: Any) -> Any:
-    """The array of ``copy`` at the place ``target`` has in ``original`` (same structure)."""
-    if original is target:
-        return copy
-    if isinstance(original, tuple):
-        for a, b in zip(original, copy, strict=True):
-            found = _find(a, b, target)
-            if found is not None:
-                return found
-    return None

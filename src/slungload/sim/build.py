@@ -27,10 +27,10 @@ from slungload.control.shaping import ShapedController, scenario_shaper
 from slungload.control.trust import check_allowed
 from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import load_tuner
-from slungload.model.params import Params
+from slungload.model.params import Params, PlantPacked
 from slungload.model.plant import PlantOptions, plant_state
 from slungload.model.rigid_body import body_rates
-from slungload.sim.loop import FullPlantPacked, RunPacked
+from slungload.sim.loop import FullPlant, FullPlantPacked, RunPacked, new_full_memory
 from slungload.sim.scenario import ChannelConfig, Scenario
 from slungload.sim.simulator import SafetyLimits
 from slungload.sim.trajectories import Trajectory
@@ -315,7 +315,7 @@ class RunSetup:
         )
 
     def full_packed(self) -> FullPlantPacked:
-        """The full plant as :func:`~slungload.sim.loop.closed_loop_full` takes it."""
+        """The full plant's constants, as :class:`~slungload.sim.loop.FullPlant` holds them."""
         xs0, mode0 = self.plant_state0()
         return FullPlantPacked(
             plant=self.plant_options.packed(self.params),
@@ -323,6 +323,18 @@ class RunSetup:
             mode0=int(mode0),
             safety_slack=replace(self.safety, beta_max=math.inf).packed(),
         )
+
+    def plant_bundle(self, full: FullPlantPacked | None = None) -> PlantPacked | FullPlant:
+        """The plant as :func:`~slungload.sim.loop.closed_loop` takes it.
+
+        The paper's plant, or the full plant (``full``, default :meth:`full_packed`)
+        with fresh working memory (room for the cable's ``max_events_per_step``).
+        """
+        if not self.full_plant:
+            return self.params.packed()
+        cable = self.plant_options.cable
+        memory = new_full_memory(cable.max_events_per_step if cable is not None else 8)
+        return FullPlant(self.full_packed() if full is None else full, memory)
 
 
 def scenario_controller(scenario: Scenario) -> CascadeController | Controller:

@@ -22,7 +22,6 @@ from slungload.sim.loop import (
     FullMemory,
     FullPlant,
     closed_loop,
-    new_full_memory,
     new_loop_memory,
     python_loop,
 )
@@ -149,12 +148,8 @@ def fly(setup: RunSetup, compiled: bool = True, air_gusts: np.ndarray | None = N
                 f"fly: air_gusts must have shape {(run.n_control + 1, 3)}, got {air_gusts.shape}"
             )
         full = full._replace(has_air_gust=True, air_gusts=np.ascontiguousarray(air_gusts))
-    cable = setup.plant_options.cable
-    fmem = None
-    plant: Any = setup.params.packed()
-    if full is not None:
-        fmem = new_full_memory(cable.max_events_per_step if cable is not None else 8)
-        plant = FullPlant(full, fmem)
+    plant = setup.plant_bundle(full)
+    fmem = plant.memory if isinstance(plant, FullPlant) else None
     form = compiled_form(ctrl) if compiled and setup.integrator == "rk4" else None
     mem = new_loop_memory()
     rows, code, reason, raised = 0, RUNNING, "", ""

@@ -105,8 +105,8 @@ def main() -> None:
     print(f"  simulate, all            : {simulate_s:7.3f} s   {60.0 / simulate_s:8.0f}x real time")
 
     dur = 5.0 if args.quick else 20.0
-    py_pid = scenario("pid", dur)
-    py_fuzzy = scenario("fuzzy-pid", dur)
+    py_pid = scenario("pid", dur, engine="python")  # an object with compiled() flies compiled
+    py_fuzzy = scenario("fuzzy-pid", dur, engine="python")
     hover = load_scenario("paper", overrides={"duration": dur,
                           "trajectory": {"kind": "hover", "position": [0.0, 0.0, 3.0]},
                           "initial": {"z": 3.0}})  # fmt: skip

@@ -31,10 +31,25 @@ from slungload import _notices
 
 __all__ = [
     "PRUNE_AFTER_S", "cache_dir", "cache_folders", "cache_tables", "clear", "current_folder",
-    "folder_size", "njit", "prune", "source_key",
+    "folder_size", "KERNEL_OPTIONS", "kernel", "njit", "prune", "source_key",
 ]  # fmt: skip
 
 njit = numba.njit
+
+KERNEL_OPTIONS: dict[str, Any] = {"cache": True, "nogil": True, "_nrt": False}
+"""numba's options for the loop and the controllers' steps: cached, without the GIL, and
+without numba's reference counting.
+
+numba counts a reference for every array taken out of a tuple and releases it after;
+for a bundle of a controller or the plant, those counts cost some twenty times the
+arithmetic of a PID step (``benchmarks/bench_closed_loop.py``). A kernel allocates
+nothing, and every array it is given outlives its call, so there is nothing to count:
+without the runtime, numba refuses at compile time a kernel that would allocate."""
+
+
+def kernel(function: Any) -> Any:
+    """``njit`` with :data:`KERNEL_OPTIONS`: a step of the loop, compiled without counts."""
+    return numba.njit(**KERNEL_OPTIONS)(function)
 
 PRUNE_AFTER_S = 3600.0
 """A folder of another source version is removed once unused for this long, s."""

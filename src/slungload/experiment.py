@@ -153,10 +153,11 @@ def compute_metrics(record: RunRecord, scenario: Scenario) -> dict[str, Any]:
     # a run stopped by a failed check ends with a row holding only the offending state;
     # the diagnostic columns (out_*, gains) are NaN for controllers that have none
     ok = np.all(np.isfinite(record.data[:, : record.labels.index("U4") + 1]), axis=1)
-    t = record.t[ok]
+    whole = bool(ok.all())  # the usual case: no copy of the record
+    t = record.t if whole else record.t[ok]
     if t.size < 2:
         return {}
-    data = record.data[ok]
+    data = record.data if whole else record.data[ok]
     cols = lambda names: data[:, [record.labels.index(n) for n in names]]  # noqa: E731
     # the steady figures average over the last 10 s, or the last half of a shorter record
     window = min(m.DEFAULT_WINDOW, 0.5 * (t[-1] - t[0]))

@@ -29,7 +29,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from slungload._jit import njit
+from slungload._jit import kernel, njit
 from slungload.control.baselines import (
     attitude_setpoints,
     limits_for,
@@ -434,7 +434,7 @@ def adrc_attitude(settings, z, last, started, terms, r, m, rd, md, period, veh, 
                      y[IR], ref[11], u)  # fmt: skip
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def adrc_step(p, mem, y, ref, u):  # type: ignore[no-untyped-def]
     """One call of the ADRC cascade; writes ``u`` (4) = [U1, U2, U3, U4], N.
 

@@ -40,7 +40,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from slungload._jit import njit
+from slungload._jit import kernel, njit
 from slungload.control.baselines import (
     AttitudeGains,
     AttitudeLoop,
@@ -630,7 +630,7 @@ class GeometricMemory(NamedTuple):
     gains: NDArray[np.float64]
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def geometric_step(p, mem, y, ref, u):  # type: ignore[no-untyped-def]
     """One call of the geometric controller; writes ``u`` (4) = [U1, U2, U3, U4], N.
 

@@ -25,6 +25,8 @@ from typing import Any
 import numpy as np
 from numba.extending import overload
 
+from slungload._jit import KERNEL_OPTIONS
+
 __all__ = [
     "controller_reset",
     "controller_step",
@@ -91,8 +93,9 @@ def controller_reset(params, memory):  # type: ignore[no-untyped-def]
 
 # Not inlined: numba's inlining of this overload, whose kernel inlines further kernels,
 # gave wrong numbers on the cascade (and compiling the kernel's own function as the
-# overload crashed); a call costs a reference count per array of the bundles.
-@overload(controller_step, jit_options=CACHED)
+# overload crashed). Compiled without reference counts (KERNEL_OPTIONS), the call
+# costs a few nanoseconds.
+@overload(controller_step, jit_options=KERNEL_OPTIONS)
 def _controller_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     step = _kernels_for(params)[0]
 
@@ -102,7 +105,7 @@ def _controller_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     return impl
 
 
-@overload(controller_reset, jit_options=CACHED)
+@overload(controller_reset, jit_options=KERNEL_OPTIONS)
 def _controller_reset(params, memory):  # type: ignore[no-untyped-def]
     reset = _kernels_for(params)[1]
 

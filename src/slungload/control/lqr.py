@@ -29,7 +29,7 @@ import numpy as np
 import scipy.linalg
 from numpy.typing import NDArray
 
-from slungload._jit import njit
+from slungload._jit import kernel, njit
 from slungload.control.baselines import (
     cable_cone_kernel,
     heading_rotation,
@@ -286,7 +286,7 @@ def lqi_kernel(veh, lim, K, dt, cap, xi, z, force, held, y, ref, u):  # type: ig
         xi[3] = min(max(xi[3] + e_psi * dt, -cap), cap)
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def lqi_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     """One LQI period; writes ``u`` (4) = [U1, U2, U3, U4], N.
 

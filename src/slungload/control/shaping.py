@@ -29,7 +29,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from slungload._jit import njit
+from slungload._jit import kernel, njit
 from slungload.control.interface import CompiledController, Controller, ReferencePoint
 from slungload.control.kernels import controller_reset, controller_step, register_kernel
 from slungload.errors import ConfigError
@@ -245,7 +245,7 @@ def new_shaper_memory(params: ShaperPacked) -> ShaperMemory:
     return ShaperMemory(ring=np.zeros((params.size, 9)), calls=np.zeros(1, dtype=np.int64))
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def shape_reference(params, memory, ref):  # type: ignore[no-untyped-def]
     """Store the reference sample ``ref`` (12) and overwrite ``ref[0:9]`` with the shaped one.
 
@@ -317,7 +317,7 @@ class ShapedMemory(NamedTuple):
         return self.inner.gains
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def shaped_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     """The inner kind's step on the shaped reference (``ref`` itself is left as it is)."""
     shaped = memory.ref

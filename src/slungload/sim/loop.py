@@ -27,7 +27,7 @@ from numba.extending import overload
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
-from slungload._jit import njit
+from slungload._jit import kernel, njit
 from slungload.control.interface import Controller
 from slungload.control.kernels import CACHED, controller_reset, controller_step
 from slungload.conventions import CHANNELS, INPUT_NAMES, N_STATES, STATE_NAMES
@@ -554,7 +554,7 @@ def finish_plant(plant, run, traj, mem, k, outputs, gains, data):  # type: ignor
     return plant_finish(plant, run, traj, mem, k, outputs, gains, data)
 
 
-@njit(cache=True, nogil=True)
+@kernel
 def closed_loop(run, plant, traj, params, memory, outputs, gains, mem, data, k0, k1):  # type: ignore[no-untyped-def]
     """Controller periods ``k0`` to ``k1 - 1`` of a run, compiled; return ``(rows, status)``.
 

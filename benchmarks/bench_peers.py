@@ -1,8 +1,8 @@
 """slungload beside other quadrotor simulators (udaan, rotorpy, crazyflow, PyFlyt), each
 flying the paper's helix with its own built-in controller, in interleaved rounds.
 
-Run: ``python benchmarks/bench_peers.py --venvs DIR`` (about ten minutes with every
-peer; ``--quick`` for a short check). Two tables:
+Run: ``python benchmarks/bench_peers.py --venvs DIR`` (about 20 minutes with every
+peer on a loaded 2-core machine; ``--quick`` for a short check). Two tables:
 
 * one run: the paper scenario's 60 s helix (``slungload.simulate``, PID), and each
   peer's own loop and controller on the same helix, in the same rounds (the order
@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -35,6 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from bench_fuzzy import machine
 
 from slungload.envs import SlungLoadVectorEnv
 from slungload.experiment import simulate
@@ -52,7 +52,7 @@ PEERS = {
 }
 SCORE_FROM = 10.0  # s, as benchmarks/peers/_serve.py
 SLUNGLOAD_NOTES = (
-    "rigid cable, point-mass load (8-state Lagrangian), RK4 at 1 kHz, PID cascade "
+    "rigid cable, point-mass load (16 states, Lagrangian), RK4 at 1 kHz, PID cascade "
     "100 Hz / 1 kHz, float64, numba; `simulate` with its metrics and result"
 )
 LOOP_NOTES = "the same run without `simulate`'s metrics and result: `run_record`, the loop"
@@ -131,7 +131,7 @@ def start_peers(names: list[str], venvs: Path, logs: Path) -> list[Peer]:
             stderr=log.open("w"),
             text=True,
             env=env,
-            cwd=DRIVERS,
+            cwd=logs,  # where a peer's own log files land (MuJoCo writes MUJOCO_LOG.TXT)
         )
         peer = Peer(name, proc, log)
         read_reply(peer)  # {"ready": true}: imported
@@ -182,21 +182,6 @@ class SlungloadBatch:
         return {"wall": wall, "env_steps": self.n * steps, "env_step_seconds": self.period,
                 "physics_per_env_step": f"{self.env.parts.packed.substeps} RK4 steps at 1 kHz",
                 "notes": SLUNGLOAD_BATCH_NOTES}  # fmt: skip
-
-
-def machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-            f"load average {load:.1f} at the start")  # fmt: skip
 
 
 def rounds_of(runners: dict, rounds: int, request) -> dict[str, list[dict]]:

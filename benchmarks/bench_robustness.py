@@ -3,7 +3,7 @@
 Run: ``python benchmarks/bench_robustness.py`` (about a minute with pid,fuzzy-pid at
 30 s). Each controller first flies one untimed run (numba compiles on first use and
 caches on disk), then ``--repeats`` conditions of the small grid through
-``run_robustness`` with ``workers=1`` in this process, side by side in this one run;
+``run_robustness`` with ``Work(workers=1)`` in this process, side by side in this one run;
 the figure is wall time per run (s) and the real-time factor (simulated over wall
 time). The estimate for a grid is ``conditions x sum(per-run times) / workers``,
 which ignores the pool's start-up and the machine's other load. Not a test.
@@ -19,6 +19,7 @@ import time
 
 from slungload.sim.scenario import load_scenario
 from slungload.studies.robustness import GRIDS, RobustnessGrid, run_robustness
+from slungload.studies.work import Work
 
 
 def main() -> None:
@@ -36,9 +37,13 @@ def main() -> None:
     print(f"{platform.processor() or platform.machine()}, python {platform.python_version()}")
     per_run = {}
     for name in names:
-        run_robustness(paper, warm, controllers=[name], duration=args.duration, workers=1)
+        run_robustness(
+            paper, warm, controllers=[name], duration=args.duration, work=Work(workers=1)
+        )
         t0 = time.perf_counter()
-        run_robustness(paper, timed, controllers=[name], duration=args.duration, workers=1)
+        run_robustness(
+            paper, timed, controllers=[name], duration=args.duration, work=Work(workers=1)
+        )
         per_run[name] = (time.perf_counter() - t0) / len(timed.conditions())
         rtf = args.duration / per_run[name]
         print(

@@ -29,6 +29,7 @@ from pathlib import Path
 
 from slungload.experiment import simulate
 from slungload.studies.sweep import SweepPlan, read_results, run_sweep, spec_from_dict
+from slungload.studies.work import Work
 
 
 def bench_spec(runs: int, duration: float | None = None):
@@ -102,7 +103,7 @@ def speed(runs: int, duration: float | None, folder: Path) -> None:
     tables = []
     for workers in (1, 2):
         out = folder / f"speed_{workers}.parquet"
-        s = run_sweep(spec, out, workers=workers, overwrite=True)
+        s = run_sweep(spec, out, overwrite=True, work=Work(workers=workers))
         rate = s.runs_per_second
         base = base or rate
         print(f"{workers:>8} {s.wall_time:>9.2f} {rate:>8.2f} {rate / base:>9.2f}")
@@ -133,9 +134,9 @@ def memory(runs: int, workers: int, duration: float | None, folder: Path) -> Non
     t0 = time.perf_counter()
     if sampler is not None:
         with sampler:
-            s = run_sweep(spec, out, workers=workers, overwrite=True, progress=True)
+            s = run_sweep(spec, out, overwrite=True, bar=True, work=Work(workers=workers))
     else:
-        s = run_sweep(spec, out, workers=workers, overwrite=True, progress=True)
+        s = run_sweep(spec, out, overwrite=True, bar=True, work=Work(workers=workers))
     wall = time.perf_counter() - t0
     print(f"wall time {wall:.1f} s ({wall / 60:.1f} min), {s.runs_per_second:.2f} runs/s, "
           f"{s.written - s.failed} completed, {s.failed} failed")  # fmt: skip

@@ -17,6 +17,7 @@ from slungload.experiment import simulate
 from slungload.sim.scenario import load_scenario
 from slungload.studies import calibration as cal
 from slungload.studies.compare import PAPER_FIGURES
+from slungload.studies.work import Work
 from tests import tolerances as tol
 
 SHORT = 20.0  # s: long enough for the metrics' 10 s final window and the x transient
@@ -36,7 +37,7 @@ def test_recovers_known_choices_from_our_own_simulation():
     table = {}
     for group, name in definition.items():
         table.update(variants[group][name])
-    res = cal.calibrate(base, "pid", 60, seed=0, workers=2, paper=table, space=space)
+    res = cal.calibrate(base, "pid", 60, seed=0, paper=table, space=space, work=Work(workers=2))
     assert res.distance <= tol.CALIBRATION_RECOVERY_MAX_DISTANCE
     assert 10 ** res.x[0] == pytest.approx(2.0, rel=tol.CALIBRATION_RECOVERY_GAIN_RTOL)
     assert res.x[1] == pytest.approx(0.4, abs=tol.CALIBRATION_RECOVERY_POSITION_ATOL)
@@ -97,8 +98,8 @@ def test_calibration_on_a_dask_cluster_equals_local(tmp_path):
 
     base = load_scenario("paper", overrides={"duration": 10.0})
     kw = {"budget": 10, "seed": 4}
-    local = cal.calibrate(base, "pid", workers=1, **kw)
+    local = cal.calibrate(base, "pid", **kw, work=Work(workers=1))
     with local_cluster(tmp_path, 1) as (address, _, _):
-        remote = cal.calibrate(base, "pid", scheduler=address, **kw)
+        remote = cal.calibrate(base, "pid", **kw, work=Work(scheduler=address))
     assert remote.history.tolist() == local.history.tolist()
     assert remote.best.figures == local.best.figures

@@ -21,6 +21,7 @@ pytest.importorskip("distributed", reason="dask.distributed is not installed (th
 
 from slungload import cluster
 from slungload.studies.sweep import run_sweep, spec_from_dict
+from slungload.studies.work import Work
 from tests.unit.test_sweep import _rows, assert_rows_equal
 
 STARTUP_TIMEOUT = 60.0  # s, scheduler file and two workers registered
@@ -117,14 +118,17 @@ def test_sweep_on_a_dask_cluster_survives_a_killed_worker_and_equals_in_process(
 
         spec = _spec()
         summary = run_sweep(
-            spec, tmp_path / "dask.parquet", scheduler=address, chunk_size=2,
+            spec,
+            tmp_path / "dask.parquet",
+            chunk_size=2,
             callback=kill_one_worker,
-        )  # fmt: skip
+            work=Work(scheduler=address),
+        )
         assert killed, "the worker was not killed mid-sweep"
         assert killed[0] < 40 and summary.written == 40 and summary.state == "complete"
         assert workers[1].poll() is None  # the other worker did the rest
 
-        run_sweep(spec, tmp_path / "local.parquet", workers=1)
+        run_sweep(spec, tmp_path / "local.parquet", work=Work(workers=1))
         dask_rows, local_rows = _rows(tmp_path / "dask.parquet"), _rows(tmp_path / "local.parquet")
         assert [r["run"] for r in dask_rows] == list(range(40))
         assert_rows_equal(dask_rows, local_rows)
@@ -152,7 +156,13 @@ def test_a_lost_scheduler_keeps_the_finished_runs_and_says_so(tmp_path):
                 lost.append(done)
 
         with pytest.raises(ServiceLost) as exc:
-            run_sweep(_spec(), out, scheduler=address, chunk_size=2, callback=kill_the_scheduler)
+            run_sweep(
+                _spec(),
+                out,
+                chunk_size=2,
+                callback=kill_the_scheduler,
+                work=Work(scheduler=address),
+            )
     kept = lost[0]
     assert str(exc.value).startswith(f"lost the Dask scheduler at {address} (")
     assert str(exc.value).endswith(
@@ -162,7 +172,7 @@ def test_a_lost_scheduler_keeps_the_finished_runs_and_says_so(tmp_path):
     assert "\n" not in str(exc.value)
     meta = sweep_metadata(out)
     assert (meta["slungload.sweep.state"], meta["slungload.sweep.rows"]) == ("failed", str(kept))
-    summary = run_sweep(_spec(), out, workers=1, resume=True)
+    summary = run_sweep(_spec(), out, resume=True, work=Work(workers=1))
     assert (summary.kept, summary.written, summary.state) == (kept, 40, "complete")
-    run_sweep(_spec(), tmp_path / "local.parquet", workers=1)
+    run_sweep(_spec(), tmp_path / "local.parquet", work=Work(workers=1))
     assert_rows_equal(_rows(out), _rows(tmp_path / "local.parquet"))

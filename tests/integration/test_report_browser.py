@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from slungload.studies.work import Work
 from tests.browser import missing_browser, open_page
 from tests.viz_runs import short_runs
 
@@ -39,7 +40,7 @@ def robustness_dir(tmp_path_factory) -> Path:
 
     scenario = load_scenario("paper", overrides={"simulation": {"engine": "python"}})
     grid = RobustnessGrid(masses=(0.1, 0.3), cables=(0.3,), winds=(0.0,))
-    study = run_robustness(scenario, grid, workers=1, duration=1.0)
+    study = run_robustness(scenario, grid, duration=1.0, work=Work(workers=1))
     folder = tmp_path_factory.mktemp("report") / "rob"
     write_robustness(study, folder)
     return folder

@@ -12,6 +12,7 @@ from slungload.cli import main
 from slungload.experiment import simulate
 from slungload.sim.scenario import load_scenario
 from slungload.studies import common, robustness, sensitivity, tuning
+from slungload.studies.work import Work
 from tests import tolerances as tol
 
 SHORT = 10.0  # s: short, and still as long as the metrics' final window (10 s)
@@ -23,7 +24,7 @@ def paper():
 
 
 def _tune_and_check(paper, kind):
-    res = tuning.tune(paper, kind, 20, seed=0, workers=2, duration=SHORT)
+    res = tuning.tune(paper, kind, 20, seed=0, duration=SHORT, work=Work(workers=2))
     assert res.n_simulations == 20
     assert res.cost < res.start_cost
     # the written scenario, flown for the tuning duration, reproduces the tuned cost
@@ -48,7 +49,7 @@ def hover_study():
         overrides={"trajectory": {"kind": "hover", "position": [0.0, 0.0, 0.0]}, "duration": 12.0},
     )
     grid = robustness.RobustnessGrid(masses=(0.05, 0.5), cables=(0.3, 1.0), winds=(0.0, 2.0))
-    return hover, robustness.run_robustness(hover, grid, workers=2)
+    return hover, robustness.run_robustness(hover, grid, work=Work(workers=2))
 
 
 def test_robustness_steady_thrust_carries_the_weight_and_the_wind(hover_study):
@@ -80,7 +81,7 @@ def test_sensitivity_centre_is_the_plain_comparison(paper):
     grid = sensitivity.SensitivityGrid(
         output_scale=(1.0,), quantisation=(1.0,), base_gain=(1.0,), error_sign=(1.0, -1.0)
     )
-    study = sensitivity.run_sensitivity(short, grid, workers=2)
+    study = sensitivity.run_sensitivity(short, grid, work=Work(workers=2))
     plain = {k: common.summarise(simulate(short.with_controller(k))) for k in ("pid", "fuzzy-pid")}
     assert study.pid_rows[0]["cost"] == plain["pid"]["cost"]
     centre = next(r for r in study.fuzzy_rows if r["error_sign"] == 1.0)

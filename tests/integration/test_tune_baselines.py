@@ -15,6 +15,7 @@ import slungload
 from slungload.cli import main
 from slungload.studies import common, tuning
 from slungload.studies.arena import arena_name
+from slungload.studies.work import Work
 
 SHORT = {"duration": 0.5}
 
@@ -22,7 +23,10 @@ SHORT = {"duration": 0.5}
 @pytest.fixture(scope="module")
 def tuned(tmp_path_factory):
     paper = slungload.load_scenario("paper", overrides=SHORT)
-    results = {name: tuning.tune(paper, name, 10, seed=1, workers=1) for name in ("lqr", "zvd+pid")}
+    results = {
+        name: tuning.tune(paper, name, 10, seed=1, work=Work(workers=1))
+        for name in ("lqr", "zvd+pid")
+    }
     folder = tmp_path_factory.mktemp("tuned") / "tuned"
     return results, tuning.write_tuning(results, folder)
 

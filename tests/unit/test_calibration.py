@@ -21,6 +21,7 @@ from slungload.cli import main
 from slungload.errors import ConfigError
 from slungload.sim.scenario import load_scenario
 from slungload.studies import calibration as cal
+from slungload.studies.work import Work
 from tests import tolerances as tol
 
 DT = 0.01  # s, the fake runs' sample spacing (the outer loop's period)
@@ -279,10 +280,17 @@ def test_missing_bounds_file_and_bad_budget(tmp_path, capsys):
 def test_bad_paper_table():
     s = load_scenario("paper")
     with pytest.raises(ConfigError, match="unknown"):
-        cal.calibrate(s, "pid", 10, paper={"x rise (s)": 1.0}, runner=fake_runner, workers=1)
+        cal.calibrate(
+            s, "pid", 10, paper={"x rise (s)": 1.0}, work=Work(runner=fake_runner, workers=1)
+        )
     with pytest.raises(ConfigError, match="finite number > 0"):
-        cal.calibrate(s, "pid", 10, paper={"x settling time (s)": 0.0}, runner=fake_runner,
-                      workers=1)  # fmt: skip
+        cal.calibrate(
+            s,
+            "pid",
+            10,
+            paper={"x settling time (s)": 0.0},
+            work=Work(runner=fake_runner, workers=1),
+        )
 
 
 # --- the search, with a fake simulator ----------------------------------------------
@@ -309,7 +317,9 @@ def test_search_recovers_a_gain_exactly_budgeted():
     target = cal.figure_variants(fake_result(40.0, 1.0))["position_response"]["settling 5 %"]
     space = cal.calibration_space("pid", span=4.0, initial={}, gains=("xy.kp",))
     runner = Counting()
-    res = cal.calibrate(s, "pid", 100, seed=1, workers=1, paper=target, space=space, runner=runner)
+    res = cal.calibrate(
+        s, "pid", 100, seed=1, paper=target, space=space, work=Work(workers=1, runner=runner)
+    )
     assert runner.calls == 100 + 2  # the budget, then the best and the start read again
     assert res.history.size == 100 and res.evaluated.shape == (100, 1)
     assert res.best.distance == res.history.min()
@@ -325,9 +335,11 @@ def test_same_seed_same_search_for_any_workers():
     s = load_scenario("paper")
     target = {"x settling time (s)": 3.0, "z settling time (s)": 4.0}
     space = cal.calibration_space("pid", initial={}, gains=("xy.kp",))
-    a = cal.calibrate(s, "pid", 20, seed=3, workers=1, paper=target, space=space,
-                      runner=fake_runner)  # fmt: skip
-    b = cal.calibrate(s, "pid", 20, seed=3, workers=2, paper=target, space=space,
-                      runner=fake_runner)  # fmt: skip
+    a = cal.calibrate(
+        s, "pid", 20, seed=3, paper=target, space=space, work=Work(workers=1, runner=fake_runner)
+    )
+    b = cal.calibrate(
+        s, "pid", 20, seed=3, paper=target, space=space, work=Work(workers=2, runner=fake_runner)
+    )
     np.testing.assert_array_equal(a.history, b.history)
     np.testing.assert_array_equal(a.evaluated, b.evaluated)

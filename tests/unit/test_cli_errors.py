@@ -21,6 +21,7 @@ from slungload.cli import main
 from slungload.errors import ConfigError, FisError, OutputError, SlungloadError
 from slungload.fuzzy.fis import fis_text
 from slungload.sim.scenario import load_scenario
+from slungload.studies.work import Work
 
 PAPER_FIS = fis_text(fuzzy.paper_tuner())
 PAPER_TUNER_TOML = (
@@ -751,7 +752,7 @@ def test_a_sweep_survives_a_run_that_raises(tmp_path):
         "values = [0.1, 0.2, 0.3]\n"
     )
     out = tmp_path / "out.parquet"
-    run_sweep(spec, out, workers=1, runner=_one_run_has_a_bug)
+    run_sweep(spec, out, work=Work(workers=1, runner=_one_run_has_a_bug))
     rows = pq.read_table(out).to_pydict()
     status = dict(zip(rows["plant.load_mass"], rows["status"], strict=True))
     assert status[0.1] == status[0.3] == "completed"

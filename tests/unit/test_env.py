@@ -8,6 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from slungload.envs import ENV_ID, SlungLoadEnv, observation_names
+from slungload.envs.env import EnvConfig
 from slungload.errors import ConfigError
 from tests.tolerances import ENV_ATTITUDE_ROLL_PITCH_ATOL, ENV_ATTITUDE_YAW_ATOL
 
@@ -91,6 +92,19 @@ def test_same_seed_same_episode(mode):
     obs_d, _ = _episode(b, seed=None)
     assert not np.array_equal(obs_a, obs_c) and not np.array_equal(obs_a, obs_d)
     assert b.episode.params != pa
+
+
+def test_a_config_object_is_the_same_env_as_its_keywords():
+    options = {"action_mode": "attitude", "randomize": RANDOMIZE, "initial_spread": SPREAD}
+    by_keywords = SlungLoadEnv("paper", overrides=NOISY, **options)
+    by_config = SlungLoadEnv("paper", overrides=NOISY, config=EnvConfig(**options))
+    obs_a, rew_a = _episode(by_keywords, seed=5)
+    obs_b, rew_b = _episode(by_config, seed=5)
+    np.testing.assert_array_equal(obs_a, obs_b)
+    np.testing.assert_array_equal(rew_a, rew_b)
+    assert by_config.config == by_keywords.config
+    with pytest.raises(ConfigError, match=r"give config or keywords \(n_ahead\), not both"):
+        SlungLoadEnv("paper", config=EnvConfig(), n_ahead=2)
 
 
 def test_gusts_and_noise_follow_the_seed():
@@ -199,6 +213,8 @@ def test_rgb_array_frame():
         ({"randomize": {"attitude": (0, 1)}}, "'randomize': 'attitude' is not a number .one of"),
         ({"initial_spread": {"zz": 1.0}}, "'initial_spread': got 'zz'; allowed: 'x', 'y'"),
         ({"n_ahead": -1}, "'n_ahead': must be a whole number >= 0, got -1"),
+        ({"speed": 1}, "'speed': unknown; allowed: 'action_mode', 'step_period', 'n_ahead'"),
+        ({"terminate_on_slack": 1}, "'terminate_on_slack': True, False or None, got 1"),
         ({"render_mode": "ansi"}, "'render_mode': got 'ansi'; allowed: 'rgb_array', 'human'"),
         ({"scenario": 3}, "'scenario': a Scenario, a built-in name or a TOML path, got int"),
         ({"overrides": {"duration": -1}}, "duration"),

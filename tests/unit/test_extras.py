@@ -12,6 +12,7 @@ import pytest
 from slungload._extras import EXTRA_MODULES, require_extra
 from slungload.cli import EXIT_BAD_INPUT, main
 from slungload.errors import MissingExtra, SlungloadError
+from slungload.studies.work import Work
 
 
 def _hide(monkeypatch, module):
@@ -77,7 +78,7 @@ def test_robustness_with_mpc_without_osqp_fails_before_any_run(monkeypatch):
         raise AssertionError("a run started")
 
     with pytest.raises(MissingExtra, match=r"slungload\[arena\]"):
-        run_robustness(load_scenario("paper"), controllers=["pid", "mpc"], runner=runner)
+        run_robustness(load_scenario("paper"), controllers=["pid", "mpc"], work=Work(runner=runner))
 
 
 def test_tune_with_mpc_without_osqp_fails_before_tuning_pid(monkeypatch, tmp_path, capsys):

@@ -20,6 +20,7 @@ from slungload.sim.scenario import load_scenario, scenario_to_toml
 from slungload.studies import robustness
 from slungload.studies.common import FAILURE_PENALTY
 from slungload.studies.tuning import tuned_filename
+from slungload.studies.work import Work
 from tests.unit.test_studies import fake_runner
 
 
@@ -140,9 +141,11 @@ def test_unknown_controller_is_refused_before_any_run(paper):
         return fake_runner(s)
 
     with pytest.raises(ConfigError, match=r"'nope': .*unknown controller 'nope'; allowed"):
-        robustness.run_robustness(paper, controllers=("pid", "nope"), runner=runner, workers=1)
+        robustness.run_robustness(
+            paper, controllers=("pid", "nope"), work=Work(runner=runner, workers=1)
+        )
     with pytest.raises(ConfigError, match="at least one controller"):
-        robustness.run_robustness(paper, controllers=(), runner=runner, workers=1)
+        robustness.run_robustness(paper, controllers=(), work=Work(runner=runner, workers=1))
     assert calls == []
 
 
@@ -157,7 +160,7 @@ def test_a_shaper_is_set_in_the_scenarios_shaper_table(paper):
 def test_one_controller_alone_and_its_files(paper, tmp_path):
     grid = robustness.RobustnessGrid(masses=(0.1, 0.5), cables=(0.3,), winds=(0.0,))
     study = robustness.run_robustness(
-        paper, grid, controllers=("pid",), runner=fake_runner, workers=1
+        paper, grid, controllers=("pid",), work=Work(runner=fake_runner, workers=1)
     )
     assert [r["controller"] for r in study.rows] == ["pid", "pid"]
     assert study.pairs == [] and study.shares == {}
@@ -195,7 +198,10 @@ def test_tuned_scenarios_fly_their_own_gains(paper, tmp_path):
 
     grid = robustness.RobustnessGrid(masses=(0.1,), cables=(0.3,), winds=(0.0, 1.0))
     study = robustness.run_robustness(
-        paper, grid, runner=runner, workers=1, scenarios={k: s for k, (s, _) in tuned.items()}
+        paper,
+        grid,
+        scenarios={k: s for k, (s, _) in tuned.items()},
+        work=Work(runner=runner, workers=1),
     )
     assert seen == [("pid", 4.25), ("fuzzy-pid", 1.75)] * 2
     assert len(study.pairs) == 2 * len(study.shares)
@@ -275,7 +281,8 @@ def fake_study(monkeypatch):
 
     def run(*args, **kwargs):
         calls.append(kwargs)
-        return real(*args, **{**kwargs, "runner": fake_runner, "workers": 1})
+        work = (kwargs.get("work") or Work()).but(runner=fake_runner, workers=1)
+        return real(*args, **{**kwargs, "work": work})
 
     monkeypatch.setattr(robustness, "run_robustness", run)
     return calls

@@ -17,6 +17,7 @@ from slungload.errors import ConfigError, SlungloadError
 from slungload.fuzzy import paper_tuner
 from slungload.sim.scenario import load_scenario
 from slungload.studies import common, robustness, sensitivity, tuning
+from slungload.studies.work import Work
 from tests import tolerances as tol
 
 # --------------------------------------------------------------------------- #
@@ -138,7 +139,7 @@ def test_zero_starting_gain_is_rejected(paper):
             update={"z": paper.controller.z.model_copy(update={"ki": 0.0})})}
     )  # fmt: skip
     with pytest.raises(ConfigError, match=r"controller\.z\.ki is 0"):
-        tuning.tune(s, "pid", 10, runner=fake_runner, workers=1)
+        tuning.tune(s, "pid", 10, work=Work(runner=fake_runner, workers=1))
 
 
 @pytest.mark.parametrize("budget", [10, 12, 20, 24, 100, 200, 1000, 2000])
@@ -164,7 +165,7 @@ def test_budget_is_exactly_equal_for_both_controllers(paper):
     counts = {}
     for kind in ("pid", "fuzzy-pid"):
         _CALLS.clear()
-        res = tuning.tune(paper, kind, 30, seed=1, workers=1, runner=counting_runner)
+        res = tuning.tune(paper, kind, 30, seed=1, work=Work(workers=1, runner=counting_runner))
         counts[kind] = len(_CALLS)
         assert set(_CALLS) == {kind}
         assert res.n_simulations == len(_CALLS) == 30
@@ -174,13 +175,13 @@ def test_budget_is_exactly_equal_for_both_controllers(paper):
 
 def test_budget_is_exact_even_when_every_run_fails(paper):
     _CALLS.clear()
-    res = tuning.tune(paper, "pid", 20, seed=0, workers=1, runner=failing_runner)
+    res = tuning.tune(paper, "pid", 20, seed=0, work=Work(workers=1, runner=failing_runner))
     assert res.n_simulations == 20
     assert np.all(res.history > common.FAILURE_PENALTY)
 
 
 def test_tuning_starts_at_the_scenario_and_never_ends_above_it(paper):
-    res = tuning.tune(paper, "pid", 40, seed=3, workers=1, runner=fake_runner)
+    res = tuning.tune(paper, "pid", 40, seed=3, work=Work(workers=1, runner=fake_runner))
     assert np.all(res.evaluated[0] == 0.0)
     assert res.start_cost == common.tracking_cost(fake_runner(paper.with_controller("pid")))
     assert res.cost == res.history.min() < res.start_cost
@@ -192,10 +193,10 @@ def test_tuning_starts_at_the_scenario_and_never_ends_above_it(paper):
 
 
 def test_same_seed_same_result_regardless_of_workers(paper):
-    a = tuning.tune(paper, "fuzzy-pid", 20, seed=5, workers=1, runner=fake_runner)
-    b = tuning.tune(paper, "fuzzy-pid", 20, seed=5, workers=1, runner=fake_runner)
-    c = tuning.tune(paper, "fuzzy-pid", 20, seed=5, workers=2, runner=fake_runner)
-    d = tuning.tune(paper, "fuzzy-pid", 20, seed=6, workers=1, runner=fake_runner)
+    a = tuning.tune(paper, "fuzzy-pid", 20, seed=5, work=Work(workers=1, runner=fake_runner))
+    b = tuning.tune(paper, "fuzzy-pid", 20, seed=5, work=Work(workers=1, runner=fake_runner))
+    c = tuning.tune(paper, "fuzzy-pid", 20, seed=5, work=Work(workers=2, runner=fake_runner))
+    d = tuning.tune(paper, "fuzzy-pid", 20, seed=6, work=Work(workers=1, runner=fake_runner))
     np.testing.assert_array_equal(a.history, b.history)
     np.testing.assert_array_equal(a.history, c.history)
     np.testing.assert_array_equal(a.evaluated, c.evaluated)
@@ -210,7 +211,7 @@ def test_the_tuned_scenario_has_the_duration_that_was_tuned(paper):
         seen.append(s.duration)
         return fake_runner(s)
 
-    res = tuning.tune(paper, "pid", 10, workers=1, runner=runner, duration=12.0)
+    res = tuning.tune(paper, "pid", 10, duration=12.0, work=Work(workers=1, runner=runner))
     assert set(seen) == {12.0}
     # compare --tuned must fly what was tuned: the written scenario keeps the 12 s
     assert res.duration == 12.0 and res.scenario.duration == 12.0
@@ -218,7 +219,7 @@ def test_the_tuned_scenario_has_the_duration_that_was_tuned(paper):
 
 def test_progress_counts_the_initial_population_then_each_generation(paper):
     lines: list[str] = []
-    tuning.tune(paper, "pid", 20, workers=1, runner=fake_runner, progress=lines.append)
+    tuning.tune(paper, "pid", 20, work=Work(workers=1, runner=fake_runner, progress=lines.append))
     pop, gens = tuning.de_schedule(20)
     assert (pop, gens) == (5, 3)  # 20 = 5 x (3 + 1): four populations, three generations
     stages = [line.split(":")[0] for line in lines]
@@ -228,7 +229,7 @@ def test_progress_counts_the_initial_population_then_each_generation(paper):
 
 def test_write_tuning_round_trips(paper, tmp_path):
     res = {
-        k: tuning.tune(paper, k, 10, seed=0, workers=1, runner=fake_runner)
+        k: tuning.tune(paper, k, 10, seed=0, work=Work(workers=1, runner=fake_runner))
         for k in ("pid", "fuzzy-pid")
     }
     out = tuning.write_tuning(res, tmp_path / "tuned")
@@ -257,7 +258,7 @@ def test_robustness_grid_shape_and_conditions(paper):
         seen.append(s)
         return fake_runner(s)
 
-    study = robustness.run_robustness(paper, runner=runner, workers=1)
+    study = robustness.run_robustness(paper, work=Work(runner=runner, workers=1))
     assert len(study.grid.conditions()) == 5 * 5 * 3
     assert len(study.rows) == len(seen) == 2 * 75
     for row, s in zip(study.rows, seen, strict=True):
@@ -319,9 +320,11 @@ def test_integral_limits_sized_for_the_grid_and_where_the_scenarios_bind(paper):
 
 def test_the_robustness_headline_says_when_a_limit_drives_it(paper):
     grid = robustness.RobustnessGrid(masses=(0.05, 0.2), cables=(0.3,), winds=(0.0,))
-    sized = robustness.run_robustness(paper, grid, runner=fake_runner, workers=1)
+    sized = robustness.run_robustness(paper, grid, work=Work(runner=fake_runner, workers=1))
     assert "sized for the grid" in sized.headline() and "No limit binds" in sized.headline()
-    kept = robustness.run_robustness(paper, grid, runner=fake_runner, workers=1, limits="scenario")
+    kept = robustness.run_robustness(
+        paper, grid, limits="scenario", work=Work(runner=fake_runner, workers=1)
+    )
     assert "driven by these limits: in 1 of 2 conditions (50%) the z integrator" in (
         kept.headline()
     )
@@ -329,7 +332,7 @@ def test_the_robustness_headline_says_when_a_limit_drives_it(paper):
 
 def test_write_robustness(paper, tmp_path):
     grid = robustness.RobustnessGrid(masses=(0.1, 0.5), cables=(0.3,), winds=(0.0, 1.0))
-    study = robustness.run_robustness(paper, grid, runner=fake_runner, workers=1)
+    study = robustness.run_robustness(paper, grid, work=Work(runner=fake_runner, workers=1))
     out = robustness.write_robustness(study, tmp_path / "rob")
     assert {p.name for p in out.iterdir()} == {
         "robustness.csv", "robustness_pairs.csv", "robustness.md", "robustness_heatmap.png",
@@ -351,7 +354,7 @@ def test_sensitivity_grid_shares_and_pairs(paper):
         seen.append(s)
         return fake_runner(s)
 
-    study = sensitivity.run_sensitivity(paper, runner=runner, workers=1)
+    study = sensitivity.run_sensitivity(paper, work=Work(runner=runner, workers=1))
     assert len(study.pid_rows) == 3 and len(study.fuzzy_rows) == 54 and len(seen) == 57
     assert [s.controller.kind for s in seen] == ["pid"] * 3 + ["fuzzy-pid"] * 54
     # recompute every share from the pairwise rows
@@ -436,7 +439,7 @@ def test_mirroring_an_asymmetric_tuner_is_refused():
 def test_write_sensitivity(paper, tmp_path):
     grid = sensitivity.SensitivityGrid(output_scale=(1.0, 2.0), quantisation=(1.0,),
                                        base_gain=(1.0,), error_sign=(1.0, -1.0))  # fmt: skip
-    study = sensitivity.run_sensitivity(paper, grid, runner=fake_runner, workers=1)
+    study = sensitivity.run_sensitivity(paper, grid, work=Work(runner=fake_runner, workers=1))
     out = sensitivity.write_sensitivity(study, tmp_path / "sens", scenario=paper)
     assert {p.name for p in out.iterdir()} == {
         "sensitivity_runs.csv", "sensitivity_pairs.csv", "sensitivity_shares.csv",
@@ -459,11 +462,11 @@ def test_sensitivity_rejects_bad_levels():
 
 def test_run_summaries_same_rows_for_any_workers(paper):
     scen = [paper.with_controller(k) for k in ("pid", "fuzzy-pid", "pid")]
-    a = common.run_summaries(scen, fake_runner, workers=1)
-    b = common.run_summaries(scen, fake_runner, workers=2)
+    a = common.run_summaries(scen, work=Work(runner=fake_runner, workers=1))
+    b = common.run_summaries(scen, work=Work(runner=fake_runner, workers=2))
     assert a == b
     with pytest.raises(ConfigError, match="workers"):
-        common.run_summaries(scen, fake_runner, workers=0)
+        common.run_summaries(scen, work=Work(runner=fake_runner, workers=0))
 
 
 @pytest.mark.parametrize(
@@ -524,8 +527,10 @@ def test_margin_turns_small_differences_into_ties():
 def test_sensitivity_with_a_margin_has_fewer_decided_pairs(paper):
     grid = sensitivity.SensitivityGrid(output_scale=(0.5, 2.0), quantisation=(1.0,),
                                        base_gain=(1.0,), error_sign=(1.0,))  # fmt: skip
-    strict = sensitivity.run_sensitivity(paper, grid, runner=fake_runner, workers=1)
-    loose = sensitivity.run_sensitivity(paper, grid, runner=fake_runner, workers=1, margin=0.5)
+    strict = sensitivity.run_sensitivity(paper, grid, work=Work(runner=fake_runner, workers=1))
+    loose = sensitivity.run_sensitivity(
+        paper, grid, margin=0.5, work=Work(runner=fake_runner, workers=1)
+    )
     assert loose.margin == 0.5
     for m, s in strict.shares.items():
         assert loose.shares[m]["ties"] >= s["ties"]

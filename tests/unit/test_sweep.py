@@ -28,6 +28,7 @@ from slungload.studies.sweep import (
     spec_from_dict,
     sweep_metadata,
 )
+from slungload.studies.work import Work
 
 # Short PID runs: the metrics need at least their 10 s window.
 SHORT = {"duration": 10.5}
@@ -230,7 +231,7 @@ def test_integer_field_on_a_grid_from_low_high_num_takes_whole_numbers(tmp_path)
     spec = _spec(parameter=[{"field": "seed", "low": 0, "high": 5, "num": 3}])
     plan = SweepPlan.from_spec(spec)
     assert [plan.values(i)[1] for i in range(3)] == [0, 2, 5]  # round(2.5) == 2
-    run_sweep(spec, tmp_path / "s.parquet", workers=1, runner=fake_runner)
+    run_sweep(spec, tmp_path / "s.parquet", work=Work(workers=1, runner=fake_runner))
     assert [r["seed"] for r in _rows(tmp_path / "s.parquet")] == [0, 2, 5]
 
 
@@ -273,9 +274,22 @@ def _fake_spec(samples=20):
     )
 
 
+def test_work_progress_gets_a_line_per_chunk_and_a_journal_is_refused(tmp_path):
+    lines = []
+    work = Work(workers=1, runner=fake_runner, progress=lines.append)
+    summary = run_sweep(_fake_spec(), tmp_path / "s.parquet", work=work, chunk_size=8)
+    # 20 runs in chunks of 8, 8 and 4: one line after each chunk is written
+    assert summary.written == 20 and len(lines) == 3
+    assert lines[0].startswith("8/20 runs written") and lines[-1].startswith("20/20 runs written")
+    out = tmp_path / "j.parquet"
+    with pytest.raises(ConfigError, match="keeps its finished runs in its Parquet file"):
+        run_sweep(_fake_spec(), out, work=work.but(journal=object()))
+    assert not out.exists()
+
+
 def test_failing_runs_are_recorded_and_the_sweep_goes_on(tmp_path):
     out = tmp_path / "s.parquet"
-    summary = run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
+    summary = run_sweep(_fake_spec(), out, work=Work(workers=1, runner=fake_runner))
     rows = _rows(out)
     assert summary.written == len(rows) == 20 and summary.state == "complete"
     by_status = {r["status"] for r in rows}
@@ -298,7 +312,7 @@ def buggy_runner(scenario):
 
 
 def test_a_bug_in_one_run_is_recorded_and_the_sweep_goes_on(tmp_path):
-    run_sweep(_fake_spec(), tmp_path / "s.parquet", workers=1, runner=buggy_runner)
+    run_sweep(_fake_spec(), tmp_path / "s.parquet", work=Work(workers=1, runner=buggy_runner))
     rows = _rows(tmp_path / "s.parquet")
     assert len(rows) == 20
     heavy = [r for r in rows if r["plant.load_mass"] > 0.4]
@@ -315,7 +329,7 @@ def test_invalid_combination_is_a_failed_run_not_a_crash(tmp_path):
             {"field": "simulation.beta_max_deg", "values": [70.0]},
         ]
     )
-    run_sweep(spec, tmp_path / "s.parquet", workers=1, runner=fake_runner)
+    run_sweep(spec, tmp_path / "s.parquet", work=Work(workers=1, runner=fake_runner))
     rows = _rows(tmp_path / "s.parquet")
     assert [r["status"] for r in rows] == ["completed", "error"]
     assert "beta_max" in rows[1]["reason"]
@@ -324,12 +338,12 @@ def test_invalid_combination_is_a_failed_run_not_a_crash(tmp_path):
 def test_ctrl_c_keeps_a_valid_file_of_the_finished_runs(tmp_path):
     out = tmp_path / "s.parquet"
     with pytest.raises(SweepInterrupted) as exc:
-        run_sweep(_fake_spec(), out, workers=1, runner=InterruptAfter(7))
+        run_sweep(_fake_spec(), out, work=Work(workers=1, runner=InterruptAfter(7)))
     assert isinstance(exc.value, KeyboardInterrupt)
     assert exc.value.summary.written == 7 and exc.value.summary.state == "interrupted"
     rows = _rows(out)  # a valid Parquet file with exactly the finished runs
     assert [r["run"] for r in rows] == list(range(7))
-    run_sweep(_fake_spec(), tmp_path / "ref.parquet", workers=1, runner=fake_runner)
+    run_sweep(_fake_spec(), tmp_path / "ref.parquet", work=Work(workers=1, runner=fake_runner))
     assert_rows_equal(rows, _rows(tmp_path / "ref.parquet")[:7])
     assert sweep_metadata(out)["slungload.sweep.state"] == "interrupted"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ref.parquet", "s.parquet"]  # no temp
@@ -338,29 +352,29 @@ def test_ctrl_c_keeps_a_valid_file_of_the_finished_runs(tmp_path):
 def test_resume_runs_only_the_missing_runs_and_equals_an_uninterrupted_sweep(tmp_path):
     out = tmp_path / "s.parquet"
     with pytest.raises(SweepInterrupted):
-        run_sweep(_fake_spec(), out, workers=1, runner=InterruptAfter(7))
+        run_sweep(_fake_spec(), out, work=Work(workers=1, runner=InterruptAfter(7)))
     counting = InterruptAfter(10**6)
-    summary = run_sweep(_fake_spec(), out, workers=1, runner=counting, resume=True)
+    summary = run_sweep(_fake_spec(), out, resume=True, work=Work(workers=1, runner=counting))
     assert (summary.kept, summary.written, summary.state) == (7, 20, "complete")
     assert counting.calls == 13  # the 7 finished runs were not run again
-    run_sweep(_fake_spec(), tmp_path / "ref.parquet", workers=1, runner=fake_runner)
+    run_sweep(_fake_spec(), tmp_path / "ref.parquet", work=Work(workers=1, runner=fake_runner))
     assert_rows_equal(_rows(out), _rows(tmp_path / "ref.parquet"))
     assert sweep_metadata(out)["slungload.sweep.state"] == "complete"
 
 
 def test_resume_refuses_a_file_of_another_sweep(tmp_path):
     out = tmp_path / "s.parquet"
-    run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
+    run_sweep(_fake_spec(), out, work=Work(workers=1, runner=fake_runner))
     with pytest.raises(ConfigError, match=r"different sweep spec .*samples"):
-        run_sweep(_fake_spec(21), out, workers=1, runner=fake_runner, resume=True)
+        run_sweep(_fake_spec(21), out, resume=True, work=Work(workers=1, runner=fake_runner))
     other_base = _spec(
         mode="random", samples=20, overrides={"duration": 11.0},
         parameter=[{"field": "plant.load_mass", "low": 0.1, "high": 0.5}],
     )  # fmt: skip
     with pytest.raises(ConfigError, match=r"differs in: .*overrides"):
-        run_sweep(other_base, out, workers=1, runner=fake_runner, resume=True)
+        run_sweep(other_base, out, resume=True, work=Work(workers=1, runner=fake_runner))
     with pytest.raises(ConfigError, match="not both"):
-        run_sweep(_fake_spec(), out, workers=1, resume=True, overwrite=True)
+        run_sweep(_fake_spec(), out, resume=True, overwrite=True, work=Work(workers=1))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.parquet"]  # no temp files left
 
 
@@ -371,7 +385,7 @@ def test_ctrl_c_from_the_cli_exits_130_and_says_what_was_kept(tmp_path, monkeypa
     monkeypatch.setattr(
         sweep_mod,
         "run_sweep",
-        lambda spec, out, **kw: real(spec, out, workers=1, runner=InterruptAfter(3)),
+        lambda spec, out, **kw: real(spec, out, work=Work(workers=1, runner=InterruptAfter(3))),
     )
     spec = tmp_path / "s.toml"
     spec.write_text('mode = "random"\nsamples = 9\n[[parameter]]\nfield = "plant.load_mass"\n'
@@ -385,9 +399,9 @@ def test_existing_output_is_not_replaced_without_overwrite(tmp_path):
     out = tmp_path / "s.parquet"
     out.write_bytes(b"keep me")
     with pytest.raises(OutputError, match=r"pass overwrite=True to replace it \(or resume=True"):
-        run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner)
+        run_sweep(_fake_spec(3), out, work=Work(workers=1, runner=fake_runner))
     assert out.read_bytes() == b"keep me"
-    run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner, overwrite=True)
+    run_sweep(_fake_spec(3), out, overwrite=True, work=Work(workers=1, runner=fake_runner))
     assert pq.read_table(out).num_rows == 3
     umask = os.umask(0o022)
     os.umask(umask)
@@ -418,8 +432,8 @@ def _real_spec(samples=8, **kw):
 
 def test_parallel_equals_serial_run_for_run(tmp_path):
     spec = _real_spec()
-    run_sweep(spec, tmp_path / "serial.parquet", workers=1)
-    run_sweep(spec, tmp_path / "parallel.parquet", workers=2, chunk_size=3)
+    run_sweep(spec, tmp_path / "serial.parquet", work=Work(workers=1))
+    run_sweep(spec, tmp_path / "parallel.parquet", chunk_size=3, work=Work(workers=2))
     serial, parallel = _rows(tmp_path / "serial.parquet"), _rows(tmp_path / "parallel.parquet")
     assert [r["run"] for r in serial] == list(range(8))
     assert all(r["status"] == "completed" for r in serial)
@@ -429,7 +443,7 @@ def test_parallel_equals_serial_run_for_run(tmp_path):
 def test_parquet_holds_the_parameters_status_and_metrics_of_each_run(tmp_path):
     spec = _real_spec(samples=3, record_traces=True)
     out = tmp_path / "s.parquet"
-    summary = run_sweep(spec, out, workers=1)
+    summary = run_sweep(spec, out, work=Work(workers=1))
     table = pq.read_table(out)
     names = table.column_names
     assert names[:4] == [

@@ -18,6 +18,7 @@ from slungload.errors import ConfigError, OutputError
 from slungload.studies.sweep import SweepPlan, parquet, read_results, run_sweep, sweep_metadata
 from slungload.studies.sweep.parquet import RowWriter, result_schema
 from slungload.studies.sweep.plan import RunOutput
+from slungload.studies.work import Work
 from tests.unit.test_sweep import _fake_spec, _rows, _spec, assert_rows_equal, fake_runner
 
 
@@ -56,7 +57,7 @@ def test_full_disk_keeps_the_rows_written_before_marked_failed_and_resumable(tmp
     out = tmp_path / "s.parquet"
     partial = tmp_path / "s.partial.parquet"
     with pytest.raises(OutputError) as exc:
-        run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
+        run_sweep(_fake_spec(), out, work=Work(workers=1, runner=fake_runner))
     assert str(exc.value).startswith(f"{out}: cannot write the last 5 rows (OSError: ")
     assert str(exc.value).endswith(
         f"nothing was written there: the 10 rows written before are in {partial} (state = "
@@ -68,13 +69,15 @@ def test_full_disk_keeps_the_rows_written_before_marked_failed_and_resumable(tmp
     assert [r["run"] for r in _rows(partial)] == list(range(10))
     assert _no_temporaries(tmp_path) == []
     with pytest.raises(OutputError, match=r"s\.partial\.parquet: the rows of a sweep whose"):
-        run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)  # neither resume nor not
+        run_sweep(
+            _fake_spec(), out, work=Work(workers=1, runner=fake_runner)
+        )  # neither resume nor not
 
     monkeypatch.undo()  # space again: resume keeps the 10 and runs the 10 others
-    summary = run_sweep(_fake_spec(), out, workers=1, runner=fake_runner, resume=True)
+    summary = run_sweep(_fake_spec(), out, resume=True, work=Work(workers=1, runner=fake_runner))
     assert (summary.kept, summary.written, summary.state) == (10, 20, "complete")
     assert not partial.exists()
-    run_sweep(_fake_spec(), tmp_path / "ref.parquet", workers=1, runner=fake_runner)
+    run_sweep(_fake_spec(), tmp_path / "ref.parquet", work=Work(workers=1, runner=fake_runner))
     assert_rows_equal(_rows(out), _rows(tmp_path / "ref.parquet"))
 
 
@@ -87,7 +90,7 @@ def test_file_that_cannot_be_finished_leaves_the_old_one(tmp_path, monkeypatch):
 
     monkeypatch.setattr(pq.ParquetWriter, "close", footer_fails)
     with pytest.raises(OutputError) as exc:
-        run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner, overwrite=True)
+        run_sweep(_fake_spec(3), out, overwrite=True, work=Work(workers=1, runner=fake_runner))
     assert str(exc.value) == (
         f"{out}: cannot write the results file: No space left on device; nothing was "
         "replaced (3 runs finished, none saved)"
@@ -121,10 +124,10 @@ def test_a_row_that_does_not_fit_is_not_written_as_complete(tmp_path):
 
 def test_resume_from_a_truncated_file_names_it(tmp_path, capsys):
     out = tmp_path / "s.parquet"
-    run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner)
+    run_sweep(_fake_spec(3), out, work=Work(workers=1, runner=fake_runner))
     out.write_bytes(out.read_bytes()[:-20])
     with pytest.raises(ConfigError, match=rf"^{out}: cannot resume from it: .*overwrite=True"):
-        run_sweep(_fake_spec(3), out, workers=1, runner=fake_runner, resume=True)
+        run_sweep(_fake_spec(3), out, resume=True, work=Work(workers=1, runner=fake_runner))
     spec = tmp_path / "spec.toml"
     spec.write_text("overrides = {duration = 10.5}\n")
     assert main(["sweep", str(spec), "--out", str(out), "--resume", "--quiet"]) == 2
@@ -178,7 +181,7 @@ def test_ctrl_c_while_the_last_rows_are_written_keeps_a_whole_file(tmp_path, mon
 
     monkeypatch.setattr(pq.ParquetWriter, "write_table", interrupted_on_the_last)
     with pytest.raises(KeyboardInterrupt):
-        run_sweep(_fake_spec(), out, workers=1, runner=fake_runner)
+        run_sweep(_fake_spec(), out, work=Work(workers=1, runner=fake_runner))
     monkeypatch.undo()
     assert not out.exists()
     partial = tmp_path / "s.partial.parquet"

@@ -19,6 +19,7 @@ from slungload.errors import ConfigError
 from slungload.sim.scenario import load_scenario
 from slungload.studies.common import update_channels
 from slungload.studies.transfer import FIGURES, claims, on_plant, run_transfer, write_transfer
+from slungload.studies.work import Work
 
 _T = np.linspace(0.0, 1.0, 11)
 
@@ -54,7 +55,7 @@ def _runner(scenario):
     return _Result(scenario)
 
 
-def _tune(src, kind, budget, seed, workers, **kw):
+def _tune(src, kind, budget, seed, **kw):
     tuned = update_channels(src.with_controller(kind), {"x": {"kp": 5.0}})
     return SimpleNamespace(scenario=tuned, to_dict=lambda: {"budget": budget, "seed": seed})
 
@@ -98,8 +99,9 @@ def test_claims_by_hand():
 
 
 def test_run_transfer_with_fakes(tmp_path):
-    study = run_transfer(("pid", "fuzzy-pid"), runner=_runner, tune_fn=_tune, budget=10,
-                         seed=3, workers=1)  # fmt: skip
+    study = run_transfer(
+        ("pid", "fuzzy-pid"), tune_fn=_tune, budget=10, seed=3, work=Work(runner=_runner, workers=1)
+    )
     assert len(study.rows) == 8
     by = {(r["controller"], r["gains"], r["plant"]): r for r in study.rows}
     for (kind, gains, plant), r in by.items():

@@ -21,6 +21,7 @@ from slungload.sim.build import scenario_controller
 from slungload.sim.scenario import load_scenario
 from slungload.studies import common, tuning
 from slungload.studies.arena import arena_name, arena_scenario
+from slungload.studies.work import Work
 from tests.tolerances import BASELINE_RICCATI_RTOL
 from tests.unit.test_studies import FakeResult
 
@@ -74,7 +75,7 @@ def test_tuned_cost_never_above_the_start_and_first_member_is_the_start(paper, n
     space = tuning.parameter_space(name)
     start = arena_scenario(paper, name)
     runner = ValueRunner(space, start)
-    res = tuning.tune(paper, name, 10, seed=2, workers=1, runner=runner)
+    res = tuning.tune(paper, name, 10, seed=2, work=Work(workers=1, runner=runner))
     assert np.all(res.evaluated[0] == 0.0)
     assert res.start_cost == common.tracking_cost(runner(start))
     assert res.cost == res.history.min() <= res.start_cost
@@ -166,7 +167,7 @@ def test_write_tuning_names_the_files_and_keeps_the_old_ones(paper, tmp_path):
     for name in ("pid", "lqr", "zvd+pid"):
         space = tuning.parameter_space(name)
         runner = ValueRunner(space, arena_scenario(paper, name))
-        results[name] = tuning.tune(paper, name, 10, seed=0, workers=1, runner=runner)
+        results[name] = tuning.tune(paper, name, 10, seed=0, work=Work(workers=1, runner=runner))
     out = tuning.write_tuning(results, tmp_path / "tuned")
     files = sorted(p.name for p in out.glob("tuned_*.toml"))
     assert files == ["tuned_lqr.toml", "tuned_pid.toml", "tuned_zvd_pid.toml"]
@@ -220,5 +221,5 @@ def test_tuning_an_mpc_without_osqp_fails_before_any_run(paper, monkeypatch):
     monkeypatch.setitem(sys.modules, "osqp", None)
     calls = []
     with pytest.raises(MissingExtra, match=r"pip install 'slungload\[arena\]'"):
-        tuning.tune(paper, "mpc", 10, workers=1, runner=calls.append)
+        tuning.tune(paper, "mpc", 10, work=Work(workers=1, runner=calls.append))
     assert calls == []

@@ -9,6 +9,7 @@ import pytest
 
 from slungload.cli import main
 from slungload.studies.sweep import run_sweep, spec_from_dict
+from slungload.studies.work import Work
 
 WIND = "disturbance.wind_force_uav.0"  # swept fields whose names stay as they are
 
@@ -28,7 +29,7 @@ def _swing_runner(scenario):
 def _sweep(tmp_path, parameter, mode="grid", **kw):
     spec = spec_from_dict({"base": "paper", "mode": mode, "parameter": parameter, **kw}, "s.toml")
     out = tmp_path / "s.parquet"
-    run_sweep(spec, out, workers=1, runner=_swing_runner)
+    run_sweep(spec, out, work=Work(workers=1, runner=_swing_runner))
     return out
 
 

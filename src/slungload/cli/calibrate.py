@@ -14,6 +14,7 @@ from slungload.cli.common import (
     positive_int,
     say,
     scenario_help,
+    study_work,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
@@ -84,12 +85,9 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
             kinds,
             args.budget,
             args.seed,
-            args.workers,
+            work=study_work(args, journal),
             bounds=bounds,
             population=args.population,
-            progress=say,
-            scheduler=args.scheduler,
-            journal=journal,
         )
         with figures_as_asked(args):
             write_calibration(cal, args.out, overwrite=True)

@@ -174,6 +174,22 @@ def add_study_options(
     )
 
 
+def study_work(args: argparse.Namespace, journal: Any = None, progress: Any = say) -> Any:
+    """The :class:`~slungload.studies.work.Work` of a study command, built once.
+
+    From the options every study shares (``--workers``, ``--scheduler`` where the
+    command has it), with progress lines on stderr and the command's ``journal``.
+    """
+    from slungload.studies.work import Work
+
+    return Work(
+        workers=getattr(args, "workers", None),
+        scheduler=getattr(args, "scheduler", None),
+        progress=progress,
+        journal=journal,
+    )
+
+
 def add_save_options(p: argparse.ArgumentParser) -> None:
     """Add ``--rate HZ``, ``--full-rate``, ``--no-timeseries`` and ``--csv-rate HZ``."""
     g = p.add_mutually_exclusive_group()

@@ -24,6 +24,7 @@ from slungload.cli.common import (
     save_options,
     say,
     scenario_help,
+    study_work,
     tuned_with_settings,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
@@ -240,12 +241,9 @@ def _compare_sensitivity(args: argparse.Namespace) -> int:
         study = run_sensitivity(
             scenario,
             grid,
-            workers=args.workers,
+            work=study_work(args, journal),
             duration=args.duration,
             margin=args.margin,
-            progress=say,
-            scheduler=args.scheduler,
-            journal=journal,
         )
         with figures_as_asked(args), report_inside(getattr(args, "report", True)):
             write_sensitivity(study, args.out, overwrite=True, scenario=scenario)

@@ -11,6 +11,7 @@ from slungload.cli.common import (
     kind_names,
     say,
     scenario_help,
+    study_work,
     tuned_with_settings,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
@@ -121,17 +122,14 @@ def _cmd_robustness(args: argparse.Namespace) -> int:
         study = run_robustness(
             scenario,
             grid,
-            workers=args.workers,
+            work=study_work(args, journal),
             duration=args.duration,
             controller_knows_load=args.controller_knows_load,
             margin=args.margin,
             controllers=names,
-            progress=say,
             limits=args.integral_limits,
-            scheduler=args.scheduler,
             scenarios=scenarios,
             sources=sources,
-            journal=journal,
         )
         with figures_as_asked(args), report_inside(getattr(args, "report", True)):
             write_robustness(study, args.out, overwrite=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from slungload.cli.common import add_set_option, positive_int, say
+from slungload.cli.common import add_set_option, positive_int, say, study_work
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.plot import DEFAULT_METRIC, sweep_figure
 
@@ -83,10 +83,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         summary = run_sweep(
             spec,
             out,
-            workers=args.workers,
-            scheduler=args.scheduler,
+            work=study_work(args, progress=None),
             overwrite=args.overwrite,
-            progress=not args.quiet,
+            bar=not args.quiet,
             chunk_size=args.chunk_size,
             resume=args.resume,
         )

@@ -10,8 +10,8 @@ from slungload.cli.common import (
     add_study_options,
     nonneg_int,
     positive_int,
-    say,
     scenario_help,
+    study_work,
 )
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
 
@@ -67,8 +67,8 @@ def _cmd_transfer(args: argparse.Namespace) -> int:
     to_tune = sum(k not in tuned for k in kinds)
     with journal_for(args, "transfer", settings, args.budget * to_tune + 4 * len(kinds)) as j:
         study = run_transfer(kinds, source, target, budget=args.budget, seed=args.seed,
-                             tuned=tuned, workers=args.workers, duration=args.duration,
-                             progress=say, journal=j)  # fmt: skip
+                             tuned=tuned, work=study_work(args, j),
+                             duration=args.duration)  # fmt: skip
         write_transfer(study, args.out, overwrite=True)
     print(study.table())
     print()

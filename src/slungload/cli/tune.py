@@ -12,6 +12,7 @@ from slungload.cli.common import (
     positive_int,
     say,
     scenario_help,
+    study_work,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
@@ -92,6 +93,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     results = {}
     settings = study_settings(args, scenario)
     with journal_for(args, "tune", settings, args.budget * len(kinds)) as journal:
+        work = study_work(args, journal)
         for kind in kinds:
             kept = len(journal.done(kind))
             again = f" ({kept} kept from the journal)" if kept else ""
@@ -102,14 +104,11 @@ def _cmd_tune(args: argparse.Namespace) -> int:
                 kind,
                 args.budget,
                 args.seed,
-                args.workers,
+                work=work,
                 duration=args.duration,
                 swing_weight=args.swing_weight,
                 span=args.span,
                 population=args.population,
-                progress=say,
-                scheduler=args.scheduler,
-                journal=journal,
             )
         with figures_as_asked(args):
             write_tuning(results, args.out, overwrite=True)

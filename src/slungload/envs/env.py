@@ -54,7 +54,10 @@ from slungload.sim.scenario import Scenario, load_scenario
 from slungload.sim.scenario.schema import SEED_MAX, PlantConfig
 from slungload.sim.simulator import STATUS_BY_CODE
 
-__all__ = ["DEFAULT_REWARD_WEIGHTS", "SlungLoadEnv", "build_env_parts", "observation_names"]
+__all__ = [
+    "DEFAULT_REWARD_WEIGHTS", "ENV_OPTIONS", "EnvConfig", "SlungLoadEnv", "build_env_parts",
+    "observation_names",
+]  # fmt: skip
 
 DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
     "tracking": 1.0,
@@ -134,6 +137,7 @@ class EnvParts:
     """
 
     scenario: Scenario
+    config: EnvConfig
     setup: RunSetup
     controller: Any
     compiled: CompiledController
@@ -144,67 +148,159 @@ class EnvParts:
     action_space: gym.spaces.Box
 
 
+@dataclasses.dataclass(frozen=True)
+class EnvConfig:
+    """The options of the env, beside its scenario: checked once, when made.
+
+    :class:`SlungLoadEnv` and :class:`~slungload.envs.SlungLoadVectorEnv` take them
+    as keywords (``gymnasium.make(ENV_ID, action_mode="attitude")``) and make one
+    of these; :func:`build_env_parts` takes either.
+
+    Attributes
+    ----------
+    action_mode : {"residual", "thrust-moments", "attitude"}
+        What the 4 normalised actions in [-1, 1] command (``docs/envs.md``).
+    step_period : {"outer", "inner"}
+        One env step is one outer control period (``controller.outer_period``,
+        the default) or one inner period (``controller.inner_period``).
+    n_ahead : int
+        Reference points ahead in the observation, ``ahead_dt`` (s) apart.
+    ahead_dt : float
+        Time between the reference points ahead, s.
+    reward_weights : mapping, optional
+        Any of :data:`DEFAULT_REWARD_WEIGHTS`'s keys, each >= 0; kept as the full
+        table (the defaults for the keys not given).
+    residual_fraction : float
+        Residual mode: a correction of +-1 moves U1..U4 by this fraction of half
+        their range.
+    yaw_rate_max : float
+        Attitude mode: the yaw rate set-point of action +-1, rad/s.
+    velocity_max : float
+        Bound of the observed velocity errors, m/s (clipped there); the reference
+        point ``j`` ahead (1-based) is bounded by ``position_error_max + velocity_max
+        * j * ahead_dt``, m.
+    randomize : mapping of str to (low, high), optional
+        Plant parameters (numeric ``[plant]`` keys of the scenario,
+        :data:`RANDOMIZABLE`, e.g. ``load_mass``, ``cable_length``) drawn uniformly per
+        episode; the built-in controller keeps the scenario's nominal values. A
+        non-numeric key (``attitude``) is refused.
+    initial_spread : mapping of str to float, optional
+        State components (:data:`~slungload.conventions.STATE_NAMES`) drawn
+        uniformly in +-width around the scenario's initial state per episode (SI).
+    terminate_on_slack : bool, optional
+        End the episode (terminated) when the cable goes slack; None: the scenario's
+        ``simulation.on_slack`` (``"stop"`` terminates).
+
+    Raises
+    ------
+    ConfigError
+        A bad option, naming it and what is allowed (``docs/errors.md``).
+    """
+
+    action_mode: str = "residual"
+    step_period: str = "outer"
+    n_ahead: int = 0
+    ahead_dt: float = 0.5
+    reward_weights: Mapping[str, float] | None = None
+    residual_fraction: float = 0.1
+    yaw_rate_max: float = math.pi / 2
+    velocity_max: float = 20.0
+    randomize: Mapping[str, tuple[float, float]] | None = None
+    initial_spread: Mapping[str, float] | None = None
+    terminate_on_slack: bool | None = None
+
+    def __post_init__(self) -> None:
+        _check_choice("action_mode", self.action_mode, tuple(ACTION_MODES))
+        _check_choice("step_period", self.step_period, STEP_PERIODS)
+        n_ahead = self.n_ahead
+        if isinstance(n_ahead, bool) or not isinstance(n_ahead, int) or n_ahead < 0:
+            raise ConfigError(f"env option 'n_ahead': must be a whole number >= 0, got {n_ahead!r}")
+        for name in ("ahead_dt", "residual_fraction", "yaw_rate_max", "velocity_max"):
+            object.__setattr__(self, name, _number(name, getattr(self, name), strict=True))
+        weights = dict(DEFAULT_REWARD_WEIGHTS)
+        for key, value in (self.reward_weights or {}).items():
+            _check_choice("reward_weights", key, REWARD_TERMS)
+            weights[key] = _number(f"reward_weights.{key}", value)
+        object.__setattr__(self, "reward_weights", weights)
+        rand: dict[str, tuple[float, float]] = {}
+        for key, rng in (self.randomize or {}).items():
+            if key in PlantConfig.model_fields and key not in RANDOMIZABLE:
+                field = PlantConfig.model_fields[key]
+                values = ", ".join(map(repr, typing.get_args(field.annotation)))
+                raise ConfigError(
+                    f"env option 'randomize': {key!r} is not a number (one of {values}), so it "
+                    f"cannot be drawn; allowed: {', '.join(map(repr, RANDOMIZABLE))}"
+                )
+            _check_choice("randomize", key, RANDOMIZABLE)
+            lo, hi = rng if isinstance(rng, tuple | list) and len(rng) == 2 else (None, None)
+            lo = _number(f"randomize.{key}[0]", lo, strict=True)
+            hi = _number(f"randomize.{key}[1]", hi, strict=True)
+            if hi < lo:
+                raise ConfigError(f"env option 'randomize.{key}': low {lo!r} above high {hi!r}")
+            rand[key] = (lo, hi)
+        object.__setattr__(self, "randomize", rand)
+        spread: dict[str, float] = {}
+        for key, width in (self.initial_spread or {}).items():
+            _check_choice("initial_spread", key, STATE_NAMES)
+            spread[key] = _number(f"initial_spread.{key}", width)
+        object.__setattr__(self, "initial_spread", spread)
+        slack = self.terminate_on_slack
+        if slack is not None and not isinstance(slack, bool):
+            raise ConfigError(
+                f"env option 'terminate_on_slack': True, False or None, got {slack!r}"
+            )
+
+    @classmethod
+    def from_options(cls, options: Mapping[str, Any]) -> EnvConfig:
+        """An EnvConfig of keyword ``options``; an unknown name is a ConfigError."""
+        for name in options:
+            if name not in ENV_OPTIONS:
+                raise ConfigError(
+                    f"env option {name!r}: unknown; allowed: {', '.join(map(repr, ENV_OPTIONS))}"
+                )
+        return cls(**options)
+
+
+ENV_OPTIONS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(EnvConfig))
+"""The names of the env options: the fields of :class:`EnvConfig`."""
+
+
 def build_env_parts(
     scenario: Scenario | str | Path = "paper",
     *,
     overrides: Mapping[str, Any] | None = None,
-    action_mode: str = "residual",
-    step_period: str = "outer",
-    n_ahead: int = 0,
-    ahead_dt: float = 0.5,
-    reward_weights: Mapping[str, float] | None = None,
-    residual_fraction: float = 0.1,
-    yaw_rate_max: float = math.pi / 2,
-    velocity_max: float = 20.0,
-    randomize: Mapping[str, tuple[float, float]] | None = None,
-    initial_spread: Mapping[str, float] | None = None,
-    terminate_on_slack: bool | None = None,
+    config: EnvConfig | None = None,
+    **options: Any,
 ) -> EnvParts:
-    """Validate the env options and build everything that does not change per episode.
+    """Build everything that does not change per episode.
 
-    The options are those of :class:`SlungLoadEnv`; a bad one raises ConfigError
-    naming it and what is allowed.
+    Parameters
+    ----------
+    scenario : Scenario, str or Path
+        As for :class:`SlungLoadEnv`.
+    overrides : mapping, optional
+        Nested dict merged into the scenario before validation.
+    config : EnvConfig, optional
+        The env options; or give them as keywords (``**options``), not both.
+
+    Raises
+    ------
+    ConfigError
+        A bad scenario or option, naming it and what is allowed.
     """
+    if config is not None and options:
+        raise ConfigError(f"env options: give config or keywords ({', '.join(options)}), not both")
+    opts = config if config is not None else EnvConfig.from_options(options)
     sc = _scenario(scenario, overrides)
-    _check_choice("action_mode", action_mode, tuple(ACTION_MODES))
-    _check_choice("step_period", step_period, STEP_PERIODS)
-    if isinstance(n_ahead, bool) or not isinstance(n_ahead, int) or n_ahead < 0:
-        raise ConfigError(f"env option 'n_ahead': must be a whole number >= 0, got {n_ahead!r}")
-    ahead_dt = _number("ahead_dt", ahead_dt, strict=True)
-    residual_fraction = _number("residual_fraction", residual_fraction, strict=True)
-    yaw_rate_max = _number("yaw_rate_max", yaw_rate_max, strict=True)
-    velocity_max = _number("velocity_max", velocity_max, strict=True)
-    weights = dict(DEFAULT_REWARD_WEIGHTS)
-    for key, value in (reward_weights or {}).items():
-        _check_choice("reward_weights", key, REWARD_TERMS)
-        weights[key] = _number(f"reward_weights.{key}", value)
-    rand: dict[str, tuple[float, float]] = {}
-    for key, rng in (randomize or {}).items():
-        if key in PlantConfig.model_fields and key not in RANDOMIZABLE:
-            values = ", ".join(map(repr, typing.get_args(PlantConfig.model_fields[key].annotation)))
-            raise ConfigError(
-                f"env option 'randomize': {key!r} is not a number (one of {values}), so it "
-                f"cannot be drawn; allowed: {', '.join(map(repr, RANDOMIZABLE))}"
-            )
-        _check_choice("randomize", key, RANDOMIZABLE)
-        lo, hi = rng if isinstance(rng, tuple | list) and len(rng) == 2 else (None, None)
-        lo = _number(f"randomize.{key}[0]", lo, strict=True)
-        hi = _number(f"randomize.{key}[1]", hi, strict=True)
-        if hi < lo:
-            raise ConfigError(f"env option 'randomize.{key}': low {lo!r} above high {hi!r}")
-        rand[key] = (lo, hi)
-    spread: dict[int, float] = {}
-    for key, width in (initial_spread or {}).items():
-        _check_choice("initial_spread", key, STATE_NAMES)
-        spread[STATE_NAMES.index(key)] = _number(f"initial_spread.{key}", width)
+    action_mode, step_period, n_ahead = opts.action_mode, opts.step_period, opts.n_ahead
+    ahead_dt, vm = opts.ahead_dt, opts.velocity_max
+    weights = opts.reward_weights or {}
+    spread = {STATE_NAMES.index(k): w for k, w in (opts.initial_spread or {}).items()}
+    terminate_on_slack = opts.terminate_on_slack
 
     controller, compiled = _env_controller(sc, action_mode)
     setup = build_run(sc, controller)
     if terminate_on_slack is not None:
-        if not isinstance(terminate_on_slack, bool):
-            raise ConfigError(
-                f"env option 'terminate_on_slack': True, False or None, got {terminate_on_slack!r}"
-            )
         safety = dataclasses.replace(setup.safety, stop_on_slack=terminate_on_slack)
         setup = dataclasses.replace(setup, safety=safety)
     ctrl = sc.controller
@@ -223,13 +319,12 @@ def build_env_parts(
         scale = np.array([thrust_scale, moment_scale, moment_scale, moment_scale])
     elif mode == ATTITUDE:
         offset = np.array([hover, 0.0, 0.0, 0.0])
-        scale = np.array([thrust_scale, lim.tilt_max, lim.tilt_max, yaw_rate_max])
+        scale = np.array([thrust_scale, lim.tilt_max, lim.tilt_max, opts.yaw_rate_max])
     else:
         offset = np.zeros(4)
-        scale = residual_fraction * (u_high - u_low) / 2.0
+        scale = opts.residual_fraction * (u_high - u_low) / 2.0
     simc = sc.simulation
     pe, att, rate = simc.position_error_max, simc.attitude_max, simc.rate_max
-    vm = velocity_max
     ahead = [pe + vm * ahead_dt * (j + 1) for j in range(n_ahead) for _ in range(3)]
     obs_high = np.array(
         [pe] * 3 + [vm] * 3 + [att, att, math.pi] + [rate] * 3
@@ -253,7 +348,10 @@ def build_env_parts(
         low=packed.obs_low.astype(np.float32), high=obs_high.astype(np.float32), dtype=np.float32
     )
     act_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(4,), dtype=np.float32)
-    return EnvParts(sc, setup, controller, compiled, packed, rand, spread, obs_space, act_space)
+    rand = dict(opts.randomize or {})
+    return EnvParts(
+        sc, opts, setup, controller, compiled, packed, rand, spread, obs_space, act_space
+    )
 
 
 def _env_controller(sc: Scenario, action_mode: str) -> tuple[Any, CompiledController]:
@@ -309,41 +407,15 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         A scenario object, a built-in name (``"paper"``) or a TOML path.
     overrides : mapping, optional
         Nested dict merged into the scenario before validation (e.g. ``{"duration": 10}``).
-    action_mode : {"residual", "thrust-moments", "attitude"}
-        What the 4 normalised actions in [-1, 1] command (``docs/envs.md``).
-    step_period : {"outer", "inner"}
-        One env step is one outer control period (``controller.outer_period``,
-        the default) or one inner period (``controller.inner_period``).
-    n_ahead : int
-        Reference points ahead in the observation, ``ahead_dt`` (s) apart.
-    ahead_dt : float
-        Time between the reference points ahead, s.
-    reward_weights : mapping, optional
-        Any of :data:`DEFAULT_REWARD_WEIGHTS`'s keys, each >= 0.
-    residual_fraction : float
-        Residual mode: a correction of +-1 moves U1..U4 by this fraction of half
-        their range.
-    yaw_rate_max : float
-        Attitude mode: the yaw rate set-point of action +-1, rad/s.
-    velocity_max : float
-        Bound of the observed velocity errors, m/s (clipped there); the reference
-        point ``j`` ahead (1-based) is bounded by ``position_error_max + velocity_max
-        * j * ahead_dt``, m.
-    randomize : mapping of str to (low, high), optional
-        Plant parameters (numeric ``[plant]`` keys of the scenario,
-        :data:`RANDOMIZABLE`, e.g. ``load_mass``, ``cable_length``) drawn uniformly per
-        episode; the built-in controller keeps the scenario's nominal values. A
-        non-numeric key (``attitude``) is refused.
-    initial_spread : mapping of str to float, optional
-        State components (:data:`~slungload.conventions.STATE_NAMES`) drawn
-        uniformly in +-width around the scenario's initial state per episode (SI).
-    terminate_on_slack : bool, optional
-        End the episode (terminated) when the cable goes slack; None: the scenario's
-        ``simulation.on_slack`` (``"stop"`` terminates).
     keep_record : bool
         Keep the episode's full record (:meth:`record`) instead of a few rows.
     render_mode : {None, "rgb_array", "human"}
         Gymnasium's render mode.
+    config : EnvConfig, optional
+        The env options (action mode, step period, observation, reward,
+        randomisation, slack); or give them as keywords, each a field of
+        :class:`EnvConfig` (``SlungLoadEnv("paper", action_mode="attitude")``, as
+        ``gymnasium.make(ENV_ID, ...)`` passes them), not both.
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 25}  # noqa: RUF012
@@ -353,29 +425,15 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         scenario: Scenario | str | Path = "paper",
         *,
         overrides: Mapping[str, Any] | None = None,
-        action_mode: str = "residual",
-        step_period: str = "outer",
-        n_ahead: int = 0,
-        ahead_dt: float = 0.5,
-        reward_weights: Mapping[str, float] | None = None,
-        residual_fraction: float = 0.1,
-        yaw_rate_max: float = math.pi / 2,
-        velocity_max: float = 20.0,
-        randomize: Mapping[str, tuple[float, float]] | None = None,
-        initial_spread: Mapping[str, float] | None = None,
-        terminate_on_slack: bool | None = None,
         keep_record: bool = False,
         render_mode: str | None = None,
+        config: EnvConfig | None = None,
+        **options: Any,
     ) -> None:
         if render_mode is not None:
             _check_choice("render_mode", render_mode, tuple(self.metadata["render_modes"]))
-        self.parts = build_env_parts(
-            scenario, overrides=overrides, action_mode=action_mode, step_period=step_period,
-            n_ahead=n_ahead, ahead_dt=ahead_dt, reward_weights=reward_weights,
-            residual_fraction=residual_fraction, yaw_rate_max=yaw_rate_max,
-            velocity_max=velocity_max, randomize=randomize, initial_spread=initial_spread,
-            terminate_on_slack=terminate_on_slack,
-        )  # fmt: skip
+        self.parts = build_env_parts(scenario, overrides=overrides, config=config, **options)
+        self.config = self.parts.config
         self.render_mode = render_mode
         self.observation_space = self.parts.observation_space
         self.action_space = self.parts.action_space

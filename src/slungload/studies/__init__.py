@@ -19,8 +19,9 @@
 
 :mod:`~slungload.studies.common` holds what they share (the cost, run summaries, win
 shares, the cell format), :mod:`~slungload.studies.figures` the arrays their heat maps
-draw. Every study takes a ``runner`` (default :func:`slungload.experiment.simulate`) and a
-``workers`` count; results do not depend on ``workers``. See ``docs/studies.md``.
+draw. Every study takes one :class:`~slungload.studies.work.Work` (``work=``): its runner
+(default :func:`slungload.experiment.simulate`), workers or Dask scheduler, progress lines
+and journal; results do not depend on where they ran. See ``docs/studies.md``.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import importlib
 from typing import Any
 
 _WHERE = {
-    "Runner": "common", "run_summaries": "common", "summarise": "common",
+    "Runner": "work", "Work": "work", "run_summaries": "common", "summarise": "common",
     "tracking_cost": "common", "win_shares": "common",
     "RobustnessGrid": "robustness", "run_robustness": "robustness",
     "write_robustness": "robustness",

@@ -52,10 +52,10 @@ from slungload.conventions import SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.sim.scenario import ANGLE_STATES, InitialState, Scenario
 from slungload.sim.scenario.io import saved_scenario_toml
-from slungload.studies.common import Progress, Runner, check_workers, rows_markdown
+from slungload.studies.common import rows_markdown
 from slungload.studies.compare import LABELS, PAPER_FIGURES
-from slungload.studies.journal import Journal
 from slungload.studies.tuning import ParameterSpace, evolve, parameter_space
+from slungload.studies.work import Runner, Work
 
 __all__ = [
     "DEFAULT_BUDGET",
@@ -671,16 +671,12 @@ def calibrate(
     controller: str = "pid",
     budget: int = DEFAULT_BUDGET,
     seed: int = 0,
-    workers: int | None = None,
     *,
+    work: Work | None = None,
     paper: Mapping[str, float] | None = None,
     space: CalibrationSpace | None = None,
     choices: DefinitionChoices | None = None,
-    runner: Runner | None = None,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
-    journal: Journal | None = None,
 ) -> CalibrationResult:
     """Search the open choices that bring ``controller``'s figures closest to ``paper``.
 
@@ -693,9 +689,13 @@ def calibrate(
     budget : int
         Simulations, exactly (see :func:`slungload.studies.tuning.de_schedule`).
     seed : int
-        Seeds the optimiser; the same seed gives the same result for any ``workers``.
-    workers : int, optional
-        Processes (default ``os.cpu_count()``).
+        Seeds the optimiser; the same seed gives the same result wherever it runs.
+    work : Work, optional
+        The runner (default :func:`slungload.experiment.simulate`), processes
+        (default ``os.cpu_count()``) or Dask scheduler, a line of progress after each
+        generation, and the journal that keeps every evaluation (part
+        ``controller``) and resumes an interrupted calibration bit for bit (see
+        :func:`slungload.studies.tuning.evolve`).
     paper : mapping, optional
         Target ``{figure: value}`` (s, deg; names of :data:`FIGURES`). Default the
         paper's, :data:`slungload.studies.compare.PAPER_FIGURES` ``[controller]``.
@@ -703,17 +703,8 @@ def calibrate(
         Default :func:`calibration_space` ``(controller)``.
     choices : DefinitionChoices, optional
         Allowed metric definitions (default: all).
-    runner : callable, optional
-        ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`).
     population : int, optional
         Force the population size.
-    progress : callable, optional
-        Called with a line of text after each generation.
-    scheduler : str, optional
-        Dask scheduler address ``"tcp://HOST:PORT"``.
-    journal : Journal, optional
-        Keeps every evaluation (part ``controller``); resumes an interrupted
-        calibration bit for bit (see :func:`slungload.studies.tuning.evolve`).
 
     Returns
     -------
@@ -722,11 +713,8 @@ def calibrate(
         vectors again, to read their figures and definitions (the same runs, so
         the same ``D``).
     """
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
-    n_workers = check_workers(workers)
+    work = work or Work()
+    runner = work.run()
     target = _check_paper(PAPER_FIGURES.get(controller, {}) if paper is None else paper)
     space = space or calibration_space(controller)
     if space.gains.controller != controller:
@@ -743,13 +731,10 @@ def calibrate(
         space.start(start),
         budget,
         seed,
-        n_workers,
+        work=work,
         population=population,
-        progress=progress,
-        scheduler=scheduler,
         label="D",
         desc=f"calibrating {controller}",
-        journal=journal,
         part=controller,
     )
     i_best = int(np.argmin(history))
@@ -887,37 +872,32 @@ def run_calibration(
     controllers: Sequence[str] = ("pid", "fuzzy-pid"),
     budget: int = DEFAULT_BUDGET,
     seed: int = 0,
-    workers: int | None = None,
     *,
+    work: Work | None = None,
     bounds: CalibrationBounds | None = None,
-    runner: Runner | None = None,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
-    journal: Journal | None = None,
 ) -> Calibration:
     """Calibrate each of ``controllers`` with the same optimiser, budget and seed.
 
     With both controllers, one more run: fuzzy PID on PID's calibrated scenario
     (:attr:`Calibration.paired`). ``bounds`` defaults to :class:`CalibrationBounds`
-    ``()``; the other parameters are those of :func:`calibrate` (one ``journal`` for
-    all the controllers, a part each).
+    ``()``; the other parameters are those of :func:`calibrate` (one ``work.journal``
+    for all the controllers, a part each; each controller's progress lines begin with
+    its name).
     """
     bounds = bounds or CalibrationBounds()
     choices = bounds.choices
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
-    say = progress or (lambda _msg: None)
+    work = work or Work()
+    runner = work.run()
+    say = work.say
     results: dict[str, CalibrationResult] = {}
     for kind in controllers:
         space = bounds.space(kind)
         say(f"calibrating {LABELS.get(kind, kind)}: {budget} simulations ...")
+        labelled = functools.partial(_labelled, say, LABELS.get(kind, kind))
         results[kind] = calibrate(
-            scenario, kind, budget, seed, workers, space=space, choices=choices,
-            runner=runner, population=population, scheduler=scheduler, journal=journal,
-            progress=functools.partial(_labelled, say, LABELS.get(kind, kind)),
+            scenario, kind, budget, seed, space=space, choices=choices, population=population,
+            work=work.but(runner=runner, progress=labelled),
         )  # fmt: skip
     paired = None
     if {"pid", "fuzzy-pid"} <= set(results):

@@ -27,15 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from slungload.cluster import check_workers
 from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
 from slungload.metrics import itae, tidy
-
-Runner = Callable[[Any], Any]
-"""A function ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`)."""
-
-Progress = Callable[[str], None]
+from slungload.studies.work import Work
 
 DEFAULT_SWING_WEIGHT: float = 1.0
 """Weight ``w`` of the swing ITAE in the cost, m/rad."""
@@ -186,48 +181,42 @@ def progress_bar(total: int, desc: str) -> Any:
 
 def run_summaries(
     scenarios: Sequence[Any],
-    runner: Runner | None = None,
-    workers: int | None = None,
-    swing_weight: float = DEFAULT_SWING_WEIGHT,
-    progress: Progress | None = None,
     *,
-    scheduler: str | None = None,
+    work: Work | None = None,
+    swing_weight: float = DEFAULT_SWING_WEIGHT,
     desc: str = "runs",
     summary: Summary | None = None,
-    journal: Any = None,
     part: str = "runs",
 ) -> list[dict[str, Any]]:
     """Run every scenario and return its :func:`summarise` row, in the order given.
 
     ``summary`` replaces :func:`summarise` (a top-level function, so that it pickles).
 
-    Runs go through :func:`slungload.cluster.iter_unordered`: ``workers`` local
-    processes, or the Dask cluster at ``scheduler`` (``runner`` and the scenarios
-    must pickle: a top-level function). The rows do not depend on where they ran.
-    On a terminal a progress bar with an ETA is shown; ``progress`` (if given) gets
-    one line per finished run. With a :class:`~slungload.studies.journal.Journal`,
-    each row is kept in its ``part`` as its run finishes, and the rows it already
-    holds (an interrupted study resumed) are not run again; every row is the one
-    read back from JSON either way (:func:`slungload.studies.journal.run_indexed`).
+    Runs go through :func:`slungload.cluster.iter_unordered`: ``work.workers`` local
+    processes, or the Dask cluster at ``work.scheduler`` (``work.runner`` and the
+    scenarios must pickle: a top-level function). The rows do not depend on where they
+    ran. On a terminal a progress bar with an ETA is shown; ``work.progress`` (if given)
+    gets one line per finished run otherwise. With ``work.journal``, each row is kept in
+    its ``part`` as its run finishes, and the rows it already holds (an interrupted
+    study resumed) are not run again; every row is the one read back from JSON either
+    way (:func:`slungload.studies.journal.run_indexed`).
     """
     from slungload.studies.journal import run_indexed
 
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
-    n_workers = check_workers(workers)
+    work = work or Work()
+    runner, journal = work.run(), work.journal
+    n_workers = work.n_workers
     tasks = [(runner, s, swing_weight, summary or summarise) for s in scenarios]
     rows: list[dict[str, Any]] = [{} for _ in tasks]
     kept = len(journal.done(part)) if journal is not None else 0
     with progress_bar(len(tasks), desc) as bar:
         done = run_indexed(_summary_task, tasks, journal=journal, part=part,
-                           workers=n_workers, scheduler=scheduler)  # fmt: skip
+                           workers=n_workers, scheduler=work.scheduler)  # fmt: skip
         for k, (i, row) in enumerate(done, start=1):
             rows[i] = row
             bar.update(1)
-            if progress is not None and bar.disable and k > kept:  # no bar: a line per run
-                progress(f"run {k}/{len(tasks)}: {row['status']}, cost {row['cost']:.4g}")
+            if bar.disable and k > kept:  # no bar: a line per run
+                work.say(f"run {k}/{len(tasks)}: {row['status']}, cost {row['cost']:.4g}")
     return rows
 
 

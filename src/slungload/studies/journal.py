@@ -293,7 +293,7 @@ def study_journal(
     ``overwrite=True``: the folder is the study's own)::
 
         with study_journal(out, "tune", settings, resume=resume) as journal:
-            results = tune(..., journal=journal)
+            results = tune(..., work=Work(journal=journal))
             write_tuning(results, out, overwrite=True)
 
     Raises

@@ -62,8 +62,6 @@ from slungload.errors import ConfigError
 from slungload.sim.scenario import PLANT_RENAMES, Scenario
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
-    Progress,
-    Runner,
     check_margin,
     compared_metrics,
     figure_value,
@@ -78,7 +76,7 @@ from slungload.studies.common import (
     summarise,
     win_shares,
 )
-from slungload.studies.journal import Journal
+from slungload.studies.work import Work
 
 __all__ = [
     "CONDITION_KEYS",
@@ -681,19 +679,15 @@ def run_robustness(
     scenario: Scenario,
     grid: RobustnessGrid | None = None,
     *,
-    runner: Runner | None = None,
-    workers: int | None = None,
+    work: Work | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     margin: float = 0.0,
     controller_knows_load: bool = False,
     controllers: Sequence[str] = ("pid", "fuzzy-pid"),
-    progress: Progress | None = None,
     limits: str = "sized",
-    scheduler: str | None = None,
     scenarios: Mapping[str, Scenario] | None = None,
     sources: Mapping[str, str] | None = None,
-    journal: Journal | None = None,
 ) -> RobustnessStudy:
     """Fly every controller of ``controllers`` in every condition of ``grid``.
 
@@ -703,8 +697,11 @@ def run_robustness(
         The settings and everything else not varied.
     grid : RobustnessGrid, optional
         Default: 5 masses x 5 cables x 3 winds = 75 conditions (:data:`GRIDS`).
-    runner, workers :
-        As in :func:`slungload.studies.common.run_summaries`.
+    work : Work, optional
+        Runner, workers or scheduler, progress lines after every run, and the
+        journal that keeps every finished run (and skips those it holds, so an
+        interrupted study resumes to the same rows); see
+        :class:`~slungload.studies.work.Work`.
     duration : float, optional
         Override of the simulated time, s.
     swing_weight : float
@@ -718,21 +715,14 @@ def run_robustness(
         The controllers flown: kinds of the scenario (``scenario.with_controller``)
         or ``SHAPER+KIND`` (:func:`controller_scenario`), in order, repeats dropped;
         a single text is read as comma-separated names. Checked before any run.
-    progress : callable, optional
-        Called with a line of text after every run.
     limits : {"sized", "scenario"}
         Position integral limits of the cascade controllers: sized for the grid
         (default) or the scenario's; see :func:`integral_limits`.
-    scheduler : str, optional
-        Dask scheduler ``tcp://HOST:PORT`` (see :mod:`slungload.cluster`).
     scenarios : mapping, optional
         ``{controller: Scenario}`` flown instead of ``scenario`` for that controller
         (e.g. its tuned scenario, :func:`load_tuned`).
     sources : mapping, optional
         ``{controller: text}`` saying where each scenario came from (reported).
-    journal : Journal, optional
-        Keeps every finished run (and skips those it holds): an interrupted study
-        resumes to the same rows (:mod:`slungload.studies.journal`).
 
     Returns
     -------
@@ -771,9 +761,8 @@ def run_robustness(
                 condition_scenario(bases[c], c, cond, duration, controller_knows_load, sized)
             )
     summaries = run_summaries(
-        runs, runner, workers, swing_weight, progress, scheduler=scheduler, desc="robustness",
-        summary=robustness_summary, journal=journal,
-    )  # fmt: skip
+        runs, work=work, swing_weight=swing_weight, desc="robustness", summary=robustness_summary
+    )
     rows = [{**k, **s} for k, s in zip(keys, summaries, strict=True)]
     pairs: list[dict[str, Any]] = []
     if {"pid", "fuzzy-pid"} <= set(names):

@@ -42,8 +42,6 @@ from slungload.fuzzy import FuzzyEngine, Rule, engine_to_dict
 from slungload.sim.scenario import Scenario
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
-    Progress,
-    Runner,
     check_margin,
     compared_metrics,
     pairwise,
@@ -53,7 +51,7 @@ from slungload.studies.common import (
     update_channels,
     win_shares,
 )
-from slungload.studies.journal import Journal
+from slungload.studies.work import Work
 
 __all__ = [
     "FACTORS",
@@ -256,14 +254,10 @@ def run_sensitivity(
     scenario: Scenario,
     grid: SensitivityGrid | None = None,
     *,
-    runner: Runner | None = None,
-    workers: int | None = None,
+    work: Work | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     margin: float = 0.0,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
-    journal: Journal | None = None,
 ) -> SensitivityStudy:
     """Compare PID and fuzzy PID at every point of ``grid`` (default 54 points, 57 runs).
 
@@ -272,8 +266,11 @@ def run_sensitivity(
     scenario : Scenario
         The reference settings (multiplier 1, sign +1).
     grid : SensitivityGrid, optional
-    runner, workers :
-        As in :func:`slungload.studies.common.run_summaries`.
+    work : Work, optional
+        Runner, workers or scheduler, progress lines after every run (when no
+        progress bar is shown), and the journal that keeps every finished run (and
+        skips those it holds, so an interrupted study resumes to the same rows); see
+        :class:`~slungload.studies.work.Work`.
     duration : float, optional
         Override of the simulated time, s.
     swing_weight : float
@@ -281,13 +278,6 @@ def run_sensitivity(
     margin : float
         A win needs a figure lower by more than this fraction (default 0: strictly
         lower); see :func:`slungload.studies.common.outcome`.
-    progress : callable, optional
-        Called with a line of text after every run (when no progress bar is shown).
-    scheduler : str, optional
-        Dask scheduler ``tcp://HOST:PORT`` (see :mod:`slungload.cluster`).
-    journal : Journal, optional
-        Keeps every finished run (and skips those it holds): an interrupted study
-        resumes to the same rows (:mod:`slungload.studies.journal`).
 
     Returns
     -------
@@ -311,9 +301,8 @@ def run_sensitivity(
             point_scenario(scenario, "fuzzy-pid", p, grid.channels, mirrored) for p in points
         ]
         summaries = run_summaries(
-            pid_scen + fz_scen, runner, workers, swing_weight, progress,
-            scheduler=scheduler, desc="sensitivity", journal=journal,
-        )  # fmt: skip
+            pid_scen + fz_scen, work=work, swing_weight=swing_weight, desc="sensitivity"
+        )
     pid_rows = [
         {"base_gain": g, **s}
         for g, s in zip(grid.base_gain, summaries[: len(pid_scen)], strict=True)

@@ -33,15 +33,12 @@ from slungload.sim.scenario.io import saved_scenario_toml, scenario_from_dict
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
-    Progress,
-    Runner,
-    check_workers,
     fmt,
     rows_csv,
     rows_markdown,
     tracking_cost,
 )
-from slungload.studies.journal import Journal
+from slungload.studies.work import Runner, Work
 
 __all__ = [
     "COLUMNS",
@@ -263,13 +260,10 @@ def run_transfer(
     budget: int = 60,
     seed: int = 0,
     tuned: Mapping[str, Scenario] | None = None,
-    workers: int | None = None,
+    work: Work | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
-    runner: Runner | None = None,
     tune_fn: Callable[..., Any] | None = None,
-    progress: Progress | None = None,
-    journal: Journal | None = None,
 ) -> TransferStudy:
     """Tune each controller on ``source``, fly defaults and tuned on both plants.
 
@@ -285,33 +279,27 @@ def run_transfer(
     tuned : mapping, optional
         ``{kind: tuned scenario}`` (e.g. ``tuned_pid.toml`` of ``slungload tune``)
         instead of tuning here; kinds missing from it are tuned.
-    workers : int, optional
-        Processes for the tuning and the runs; results do not depend on it.
+    work : Work, optional
+        The runner (default :func:`slungload.experiment.simulate`), processes or Dask
+        scheduler for the tuning and the flights (results do not depend on them), a
+        line of progress per step, and the journal that keeps every finished tuning
+        evaluation (part ``tune KIND``) and flight (part ``flights``), so that an
+        interrupted study resumes to the same files (:mod:`slungload.studies.journal`).
     duration : float, optional
         Simulated time of every run (tuning and flights), s; default the source's.
     swing_weight : float
         ``w`` of the cost, m/rad.
-    runner : callable, optional
-        ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`).
     tune_fn : callable, optional
-        Stand-in for :func:`~slungload.studies.tuning.tune` (tests).
-    progress : callable, optional
-        Receives a line of text per step.
-    journal : Journal, optional
-        Keeps every finished tuning evaluation (part ``tune KIND``) and flight (part
-        ``flights``); an interrupted study resumes to the same files
-        (:mod:`slungload.studies.journal`).
+        Stand-in for :func:`~slungload.studies.tuning.tune` (tests), called as
+        ``tune_fn(source, kind, budget, seed, work=..., swing_weight=..., part=...)``.
     """
     from slungload.studies.common import revalidated
     from slungload.studies.journal import run_indexed
     from slungload.studies.tuning import tune
 
-    say = progress or (lambda _line: None)
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
-    n_workers = check_workers(workers)
+    work = work or Work()
+    say, runner = work.say, work.run()
+    work = work.but(runner=runner, workers=work.n_workers)
     src = load_scenario(source) if isinstance(source, str | Path) else source
     tgt = load_scenario(target) if isinstance(target, str | Path) else target
     if duration is not None:
@@ -336,11 +324,8 @@ def run_transfer(
             origin[kind] = "given"
         else:
             say(f"tuning {kind} on {src.name}: {budget} simulations ...")
-            more: dict[str, Any] = {}
-            if journal is not None:  # a stand-in tune_fn need not take a journal
-                more = {"journal": journal, "part": f"tune {kind}"}
-            res = tune_fn(src, kind, budget, seed, n_workers, runner=runner,
-                          swing_weight=swing_weight, progress=progress, **more)  # fmt: skip
+            res = tune_fn(src, kind, budget, seed, work=work, swing_weight=swing_weight,
+                          part=f"tune {kind}")  # fmt: skip
             best = res.scenario
             tuning[kind] = res.to_dict()
             origin[kind] = f"tuned here (budget {budget}, seed {seed})"
@@ -351,8 +336,8 @@ def run_transfer(
     say(f"flying {len(keys)} runs ({', '.join(kinds)} x default/tuned x {src.name}/{tgt.name}) ...")
     results: list[dict[str, Any]] = [{} for _ in keys]
     tasks = [(runner, flights[k], swing_weight) for k in keys]
-    for i, row in run_indexed(_row_task, tasks, journal=journal, part="flights",
-                              workers=n_workers):  # fmt: skip
+    for i, row in run_indexed(_row_task, tasks, journal=work.journal, part="flights",
+                              workers=work.n_workers, scheduler=work.scheduler):  # fmt: skip
         results[i] = row
     rows = []
     for (kind, gains, plant), r in zip(keys, results, strict=True):

@@ -73,15 +73,12 @@ from slungload.sim.scenario.io import saved_scenario_toml
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
-    Progress,
-    Runner,
-    check_workers,
     executor,
     revalidated,
     tracking_cost,
     update_channels,
 )
-from slungload.studies.journal import Journal
+from slungload.studies.work import Runner, Work
 
 __all__ = [
     "DEFAULT_BUDGET",
@@ -350,19 +347,17 @@ class _RecordingMap:
         pool: Any,
         population: int,
         generations: int,
-        progress: Progress | None,
-        scheduler: str | None = None,
+        work: Work,
         label: str = "cost",
-        journal: Journal | None = None,
         part: str = "",
     ):
         self.pool = pool
         self.label = label
-        self.scheduler = scheduler
+        self.scheduler = work.scheduler
         self.population = population
         self.generations = generations
-        self.progress = progress
-        self.journal = journal
+        self.progress = work.progress
+        self.journal = work.journal
         self.part = part
         self.x: list[NDArray[np.float64]] = []
         self.f: list[float] = []
@@ -527,14 +522,11 @@ def evolve(
     x0: Sequence[float] | NDArray[np.float64],
     budget: int,
     seed: int,
-    workers: int = 1,
     *,
+    work: Work | None = None,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
     label: str = "cost",
     desc: str = "optimising",
-    journal: Journal | None = None,
     part: str = "",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int]:
     """Minimise ``objective`` with exactly ``budget`` evaluations: the tuner's optimiser.
@@ -549,7 +541,7 @@ def evolve(
     ----------
     objective : callable
         ``objective(x) -> float`` on a vector of shape (n,); top-level and picklable
-        when ``workers > 1`` or ``scheduler`` is given.
+        when ``work.workers > 1`` or ``work.scheduler`` is given.
     bounds : sequence of (float, float)
         Lower and upper bound of each component (n pairs).
     x0 : sequence of float, shape (n,)
@@ -557,25 +549,23 @@ def evolve(
     budget, seed : int
         Evaluations, exactly (see :func:`de_schedule`), and the seed of the
         initial population and the optimiser.
-    workers : int
-        Local processes evaluating a generation; the result does not depend on it.
+    work : Work, optional
+        Where a generation is evaluated (``workers`` local processes, or each
+        member a task on the Dask cluster at ``scheduler``; the result does not
+        depend on it), ``progress`` (a line of text after each generation when no
+        bar is shown) and ``journal``: it keeps every evaluation ``{"x", "f"}`` in
+        ``part`` as it finishes; when it already holds some (an interrupted run
+        resumed), the same seeded optimiser replays them (no simulation) and
+        proposes the same next points, so the result is bit for bit that of an
+        uninterrupted run (:mod:`slungload.studies.journal`). ``work.runner`` is not
+        used: ``objective`` runs what it runs.
     population : int, optional
         Force ``S`` (see :func:`de_schedule`).
-    progress : callable, optional
-        Called with a line of text after each generation.
-    scheduler : str, optional
-        Dask scheduler address: each generation is evaluated on the cluster.
     label : str
         What ``objective`` is called in the progress lines.
     desc : str
         The progress bar's title (a bar with an ETA is shown when stderr is a
-        terminal; otherwise ``progress`` gets one line per generation).
-    journal : Journal, optional
-        Keeps every evaluation ``{"x", "f"}`` in ``part`` as it finishes; when it
-        already holds some (an interrupted run resumed), the same seeded optimiser
-        replays them (no simulation) and proposes the same next points, so the
-        result is bit for bit that of an uninterrupted run
-        (:mod:`slungload.studies.journal`).
+        terminal; otherwise ``work.progress`` gets one line per generation).
     part : str
         The journal's part for this optimisation (one per controller).
 
@@ -602,11 +592,12 @@ def evolve(
     init = lo + lhs.random(pop) * (hi - lo)
     from slungload.studies.common import progress_bar
 
+    work = work or Work()
     with (
-        executor(workers if scheduler is None else 1, pop) as pool,
+        executor(work.n_workers if work.scheduler is None else 1, pop) as pool,
         progress_bar(budget, desc) as bar,
     ):
-        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label, journal, part)
+        mapper = _RecordingMap(pool, pop, gens, work, label, part)
         mapper.bar = bar
         try:
             differential_evolution(
@@ -636,16 +627,12 @@ def tune(
     controller: str = "pid",
     budget: int = DEFAULT_BUDGET,
     seed: int = 0,
-    workers: int | None = None,
     *,
-    runner: Runner | None = None,
+    work: Work | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     span: float = DEFAULT_SPAN,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
-    journal: Journal | None = None,
     part: str | None = None,
 ) -> TuneResult:
     """Tune ``controller``'s gains on ``scenario`` by seeded differential evolution.
@@ -663,12 +650,15 @@ def tune(
         Simulations, exactly (see :func:`de_schedule`).
     seed : int
         Seeds the initial population and the optimiser.
-    workers : int, optional
-        Processes evaluating a generation (default ``os.cpu_count()``); the result
-        does not depend on it.
-    runner : callable, optional
-        ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`);
-        must pickle when ``workers > 1``.
+    work : Work, optional
+        The runner (default :func:`slungload.experiment.simulate`; it must pickle
+        when ``workers > 1``), the processes evaluating a generation (default
+        ``os.cpu_count()``) or the Dask cluster (``scheduler``: each member of a
+        generation one task), progress lines after the initial population and after
+        each generation (when no progress bar is shown, i.e. stderr is not a
+        terminal), and the journal that keeps every evaluation and resumes an
+        interrupted tuning bit for bit (see :func:`evolve`). The result does not
+        depend on where it ran.
     duration : float, optional
         Simulated time of each tuning run, s (default the scenario's); the tuned
         scenario has this duration too (``compare --tuned`` flies what was tuned).
@@ -678,16 +668,6 @@ def tune(
         Multipliers lie in ``[1 / span, span]``.
     population : int, optional
         Force the population size (see :func:`de_schedule`).
-    progress : callable, optional
-        Called with a line of text after the initial population and after each
-        generation (when no progress bar is shown, i.e. stderr is not a terminal).
-    scheduler : str, optional
-        Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
-        evaluated on the cluster (one task per member) instead of local processes. The
-        result is the same as with local workers.
-    journal : Journal, optional
-        Keeps every evaluation; resumes an interrupted tuning bit for bit (see
-        :func:`evolve`).
     part : str, optional
         The journal's part (default ``controller``).
 
@@ -695,11 +675,8 @@ def tune(
     -------
     TuneResult
     """
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
-    n_workers = check_workers(workers)
+    work = work or Work()
+    runner = work.run()
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
     if not (math.isfinite(swing_weight) and swing_weight >= 0):
@@ -725,12 +702,9 @@ def tune(
         np.zeros(len(space.parameters)),
         budget,
         seed,
-        n_workers,
+        work=work,
         population=population,
-        progress=progress,
-        scheduler=scheduler,
         desc=f"tuning {controller}",
-        journal=journal,
         part=controller if part is None else part,
     )
     best = int(np.argmin(history))

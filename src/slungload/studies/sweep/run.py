@@ -25,8 +25,9 @@ from slungload.studies.sweep.parquet import (
     result_schema,
     sweep_metadata,
 )
-from slungload.studies.sweep.plan import Runner, RunOutput, SweepPlan, run_chunk
+from slungload.studies.sweep.plan import RunOutput, SweepPlan, run_chunk
 from slungload.studies.sweep.spec import SweepSpec, load_spec
+from slungload.studies.work import Work
 
 
 @dataclass(frozen=True)
@@ -97,12 +98,10 @@ def run_sweep(
     spec: SweepSpec | str | Path,
     out: str | Path,
     *,
-    workers: int | None = None,
-    scheduler: str | None = None,
+    work: Work | None = None,
     overwrite: bool = False,
-    progress: bool = False,
+    bar: bool = False,
     chunk_size: int | None = None,
-    runner: Runner | None = None,
     callback: Callable[[int, int], None] | None = None,
     resume: bool = False,
 ) -> SweepSummary:
@@ -114,20 +113,20 @@ def run_sweep(
         The sweep, or the path of its TOML file.
     out : str or Path
         The Parquet file to write (its folder is created).
-    workers : int, optional
-        Local worker processes (default ``os.cpu_count()``; 1 runs in this process).
-    scheduler : str, optional
-        A Dask scheduler, ``"tcp://HOST:PORT"``: the chunks run on its workers
-        (``workers`` is then ignored).
+    work : Work, optional
+        ``runner(scenario) -> result`` (default :func:`simulate_for_sweep`; top-level
+        and picklable for worker processes), the local worker processes (default
+        ``os.cpu_count()``; 1 runs in this process) or the Dask scheduler
+        ``"tcp://HOST:PORT"`` whose workers run the chunks (``workers`` is then
+        ignored), and ``progress``, given a line per chunk written when no bar is
+        shown. A sweep keeps its finished runs in ``out`` itself (``resume``), so
+        ``work.journal`` must be None.
     overwrite : bool
         Replace an existing ``out`` (and traces folder).
-    progress : bool
+    bar : bool
         Show a progress bar (runs/s, ETA) on stderr when it is a terminal.
     chunk_size : int, optional
         Runs per task (default: the spec's, else :func:`default_chunk_size`).
-    runner : callable, optional
-        ``runner(scenario) -> result`` (default :func:`simulate_for_sweep`); top-level
-        and picklable for worker processes.
     callback : callable, optional
         ``callback(done, total)`` after each chunk is written (runs written so far).
     resume : bool
@@ -141,7 +140,7 @@ def run_sweep(
     Raises
     ------
     ConfigError
-        A bad spec or scenario field (before anything runs).
+        A bad spec or scenario field, or a ``work.journal`` (before anything runs).
     OutputError
         ``out`` exists (without ``overwrite`` or ``resume``) or cannot be written.
     SweepInterrupted
@@ -149,9 +148,16 @@ def run_sweep(
     """
     from slungload import cluster
 
+    work = work or Work()
+    if work.journal is not None:
+        raise ConfigError(
+            "run_sweep: a sweep keeps its finished runs in its Parquet file (resume=True), "
+            "not in a journal; give work without one"
+        )
+    scheduler = work.scheduler
     if not isinstance(spec, SweepSpec):
         spec = load_spec(spec)
-    plan = SweepPlan.from_spec(spec, runner)
+    plan = SweepPlan.from_spec(spec, work.runner)
     out = Path(out)
     traces_dir = out.with_name(out.stem + ".traces") if spec.record_traces else None
     _check_out(out, overwrite, traces_dir, resume)
@@ -161,7 +167,7 @@ def run_sweep(
         _check_same_sweep(p, plan)
     resume_from = sources[0] if sources else None
     n = plan.n_runs
-    n_workers = 1 if scheduler is not None else cluster.check_workers(workers)
+    n_workers = 1 if scheduler is not None else work.n_workers
     size = chunk_size or spec.chunk_size
     if size is None:
         size = default_chunk_size(n, 8 if scheduler is not None else n_workers, spec.record_traces)
@@ -185,7 +191,7 @@ def run_sweep(
     todo = np.flatnonzero(~writer.done)
     tasks = ((plan, todo[s : s + size].tolist()) for s in range(0, todo.size, size))
     n_workers = max(1, min(n_workers, -(-todo.size // size)))  # no idle processes
-    bar = _progress_bar(n, progress, initial=kept)
+    progress = _progress_bar(n, bar, initial=kept)
     results: Iterator[RunOutput] = cluster.iter_unordered(
         run_chunk, tasks, workers=n_workers, scheduler=scheduler
     )
@@ -193,10 +199,12 @@ def run_sweep(
         with contextlib.closing(results):  # type: ignore[type-var]
             for output in results:
                 new = writer.add(output)
-                if bar is not None:
-                    bar.update(new)
+                if progress is not None:
+                    progress.update(new)
                     if writer.failed:
-                        bar.set_postfix(failed=writer.failed, refresh=False)
+                        progress.set_postfix(failed=writer.failed, refresh=False)
+                if progress is None or progress.disable:
+                    work.say(f"{writer.written}/{n} runs written, {writer.failed} failed")
                 if callback is not None:
                     callback(writer.written, n)
         state = "complete"
@@ -207,8 +215,8 @@ def run_sweep(
     except ServiceLost as exc:
         lost_service = str(exc)
     finally:
-        if bar is not None:
-            bar.close()
+        if progress is not None:
+            progress.close()
         writer.close(state)
     if state == "complete" and partial.exists() and (resume or overwrite):
         partial.unlink()  # its rows are in the complete file (resume), or replaced

@@ -14,6 +14,8 @@ roll, pitch and yaw moments divided by the arm length ``L`` (N).
 
 from __future__ import annotations
 
+from typing import Any
+
 STATE_NAMES: tuple[str, ...] = (
     "x", "y", "z", "phi", "theta", "psi", "alpha", "beta",
     "xd", "yd", "zd", "phid", "thetad", "psid", "alphad", "betad",
@@ -38,6 +40,22 @@ REF_POS, REF_VEL, REF_ACC = 0, 3, 6
 """First slot of the reference's position, velocity and acceleration (x, y, z each)."""
 REF_YAW, REF_YAW_RATE, REF_YAW_ACC = 9, 10, 11
 """Slots of the reference's yaw, yaw rate and yaw acceleration."""
+
+
+def pack_reference(reference: Any, out: Any) -> None:
+    """Write a reference point into ``out``, a float array of :data:`REFERENCE_SIZE` slots.
+
+    ``reference`` is ``(position, velocity, acceleration, yaw, yaw rate, yaw
+    acceleration)`` (a :class:`~slungload.control.interface.ReferencePoint`: 3-vectors
+    in m, m/s, m/s^2, then rad, rad/s, rad/s^2); the inverse of
+    :func:`slungload.sim.trajectories.reference_point`.
+    """
+    pos, vel, acc, yaw, yaw_rate, yaw_acc = reference
+    out[REF_POS : REF_POS + 3] = pos
+    out[REF_VEL : REF_VEL + 3] = vel
+    out[REF_ACC : REF_ACC + 3] = acc
+    out[REF_YAW], out[REF_YAW_RATE], out[REF_YAW_ACC] = yaw, yaw_rate, yaw_acc
+
 
 CHANNELS: tuple[str, ...] = ("x", "y", "z", "phi", "theta", "psi", "alpha", "beta")
 """The eight control channels of the cascade, in the order outputs and gains are recorded."""

@@ -355,6 +355,12 @@ def signal_units(labels: tuple[str, ...]) -> dict[str, str]:
     rad; ``U1..U4`` N (``U2..U4`` are moments divided by the arm length);
     ``out_<channel>`` the channel's output (m/s^2 or rad/s^2); ``kp/ki/kd_<channel>``
     output per error, per error-second, per error-rate; tension N; load position m.
+
+    Raises
+    ------
+    ValueError
+        A label with no unit here: a signal added to the record
+        (:data:`slungload.sim.loop.SIGNAL_GROUPS`) needs its unit in this function.
     """
     from slungload.model.dynamics import STATE_NAMES, STATE_UNITS
 
@@ -373,7 +379,10 @@ def signal_units(labels: tuple[str, ...]) -> dict[str, str]:
         elif head in ("kp", "ki", "kd") and channel in _CHANNEL_UNITS:
             out[label] = _gain_unit(head, channel)
         else:
-            out[label] = ""
+            raise ValueError(
+                f"recorded signal {label!r} has no unit: give it one in "
+                "slungload.experiment.signal_units"
+            )
     return out
 
 

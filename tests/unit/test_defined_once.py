@@ -83,3 +83,26 @@ def test_every_recorded_signal_has_its_unit():
     units = signal_units(SIGNAL_NAMES)
     assert not [n for n in SIGNAL_NAMES if not units[n]]
     assert units["beta"] == "rad" and units["tension"] == "N" and units["kp_x"] == "(m/s^2)/(m)"
+    with pytest.raises(ValueError, match="recorded signal 'out_q' has no unit"):
+        signal_units((*SIGNAL_NAMES, "out_q"))
+
+
+def test_a_reference_point_packed_into_its_named_slots_and_read_back():
+    from slungload.control.interface import ReferencePoint
+    from slungload.sim.trajectories import reference_point
+
+    point = ReferencePoint((1.0, 2.0, 3.0), (4.0, 5.0, 6.0), (7.0, 8.0, 9.0), 10.0, 11.0, 12.0)
+    out = np.full(conventions.REFERENCE_SIZE, np.nan)
+    conventions.pack_reference(point, out)
+    # the 12 slots in ReferencePoint's order, written out by hand
+    np.testing.assert_array_equal(out, np.arange(1.0, 13.0))
+    assert reference_point(out) == point
+
+
+def test_the_flight_figures_take_their_channels_from_the_conventions():
+    from slungload.plots import flight
+
+    assert flight.POSITION_CHANNELS is conventions.POSITION_CHANNELS
+    assert flight.SWING_CHANNELS is conventions.SWING_CHANNELS
+    assert set(flight.POSITION_LABELS) == set(conventions.POSITION_CHANNELS)
+    assert set(flight.SWING_LABELS) == set(conventions.SWING_CHANNELS)

@@ -36,7 +36,20 @@ from slungload.control.channel import (
     stack_banks,
 )
 from slungload.control.pid import PIDConfig, PIDGains, pid_bank
-from slungload.conventions import CH_PHI, CH_PSI, IP, IPHI, IPSI, IQ, IR, ITHETA, PLANT_KEYS
+from slungload.conventions import (
+    CH_PHI,
+    CH_PSI,
+    IP,
+    IPHI,
+    IPSI,
+    IQ,
+    IR,
+    ITHETA,
+    PLANT_KEYS,
+    REF_YAW,
+    REF_YAW_ACC,
+    REF_YAW_RATE,
+)
 from slungload.model.dynamics import dynamics, translational_accelerations
 from slungload.model.params import Params
 
@@ -372,11 +385,12 @@ def attitude_setpoints(held, y, ref, r, m, rd, md):  # type: ignore[no-untyped-d
     """References, measurements and their rates of roll, pitch, yaw into ``r, m, rd, md`` (3).
 
     Roll and pitch track ``held[1:3]`` (rad) with zero reference rates, yaw the
-    reference ``ref[9]``, ``ref[10]`` (rad, rad/s); the measured rates are ``p, q, r``.
+    reference ``ref[REF_YAW]``, ``ref[REF_YAW_RATE]`` (rad, rad/s); the measured rates are
+    ``p, q, r``.
     """
     r[0], m[0], rd[0], md[0] = held[1], y[IPHI], 0.0, y[IP]
     r[1], m[1], rd[1], md[1] = held[2], y[ITHETA], 0.0, y[IQ]
-    r[2], m[2], rd[2], md[2] = ref[9], y[IPSI], ref[10], y[IR]
+    r[2], m[2], rd[2], md[2] = ref[REF_YAW], y[IPSI], ref[REF_YAW_RATE], y[IR]
 
 
 @njit(cache=True, inline="always")
@@ -386,14 +400,15 @@ def attitude_command(bank, cm, r, m, rd, md, period, veh, lim, y, ref, held, u, 
     The channels run through the cascade's kernels (``channel_rates``,
     ``channel_law``), their outputs (rad/s^2) land in ``outputs[3:6]``; the moments
     are :func:`~slungload.control.cascade.attitude_moments` with the yaw reference's
-    acceleration ``ref[11]`` fed forward. ``period`` is the attitude period (s).
+    acceleration ``ref[REF_YAW_ACC]`` fed forward. ``period`` is the attitude period (s).
     """
     attitude_setpoints(held, y, ref, r, m, rd, md)
     for c in range(3):
         channel_rates(bank, cm, c, rd[c] - md[c], -md[c], period)
         outputs[3 + c] = channel_law(bank, cm, c, r[c] - m[c], period)
     u[0] = held[0]
-    attitude_moments(veh, lim, outputs[3], outputs[4], outputs[5], y[IP], y[IQ], y[IR], ref[11], u)
+    yaw_acc = ref[REF_YAW_ACC]
+    attitude_moments(veh, lim, outputs[3], outputs[4], outputs[5], y[IP], y[IQ], y[IR], yaw_acc, u)
 
 
 @njit(cache=True)
@@ -500,7 +515,7 @@ class AttitudeLoop:
         ``outputs`` is a float64 array of shape (8,).
         """
         ref = self._ref
-        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        ref[REF_YAW], ref[REF_YAW_RATE], ref[REF_YAW_ACC] = reference[3], reference[4], reference[5]
         y = np.ascontiguousarray(measurement, dtype=np.float64)
         attitude_loop_step(self.packed, self.memory, y, ref, self._u, outputs)
         return self._u.copy()

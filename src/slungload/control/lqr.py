@@ -39,9 +39,19 @@ from slungload.control.baselines import (
     scenario_data,
     vehicle_constants,
 )
-from slungload.control.cascade import CHANNELS, Limits, allocate_thrust
+from slungload.control.cascade import Limits, allocate_thrust
 from slungload.control.interface import CompiledController
 from slungload.control.kernels import register_kernel
+from slungload.conventions import (
+    CHANNELS,
+    REF_ACC,
+    REF_POS,
+    REF_VEL,
+    REF_YAW,
+    REF_YAW_ACC,
+    REF_YAW_RATE,
+    pack_reference,
+)
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
@@ -248,11 +258,12 @@ def lqi_kernel(veh, lim, K, dt, cap, xi, z, force, held, y, ref, u):  # type: ig
     """The LQI law of :func:`lqi_step` on its bundles' fields (arguments as theirs)."""
     psi = y[5]
     # [U1, phi, theta] of the reference's thrust vector (N, rad) into held
-    allocate_thrust(veh, lim, ref[6:9], 0.0, 0.0, 0.0, 0.0, 0.0, psi, force, held)
+    acc = ref[REF_ACC : REF_ACC + 3]
+    allocate_thrust(veh, lim, acc, 0.0, 0.0, 0.0, 0.0, 0.0, psi, force, held)
     u1_ff, phi_ff, theta_ff = held[0], held[1], held[2]
-    alpha_ff, beta_ff = cable_cone_kernel(ref[6], ref[7], ref[8], veh[1])
-    e0, e1, e2 = y[0] - ref[0], y[1] - ref[1], y[2] - ref[2]
-    e_psi = wrap_angle(psi - ref[9], 2.0 * math.pi)
+    alpha_ff, beta_ff = cable_cone_kernel(acc[0], acc[1], acc[2], veh[1])
+    e0, e1, e2 = y[0] - ref[REF_POS], y[1] - ref[REF_POS + 1], y[2] - ref[REF_POS + 2]
+    e_psi = wrap_angle(psi - ref[REF_YAW], 2.0 * math.pi)
     c, s = math.cos(psi), math.sin(psi)  # every horizontal pair into the heading frame
     z[0], z[1] = heading_rotation(c, s, e0, e1)
     z[2] = e2
@@ -260,9 +271,9 @@ def lqi_kernel(veh, lim, K, dt, cap, xi, z, force, held, y, ref, u):  # type: ig
     # the load's horizontal offset (beta, -alpha) rotates like a vector
     beta_h, minus_alpha_h = heading_rotation(c, s, y[7] - beta_ff, alpha_ff - y[6])
     z[6], z[7] = -minus_alpha_h, beta_h
-    z[8], z[9] = heading_rotation(c, s, y[8] - ref[3], y[9] - ref[4])
-    z[10] = y[10] - ref[5]
-    z[11], z[12], z[13] = y[11], y[12], y[13] - ref[10]
+    z[8], z[9] = heading_rotation(c, s, y[8] - ref[REF_VEL], y[9] - ref[REF_VEL + 1])
+    z[10] = y[10] - ref[REF_VEL + 2]
+    z[11], z[12], z[13] = y[11], y[12], y[13] - ref[REF_YAW_RATE]
     betad_h, minus_alphad_h = heading_rotation(c, s, y[15], -y[14])
     z[14], z[15] = -minus_alphad_h, betad_h
     z[16], z[17] = heading_rotation(c, s, xi[0], xi[1])
@@ -273,7 +284,7 @@ def lqi_kernel(veh, lim, K, dt, cap, xi, z, force, held, y, ref, u):  # type: ig
             acc += K[i, j] * z[j]
         u[i] = -acc
     u[0] += u1_ff
-    u[3] += veh[5] * ref[11] / veh[2]
+    u[3] += veh[5] * ref[REF_YAW_ACC] / veh[2]
     u_max = lim[2] / veh[2]
     inside = _clip(u, 0, 0.0, lim[0])
     inside &= _clip(u, 1, -u_max, u_max)
@@ -427,8 +438,7 @@ class LQIController:
             Position, velocity, acceleration, yaw, yaw rate, yaw acceleration.
         """
         ref = self._ref
-        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
-        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        pack_reference(reference, ref)
         y = np.ascontiguousarray(measurement, dtype=np.float64)
         lqi_step(self._params, self._memory, y, ref, self._u)
         return self._u.copy()

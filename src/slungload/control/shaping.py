@@ -32,6 +32,7 @@ from numpy.typing import ArrayLike, NDArray
 from slungload._jit import njit
 from slungload.control.interface import CompiledController, Controller, ReferencePoint
 from slungload.control.kernels import controller_reset, controller_step, register_kernel
+from slungload.conventions import pack_reference
 from slungload.errors import ConfigError
 
 __all__ = [
@@ -467,8 +468,7 @@ class ShapedController:
     def shaped(self, reference: ReferencePoint) -> ReferencePoint:
         """Store ``reference`` and return the shaped one (call once per period)."""
         ref = self._ref
-        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
-        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        pack_reference(reference, ref)
         shape_reference(self._params, self._memory, ref)
         s = ref.tolist()
         return ReferencePoint(

@@ -34,7 +34,12 @@ from typing import Any
 
 import numpy as np
 
-from slungload.conventions import INNER_CHANNELS, OUTER_CHANNELS
+from slungload.conventions import (
+    INNER_CHANNELS,
+    OUTER_CHANNELS,
+    POSITION_CHANNELS,
+    SWING_CHANNELS,
+)
 from slungload.plots import events, style
 from slungload.plots.style import controller_colour, controller_dash, controller_label, styled
 
@@ -477,7 +482,7 @@ def position_responses(
         A last panel with the second run minus the first, per signal (m); None:
         when there are exactly two runs.
     """
-    series = {n: (POSITION_LABELS[n], _identity) for n in ("x", "y", "z")}
+    series = {n: (POSITION_LABELS[n], _identity) for n in POSITION_CHANNELS}
     return _response_figure(runs, series, True, fig, 9.0, transient, title, show_difference)
 
 
@@ -493,7 +498,7 @@ def swing_responses(
 
     Parameters are those of :func:`position_responses` (the difference in degrees).
     """
-    series = {n: (SWING_LABELS[n], np.degrees) for n in ("alpha", "beta")}
+    series = {n: (SWING_LABELS[n], np.degrees) for n in SWING_CHANNELS}
     return _response_figure(runs, series, False, fig, 9.0, transient, title, show_difference)
 
 
@@ -513,7 +518,7 @@ def tracking_errors(
     bottom = 0.55 * em + legend_h
     fig, made = _target(fig, (width, top + bottom + 3 * row_h + 2 * 0.2 * em))
     axes = fig.subplots(3, 1, sharex=True)
-    for ax, name in zip(axes, ("x", "y", "z"), strict=True):
+    for ax, name in zip(axes, POSITION_CHANNELS, strict=True):
         for k, r in runs.items():
             _plot_run(ax, k, r.t, r[f"{name}_ref"] - r[name], lw=0.9)
         ax.set_ylabel(f"{name}_ref - {name} (m)")

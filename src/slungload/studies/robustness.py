@@ -56,10 +56,11 @@ import numpy as np
 
 from slungload._extras import require_scenario_extras
 from slungload._io import atomic_folder, write_text_atomic
+from slungload.control.baselines import nominal_params
 from slungload.control.registry import KINDS
 from slungload.conventions import POSITION_CHANNELS
 from slungload.errors import ConfigError
-from slungload.sim.scenario import PLANT_RENAMES, Scenario
+from slungload.sim.scenario import Scenario
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     check_margin,
@@ -152,10 +153,10 @@ def _nominal(scenario: Scenario, symbol: str) -> float:
     """A value of the controller's nominal model, or the plant's where it gives none.
 
     ``symbol`` is the paper's (``"M"``, ``"m"``, ``"g"``, as in :class:`slungload.model.Params`);
-    :data:`~slungload.sim.scenario.PLANT_RENAMES` names its scenario key.
+    the two are merged where every controller merges them
+    (:func:`slungload.control.baselines.nominal_params`).
     """
-    value = getattr(scenario.controller.nominal, PLANT_RENAMES[symbol])
-    return float(value if value is not None else getattr(scenario.plant.params(), symbol))
+    return float(getattr(nominal_params(scenario), symbol))
 
 
 def _nominal_mass(scenario: Scenario) -> float:

@@ -24,14 +24,9 @@ from slungload.conventions import OUTER_CHANNELS
 from slungload.errors import ConfigError, shown
 from slungload.sim.simulator import LabelledColumns
 
-RUN_LABELS = {
-    "": "run",
-    "pid": "PID",
-    "fuzzy_pid": "fuzzy PID",
-    "pid_no_swing": "PID, no swing loop",
-    "fuzzy_pid_no_swing": "fuzzy PID, no swing loop",
-}
-"""Display name of a run by the tag its files carry (``timeseries_<tag>``)."""
+UNNAMED_RUN = "run"
+"""Display name of a single run (file tag "") whose channels mix controller kinds; every
+other run is named by :func:`slungload.plots.style.controller_label`, the one label table."""
 
 
 def tag_kind(tag: str) -> str:
@@ -97,7 +92,7 @@ class SavedRun(LabelledColumns):
         from slungload.plots.style import controller_label
 
         if not self.tag:
-            return controller_label(self.controller) if self.controller else RUN_LABELS[""]
+            return controller_label(self.controller) if self.controller else UNNAMED_RUN
         return controller_label(tag_kind(self.tag))
 
     @property

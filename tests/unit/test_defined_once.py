@@ -106,3 +106,22 @@ def test_the_flight_figures_take_their_channels_from_the_conventions():
     assert flight.SWING_CHANNELS is conventions.SWING_CHANNELS
     assert set(flight.POSITION_LABELS) == set(conventions.POSITION_CHANNELS)
     assert set(flight.SWING_LABELS) == set(conventions.SWING_CHANNELS)
+
+
+def test_saved_runs_are_named_from_the_one_label_table():
+    from slungload.plots.style import controller_label
+    from slungload.results_folder import UNNAMED_RUN, SavedRun
+
+    def saved(tag, scenario=None):
+        return SavedRun(tag, np.zeros(1), np.zeros((1, 0)), (), scenario)
+
+    # what the registry calls each kind, typed here
+    assert saved("pid").label == "PID" == controller_label("pid")
+    assert saved("fuzzy_pid_no_swing").label == "fuzzy PID, no swing loop"
+    assert saved("zvd_pid").label == "ZVD + PID"
+    from slungload.sim.scenario import load_scenario
+
+    paper = load_scenario("paper")
+    assert saved("", paper.with_controller("pid")).label == "PID"
+    assert saved("", paper.with_controller("fuzzy-pid")).label == "fuzzy PID"
+    assert saved("").label == UNNAMED_RUN == "run"  # no scenario: no kind to name it by

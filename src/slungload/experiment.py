@@ -11,6 +11,7 @@ import io
 import json
 import math
 import platform
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import metadata as importlib_metadata
@@ -24,7 +25,13 @@ from slungload import __version__
 from slungload import metrics as m
 from slungload._io import atomic_folder, write_bytes_atomic, write_text_atomic
 from slungload.control.interface import Controller
-from slungload.conventions import INNER_CHANNELS, POSITION_CHANNELS, SWING_CHANNELS
+from slungload.conventions import (
+    INNER_CHANNELS,
+    POSITION_CHANNELS,
+    STATE_NAMES,
+    STATE_UNITS,
+    SWING_CHANNELS,
+)
 from slungload.errors import ConfigError, shown
 from slungload.sim.run import RunInterrupted, run_record
 from slungload.sim.scenario import Scenario, load_scenario
@@ -342,47 +349,67 @@ _CHANNEL_UNITS = {  # (error unit, output unit) of each cascade channel
 }
 
 
+_STATE_UNIT = dict(zip(STATE_NAMES, STATE_UNITS, strict=True))
+
+
 def _gain_unit(kind: str, channel: str) -> str:
     err, out = _CHANNEL_UNITS[channel]
     per = {"kp": f"({err})", "ki": f"({err} s)", "kd": f"({err}/s)"}[kind]
     return f"({out})/{per}"
 
 
+_GROUP_UNIT: dict[str, Callable[[str], str]] = {
+    "state": lambda name: _STATE_UNIT[name],
+    "reference": lambda name: _STATE_UNIT[name.removesuffix("_ref")],  # x_ref: x's unit
+    "input": lambda name: "N",  # U1 the thrust, U2..U4 the moments divided by the arm length
+    "output": lambda name: _CHANNEL_UNITS[name.removeprefix("out_")][1],
+    "gains": lambda name: _gain_unit(*name.split("_", 1)),  # kp_x: kind, channel
+    "tension": lambda name: "N",
+    "load": lambda name: _STATE_UNIT[name.removesuffix("_load")],  # the load's x, y, z: m
+}
+"""The unit of a recorded signal by its group of :data:`slungload.sim.loop.SIGNAL_GROUPS`."""
+
+
+@lru_cache(maxsize=1)
+def _signal_unit_table() -> dict[str, str]:
+    from slungload.sim.loop import SIGNAL_GROUPS
+
+    table = {"t": "s"}
+    for group, names in SIGNAL_GROUPS:
+        if group not in _GROUP_UNIT:
+            raise ValueError(
+                f"recorded group {group!r} has no unit: give it one in "
+                "slungload.experiment._GROUP_UNIT"
+            )
+        table |= {name: _GROUP_UNIT[group](name) for name in names}
+    return table
+
+
 def signal_units(labels: tuple[str, ...]) -> dict[str, str]:
     """SI unit of every recorded signal (and ``t``), by label.
 
-    States as in :data:`slungload.model.dynamics.STATE_UNITS`; references m, m/s,
-    rad; ``U1..U4`` N (``U2..U4`` are moments divided by the arm length);
-    ``out_<channel>`` the channel's output (m/s^2 or rad/s^2); ``kp/ki/kd_<channel>``
-    output per error, per error-second, per error-rate; tension N; load position m.
+    Read from the record's one declaration, :data:`slungload.sim.loop.SIGNAL_GROUPS`,
+    group by group: states as in :data:`slungload.conventions.STATE_UNITS`; each
+    reference and load coordinate its state's unit (m, m/s, rad); ``U1..U4`` N (``U2..U4``
+    are moments divided by the arm length); ``out_<channel>`` the channel's output
+    (m/s^2 or rad/s^2); ``kp/ki/kd_<channel>`` output per error, per error-second, per
+    error-rate; tension N.
 
     Raises
     ------
     ValueError
-        A label with no unit here: a signal added to the record
-        (:data:`slungload.sim.loop.SIGNAL_GROUPS`) needs its unit in this function.
+        A label that is not a recorded signal, or a group with no unit here: a signal
+        added to the record needs its unit in :data:`_GROUP_UNIT`.
     """
-    from slungload.model.dynamics import STATE_NAMES, STATE_UNITS
-
-    known = dict(zip(STATE_NAMES, STATE_UNITS, strict=True))
-    known |= {"t": "s", "x_ref": "m", "y_ref": "m", "z_ref": "m", "xd_ref": "m/s",
-              "yd_ref": "m/s", "zd_ref": "m/s", "psi_ref": "rad", "tension": "N",
-              "x_load": "m", "y_load": "m", "z_load": "m"}  # fmt: skip
-    known |= {f"U{j}": "N" for j in range(1, 5)}
+    table = _signal_unit_table()
     out: dict[str, str] = {"t": "s"}
     for label in labels:
-        head, _, channel = label.partition("_")
-        if label in known:
-            out[label] = known[label]
-        elif head == "out" and channel in _CHANNEL_UNITS:
-            out[label] = _CHANNEL_UNITS[channel][1]
-        elif head in ("kp", "ki", "kd") and channel in _CHANNEL_UNITS:
-            out[label] = _gain_unit(head, channel)
-        else:
+        if label not in table:
             raise ValueError(
                 f"recorded signal {label!r} has no unit: give it one in "
                 "slungload.experiment.signal_units"
             )
+        out[label] = table[label]
     return out
 
 

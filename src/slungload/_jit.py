@@ -30,8 +30,8 @@ from numba.core import event
 from slungload import _notices
 
 __all__ = [
-    "PRUNE_AFTER_S", "cache_dir", "cache_folders", "cache_tables", "clear", "current_folder",
-    "folder_size", "KERNEL_OPTIONS", "kernel", "njit", "prune", "source_key",
+    "KERNEL_OPTIONS", "PRUNE_AFTER_S", "cache_dir", "cache_folders", "cache_tables", "clear",
+    "current_folder", "folder_size", "kernel", "njit", "prune", "source_key",
 ]  # fmt: skip
 
 njit = numba.njit

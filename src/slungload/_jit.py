@@ -51,6 +51,7 @@ def kernel(function: Any) -> Any:
     """``njit`` with :data:`KERNEL_OPTIONS`: a step of the loop, compiled without counts."""
     return numba.njit(**KERNEL_OPTIONS)(function)
 
+
 PRUNE_AFTER_S = 3600.0
 """A folder of another source version is removed once unused for this long, s."""
 _FOLDER = re.compile(r"numba-[0-9a-f]{16}")

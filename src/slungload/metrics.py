@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -956,6 +957,29 @@ def tidy(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
     if abs(v) < ROUND_OFF:
         return 0.0
     return float(f"{v:.{digits}g}") + 0.0
+
+
+def cell_text(v: Any) -> str:
+    """A short human-readable cell, the one format of every printed, Markdown and HTML table.
+
+    A number is tidied (:func:`tidy`: no round-off noise, no ``-0``), then written with 3
+    significant digits, or as a whole number from 100 up (``1868``, not ``1.87e+03``).
+    ``None`` and NaN are ``-`` (no figure), ``inf`` is ``never`` (a time never reached),
+    ``-inf`` stays ``-inf``; the strings ``"inf"``, ``"-inf"``, ``"nan"`` (JSON's spelling
+    of them) read as those numbers; anything else is ``str(v)``.
+    """
+    if v is None:
+        return "-"
+    if isinstance(v, str) and v in ("inf", "-inf", "nan"):
+        v = float(v)
+    if isinstance(v, float | np.floating):
+        v = tidy(float(v))
+        if math.isnan(v):
+            return "-"
+        if math.isinf(v):
+            return "never" if v > 0 else "-inf"
+        return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
+    return str(v)
 
 
 def to_display(value: float, unit: str) -> tuple[float, str]:

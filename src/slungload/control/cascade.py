@@ -74,7 +74,14 @@ from slungload.conventions import (
     IVX,
     IX,
     OUTER_CHANNELS,
+    REF_ACC,
+    REF_POS,
+    REF_VEL,
+    REF_YAW,
+    REF_YAW_ACC,
+    REF_YAW_RATE,
     TABLE1,
+    pack_reference,
 )
 from slungload.errors import InputError
 from slungload.fuzzy.compiled import engine_scratch
@@ -224,18 +231,18 @@ class CascadeMemory(NamedTuple):
 
     The channels' memory, the held outer-loop results ``held`` = [U1 (N), phi_d
     (rad), theta_d (rad)], the force ``force`` (3, N), the call counter ``calls``
-    and scratch (8 each, by channel) for the channels' references ``r``,
-    measurements ``m`` and their rates ``rd``, ``md``.
+    and scratch (8 each, by channel) for the channels' references ``reference``,
+    measurements ``measured`` and their rates ``reference_rate``, ``measured_rate``.
     """
 
     channels: ChannelMemory
     held: NDArray[np.float64]
     force: NDArray[np.float64]
     calls: NDArray[np.int64]
-    r: NDArray[np.float64]
-    m: NDArray[np.float64]
-    rd: NDArray[np.float64]
-    md: NDArray[np.float64]
+    reference: NDArray[np.float64]
+    measured: NDArray[np.float64]
+    reference_rate: NDArray[np.float64]
+    measured_rate: NDArray[np.float64]
 
     @property
     def outputs(self) -> NDArray[np.float64]:
@@ -315,10 +322,17 @@ def _channels(bank, tuner, mem, first, last, r, y, rdot, ydot, dt):  # type: ign
 
 @njit(cache=True, inline="always")
 def outer_kernel(bank, tuner, cm, r, m, rd, md, period, swing, veh, lim, y, ref, force, held):  # type: ignore[no-untyped-def]
-    """The outer loop of :func:`cascade_step` on its parts (arguments as its fields)."""
+    """The outer loop of :func:`cascade_step` on its parts (arguments as its fields).
+
+    ``bank``, ``tuner``: the cascade's channels and tuner; ``cm`` the channels' memory;
+    ``r``, ``m``, ``rd``, ``md`` the scratch :attr:`CascadeMemory.reference`,
+    ``measured``, ``reference_rate``, ``measured_rate``; ``veh``, ``lim`` the vehicle
+    and the limits.
+    """
     # references, measurements and their rates of x, y, z; the swing references are 0
     for i in range(3):
-        r[i], m[i], rd[i], md[i] = ref[i], y[IX + i], ref[3 + i], y[IVX + i]
+        r[i], m[i] = ref[REF_POS + i], y[IX + i]
+        rd[i], md[i] = ref[REF_VEL + i], y[IVX + i]
     r[CH_ALPHA], m[CH_ALPHA], rd[CH_ALPHA], md[CH_ALPHA] = 0.0, y[IALPHA], 0.0, y[IALPHAD]
     r[CH_BETA], m[CH_BETA], rd[CH_BETA], md[CH_BETA] = 0.0, y[IBETA], 0.0, y[IBETAD]
     _channels(bank, tuner, cm, CH_X, CH_Z + 1, r, m, rd, md, period)
@@ -326,31 +340,31 @@ def outer_kernel(bank, tuner, cm, r, m, rd, md, period, swing, veh, lim, y, ref,
         _channels(bank, tuner, cm, CH_ALPHA, CH_BETA + 1, r, m, rd, md, period)
     out = cm.output
     allocate_thrust(
-        veh, lim, ref[6:9], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA], out[CH_BETA],
-        y[IPSI], force, held,
+        veh, lim, ref[REF_ACC : REF_ACC + 3], out[CH_X], out[CH_Y], out[CH_Z], out[CH_ALPHA],
+        out[CH_BETA], y[IPSI], force, held,
     )  # fmt: skip
 
 
 @njit(cache=True, inline="always")
 def attitude_kernel(bank, tuner, cm, r, m, rd, md, period, veh, lim, y, ref, held, u):  # type: ignore[no-untyped-def]
-    """The attitude loop of :func:`attitude_step` on its parts (arguments as its fields)."""
+    """The attitude loop of :func:`attitude_step` on its parts (arguments: :func:`outer_kernel`)."""
     r[CH_PHI], m[CH_PHI], rd[CH_PHI], md[CH_PHI] = held[1], y[IPHI], 0.0, y[IP]
     r[CH_THETA], m[CH_THETA], rd[CH_THETA], md[CH_THETA] = held[2], y[ITHETA], 0.0, y[IQ]
-    r[CH_PSI], m[CH_PSI], rd[CH_PSI], md[CH_PSI] = ref[9], y[IPSI], ref[10], y[IR]
+    r[CH_PSI], m[CH_PSI] = ref[REF_YAW], y[IPSI]
+    rd[CH_PSI], md[CH_PSI] = ref[REF_YAW_RATE], y[IR]
     _channels(bank, tuner, cm, CH_PHI, CH_PSI + 1, r, m, rd, md, period)
     out = cm.output
     u[0] = held[0]
     attitude_moments(
-        veh, lim, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR], ref[11], u
+        veh, lim, out[CH_PHI], out[CH_THETA], out[CH_PSI], y[IP], y[IQ], y[IR], ref[REF_YAW_ACC], u
     )
 
 
-# Why the two kernels above take their bundles' fields one by one: numba counts a
-# reference for every array it takes out of a tuple, and removes those counts only
-# where it can see a take and its release together. Taken out in the call's own
-# arguments, as below, they vanish; taken out inside a kernel with branches and
-# loops, or from 2-D scratch rows, they stay, and in the 1 kHz loop they cost more
-# than the control law itself (benchmarks/bench_loop_versions.py).
+# Why the two kernels above take their bundles' fields one by one: where a kernel is
+# compiled with numba's reference counts (called from Python, by CascadeController),
+# numba counts a reference for every array it takes out of a tuple and removes those
+# counts only where it can see a take and its release together, as in a call's own
+# arguments. The loop compiles without counts (slungload._jit.kernel).
 
 
 @njit(cache=True, inline="always")
@@ -363,28 +377,30 @@ def cascade_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     first, and its results are held in between; the attitude loop runs every call.
     The yaw reference is sampled here, at the attitude loop's rate.
     """
-    cp, mem = params, memory
-    if mem.calls[0] % cp.outer_every == 0:
+    if memory.calls[0] % params.outer_every == 0:
         outer_kernel(
-            cp.channels, cp.tuner, mem.channels, mem.r, mem.m, mem.rd, mem.md, cp.outer_period,
-            cp.swing_enabled, cp.vehicle, cp.limits, y, ref, mem.force, mem.held,
+            params.channels, params.tuner, memory.channels, memory.reference, memory.measured,
+            memory.reference_rate, memory.measured_rate, params.outer_period,
+            params.swing_enabled, params.vehicle, params.limits, y, ref, memory.force,
+            memory.held,
         )  # fmt: skip
-    mem.calls[0] += 1
-    attitude_step(cp, mem, y, ref, u)
+    memory.calls[0] += 1
+    attitude_step(params, memory, y, ref, u)
 
 
 @njit(cache=True, inline="always")
-def attitude_step(cp, mem, y, ref, u):  # type: ignore[no-untyped-def]
+def attitude_step(params, memory, y, ref, u):  # type: ignore[no-untyped-def]
     """The attitude loop of :func:`cascade_step` alone; writes ``u`` (4), N.
 
-    Flies the held ``mem.held`` = [U1 (N), phi_d (rad), theta_d (rad)] and the yaw
-    reference ``ref[9:12]`` (rad, rad/s, rad/s^2); the outer loop and the call
+    Flies the held ``memory.held`` = [U1 (N), phi_d (rad), theta_d (rad)] and the yaw
+    reference ``ref[REF_YAW:]`` (rad, rad/s, rad/s^2); the outer loop and the call
     counter are left alone. ``slungload.envs``'s ``"attitude"`` action mode writes
-    ``mem.held`` itself and calls this.
+    ``memory.held`` itself and calls this.
     """
     attitude_kernel(
-        cp.channels, cp.tuner, mem.channels, mem.r, mem.m, mem.rd, mem.md, cp.inner_period,
-        cp.vehicle, cp.limits, y, ref, mem.held, u,
+        params.channels, params.tuner, memory.channels, memory.reference, memory.measured,
+        memory.reference_rate, memory.measured_rate, params.inner_period, params.vehicle,
+        params.limits, y, ref, memory.held, u,
     )  # fmt: skip
 
 
@@ -482,11 +498,9 @@ class CascadeController:
         reference : ReferencePoint
             Reference (position, velocity, acceleration, yaw, yaw rate, yaw acceleration).
         """
-        ref = self._ref
-        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
-        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        pack_reference(reference, self._ref)
         y = np.ascontiguousarray(measurement, dtype=np.float64)
-        cascade_step(self._packed, self.memory, y, ref, self._u)
+        cascade_step(self._packed, self.memory, y, self._ref, self._u)
         return self._u.copy()
 
     def gains(self) -> NDArray[np.float64]:

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from slungload.conventions import CHANNELS
+from slungload.metrics import cell_text
 from slungload.plots.events import plotly_shapes
 from slungload.plots.flight import (
     CHANNEL_LABELS,
@@ -448,18 +449,7 @@ def _figure_div(fig: Mapping[str, Any], div_id: str, config: Mapping[str, Any]) 
 
 
 def _fmt(v: Any) -> str:
-    if v is None:
-        return "-"
-    if isinstance(v, str) and v in ("inf", "-inf", "nan"):  # JSON's spelling of them
-        v = float(v)
-    if isinstance(v, float | int | np.floating):
-        v = float(v)
-        if math.isnan(v):
-            return "-"
-        if math.isinf(v):
-            return "never" if v > 0 else "-inf"
-        return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
-    return html.escape(str(v))
+    return html.escape(cell_text(v))
 
 
 def _number(v: Any) -> float | None:

@@ -30,7 +30,15 @@ from scipy.integrate import solve_ivp
 from slungload._jit import kernel, njit
 from slungload.control.interface import Controller
 from slungload.control.kernels import CACHED, controller_reset, controller_step
-from slungload.conventions import CHANNELS, INPUT_NAMES, N_STATES, STATE_NAMES
+from slungload.conventions import (
+    CHANNELS,
+    INPUT_NAMES,
+    N_STATES,
+    REF_POS,
+    REF_VEL,
+    REF_YAW,
+    STATE_NAMES,
+)
 from slungload.model.dynamics import (
     RK4Work,
     cable_direction_kernel,
@@ -235,7 +243,7 @@ def check_state(x, ref, safety):  # type: ignore[no-untyped-def]
     for i in range(11, 16):
         if abs(x[i]) > safety.rate_max:
             return CHECK_RATE
-    dx, dy, dz = ref[0] - x[0], ref[1] - x[1], ref[2] - x[2]
+    dx, dy, dz = ref[REF_POS] - x[0], ref[REF_POS + 1] - x[1], ref[REF_POS + 2] - x[2]
     if math.sqrt(dx * dx + dy * dy + dz * dz) > safety.position_error_max:
         return CHECK_POSITION
     return CHECK_OK
@@ -299,9 +307,10 @@ def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore
     row = data[k % data.shape[0]]  # a ring of rows where data is shorter than the run
     for i in range(N_STATES):
         row[i] = x[i]
-    for i in range(6):
-        row[COL_REF + i] = ref[i]
-    row[COL_REF + 6] = ref[9]
+    for i in range(3):  # the reference group: position, velocity, yaw
+        row[COL_REF + i] = ref[REF_POS + i]
+        row[COL_REF + 3 + i] = ref[REF_VEL + i]
+    row[COL_REF + 6] = ref[REF_YAW]
     for i in range(4):
         row[COL_INPUT + i] = u[i]
     for c in range(8):

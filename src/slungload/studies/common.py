@@ -29,7 +29,8 @@ import numpy as np
 
 from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError, SlungloadError
-from slungload.metrics import itae, tidy
+from slungload.metrics import cell_text as fmt
+from slungload.metrics import itae
 from slungload.studies.work import Work
 
 DEFAULT_SWING_WEIGHT: float = 1.0
@@ -312,26 +313,6 @@ def rows_csv(rows: Sequence[Mapping[str, Any]]) -> str:
     for r in rows:
         w.writerow([_cell(r.get(c, "")) for c in cols])
     return buf.getvalue()
-
-
-def fmt(v: Any) -> str:
-    """A short human-readable cell, the one format of every printed and Markdown table.
-
-    A float is tidied (:func:`slungload.metrics.tidy`: no round-off noise, no ``-0``), then
-    written with 3 significant digits, or as a whole number from 100 up (``1868``, not
-    ``1.87e+03``). ``None`` and NaN are ``-`` (no figure), ``inf`` is ``never`` (a time
-    never reached), ``-inf`` stays ``-inf``; anything else is ``str(v)``.
-    """
-    if v is None:
-        return "-"
-    if isinstance(v, float):
-        v = tidy(v)
-        if math.isnan(v):
-            return "-"
-        if math.isinf(v):
-            return "never" if v > 0 else "-inf"
-        return f"{v:.0f}" if abs(v) >= 100 else f"{v:.3g}"
-    return str(v)
 
 
 def rows_markdown(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:

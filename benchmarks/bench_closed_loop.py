@@ -4,7 +4,9 @@ flying the same cascade as an object and a user's own controller, and where the 
 
 Run: ``python benchmarks/bench_closed_loop.py`` (about two minutes; ``--quick`` for less).
 Every figure is measured in this one run, side by side; the ratios are what matter on a
-shared machine. Not a test.
+shared machine. ``--before-src OTHER/src`` instead times the three compiled runs (PID,
+fuzzy PID exact and table) of another checkout and of this tree in fresh processes,
+alternated, best of ``--rounds`` rounds. Not a test.
 """
 
 from __future__ import annotations
@@ -54,6 +56,49 @@ def first_call_seconds(cache_dir):
     return float(out.stdout.strip().splitlines()[-1])
 
 
+COMPILED_RUNS = """
+import json, sys, time
+from slungload.sim.run import run_record
+from slungload.sim.scenario import load_scenario
+reps = int(sys.argv[1])
+def sc(kind, inference="exact"):
+    return load_scenario("paper", controller=kind, overrides={
+        "duration": 60.0, "simulation": {"fuzzy_inference": inference}})
+runs = {"PID": sc("pid"), "fuzzy PID exact": sc("fuzzy-pid"),
+        "fuzzy PID table": sc("fuzzy-pid", "table")}
+out = {}
+for name, s in runs.items():
+    run_record(s.model_copy(update={"duration": 1.0}))  # compile, build the table
+    best = float("inf")
+    for _ in range(reps):
+        t = time.perf_counter()
+        run_record(s)
+        best = min(best, time.perf_counter() - t)
+    out[name] = best
+print(json.dumps(out))
+"""
+
+
+def compare_trees(before: Path, rounds: int, reps: int) -> None:
+    """Best wall time of the compiled runs of ``before`` and of this tree, alternated."""
+    import json
+
+    this = Path(__file__).resolve().parents[1] / "src"
+    best: dict[str, dict[str, float]] = {"before": {}, "after": {}}
+    for _ in range(rounds):
+        for label, src in (("before", before), ("after", this)):
+            env = {**os.environ, "PYTHONPATH": str(src)}
+            out = subprocess.run([sys.executable, "-c", COMPILED_RUNS, str(reps)], env=env,
+                                 capture_output=True, text=True, check=True)  # fmt: skip
+            got = json.loads(out.stdout.strip().splitlines()[-1])
+            for k, v in got.items():
+                best[label][k] = min(best[label].get(k, float("inf")), v)
+    print(f"{'60 s paper run, compiled':22s} {'before':>20s} {'after':>20s} {'after/before':>13s}")
+    for k in best["after"]:
+        b, a = best["before"][k], best["after"][k]
+        print(f"{k:22s} {b:8.3f} s ({60 / b:5.0f}x) {a:8.3f} s ({60 / a:5.0f}x) {a / b:13.2f}")
+
+
 def machine():
     cpu = platform.processor() or platform.machine()
     try:
@@ -70,9 +115,14 @@ def machine():
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="fewer repeats, shorter slow loops")
+    ap.add_argument("--before-src", type=Path, help="another checkout's src/ to compare with")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of --before-src")
     args = ap.parse_args()
     reps = 2 if args.quick else 5
     print(f"machine: {machine()}")
+    if args.before_src is not None:
+        compare_trees(args.before_src, args.rounds, reps)
+        return
     print("one core, the paper scenario (60 s simulated, plant and attitude loops at 1 kHz)\n")
 
     with tempfile.TemporaryDirectory() as cold:

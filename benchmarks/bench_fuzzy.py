@@ -6,6 +6,12 @@ with COG on the same output resolution (default 1001 points), at random points
 Ratios are taken between figures measured in this same run.
 
     python benchmarks/bench_fuzzy.py [--resolution 1001] [--points 20000]
+    python benchmarks/bench_fuzzy.py --before-src OTHER/src [--rounds 3]
+
+The second form times the tuner as the fuzzy PID's kernel calls it (``fuzzy_outputs``,
+exact inference and the query table, at uniform random points and along a slow
+random walk like a closed loop's inputs) and ``evaluate_packed``, for another checkout
+and for this tree, in fresh processes, alternated, best of the rounds.
 
 Not a test: nothing here asserts; the targets are printed with "met" / "NOT met".
 """
@@ -17,6 +23,7 @@ import os
 import platform
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -195,12 +202,92 @@ def machine():
     )
 
 
+TUNER_CALLS = """
+import json, sys, time
+import numpy as np
+from numba import njit
+from slungload.control.channel import fuzzy_outputs, pack_tuner
+from slungload.fuzzy import evaluate_packed, paper_tuner
+
+@njit
+def through_kernel(tuner, x, quantised, dk):
+    total = 0.0
+    for k in range(x.shape[0]):
+        fuzzy_outputs(tuner, x[k, 0], x[k, 1], quantised, 0, dk)
+        total += dk[0] + dk[1] + dk[2]
+    return total
+
+@njit
+def packed_loop(packed, x, y):
+    total = 0.0
+    for k in range(x.shape[0]):
+        evaluate_packed(packed, x[k, 0], x[k, 1], y)
+        total += y[0] + y[1] + y[2]
+    return total
+
+n, repeats = int(sys.argv[1]), int(sys.argv[2])
+rng = np.random.default_rng(0)
+inputs = {"uniform": rng.uniform(-3.0, 3.0, (n, 2)),
+          "walk": np.clip(np.cumsum(rng.normal(0.0, 0.01, (n, 2)), axis=0), -3.0, 3.0)}
+tuner = paper_tuner()
+q, dk, y = np.zeros((1, 2)), np.zeros(3), np.zeros(3)
+out = {}
+for mode in ("exact", "table"):
+    packed = pack_tuner(tuner, mode)
+    for name, x in inputs.items():
+        through_kernel(packed, x[:10], q, dk)
+        best = float("inf")
+        for _ in range(repeats):
+            t = time.perf_counter()
+            through_kernel(packed, x, q, dk)
+            best = min(best, time.perf_counter() - t)
+        out[f"fuzzy_outputs, {mode}, {name} points"] = best / n
+packed_loop(tuner.compiled(), inputs["uniform"][:10], y)
+best = float("inf")
+for _ in range(repeats):
+    t = time.perf_counter()
+    packed_loop(tuner.compiled(), inputs["uniform"], y)
+    best = min(best, time.perf_counter() - t)
+out["evaluate_packed (allocates its scratch), uniform points"] = best / n
+print(json.dumps(out))
+"""
+
+
+def compare_trees(before: Path, rounds: int, points: int, repeats: int) -> None:
+    """Per-call time of the tuner in ``before``'s tree and in this one, alternated."""
+    import json
+
+    this = Path(__file__).resolve().parents[1] / "src"
+    best: dict[str, dict[str, float]] = {"before": {}, "after": {}}
+    for _ in range(rounds):
+        for label, src in (("before", before), ("after", this)):
+            env = {**os.environ, "PYTHONPATH": str(src)}
+            out = subprocess.run(
+                [sys.executable, "-c", TUNER_CALLS, str(points), str(repeats)],
+                env=env, capture_output=True, text=True, check=True,
+            )  # fmt: skip
+            for k, v in json.loads(out.stdout.strip().splitlines()[-1]).items():
+                best[label][k] = min(best[label].get(k, float("inf")), v)
+    width = max(len(k) for k in best["after"])
+    head = "one tuner call (3 outputs)"
+    print(f"{head:{width}s}  {'before':>10s}  {'after':>10s}  {'speed-up':>8s}")
+    for k in best["after"]:
+        b, a = best["before"][k], best["after"][k]
+        print(f"{k:{width}s}  {b * 1e6:7.3f} us  {a * 1e6:7.3f} us  {b / a:7.2f}x")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--resolution", type=int, default=1001)
     ap.add_argument("--points", type=int, default=20000)
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--before-src", type=Path, help="another checkout's src/ to compare with")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds of --before-src")
     args = ap.parse_args()
+    if args.before_src is not None:
+        print(f"machine: {machine()}")
+        compare_trees(args.before_src, args.rounds, args.points, args.repeats)
+        return
     tuner = paper_tuner().replace(resolution=args.resolution)
     x = np.random.default_rng(0).uniform(-3, 3, (args.points, 2))
     print(f"machine: {machine()}")

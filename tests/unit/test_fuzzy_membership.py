@@ -54,7 +54,7 @@ def test_hand_computed_values(mf, x, expected):
 def test_compiled_membership_equals_numpy(mf, x, expected):
     p = np.array([*mf.params] + [0.0] * (4 - len(mf.params)))
     xs = np.linspace(-4, 6, 2001)
-    compiled = np.array([_mf(mf.code, p, float(v)) for v in xs])
+    compiled = np.array([_mf(mf.code, *p, float(v)) for v in xs])
     np.testing.assert_allclose(compiled, mf(xs), rtol=0, atol=FUZZY_MF_ATOL)
 
 

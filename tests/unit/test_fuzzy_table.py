@@ -68,7 +68,7 @@ def test_unwritable_cache_is_ignored(tmp_path, tuner):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
     t = cached_table(tuner, resolution=31, directory=blocker / "sub")
-    assert t.values.shape == (3, 31, 31)
+    assert t.values.shape == (31, 31, 3)
 
 
 def test_the_disk_cache_keeps_the_most_recently_used_tables_within_its_bounds(

@@ -1,8 +1,8 @@
 """Compiled (numba) evaluation of a :class:`~slungload.fuzzy.engine.FuzzyEngine`.
 
 :meth:`FuzzyEngine.compiled` packs an engine into a :class:`PackedEngine`, a
-named tuple of read-only numpy arrays (numba passes it to ``@njit`` code as one
-argument). :func:`evaluate_packed` evaluates one point of a two-input engine
+named tuple of four read-only numpy arrays (numba passes it to ``@njit`` code as
+one argument). :func:`evaluate_packed` evaluates one point of a two-input engine
 (such as the gain tuner) and writes the outputs into a caller-owned array, so a
 compiled closed loop calls it with no Python in the way::
 
@@ -27,8 +27,16 @@ Inputs are clipped to their universes, exactly as in ``engine.evaluate``; the
 numbers are those of ``engine.evaluate`` (same grid, same sums) up to
 floating-point reassociation of the centroid sums (about 1e-15 relative).
 :func:`evaluate_packed_n` takes an input vector instead, for any number of
-inputs. Both allocate only small scratch arrays; :func:`evaluate_batch` is the
-loop over many points used by ``engine.evaluate``.
+inputs. Both allocate their working array; :func:`evaluate_packed_with` is the
+per-step form that takes it (:func:`engine_scratch`), and :func:`evaluate_batch`
+the loop over many points used by ``engine.evaluate``.
+
+Why four flat arrays and not one per table: numba counts a reference for every
+array that a call passes or that code takes out of a tuple, and every view it
+makes, and those counts cost more than the inference itself. So the engine
+travels as few arrays as possible, the kernel is one function (its parts inlined),
+and it indexes the flat tables at offsets kept in the header of ``ints``; it
+makes no views on the way.
 """
 
 from __future__ import annotations
@@ -49,47 +57,104 @@ __all__ = [
     "evaluate_packed",
     "evaluate_packed_n",
     "evaluate_packed_with",
+    "pack_tables",
 ]
+
+# The header of PackedEngine.ints: counts and method codes (norms.method_code), then
+# the offsets of the tables in ints, in reals and in the working array.
+(
+    N_IN, N_OUT, RES, AND, OR, IMP, AGG, DEFUZZ, EXACT, N_RULES, N_SLOTS, MAX_TERMS,
+    IN_START, MF_CODE, ANTE, ANTE_NOT, RULE_OR, CONS, SLOT_LO, SLOT_HI, OUT_CODE,
+    IN_LO, IN_HI, MF_PAR, WEIGHT, THRESHOLD, DEFAULT, QUAD, OUT_PAR,
+    S_MU, S_W, S_SLOTW, S_ACC, S_KINKS, S_CROSS, S_SIZE, HEADER,
+) = range(37)  # fmt: skip
 
 
 class PackedEngine(NamedTuple):
-    """A fuzzy engine as flat arrays (read-only by convention).
+    """A fuzzy engine as four flat arrays (read-only by convention).
 
-    ``meta`` = [n_inputs, n_outputs, resolution, and, or, implication,
-    aggregation, defuzzification] as integer codes (see ``norms.method_code``).
-    Input sets: ``mf_code`` (T,), ``mf_par`` (T, 4), input ``i`` owns sets
-    ``in_start[i]:in_start[i+1]``. Rules: ``ante`` (n_rules, n_inputs) global
-    set index or -1, ``ante_not`` (0/1), ``rule_or`` (0/1), ``weight``;
-    ``cons`` (n_rules, n_outputs) slot index or -1. Output slot ``s`` of output
-    ``o`` is a set (or its complement) sampled on the grid: ``out_mf[o, s]``,
-    nonzero only on ``slot_lo[o, s]:slot_hi[o, s]``. ``out_z`` (n_outputs, R) are
-    the grids, ``quad`` (R,) the quadrature weights, ``default`` the value when
-    nothing fires, ``threshold`` (1,) the activation threshold. ``meta[8]`` is 1 for
-    the exact centroid, which evaluates the output sets from ``out_code`` and
-    ``out_par`` (n_outputs, n_sets[, 4]) instead of the samples.
+    ``ints`` (int64) starts with a header (the indices are this module's constants):
+    ``N_IN``, ``N_OUT``, ``RES`` (grid points), the method codes ``AND``, ``OR``,
+    ``IMP``, ``AGG``, ``DEFUZZ`` (``norms.method_code``), ``EXACT`` (1 for the exact
+    centroid), ``N_RULES``, ``N_SLOTS``, ``MAX_TERMS``, then the offsets of the tables.
+    Integer tables (in ``ints``): ``IN_START`` (n_in + 1; input ``i`` owns sets
+    ``in_start[i]:in_start[i+1]``), ``MF_CODE`` (T), ``ANTE`` and ``ANTE_NOT``
+    (n_rules x n_in, row-major: global set index or -1, 0/1), ``RULE_OR`` (n_rules),
+    ``CONS`` (n_rules x n_out: slot index or -1), ``SLOT_LO``, ``SLOT_HI``
+    (n_out x n_slots), ``OUT_CODE`` (n_out x max_terms). Real tables (in ``reals``):
+    ``IN_LO``, ``IN_HI`` (n_in), ``MF_PAR`` (T x 4), ``WEIGHT`` (n_rules),
+    ``THRESHOLD`` (1), ``DEFAULT`` (n_out, the value when nothing fires), ``QUAD``
+    (R, the quadrature weights), ``OUT_PAR`` (n_out x max_terms x 4). Output slot
+    ``s`` of output ``o`` is a set (``s < max_terms``) or the complement of set
+    ``s - max_terms``, sampled on the grid: ``out_mf[o, s]``, nonzero only on
+    ``slot_lo:slot_hi``; ``out_z`` (n_outputs, R) are the grids. The exact centroid
+    evaluates the output sets from ``OUT_CODE`` and ``OUT_PAR`` instead of the
+    samples. ``S_*`` are the offsets of the working arrays in
+    :attr:`EngineScratch.work`, ``S_SIZE`` its length.
     """
 
-    meta: np.ndarray
-    in_lo: np.ndarray
-    in_hi: np.ndarray
-    in_start: np.ndarray
-    mf_code: np.ndarray
-    mf_par: np.ndarray
-    ante: np.ndarray
-    ante_not: np.ndarray
-    rule_or: np.ndarray
-    weight: np.ndarray
-    cons: np.ndarray
-    n_slots: np.ndarray
+    ints: np.ndarray
+    reals: np.ndarray
     out_mf: np.ndarray
-    slot_lo: np.ndarray
-    slot_hi: np.ndarray
     out_z: np.ndarray
-    quad: np.ndarray
-    default: np.ndarray
-    threshold: np.ndarray
-    out_code: np.ndarray
-    out_par: np.ndarray
+
+
+class EngineScratch(NamedTuple):
+    """The working array of one evaluation (:func:`evaluate_packed_with`), reused.
+
+    ``work`` holds the inputs (first ``n_inputs`` entries), the set degrees, the
+    firing strengths, the slot strengths, the aggregated set and the exact
+    centroid's scratch, at the offsets ``S_*`` of the engine's header.
+    """
+
+    work: np.ndarray
+
+
+def pack_tables(
+    counts: dict[str, int], ints: dict[str, np.ndarray], reals: dict[str, np.ndarray],
+    out_mf: np.ndarray, out_z: np.ndarray,
+) -> PackedEngine:  # fmt: skip
+    """Lay the engine's tables out flat (see :class:`PackedEngine`).
+
+    ``counts`` maps the header names N_IN .. MAX_TERMS to their values; ``ints`` and
+    ``reals`` map the table names to arrays (flattened row-major here).
+    """
+    g = globals()
+    head = np.zeros(HEADER, dtype=np.int64)
+    for name, value in counts.items():
+        head[g[name]] = value
+    parts, at = [head], HEADER
+    for name, table in ints.items():
+        head[g[name]] = at
+        parts.append(np.asarray(table, dtype=np.int64).ravel())
+        at += parts[-1].size
+    rparts, at = [], 0
+    for name, table in reals.items():
+        head[g[name]] = at
+        rparts.append(np.asarray(table, dtype=np.float64).ravel())
+        at += rparts[-1].size
+    # the working array, region after region: the inputs, the set degrees, the rule
+    # strengths, the slot strengths, the aggregated set, the exact centroid's kinks and
+    # its crossing points (S = slots: up to S*(S-1)/2 + 2, then 2*S line values). Each
+    # offset is where a region starts, after the region of the size given with it.
+    n_s, exact = counts["N_SLOTS"], counts["EXACT"] == 1
+    sizes = {
+        "S_MU": counts["N_IN"],
+        "S_W": int(ints["MF_CODE"].size),
+        "S_SLOTW": counts["N_RULES"],
+        "S_ACC": n_s,
+        "S_KINKS": counts["RES"],
+        "S_CROSS": 2 + 10 * max(n_s, counts["N_RULES"]) if exact else 0,
+        "S_SIZE": n_s * n_s + 2 + 2 * n_s if exact else 0,
+    }
+    at = 0
+    for name, size in sizes.items():
+        at += size
+        head[g[name]] = at
+    return PackedEngine(
+        np.concatenate(parts), np.concatenate(rparts), np.ascontiguousarray(out_mf),
+        np.ascontiguousarray(out_z),
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -107,9 +172,14 @@ def _spline_rise(x: float, a: float, b: float) -> float:
 
 
 @njit(cache=True)
-def _mf(code: int, p: np.ndarray, x: float) -> float:
+def _mf(code: int, a: float, b: float, c: float, d: float, x: float) -> float:
+    """Degree at ``x`` of the set ``code`` with parameters ``a, b, c, d`` (MATLAB's order).
+
+    A set with fewer than four parameters ignores the last ones. The parameters come
+    as numbers, not as a row of the packed array: a row would be a view, and each
+    view numba makes costs a reference count, more than the arithmetic here.
+    """
     if code == M.CODE_TRIMF:
-        a, b, c = p[0], p[1], p[2]
         if x == b:
             return 1.0
         if x <= a or x >= c:
@@ -118,7 +188,6 @@ def _mf(code: int, p: np.ndarray, x: float) -> float:
             return (x - a) / (b - a)
         return (c - x) / (c - b)
     if code == M.CODE_TRAPMF:
-        a, b, c, d = p[0], p[1], p[2], p[3]
         if b <= x <= c:
             return 1.0
         if x <= a or x >= d:
@@ -126,86 +195,165 @@ def _mf(code: int, p: np.ndarray, x: float) -> float:
         if x < b:
             return (x - a) / (b - a)
         return (d - x) / (d - c)
-    if code == M.CODE_GAUSSMF:
-        dx = x - p[1]
-        return math.exp(-(dx * dx) / (2.0 * (p[0] * p[0])))
-    if code == M.CODE_GAUSS2MF:
+    if code == M.CODE_GAUSSMF:  # [sigma c]
+        dx = x - b
+        return math.exp(-(dx * dx) / (2.0 * (a * a)))
+    if code == M.CODE_GAUSS2MF:  # [sig1 c1 sig2 c2]
         y = 1.0
-        if x <= p[1]:
-            dx = x - p[1]
-            y = math.exp(-(dx * dx) / (2.0 * (p[0] * p[0])))
-        if x >= p[3]:
-            dx = x - p[3]
-            y *= math.exp(-(dx * dx) / (2.0 * (p[2] * p[2])))
+        if x <= b:
+            dx = x - b
+            y = math.exp(-(dx * dx) / (2.0 * (a * a)))
+        if x >= d:
+            dx = x - d
+            y *= math.exp(-(dx * dx) / (2.0 * (c * c)))
         return y
-    if code == M.CODE_GBELLMF:
-        return 1.0 / (1.0 + abs((x - p[2]) / p[0]) ** (2.0 * p[1]))
-    if code == M.CODE_SIGMF:
-        z = -p[0] * (x - p[1])
+    if code == M.CODE_GBELLMF:  # [a b c]
+        return 1.0 / (1.0 + abs((x - c) / a) ** (2.0 * b))
+    if code == M.CODE_SIGMF:  # [a c]
+        z = -a * (x - b)
         if z > 700.0:
             return 0.0
         return 1.0 / (1.0 + math.exp(z))
     if code == M.CODE_ZMF:
-        return 1.0 - _spline_rise(x, p[0], p[1])
-    return _spline_rise(x, p[0], p[1])  # CODE_SMF
+        return 1.0 - _spline_rise(x, a, b)
+    return _spline_rise(x, a, b)  # CODE_SMF
+
+
+# The loops over the output grid index with unsigned integers: numba then drops its
+# negative-index wraparound, and LLVM vectorises them.
 
 
 @njit(cache=True, fastmath={"reassoc"})
-def _centroid(z: np.ndarray, q: np.ndarray, acc: np.ndarray, default: float) -> float:
+def _centroid(z, o, reals, q0, work, a0, n, default):  # type: ignore[no-untyped-def]
+    """``sum(q z acc) / sum(q acc)`` on output ``o``'s grid ``z[o]``; ``default`` if empty.
+
+    ``q`` is ``reals[q0:q0 + n]``, ``acc`` is ``work[a0:a0 + n]``. Not inlined: the
+    reassociation that lets LLVM vectorise the sums belongs to this function.
+    """
+    uo, uq, ua = np.uint64(o), np.uint64(q0), np.uint64(a0)
     num = 0.0
     den = 0.0
-    for j in range(acc.size):
-        qa = q[j] * acc[j]
-        num += qa * z[j]
+    for j in range(np.uint64(n)):
+        qa = reals[uq + j] * work[ua + j]
+        num += qa * z[uo, j]
         den += qa
     if den > 0.0:
         return num / den
     return default
 
 
-@njit(cache=True)
-def _max_min(acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int) -> None:
-    """Set ``acc = max(acc, min(wk, row))`` on lo:hi.
+@njit(cache=True, inline="always")
+def _fire(ints, reals, work):  # type: ignore[no-untyped-def]
+    """Fuzzify the inputs ``work[:n_in]`` (clipped) and fire the rules, into ``work``."""
+    n_in, n_rules, and_c, or_c = ints[N_IN], ints[N_RULES], ints[AND], ints[OR]
+    start, code, par, mu = ints[IN_START], ints[MF_CODE], ints[MF_PAR], ints[S_MU]
+    lo, hi = ints[IN_LO], ints[IN_HI]
+    for i in range(n_in):
+        xi = min(max(work[i], reals[lo + i]), reals[hi + i])
+        for t in range(ints[start + i], ints[start + i + 1]):
+            k = par + 4 * t
+            d = _mf(ints[code + t], reals[k], reals[k + 1], reals[k + 2], reals[k + 3], xi)
+            work[mu + t] = d
+    ante, neg, rule_or, weight = ints[ANTE], ints[ANTE_NOT], ints[RULE_OR], ints[WEIGHT]
+    threshold, w = reals[ints[THRESHOLD]], ints[S_W]
+    for r in range(n_rules):
+        use_or = ints[rule_or + r] == 1
+        first = True
+        v = 0.0
+        for i in range(n_in):
+            t = ints[ante + r * n_in + i]
+            if t < 0:
+                continue
+            d = work[mu + t]
+            if ints[neg + r * n_in + i] == 1:
+                d = 1.0 - d
+            if first:
+                v = d
+                first = False
+            elif use_or:
+                v = max(v, d) if or_c == 0 else v + d - v * d
+            else:
+                v = min(v, d) if and_c == 0 else v * d
+        v = reals[weight + r] * v
+        work[w + r] = v if v >= threshold else 0.0
 
-    The loop runs over views from index 0 so that numba can drop its negative-index
-    wraparound and LLVM vectorises it (about 3x faster than indexing from ``lo``).
+
+@njit(cache=True, inline="always")
+def _aggregate_max(ints, out_mf, work, o):  # type: ignore[no-untyped-def]
+    """Max aggregation of output ``o`` into the aggregated set; False if no rule fires.
+
+    ``max_r IMP(w_r, f_r) = max_s IMP(W_s, f_s)`` with ``W_s`` the strongest rule of
+    set slot ``s`` (IMP is monotone in ``w``), so each fired set is applied once, at
+    the slot strength ``W_s`` (kept in the working array for the exact centroid).
     """
-    a = acc[lo:hi]
-    r = row[lo:hi]
-    for j in range(r.size):
-        v = r[j] if r[j] < wk else wk
-        a[j] = v if v > a[j] else a[j]
-
-
-@njit(cache=True)
-def _max_prod(acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int) -> None:
-    """Set ``acc = max(acc, wk * row)`` on lo:hi."""
-    a = acc[lo:hi]
-    r = row[lo:hi]
-    for j in range(r.size):
-        v = wk * r[j]
-        a[j] = v if v > a[j] else a[j]
-
-
-@njit(cache=True)
-def _agg_rule(
-    acc: np.ndarray, row: np.ndarray, wk: float, lo: int, hi: int, imp_c: int, agg_c: int
-) -> None:
-    """Set ``acc = AGG(acc, IMP(wk, row))`` on lo:hi; AGG sum (agg_c 1) or probor (2)."""
-    a = acc[lo:hi]
-    r = row[lo:hi]
-    for j in range(r.size):
-        v = min(wk, r[j]) if imp_c == 0 else wk * r[j]
-        if agg_c == 1:
-            a[j] = a[j] + v
+    n_rules, n_out, n_slots, imp_c = ints[N_RULES], ints[N_OUT], ints[N_SLOTS], ints[IMP]
+    cons, w, sw, acc = ints[CONS], ints[S_W], ints[S_SLOTW], ints[S_ACC]
+    for s in range(n_slots):
+        work[sw + s] = 0.0
+    for r in range(n_rules):
+        s = ints[cons + r * n_out + o]
+        if s >= 0 and work[w + r] > work[sw + s]:
+            work[sw + s] = work[w + r]
+    ua = np.uint64(acc)
+    for j in range(np.uint64(ints[RES])):
+        work[ua + j] = 0.0
+    uo = np.uint64(o)
+    fired = False
+    for s in range(n_slots):
+        wk = work[sw + s]
+        if not wk > 0.0:
+            continue
+        fired = True
+        us = np.uint64(s)
+        lo = np.uint64(ints[ints[SLOT_LO] + o * n_slots + s])
+        hi = np.uint64(ints[ints[SLOT_HI] + o * n_slots + s])
+        if imp_c == 0:
+            for j in range(lo, hi):
+                m = out_mf[uo, us, j]
+                v = m if m < wk else wk
+                a = work[ua + j]
+                work[ua + j] = v if v > a else a
         else:
-            a[j] = a[j] + v - a[j] * v
+            for j in range(lo, hi):
+                v = wk * out_mf[uo, us, j]
+                a = work[ua + j]
+                work[ua + j] = v if v > a else a
+    return fired
+
+
+@njit(cache=True, inline="always")
+def _aggregate_rules(ints, out_mf, work, o):  # type: ignore[no-untyped-def]
+    """Sum (AGG code 1) or probor (2) aggregation of output ``o``; False if no rule fires.
+
+    Rule by rule, in order: the sum's rounding depends on it.
+    """
+    n_rules, n_out, n_slots = ints[N_RULES], ints[N_OUT], ints[N_SLOTS]
+    imp_c, agg_c, cons, w = ints[IMP], ints[AGG], ints[CONS], ints[S_W]
+    ua = np.uint64(ints[S_ACC])
+    for j in range(np.uint64(ints[RES])):
+        work[ua + j] = 0.0
+    uo = np.uint64(o)
+    fired = False
+    for r in range(n_rules):
+        s = ints[cons + r * n_out + o]
+        wk = work[w + r]
+        if s < 0 or not wk > 0.0:
+            continue
+        fired = True
+        us = np.uint64(s)
+        lo = np.uint64(ints[ints[SLOT_LO] + o * n_slots + s])
+        hi = np.uint64(ints[ints[SLOT_HI] + o * n_slots + s])
+        for j in range(lo, hi):
+            m = out_mf[uo, us, j]
+            v = min(wk, m) if imp_c == 0 else wk * m
+            a = work[ua + j]
+            work[ua + j] = a + v if agg_c == 1 else a + v - a * v
+    return fired
 
 
 @njit(cache=True)
-def _defuzz(method: int, z: np.ndarray, q: np.ndarray, acc: np.ndarray, default: float) -> float:
-    if method == 0:
-        return _centroid(z, q, acc, default)
+def _defuzz(method, z, o, q, acc, default):  # type: ignore[no-untyped-def]
+    """Bisector (1), mom (2), som (3) or lom (4) of ``acc`` on output ``o``'s grid ``z[o]``."""
     n = acc.size
     if method == 1:  # bisector
         total = 0.0
@@ -217,8 +365,8 @@ def _defuzz(method: int, z: np.ndarray, q: np.ndarray, acc: np.ndarray, default:
         for j in range(n):
             c += q[j] * acc[j]
             if c >= 0.5 * total:
-                return z[j]
-        return z[n - 1]
+                return z[o, j]
+        return z[o, n - 1]
     m = 0.0
     for j in range(n):
         if acc[j] > m:
@@ -230,25 +378,27 @@ def _defuzz(method: int, z: np.ndarray, q: np.ndarray, acc: np.ndarray, default:
         cnt = 0
         for j in range(n):
             if acc[j] == m:
-                s += z[j]
+                s += z[o, j]
                 cnt += 1
         return s / cnt
     if method == 3:  # som
         for j in range(n):
             if acc[j] == m:
-                return z[j]
+                return z[o, j]
     for j in range(n - 1, -1, -1):  # lom
         if acc[j] == m:
-            return z[j]
+            return z[o, j]
     return default
 
 
 @njit(cache=True)
-def _slot_value(p, o, s, wk, imp_c, z) -> float:
-    """IMP(wk, f_s(z)) for output set slot ``s`` (a complement if s >= n_sets)."""
-    nt = p.out_code.shape[1]
+def _slot_value(ints, reals, o, s, wk, imp_c, z) -> float:  # type: ignore[no-untyped-def]
+    """IMP(wk, f_s(z)) for output set slot ``s`` (a complement if s >= max_terms)."""
+    nt = ints[MAX_TERMS]
     k = s % nt
-    f = _mf(p.out_code[o, k], p.out_par[o, k], z)
+    i = o * nt + k
+    par = ints[OUT_PAR] + 4 * i
+    f = _mf(ints[ints[OUT_CODE] + i], reals[par], reals[par + 1], reals[par + 2], reals[par + 3], z)
     if s >= nt:
         f = 1.0 - f
     if imp_c == 0:
@@ -268,15 +418,16 @@ def _sort(a, n):
 
 
 @njit(cache=True)
-def _add_kinks(p, o, s, level, lo, hi, kinks, n) -> int:
+def _add_kinks(ints, reals, o, s, level, lo, hi, kinks, n) -> int:  # type: ignore[no-untyped-def]
     """Append set ``s``'s corners and where it crosses ``level`` (clip points) in (lo, hi)."""
-    nt = p.out_code.shape[1]
+    nt = ints[MAX_TERMS]
     k = s % nt
-    par = p.out_par[o, k]
-    npar = 3 if p.out_code[o, k] == M.CODE_TRIMF else 4
+    i = o * nt + k
+    par = ints[OUT_PAR] + 4 * i
+    npar = 3 if ints[ints[OUT_CODE] + i] == M.CODE_TRIMF else 4
     t = level if s < nt else 1.0 - level
-    a, b = par[0], par[1]
-    c, d = par[npar - 2], par[npar - 1]
+    a, b = reals[par], reals[par + 1]
+    c, d = reals[par + npar - 2], reals[par + npar - 1]
     for z in (a, b, c, d, a + t * (b - a), d - t * (d - c)):
         if lo < z < hi:
             kinks[n] = z
@@ -285,7 +436,7 @@ def _add_kinks(p, o, s, level, lo, hi, kinks, n) -> int:
 
 
 @njit(cache=True)
-def _exact_centroid(p, o, w, slotw, kinks, cross, default) -> float:
+def _exact_centroid(ints, reals, out_z, o, work, default) -> float:  # type: ignore[no-untyped-def]
     """Centroid of the aggregated set in closed form (triangular/trapezoidal sets).
 
     Between consecutive kinks (set corners and clip points) every implied set
@@ -295,24 +446,29 @@ def _exact_centroid(p, o, w, slotw, kinks, cross, default) -> float:
     final piece the aggregated set is linear and its area and moment integrate
     exactly (trapezoid area, centroid of a trapezoid).
     """
-    lo, hi = p.out_z[o, 0], p.out_z[o, p.out_z.shape[1] - 1]
-    imp_c, agg_c = p.meta[5], p.meta[6]
-    n_rules = p.weight.size
+    lo, hi = out_z[o, 0], out_z[o, out_z.shape[1] - 1]
+    imp_c, agg_c = ints[IMP], ints[AGG]
+    n_rules, n_slots, n_out = ints[N_RULES], ints[N_SLOTS], ints[N_OUT]
+    # views of the working array: this path is not the per-step one
+    w = work[ints[S_W] : ints[S_W] + n_rules]
+    slotw = work[ints[S_SLOTW] : ints[S_SLOTW] + n_slots]
+    kinks = work[ints[S_KINKS] : ints[S_CROSS]]
+    cross = work[ints[S_CROSS] : ints[S_SIZE]]
     nk = 0
     kinks[nk] = lo
     kinks[nk + 1] = hi
     nk = 2
     n_lines = 0
     if agg_c == 0:
-        for s in range(p.n_slots[o]):
+        for s in range(n_slots):
             if slotw[s] > 0.0:
-                nk = _add_kinks(p, o, s, slotw[s], lo, hi, kinks, nk)
+                nk = _add_kinks(ints, reals, o, s, slotw[s], lo, hi, kinks, nk)
                 n_lines += 1
     else:
         for r in range(n_rules):
-            s = p.cons[r, o]
+            s = ints[ints[CONS] + r * n_out + o]
             if s >= 0 and w[r] > 0.0:
-                nk = _add_kinks(p, o, s, w[r], lo, hi, kinks, nk)
+                nk = _add_kinks(ints, reals, o, s, w[r], lo, hi, kinks, nk)
                 n_lines += 1
     _sort(kinks, nk)
     area = 0.0
@@ -327,21 +483,21 @@ def _exact_centroid(p, o, w, slotw, kinks, cross, default) -> float:
             f1 = 0.0
             f2 = 0.0
             for r in range(n_rules):
-                s = p.cons[r, o]
+                s = ints[ints[CONS] + r * n_out + o]
                 if s >= 0 and w[r] > 0.0:
-                    f1 += _slot_value(p, o, s, w[r], imp_c, m1)
-                    f2 += _slot_value(p, o, s, w[r], imp_c, m2)
+                    f1 += _slot_value(ints, reals, o, s, w[r], imp_c, m1)
+                    f2 += _slot_value(ints, reals, o, s, w[r], imp_c, m2)
             fu, fv = 2.0 * f1 - f2, 2.0 * f2 - f1
             area += 0.5 * h * (fu + fv)
             moment += h * (u * (2.0 * fu + fv) + v * (fu + 2.0 * fv)) / 6.0
             continue
         # max: lines (value at u, value at v) of the fired sets, kept in `cross`'s tail
         nl = 0
-        base = cross.size - 2 * p.n_slots[o]
-        for s in range(p.n_slots[o]):
+        base = cross.size - 2 * n_slots
+        for s in range(n_slots):
             if slotw[s] > 0.0:
-                f1 = _slot_value(p, o, s, slotw[s], imp_c, m1)
-                f2 = _slot_value(p, o, s, slotw[s], imp_c, m2)
+                f1 = _slot_value(ints, reals, o, s, slotw[s], imp_c, m1)
+                f2 = _slot_value(ints, reals, o, s, slotw[s], imp_c, m2)
                 cross[base + 2 * nl] = 2.0 * f1 - f2
                 cross[base + 2 * nl + 1] = 2.0 * f2 - f1
                 nl += 1
@@ -382,114 +538,45 @@ def _exact_centroid(p, o, w, slotw, kinks, cross, default) -> float:
     return default
 
 
-@njit(cache=True)
-def _kernel(p, x, out, mu, w, slotw, acc, kinks, cross):
-    n_in = p.meta[0]
-    n_out = p.meta[1]
-    and_c, or_c, imp_c, agg_c, dfz = p.meta[3], p.meta[4], p.meta[5], p.meta[6], p.meta[7]
-    # fuzzify (inputs clipped to their universes)
-    for i in range(n_in):
-        xi = min(max(x[i], p.in_lo[i]), p.in_hi[i])
-        for t in range(p.in_start[i], p.in_start[i + 1]):
-            mu[t] = _mf(p.mf_code[t], p.mf_par[t], xi)
-    # firing strengths
-    n_rules = p.weight.size
-    for r in range(n_rules):
-        use_or = p.rule_or[r] == 1
-        first = True
-        v = 0.0
-        for i in range(n_in):
-            t = p.ante[r, i]
-            if t < 0:
-                continue
-            d = mu[t]
-            if p.ante_not[r, i] == 1:
-                d = 1.0 - d
-            if first:
-                v = d
-                first = False
-            elif use_or:
-                v = max(v, d) if or_c == 0 else v + d - v * d
-            else:
-                v = min(v, d) if and_c == 0 else v * d
-        v = p.weight[r] * v
-        w[r] = v if v >= p.threshold[0] else 0.0
-    # aggregation and defuzzification, per output
+@njit(cache=True, inline="always")
+def _kernel(p, work, out):  # type: ignore[no-untyped-def]
+    """Evaluate ``p`` at the inputs ``work[:n_in]``, writing ``out`` (n_outputs,)."""
+    ints, reals, out_mf, out_z = p.ints, p.reals, p.out_mf, p.out_z
+    _fire(ints, reals, work)
+    n_out, agg_c, dfz, res = ints[N_OUT], ints[AGG], ints[DEFUZZ], ints[RES]
+    default, acc, q = ints[DEFAULT], ints[S_ACC], ints[QUAD]
     for o in range(n_out):
-        mf = p.out_mf[o]
-        acc[:] = 0.0
-        fired = False
         if agg_c == 0:
-            for s in range(p.n_slots[o]):
-                slotw[s] = 0.0
-            for r in range(n_rules):
-                s = p.cons[r, o]
-                if s >= 0 and w[r] > slotw[s]:
-                    slotw[s] = w[r]
-            for s in range(p.n_slots[o]):
-                wk = slotw[s]
-                if wk > 0.0:
-                    fired = True
-                    if imp_c == 0:
-                        _max_min(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s])
-                    else:
-                        _max_prod(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s])
+            fired = _aggregate_max(ints, out_mf, work, o)
         else:
-            for r in range(n_rules):
-                s = p.cons[r, o]
-                wk = w[r]
-                if s < 0 or not wk > 0.0:
-                    continue
-                fired = True
-                _agg_rule(acc, mf[s], wk, p.slot_lo[o, s], p.slot_hi[o, s], imp_c, agg_c)
-        if fired and p.meta[8] == 1:
-            out[o] = _exact_centroid(p, o, w, slotw, kinks, cross, p.default[o])
-        elif fired:
-            out[o] = _defuzz(dfz, p.out_z[o], p.quad, acc, p.default[o])
+            fired = _aggregate_rules(ints, out_mf, work, o)
+        if not fired:
+            out[o] = reals[default + o]
+        elif ints[EXACT] == 1:
+            out[o] = _exact_centroid(ints, reals, out_z, o, work, reals[default + o])
+        elif dfz == 0:
+            out[o] = _centroid(out_z, o, reals, q, work, acc, res, reals[default + o])
         else:
-            out[o] = p.default[o]
-
-
-@njit(cache=True)
-def _scratch(p):
-    mu = np.empty(p.mf_code.size)
-    w = np.empty(p.weight.size)
-    slotw = np.empty(p.out_mf.shape[1])
-    acc = np.empty(p.meta[2])
-    n = 1 if p.meta[8] == 0 else 2 + 10 * max(p.out_mf.shape[1], p.weight.size)
-    kinks = np.empty(n)
-    # crossing points (up to S*(S-1)/2 + 2) then 2*S line values, S = number of slots
-    n_s = p.out_mf.shape[1]
-    cross = np.empty(1 if p.meta[8] == 0 else n_s * n_s + 2 + 2 * n_s)
-    return mu, w, slotw, acc, kinks, cross
-
-
-@njit(cache=True)
-def evaluate_packed_n(p, x, out):
-    """Evaluate packed engine ``p`` at inputs ``x`` (n_inputs,), writing ``out`` (n_outputs,)."""
-    mu, w, slotw, acc, kinks, cross = _scratch(p)
-    _kernel(p, x, out, mu, w, slotw, acc, kinks, cross)
-
-
-class EngineScratch(NamedTuple):
-    """Working arrays of one evaluation (:func:`evaluate_packed_with`), reused across calls."""
-
-    x: np.ndarray
-    mu: np.ndarray
-    w: np.ndarray
-    slotw: np.ndarray
-    acc: np.ndarray
-    kinks: np.ndarray
-    cross: np.ndarray
+            out[o] = _defuzz(dfz, out_z, o, reals[q : q + res], work[acc : acc + res],
+                             reals[default + o])  # fmt: skip
 
 
 def engine_scratch(p: PackedEngine) -> EngineScratch:
-    """Working arrays for evaluations of ``p`` at its inputs (every one is overwritten)."""
-    return EngineScratch(np.empty(int(p.meta[0])), *_scratch(p))
+    """The working array for evaluations of ``p`` (every entry is overwritten)."""
+    return EngineScratch(np.empty(int(p.ints[S_SIZE])))
 
 
 @njit(cache=True)
-def evaluate_packed(p, e, ec, out):
+def evaluate_packed_n(p, x, out):  # type: ignore[no-untyped-def]
+    """Evaluate packed engine ``p`` at inputs ``x`` (n_inputs,), writing ``out`` (n_outputs,)."""
+    work = np.empty(p.ints[S_SIZE])
+    for i in range(p.ints[N_IN]):
+        work[i] = x[i]
+    _kernel(p, work, out)
+
+
+@njit(cache=True)
+def evaluate_packed(p, e, ec, out):  # type: ignore[no-untyped-def]
     """Evaluate a two-input packed engine at ``(e, ec)``, writing ``out`` (n_outputs,).
 
     Parameters
@@ -502,27 +589,31 @@ def evaluate_packed(p, e, ec, out):
         Receives the outputs in ``engine.output_names`` order.
 
     """
-    if p.meta[0] != 2:
+    if p.ints[N_IN] != 2:
         raise ValueError("evaluate_packed needs a two-input engine; use evaluate_packed_n")
-    mu, w, slotw, acc, kinks, cross = _scratch(p)
-    evaluate_packed_with(p, EngineScratch(np.empty(2), mu, w, slotw, acc, kinks, cross), e, ec, out)
+    evaluate_packed_with(p, EngineScratch(np.empty(p.ints[S_SIZE])), e, ec, out)
 
 
 @njit(cache=True, inline="always")
-def evaluate_packed_with(p, s, e, ec, out):
-    """:func:`evaluate_packed` with its working arrays ``s`` (:func:`engine_scratch`) given.
+def evaluate_packed_with(p, s, e, ec, out):  # type: ignore[no-untyped-def]
+    """:func:`evaluate_packed` with its working array ``s`` (:func:`engine_scratch`) given.
 
     The per-step form: no allocation. ``p`` must have two inputs (not checked here).
     """
-    x = s.x
-    x[0] = e
-    x[1] = ec
-    _kernel(p, x, out, s.mu, s.w, s.slotw, s.acc, s.kinks, s.cross)
+    work = s.work
+    work[0] = e
+    work[1] = ec
+    _kernel(p, work, out)
 
 
 @njit(cache=True)
-def evaluate_batch(p, xs, ys):
+def evaluate_batch(p, xs, ys):  # type: ignore[no-untyped-def]
     """Evaluate at every row of ``xs`` (N, n_inputs), writing rows of ``ys`` (N, n_outputs)."""
-    mu, w, slotw, acc, kinks, cross = _scratch(p)
-    for k in range(xs.shape[0]):
-        _kernel(p, xs[k], ys[k], mu, w, slotw, acc, kinks, cross)
+    work = np.empty(p.ints[S_SIZE])
+    y = np.empty(ys.shape[1])
+    for k in range(xs.shape[0]):  # copies, not row views: a view costs a reference count
+        for i in range(xs.shape[1]):
+            work[i] = xs[k, i]
+        _kernel(p, work, y)
+        for o in range(y.size):
+            ys[k, o] = y[o]

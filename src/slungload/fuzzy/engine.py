@@ -12,7 +12,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from slungload.errors import ConfigError, InputError, shown
 from slungload.fuzzy import norms
-from slungload.fuzzy.compiled import PackedEngine, evaluate_batch
+from slungload.fuzzy.compiled import PackedEngine, evaluate_batch, pack_tables
 from slungload.fuzzy.defuzzify import defuzzify, quadrature_weights
 from slungload.fuzzy.rules import Rule
 from slungload.fuzzy.variables import Variable, output_grid
@@ -368,22 +368,8 @@ class FuzzyEngine:
 
 
 def _pack(engine: FuzzyEngine) -> PackedEngine:
-    """Pack ``engine`` into arrays for the compiled evaluator."""
+    """Pack ``engine`` into arrays for the compiled evaluator (layout: ``pack_tables``)."""
     n_in, n_out, R = len(engine.inputs), len(engine.outputs), engine.resolution
-    meta = np.array(
-        [
-            n_in,
-            n_out,
-            R,
-            norms.method_code("and", engine.and_method),
-            norms.method_code("or", engine.or_method),
-            norms.method_code("implication", engine.implication),
-            norms.method_code("aggregation", engine.aggregation),
-            norms.method_code("defuzzification", engine.defuzzification),
-            int(engine.centroid_rule == "exact"),
-        ],
-        dtype=np.int64,
-    )
     in_start = np.zeros(n_in + 1, dtype=np.int64)
     codes, pars = [], []
     for i, var in enumerate(engine.inputs):
@@ -405,7 +391,6 @@ def _pack(engine: FuzzyEngine) -> PackedEngine:
         for o, idx in enumerate(rule.consequent):
             if idx != 0:
                 cons[r, o] = abs(idx) - 1 + (max_terms if idx < 0 else 0)
-    n_slots = np.full(n_out, 2 * max_terms, dtype=np.int64)
     out_code = np.full((n_out, max_terms), -1, dtype=np.int64)
     out_par = np.zeros((n_out, max_terms, 4))
     for o, var in enumerate(engine.outputs):
@@ -422,26 +407,39 @@ def _pack(engine: FuzzyEngine) -> PackedEngine:
                 nz = np.flatnonzero(row)
                 if nz.size:
                     slot_lo[o, s], slot_hi[o, s] = nz[0], nz[-1] + 1
-    return PackedEngine(
-        meta=meta,
-        in_lo=np.array([v.universe[0] for v in engine.inputs]),
-        in_hi=np.array([v.universe[1] for v in engine.inputs]),
-        in_start=in_start,
-        mf_code=np.array(codes, dtype=np.int64),
-        mf_par=np.array(pars, dtype=np.float64).reshape(-1, 4),
-        ante=ante,
-        ante_not=ante_not,
-        rule_or=np.array([int(r.connective == "or") for r in engine.rules], dtype=np.int64),
-        weight=np.array([r.weight for r in engine.rules]),
-        cons=cons,
-        n_slots=n_slots,
-        out_mf=out_mf,
-        slot_lo=slot_lo,
-        slot_hi=slot_hi,
-        out_z=np.ascontiguousarray(np.stack(engine.output_grids)),
-        quad=engine._quadrature.copy(),
-        default=np.array([0.5 * (v.universe[0] + v.universe[1]) for v in engine.outputs]),
-        threshold=np.array([engine.activation_threshold]),
-        out_code=out_code,
-        out_par=out_par,
-    )
+    counts = {
+        "N_IN": n_in,
+        "N_OUT": n_out,
+        "RES": R,
+        "AND": norms.method_code("and", engine.and_method),
+        "OR": norms.method_code("or", engine.or_method),
+        "IMP": norms.method_code("implication", engine.implication),
+        "AGG": norms.method_code("aggregation", engine.aggregation),
+        "DEFUZZ": norms.method_code("defuzzification", engine.defuzzification),
+        "EXACT": int(engine.centroid_rule == "exact"),
+        "N_RULES": n_rules,
+        "N_SLOTS": 2 * max_terms,
+        "MAX_TERMS": max_terms,
+    }
+    ints = {
+        "IN_START": in_start,
+        "MF_CODE": np.array(codes, dtype=np.int64),
+        "ANTE": ante,
+        "ANTE_NOT": ante_not,
+        "RULE_OR": np.array([int(r.connective == "or") for r in engine.rules]),
+        "CONS": cons,
+        "SLOT_LO": slot_lo,
+        "SLOT_HI": slot_hi,
+        "OUT_CODE": out_code,
+    }
+    reals = {
+        "IN_LO": np.array([v.universe[0] for v in engine.inputs]),
+        "IN_HI": np.array([v.universe[1] for v in engine.inputs]),
+        "MF_PAR": np.array(pars, dtype=np.float64).reshape(-1, 4),
+        "WEIGHT": np.array([r.weight for r in engine.rules]),
+        "THRESHOLD": np.array([engine.activation_threshold]),
+        "DEFAULT": np.array([0.5 * (v.universe[0] + v.universe[1]) for v in engine.outputs]),
+        "QUAD": engine._quadrature,
+        "OUT_PAR": out_par,
+    }
+    return pack_tables(counts, ints, reals, out_mf, np.stack(engine.output_grids))

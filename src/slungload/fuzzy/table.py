@@ -30,7 +30,7 @@ from slungload.fuzzy.engine import FuzzyEngine
 DEFAULT_TABLE_RESOLUTION = 1201
 """Grid points per input of a query table (h = 0.005 on the paper tuner's universe)."""
 
-TABLE_FORMAT_VERSION = 1
+TABLE_FORMAT_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -41,8 +41,10 @@ class QueryTable:
     ----------
     lo, hi : ndarray, shape (2,)
         Universe bounds of the two inputs.
-    values : ndarray, shape (n_outputs, n, n)
-        ``values[o, i, j]`` = output ``o`` at ``(lo[0] + i h0, lo[1] + j h1)``.
+    values : ndarray, shape (n, n, n_outputs)
+        ``values[i, j, o]`` = output ``o`` at ``(lo[0] + i h0, lo[1] + j h1)``: the
+        outputs of a node side by side, so that a lookup reads two short runs of
+        memory (one per row of its cell) rather than two per output.
     output_names : tuple of str
         Output order.
     """
@@ -55,7 +57,7 @@ class QueryTable:
     @property
     def resolution(self) -> int:
         """Grid points per input."""
-        return int(self.values.shape[1])
+        return int(self.values.shape[0])
 
     @property
     def step(self) -> np.ndarray:
@@ -65,13 +67,13 @@ class QueryTable:
     def lookup(self, e: np.ndarray | float, ec: np.ndarray | float) -> np.ndarray:
         """Interpolated outputs at ``(e, ec)``; shape ``(n_outputs,) + broadcast shape``."""
         ee, cc = np.broadcast_arrays(np.asarray(e, dtype=float), np.asarray(ec, dtype=float))
-        out = np.empty((self.values.shape[0], ee.size))
-        buf = np.empty(self.values.shape[0])
+        out = np.empty((self.values.shape[2], ee.size))
+        buf = np.empty(self.values.shape[2])
         h = self.step
         for k, (a, b) in enumerate(zip(ee.ravel(), cc.ravel(), strict=True)):
             table_lookup(self.values, self.lo[0], self.lo[1], h[0], h[1], a, b, buf)
             out[:, k] = buf
-        return out.reshape((self.values.shape[0], *ee.shape))
+        return out.reshape((self.values.shape[2], *ee.shape))
 
 
 def build_table(engine: FuzzyEngine, resolution: int = DEFAULT_TABLE_RESOLUTION) -> QueryTable:
@@ -86,7 +88,7 @@ def build_table(engine: FuzzyEngine, resolution: int = DEFAULT_TABLE_RESOLUTION)
     E, C = np.meshgrid(g0, g1, indexing="ij")
     names = engine.input_names
     res = engine.evaluate({names[0]: E, names[1]: C})
-    values = np.ascontiguousarray(np.stack([res[o] for o in engine.output_names]))
+    values = np.ascontiguousarray(np.stack([res[o] for o in engine.output_names], axis=-1))
     return QueryTable(
         np.array([lo0, lo1]), np.array([hi0, hi1]), values, tuple(engine.output_names)
     )
@@ -184,13 +186,14 @@ def _prune(folder: Path, keep: Path) -> None:
             total -= size
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def table_lookup(values, lo0, lo1, h0, h1, e, ec, out):
     """Bilinear interpolation of every output at ``(e, ec)``, writing ``out`` (n_outputs,).
 
-    Inputs outside the universe are clipped to it, as in exact evaluation.
+    Inputs outside the universe are clipped to it, as in exact evaluation. Inlined
+    where it is called: a call would count references to both arrays.
     """
-    n = values.shape[1]
+    n = values.shape[0]
     u = (e - lo0) / h0
     v = (ec - lo1) / h1
     u = min(max(u, 0.0), n - 1.0)
@@ -203,12 +206,12 @@ def table_lookup(values, lo0, lo1, h0, h1, e, ec, out):
     w10 = fu * (1.0 - fv)
     w01 = (1.0 - fu) * fv
     w11 = fu * fv
-    for o in range(values.shape[0]):
+    for o in range(values.shape[2]):
         out[o] = (
-            w00 * values[o, i, j]
-            + w10 * values[o, i + 1, j]
-            + w01 * values[o, i, j + 1]
-            + w11 * values[o, i + 1, j + 1]
+            w00 * values[i, j, o]
+            + w10 * values[i + 1, j, o]
+            + w01 * values[i, j + 1, o]
+            + w11 * values[i + 1, j + 1, o]
         )
 
 
@@ -233,8 +236,8 @@ def table_deviation(
 
 @njit(cache=True)
 def _lookup_batch(values, lo0, lo1, h0, h1, e, ec):
-    out = np.empty((values.shape[0], e.size))
-    buf = np.empty(values.shape[0])
+    out = np.empty((values.shape[2], e.size))
+    buf = np.empty(values.shape[2])
     for k in range(e.size):
         table_lookup(values, lo0, lo1, h0, h1, e[k], ec[k], buf)
         out[:, k] = buf

@@ -64,10 +64,10 @@ __all__ = [
 # the offsets of the tables in ints, in reals and in the working array.
 (
     N_IN, N_OUT, RES, AND, OR, IMP, AGG, DEFUZZ, EXACT, N_RULES, N_SLOTS, MAX_TERMS,
-    IN_START, MF_CODE, ANTE, ANTE_NOT, RULE_OR, CONS, SLOT_LO, SLOT_HI, OUT_CODE,
+    IN_START, MF_CODE, ANTE, ANTE_NOT, RULE_OR, CONS, SLOT_LO, SLOT_HI, SLOT_ORDER, OUT_CODE,
     IN_LO, IN_HI, MF_PAR, WEIGHT, THRESHOLD, DEFAULT, QUAD, OUT_PAR,
     S_MU, S_W, S_SLOTW, S_ACC, S_KINKS, S_CROSS, S_SIZE, HEADER,
-) = range(37)  # fmt: skip
+) = range(38)  # fmt: skip
 
 
 class PackedEngine(NamedTuple):
@@ -81,7 +81,8 @@ class PackedEngine(NamedTuple):
     ``in_start[i]:in_start[i+1]``), ``MF_CODE`` (T), ``ANTE`` and ``ANTE_NOT``
     (n_rules x n_in, row-major: global set index or -1, 0/1), ``RULE_OR`` (n_rules),
     ``CONS`` (n_rules x n_out: slot index or -1), ``SLOT_LO``, ``SLOT_HI``
-    (n_out x n_slots), ``OUT_CODE`` (n_out x max_terms). Real tables (in ``reals``):
+    (n_out x n_slots), ``SLOT_ORDER`` (n_out x n_slots: each output's slots, the widest
+    range first), ``OUT_CODE`` (n_out x max_terms). Real tables (in ``reals``):
     ``IN_LO``, ``IN_HI`` (n_in), ``MF_PAR`` (T x 4), ``WEIGHT`` (n_rules),
     ``THRESHOLD`` (1), ``DEFAULT`` (n_out, the value when nothing fires), ``QUAD``
     (R, the quadrature weights), ``OUT_PAR`` (n_out x max_terms x 4). Output slot
@@ -279,12 +280,42 @@ def _fire(ints, reals, work):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
+def _apply_sets(out_mf, work, ua, uo, s1, w1, s2, w2, lo, hi, imp_c, write):  # type: ignore[no-untyped-def]
+    """``acc = max(acc, IMP(w1, f_s1), IMP(w2, f_s2))`` on ``lo:hi`` (``s2 < 0``: one set).
+
+    ``write``: ``acc`` is empty, the result is stored without reading it (the
+    samples are zero outside a set's range, so a whole-grid write also clears ``acc``).
+    Two sets a pass halve the passes' loads and stores of ``acc``.
+    """
+    u1 = np.uint64(s1)
+    u2 = np.uint64(s2 if s2 >= 0 else s1)
+    v2w = w2 if s2 >= 0 else 0.0
+    for j in range(lo, hi):
+        m1 = out_mf[uo, u1, j]
+        m2 = out_mf[uo, u2, j]
+        if imp_c == 0:
+            v1 = m1 if m1 < w1 else w1
+            v2 = m2 if m2 < v2w else v2w
+        else:
+            v1 = w1 * m1
+            v2 = v2w * m2
+        v = v1 if v1 > v2 else v2
+        if write:
+            work[ua + j] = v
+        else:
+            a = work[ua + j]
+            work[ua + j] = v if v > a else a
+
+
+@njit(cache=True, inline="always")
 def _aggregate_max(ints, out_mf, work, o):  # type: ignore[no-untyped-def]
     """Max aggregation of output ``o`` into the aggregated set; False if no rule fires.
 
     ``max_r IMP(w_r, f_r) = max_s IMP(W_s, f_s)`` with ``W_s`` the strongest rule of
     set slot ``s`` (IMP is monotone in ``w``), so each fired set is applied once, at
-    the slot strength ``W_s`` (kept in the working array for the exact centroid).
+    the slot strength ``W_s`` (kept in the working array for the exact centroid). The
+    sets go in ``SLOT_ORDER`` (widest range first), two overlapping ones a pass; max is
+    exact, so neither the order nor the pairing changes a bit of the result.
     """
     n_rules, n_out, n_slots, imp_c = ints[N_RULES], ints[N_OUT], ints[N_SLOTS], ints[IMP]
     cons, w, sw, acc = ints[CONS], ints[S_W], ints[S_SLOTW], ints[S_ACC]
@@ -294,31 +325,31 @@ def _aggregate_max(ints, out_mf, work, o):  # type: ignore[no-untyped-def]
         s = ints[cons + r * n_out + o]
         if s >= 0 and work[w + r] > work[sw + s]:
             work[sw + s] = work[w + r]
-    ua = np.uint64(acc)
-    for j in range(np.uint64(ints[RES])):
-        work[ua + j] = 0.0
-    uo = np.uint64(o)
-    fired = False
-    for s in range(n_slots):
-        wk = work[sw + s]
-        if not wk > 0.0:
+    ua, uo = np.uint64(acc), np.uint64(o)
+    row = o * n_slots
+    slot_lo, slot_hi, order = ints[SLOT_LO] + row, ints[SLOT_HI] + row, ints[SLOT_ORDER] + row
+    write = True  # until the first pass, which covers the whole grid
+    pend = -1
+    for k in range(n_slots + 1):
+        s = ints[order + k] if k < n_slots else -1
+        if s >= 0 and not work[sw + s] > 0.0:
             continue
-        fired = True
-        us = np.uint64(s)
-        lo = np.uint64(ints[ints[SLOT_LO] + o * n_slots + s])
-        hi = np.uint64(ints[ints[SLOT_HI] + o * n_slots + s])
-        if imp_c == 0:
-            for j in range(lo, hi):
-                m = out_mf[uo, us, j]
-                v = m if m < wk else wk
-                a = work[ua + j]
-                work[ua + j] = v if v > a else a
-        else:
-            for j in range(lo, hi):
-                v = wk * out_mf[uo, us, j]
-                a = work[ua + j]
-                work[ua + j] = v if v > a else a
-    return fired
+        if pend < 0:
+            pend = s
+            continue
+        lo1, hi1 = ints[slot_lo + pend], ints[slot_hi + pend]
+        pair = s >= 0 and max(lo1, ints[slot_lo + s]) < min(hi1, ints[slot_hi + s])
+        two = s if pair else -1
+        lo = min(lo1, ints[slot_lo + s]) if pair else lo1
+        hi = max(hi1, ints[slot_hi + s]) if pair else hi1
+        if write:
+            lo, hi = 0, ints[RES]
+        w2 = work[sw + s] if pair else 0.0
+        _apply_sets(out_mf, work, ua, uo, pend, work[sw + pend], two, w2, np.uint64(lo),
+                    np.uint64(hi), imp_c, write)  # fmt: skip
+        write = False
+        pend = -1 if pair else s
+    return not write
 
 
 @njit(cache=True, inline="always")

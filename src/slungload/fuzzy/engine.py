@@ -430,6 +430,7 @@ def _pack(engine: FuzzyEngine) -> PackedEngine:
         "CONS": cons,
         "SLOT_LO": slot_lo,
         "SLOT_HI": slot_hi,
+        "SLOT_ORDER": np.argsort(slot_lo - slot_hi, axis=1, kind="stable"),
         "OUT_CODE": out_code,
     }
     reals = {

@@ -286,6 +286,57 @@ def test_single_point_equals_batch_and_njit_loop():
         assert single[o] == batch[name][3]
 
 
+def test_reused_scratch_keeps_nothing_from_the_previous_point():
+    """One working array through points that fire different sets, against fresh ones.
+
+    The per-step form reuses the aggregated set; a point that fires only the middle
+    sets after one that fired the end sets must not see the end sets again.
+    """
+    from slungload.fuzzy import paper_tuner
+    from slungload.fuzzy.compiled import engine_scratch, evaluate_packed_with
+
+    packed = paper_tuner().compiled()
+
+    @njit
+    def reused(p, s, x, out):
+        for k in range(x.shape[0]):
+            evaluate_packed_with(p, s, x[k, 0], x[k, 1], out[k])
+
+    @njit
+    def fresh(p, x, out):
+        for k in range(x.shape[0]):
+            evaluate_packed(p, x[k, 0], x[k, 1], out[k])
+
+    rng = np.random.default_rng(3)
+    x = np.vstack([[[3.0, 3.0], [0.0, 0.0], [-3.0, 2.5], [0.2, -0.1]], rng.uniform(-3, 3, (60, 2))])
+    a, b = np.empty((x.shape[0], 3)), np.empty((x.shape[0], 3))
+    reused(packed, engine_scratch(packed), x, a)
+    fresh(packed, x, b)
+    np.testing.assert_array_equal(a, b)
+
+
+def test_packed_header_points_at_the_engine_tables():
+    """The flat layout read back at its offsets gives the paper tuner's own description."""
+    from slungload.fuzzy import compiled as C
+    from slungload.fuzzy import paper_tuner
+
+    eng = paper_tuner()
+    ints, reals = eng.compiled().ints, eng.compiled().reals
+    assert (ints[C.N_IN], ints[C.N_OUT], ints[C.N_RULES], ints[C.RES]) == (2, 3, 49, 1001)
+    ante = ints[ints[C.ANTE] : ints[C.ANTE] + 49 * 2].reshape(49, 2)
+    cons = ints[ints[C.CONS] : ints[C.CONS] + 49 * 3].reshape(49, 3)
+    for r, rule in enumerate(eng.rules):  # sets of input 1 follow the 7 of input 0
+        assert tuple(ante[r]) == (rule.antecedent[0] - 1, 7 + rule.antecedent[1] - 1)
+        assert tuple(cons[r]) == tuple(c - 1 for c in rule.consequent)
+    assert tuple(reals[ints[C.IN_LO] : ints[C.IN_LO] + 2]) == (-3.0, -3.0)
+    assert tuple(reals[ints[C.DEFAULT] : ints[C.DEFAULT] + 3]) == (0.0, 0.0, 0.0)
+    par = reals[ints[C.MF_PAR] : ints[C.MF_PAR] + 14 * 4].reshape(14, 4)
+    assert tuple(par[0, :2]) == (0.6, -3.0)  # e is NB: gaussmf [0.6 -3]
+    assert tuple(par[10, :3]) == (-1.0, 0.0, 1.0)  # ec is ZO: trimf [-1 0 1]
+    order = ints[ints[C.SLOT_ORDER] : ints[C.SLOT_ORDER] + 14]
+    assert set(order[:2]) == {0, 6}  # the Gaussians NB, PB span the whole grid
+
+
 def test_evaluate_packed_rejects_wrong_input_count():
     packed = dimmer().compiled()
     with pytest.raises(ValueError, match="two-input"):

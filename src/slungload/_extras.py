@@ -28,6 +28,7 @@ EXTRA_MODULES = {
     "report": "plotly",
     "animation": "imageio_ffmpeg",
     "cluster": "distributed",
+    "fronts": "pymoo",
 }
 """Extra of ``pyproject.toml`` -> the module a feature needs from it."""
 

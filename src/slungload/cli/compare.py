@@ -189,6 +189,10 @@ def _compare_tuned(args: argparse.Namespace) -> int:
     folder = Path(args.tuned)
     if not folder.is_dir():
         raise SlungloadError(f"{folder}: no such folder (write one with slungload tune --out)")
+    from slungload.cli.fronts import show_fronts
+
+    if show_fronts(folder):  # a folder of tune --objectives: its fronts, nothing to fly
+        return 0
     names = None
     if getattr(args, "controllers", None):
         from slungload.studies.arena import arena_names

@@ -64,8 +64,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=nonneg_int, default=0, help="random seed (default: 0)")
     p.add_argument("--population", type=positive_int, default=None,
                    help="population, divides the budget (default: near sqrt(budget))")  # fmt: skip
-    p.add_argument("--swing-weight", type=float, default=1.0,
-                   help="weight of the swing ITAE in the cost, m/rad (default: 1)")  # fmt: skip
+    p.add_argument("--swing-weight", type=float, default=None,
+                   help="weight of the swing ITAE in the cost, m/rad (default: 1; not with "
+                   "--objectives)")  # fmt: skip
+    p.add_argument("--objectives", metavar="NAMES", default=None,
+                   help="find each controller's Pareto front of these objectives instead of "
+                   "minimising one cost: two or three of tracking, swing-peak, effort "
+                   "(docs/metrics.md), e.g. tracking,swing-peak; writes fronts.json, "
+                   "fronts.csv (hypervolumes), fronts_dominated.csv, front_NAME.csv and "
+                   "fronts.png (needs the fronts extra)")  # fmt: skip
     p.add_argument("--span", type=float, default=4.0,
                    help="each gain multiplier lies in [1/span, span] (default: 4)")  # fmt: skip
     p.add_argument("--scheduler", metavar="URL", default=None,
@@ -84,6 +91,10 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     from slungload.studies.tuning import de_schedule, tune, write_tuning
 
     kinds = controller_names(args.controller)
+    if args.objectives is not None:
+        from slungload.cli.fronts import tune_fronts
+
+        return tune_fronts(args, kinds)
     scenario = load_scenario(args.scenario, settings=args.settings)
     for kind in kinds:  # a missing extra fails before the first controller is tuned
         require_scenario_extras(arena_scenario(scenario, kind))
@@ -104,7 +115,7 @@ def _cmd_tune(args: argparse.Namespace) -> int:
                 args.seed,
                 args.workers,
                 duration=args.duration,
-                swing_weight=args.swing_weight,
+                swing_weight=1.0 if args.swing_weight is None else args.swing_weight,
                 span=args.span,
                 population=args.population,
                 progress=say,

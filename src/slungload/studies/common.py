@@ -83,12 +83,16 @@ def tracking_cost(result: Any, swing_weight: float = DEFAULT_SWING_WEIGHT) -> fl
         return FAILURE_PENALTY * (2.0 - flown)
     if t.size < 2:
         return 2.0 * FAILURE_PENALTY
-    cost = 0.0
-    for axis in POSITION_CHANNELS:
-        cost += itae(t, result[f"{axis}_ref"] - result[axis])
+    cost = position_itae(result)
     for angle in SWING_CHANNELS:
         cost += swing_weight * itae(t, result[angle])
     return cost if math.isfinite(cost) else 2.0 * FAILURE_PENALTY
+
+
+def position_itae(result: Any) -> float:
+    """``sum_{x,y,z} ITAE(ref - pos)`` of a run, m s^2 (:func:`slungload.metrics.itae`)."""
+    t = np.asarray(result.t, dtype=float)
+    return sum(itae(t, result[f"{axis}_ref"] - result[axis]) for axis in POSITION_CHANNELS)
 
 
 def _steady_mean(t: np.ndarray, x: np.ndarray, window: float) -> float:

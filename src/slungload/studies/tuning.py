@@ -329,6 +329,76 @@ def _evaluate_point(func: Any, x: NDArray[np.float64]) -> dict[str, Any]:
     return {"x": x, "f": float(func(x))}
 
 
+def journaled_points(
+    point: Any,
+    xs: Sequence[NDArray[np.float64]],
+    start: int,
+    pool: Any,
+    scheduler: str | None,
+    journal: Journal | None,
+    part: str,
+    bar: Any = None,
+) -> list[dict[str, Any]]:
+    """Evaluate an optimiser's points ``start, start + 1 ...``: journaled, replayed on a resume.
+
+    Parameters
+    ----------
+    point : callable
+        ``point(x) -> {"x": x, ...}``, top-level and picklable (the record journaled).
+    xs : sequence of ndarray
+        The points the optimiser proposes, in its order; ``xs[k]`` is evaluation
+        ``start + k`` of ``part``.
+    start : int
+        Evaluations already made by this optimisation.
+    pool, scheduler :
+        Where the evaluations run (:func:`slungload.studies.journal.run_indexed`).
+    journal : Journal, optional
+        Keeps each record as it finishes; a record it holds is not evaluated again
+        but must be at the point proposed now, bit for bit (else ConfigError).
+    part : str
+        The journal's part of this optimisation.
+    bar : tqdm, optional
+        Advanced by one per evaluation.
+
+    Returns
+    -------
+    list of dict
+        The record of every point, in the order of ``xs``, as read back from JSON.
+    """
+    from slungload.studies.journal import run_indexed
+
+    records: list[dict[str, Any]] = [{} for _ in xs]
+    for i, rec in run_indexed(point, xs, journal=journal, part=part, start=start,
+                              scheduler=scheduler, pool=pool):  # fmt: skip
+        if not np.array_equal(np.asarray(rec["x"], dtype=float), xs[i - start]):
+            where = journal.path if journal is not None else "the journal"
+            raise ConfigError(
+                f"{where}: evaluation {i} of {part or 'the optimiser'} was at another point "
+                "than the optimiser proposes now (other settings, scipy, pymoo or slungload "
+                "version); cannot resume"
+            )
+        records[i - start] = rec
+        if bar is not None:
+            bar.update(1)
+    return records
+
+
+def initial_population(
+    bounds: Sequence[tuple[float, float]],
+    x0: Sequence[float] | NDArray[np.float64],
+    size: int,
+    seed: np.random.SeedSequence,
+) -> NDArray[np.float64]:
+    """A seeded Latin hypercube of ``size`` points in ``bounds`` whose first member is ``x0``."""
+    from scipy.stats import qmc
+
+    lo, hi = np.array(bounds, dtype=float).T
+    lhs = qmc.LatinHypercube(d=len(lo), **_rng_kw(qmc.LatinHypercube, np.random.default_rng(seed)))
+    init = lo + lhs.random(size) * (hi - lo)
+    init[0] = np.asarray(x0, dtype=float)
+    return init
+
+
 class _Stopped(Exception):
     """Carries a SlungloadError through scipy, which rewraps a ValueError as RuntimeError."""
 
@@ -375,25 +445,11 @@ class _RecordingMap:
             raise _Stopped(exc) from None
 
     def _evaluate(self, func: Any, iterable: Any) -> list[float]:
-        from slungload.studies.journal import run_indexed
-
         xs = [np.array(x, dtype=float) for x in iterable]
-        start = len(self.f)
-        ys: list[float] = [math.nan] * len(xs)
         fn = functools.partial(_evaluate_point, func)
-        for i, rec in run_indexed(fn, xs, journal=self.journal, part=self.part, start=start,
-                                  scheduler=self.scheduler, pool=self.pool):  # fmt: skip
-            x = xs[i - start]
-            if not np.array_equal(np.asarray(rec["x"], dtype=float), x):
-                where = self.journal.path if self.journal is not None else "the journal"
-                raise ConfigError(
-                    f"{where}: evaluation {i} of {self.part or 'the optimiser'} was at "
-                    "another point than the optimiser proposes now (other settings, scipy "
-                    "or slungload version); cannot resume"
-                )
-            ys[i - start] = float(rec["f"])
-            if self.bar is not None:
-                self.bar.update(1)
+        records = journaled_points(fn, xs, len(self.f), self.pool, self.scheduler, self.journal,
+                                   self.part, self.bar)  # fmt: skip
+        ys = [float(rec["f"]) for rec in records]
         self.x += xs
         self.f += ys
         if self.bar is not None:
@@ -589,17 +645,12 @@ def evolve(
         ``S`` and ``G``.
     """
     from scipy.optimize import differential_evolution
-    from scipy.stats import qmc
 
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
     pop, gens = de_schedule(budget, population)
     init_seq, de_seq = np.random.SeedSequence(seed).spawn(2)
-    lo, hi = np.array(bounds, dtype=float).T
-    lhs = qmc.LatinHypercube(
-        d=len(lo), **_rng_kw(qmc.LatinHypercube, np.random.default_rng(init_seq))
-    )
-    init = lo + lhs.random(pop) * (hi - lo)
+    init = initial_population(bounds, x0, pop, init_seq)
     from slungload.studies.common import progress_bar
 
     with (
@@ -629,6 +680,53 @@ def evolve(
     if history.size != budget:  # pragma: no cover - guarded by de_schedule and atol=-inf
         raise SlungloadError(f"optimiser ran {history.size} evaluations, expected {budget}")
     return history, evaluated, pop, gens
+
+
+def tuning_start(
+    scenario: Scenario,
+    controller: str,
+    span: float,
+    duration: float | None,
+    runner: Runner | None,
+) -> tuple[ParameterSpace, Scenario, Scenario, Runner]:
+    """What a tuning of ``controller`` starts from (:func:`tune`, the fronts' tuning).
+
+    Returns
+    -------
+    space : ParameterSpace
+    start : Scenario
+        ``scenario`` flown by ``controller`` (:func:`slungload.studies.arena.arena_scenario`),
+        its tuner path made absolute so that a written file runs anywhere.
+    evaluated : Scenario
+        ``start`` with ``duration`` (s) when given: what every evaluation flies.
+    runner : callable
+        ``runner``, or :func:`slungload.experiment.simulate` when None.
+
+    Raises
+    ------
+    ConfigError
+        An unknown controller, a span not > 1, a searched value starting at 0, a
+        controller that cannot be built (MPC without its extra), a bad duration.
+    """
+    if runner is None:
+        from slungload.experiment import simulate
+
+        runner = simulate
+    from slungload.studies.arena import arena_scenario
+
+    space = parameter_space(controller, span)
+    start = arena_scenario(scenario, controller)
+    if start.controller.tuner != "paper":  # absolute, so the written file runs anywhere
+        ctrl = start.controller.model_copy(update={"tuner": start.tuner_path()})
+        start = start.model_copy(update={"controller": ctrl})
+    space.check(start)
+    from slungload.sim.build import scenario_controller
+
+    scenario_controller(start)  # a controller that cannot be built (mpc without osqp) fails now
+    evaluated = start
+    if duration is not None:
+        evaluated = revalidated(start, {"duration": duration}, "tune --duration")
+    return space, start, evaluated, runner
 
 
 def tune(
@@ -695,29 +793,14 @@ def tune(
     -------
     TuneResult
     """
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
     n_workers = check_workers(workers)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
     if not (math.isfinite(swing_weight) and swing_weight >= 0):
         raise ConfigError(f"swing_weight must be finite and >= 0 (m/rad), got {swing_weight!r}")
-    from slungload.studies.arena import arena_scenario
-
-    space = parameter_space(controller, span)
-    start = arena_scenario(scenario, controller)
-    if start.controller.tuner != "paper":  # absolute, so the written file runs anywhere
-        ctrl = start.controller.model_copy(update={"tuner": start.tuner_path()})
-        start = start.model_copy(update={"controller": ctrl})
-    space.check(start)
-    from slungload.sim.build import scenario_controller
-
-    scenario_controller(start)  # a controller that cannot be built (mpc without osqp) fails now
-    evaluated_scenario = start
-    if duration is not None:
-        evaluated_scenario = revalidated(start, {"duration": duration}, "tune --duration")
+    space, start, evaluated_scenario, runner = tuning_start(
+        scenario, controller, span, duration, runner
+    )
     objective = _Objective(evaluated_scenario, space, runner, float(swing_weight))
     history, evaluated, pop, gens = evolve(
         objective,

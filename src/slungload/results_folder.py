@@ -185,7 +185,14 @@ def read_table(path: Path) -> list[dict[str, Any]]:
         return [{k: _cell(v) for k, v in row.items()} for row in csv.DictReader(fh)]
 
 
-TABLES = ("sensitivity_pairs", "sensitivity_runs", "robustness_pairs", "robustness", "arena")
+TABLES = (
+    "sensitivity_pairs",
+    "sensitivity_runs",
+    "robustness_pairs",
+    "robustness",
+    "arena",
+    "fronts",
+)
 """Study tables (``<name>.csv``) a folder may hold."""
 
 

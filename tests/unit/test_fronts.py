@@ -4,6 +4,7 @@ NSGA-II on an analytic problem whose Pareto front is known."""
 from __future__ import annotations
 
 import math
+import random
 import sys
 from types import SimpleNamespace
 
@@ -87,14 +88,13 @@ def test_objectives_of_known_signals():
         "alpha": 0.2 * np.sin(2 * np.pi * t / T + 0.3), "beta": -0.1 * np.ones(n),
         "U1": np.full(n, 1.5 * 9.8 + 1.5),
     }  # fmt: skip
-    run = SimpleNamespace(t=t, ok=True, scenario=SimpleNamespace(
-        plant=SimpleNamespace(params=lambda: params), duration=T), __getitem__=None)  # fmt: skip
 
     class Run(SimpleNamespace):
         def __getitem__(self, key):
             return cols[key]
 
-    run = Run(**vars(run))
+    scenario = SimpleNamespace(plant=SimpleNamespace(params=lambda: params), duration=T)
+    run = Run(t=t, ok=True, scenario=scenario)
     got = fr.objective_values(run, ("tracking", "swing-peak", "effort"))
     assert got["cv"] == 0.0
     tracking, peak, effort = got["f"]
@@ -114,7 +114,11 @@ def _bowl(x):
 
 def test_nsga2_finds_the_analytic_front_deterministically():
     bounds = [(-1.0, 2.0), (-1.0, 1.0)]
-    runs = [fr.front_search(_bowl, 2, bounds, [0.5, 0.5], 200, seed=3) for _ in range(2)]
+    runs = []
+    for global_seed in (1, 2):  # the global generators do not matter: only the seed given
+        np.random.seed(global_seed)  # noqa: NPY002  # the legacy global state, on purpose
+        random.seed(global_seed)
+        runs.append(fr.front_search(_bowl, 2, bounds, [0.5, 0.5], 200, seed=3))
     X, F, _, pop, gens = runs[0]
     assert (pop, gens) == (10, 19) and X.shape == (200, 2) and F.shape == (200, 2)
     for a, b in zip(runs[0][:3], runs[1][:3], strict=True):
@@ -143,3 +147,11 @@ def test_tune_objectives_refuses_a_swing_weight(capsys, tmp_path):
             "--out", str(tmp_path / "o")]  # fmt: skip
     assert main(argv) == EXIT_BAD_INPUT
     assert "--swing-weight" in capsys.readouterr().err
+
+
+def test_compare_tuned_of_a_broken_fronts_file_names_it(tmp_path, capsys):
+    (tmp_path / fr.FRONTS_FILE).write_text('{"fronts": {}}')
+    assert main(["compare", "--tuned", str(tmp_path)]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert "fronts.json: not a fronts file of slungload tune --objectives" in err
+    assert "Traceback" not in err

@@ -134,6 +134,12 @@ def report_content(path: str | Path, shown_as: str | Path | None = None) -> Any:
         metrics = _metrics_rows(folder)
     if "robustness" in folder.tables:
         tables["Robustness: every run"] = folder.tables["robustness"]
+    from slungload.studies.fronts import dominated_rows, read_fronts
+
+    fronts = read_fronts(path)
+    if fronts is not None:  # a folder of tune --objectives
+        tables["Trade-off fronts: hypervolume"] = fronts["rows"]
+        tables["Trade-off fronts: share of each front another dominates"] = dominated_rows(fronts)
     title = f"slungload report: {folder.path.name or folder.path}"
     return ReportContent(
         title=title,

@@ -91,6 +91,8 @@ __all__ = [
     "FrontResult",
     "Objective",
     "compare_fronts",
+    "comparison_text",
+    "dominated_rows",
     "dominated_share",
     "front_search",
     "hypervolume",
@@ -518,7 +520,7 @@ def compare_fronts(fronts: Mapping[str, ArrayLike2], objectives: Sequence[str]) 
             "rows": rows, "dominated": dominated}  # fmt: skip
 
 
-def _dominated_rows(comparison: Mapping[str, Any]) -> list[dict[str, Any]]:
+def dominated_rows(comparison: Mapping[str, Any]) -> list[dict[str, Any]]:
     """One row per front: the share of it each other front dominates (NaN: itself)."""
     dominated = comparison["dominated"]
     return [{"front of": a, **{f"dominated by {b}": dominated[a].get(b, math.nan)
@@ -532,7 +534,7 @@ def comparison_text(comparison: Mapping[str, Any]) -> str:
     cols = list(rows[0])
     named = zip(comparison["objectives"], comparison["reference"], strict=True)
     ref = ", ".join(f"{n} {v:.4g} {OBJECTIVES[n].unit}" for n, v in named)
-    dom = _dominated_rows(comparison)
+    dom = dominated_rows(comparison)
     return (f"{rows_markdown(rows, cols)}\n\nreference point: {ref}\n\n"
             f"share of each front dominated by another's front:\n\n"
             f"{rows_markdown(dom, list(dom[0]))}\n")  # fmt: skip
@@ -561,7 +563,7 @@ def write_fronts(
         data = {"fronts": {k: r.to_dict() for k, r in results.items()}, "comparison": comparison}
         write_text_atomic(tmp / FRONTS_FILE, json.dumps(data, indent=2) + "\n")
         write_text_atomic(tmp / "fronts.csv", rows_csv(comparison["rows"]))
-        write_text_atomic(tmp / "fronts_dominated.csv", rows_csv(_dominated_rows(comparison)))
+        write_text_atomic(tmp / "fronts_dominated.csv", rows_csv(dominated_rows(comparison)))
         for k, r in results.items():
             write_text_atomic(tmp / f"front_{arena_tag(k)}.csv", rows_csv(r.front_rows()))
         labels = [OBJECTIVES[n].label for n in objectives]

@@ -1,0 +1,47 @@
+"""``tune --objectives``: interrupted at half and resumed, the same fronts bit for bit; its
+folder read back by ``compare --tuned``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from slungload.cli import main
+from slungload.studies.fronts import FRONTS_FILE, nondominated
+from tests.integration.test_resume import SHORT, interrupt_and_resume
+
+pytest.importorskip("pymoo")
+
+ARGV = ["tune", "--controller", "pid", "--objectives", "tracking,swing-peak",
+        "--budget", "10", "--duration", SHORT]  # fmt: skip
+
+
+def test_tune_objectives_interrupted_at_half_resumes_to_the_same_front(
+    tmp_path, monkeypatch, capsys
+):
+    # 6 of 10: the initial population (5) and one run of the first generation
+    interrupt_and_resume(tmp_path, monkeypatch, capsys, ARGV, 6)
+    data = json.loads((tmp_path / "full" / FRONTS_FILE).read_text())["fronts"]["pid"]
+    F = data["objective_values"]
+    assert len(F) == 10 and data["front"]
+    # the front written is the non-dominated set of the completed runs, by tracking
+    ok = [i for i, cv in enumerate(data["constraint_violation"]) if cv == 0]
+    mask = nondominated([F[i] for i in ok])
+    expected = sorted((i for i, m in zip(ok, mask, strict=True) if m), key=lambda i: F[i])
+    assert data["front"] == expected
+
+
+@pytest.mark.slow
+def test_compare_tuned_shows_the_fronts_of_a_fronts_folder(tmp_path, capsys):
+    out = tmp_path / "f"
+    argv = [*ARGV[:2], "pid,geometric", *ARGV[3:], "--workers", "1", "--out", str(out)]
+    assert main(argv) == 0
+    written = capsys.readouterr().out
+    for name in ("fronts.csv", "fronts_dominated.csv", "front_pid.csv", "front_geometric.csv",
+                 "fronts.png", FRONTS_FILE):  # fmt: skip
+        assert (out / name).is_file(), name
+    assert main(["compare", "--tuned", str(out)]) == 0
+    shown = capsys.readouterr().out
+    assert "hypervolume" in shown and "dominated by geometric" in shown
+    assert shown.split("\n", 1)[1] == written.split("\n", 1)[1]  # the same tables as tune's

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 from slungload.cli.common import (
     add_set_option,
@@ -84,17 +87,24 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=_cmd_tune)
 
 
-def _cmd_tune(args: argparse.Namespace) -> int:
+def tune_each(
+    args: argparse.Namespace,
+    kinds: tuple[str, ...],
+    what: str,
+    tune_one: Callable[[Any, str, Any], Any],
+    write: Callable[[dict[str, Any]], Any],
+) -> dict[str, Any]:
+    """Tune every kind of ``kinds`` alike, journaled in ``args.out``, then ``write`` the results.
+
+    ``tune_one(scenario, kind, journal)`` tunes one controller (``tune`` or the
+    fronts' ``tune_front``); ``what`` names it in the progress lines. Missing extras
+    and an ``--out`` that cannot take the study fail before the first simulation.
+    """
     from slungload._extras import require_scenario_extras
     from slungload.sim.scenario import load_scenario
     from slungload.studies.arena import arena_scenario
-    from slungload.studies.tuning import de_schedule, tune, write_tuning
+    from slungload.studies.tuning import de_schedule
 
-    kinds = controller_names(args.controller)
-    if args.objectives is not None:
-        from slungload.cli.fronts import tune_fronts
-
-        return tune_fronts(args, kinds)
     scenario = load_scenario(args.scenario, settings=args.settings)
     for kind in kinds:  # a missing extra fails before the first controller is tuned
         require_scenario_extras(arena_scenario(scenario, kind))
@@ -106,24 +116,39 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         for kind in kinds:
             kept = len(journal.done(kind))
             again = f" ({kept} kept from the journal)" if kept else ""
-            say(f"tuning {kind}: {args.budget} simulations = population {pop} x {gens + 1}"
+            say(f"{what} {kind}: {args.budget} simulations = population {pop} x {gens + 1}"
                 f"{again} ...")  # fmt: skip
-            results[kind] = tune(
-                scenario,
-                kind,
-                args.budget,
-                args.seed,
-                args.workers,
-                duration=args.duration,
-                swing_weight=1.0 if args.swing_weight is None else args.swing_weight,
-                span=args.span,
-                population=args.population,
-                progress=say,
-                scheduler=args.scheduler,
-                journal=journal,
-            )
+            results[kind] = tune_one(scenario, kind, journal)
         with figures_as_asked(args):
-            write_tuning(results, args.out, overwrite=True)
+            write(results)
+    return results
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from slungload.studies.tuning import tune, write_tuning
+
+    kinds = controller_names(args.controller)
+    if args.objectives is not None:
+        return tune_fronts(args, kinds)
+
+    def tune_one(scenario: Any, kind: str, journal: Any) -> Any:
+        return tune(
+            scenario,
+            kind,
+            args.budget,
+            args.seed,
+            args.workers,
+            duration=args.duration,
+            swing_weight=1.0 if args.swing_weight is None else args.swing_weight,
+            span=args.span,
+            population=args.population,
+            progress=say,
+            scheduler=args.scheduler,
+            journal=journal,
+        )
+
+    results = tune_each(args, kinds, "tuning", tune_one,
+                        lambda res: write_tuning(res, args.out, overwrite=True))  # fmt: skip
     for kind, res in results.items():
         print(
             f"{kind}: cost {res.start_cost:.6g} -> {res.cost:.6g} "
@@ -135,4 +160,43 @@ def _cmd_tune(args: argparse.Namespace) -> int:
         f"tuned scenarios written to {args.out}/ "
         f"(compare them: slungload compare --tuned {args.out})"
     )
+    return 0
+
+
+def tune_fronts(args: argparse.Namespace, kinds: tuple[str, ...]) -> int:
+    """Find the front of every controller of ``kinds``, write them and their comparison."""
+    from slungload._extras import require_extra
+    from slungload.cli.fronts import show_fronts
+    from slungload.errors import ConfigError
+    from slungload.studies.fronts import parse_objectives, tune_front, write_fronts
+
+    objectives = parse_objectives(args.objectives)
+    if args.swing_weight is not None:
+        raise ConfigError(
+            "--swing-weight weighs the swing in the one cost of tune; with --objectives "
+            "tracking and swing are separate objectives: leave --swing-weight out"
+        )
+    require_extra("fronts", "tune --objectives")
+
+    def tune_one(scenario: Any, kind: str, journal: Any) -> Any:
+        return tune_front(
+            scenario,
+            kind,
+            objectives,
+            args.budget,
+            args.seed,
+            args.workers,
+            duration=args.duration,
+            span=args.span,
+            population=args.population,
+            progress=say,
+            scheduler=args.scheduler,
+            journal=journal,
+        )
+
+    tune_each(args, kinds, "front of", tune_one,
+              lambda res: write_fronts(res, args.out, overwrite=True))  # fmt: skip
+    show_fronts(Path(args.out))
+    say(f"fronts written to {args.out}/ (fronts.csv, fronts.png; "
+        f"again: slungload compare --tuned {args.out})")  # fmt: skip
     return 0

@@ -83,6 +83,7 @@ def overlaps(fig, atol: float = TEXT_OVERLAP_PX) -> list[str]:
 def _figure(name):
     from slungload.fuzzy import paper_tuner
     from slungload.plots import flight, fuzzy, studies
+    from slungload.plots import fronts as plot_fronts
 
     runs = _runs()
     fz = short_runs()["fuzzy-pid"]
@@ -94,6 +95,11 @@ def _figure(name):
     ablation = {**runs, **{f"{k}, no swing loop": r for k, r in runs.items()}}
     arena = _arena_runs()
     costs = {k: rng.uniform(0.5, 30.0, 12) for k in ARENA}
+    track = {k: np.sort(rng.uniform(1.0, 150.0, 8)) for k in ARENA}  # spans two decades: log
+    fronts2 = {k: np.column_stack([t, 0.5 / (1 + t)]) for k, t in track.items()}
+    fronts3 = {k: np.column_stack([f, rng.uniform(1, 8, len(f))]) for k, f in fronts2.items()}
+    labels = ["tracking: position ITAE (m s²)", "swing peak max |α|, |β| (rad)",
+              "effort: RMS thrust deviation (N)"]  # fmt: skip
     build = {
         "fig4": lambda: flight.trajectory_views(runs),
         "ablation": lambda: flight.swing_responses(ablation),
@@ -113,6 +119,8 @@ def _figure(name):
         "sweep_scatter": lambda: studies.sweep_scatter(
             x, x**2, "load mass m (kg)", "cost J (m s²)", failed=x > 0.45
         ),
+        "fronts": lambda: plot_fronts.fronts(fronts2, labels[:2], [200.0, 0.5]),
+        "fronts3": lambda: plot_fronts.fronts(fronts3, labels, [200.0, 0.5, 9.0]),
         "sweep_heatmap": lambda: studies.sweep_heatmap(
             rng.random((3, 4)),
             [0.1, 0.2, 0.3, 0.4],
@@ -127,10 +135,10 @@ def _figure(name):
 
 FIGURES = ("fig4", "fig5", "fig6", "tracking", "gains", "ablation", "arena_position",
            "arena_swing", "arena_tracking", "arena_fig4", "sets", "surfaces", "shares",
-           "tuning", "costs", "sweep_scatter", "sweep_heatmap")  # fmt: skip
+           "tuning", "costs", "sweep_scatter", "sweep_heatmap", "fronts", "fronts3")  # fmt: skip
 """Every figure of compare (Figs. 4-6, tracking, gains, ablation), the arena (its seven
-controllers), the studies (share maps, tuning, robustness costs, sweeps) and the fuzzy
-commands."""
+controllers), the studies (share maps, tuning, robustness costs, sweeps, trade-off fronts)
+and the fuzzy commands."""
 
 
 @pytest.mark.parametrize("name", FIGURES)

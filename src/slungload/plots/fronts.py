@@ -18,6 +18,9 @@ from slungload.plots import style
 from slungload.plots.flight import new_figure
 from slungload.plots.style import controller_colour, controller_dash, controller_label, styled
 
+NARROW_IN = 5.0
+"""Below this figure width (in) the panels of three objectives are stacked, not side by side."""
+
 LOG_SPAN = 10.0
 """Ratio of the largest to the smallest (positive) value above which an axis is logarithmic."""
 
@@ -36,6 +39,9 @@ def fronts(
 ) -> Any:
     """Every controller's front; one panel per pair of objectives (one panel for two).
 
+    Panels stand side by side, or one under another in a figure narrower than
+    :data:`NARROW_IN` (a journal column).
+
     Parameters
     ----------
     points : mapping
@@ -49,12 +55,15 @@ def fronts(
     """
     k = len(labels)
     pairs = list(itertools.combinations(range(k), 2))
+    n = len(pairs)
+    s = style.current()
+    stacked = s.width is not None and s.width < NARROW_IN  # a column: one panel under another
     if fig is None:
-        width = 6.5 if len(pairs) == 1 else 12.0
-        fig = new_figure(
-            figsize=style.current().size((width, 4.5), lambda w: 0.7 * w / len(pairs) + 0.6)
-        )
-    axes = fig.subplots(1, len(pairs), squeeze=False)[0]
+        height = (lambda w: 0.75 * w * n) if stacked else (lambda w: 0.7 * w / n + 0.6)
+        fig = new_figure(figsize=s.size((6.5 if n == 1 else 12.0, 4.5), height))
+    axes = (
+        fig.subplots(n, 1, squeeze=False)[:, 0] if stacked else fig.subplots(1, n, squeeze=False)[0]
+    )
     arrays = {name: np.asarray(p, dtype=float).reshape(-1, k) for name, p in points.items()}
     union = np.vstack([*arrays.values(), np.asarray(reference, dtype=float).reshape(-1, k)]
                       if reference is not None else list(arrays.values()))  # fmt: skip
@@ -78,6 +87,6 @@ def fronts(
         ax.set_ylabel(labels[j])
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend()
-    if style.current().titles:
+    if s.titles:
         fig.suptitle("Trade-off fronts: same optimiser, budget and scenario")
     return fig

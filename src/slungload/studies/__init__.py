@@ -6,6 +6,8 @@
   (``slungload compare --controllers NAMES``).
 * :mod:`~slungload.studies.tuning`: tune any controller with the same optimiser,
   budget and cost (``slungload tune``).
+* :mod:`~slungload.studies.fronts`: every controller's trade-off front of tracking
+  against swing, compared by hypervolume (``slungload tune --objectives``).
 * :mod:`~slungload.studies.robustness`: controllers, unchanged, over load mass,
   cable length and wind (``slungload robustness``).
 * :mod:`~slungload.studies.sensitivity`: in what share of a grid of fuzzy-tuner
@@ -38,6 +40,7 @@ _WHERE = {
     "write_sensitivity": "sensitivity",
     "ParameterSpace": "tuning", "TuneResult": "tuning", "de_schedule": "tuning",
     "parameter_space": "tuning", "tune": "tuning", "write_tuning": "tuning",
+    "tune_front": "fronts", "compare_fronts": "fronts", "write_fronts": "fronts",
     "Comparison": "compare", "run_comparison": "compare", "write_comparison": "compare",
 }  # fmt: skip
 

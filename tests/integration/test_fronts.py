@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import pytest
 
+from slungload import experiment
 from slungload.cli import main
 from slungload.studies.fronts import FRONTS_FILE, nondominated
 from tests.integration.test_resume import SHORT, interrupt_and_resume
@@ -45,3 +47,42 @@ def test_compare_tuned_shows_the_fronts_of_a_fronts_folder(tmp_path, capsys):
     shown = capsys.readouterr().out
     assert "hypervolume" in shown and "dominated by geometric" in shown
     assert shown.split("\n", 1)[1] == written.split("\n", 1)[1]  # the same tables as tune's
+
+
+class TunedHover:
+    """A user's class with a tuning space: a constant thrust, ``thrust`` searched."""
+
+    tuning_options = ("thrust",)
+
+    def __init__(self, thrust=19.6, inner_period=0.01):
+        self.thrust, self.inner_period = thrust, inner_period
+
+    def reset(self):
+        pass
+
+    def update(self, t, measurement, reference):
+        return (self.thrust, 0.0, 0.0, 0.0)
+
+
+def test_a_users_class_gets_its_front_from_its_tuning_options(monkeypatch):
+    from slungload.sim.scenario import load_scenario
+    from slungload.studies.common import revalidated
+    from slungload.studies.fronts import tune_front
+
+    name = f"{__name__}:TunedHover"
+    monkeypatch.setenv("SLUNGLOAD_ALLOW_PYTHON_CONTROLLERS", name)
+    ctrl = {"kind": "python", "class_path": name, "options": {"thrust": 19.6}}
+    scenario = revalidated(load_scenario("paper"), {"controller": ctrl}, "test")
+    flown = []
+
+    def runner(sc):
+        flown.append(sc.controller.options["thrust"])
+        return experiment.simulate(sc)
+
+    res = tune_front(scenario, name, budget=10, seed=0, workers=1, duration=float(SHORT),
+                     runner=runner)  # fmt: skip
+    assert res.space.names == ("options.thrust",) and res.F.shape == (10, 2)
+    # every run flew the scenario's thrust times the searched multiplier, the start first
+    assert flown == pytest.approx(19.6 * 10.0 ** res.X[:, 0], rel=1e-12)
+    assert res.X[0].tolist() == [0.0]
+    assert len(res.front) >= 1 and np.all(res.CV[res.front] == 0)

@@ -47,6 +47,8 @@ def test_compare_tuned_shows_the_fronts_of_a_fronts_folder(tmp_path, capsys):
     shown = capsys.readouterr().out
     assert "hypervolume" in shown and "dominated by geometric" in shown
     assert shown.split("\n", 1)[1] == written.split("\n", 1)[1]  # the same tables as tune's
+    assert main(["compare", "--tuned", str(out), "--reference", "1000,2"]) == 0
+    assert "reference point: tracking 1000 m s², swing-peak 2 rad" in capsys.readouterr().out
 
 
 class TunedHover:

@@ -155,3 +155,24 @@ def test_compare_tuned_of_a_broken_fronts_file_names_it(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "fronts.json: not a fronts file of slungload tune --objectives" in err
     assert "Traceback" not in err
+
+
+def test_compare_fronts_against_a_given_reference():
+    fronts = {"pid": [[1.0, 3.0], [3.0, 1.0]], "lqr": [[2.0, 2.0]]}
+    c = fr.compare_fronts(fronts, ("tracking", "swing-peak"), reference=(4.0, 4.0))
+    pid, lqr = c["rows"]
+    # pid: 3*1 + 1*3 - 1*1 = 5 of the box (4-1)*(4-1) = 9; lqr: 2*2 = 4
+    assert c["reference"] == [4.0, 4.0]
+    assert pid["hypervolume (m s² rad)"] == pytest.approx(5.0)
+    assert pid["hypervolume share"] == pytest.approx(5 / 9)
+    assert lqr["hypervolume (m s² rad)"] == pytest.approx(4.0)
+    # a reference better than a front in one objective: that front adds nothing
+    c = fr.compare_fronts(fronts, ("tracking", "swing-peak"), reference=(2.5, 4.0))
+    assert c["rows"][1]["hypervolume (m s² rad)"] == pytest.approx(0.5 * 2.0)
+    assert c["rows"][0]["hypervolume (m s² rad)"] == pytest.approx(1.5 * 1.0)
+
+
+@pytest.mark.parametrize("text", ["1", "1,2,3", "1,nan", "a,b"])
+def test_check_reference_wants_one_finite_value_per_objective(text):
+    with pytest.raises(ConfigError, match=r"--reference: give one finite number per objective"):
+        fr.check_reference(text, ("tracking", "swing-peak"))

@@ -110,6 +110,13 @@ def add_compare_arguments(parser: argparse.ArgumentParser) -> None:
         help="with --sensitivity: a win needs a figure lower by more than this fraction "
         "(default: 0, strictly lower)",
     )
+    parser.add_argument(
+        "--reference",
+        metavar="VALUES",
+        default=None,
+        help="with --tuned DIR of tune --objectives: the hypervolumes against this point, "
+        "one value per objective in its unit (e.g. 21.5,0.13)",
+    )
     add_study_options(parser, None, workers_with="--tuned or --sensitivity")
     add_scheduler_option(parser, "--tuned or --sensitivity")
     add_resume_option(parser)
@@ -119,6 +126,8 @@ def handle_compare_extras(args: argparse.Namespace) -> int | None:
     """Run ``compare --tuned`` or ``compare --sensitivity``; None when neither was given."""
     if getattr(args, "resume", False) and not getattr(args, "sensitivity", False):
         raise SlungloadError("--resume only applies with --sensitivity (the study that keeps runs)")
+    if getattr(args, "reference", None) is not None and not getattr(args, "tuned", None):
+        raise SlungloadError("--reference only applies with --tuned DIR of tune --objectives")
     if getattr(args, "tuned", None):
         return _compare_tuned(args)
     if getattr(args, "sensitivity", False):
@@ -191,8 +200,13 @@ def _compare_tuned(args: argparse.Namespace) -> int:
         raise SlungloadError(f"{folder}: no such folder (write one with slungload tune --out)")
     from slungload.cli.fronts import show_fronts
 
-    if show_fronts(folder):  # a folder of tune --objectives: its fronts, nothing to fly
+    if show_fronts(folder, getattr(args, "reference", None)):  # tune --objectives: no flight
         return 0
+    if getattr(args, "reference", None) is not None:
+        raise SlungloadError(
+            f"{folder}: holds no fronts (fronts.json of tune --objectives); --reference "
+            "only applies to one"
+        )
     names = None
     if getattr(args, "controllers", None):
         from slungload.studies.arena import arena_names

@@ -5,8 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 
-def show_fronts(folder: Path) -> bool:
+def show_fronts(folder: Path, reference: str | None = None) -> bool:
     """Print the hypervolume and attainment tables of the fronts in ``folder``, if it has any.
+
+    ``reference`` (``"21.5,0.13"``): the hypervolumes against that point instead of the
+    file's.
 
     Returns
     -------
@@ -15,7 +18,7 @@ def show_fronts(folder: Path) -> bool:
     """
     from slungload.studies.fronts import comparison_text, read_fronts
 
-    comparison = read_fronts(folder)
+    comparison = read_fronts(folder, reference)
     if comparison is None:
         return False
     print(f"trade-off fronts in {folder} ({', '.join(comparison['objectives'])})")

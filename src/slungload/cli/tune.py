@@ -76,6 +76,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    "(docs/metrics.md), e.g. tracking,swing-peak; writes fronts.json, "
                    "fronts.csv (hypervolumes), fronts_dominated.csv, front_NAME.csv and "
                    "fronts.png (needs the fronts extra)")  # fmt: skip
+    p.add_argument("--reference", metavar="VALUES", default=None,
+                   help="with --objectives: the hypervolume's reference point, one value per "
+                   "objective in its unit (default: the fronts' worst values plus 10%% of "
+                   "their range)")  # fmt: skip
     p.add_argument("--span", type=float, default=4.0,
                    help="each gain multiplier lies in [1/span, span] (default: 4)")  # fmt: skip
     p.add_argument("--scheduler", metavar="URL", default=None,
@@ -128,6 +132,10 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     from slungload.studies.tuning import tune, write_tuning
 
     kinds = controller_names(args.controller)
+    if args.objectives is None and args.reference is not None:
+        from slungload.errors import ConfigError
+
+        raise ConfigError("--reference only applies with --objectives (the fronts' hypervolume)")
     if args.objectives is not None:
         return tune_fronts(args, kinds)
 
@@ -168,9 +176,10 @@ def tune_fronts(args: argparse.Namespace, kinds: tuple[str, ...]) -> int:
     from slungload._extras import require_extra
     from slungload.cli.fronts import show_fronts
     from slungload.errors import ConfigError
-    from slungload.studies.fronts import parse_objectives, tune_front, write_fronts
+    from slungload.studies.fronts import check_reference, parse_objectives, tune_front, write_fronts
 
     objectives = parse_objectives(args.objectives)
+    reference = None if args.reference is None else check_reference(args.reference, objectives)
     if args.swing_weight is not None:
         raise ConfigError(
             "--swing-weight weighs the swing in the one cost of tune; with --objectives "
@@ -195,7 +204,7 @@ def tune_fronts(args: argparse.Namespace, kinds: tuple[str, ...]) -> int:
         )
 
     tune_each(args, kinds, "front of", tune_one,
-              lambda res: write_fronts(res, args.out, overwrite=True))  # fmt: skip
+              lambda res: write_fronts(res, args.out, True, reference))  # fmt: skip
     show_fronts(Path(args.out))
     say(f"fronts written to {args.out}/ (fronts.csv, fronts.png; "
         f"again: slungload compare --tuned {args.out})")  # fmt: skip

@@ -38,8 +38,9 @@ Comparison (:func:`compare_fronts`)
 -----------------------------------
 * Hypervolume of each front against one reference point for all controllers:
   the nadir of the union of the fronts pushed out by 10 % of the union's range in
-  each objective (:func:`reference_point`); also as a share of the box from the
-  union's ideal point to the reference (1: a front that holds the ideal point).
+  each objective (:func:`reference_point`), or a point given (``--reference``); also
+  as a share of the box from the union's ideal point to the reference (1: a front
+  that holds the ideal point).
 * Attainment: ``dominated[A][B]``, the share of A's front that some point of B's
   front dominates (0: B beats none of A's trade-offs; 1: B beats all of them).
 """
@@ -90,6 +91,7 @@ __all__ = [
     "OBJECTIVES",
     "FrontResult",
     "Objective",
+    "check_reference",
     "compare_fronts",
     "comparison_text",
     "dominated_rows",
@@ -486,8 +488,17 @@ def tune_front(
                        float(evaluated.duration))  # fmt: skip
 
 
-def compare_fronts(fronts: Mapping[str, ArrayLike2], objectives: Sequence[str]) -> dict[str, Any]:
+def compare_fronts(
+    fronts: Mapping[str, ArrayLike2],
+    objectives: Sequence[str],
+    reference: Sequence[float] | None = None,
+) -> dict[str, Any]:
     """Hypervolumes and attainment of the fronts ``{controller: (m, k) objectives}``.
+
+    ``reference`` is the hypervolume's reference point, one value per objective in
+    its unit (default :func:`reference_point` of the fronts). The hypervolume
+    share is the hypervolume over the box from the fronts' ideal point to the
+    reference (NaN when the reference is not worse than the ideal in every objective).
 
     Returns
     -------
@@ -500,7 +511,9 @@ def compare_fronts(fronts: Mapping[str, ArrayLike2], objectives: Sequence[str]) 
     if not any(a.shape[0] for a in arrays.values()):
         raise SlungloadError("no front has a point: every run failed")
     ideal, ref = reference_point(list(arrays.values()))
-    box = float(np.prod(ref - ideal))
+    if reference is not None:
+        ref = np.asarray(check_reference(reference, objectives), dtype=float)
+    box = float(np.prod(ref - ideal)) if np.all(ref > ideal) else math.nan
     hv_unit = " ".join(OBJECTIVES[n].unit for n in objectives)
     rows = []
     for kind, F in arrays.items():
@@ -518,6 +531,28 @@ def compare_fronts(fronts: Mapping[str, ArrayLike2], objectives: Sequence[str]) 
                  for a in arrays}  # fmt: skip
     return {"objectives": list(objectives), "ideal": ideal.tolist(), "reference": ref.tolist(),
             "rows": rows, "dominated": dominated}  # fmt: skip
+
+
+def check_reference(values: Sequence[float] | str, objectives: Sequence[str]) -> tuple[float, ...]:
+    """A reference point given by a user (``"30,0.1"`` or numbers), one finite value per objective.
+
+    Raises
+    ------
+    ConfigError
+        Another count of values, or a value that is not a finite number.
+    """
+    parts = values.split(",") if isinstance(values, str) else list(values)
+    units = ", ".join(f"{n} ({OBJECTIVES[n].unit})" for n in objectives)
+    try:
+        out = tuple(float(v) for v in parts)
+    except (TypeError, ValueError):
+        out = ()
+    if len(out) != len(objectives) or not all(math.isfinite(v) for v in out):
+        raise ConfigError(
+            f"--reference: give one finite number per objective, {units}, comma-separated "
+            f"(e.g. {','.join('1' for _ in objectives)}), got {values!r}"
+        )
+    return out
 
 
 def dominated_rows(comparison: Mapping[str, Any]) -> list[dict[str, Any]]:
@@ -541,7 +576,10 @@ def comparison_text(comparison: Mapping[str, Any]) -> str:
 
 
 def write_fronts(
-    results: Mapping[str, FrontResult], folder: str | Path, overwrite: bool = False
+    results: Mapping[str, FrontResult],
+    folder: str | Path,
+    overwrite: bool = False,
+    reference: Sequence[float] | None = None,
 ) -> Path:
     """Write the fronts, their comparison and their figure to ``folder`` (atomically).
 
@@ -557,7 +595,7 @@ def write_fronts(
 
     objectives = next(iter(results.values())).objectives
     fronts = {k: r.F[r.front] for k, r in results.items()}
-    comparison = compare_fronts(fronts, objectives)
+    comparison = compare_fronts(fronts, objectives, reference)
     folder = Path(folder)
     with atomic_folder(folder, overwrite=overwrite) as tmp:
         data = {"fronts": {k: r.to_dict() for k, r in results.items()}, "comparison": comparison}
@@ -571,8 +609,13 @@ def write_fronts(
     return folder
 
 
-def read_fronts(folder: str | Path) -> dict[str, Any] | None:
+def read_fronts(
+    folder: str | Path, reference: Sequence[float] | str | None = None
+) -> dict[str, Any] | None:
     """The comparison in ``folder/fronts.json`` (None when the folder holds no fronts).
+
+    With ``reference`` (see :func:`compare_fronts`) the comparison is made again from
+    the fronts the file holds, against that point.
 
     Raises
     ------
@@ -587,8 +630,13 @@ def read_fronts(folder: str | Path) -> dict[str, Any] | None:
         comparison = data["comparison"]
         for key in ("objectives", "rows", "dominated", "reference"):
             comparison[key]  # a file without them is not ours
+        fronts = {k: v["front_objectives"] for k, v in data["fronts"].items()}
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise InputError(
             f"{path}: not a fronts file of slungload tune --objectives ({exc}); write it again"
         ) from None
+    if reference is not None:
+        return compare_fronts(
+            fronts, comparison["objectives"], check_reference(reference, comparison["objectives"])
+        )
     return dict(comparison)

@@ -70,6 +70,7 @@ def test_a_users_class_gets_its_front_from_its_tuning_options(monkeypatch):
     from slungload.sim.scenario import load_scenario
     from slungload.studies.common import revalidated
     from slungload.studies.fronts import tune_front
+    from slungload.studies.work import Work
 
     name = f"{__name__}:TunedHover"
     monkeypatch.setenv("SLUNGLOAD_ALLOW_PYTHON_CONTROLLERS", name)
@@ -81,8 +82,8 @@ def test_a_users_class_gets_its_front_from_its_tuning_options(monkeypatch):
         flown.append(sc.controller.options["thrust"])
         return experiment.simulate(sc)
 
-    res = tune_front(scenario, name, budget=10, seed=0, workers=1, duration=float(SHORT),
-                     runner=runner)  # fmt: skip
+    work = Work(runner=runner, workers=1)
+    res = tune_front(scenario, name, budget=10, seed=0, work=work, duration=float(SHORT))
     assert res.space.names == ("options.thrust",) and res.F.shape == (10, 2)
     # every run flew the scenario's thrust times the searched multiplier, the start first
     assert flown == pytest.approx(19.6 * 10.0 ** res.X[:, 0], rel=1e-12)

@@ -14,8 +14,11 @@ import pytest
 from slungload.cli import EXIT_BAD_INPUT, main
 from slungload.errors import ConfigError
 from slungload.studies import fronts as fr
+from slungload.studies.work import Work
 
 pytest.importorskip("pymoo")
+
+ONE = Work(workers=1)  # evaluations in this process
 
 
 def test_nondominated_by_hand():
@@ -118,7 +121,7 @@ def test_nsga2_finds_the_analytic_front_deterministically():
     for global_seed in (1, 2):  # the global generators do not matter: only the seed given
         np.random.seed(global_seed)  # noqa: NPY002  # the legacy global state, on purpose
         random.seed(global_seed)
-        runs.append(fr.front_search(_bowl, 2, bounds, [0.5, 0.5], 200, seed=3))
+        runs.append(fr.front_search(_bowl, 2, bounds, [0.5, 0.5], 200, seed=3, work=ONE))
     X, F, _, pop, gens = runs[0]
     assert (pop, gens) == (10, 19) and X.shape == (200, 2) and F.shape == (200, 2)
     for a, b in zip(runs[0][:3], runs[1][:3], strict=True):
@@ -129,7 +132,7 @@ def test_nsga2_finds_the_analytic_front_deterministically():
     gap = np.sqrt(front[:, 0]) + np.sqrt(front[:, 1]) - 1.0
     assert gap.min() >= -1e-12 and np.median(gap) < 0.02
     assert front[:, 0].min() < 0.02 and front[:, 1].min() < 0.02
-    other = fr.front_search(_bowl, 2, bounds, [0.5, 0.5], 200, seed=4)[0]
+    other = fr.front_search(_bowl, 2, bounds, [0.5, 0.5], 200, seed=4, work=ONE)[0]
     assert not np.array_equal(other, X)
 
 

@@ -15,6 +15,7 @@ from slungload.cli.common import (
     positive_int,
     say,
     scenario_help,
+    study_work,
 )
 from slungload.cli.figure_options import add_figure_options, figures_as_asked
 from slungload.cli.resume import add_resume_option, check_study_out, journal_for, study_settings
@@ -100,7 +101,7 @@ def tune_each(
 ) -> dict[str, Any]:
     """Tune every kind of ``kinds`` alike, journaled in ``args.out``, then ``write`` the results.
 
-    ``tune_one(scenario, kind, journal)`` tunes one controller (``tune`` or the
+    ``tune_one(scenario, kind, work)`` tunes one controller (``tune`` or the
     fronts' ``tune_front``); ``what`` names it in the progress lines. Missing extras
     and an ``--out`` that cannot take the study fail before the first simulation.
     """
@@ -117,12 +118,13 @@ def tune_each(
     results = {}
     settings = study_settings(args, scenario)
     with journal_for(args, "tune", settings, args.budget * len(kinds)) as journal:
+        work = study_work(args, journal)
         for kind in kinds:
             kept = len(journal.done(kind))
             again = f" ({kept} kept from the journal)" if kept else ""
             say(f"{what} {kind}: {args.budget} simulations = population {pop} x {gens + 1}"
                 f"{again} ...")  # fmt: skip
-            results[kind] = tune_one(scenario, kind, journal)
+            results[kind] = tune_one(scenario, kind, work)
         with figures_as_asked(args):
             write(results)
     return results
@@ -139,20 +141,17 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     if args.objectives is not None:
         return tune_fronts(args, kinds)
 
-    def tune_one(scenario: Any, kind: str, journal: Any) -> Any:
+    def tune_one(scenario: Any, kind: str, work: Any) -> Any:
         return tune(
             scenario,
             kind,
             args.budget,
             args.seed,
-            args.workers,
+            work=work,
             duration=args.duration,
             swing_weight=1.0 if args.swing_weight is None else args.swing_weight,
             span=args.span,
             population=args.population,
-            progress=say,
-            scheduler=args.scheduler,
-            journal=journal,
         )
 
     results = tune_each(args, kinds, "tuning", tune_one,
@@ -187,20 +186,17 @@ def tune_fronts(args: argparse.Namespace, kinds: tuple[str, ...]) -> int:
         )
     require_extra("fronts", "tune --objectives")
 
-    def tune_one(scenario: Any, kind: str, journal: Any) -> Any:
+    def tune_one(scenario: Any, kind: str, work: Any) -> Any:
         return tune_front(
             scenario,
             kind,
             objectives,
             args.budget,
             args.seed,
-            args.workers,
+            work=work,
             duration=args.duration,
             span=args.span,
             population=args.population,
-            progress=say,
-            scheduler=args.scheduler,
-            journal=journal,
         )
 
     tune_each(args, kinds, "front of", tune_one,

@@ -65,9 +65,6 @@ from slungload.sim.scenario import Scenario
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
-    Progress,
-    Runner,
-    check_workers,
     executor,
     position_itae,
     progress_bar,
@@ -75,7 +72,6 @@ from slungload.studies.common import (
     rows_markdown,
     tracking_cost,
 )
-from slungload.studies.journal import Journal
 from slungload.studies.tuning import (
     DEFAULT_BUDGET,
     DEFAULT_SPAN,
@@ -85,6 +81,7 @@ from slungload.studies.tuning import (
     journaled_points,
     tuning_start,
 )
+from slungload.studies.work import Runner, Work
 
 __all__ = [
     "FRONTS_FILE",
@@ -213,13 +210,10 @@ def front_search(
     x0: Sequence[float] | NDArray[np.float64],
     budget: int,
     seed: int,
-    workers: int = 1,
     *,
+    work: Work | None = None,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
     desc: str = "fronts",
-    journal: Journal | None = None,
     part: str = "",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], int, int]:
     """Seeded NSGA-II with exactly ``budget`` evaluations, asked and told a generation at a time.
@@ -228,14 +222,15 @@ def front_search(
     ----------
     objectives : callable
         ``objectives(x) -> {"f": [n_obj floats], "cv": float}`` (``cv > 0``:
-        infeasible); top-level and picklable when ``workers > 1`` or ``scheduler``.
+        infeasible); top-level and picklable when ``work.workers > 1`` or
+        ``work.scheduler``.
     n_obj : int
         Number of objectives.
-    bounds, x0, budget, seed, workers, population, scheduler, journal, part :
-        As in :func:`slungload.studies.tuning.evolve`; ``x0`` is the first member
-        of the initial population.
-    progress : callable, optional
-        Called with a line of text after each generation (when no bar is shown).
+    bounds, x0, budget, seed, work, population, part :
+        As in :func:`slungload.studies.tuning.evolve` (``work.progress`` gets a line
+        after each generation when no bar is shown; ``work.journal`` keeps every
+        evaluation ``{"x", "f", "cv"}``); ``x0`` is the first member of the initial
+        population.
     desc : str
         The progress bar's title.
 
@@ -270,24 +265,25 @@ def front_search(
     point = functools.partial(_front_point, objectives)
     xs: list[NDArray[np.float64]] = []
     records: list[dict[str, Any]] = []
-    with executor(workers if scheduler is None else 1, pop) as pool, \
+    work = work or Work()
+    with executor(work.n_workers if work.scheduler is None else 1, pop) as pool, \
             progress_bar(budget, desc) as bar:  # fmt: skip
         while len(records) < budget:
             infills = algorithm.ask()
             infills = infills[: budget - len(records)]
             batch = [np.array(x, dtype=float) for x in infills.get("X")]
-            got = journaled_points(point, batch, len(records), pool, scheduler, journal, part, bar)
+            got = journaled_points(point, batch, len(records), pool, work, part, bar)
             F = np.array([r["f"] for r in got], dtype=float)
             G = np.array([[r["cv"]] for r in got], dtype=float)
             Evaluator().eval(StaticProblem(problem, F=F, G=G), infills)
             algorithm.tell(infills=infills)
             xs += batch
             records += got
-            if progress is not None and bar.disable:
+            if work.progress is not None and bar.disable:
                 n_front = int(nondominated(_feasible(records)).sum())
                 gen = len(records) // pop - 1
                 stage = "initial population" if gen == 0 else f"generation {gen}/{gens}"
-                progress(f"{stage}: {n_front} runs on the front after {len(records)} simulations")
+                work.say(f"{stage}: {n_front} runs on the front after {len(records)} simulations")
     X = np.array(xs, dtype=float)
     F = np.array([r["f"] for r in records], dtype=float)
     CV = np.array([r["cv"] for r in records], dtype=float)
@@ -445,43 +441,37 @@ def tune_front(
     objectives: Sequence[str] = ("tracking", "swing-peak"),
     budget: int = DEFAULT_BUDGET,
     seed: int = 0,
-    workers: int | None = None,
     *,
-    runner: Runner | None = None,
+    work: Work | None = None,
     duration: float | None = None,
     span: float = DEFAULT_SPAN,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
-    journal: Journal | None = None,
     part: str | None = None,
 ) -> FrontResult:
     """The Pareto front of ``controller``'s parameter space on ``scenario``.
 
     Parameters as in :func:`slungload.studies.tuning.tune` (the same starting
-    point, parameter space, budget split and evaluation), with ``objectives``
-    names of :data:`OBJECTIVES` instead of a swing weight.
+    point, parameter space, budget split and ``work``: runner, processes or
+    cluster, progress, journal), with ``objectives`` names of :data:`OBJECTIVES`
+    instead of a swing weight.
 
     Returns
     -------
     FrontResult
     """
     names = parse_objectives(objectives)
-    n_workers = check_workers(workers)
-    space, _, evaluated, runner = tuning_start(scenario, controller, span, duration, runner)
+    work = work or Work()
+    space, _, evaluated = tuning_start(scenario, controller, span, duration)
     X, F, CV, pop, gens = front_search(
-        _Objectives(evaluated, space, runner, names),
+        _Objectives(evaluated, space, work.run(), names),
         len(names),
         space.bounds,
         np.zeros(len(space.parameters)),
         budget,
         seed,
-        n_workers,
+        work=work,
         population=population,
-        progress=progress,
-        scheduler=scheduler,
         desc=f"front of {controller}",
-        journal=journal,
         part=controller if part is None else part,
     )
     return FrontResult(controller, space, names, X, F, CV, pop, gens, seed, budget,

@@ -73,15 +73,12 @@ from slungload.sim.scenario.io import saved_scenario_toml
 from slungload.studies.common import (
     DEFAULT_SWING_WEIGHT,
     FAILURE_PENALTY,
-    Progress,
-    Runner,
-    check_workers,
     executor,
     revalidated,
     tracking_cost,
     update_channels,
 )
-from slungload.studies.journal import Journal
+from slungload.studies.work import Runner, Work
 
 __all__ = [
     "DEFAULT_BUDGET",
@@ -334,8 +331,7 @@ def journaled_points(
     xs: Sequence[NDArray[np.float64]],
     start: int,
     pool: Any,
-    scheduler: str | None,
-    journal: Journal | None,
+    work: Work,
     part: str,
     bar: Any = None,
 ) -> list[dict[str, Any]]:
@@ -350,11 +346,12 @@ def journaled_points(
         ``start + k`` of ``part``.
     start : int
         Evaluations already made by this optimisation.
-    pool, scheduler :
-        Where the evaluations run (:func:`slungload.studies.journal.run_indexed`).
-    journal : Journal, optional
-        Keeps each record as it finishes; a record it holds is not evaluated again
-        but must be at the point proposed now, bit for bit (else ConfigError).
+    pool : executor, optional
+        The local processes (:func:`slungload.studies.common.executor`).
+    work : Work
+        Its ``scheduler`` (a Dask cluster instead of ``pool``) and ``journal``: keeps
+        each record as it finishes; a record it holds is not evaluated again but must
+        be at the point proposed now, bit for bit (else ConfigError).
     part : str
         The journal's part of this optimisation.
     bar : tqdm, optional
@@ -367,9 +364,10 @@ def journaled_points(
     """
     from slungload.studies.journal import run_indexed
 
+    journal = work.journal
     records: list[dict[str, Any]] = [{} for _ in xs]
     for i, rec in run_indexed(point, xs, journal=journal, part=part, start=start,
-                              scheduler=scheduler, pool=pool):  # fmt: skip
+                              scheduler=work.scheduler, pool=pool):  # fmt: skip
         if not np.array_equal(np.asarray(rec["x"], dtype=float), xs[i - start]):
             where = journal.path if journal is not None else "the journal"
             raise ConfigError(
@@ -420,19 +418,16 @@ class _RecordingMap:
         pool: Any,
         population: int,
         generations: int,
-        progress: Progress | None,
-        scheduler: str | None = None,
+        work: Work,
         label: str = "cost",
-        journal: Journal | None = None,
         part: str = "",
     ):
         self.pool = pool
         self.label = label
-        self.scheduler = scheduler
+        self.work = work
         self.population = population
         self.generations = generations
-        self.progress = progress
-        self.journal = journal
+        self.progress = work.progress
         self.part = part
         self.x: list[NDArray[np.float64]] = []
         self.f: list[float] = []
@@ -447,8 +442,7 @@ class _RecordingMap:
     def _evaluate(self, func: Any, iterable: Any) -> list[float]:
         xs = [np.array(x, dtype=float) for x in iterable]
         fn = functools.partial(_evaluate_point, func)
-        records = journaled_points(fn, xs, len(self.f), self.pool, self.scheduler, self.journal,
-                                   self.part, self.bar)  # fmt: skip
+        records = journaled_points(fn, xs, len(self.f), self.pool, self.work, self.part, self.bar)
         ys = [float(rec["f"]) for rec in records]
         self.x += xs
         self.f += ys
@@ -583,14 +577,11 @@ def evolve(
     x0: Sequence[float] | NDArray[np.float64],
     budget: int,
     seed: int,
-    workers: int = 1,
     *,
+    work: Work | None = None,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
     label: str = "cost",
     desc: str = "optimising",
-    journal: Journal | None = None,
     part: str = "",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64], int, int]:
     """Minimise ``objective`` with exactly ``budget`` evaluations: the tuner's optimiser.
@@ -605,7 +596,7 @@ def evolve(
     ----------
     objective : callable
         ``objective(x) -> float`` on a vector of shape (n,); top-level and picklable
-        when ``workers > 1`` or ``scheduler`` is given.
+        when ``work.workers > 1`` or ``work.scheduler`` is given.
     bounds : sequence of (float, float)
         Lower and upper bound of each component (n pairs).
     x0 : sequence of float, shape (n,)
@@ -613,25 +604,23 @@ def evolve(
     budget, seed : int
         Evaluations, exactly (see :func:`de_schedule`), and the seed of the
         initial population and the optimiser.
-    workers : int
-        Local processes evaluating a generation; the result does not depend on it.
+    work : Work, optional
+        Where a generation is evaluated (``workers`` local processes, or each
+        member a task on the Dask cluster at ``scheduler``; the result does not
+        depend on it), ``progress`` (a line of text after each generation when no
+        bar is shown) and ``journal``: it keeps every evaluation ``{"x", "f"}`` in
+        ``part`` as it finishes; when it already holds some (an interrupted run
+        resumed), the same seeded optimiser replays them (no simulation) and
+        proposes the same next points, so the result is bit for bit that of an
+        uninterrupted run (:mod:`slungload.studies.journal`). ``work.runner`` is not
+        used: ``objective`` runs what it runs.
     population : int, optional
         Force ``S`` (see :func:`de_schedule`).
-    progress : callable, optional
-        Called with a line of text after each generation.
-    scheduler : str, optional
-        Dask scheduler address: each generation is evaluated on the cluster.
     label : str
         What ``objective`` is called in the progress lines.
     desc : str
         The progress bar's title (a bar with an ETA is shown when stderr is a
-        terminal; otherwise ``progress`` gets one line per generation).
-    journal : Journal, optional
-        Keeps every evaluation ``{"x", "f"}`` in ``part`` as it finishes; when it
-        already holds some (an interrupted run resumed), the same seeded optimiser
-        replays them (no simulation) and proposes the same next points, so the
-        result is bit for bit that of an uninterrupted run
-        (:mod:`slungload.studies.journal`).
+        terminal; otherwise ``work.progress`` gets one line per generation).
     part : str
         The journal's part for this optimisation (one per controller).
 
@@ -653,11 +642,12 @@ def evolve(
     init = initial_population(bounds, x0, pop, init_seq)
     from slungload.studies.common import progress_bar
 
+    work = work or Work()
     with (
-        executor(workers if scheduler is None else 1, pop) as pool,
+        executor(work.n_workers if work.scheduler is None else 1, pop) as pool,
         progress_bar(budget, desc) as bar,
     ):
-        mapper = _RecordingMap(pool, pop, gens, progress, scheduler, label, journal, part)
+        mapper = _RecordingMap(pool, pop, gens, work, label, part)
         mapper.bar = bar
         try:
             differential_evolution(
@@ -687,8 +677,7 @@ def tuning_start(
     controller: str,
     span: float,
     duration: float | None,
-    runner: Runner | None,
-) -> tuple[ParameterSpace, Scenario, Scenario, Runner]:
+) -> tuple[ParameterSpace, Scenario, Scenario]:
     """What a tuning of ``controller`` starts from (:func:`tune`, the fronts' tuning).
 
     Returns
@@ -699,8 +688,6 @@ def tuning_start(
         its tuner path made absolute so that a written file runs anywhere.
     evaluated : Scenario
         ``start`` with ``duration`` (s) when given: what every evaluation flies.
-    runner : callable
-        ``runner``, or :func:`slungload.experiment.simulate` when None.
 
     Raises
     ------
@@ -708,10 +695,6 @@ def tuning_start(
         An unknown controller, a span not > 1, a searched value starting at 0, a
         controller that cannot be built (MPC without its extra), a bad duration.
     """
-    if runner is None:
-        from slungload.experiment import simulate
-
-        runner = simulate
     from slungload.studies.arena import arena_scenario
 
     space = parameter_space(controller, span)
@@ -726,7 +709,7 @@ def tuning_start(
     evaluated = start
     if duration is not None:
         evaluated = revalidated(start, {"duration": duration}, "tune --duration")
-    return space, start, evaluated, runner
+    return space, start, evaluated
 
 
 def tune(
@@ -734,16 +717,12 @@ def tune(
     controller: str = "pid",
     budget: int = DEFAULT_BUDGET,
     seed: int = 0,
-    workers: int | None = None,
     *,
-    runner: Runner | None = None,
+    work: Work | None = None,
     duration: float | None = None,
     swing_weight: float = DEFAULT_SWING_WEIGHT,
     span: float = DEFAULT_SPAN,
     population: int | None = None,
-    progress: Progress | None = None,
-    scheduler: str | None = None,
-    journal: Journal | None = None,
     part: str | None = None,
 ) -> TuneResult:
     """Tune ``controller``'s gains on ``scenario`` by seeded differential evolution.
@@ -761,12 +740,15 @@ def tune(
         Simulations, exactly (see :func:`de_schedule`).
     seed : int
         Seeds the initial population and the optimiser.
-    workers : int, optional
-        Processes evaluating a generation (default ``os.cpu_count()``); the result
-        does not depend on it.
-    runner : callable, optional
-        ``runner(scenario) -> Result`` (default :func:`slungload.experiment.simulate`);
-        must pickle when ``workers > 1``.
+    work : Work, optional
+        The runner (default :func:`slungload.experiment.simulate`; it must pickle
+        when ``workers > 1``), the processes evaluating a generation (default
+        ``os.cpu_count()``) or the Dask cluster (``scheduler``: each member of a
+        generation one task), progress lines after the initial population and after
+        each generation (when no progress bar is shown, i.e. stderr is not a
+        terminal), and the journal that keeps every evaluation and resumes an
+        interrupted tuning bit for bit (see :func:`evolve`). The result does not
+        depend on where it ran.
     duration : float, optional
         Simulated time of each tuning run, s (default the scenario's); the tuned
         scenario has this duration too (``compare --tuned`` flies what was tuned).
@@ -776,16 +758,6 @@ def tune(
         Multipliers lie in ``[1 / span, span]``.
     population : int, optional
         Force the population size (see :func:`de_schedule`).
-    progress : callable, optional
-        Called with a line of text after the initial population and after each
-        generation (when no progress bar is shown, i.e. stderr is not a terminal).
-    scheduler : str, optional
-        Dask scheduler address ``"tcp://HOST:PORT"``: each generation's population is
-        evaluated on the cluster (one task per member) instead of local processes. The
-        result is the same as with local workers.
-    journal : Journal, optional
-        Keeps every evaluation; resumes an interrupted tuning bit for bit (see
-        :func:`evolve`).
     part : str, optional
         The journal's part (default ``controller``).
 
@@ -793,27 +765,22 @@ def tune(
     -------
     TuneResult
     """
-    n_workers = check_workers(workers)
+    work = work or Work()
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ConfigError(f"seed must be a whole number >= 0, got {seed!r}")
     if not (math.isfinite(swing_weight) and swing_weight >= 0):
         raise ConfigError(f"swing_weight must be finite and >= 0 (m/rad), got {swing_weight!r}")
-    space, start, evaluated_scenario, runner = tuning_start(
-        scenario, controller, span, duration, runner
-    )
-    objective = _Objective(evaluated_scenario, space, runner, float(swing_weight))
+    space, start, evaluated_scenario = tuning_start(scenario, controller, span, duration)
+    objective = _Objective(evaluated_scenario, space, work.run(), float(swing_weight))
     history, evaluated, pop, gens = evolve(
         objective,
         space.bounds,
         np.zeros(len(space.parameters)),
         budget,
         seed,
-        n_workers,
+        work=work,
         population=population,
-        progress=progress,
-        scheduler=scheduler,
         desc=f"tuning {controller}",
-        journal=journal,
         part=controller if part is None else part,
     )
     best = int(np.argmin(history))

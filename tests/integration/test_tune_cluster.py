@@ -34,3 +34,17 @@ def test_robustness_on_a_dask_cluster_equals_local(tmp_path):
         remote = run_robustness(scenario, grid, work=Work(scheduler=address))
     assert len(remote.rows) == len(local.rows) == 8
     assert remote.rows == local.rows  # same runs, same order, bit for bit
+
+
+@pytest.mark.slow
+def test_a_front_on_a_dask_cluster_equals_the_local_front(tmp_path):
+    pytest.importorskip("pymoo")
+    from slungload.studies.fronts import tune_front
+
+    scenario = load_scenario("paper")
+    kw = {"budget": 10, "seed": 3, "duration": 1.0}
+    local = tune_front(scenario, "pid", **kw, work=Work(workers=1))
+    with local_cluster(tmp_path, 1) as (address, _, _):
+        remote = tune_front(scenario, "pid", **kw, work=Work(scheduler=address))
+    assert remote.X.tobytes() == local.X.tobytes() and remote.F.tobytes() == local.F.tobytes()
+    assert remote.front.tolist() == local.front.tolist()

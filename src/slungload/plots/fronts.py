@@ -69,7 +69,9 @@ def fronts(
                       if reference is not None else list(arrays.values()))  # fmt: skip
     for ax, (i, j) in zip(axes, pairs, strict=True):
         for name, F in arrays.items():
-            if not F.shape[0]:
+            if not F.shape[0]:  # named in the legend all the same: its every run failed
+                ax.plot([], [], "o", mfc="none", color=controller_colour(name),
+                        label=f"{controller_label(name)}: no completed run")  # fmt: skip
                 continue
             order = np.lexsort((F[:, j], F[:, i]))
             xs, ys = F[order, i], F[order, j]

@@ -3,10 +3,10 @@
 Run: ``python benchmarks/bench_loop_versions.py --before-src OLD/src [--rounds 3]`` where
 ``OLD`` is e.g. ``git worktree add /tmp/old REV``, a checkout of another revision (one
 whose loop is ``slungload.sim.compiled.run_compiled`` works too). Each round runs the old and
-the new tree in fresh processes, alternated, best of five runs each, for PID and fuzzy PID on
-the paper scenario (60 s). ``--clock cpu`` times the CPU time of the running thread
-instead of the wall: on a machine other processes load, it counts only the loop's own
-work. Not a test.
+the new tree in fresh processes, alternated, best of five runs each, for PID and fuzzy PID
+(exact inference, and its query table) on the paper scenario (60 s). ``--clock cpu`` times
+the CPU time of the running thread instead of the wall: on a machine other processes load,
+it counts only the loop's own work. Not a test.
 """
 
 from __future__ import annotations
@@ -21,7 +21,9 @@ CODE = """
 import time, sys, slungload
 kind = sys.argv[1]
 clock = time.thread_time if sys.argv[2] == "cpu" else time.perf_counter
-sc = slungload.load_scenario("paper", controller=kind)
+table = kind.endswith("-table")
+settings = ["simulation.fuzzy_inference=table"] if table else []
+sc = slungload.load_scenario("paper", controller=kind.removesuffix("-table"), settings=settings)
 try:
     from slungload.sim.build import build_run
     from slungload.sim.run import fly
@@ -60,17 +62,17 @@ def main() -> None:
     )  # fmt: skip
     args = ap.parse_args()
     this = Path(__file__).resolve().parents[1] / "src"
-    for kind in ("pid", "fuzzy-pid"):
+    for kind in ("pid", "fuzzy-pid", "fuzzy-pid-table"):
         best = {"before": [float("inf")] * 2, "after": [float("inf")] * 2}
         for _ in range(args.rounds):
             for label, src in (("before", args.before_src), ("after", this)):
                 got = measure(src, kind, args.clock)
                 best[label] = [min(a, b) for a, b in zip(best[label], got, strict=True)]
         for label, (loop_s, sim_s) in best.items():
-            print(f"{kind:9s} {label:6s}: loop {loop_s:6.3f} s ({60 / loop_s:5.0f}x real time), "
+            print(f"{kind:15s} {label:6s}: loop {loop_s:6.3f} s ({60 / loop_s:5.0f}x real time), "
                   f"simulate {sim_s:6.3f} s ({60 / sim_s:5.0f}x)")  # fmt: skip
         (bl, bs), (al, as_) = best["before"], best["after"]
-        print(f"{kind:9s} after/before: loop {al / bl:.2f}, simulate {as_ / bs:.2f}")
+        print(f"{kind:15s} after/before: loop {al / bl:.2f}, simulate {as_ / bs:.2f}")
 
 
 if __name__ == "__main__":

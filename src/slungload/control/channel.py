@@ -27,7 +27,7 @@ from numba.core import types
 from numba.extending import overload
 from numpy.typing import NDArray
 
-from slungload._jit import njit
+from slungload._jit import KERNEL_OPTIONS, njit
 from slungload.fuzzy import FuzzyEngine, PackedEngine, paper_tuner
 from slungload.fuzzy.compiled import EngineScratch, engine_scratch, evaluate_packed_with
 from slungload.fuzzy.table import cached_table, table_lookup
@@ -271,13 +271,13 @@ def fuzzy_outputs(tuner: Any, e: float, ec: float, quantised: NDArray[np.float64
         tuner_step(tuner, e, ec, quantised, c, dk)
 
 
-@overload(fuzzy_outputs)
+@overload(fuzzy_outputs, jit_options=KERNEL_OPTIONS)
 def _fuzzy_outputs_compiled(tuner, e, ec, quantised, c, dk):  # type: ignore[no-untyped-def]
     # Chosen by the tuner's type where a kernel is compiled. For NO_TUNER there is no
-    # fuzzy code in the loop at all: a tuner is a tuple of arrays (the exact one some
-    # twenty), and with it in the loop numba no longer removes the reference counts of
-    # the arrays a PID step reads, which then cost many times its arithmetic. A call,
-    # not inlined: numba's inlining of an overload here changed the numbers.
+    # fuzzy code in the loop at all: where a kernel is compiled with reference counts (the
+    # Python faces), a tuner in it keeps numba from removing the counts of the arrays a
+    # PID step reads. A call, not inlined: numba's inlining of an overload here changed
+    # the numbers; compiled without counts (KERNEL_OPTIONS), like the loop.
     if isinstance(tuner, types.BaseTuple) and len(tuner) == 0:
         return lambda tuner, e, ec, quantised, c, dk: None
     if getattr(tuner, "instance_class", None) is TableTuner:

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from slungload.conventions import POSITION_CHANNELS, SWING_CHANNELS
 from slungload.errors import SlungloadError
 
 __all__ = [
@@ -731,7 +732,7 @@ def position_metrics(
     t: ArrayLike,
     pos: ArrayLike,
     pos_ref: ArrayLike,
-    axes: Sequence[str] = ("x", "y", "z"),
+    axes: Sequence[str] = POSITION_CHANNELS,
     band_rel: float = DEFAULT_BAND_REL,
     band_abs: float = DEFAULT_BAND_ABS,
     t_start: float | None = None,
@@ -791,7 +792,7 @@ def position_metrics(
 def swing_metrics(
     t: ArrayLike,
     angles: ArrayLike,
-    names: Sequence[str] = ("alpha", "beta"),
+    names: Sequence[str] = SWING_CHANNELS,
     window: float = DEFAULT_WINDOW,
     band_rel: float = DEFAULT_SWING_BAND_REL,
     band_abs: float = DEFAULT_SWING_BAND_ABS,
@@ -843,7 +844,7 @@ def all_metrics(
     u: ArrayLike | None = None,
     u_hover: float | None = None,
     *,
-    axes: Sequence[str] = ("x", "y", "z"),
+    axes: Sequence[str] = POSITION_CHANNELS,
     band_rel: float = DEFAULT_BAND_REL,
     band_abs: float = DEFAULT_BAND_ABS,
     t_start: float | None = None,
@@ -890,7 +891,7 @@ def all_metrics(
     out: dict[str, dict[str, dict[str, float]] | dict[str, float]] = {
         "position": position_metrics(tt, pos, pos_ref, axes, band_rel, band_abs, t_start, window),
         "swing": swing_metrics(
-            tt, swing_all, ("alpha", "beta", "tilt"), window, swing_band_rel, swing_band_abs
+            tt, swing_all, (*SWING_CHANNELS, "tilt"), window, swing_band_rel, swing_band_abs
         ),
     }
     if u is not None and u_hover is not None:

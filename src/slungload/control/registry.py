@@ -17,7 +17,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
-from slungload.conventions import OUTER_CHANNELS
+from slungload.conventions import OUTER_CHANNELS, SWING_CHANNELS
 from slungload.errors import ConfigError
 
 __all__ = [
@@ -71,8 +71,8 @@ _PID = (
     Parameter("z.kp", ("z",), "kp"),
     Parameter("z.ki", ("z",), "ki"),
     Parameter("z.kd", ("z",), "kd"),
-    Parameter("swing.kp", ("alpha", "beta"), "kp"),
-    Parameter("swing.kd", ("alpha", "beta"), "kd"),
+    Parameter("swing.kp", SWING_CHANNELS, "kp"),
+    Parameter("swing.kd", SWING_CHANNELS, "kd"),
 )
 _FUZZY = (
     Parameter("ke", OUTER_CHANNELS, "ke"),
@@ -153,8 +153,8 @@ KINDS: dict[str, ControllerKind] = {
                 *table_parameters(
                     "adrc", "position_wc", "position_wo", "height_wc", "height_wo", "b0"
                 ),
-                Parameter("swing.kp", ("alpha", "beta"), "kp"),  # the swing PD it keeps
-                Parameter("swing.kd", ("alpha", "beta"), "kd"),
+                Parameter("swing.kp", SWING_CHANNELS, "kp"),  # the swing PD it keeps
+                Parameter("swing.kd", SWING_CHANNELS, "kd"),
             ), colour="tab:purple",
         ),
         ControllerKind(

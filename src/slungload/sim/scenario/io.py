@@ -12,6 +12,7 @@ from typing import Any, ClassVar
 
 from pydantic import BaseModel, ValidationError
 
+from slungload.conventions import INNER_CHANNELS, POSITION_CHANNELS
 from slungload.data import BUILTIN_SCENARIOS
 from slungload.errors import ConfigError
 from slungload.sim.scenario.messages import format_validation_error, model_at
@@ -334,8 +335,8 @@ def _parent_info(path: list[str]) -> Any:
 def channel_units(path: list[str]) -> dict[str, str]:
     """``{"out": ..., "err": ...}`` of the controller channel at ``path`` ({} elsewhere)."""
     if len(path) == 2 and path[0] == "controller" and path[1] in CHANNELS:
-        out = "(rad/s^2)" if path[1] in ("phi", "theta", "psi") else "(m/s^2)"
-        err = "m" if path[1] in ("x", "y", "z") else "rad"
+        out = "(rad/s^2)" if path[1] in INNER_CHANNELS else "(m/s^2)"
+        err = "m" if path[1] in POSITION_CHANNELS else "rad"
         return {"out": out, "err": err}
     return {}
 

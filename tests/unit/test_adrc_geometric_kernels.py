@@ -25,8 +25,15 @@ from slungload.control.geometric import GeometricController
 CASES = {
     "adrc": (ADRCController, "paper", {}),
     "adrc, no swing": (ADRCController, "paper", {"swing_enabled": False}),
+    "adrc, input lag": (ADRCController, "paper", {"input_lag": 0.03}),
     "geometric euler": (GeometricController, "paper", {}),
     "geometric euler, no feed-forward": (GeometricController, "paper", {"feedforward": False}),
+    "geometric euler, no integral": (
+        GeometricController, "paper", {"law_gains": {"ki": [0, 0, 0]}},
+    ),
+    "geometric euler, integral clamped": (
+        GeometricController, "paper", {"law_gains": {"integral_limit": 0.05}},
+    ),
     "geometric so3, heading rates": (GeometricController, "rigid-body", {}),
     "geometric so3, zero rates": (GeometricController, "rigid-body", {"desired_rates": "zero"}),
     "geometric so3, no feed-forward": (

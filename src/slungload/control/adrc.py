@@ -16,8 +16,16 @@ law cancels ``f`` and places both controller poles at ``-wc``::
 
 ``rdd`` is the backward difference of the reference rate (the channel interface
 gives ``r`` and ``rd``). With a perfect estimate the tracking error obeys
-``e'' + 2 wc e' + wc^2 e = 0``. Source: Z. Gao, "Scaling and bandwidth-
-parameterization based controller tuning", ACC 2003. ``docs/controllers/adrc.md``.
+``e'' + 2 wc e' + wc^2 e = 0``.
+
+With an input lag ``tau > 0`` (the actuator's first-order time constant) the observer's
+``b0 u`` is ``b0 v``, ``v`` the command through that lag (``v' = (u - v) / tau``,
+sampled exactly for a held command): the ESO then models the input the plant gets,
+and ``f`` holds no lag error, which at ``wo`` above ``1 / tau`` would feed back into the
+law and destabilise it (``docs/controllers/adrc.md``, "Input lag").
+
+Source: Z. Gao, "Scaling and bandwidth-parameterization based controller tuning",
+ACC 2003. ``docs/controllers/adrc.md``.
 """
 
 from __future__ import annotations
@@ -100,12 +108,16 @@ class ADRCConfig:
         Input gain: channel acceleration per unit output (1 on a nominal plant).
     output_limit : float
         Clamp of ``|u|``, output units (infinite allowed).
+    input_lag : float
+        Time constant of the actuator's first-order lag between ``u`` and the plant,
+        s (0: none); the ESO models it (module docstring).
     """
 
     wc: float
     wo: float
     b0: float = 1.0
     output_limit: float = math.inf
+    input_lag: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("wc", "wo", "b0"):
@@ -116,6 +128,9 @@ class ADRCConfig:
                 raise ConfigError(f"adrc: {name} must be finite and > 0, got {value!r}")
         if not self.output_limit > 0:
             raise ConfigError(f"adrc: output_limit must be > 0, got {self.output_limit!r}")
+        lag = self.input_lag
+        if isinstance(lag, bool) or not isinstance(lag, int | float) or not 0 <= lag < math.inf:
+            raise ConfigError(f"adrc: input_lag must be a finite number >= 0 s, got {lag!r}")
 
 
 def eso_error_2pct_time(wo: float) -> float:
@@ -141,7 +156,8 @@ class ESOMemory(NamedTuple):
     """State of ``n`` ADRC channels, one row each, mutated by :func:`eso_law`.
 
     ``z`` (n, 3) the ESO's estimates of ``y``, ``yd`` and ``f``; ``last`` (n, 3) the
-    last output ``u``, the known input of that period and the reference rate ``rd``;
+    last output ``u`` (with an input lag: its lagged value ``v``), the known input
+    of that period and the reference rate ``rd``;
     ``started`` (n,) 1 once the observer has seen a measurement; ``terms`` (n, 3)
     the law's terms ``wc^2 (r - z1)``, ``-z3`` and ``2 wc (rd - z2)`` over ``b0``.
     """
@@ -153,9 +169,10 @@ class ESOMemory(NamedTuple):
 
 
 def eso_settings(configs: list[ADRCConfig]) -> NDArray[np.float64]:
-    """Rows ``[wc, wo, b0, output_limit, wo^3]`` of ``configs``, as :func:`eso_law` takes them."""
+    """Rows ``[wc, wo, b0, output_limit, wo^3, input_lag]`` of ``configs`` (:func:`eso_law`)."""
     # wo^3 by Python's pow, once: the same number the observer has always used
-    return np.array([[c.wc, c.wo, c.b0, c.output_limit, c.wo**3] for c in configs], dtype=float)
+    rows = [[c.wc, c.wo, c.b0, c.output_limit, c.wo**3, c.input_lag] for c in configs]
+    return np.array(rows, dtype=float)
 
 
 def new_eso_memory(n: int) -> ESOMemory:
@@ -213,7 +230,11 @@ def eso_law(settings, z, last, started, terms, c, reference, measurement, dt, rd
     i = -z[c, 2] / b0
     terms[c, 0], terms[c, 1], terms[c, 2] = p, i, d
     u = min(max(p + d + i + rdd / b0, -limit), limit)
-    last[c, 0] = u
+    lag = settings[c, 5]
+    if lag > 0.0:  # the lag's state at the end of this period, the command held over it
+        last[c, 0] = last[c, 0] + (1.0 - math.exp(-dt / lag)) * (u - last[c, 0])
+    else:
+        last[c, 0] = u
     return u
 
 
@@ -505,6 +526,12 @@ class ADRCController:
         Loop periods, s.
     swing_enabled : bool
         False switches the swing compensation off.
+    input_lag : float
+        Time constant of the first-order lag between the attitude channels' commands
+        and the moments the plant gets, s (0: none): the rotors' motor time constant.
+        The roll, pitch and yaw ESOs model it (:class:`ADRCConfig`); ``from_scenario``
+        takes the scenario's (``[rotors] time_constant`` or
+        ``actuators.motor_time_constant``) unless ``[adrc] input_lag`` is given.
 
     Notes
     -----
@@ -514,8 +541,12 @@ class ADRCController:
     the unknown rest (the load's pull, wind, model error) and the swing loop is not
     cancelled as a disturbance. The limits and the attitude loop are the cascade's
     own kernels (``allocate_thrust``, and ``AttitudeLoop``'s setpoints and
-    ``attitude_moments``), with ADRC channels. :meth:`update` runs
-    :func:`adrc_step`, the kernel :meth:`compiled` hands the compiled loop;
+    ``attitude_moments``), with ADRC channels. The roll, pitch and yaw outputs are
+    clamped at ``moment_max / I`` (rad/s^2, the nominal inertia of the axis): the
+    angular acceleration the moment limit lets through, so the ESO's input is the
+    one the plant gets and its ``f`` does not wind up while the moment saturates.
+    :meth:`update` runs :func:`adrc_step`, the kernel :meth:`compiled` hands the
+    compiled loop;
     ``channels`` holds the channels as objects sharing its memory.
     """
 
@@ -528,6 +559,7 @@ class ADRCController:
     outer_period: float = 0.01
     inner_period: float = 0.001
     swing_enabled: bool = True
+    input_lag: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.bandwidths, dict):
@@ -544,18 +576,24 @@ class ADRCController:
             raise ConfigError("adrc: outer_period must be a whole multiple of inner_period")
         self.outer_every = round(ratio)
         self.limits = self.limits or limits_for(self.params)
+        # the attitude outputs clamped at the angular acceleration the moment limit lets
+        # through, so each ESO models the input the plant gets (ADRC's anti-windup)
+        moment, p = self.limits.moment_max, self.params
         groups = {
             "x": (bw.position, self.position_limit),
             "y": (bw.position, self.position_limit),
             "z": (bw.height, self.position_limit),
-            "phi": (bw.tilt, math.inf),
-            "theta": (bw.tilt, math.inf),
-            "psi": (bw.yaw, math.inf),
+            "phi": (bw.tilt, moment / p.Ix),
+            "theta": (bw.tilt, moment / p.Iy),
+            "psi": (bw.yaw, moment / p.Iz),
         }
         configs = [
-            ADRCConfig(wc=wc, wo=wo, b0=self.b0, output_limit=lim)
-            for (wc, wo), lim in groups.values()
-        ]
+            ADRCConfig(
+                wc=wc, wo=wo, b0=self.b0, output_limit=lim,
+                input_lag=self.input_lag if name in ("phi", "theta", "psi") else 0.0,
+            )
+            for name, ((wc, wo), lim) in groups.items()
+        ]  # fmt: skip
         kp, kd = self.swing
         swing_config = PIDConfig(gains=PIDGains(kp, 0.0, kd), output_limits=(-5.0, 5.0))
         swing_bank = stack_banks([pid_bank(swing_config)] * 2)
@@ -600,10 +638,18 @@ class ADRCController:
             "position_limit": ctrl.x.output_limit,
             "swing": (ctrl.alpha.kp, ctrl.alpha.kd),
         }
+        rotors = getattr(scenario, "rotors", None)
+        actuators = getattr(scenario, "actuators", None)
+        if rotors is not None:
+            kwargs["input_lag"] = rotors.time_constant
+        elif actuators is not None:
+            kwargs["input_lag"] = actuators.motor_time_constant
         table = getattr(scenario, "adrc", None)
         if table is not None:
             kwargs["bandwidths"] = table.bandwidths()
             kwargs["b0"] = table.b0
+            if table.input_lag is not None:
+                kwargs["input_lag"] = table.input_lag
         if isinstance(options.get("bandwidths"), dict) and "bandwidths" in kwargs:
             options = {**options, "bandwidths": {**kwargs["bandwidths"], **options["bandwidths"]}}
         return cls(**{**kwargs, **options})

@@ -53,6 +53,7 @@ from slungload.control.baselines import (
 )
 from slungload.control.cascade import CHANNELS, Limits, attitude_moments
 from slungload.control.channel import reset_memory
+from slungload.control.integral import check_integral, integral_force
 from slungload.control.interface import CompiledController
 from slungload.control.kernels import register_kernel
 from slungload.conventions import (
@@ -106,7 +107,8 @@ _QC_DOT, _QC_DDOT = 21, 24  # feed-forward derivatives of the reference cable (1
 _F, _QC = 27, 30  # thrust vector of the law (N), desired cable direction q_c
 _W, _WD, _WDD, _WB = 33, 36, 39, 42  # body rates, Wd, Wd_dot, the Wd before (rad/s, rad/s^2)
 _ER, _EW, _AA = 45, 48, 51  # e_R, e_W, the SO(3) law's angular acceleration (rad/s^2)
-WORK_SIZE = 54
+_FI = 54  # the integral force ki xi of the load position error (N, control.integral)
+WORK_SIZE = 57
 
 
 @dataclass(frozen=True)
@@ -123,19 +125,29 @@ class GeometricGains:
         Cable direction gain, N (per unit of ``e_q``).
     kw : float
         Cable rate gain, N s.
+    ki : tuple of 3 float
+        Gains of the integral of the load position error, N/(m s) (>= 0; 0 switches
+        an axis off): ``A`` gains ``-ki xi``, ``xi`` the clamped integral
+        (:mod:`slungload.control.integral`).
+    integral_limit : float
+        Clamp of each component of ``ki xi``, N (inf: none).
 
     Notes
     -----
-    Defaults for Table 1: ``kx = Mt (2.5, 2.5, 3)``, ``kv = Mt (3, 3, 3)`` (the paper
-    scenario's PID per unit mass), and ``kq = M l wq^2``, ``kw = 2 zq M l wq`` with
-    ``wq = 5 rad/s``, ``zq = 0.8``: linearised at hover the cable obeys
-    ``M l betadd = -kq (beta - beta_c) - kw betad``.
+    Defaults for Table 1: ``kx = Mt (2.5, 2.5, 3)``, ``kv = Mt (3, 3, 3)``,
+    ``ki = Mt (0.6, 0.6, 0.6)`` (the paper scenario's PID per unit mass), and
+    ``kq = M l wq^2``, ``kw = 2 zq M l wq`` with ``wq = 5 rad/s``, ``zq = 0.8``:
+    linearised at hover the cable obeys ``M l betadd = -kq (beta - beta_c) - kw betad``.
+    ``integral_limit = 5 N``: above the 2.9 N a 0.3 kg load the controller does not know
+    asks for (the robustness grid's 0.5 kg against the nominal 0.2 kg).
     """
 
     kx: tuple[float, float, float] = (5.0, 5.0, 6.0)
     kv: tuple[float, float, float] = (6.0, 6.0, 6.0)
     kq: float = 13.5
     kw: float = 4.32
+    ki: tuple[float, float, float] = (1.2, 1.2, 1.2)
+    integral_limit: float = 5.0
 
     def __post_init__(self) -> None:
         values = [*self.kx, *self.kv, self.kq, self.kw]
@@ -143,6 +155,7 @@ class GeometricGains:
             raise ConfigError("geometric gains: kx and kv need 3 components (x, y, z)")
         if not all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in values):
             raise ConfigError(f"geometric gains must be finite and > 0, got {self}")
+        check_integral("geometric gains", self.ki, self.integral_limit)
 
 
 @njit(cache=True, inline="always")
@@ -190,7 +203,8 @@ def thrust_law(w, law, load):  # type: ignore[no-untyped-def]
     acceleration (m/s^2), ``q``, ``qd`` and the feed-forward ``qd_c``, ``qdd_c`` from
     ``w[_EX]``, ``w[_EV]``, ``w[_ACC]``, ``w[_Q]``, ``w[_QD]``, ``w[_QC_DOT]``,
     ``w[_QC_DDOT]``; writes ``f`` (N) into ``w[_F]`` and ``q_c`` into ``w[_QC]``.
-    ``law`` = [kx (3), kv (3), kq, kw], ``load`` = [M (kg), m (kg), l (m), g (m/s^2)].
+    ``law`` = [kx (3), kv (3), kq, kw, ...], ``load`` = [M (kg), m (kg), l (m), g (m/s^2)];
+    the integral force ``ki xi`` (N) is read from ``w[_FI]`` (zero: no integral action).
     Sums run in numpy's order (the law's Python form, term by term).
     """
     mq, ml, l, g = load[0], load[1], load[2], load[3]
@@ -203,6 +217,7 @@ def thrust_law(w, law, load):  # type: ignore[no-untyped-def]
         w[_F + i] = (
             -law[i] * w[_EX + i]
             - law[3 + i] * w[_EV + i]
+            - w[_FI + i]
             + (mq + ml) * (w[_ACC + i] + g * e3)
             + k * w[_Q + i]
         )  # A, held in w[_F] until f replaces it
@@ -264,8 +279,9 @@ def thrust_vector(
 
 
 def _law_array(gains: GeometricGains) -> NDArray[np.float64]:
-    """``[kx (3), kv (3), kq, kw]``, as :func:`thrust_law` takes the gains."""
-    return np.array([*gains.kx, *gains.kv, gains.kq, gains.kw], dtype=float)
+    """``[kx (3), kv (3), kq, kw, ki (3), integral_limit]``, as the kernels take the gains."""
+    values = [*gains.kx, *gains.kv, gains.kq, gains.kw, *gains.ki, gains.integral_limit]
+    return np.array(values, dtype=float)
 
 
 def _load_array(params: Params) -> NDArray[np.float64]:
@@ -301,12 +317,14 @@ def feedforward_kernel(qff, counts, a0, a1, a2, g, h, on, w):  # type: ignore[no
 
 
 @njit(cache=True, inline="always")
-def geometric_outer(law, load, period, feedforward, veh, lim, y, ref, w, qff, counts, acc, force,
-                    held):  # type: ignore[no-untyped-def]  # fmt: skip
+def geometric_outer(law, load, period, feedforward, veh, lim, y, ref, w, qff, counts, xi, acc,
+                    force, held):  # type: ignore[no-untyped-def]  # fmt: skip
     """The load and cable law of :func:`geometric_step`: thrust vector, limited, into ``force``.
 
     The load's desired position is the UAV reference ``ref[0:3]`` shifted down by the
-    cable length, with its velocity and acceleration; ``force`` (N) and ``held`` =
+    cable length, with its velocity and acceleration; ``xi`` (3, m s) the clamped
+    integral of the load position error (advanced here, gains ``law[8:11]``, clamp
+    ``law[11]``, :func:`~slungload.control.integral.integral_force`); ``force`` (N) and ``held`` =
     [U1 (N), phi_d (rad), theta_d (rad)] as :func:`~slungload.control.baselines.force_kernel`
     writes them; ``period`` is the outer period (s).
     """
@@ -317,6 +335,7 @@ def geometric_outer(law, load, period, feedforward, veh, lim, y, ref, w, qff, co
         w[_EX + i] = w[_XL + i] - (ref[i] - l * e3)
         w[_EV + i] = w[_VL + i] - ref[3 + i]
         w[_ACC + i] = ref[6 + i]
+        w[_FI + i] = integral_force(xi, i, w[_EX + i], period, law[8 + i], law[11])
     feedforward_kernel(qff, counts, ref[6], ref[7], ref[8], load[3], period, feedforward, w)
     thrust_law(w, law, load)
     force_kernel(veh, lim, w[_F], w[_F + 1], w[_F + 2], y[IPSI], acc, force, held)
@@ -588,7 +607,8 @@ class GeometricPacked(NamedTuple):
     period ``outer_period`` (s), with the flatness feed-forward if ``feedforward``;
     ``so3_law`` chooses the SO(3) attitude law (else the Euler loop), with desired
     rates from the heading if ``heading_rates``; ``law`` = [kx (3, N/m), kv (3,
-    N s/m), kq (N), kw (N s)]; ``load`` = [M (kg), m (kg), l (m), g (m/s^2)];
+    N s/m), kq (N), kw (N s), ki (3, N/(m s)), integral_limit (N)]; ``load`` = [M (kg),
+    m (kg), l (m), g (m/s^2)];
     ``so3`` = [kR (3, N m/rad), kW (3, N m s/rad), Ix, Iy, Iz (kg m^2)]; ``gains``
     (8, 3) the table :meth:`GeometricController.gains` reports.
     """
@@ -610,7 +630,8 @@ class GeometricMemory(NamedTuple):
 
     ``attitude`` the Euler-angle loop's memory (its ``force`` and ``held`` are the law's
     limited thrust vector, N, and [U1, phi_d, theta_d]); ``counts`` = [calls, entries
-    of ``qff``, entries of ``psi``]; ``qff`` (3, 3) the reference cable directions of
+    of ``qff``, entries of ``psi``]; ``integral`` (3) the clamped integral of the load
+    position error (m s); ``qff`` (3, 3) the reference cable directions of
     the last three outer periods (row 0 the newest); ``psi`` (3) the last three yaw
     references (rad); ``work`` the 3-vector scratch (``_XL`` ... offsets); ``R``,
     ``Rd``, ``Rd1``, ``Rd2`` (3, 3) scratch rotations; the recorded ``outputs`` (8)
@@ -619,6 +640,7 @@ class GeometricMemory(NamedTuple):
 
     attitude: AttitudeMemory
     counts: NDArray[np.int64]
+    integral: NDArray[np.float64]
     qff: NDArray[np.float64]
     psi: NDArray[np.float64]
     work: NDArray[np.float64]
@@ -642,8 +664,8 @@ def geometric_step(p, mem, y, ref, u):  # type: ignore[no-untyped-def]
     if mem.counts[0] % p.outer_every == 0:
         geometric_outer(
             p.law, p.load, p.outer_period, p.feedforward, p.attitude.vehicle, p.attitude.limits,
-            y, ref, mem.work, mem.qff, mem.counts, mem.attitude.acc, mem.attitude.force,
-            mem.attitude.held,
+            y, ref, mem.work, mem.qff, mem.counts, mem.integral, mem.attitude.acc,
+            mem.attitude.force, mem.attitude.held,
         )  # fmt: skip
     mem.counts[0] += 1
     if p.so3_law:
@@ -668,6 +690,7 @@ def geometric_reset(p, mem):  # type: ignore[no-untyped-def]
     for i in range(3):
         am.force[i] = am.held[i] = am.r[i] = am.m[i] = am.rd[i] = am.md[i] = am.acc[i] = 0.0
         mem.counts[i] = 0
+        mem.integral[i] = 0.0
         mem.psi[i] = 0.0
         for j in range(3):
             mem.qff[i, j] = mem.R[i, j] = mem.Rd[i, j] = mem.Rd1[i, j] = mem.Rd2[i, j] = 0.0
@@ -812,6 +835,7 @@ class GeometricController:
         self._memory = GeometricMemory(
             attitude=self.loop.memory,
             counts=np.zeros(3, dtype=np.int64),
+            integral=np.zeros(3),
             qff=np.zeros((3, 3)),
             psi=np.zeros(3),
             work=np.zeros(WORK_SIZE),
@@ -838,7 +862,8 @@ class GeometricController:
         kwargs["attitude"] = data["attitude"]
         table = getattr(scenario, "geometric", None)
         if table is not None:
-            kwargs["law_gains"] = {k: getattr(table, k) for k in ("kx", "kv", "kq", "kw")}
+            names = ("kx", "kv", "kq", "kw", "ki", "integral_limit")
+            kwargs["law_gains"] = {k: getattr(table, k) for k in names}
             kwargs["feedforward"] = table.feedforward
             kwargs["attitude_law"] = table.attitude_law
             kwargs["desired_rates"] = table.desired_rates
@@ -891,7 +916,7 @@ class GeometricController:
         geometric_outer(
             p.law, p.load, p.outer_period, p.feedforward, p.attitude.vehicle, p.attitude.limits,
             np.ascontiguousarray(y, dtype=np.float64), self._pack(ref), mem.work, mem.qff,
-            mem.counts, mem.attitude.acc, mem.attitude.force, mem.attitude.held,
+            mem.counts, mem.integral, mem.attitude.acc, mem.attitude.force, mem.attitude.held,
         )  # fmt: skip
 
     def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:

@@ -18,7 +18,10 @@ algebraic Riccati equation, so with the constraints inactive the first move is t
 discrete LQR's ``-K x_0`` for any horizon. The state is the error from the reference
 (position, velocity) and from the steady cable cone of the reference acceleration;
 the force is the deviation from ``Mt (a_ref + g e3)``. The first move's force goes to
-the cascade's attitude loop. ``docs/controllers/mpc.md``.
+the cascade's attitude loop, less the clamped integral force ``ki xi`` of the position
+error (:mod:`slungload.control.integral`), which the QP's model counts as part of the
+feed-forward (the estimate of the force the model lacks: an unknown load mass, a
+steady wind). ``docs/controllers/mpc.md``.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ from slungload.control.baselines import (
     zoh,
 )
 from slungload.control.cascade import CHANNELS, Limits
+from slungload.control.integral import check_integral, integral_forces
 from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD
 from slungload.errors import ConfigError
 from slungload.model.params import Params
@@ -224,6 +228,13 @@ class MPCController:
     lag : float, optional
         Time constant of the attitude loop's response to a force command, s; default
         ``kd / kp`` of the roll channel (0.1 s for the paper's 400, 40). 0: none.
+    ki : tuple of 3 float
+        Gains of the integral ``xi`` of the UAV position error, N/(m s) (>= 0; 0
+        switches an axis off); default ``Mt (0.6, 0.6, 0.6)``, the paper scenario's PID
+        per unit mass. The commanded force is ``Mt (a_ref + g e3) + u_0 - ki xi``.
+    integral_limit : float
+        Clamp of each component of ``ki xi``, N (inf: none); default 5 N, above the
+        2.9 N of a 0.3 kg load the controller does not know.
 
     Attributes
     ----------
@@ -242,6 +253,8 @@ class MPCController:
     inner_period: float = 0.001
     eps: float = 1e-6
     lag: float | None = None
+    ki: tuple[float, float, float] = (1.2, 1.2, 1.2)
+    integral_limit: float = 5.0
 
     def __post_init__(self) -> None:
         import osqp  # optional dependency (extra "arena"); imported when an MPC is built
@@ -283,6 +296,11 @@ class MPCController:
         self._ref = np.zeros(12)
         self._force_est = np.zeros(3)  # applied force through the lag, world frame, N
         self._force_cmd = np.zeros(3)
+        self._ki = check_integral("mpc", self.ki, self.integral_limit)
+        self._xi = np.zeros(3)  # the clamped integral of the position error, m s
+        self._fi = np.zeros(3)  # ki xi, N
+        self._error = np.zeros(3)  # the position error of this MPC period, m
+        self._force_rel = np.zeros(3)  # the applied force less the integral's share, N
         self.loop = AttitudeLoop(self.params, self.limits, self.inner_period, self.attitude)
         self.outputs = np.full(len(CHANNELS), np.nan)
         self.status_counts: dict[str, int] = {}
@@ -308,6 +326,8 @@ class MPCController:
             kwargs["swing_max"] = table.swing_max
             kwargs["constrained"] = table.constrained
             kwargs["lag"] = table.lag
+            kwargs["ki"] = table.ki
+            kwargs["integral_limit"] = table.integral_limit
         if isinstance(options.get("weights"), dict) and "weights" in kwargs:
             options = {**options, "weights": {**kwargs["weights"], **options["weights"]}}
         if "swing_max_deg" in options:
@@ -397,8 +417,15 @@ class MPCController:
         """
         p = self.params
         yc = np.ascontiguousarray(y, dtype=np.float64)
-        cone = mpc_error_state(yc, self._pack(ref), p.M + p.m, p.g, self._force_est, self._x0)
+        cone = mpc_error_state(yc, self._pack(ref), p.M + p.m, p.g, self._lag_force(), self._x0)
         return self._x0.copy(), cone
+
+    def _lag_force(self) -> NDArray[np.float64]:
+        """The applied force the QP's lag state sees: the estimate plus ``ki xi`` (N).
+
+        The integral's share ``-ki xi`` of the command is feed-forward to the model.
+        """
+        return np.add(self._force_est, self._fi, out=self._force_rel)
 
     def first_move(self, y: NDArray[np.float64], ref: tuple) -> NDArray[np.float64]:
         """Solve the QP for measurement ``y`` and reference ``ref``: the force deviation (N).
@@ -407,7 +434,7 @@ class MPCController:
         """
         x0 = self._x0
         mpc_qp_vectors(
-            np.ascontiguousarray(y, dtype=np.float64), self._pack(ref), self._force_est,
+            np.ascontiguousarray(y, dtype=np.float64), self._pack(ref), self._lag_force(),
             self._F, self._Sx, self._consts, self.constrained, x0, self._q, self._l, self._u,
             self._work_q, self._work_x,
         )  # fmt: skip
@@ -427,6 +454,8 @@ class MPCController:
         self.loop.reset()
         self._force_est[:] = 0.0
         self._force_cmd[:] = 0.0
+        self._xi[:] = 0.0
+        self._fi[:] = 0.0
         self._solver.warm_start(x=np.zeros(self._n_var), y=np.zeros(self._A.shape[0]))
         self.status_counts = {}
         self._k = 0
@@ -439,9 +468,19 @@ class MPCController:
             self._force_est[:] = (0.0, 0.0, (p.M + p.m) * p.g)
         if self._k % self._every == 0:
             mt = p.M + p.m
-            acc = reference[2]
-            du = self.first_move(y, reference)
-            force = (mt * acc[0] + du[0], mt * acc[1] + du[1], mt * (acc[2] + p.g) + du[2])
+            acc, pos = reference[2], reference[0]
+            for i in range(3):
+                self._error[i] = y[i] - pos[i]
+            integral_forces(
+                self._xi, self._error, float(self.mpc_period), self._ki,
+                float(self.integral_limit), self._fi,
+            )  # fmt: skip
+            du, fi = self.first_move(y, reference), self._fi
+            force = (
+                mt * acc[0] + du[0] - fi[0],
+                mt * acc[1] + du[1] - fi[1],
+                mt * (acc[2] + p.g) + du[2] - fi[2],
+            )
             self.loop.set_force(force, y[5])
             self._force_cmd[:] = self.loop.force  # after the airframe limits
         if self.lag:

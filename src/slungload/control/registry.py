@@ -166,12 +166,18 @@ KINDS: dict[str, ControllerKind] = {
                 Parameter("geometric.kv.xy", field="kv", table="geometric", components=(0, 1)),
                 Parameter("geometric.kv.z", field="kv", table="geometric", components=(2,)),
                 *table_parameters("geometric", "kq", "kw"),
+                Parameter("geometric.ki.xy", field="ki", table="geometric", components=(0, 1)),
+                Parameter("geometric.ki.z", field="ki", table="geometric", components=(2,)),
             ), colour="tab:orange",
         ),
         ControllerKind(
             "mpc", "MPC", "slungload.control.mpc:MPCController", "mpc",
             "docs/controllers/mpc.md",
-            table_parameters("mpc", "position", "velocity", "swing", "swing_rate", "force"),
+            (
+                *table_parameters("mpc", "position", "velocity", "swing", "swing_rate", "force"),
+                Parameter("mpc.ki.xy", field="ki", table="mpc", components=(0, 1)),
+                Parameter("mpc.ki.z", field="ki", table="mpc", components=(2,)),
+            ),
             compiled=False, extra="arena", requires=("osqp",), colour="tab:brown",
         ),
     )

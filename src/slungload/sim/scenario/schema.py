@@ -600,6 +600,7 @@ _MPC = MPCWeights()
 _MPC_OPTIONS = MPCController.__dataclass_fields__
 _SHAPER_DEFAULTS = {k: p.default for k, p in inspect.signature(make_shaper).parameters.items()}
 PosVec3 = tuple[PosFloat, PosFloat, PosFloat]
+NonNegVec3 = tuple[NonNegFloat, NonNegFloat, NonNegFloat]
 
 
 class LQRConfig(_Strict):
@@ -660,6 +661,12 @@ class ADRCBandwidthsConfig(_Strict):
         "input gain of every channel: acceleration per unit output (1: nominal)",
         "1",
     )
+    input_lag: NonNegFloat | None = field(
+        None,
+        "first-order lag of the attitude commands the roll, pitch and yaw ESOs model (0: none)",
+        "s",
+        default_text="the plant's: [rotors] time_constant, else actuators.motor_time_constant",
+    )
 
     def bandwidths(self) -> dict[str, tuple[float, float]]:
         """``{group: (wc, wo)}`` as :class:`~slungload.control.adrc.ADRCBandwidths` takes it."""
@@ -680,6 +687,14 @@ class GeometricConfig(_Strict):
     kv: PosVec3 = field(_GEO.kv, "load velocity gains [x, y, z]", "N s/m")
     kq: PosFloat = field(_GEO.kq, "cable direction gain", "N")
     kw: PosFloat = field(_GEO.kw, "cable rate gain", "N s")
+    ki: NonNegVec3 = field(
+        _GEO.ki,
+        "gains of the integral of the load position error [x, y, z] (0: no integral action)",
+        "N/(m s)",
+    )
+    integral_limit: Limit = field(
+        _GEO.integral_limit, "clamp of each component of the integral force ki xi (inf: none)", "N"
+    )
     feedforward: Bool = field(
         _GEO_OPTIONS["feedforward"].default,
         "use the flatness feed-forward of the cable's rates (false: zero, as udaan)",
@@ -723,6 +738,16 @@ class MPCConfig(_Strict):
         "time constant of the attitude loop's response to a force command (0: none)",
         "s",
         default_text="kd / kp of controller.phi",
+    )
+    ki: NonNegVec3 = field(
+        _MPC_OPTIONS["ki"].default,
+        "gains of the integral of the UAV position error [x, y, z] (0: no integral action)",
+        "N/(m s)",
+    )
+    integral_limit: Limit = field(
+        _MPC_OPTIONS["integral_limit"].default,
+        "clamp of each component of the integral force ki xi (inf: none)",
+        "N",
     )
     position: NonNegFloat = field(_MPC.position, "weight on the x, y, z errors", "1/m^2")
     swing: NonNegFloat = field(

@@ -51,6 +51,28 @@ def test_the_so3_law_on_the_full_plant_is_compiled_as_it_flies_in_python():
     np.testing.assert_array_equal(a.data, b.data)
 
 
+@pytest.mark.parametrize(
+    ("name", "table"),
+    [
+        ("adrc", {}),  # its ESOs model the rotors' lag
+        ("geometric", {"integral_limit": 0.2}),  # the integral's clamp binds
+    ],
+)
+def test_the_full_plant_is_compiled_as_it_flies_in_python(name, table):
+    """ADRC's lag model and the geometric law's clamped integral, on ``realistic``."""
+    overrides = {
+        "duration": 1.0,
+        "plant": {"load_mass": 0.5},
+        "controller": {"nominal": {"load_mass": 0.2}},  # a load it does not know
+        name: table,
+    }
+    sc = arena_scenario(load_scenario("realistic", overrides=overrides), name)
+    assert sc.controller.nominal.load_mass == 0.2
+    a, b = run_record(sc), run_record(_python_engine(sc))
+    assert a.status is b.status is ExitStatus.COMPLETED
+    np.testing.assert_array_equal(a.data, b.data)
+
+
 def test_kinds_without_a_compiled_step_say_so():
     assert [k for k, v in KINDS.items() if not v.compiled] == ["mpc"]
 

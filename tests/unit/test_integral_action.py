@@ -139,3 +139,27 @@ def test_bad_integral_options_in_a_scenario_name_the_field():
         slungload.load_scenario("paper", overrides={"geometric": {"ki": [1.0, -1.0, 1.0]}})
     with pytest.raises(ConfigError, match=r"mpc\.integral_limit"):
         slungload.load_scenario("paper", overrides={"mpc": {"integral_limit": 0.0}})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["geometric", "mpc"])
+def test_steady_height_error_below_a_centimetre_across_the_grid_masses(kind):
+    """The robustness grid's load masses on the paper helix (30 s, the scenario's cable, no
+    wind), each unknown to the controller (its model keeps 0.2 kg): the steady height error
+    (mean ``|z - z_ref|`` over the final 10 s) is below 1 cm; without the integral the
+    heaviest load leaves decimetres."""
+    if kind == "mpc":
+        pytest.importorskip("osqp")
+    from slungload.studies.robustness import RobustnessGrid, condition_scenario
+
+    base = slungload.load_scenario("paper")
+    for mass in RobustnessGrid().masses:
+        condition = {"load mass (kg)": mass, "cable (m)": 0.3, "wind x (N)": 0.0,
+                     "gust std (N)": 0.0}  # fmt: skip
+        result = slungload.simulate(condition_scenario(base, kind, condition, 30.0))
+        assert result.status.value == "completed"
+        assert result.metrics["position"]["z"]["steady_state_error"] < 0.01, mass
+    off = base.model_copy(update={kind: getattr(base, kind).model_copy(update={"ki": (0.0,) * 3})})
+    heavy = {"load mass (kg)": 0.5, "cable (m)": 0.3, "wind x (N)": 0.0, "gust std (N)": 0.0}
+    result = slungload.simulate(condition_scenario(off, kind, heavy, 30.0))
+    assert result.metrics["position"]["z"]["steady_state_error"] > 0.1

@@ -126,6 +126,8 @@ def _geometric(c, pname):
 
 
 def _mpc(c, pname):
+    if pname == "mpc.ki.z":
+        return c.ki[2]
     return getattr(c.weights, pname.split(".")[1])
 
 

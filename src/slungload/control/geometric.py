@@ -134,8 +134,9 @@ class GeometricGains:
 
     Notes
     -----
-    Defaults for Table 1: ``kx = Mt (2.5, 2.5, 3)``, ``kv = Mt (3, 3, 3)``,
-    ``ki = Mt (0.6, 0.6, 0.6)`` (the paper scenario's PID per unit mass), and
+    Defaults for Table 1: ``kx = Mt (2.5, 2.5, 3)``, ``kv = Mt (3, 3, 3)`` (the paper
+    scenario's PID per unit mass), ``ki = Mt (1, 1, 1)`` (on z at hover the three poles of
+    ``Mt s^3 + kv s^2 + kx s + ki`` at -1 rad/s), and
     ``kq = M l wq^2``, ``kw = 2 zq M l wq`` with ``wq = 5 rad/s``, ``zq = 0.8``:
     linearised at hover the cable obeys ``M l betadd = -kq (beta - beta_c) - kw betad``.
     ``integral_limit = 5 N``: above the 2.9 N a 0.3 kg load the controller does not know
@@ -146,7 +147,7 @@ class GeometricGains:
     kv: tuple[float, float, float] = (6.0, 6.0, 6.0)
     kq: float = 13.5
     kw: float = 4.32
-    ki: tuple[float, float, float] = (1.2, 1.2, 1.2)
+    ki: tuple[float, float, float] = (2.0, 2.0, 2.0)
     integral_limit: float = 5.0
 
     def __post_init__(self) -> None:

@@ -230,8 +230,9 @@ class MPCController:
         ``kd / kp`` of the roll channel (0.1 s for the paper's 400, 40). 0: none.
     ki : tuple of 3 float
         Gains of the integral ``xi`` of the UAV position error, N/(m s) (>= 0; 0
-        switches an axis off); default ``Mt (0.6, 0.6, 0.6)``, the paper scenario's PID
-        per unit mass. The commanded force is ``Mt (a_ref + g e3) + u_0 - ki xi``.
+        switches an axis off); default ``(0, 0, 0.6 Mt)``: on z the paper scenario's PID
+        per unit mass, off on x and y (``docs/controllers/mpc.md``). The commanded force
+        is ``Mt (a_ref + g e3) + u_0 - ki xi``.
     integral_limit : float
         Clamp of each component of ``ki xi``, N (inf: none); default 5 N, above the
         2.9 N of a 0.3 kg load the controller does not know.
@@ -253,7 +254,7 @@ class MPCController:
     inner_period: float = 0.001
     eps: float = 1e-6
     lag: float | None = None
-    ki: tuple[float, float, float] = (1.2, 1.2, 1.2)
+    ki: tuple[float, float, float] = (0.0, 0.0, 1.2)
     integral_limit: float = 5.0
 
     def __post_init__(self) -> None:

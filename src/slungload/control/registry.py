@@ -175,7 +175,6 @@ KINDS: dict[str, ControllerKind] = {
             "docs/controllers/mpc.md",
             (
                 *table_parameters("mpc", "position", "velocity", "swing", "swing_rate", "force"),
-                Parameter("mpc.ki.xy", field="ki", table="mpc", components=(0, 1)),
                 Parameter("mpc.ki.z", field="ki", table="mpc", components=(2,)),
             ),
             compiled=False, extra="arena", requires=("osqp",), colour="tab:brown",

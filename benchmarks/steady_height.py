@@ -5,8 +5,8 @@ geometric and MPC: a few minutes on one core; ``--grid full`` for 75 conditions,
 ``--controllers geometric,mpc,pid`` for others). Flies each condition exactly as
 ``slungload robustness`` does (:func:`slungload.studies.robustness.condition_scenario`:
 the controller's model keeps the scenario's load mass, the cascade kinds' integral
-limits sized for the grid) and prints, per controller and load mass, the largest and the
-median of the steady height error over the cables and winds: the mean ``|z - z_ref|``
+limits sized for the grid) and prints, per controller, load mass and cable, the largest
+and the median of the steady height error over the winds: the mean ``|z - z_ref|``
 over the final 10 s (``metrics.position_metrics``' ``steady_state_error``, m;
 ``docs/metrics.md``). Not a test; ``docs/results.md`` (robustness) quotes its output.
 """
@@ -29,12 +29,13 @@ from slungload.studies.robustness import (
 )
 
 
-def _steady_height(task: tuple[Any, ...]) -> tuple[str, float, str, float]:
+def _steady_height(task: tuple[Any, ...]) -> tuple[str, float, float, str, float]:
     scenario, name, condition, duration, limits = task
     sc = condition_scenario(scenario, name, condition, duration, limits=limits)
     result = slungload.simulate(sc)
     error = result.metrics["position"]["z"]["steady_state_error"]
-    return name, condition["load mass (kg)"], result.status.value, float(error)
+    mass, cable = condition["load mass (kg)"], condition["cable (m)"]
+    return name, mass, cable, result.status.value, float(error)
 
 
 def main() -> None:
@@ -58,15 +59,17 @@ def main() -> None:
     with ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(_steady_height, tasks))
     print(f"{len(rows)} runs in {time.perf_counter() - t0:.0f} s; steady height error (mm):")
-    print("controller  load (kg)  runs  failed  max     median")
+    print("controller  load (kg)  cable (m)  runs  failed  max      median")
     for name in names:
         for m in grid.masses:
-            mine = [r for r in rows if r[0] == name and r[1] == m]
-            errors = np.array([r[3] for r in mine if r[2] == "completed"])
-            failed = sum(r[2] != "completed" for r in mine)
-            peak = 1e3 * errors.max() if errors.size else float("nan")
-            mid = 1e3 * float(np.median(errors)) if errors.size else float("nan")
-            print(f"{name:10s}  {m:9.2f}  {len(mine):4d}  {failed:6d}  {peak:6.3f}  {mid:6.3f}")
+            for c in grid.cables:
+                mine = [r for r in rows if r[0] == name and r[1] == m and r[2] == c]
+                errors = np.array([r[4] for r in mine if r[3] == "completed"])
+                failed = sum(r[3] != "completed" for r in mine)
+                peak = 1e3 * errors.max() if errors.size else float("nan")
+                mid = 1e3 * float(np.median(errors)) if errors.size else float("nan")
+                print(f"{name:10s}  {m:9.2f}  {c:9.2f}  {len(mine):4d}  {failed:6d}  "
+                      f"{peak:7.3f}  {mid:7.3f}")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.interface import CompiledController
-from slungload.conventions import IPSI, STATE_NAMES
+from slungload.conventions import STATE_NAMES
 from slungload.envs.kernels import (
     ACTION_MODES,
     ATTITUDE,
@@ -29,8 +29,8 @@ from slungload.envs.kernels import (
     REWARD_TERMS,
     THRUST_MOMENTS,
     EnvPacked,
-    env_observe,
     new_env_memory,
+    start_episode,
     vector_transition,
 )
 from slungload.errors import ConfigError
@@ -48,7 +48,6 @@ from slungload.sim.loop import (
     RUNNING,
     SIGNAL_NAMES,
     new_loop_memory,
-    start_plant,
 )
 from slungload.sim.scenario import Scenario, load_scenario
 from slungload.sim.scenario.schema import SEED_MAX, PlantConfig
@@ -418,13 +417,10 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         rows = self._run.n_control + 1 if self.keep_record else self.parts.packed.substeps + 1
         self._data = np.full((rows, N_SIGNALS), np.nan)
         self._lists = (List([self._run]), List([self._plant]), List([self._data]))
-        self._reset_controller(self._cp, self._cm)
-        start_plant(self._plant, self._run, self._traj, self._mem)
-        em = self._em
-        em.k[0] = 0
-        em.yaw_sp[0] = self._run.x0[IPSI]
-        em.aref[:] = 0.0
-        env_observe(self.parts.packed, self._run, self._traj, self._mem, em, self._obs)
+        start_episode(
+            self.parts.packed, self._run, self._plant, self._traj, self._cp, self._cm,
+            self._mem, self._em, self._obs,
+        )  # fmt: skip
         self._done = False
         if self.render_mode is not None and self._renderer is None:
             from slungload.envs.render import Renderer

@@ -25,13 +25,22 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import prange
 from numba.extending import overload
 from numpy.typing import NDArray
 
 from slungload._jit import njit
 from slungload.control.cascade import CascadePacked, attitude_step
-from slungload.control.kernels import CACHED, controller_step
-from slungload.sim.loop import COMPLETED, RUNNING, SLACK_CABLE, plant_finish, plant_record
+from slungload.control.kernels import CACHED, controller_reset, controller_step
+from slungload.conventions import IPSI
+from slungload.sim.loop import (
+    COMPLETED,
+    RUNNING,
+    SLACK_CABLE,
+    plant_finish,
+    plant_record,
+    plant_start,
+)
 from slungload.sim.trajectories import reference_kernel
 
 THRUST_MOMENTS, ATTITUDE, RESIDUAL = range(3)
@@ -101,6 +110,30 @@ def new_env_memory() -> EnvMemory:
         np.zeros(1, dtype=np.int64), np.zeros(4), np.zeros(12), np.zeros(1), np.zeros(12),
         np.full(8, np.nan), np.full((8, 3), np.nan),
     )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def env_start(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-untyped-def]
+    """Start an episode: the controller's reset, the plant's initial state, period 0.
+
+    Resets the controller memory ``cm``, starts ``plant`` (its initial state, period
+    0 sampled), starts the env's memory (period 0, the yaw set-point at the initial
+    yaw) and writes the first observation into ``obs``.
+    """
+    controller_reset(cp, cm)
+    plant_start(plant, run, traj, mem)
+    em.k[0] = 0
+    em.yaw_sp[0] = run.x0[IPSI]
+    aref = em.aref
+    for i in range(aref.shape[0]):
+        aref[i] = 0.0
+    env_observe(ep, run, traj, mem, em, obs)
+
+
+@njit(cache=True)
+def start_episode(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-untyped-def]
+    """:func:`env_start`, callable from Python (the single env's reset)."""
+    env_start(ep, run, plant, traj, cp, cm, mem, em, obs)
 
 
 @njit(cache=True, inline="always")
@@ -276,3 +309,95 @@ def vector_transition(
         )  # fmt: skip
         status[i] = st
         rewards[i] = r
+
+
+# Not inlined into vector_step: numba's parallel passes, given the inlined kernels in
+# the parallel loop's body, compiled a start that left the plant's state as it was.
+@njit(cache=True)
+def _vector_slot(  # type: ignore[no-untyped-def]
+    ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, start, obs, rewards,
+    terminated, truncated, i,
+):  # fmt: skip
+    """Plant ``i`` of :func:`vector_step`: its start or its env step, and its outcome."""
+    if start:
+        env_start(ep, run, plant, traj, cp, cm, mem, em, obs)
+        st, r = RUNNING, 0.0
+    else:
+        st, r = env_transition(
+            ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs
+        )
+    rewards[i] = r
+    terminated[i] = st != RUNNING and st != COMPLETED
+    truncated[i] = st == COMPLETED
+
+
+@njit(cache=True)
+def _vector_block(
+    c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
+    starting, obs, rewards, terminated, truncated,
+):  # type: ignore[no-untyped-def]  # fmt: skip
+    """The plants of block ``c`` of :func:`vector_step`, one after another."""
+    ep, traj, cp = eps[c], trajs[c], cps[c]
+    for i in range(bounds[c], bounds[c + 1]):
+        _vector_slot(
+            ep, runs[i], plants[i], traj, cp, cms[i], outs[i], gains[i], mems[i], ems[i],
+            actions[i], datas[i], starting[i], obs[i], rewards, terminated, truncated, i,
+        )  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def vector_step(
+    bounds,
+    eps,
+    trajs,
+    cps,
+    runs,
+    plants,
+    cms,
+    outs,
+    gains,
+    mems,
+    ems,
+    actions,
+    datas,
+    starting,
+    obs,
+    rewards,
+    terminated,
+    truncated,
+):  # type: ignore[no-untyped-def]
+    """One env step of every plant, the plants shared among the threads; no allocation.
+
+    Plant ``i`` with ``starting[i]`` starts its episode (:func:`env_start`: its
+    action is ignored, reward 0, neither terminated nor truncated); every other plant
+    takes :func:`env_transition`. ``obs`` (n, n_obs), ``rewards``, ``terminated`` and
+    ``truncated`` (n,) are written row by row.
+
+    The plants are cut into ``len(bounds) - 1`` blocks, block ``c`` the plants
+    ``bounds[c]`` to ``bounds[c + 1] - 1``, stepped one after another by one thread;
+    ``eps[c]``, ``trajs[c]``, ``cps[c]`` are that block's own copy of the env's
+    settings, the trajectory and the controller's constants (a reference count of an
+    array two threads share is a cache line the cores pass to and fro). Each plant's
+    numbers depend on its own arrays only: the same however many threads run the
+    blocks, and the same as :func:`vector_transition`. The other arguments are
+    those of :func:`vector_transition`.
+    """
+    for block in prange(len(bounds) - 1):
+        _vector_block(
+            np.int64(block),  # the parallel loop counts unsigned; the lists take int64
+            bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
+            starting, obs, rewards, terminated, truncated,
+        )  # fmt: skip
+
+
+@njit(cache=True)
+def vector_step_serial(
+    bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
+    starting, obs, rewards, terminated, truncated,
+):  # type: ignore[no-untyped-def]  # fmt: skip
+    """:func:`vector_step` in the calling thread alone: no parallel region to wait for."""
+    for c in range(len(bounds) - 1):
+        _vector_block(
+            c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions,
+            datas, starting, obs, rewards, terminated, truncated,
+        )  # fmt: skip

@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -13,11 +14,10 @@ from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.kernels import fresh_memory
-from slungload.conventions import IPSI
 from slungload.envs.env import build_env_parts, episode_setup
-from slungload.envs.kernels import env_observe, new_env_memory, vector_transition
+from slungload.envs.kernels import new_env_memory, vector_step, vector_step_serial
 from slungload.errors import ConfigError
-from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory, start_plant
+from slungload.sim.loop import N_SIGNALS, new_loop_memory
 from slungload.sim.scenario import Scenario
 
 __all__ = ["SlungLoadVectorEnv"]
@@ -33,12 +33,18 @@ class SlungLoadVectorEnv(VectorEnv):
     (Gymnasium's ``AutoresetMode.NEXT_STEP``): that step ignores its action and
     returns its first observation with reward 0.
 
+    The plants are stepped by ``threads`` threads at once, each plant's numbers the
+    same however many (``docs/envs.md``, "Vector environment").
+
     Parameters
     ----------
     num_envs : int
         Number of plants.
     scenario : Scenario, str or Path
         As for :class:`~slungload.envs.SlungLoadEnv`.
+    threads : int, optional
+        Threads stepping the plants, at most numba's (``numba.get_num_threads()``,
+        the default); 1 steps them in the calling thread alone.
     **options
         The options of :class:`~slungload.envs.SlungLoadEnv` (not ``keep_record``
         nor ``render_mode``).
@@ -47,10 +53,22 @@ class SlungLoadVectorEnv(VectorEnv):
     metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.NEXT_STEP}  # noqa: RUF012
 
     def __init__(
-        self, num_envs: int, scenario: Scenario | str | Path = "paper", **options: Any
+        self,
+        num_envs: int,
+        scenario: Scenario | str | Path = "paper",
+        *,
+        threads: int | None = None,
+        **options: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ConfigError(f"num_envs: must be a whole number >= 1, got {num_envs!r}")
+        most = numba.get_num_threads()
+        if threads is None:
+            threads = most
+        elif isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= most:
+            raise ConfigError(
+                f"threads: a whole number from 1 to numba's thread count {most}, got {threads!r}"
+            )
         self.parts = build_env_parts(scenario, **options)
         self.num_envs = num_envs
         self.single_observation_space = self.parts.observation_space
@@ -59,7 +77,6 @@ class SlungLoadVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.render_mode = None
         form = self.parts.compiled
-        self._cp, self._reset_controller = form.params, form.reset
         self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
         rows = self.parts.packed.substeps + 1
         # each plant's controller memory of its own, and the arrays its step writes
@@ -72,17 +89,26 @@ class SlungLoadVectorEnv(VectorEnv):
         self._datas = List([np.full((rows, N_SIGNALS), np.nan) for _ in range(num_envs)])
         self._runs: Any = None
         self._plants: Any = None
-        self._shared = (
-            List([self.parts.packed]), List([self._traj]), List([self._cp])
-        )  # fmt: skip
+        # the plants in one block per thread, each block with its own copy of what they
+        # share (vector_step says why)
+        blocks = min(threads, num_envs)
+        self._kernel = vector_step if blocks > 1 else vector_step_serial
+        self._bounds = np.linspace(0, num_envs, blocks + 1).round().astype(np.int64)
+        self._shared = tuple(
+            List([fresh_memory(bundle) for _ in range(blocks)])
+            for bundle in (self.parts.packed, self._traj, form.params)
+        )
         self._rngs = [seeding.np_random()[0] for _ in range(num_envs)]
         self._obs = np.zeros((num_envs, *self.single_observation_space.shape), dtype=np.float32)
         self._rewards = np.zeros(num_envs)
-        self._status = np.zeros(num_envs, dtype=np.int64)
+        self._terminated = np.zeros(num_envs, dtype=bool)
+        self._truncated = np.zeros(num_envs, dtype=bool)
         self._actions = np.zeros((num_envs, 4))
+        self._starting = np.zeros(num_envs, dtype=bool)
         self._needs_reset = np.zeros(num_envs, dtype=bool)
 
-    def _reset_one(self, i: int) -> None:
+    def _new_episode(self, i: int) -> None:
+        """Draw sub-env ``i``'s next episode (its plant, initial state, gusts, noise)."""
         setup = episode_setup(self.parts, self._rngs[i])
         run, plant = setup.packed(), setup.plant_bundle()
         if self._runs is None:
@@ -90,14 +116,18 @@ class SlungLoadVectorEnv(VectorEnv):
             self._plants = List([plant] * self.num_envs)
         self._runs[i] = run
         self._plants[i] = plant
-        self._reset_controller(self._cp, self._cms[i])
-        mem, em = self._mems[i], self._ems[i]
-        start_plant(plant, run, self._traj, mem)
-        em.k[0] = 0
-        em.yaw_sp[0] = run.x0[IPSI]
-        em.aref[:] = 0.0
-        env_observe(self.parts.packed, run, self._traj, mem, em, self._obs[i])
-        self._needs_reset[i] = False
+        self._starting[i] = True
+
+    def _step_all(self) -> None:
+        """The compiled step of every plant (``vector_step``): starts, steps, outcomes."""
+        eps, trajs, cps = self._shared
+        self._kernel(
+            self._bounds, eps, trajs, cps, self._runs, self._plants, self._cms, self._outs,
+            self._gains, self._mems, self._ems, self._actions, self._datas, self._starting,
+            self._obs, self._rewards, self._terminated, self._truncated,
+        )  # fmt: skip
+        self._starting[:] = False
+        self._needs_reset[:] = self._terminated | self._truncated
 
     def reset(
         self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None
@@ -114,7 +144,8 @@ class SlungLoadVectorEnv(VectorEnv):
         for i, s in enumerate(seeds):
             if s is not None or self._runs is None:
                 self._rngs[i] = seeding.np_random(s)[0]
-            self._reset_one(i)
+            self._new_episode(i)
+        self._step_all()  # every plant starts: no action is read
         return self._obs.copy(), {}
 
     def step(
@@ -124,24 +155,14 @@ class SlungLoadVectorEnv(VectorEnv):
         if self._runs is None:
             raise RuntimeError("SlungLoadVectorEnv.step called before reset()")
         self._actions[:] = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 4)
-        resetting = np.flatnonzero(self._needs_reset)
-        eps, trajs, cps = self._shared
-        vector_transition(
-            eps, self._runs, self._plants, trajs, cps, self._cms, self._outs, self._gains,
-            self._mems, self._ems, self._actions, self._datas, self._obs, self._rewards,
-            self._status,
+        for i in np.flatnonzero(self._needs_reset):
+            # finished at the last step: its slot starts a new episode instead (NEXT_STEP)
+            self._new_episode(int(i))
+        self._step_all()
+        return (
+            self._obs.copy(), self._rewards.copy(), self._terminated.copy(),
+            self._truncated.copy(), {},
         )  # fmt: skip
-        status = self._status
-        terminated = (status != RUNNING) & (status != COMPLETED)
-        truncated = status == COMPLETED
-        rewards = self._rewards.copy()
-        for i in resetting:
-            # the plant stepped above was finished; its slot starts a new episode instead
-            self._reset_one(int(i))
-            terminated[i] = truncated[i] = False
-            rewards[i] = 0.0
-        self._needs_reset |= terminated | truncated
-        return self._obs.copy(), rewards, terminated, truncated, {}
 
     @property
     def times(self) -> NDArray[np.float64]:

@@ -81,7 +81,7 @@ def test_threads_step_the_plants_as_one_thread_and_as_the_single_env():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["lqr", "adrc", "geometric", "zvd+pid"])
+@pytest.mark.parametrize("name", ["fuzzy-pid", "lqr", "adrc", "geometric", "zvd+pid"])
 def test_every_kind_in_the_vector_env_is_the_single_env(name):
     """Residual mode flies the scenario's own kind in every plant of the vector env."""
     sc = arena_scenario(load_scenario("paper"), name)

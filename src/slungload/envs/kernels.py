@@ -17,6 +17,11 @@ clipped to [-1, 1], ``c = offset + scale * a``):
 * ``RESIDUAL``: every period the scenario's own controller, any compiled kind
   (:func:`~slungload.control.kernels.controller_step`), runs and ``c`` is added to
   its ``u``, clipped to [u_low, u_high].
+
+An episode starts in :func:`env_start`. The vector env steps all its plants in one
+call of :func:`vector_step`, which shares them among numba's threads in blocks
+(:func:`vector_step_serial`: the same in the calling thread alone); the single env
+calls :func:`vector_transition` with one plant.
 """
 
 from __future__ import annotations
@@ -347,25 +352,9 @@ def _vector_block(
 
 @njit(cache=True, parallel=True)
 def vector_step(
-    bounds,
-    eps,
-    trajs,
-    cps,
-    runs,
-    plants,
-    cms,
-    outs,
-    gains,
-    mems,
-    ems,
-    actions,
-    datas,
-    starting,
-    obs,
-    rewards,
-    terminated,
-    truncated,
-):  # type: ignore[no-untyped-def]
+    bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
+    starting, obs, rewards, terminated, truncated,
+):  # type: ignore[no-untyped-def]  # fmt: skip
     """One env step of every plant, the plants shared among the threads; no allocation.
 
     Plant ``i`` with ``starting[i]`` starts its episode (:func:`env_start`: its

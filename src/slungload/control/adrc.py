@@ -80,6 +80,8 @@ from slungload.conventions import (
     IX,
     IY,
     IZ,
+    REF_YAW_ACC,
+    pack_reference,
 )
 from slungload.errors import ConfigError
 from slungload.model.params import Params
@@ -452,7 +454,7 @@ def adrc_attitude(settings, z, last, started, terms, r, m, rd, md, period, veh, 
                                       period, rd[c], md[c], 0.0, False)  # fmt: skip
     u[0] = held[0]
     attitude_moments(veh, lim, outputs[CH_PHI], outputs[CH_THETA], outputs[CH_PSI], y[IP], y[IQ],
-                     y[IR], ref[11], u)  # fmt: skip
+                     y[IR], ref[REF_YAW_ACC], u)  # fmt: skip
 
 
 @kernel
@@ -674,11 +676,9 @@ class ADRCController:
 
     def update(self, t: float, measurement: NDArray[np.float64], reference: tuple) -> NDArray:
         """Return ``[U1, U2, U3, U4]`` (N) for this inner period."""
-        ref = self._ref
-        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
-        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
+        pack_reference(reference, self._ref)
         y = np.ascontiguousarray(measurement, dtype=np.float64)
-        adrc_step(self._params, self._memory, y, ref, self._u)
+        adrc_step(self._params, self._memory, y, self._ref, self._u)
         return self._u.copy()
 
     def gains(self) -> NDArray[np.float64]:

@@ -69,6 +69,8 @@ from slungload.conventions import (
     ITHETA,
     IVX,
     IX,
+    REF_YAW,
+    pack_reference,
 )
 from slungload.errors import ConfigError
 from slungload.model.params import Params
@@ -591,7 +593,7 @@ def so3_command(so3, heading, h, veh, lim, y, ref, force, w, psi, counts, R, Rd,
     w[_W], w[_W + 1], w[_W + 2] = p, q, r
     f0, f1, f2 = force[0], force[1], force[2]
     norm = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
-    desired_rates_kernel(f0 / norm, f1 / norm, f2 / norm, ref[9], heading, h, psi, counts, Rd,
+    desired_rates_kernel(f0 / norm, f1 / norm, f2 / norm, ref[REF_YAW], heading, h, psi, counts, Rd,
                          Rd1, Rd2, w)  # fmt: skip
     so3_law(R, Rd, w, so3)
     for i in range(3):
@@ -906,10 +908,8 @@ class GeometricController:
         return w[_QC_DOT : _QC_DOT + 3].copy(), w[_QC_DDOT : _QC_DDOT + 3].copy()
 
     def _pack(self, reference: tuple) -> NDArray[np.float64]:
-        ref = self._ref
-        ref[0:3], ref[3:6], ref[6:9] = reference[0], reference[1], reference[2]
-        ref[9], ref[10], ref[11] = reference[3], reference[4], reference[5]
-        return ref
+        pack_reference(reference, self._ref)
+        return self._ref
 
     def _outer(self, y: NDArray[np.float64], ref: tuple) -> None:
         """One period of the load and cable law (:func:`geometric_outer`)."""

@@ -37,7 +37,7 @@ from numpy.typing import NDArray
 from slungload._jit import njit
 from slungload.control.cascade import CascadePacked, attitude_step
 from slungload.control.kernels import CACHED, controller_reset, controller_step
-from slungload.conventions import IPSI
+from slungload.conventions import IPSI, REF_YAW, REF_YAW_RATE
 from slungload.sim.loop import (
     COMPLETED,
     RUNNING,
@@ -95,7 +95,7 @@ class EnvMemory(NamedTuple):
 
     ``k`` (1) the controller period reached; ``cmd`` (4) the action's command;
     ``aref`` (12) the reference the attitude mode hands the attitude loop (yaw
-    set-point in ``aref[9]``, yaw rate in ``aref[10]``); ``yaw_sp`` (1) the yaw
+    set-point in ``aref[REF_YAW]``, yaw rate in ``aref[REF_YAW_RATE]``); ``yaw_sp`` (1) the yaw
     set-point, rad; ``ahead`` (12) scratch for the reference ahead; ``no_outputs``
     (8) and ``no_gains`` (8, 3) NaN, recorded where no built-in channel runs.
     """
@@ -156,7 +156,7 @@ def env_observe(ep, run, traj, mem, em, obs):  # type: ignore[no-untyped-def]
         val[3 + i] = ref[3 + i] - y[8 + i]  # velocity error, m/s
         val[9 + i] = y[11 + i]  # body rates p, q, r, rad/s
     val[6], val[7] = y[3], y[4]  # roll, pitch, rad
-    e_psi = ref[9] - y[5]
+    e_psi = ref[REF_YAW] - y[IPSI]
     val[8] = math.atan2(math.sin(e_psi), math.cos(e_psi))  # yaw error in (-pi, pi], rad
     val[12], val[13], val[14], val[15] = y[6], y[7], y[14], y[15]  # swing, rad and rad/s
     t = em.k[0] * run.period
@@ -243,7 +243,7 @@ def env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, d
             u[i] = _clip(cmd[i], lo[i], hi[i])
         outputs, gains = em.no_outputs, em.no_gains
     elif mode == ATTITUDE:
-        em.aref[10] = cmd[3]
+        em.aref[REF_YAW_RATE] = cmd[3]
     k = em.k[0]
     status = RUNNING
     for _ in range(ep.substeps):
@@ -252,7 +252,7 @@ def env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, d
             for i in range(4):
                 u[i] = _clip(u[i] + cmd[i], lo[i], hi[i])
         elif mode == ATTITUDE:
-            em.aref[9] = em.yaw_sp[0]
+            em.aref[REF_YAW] = em.yaw_sp[0]
             attitude_command(cp, cm, cmd, lo, hi, em.aref, y, u)
             em.yaw_sp[0] += cmd[3] * run.period
         status, _ = plant_finish(plant, run, traj, mem, k, outputs, gains, data)

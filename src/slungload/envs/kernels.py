@@ -34,7 +34,7 @@ from numba import prange
 from numba.extending import overload
 from numpy.typing import NDArray
 
-from slungload._jit import njit
+from slungload._jit import kernel, njit
 from slungload.control.cascade import CascadePacked, attitude_step
 from slungload.control.kernels import CACHED, controller_reset, controller_step
 from slungload.conventions import IPSI, REF_YAW, REF_YAW_RATE
@@ -135,7 +135,7 @@ def env_start(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-un
     env_observe(ep, run, traj, mem, em, obs)
 
 
-@njit(cache=True)
+@kernel
 def start_episode(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-untyped-def]
     """:func:`env_start`, callable from Python (the single env's reset)."""
     env_start(ep, run, plant, traj, cp, cm, mem, em, obs)
@@ -147,27 +147,32 @@ def env_observe(ep, run, traj, mem, em, obs):  # type: ignore[no-untyped-def]
 
     From the measurement ``mem.y`` and the reference ``mem.ref`` of period
     ``em.k[0]``; the layout is ``docs/envs.md``'s. A non-finite entry becomes 0 and
-    every entry is clipped to [obs_low, obs_high].
+    every entry is clipped to [obs_low, obs_high]; nothing is allocated.
     """
     y, ref, ahead = mem.y, mem.ref, em.ahead
-    val = np.empty(obs.shape[0])
+    lo, hi = ep.obs_low, ep.obs_high
     for i in range(3):
-        val[i] = ref[i] - y[i]  # position error, m
-        val[3 + i] = ref[3 + i] - y[8 + i]  # velocity error, m/s
-        val[9 + i] = y[11 + i]  # body rates p, q, r, rad/s
-    val[6], val[7] = y[3], y[4]  # roll, pitch, rad
+        _observe(obs, i, ref[i] - y[i], lo, hi)  # position error, m
+        _observe(obs, 3 + i, ref[3 + i] - y[8 + i], lo, hi)  # velocity error, m/s
+        _observe(obs, 9 + i, y[11 + i], lo, hi)  # body rates p, q, r, rad/s
+    _observe(obs, 6, y[3], lo, hi)  # roll, rad
+    _observe(obs, 7, y[4], lo, hi)  # pitch, rad
     e_psi = ref[REF_YAW] - y[IPSI]
-    val[8] = math.atan2(math.sin(e_psi), math.cos(e_psi))  # yaw error in (-pi, pi], rad
-    val[12], val[13], val[14], val[15] = y[6], y[7], y[14], y[15]  # swing, rad and rad/s
+    _observe(obs, 8, math.atan2(math.sin(e_psi), math.cos(e_psi)), lo, hi)  # yaw error, rad
+    for i, slot in enumerate((6, 7, 14, 15)):
+        _observe(obs, 12 + i, y[slot], lo, hi)  # swing, rad and rad/s
     t = em.k[0] * run.period
     for j in range(ep.n_ahead):
         reference_kernel(traj, t + (j + 1) * ep.ahead_dt, ahead)
         for i in range(3):
-            val[16 + 3 * j + i] = ahead[i] - y[i]
-    lo, hi = ep.obs_low, ep.obs_high
-    for i in range(obs.shape[0]):
-        v = val[i] if math.isfinite(val[i]) else 0.0
-        obs[i] = min(max(v, lo[i]), hi[i])
+            _observe(obs, 16 + 3 * j + i, ahead[i] - y[i], lo, hi)
+
+
+@njit(cache=True, inline="always")
+def _observe(obs, i, value, lo, hi):  # type: ignore[no-untyped-def]
+    """Entry ``i`` of the observation: ``value`` (0 where not finite) clipped to [lo, hi]."""
+    v = value if math.isfinite(value) else 0.0
+    obs[i] = min(max(v, lo[i]), hi[i])
 
 
 @njit(cache=True, inline="always")
@@ -308,17 +313,25 @@ def vector_transition(
     """
     ep, traj, cp = eps[0], trajs[0], cps[0]
     for i in range(len(runs)):
-        st, r = env_transition(
+        _transition_slot(
             ep, runs[i], plants[i], traj, cp, cms[i], outs[i], gains[i], mems[i], ems[i],
-            actions[i], datas[i], obs[i],
+            actions[i], datas[i], obs[i], rewards, status, i,
         )  # fmt: skip
-        status[i] = st
-        rewards[i] = r
+
+
+@kernel
+def _transition_slot(  # type: ignore[no-untyped-def]
+    ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs, rewards, status, i
+):  # fmt: skip
+    """Plant ``i`` of :func:`vector_transition`, compiled without reference counts."""
+    st, r = env_transition(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs)
+    status[i] = st
+    rewards[i] = r
 
 
 # Not inlined into vector_step: numba's parallel passes, given the inlined kernels in
 # the parallel loop's body, compiled a start that left the plant's state as it was.
-@njit(cache=True)
+@kernel
 def _vector_slot(  # type: ignore[no-untyped-def]
     ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, start, obs, rewards,
     terminated, truncated, i,

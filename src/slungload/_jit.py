@@ -36,7 +36,7 @@ __all__ = [
 
 njit = numba.njit
 
-KERNEL_OPTIONS: dict[str, Any] = {"cache": True, "nogil": True, "_nrt": False}
+KERNEL_OPTIONS: Any = {"cache": True, "nogil": True, "_nrt": False}
 """numba's options for the loop and the controllers' steps: cached, without the GIL, and
 without numba's reference counting.
 

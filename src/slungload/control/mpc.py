@@ -35,7 +35,7 @@ import scipy.linalg
 import scipy.sparse as sp
 from numpy.typing import NDArray
 
-from slungload._jit import kernel, njit
+from slungload._jit import njit
 from slungload.control.baselines import (
     AttitudeGains,
     AttitudeLoop,
@@ -146,7 +146,10 @@ def mpc_error_state(y, ref, mt, g, force_est, x0):  # type: ignore[no-untyped-de
     return alpha_ff, beta_ff
 
 
-@kernel
+# With numba's reference counts: np.dot into a given array is numba's only product
+# here, and numba compiles it only where the runtime is on. Called from Python, once
+# per MPC period, so the counts cost nothing that matters.
+@njit(cache=True, nogil=True)
 def mpc_qp_vectors(y, ref, force_est, F, Sx, consts, constrained, x0, q, l, u, work_q, work_x):  # type: ignore[no-untyped-def]
     """:func:`mpc_error_state` into ``x0``, then :func:`mpc_bounds`: one call per MPC period.
 

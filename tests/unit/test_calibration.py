@@ -343,3 +343,89 @@ def test_same_seed_same_search_for_any_workers():
     )
     np.testing.assert_array_equal(a.history, b.history)
     np.testing.assert_array_equal(a.evaluated, b.evaluated)
+
+
+# --- plausibility: a bound on the swing, the swing read as peaks ---------------------
+
+
+def swinging_runner(scenario: Any) -> FakeResult:
+    """The fake of :func:`fake_runner` whose swing amplitude grows with kp_x: 2 deg x kp_x / 5."""
+    kp = scenario.controller.x.kp
+    t = np.round(np.arange(0.0, 40.0 + DT / 2, DT), 10)
+    return FakeResult(
+        t, signals(t, 5.0 / kp, math.radians(2.0) * kp / 5.0), SimpleNamespace(duration=40.0)
+    )
+
+
+def test_the_swing_bound_penalises_a_run_past_it():
+    r = fake_result()  # alpha = 2 deg sin, beta = 2 deg cos
+    peak = max(np.max(np.abs(r["alpha"])), np.max(np.abs(r["beta"])))  # by hand
+    assert math.degrees(peak) == pytest.approx(2.0, rel=1e-12)
+    paper = {"x settling time (s)": 5.0, "alpha swing error (deg)": 1.0}
+    free = cal.match(r, paper)
+    assert free.feasible and free.swing_peak == peak
+    # a bound above the peak changes nothing
+    loose = cal.match(r, paper, swing_peak_max=math.radians(2.5))
+    assert loose.feasible and loose.distance == free.distance
+    # a bound of half the peak: ln(100) * (2 - 1/2), above any completed run's ln(100)
+    tight = cal.match(r, paper, swing_peak_max=peak / 2.0)
+    assert not tight.feasible
+    assert tight.distance == pytest.approx(1.5 * math.log(cal.RATIO_CLAMP), rel=1e-12)
+    assert tight.distance > math.log(cal.RATIO_CLAMP)
+    assert tight.figures == free.figures  # still read, for the report
+
+
+def test_the_peak_reading_is_metrics_peak():
+    r = fake_result()
+    paper = {"alpha swing error (deg)": 1.0, "beta swing error (deg)": 1.0}
+    for reading, fn in (("peak", metrics.peak_abs), ("rms", metrics.rms)):
+        choices = cal.CalibrationBounds().but(swing_reading=reading).choices
+        mt = cal.match(r, paper, choices)
+        assert mt.definition["swing_error"] == reading
+        for a in ("alpha", "beta"):
+            assert mt.figures[f"{a} swing error (deg)"] == math.degrees(fn(r.t, r[a]))
+    both = cal.CalibrationBounds().but(swing_reading="either").choices
+    assert both.swing_error == cal.SWING_ERRORS
+
+
+def test_a_bounded_search_keeps_to_feasible_swings():
+    # target: the fake's figures at kp_x = 5 (tau = 1 s, swing 2 deg); a 1.5 deg bound
+    # allows kp_x <= 3.75 only, so the best found is feasible and at most 1.5 deg
+    s = load_scenario("paper")
+    target = cal.figure_variants(fake_result(40.0, 1.0))["position_response"]["settling 5 %"]
+    space = cal.calibration_space("pid", span=4.0, initial={}, gains=("xy.kp",))
+    bound = math.radians(1.5)
+    free = cal.calibrate(s, "pid", 40, seed=2, paper=target, space=space,
+                         work=Work(workers=1, runner=swinging_runner))  # fmt: skip
+    res = cal.calibrate(s, "pid", 40, seed=2, paper=target, space=space, swing_peak_max=bound,
+                        work=Work(workers=1, runner=swinging_runner))  # fmt: skip
+    assert free.best.swing_peak > bound  # unbounded, the search swings past it
+    assert res.best.feasible and res.best.swing_peak <= bound
+    kp = 2.5 * 10.0 ** res.evaluated[:, 0]  # the scenario's kp_x is 2.5
+    swung = math.radians(2.0) * kp / 5.0 > bound * (1 + 1e-9)
+    assert swung.any() and (res.history[swung] > math.log(cal.RATIO_CLAMP)).all()
+    assert (res.history[~swung] <= math.log(cal.RATIO_CLAMP)).all()
+    data = res.to_dict()
+    assert data["swing_peak_max_deg"] == pytest.approx(1.5, rel=1e-12)
+    assert data["best_feasible"] is True
+
+
+def test_bad_swing_options(tmp_path, capsys):
+    for bad in (-0.1, 0.0, math.nan, math.inf):
+        with pytest.raises(ConfigError, match="swing_peak_max must be a finite angle > 0"):
+            cal.CalibrationBounds(swing_peak_max=bad)
+    with pytest.raises(ConfigError, match="unknown swing reading 'max'; allowed: rms, peak"):
+        cal.CalibrationBounds().but(swing_reading="max")
+    with pytest.raises(ConfigError, match="swing_peak_max must be a finite angle > 0"):
+        cal.calibrate(load_scenario("paper"), "pid", 10, swing_peak_max=-1.0,
+                      work=Work(runner=fake_runner, workers=1))  # fmt: skip
+    out = tmp_path / "out"
+    for argv, words in (
+        (["--swing-peak-max", "-15"], ["--swing-peak-max", "must be finite and > 0"]),
+        (["--swing-peak-max", "x"], ["--swing-peak-max", "must be a number"]),
+        (["--swing-reading", "max"], ["--swing-reading", "invalid choice: 'max'"]),
+    ):
+        assert main(["calibrate", *argv, "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert "Traceback" not in err and all(w in err for w in words)
+    assert not out.exists()

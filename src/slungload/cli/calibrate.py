@@ -11,6 +11,7 @@ from slungload.cli.common import (
     add_set_option,
     add_study_options,
     nonneg_int,
+    positive_float,
     positive_int,
     say,
     scenario_help,
@@ -45,6 +46,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="population, divides the budget (default: near sqrt(budget))")  # fmt: skip
     p.add_argument("--bounds", metavar="FILE", default=None,
                    help="TOML file of search bounds (default: docs/calibration.md)")  # fmt: skip
+    p.add_argument("--swing-peak-max", metavar="DEG", type=positive_float, default=None,
+                   help="bound on the largest |alpha| or |beta| over the flight, deg: a "
+                   "run above it is infeasible and penalised (default: no bound)")  # fmt: skip
+    p.add_argument("--swing-reading", choices=("rms", "peak", "either"), default=None,
+                   help="read the paper's swing errors as the RMS over the run, the peak, "
+                   "or whichever fits (default: the bounds file's, else either)")  # fmt: skip
     p.add_argument("--fuzzy-inference", choices=("exact", "table"), default=None,
                    help="fuzzy inference of every run (default: the scenario's; "
                    "table is about 6x faster)")  # fmt: skip
@@ -58,8 +65,15 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_calibrate(args: argparse.Namespace) -> int:
+    import math
+
     from slungload.sim.scenario import load_scenario
-    from slungload.studies.calibration import load_bounds, run_calibration, write_calibration
+    from slungload.studies.calibration import (
+        CalibrationBounds,
+        load_bounds,
+        run_calibration,
+        write_calibration,
+    )
     from slungload.studies.tuning import de_schedule
 
     overrides: dict = {}
@@ -68,7 +82,9 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     if args.duration is not None:
         overrides["duration"] = args.duration
     scenario = load_scenario(args.scenario, overrides=overrides or None, settings=args.settings)
-    bounds = load_bounds(args.bounds) if args.bounds is not None else None
+    bounds = load_bounds(args.bounds) if args.bounds is not None else CalibrationBounds()
+    peak_max = None if args.swing_peak_max is None else math.radians(args.swing_peak_max)
+    bounds = bounds.but(swing_reading=args.swing_reading, swing_peak_max=peak_max)
     check_study_out(args)
     pop, gens = de_schedule(args.budget, args.population)
     kinds = ("pid", "fuzzy-pid") if args.controller == "both" else (args.controller,)

@@ -32,6 +32,14 @@ already inside its band) or ``inf`` (never settles) counts as a large, finite
 miss. A run that does not complete has ``D = ln(RATIO_CLAMP) * (2 - t_end /
 duration)``, above every completed run; one that raises
 :class:`~slungload.errors.SlungloadError` has ``2 ln(RATIO_CLAMP)``.
+
+Plausibility
+------------
+``swing_peak_max`` (rad, off by default) bounds the largest ``|alpha|`` or ``|beta|``
+over the flight (:func:`slungload.metrics.peak_abs`). A completed run above it is
+infeasible and penalised, ``D = ln(RATIO_CLAMP) * (2 - bound / peak)``
+(:func:`infeasible_distance`): above every feasible completed run, graded so that the
+optimiser is led towards smaller swings, and within the range of the failed runs.
 """
 
 from __future__ import annotations
@@ -39,7 +47,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -63,6 +71,7 @@ __all__ = [
     "DEFAULT_SPAN",
     "FIGURES",
     "RATIO_CLAMP",
+    "SWING_READINGS",
     "Calibration",
     "CalibrationBounds",
     "CalibrationResult",
@@ -71,12 +80,15 @@ __all__ = [
     "Match",
     "calibrate",
     "calibration_space",
+    "check_swing_peak_max",
     "distance",
     "figure_variants",
+    "infeasible_distance",
     "load_bounds",
     "log_ratio",
     "match",
     "run_calibration",
+    "swing_peak",
     "write_calibration",
 ]
 
@@ -114,6 +126,13 @@ POSITION_RESPONSES: dict[str, tuple[float, bool]] = {
 
 SWING_ERRORS = ("peak", "rms")
 """Swing error: :func:`slungload.metrics.peak_abs` or :func:`slungload.metrics.rms` (whole run)."""
+
+SWING_READINGS: dict[str, tuple[str, ...]] = {
+    "rms": ("rms",),
+    "peak": ("peak",),
+    "either": SWING_ERRORS,
+}
+"""``--swing-reading``: the swing-error definitions each reading allows."""
 
 SWING_RESPONSES: dict[str, float] = {"settling 2 %": 0.02, "settling 5 %": 0.05}
 """Swing response time: ``band_rel`` of :func:`slungload.metrics.swing_response_time`."""
@@ -250,6 +269,10 @@ class Match:
         Every figure under every allowed definition (:func:`figure_variants`).
     status : str
         The run's exit status.
+    swing_peak : float
+        The largest ``|alpha|`` or ``|beta|`` over the flight, rad (NaN for a failed run).
+    feasible : bool
+        False when ``swing_peak`` exceeds the bound given to :func:`match`.
     """
 
     distance: float
@@ -257,6 +280,8 @@ class Match:
     figures: dict[str, float]
     variants: dict[str, dict[str, dict[str, float]]]
     status: str
+    swing_peak: float = math.nan
+    feasible: bool = True
 
 
 def _failure_distance(result: Any) -> float:
@@ -266,18 +291,56 @@ def _failure_distance(result: Any) -> float:
     return math.log(RATIO_CLAMP) * (2.0 - flown)
 
 
+def swing_peak(result: Any) -> float:
+    """The largest ``|alpha|`` or ``|beta|`` of a run, rad (:func:`slungload.metrics.peak_abs`)."""
+    t = np.asarray(result.t, dtype=float)
+    return max(m.peak_abs(t, result[a]) for a in SWING_CHANNELS)
+
+
+def check_swing_peak_max(bound: float | None) -> float | None:
+    """``bound`` (rad) if it is None or a finite angle > 0; else :class:`ConfigError`."""
+    if bound is None:
+        return None
+    ok = isinstance(bound, int | float) and not isinstance(bound, bool)
+    if not (ok and 0 < bound < math.inf):
+        shown = f"{bound!r} rad" if not ok else f"{bound!r} rad ({math.degrees(bound):g} deg)"
+        raise ConfigError(f"swing_peak_max must be a finite angle > 0, got {shown}")
+    return float(bound)
+
+
+def infeasible_distance(peak: float, bound: float) -> float:
+    """``ln(RATIO_CLAMP) * (2 - bound / peak)``: the distance of a run swinging past ``bound``.
+
+    Above ``ln(RATIO_CLAMP)``, the largest distance of a completed run, for any
+    ``peak > bound``, and rising with the peak towards ``2 ln(RATIO_CLAMP)`` (rad, or
+    any one unit for both).
+
+    Examples
+    --------
+    >>> infeasible_distance(2.0, 1.0) == 1.5 * math.log(RATIO_CLAMP)
+    True
+    """
+    return math.log(RATIO_CLAMP) * (2.0 - bound / peak)
+
+
 def match(
-    result: Any, paper: Mapping[str, float], choices: DefinitionChoices | None = None
+    result: Any,
+    paper: Mapping[str, float],
+    choices: DefinitionChoices | None = None,
+    swing_peak_max: float | None = None,
 ) -> Match:
     """The distance of one run to ``paper`` at the definitions that minimise it.
 
     The squared distance is a sum over groups of figures, each depending on its
     own definition only, so the best definition of each group is found alone
-    (the first listed wins a tie).
+    (the first listed wins a tie). A completed run whose :func:`swing_peak`
+    exceeds ``swing_peak_max`` (rad) keeps its figures and definitions but has
+    the distance :func:`infeasible_distance`.
     """
     status = getattr(result.status, "value", str(result.status))
     if not result.ok:
         return Match(_failure_distance(result), {}, {}, {}, status)
+    peak = swing_peak(result)
     variants = figure_variants(result, choices)
     definition: dict[str, str] = {}
     figures: dict[str, float] = {}
@@ -290,7 +353,10 @@ def match(
         best = min(by_def, key=sq)
         definition[group] = best
         figures.update(by_def[best])
-    return Match(distance(figures, paper), definition, figures, variants, status)
+    if swing_peak_max is not None and peak > swing_peak_max:
+        d = infeasible_distance(peak, swing_peak_max)
+        return Match(d, definition, figures, variants, status, peak, False)
+    return Match(distance(figures, paper), definition, figures, variants, status, peak)
 
 
 @dataclass(frozen=True)
@@ -421,6 +487,8 @@ class CalibrationBounds:
         A subset of the tuner's parameter names (None: all of each controller's).
     choices : DefinitionChoices
         The allowed metric definitions.
+    swing_peak_max : float or None
+        The bound on the largest swing over the flight, rad (None: no bound).
     """
 
     span: float = DEFAULT_SPAN
@@ -429,6 +497,37 @@ class CalibrationBounds:
     )
     gains: tuple[str, ...] | None = None
     choices: DefinitionChoices = field(default_factory=DefinitionChoices)
+    swing_peak_max: float | None = None
+
+    def __post_init__(self) -> None:
+        check_swing_peak_max(self.swing_peak_max)
+
+    def but(
+        self, swing_reading: str | None = None, swing_peak_max: float | None = None
+    ) -> CalibrationBounds:
+        """These bounds with the swing error read as ``swing_reading`` and the swing bounded.
+
+        Parameters
+        ----------
+        swing_reading : {"rms", "peak", "either"}, optional
+            Replaces ``choices.swing_error`` (:data:`SWING_READINGS`); None keeps it.
+        swing_peak_max : float, optional
+            Replaces :attr:`swing_peak_max`, rad; None keeps it.
+
+        Raises
+        ------
+        ConfigError
+            An unknown reading or a bound that is not a finite angle > 0.
+        """
+        choices = self.choices
+        if swing_reading is not None:
+            if swing_reading not in SWING_READINGS:
+                raise ConfigError(
+                    f"unknown swing reading {swing_reading!r}; allowed: {', '.join(SWING_READINGS)}"
+                )
+            choices = replace(choices, swing_error=SWING_READINGS[swing_reading])
+        bound = self.swing_peak_max if swing_peak_max is None else swing_peak_max
+        return replace(self, choices=choices, swing_peak_max=check_swing_peak_max(bound))
 
     def space(self, controller: str) -> CalibrationSpace:
         """The searched vector of ``controller`` (gains of other controllers are skipped)."""
@@ -546,13 +645,14 @@ class _Distance:
     runner: Runner
     paper: tuple[tuple[str, float], ...]
     choices: DefinitionChoices
+    swing_peak_max: float | None = None
 
     def __call__(self, u: NDArray[np.float64]) -> float:
         try:
             result = self.runner(self.space.apply(self.scenario, u))
         except SlungloadError:
             return 2.0 * math.log(RATIO_CLAMP)
-        return match(result, dict(self.paper), self.choices).distance
+        return match(result, dict(self.paper), self.choices, self.swing_peak_max).distance
 
 
 @dataclass(frozen=True)
@@ -578,6 +678,8 @@ class CalibrationResult:
     scenario : Scenario
         The calibrated scenario (best gains and initial state).
     choices : DefinitionChoices
+    swing_peak_max : float or None
+        The bound on the largest swing, rad (None: none).
     """
 
     controller: str
@@ -594,6 +696,7 @@ class CalibrationResult:
     budget: int
     scenario: Scenario
     choices: DefinitionChoices = field(default_factory=DefinitionChoices)
+    swing_peak_max: float | None = None
 
     @property
     def distance(self) -> float:
@@ -639,6 +742,9 @@ class CalibrationResult:
                 n: "rad" if n in ANGLE_STATES else "m" for n, _, _ in self.space.initial
             },
             "definition_choices": {g: list(self.choices.options(g)) for g in GROUPS},
+            "swing_peak_max_deg": _deg_or_none(self.swing_peak_max),
+            "best_swing_peak_deg": _deg_or_none(self.best.swing_peak),
+            "best_feasible": self.best.feasible,
             "start_distance": self.start.distance,
             "best_distance": self.best.distance,
             "x": [float(v) for v in self.x],
@@ -651,6 +757,10 @@ class CalibrationResult:
             "best_per_generation": [float(v) for v in self.best_per_generation],
             "history": [float(v) for v in self.history],
         }
+
+
+def _deg_or_none(angle: float | None) -> float | None:
+    return None if angle is None or not math.isfinite(angle) else math.degrees(angle)
 
 
 def _check_paper(paper: Mapping[str, float]) -> dict[str, float]:
@@ -677,6 +787,7 @@ def calibrate(
     space: CalibrationSpace | None = None,
     choices: DefinitionChoices | None = None,
     population: int | None = None,
+    swing_peak_max: float | None = None,
 ) -> CalibrationResult:
     """Search the open choices that bring ``controller``'s figures closest to ``paper``.
 
@@ -705,6 +816,9 @@ def calibrate(
         Allowed metric definitions (default: all).
     population : int, optional
         Force the population size.
+    swing_peak_max : float, optional
+        Bound on the largest ``|alpha|`` or ``|beta|`` over the flight, rad; a
+        run above it is penalised (:func:`infeasible_distance`). Default: no bound.
 
     Returns
     -------
@@ -722,9 +836,10 @@ def calibrate(
             f"the calibration space is for {space.gains.controller}, not {controller}"
         )
     choices = choices or DefinitionChoices()
+    bound = check_swing_peak_max(swing_peak_max)
     start = scenario.with_controller(controller)
     space.gains.check(start)
-    objective = _Distance(start, space, runner, tuple(target.items()), choices)
+    objective = _Distance(start, space, runner, tuple(target.items()), choices, bound)
     history, evaluated, pop, gens = evolve(
         objective,
         space.bounds,
@@ -740,9 +855,15 @@ def calibrate(
     i_best = int(np.argmin(history))
     x_best = evaluated[i_best]
     calibrated = space.apply(start, x_best)
-    best = match(runner(calibrated), target, choices)
-    start_match = match(runner(space.apply(start, evaluated[0])), target, choices)
+    best = match(runner(calibrated), target, choices, bound)
+    start_match = match(runner(space.apply(start, evaluated[0])), target, choices, bound)
     definition = ", ".join(f"{g.replace('_', ' ')} {d}" for g, d in best.definition.items())
+    plausible = (
+        ""
+        if bound is None
+        else f", largest swing {math.degrees(best.swing_peak):.3g} deg (bound "
+        f"{math.degrees(bound):.3g} deg{'' if best.feasible else ', exceeded'})"
+    )
     calibrated = calibrated.model_copy(
         update={
             "name": f"{scenario.name}-calibrated-{controller}",
@@ -750,7 +871,7 @@ def calibrate(
                 f"{scenario.name} with {controller} gains and initial state calibrated to the "
                 f"paper's table by slungload calibrate (budget {budget}, seed {seed}): "
                 f"D = {best.distance:.4g} vs {start_match.distance:.4g} at the start, with "
-                f"the figures read as: {definition or 'none (the run failed)'}"
+                f"the figures read as: {definition or 'none (the run failed)'}{plausible}"
             ),
         }
     )
@@ -769,6 +890,7 @@ def calibrate(
         budget=budget,
         scenario=calibrated,
         choices=choices,
+        swing_peak_max=bound,
     )
 
 
@@ -836,11 +958,18 @@ class Calibration:
         lines = []
         for res in self.results.values():
             d = ", ".join(f"{g.replace('_', ' ')}: {n}" for g, n in res.best.definition.items())
+            peak = _deg_or_none(res.best.swing_peak)
+            swing = "" if peak is None else f"; largest swing {peak:.3g} deg"
+            if res.swing_peak_max is not None:
+                swing += (
+                    f" (bound {math.degrees(res.swing_peak_max):.3g} deg"
+                    f"{'' if res.best.feasible else ', exceeded: no feasible run found'})"
+                )
             lines.append(
                 f"- {LABELS[res.controller]}: D = {res.distance:.3f} "
                 f"(start {res.start.distance:.3f}; "
                 f"typical miss exp(D) - 1 = {math.expm1(res.distance):.0%}), "
-                f"{res.budget} simulations, seed {res.seed}; definitions: {d or '-'}"
+                f"{res.budget} simulations, seed {res.seed}; definitions: {d or '-'}{swing}"
             )
             vals = res.space.values(res.x)
             lines.append("  - " + ", ".join(f"{k} {_value(k, v)}" for k, v in vals.items()))
@@ -898,11 +1027,12 @@ def run_calibration(
         results[kind] = calibrate(
             scenario, kind, budget, seed, space=space, choices=choices, population=population,
             work=work.but(runner=runner, progress=labelled),
+            swing_peak_max=bounds.swing_peak_max,
         )  # fmt: skip
     paired = None
     if {"pid", "fuzzy-pid"} <= set(results):
         base = results["pid"].scenario.with_controller("fuzzy-pid")
-        paired = match(runner(base), results["pid"].paper, choices)
+        paired = match(runner(base), results["pid"].paper, choices, bounds.swing_peak_max)
     return Calibration(results, paired)
 
 

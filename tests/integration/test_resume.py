@@ -86,8 +86,10 @@ def test_tune_of_two_controllers_interrupted_in_the_second(tmp_path, monkeypatch
 
 
 def test_calibrate_interrupted_at_half_resumes_to_the_same_files(tmp_path, monkeypatch, capsys):
-    # its figures read the final 10 s window, so a run lasts at least that
-    argv = ["calibrate", "--controller", "pid", "--budget", "10", "--duration", "10"]
+    # its figures read the final 10 s window, so a run lasts at least that; with the swing
+    # bound (penalised candidates) and the peak reading, which the resume must repeat
+    argv = ["calibrate", "--controller", "pid", "--budget", "10", "--duration", "10",
+            "--swing-peak-max", "5", "--swing-reading", "peak"]  # fmt: skip
     interrupt_and_resume(tmp_path, monkeypatch, capsys, argv, 5)
 
 

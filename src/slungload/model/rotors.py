@@ -146,7 +146,10 @@ class RotorParams:
         return speed
 
 
-@njit(cache=True)
+# With numba's runtime, said explicitly: mix allocates its scratch, and a function numba
+# compiles for a caller without the runtime (the loop, slungload._jit.kernel) inherits
+# the caller's choice unless it makes its own.
+@njit(cache=True, _nrt=True)
 def mix(rot: PackedRotors, u: NDArray[np.float64], thrust: NDArray[np.float64]) -> None:
     """Rotor thrust commands (N) for ``u = (U1, U2, U3, U4)``, with saturation priority.
 

@@ -30,8 +30,9 @@ from numba.core import event
 from slungload import _notices
 
 __all__ = [
-    "KERNEL_OPTIONS", "PRUNE_AFTER_S", "cache_dir", "cache_folders", "cache_tables", "clear",
-    "current_folder", "folder_size", "kernel", "njit", "prune", "source_key",
+    "COUNTED_OPTIONS", "KERNEL_OPTIONS", "PRUNE_AFTER_S", "cache_dir", "cache_folders",
+    "cache_tables", "clear", "current_folder", "folder_size", "kernel", "njit", "prune",
+    "source_key",
 ]  # fmt: skip
 
 njit = numba.njit
@@ -45,6 +46,12 @@ for a bundle of a controller or the plant, those counts cost some twenty times t
 arithmetic of a PID step (``benchmarks/bench_closed_loop.py``). A kernel allocates
 nothing, and every array it is given outlives its call, so there is nothing to count:
 without the runtime, numba refuses at compile time a kernel that would allocate."""
+
+
+COUNTED_OPTIONS: Any = {"cache": True, "_nrt": True}
+"""numba's options for a function that allocates and that a kernel may call: with the runtime,
+said explicitly. A function numba compiles for a caller without the runtime inherits the
+caller's choice unless it makes its own, and an allocation needs the runtime."""
 
 
 def kernel(function: Any) -> Any:

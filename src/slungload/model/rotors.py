@@ -26,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from slungload._jit import njit
+from slungload._jit import COUNTED_OPTIONS, njit
 from slungload.errors import InputError
 
 LAYOUTS: tuple[str, ...] = ("x", "+")
@@ -146,10 +146,8 @@ class RotorParams:
         return speed
 
 
-# With numba's runtime, said explicitly: mix allocates its scratch, and a function numba
-# compiles for a caller without the runtime (the loop, slungload._jit.kernel) inherits
-# the caller's choice unless it makes its own.
-@njit(cache=True, _nrt=True)
+# mix allocates its scratch, and the loop calls it (slungload._jit.COUNTED_OPTIONS)
+@njit(**COUNTED_OPTIONS)
 def mix(rot: PackedRotors, u: NDArray[np.float64], thrust: NDArray[np.float64]) -> None:
     """Rotor thrust commands (N) for ``u = (U1, U2, U3, U4)``, with saturation priority.
 

@@ -439,7 +439,6 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self.keep_record = bool(keep_record)
         form = self.parts.compiled
         self._cp, self._cm = form.params, form.memory
-        self._reset_controller = form.reset
         outputs, gains = form.signals()
         self._mem = new_loop_memory()
         self._em = new_env_memory()

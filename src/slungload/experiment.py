@@ -407,8 +407,8 @@ def signal_units(labels: tuple[str, ...]) -> dict[str, str]:
     for label in labels:
         if label not in table:
             raise ValueError(
-                f"recorded signal {label!r} has no unit: give it one in "
-                "slungload.experiment.signal_units"
+                f"recorded signal {label!r} has no unit: give its group one in "
+                "slungload.experiment._GROUP_UNIT"
             )
         out[label] = table[label]
     return out

@@ -68,6 +68,29 @@ def test_residual_zero_is_the_builtin_cascade_bit_for_bit(kind):
     assert _same(data[-1, LAST_ROW_COLUMNS], record.data[-1, LAST_ROW_COLUMNS])
 
 
+def test_an_episode_without_its_record_is_the_episode_with_it():
+    # the env keeps no record unless asked: the observations, rewards and flags of
+    # an episode are the same, bit for bit, either way, a failing episode included
+    scenario = load_scenario("paper", overrides={"duration": 1.0})
+    # the cascade flies the first to its end; the second's roll moment tips the UAV over
+    flights = (("residual", np.zeros(4)), ("thrust-moments", np.array([0.0, 0.3, 0.0, 0.0])))
+    for mode, action in flights:
+        runs = []
+        for keep in (False, True):
+            env = SlungLoadEnv(scenario, action_mode=mode, keep_record=keep)
+            obs, _ = env.reset(seed=3)
+            steps, done = [obs], False
+            while not done:
+                obs, reward, term, trunc, _ = env.step(action)
+                steps += [obs, reward, term, trunc]
+                done = term or trunc
+            runs.append(steps)
+        assert len(runs[0]) == len(runs[1])
+        for a, b in zip(*runs, strict=True):
+            assert _same(a, b)
+    assert term  # the tipped episode failed its checks
+
+
 def test_vector_env_is_n_single_envs():
     options = dict(
         overrides={

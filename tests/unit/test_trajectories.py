@@ -3,8 +3,25 @@ import math
 import numpy as np
 import pytest
 
-from slungload.sim.trajectories import FigureEight, Helix, Hover, Step, Waypoints
+from slungload._jit import njit
+from slungload.conventions import REFERENCE_SIZE
+from slungload.sim.trajectories import (
+    FigureEight,
+    Helix,
+    Hover,
+    Step,
+    Waypoints,
+    reference_kernel,
+    sample_reference,
+    tabulated,
+)
 from tests.tolerances import TRAJ_DERIVATIVE_ATOL
+
+
+@njit
+def sample_kernel(tr, k, period, out):
+    sample_reference(tr, k, period, out)
+
 
 H = 1e-5
 SMOOTH = [
@@ -64,3 +81,31 @@ def test_waypoints_reject_bad_shapes():
         Waypoints(points=((0, 0),))
     with pytest.raises(ValueError, match="segment_time"):
         Waypoints(segment_time=0.0)
+
+
+@pytest.mark.parametrize(
+    "trajectory",
+    [
+        Helix(),
+        Hover(),
+        Step(t_step=0.05),
+        FigureEight(),
+        Waypoints(points=((0, 0, 1), (1, 0, 1), (1, 1, 2)), segment_time=0.04),
+    ],
+    ids=lambda tr: type(tr).__name__,
+)
+def test_a_tabulated_trajectory_samples_what_the_kernel_evaluates(trajectory):
+    # row k is the kernel's value at k * period, bit for bit; past the table and at
+    # another period the kernel itself answers
+    period, rows = 0.001, 120
+    packed = trajectory.packed()
+    table = tabulated(packed, period, rows)
+    got, want = np.empty(REFERENCE_SIZE), np.empty(REFERENCE_SIZE)
+    for k in (*range(rows), rows, rows + 7):
+        sample_kernel(table, k, period, got)
+        reference_kernel(packed, k * period, want)
+        np.testing.assert_array_equal(got, want)
+    sample_kernel(table, 3, 0.002, got)
+    reference_kernel(packed, 3 * 0.002, want)
+    np.testing.assert_array_equal(got, want)
+    assert table.table.shape == (rows, REFERENCE_SIZE)

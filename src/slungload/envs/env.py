@@ -52,6 +52,7 @@ from slungload.sim.loop import (
 from slungload.sim.scenario import Scenario, load_scenario
 from slungload.sim.scenario.schema import SEED_MAX, PlantConfig
 from slungload.sim.simulator import STATUS_BY_CODE
+from slungload.sim.trajectories import TrajectoryPacked, tabulated
 
 __all__ = [
     "DEFAULT_REWARD_WEIGHTS", "ENV_OPTIONS", "EnvConfig", "SlungLoadEnv", "build_env_parts",
@@ -377,6 +378,17 @@ def _env_controller(sc: Scenario, action_mode: str) -> tuple[Any, CompiledContro
     return cascade, cascade.compiled()
 
 
+def tabulated_trajectory(setup: RunSetup) -> TrajectoryPacked:
+    """The trajectory of ``setup`` with its reference at every controller period.
+
+    Every episode flies the scenario's trajectory for its duration; the table spares
+    each period's evaluation (:func:`~slungload.sim.trajectories.sample_reference`).
+    """
+    period = setup.control_period
+    rows = setup.packed().n_control + 1
+    return tabulated(setup.trajectory.packed(), period, rows)  # type: ignore[attr-defined]
+
+
 def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
     """The run of one episode: plant parameters, initial state, gusts and noise from ``rng``.
 
@@ -407,7 +419,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
     overrides : mapping, optional
         Nested dict merged into the scenario before validation (e.g. ``{"duration": 10}``).
     keep_record : bool
-        Keep the episode's full record (:meth:`record`) instead of a few rows.
+        Keep the episode's full record (:meth:`record`); without it the env keeps none.
     render_mode : {None, "rgb_array", "human"}
         Gymnasium's render mode.
     config : EnvConfig, optional
@@ -442,7 +454,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         outputs, gains = form.signals()
         self._mem = new_loop_memory()
         self._em = new_env_memory()
-        self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
+        self._traj = tabulated_trajectory(self.parts.setup)
         # the kernel is the vector env's with one plant: typed lists pass cheaply
         self._obs_rows = np.zeros((1, *self.observation_space.shape), dtype=np.float32)
         self._obs = self._obs_rows[0]
@@ -471,7 +483,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self.episode = episode_setup(self.parts, self.np_random)
         self._run = self.episode.packed()
         self._plant = self.episode.plant_bundle()
-        rows = self._run.n_control + 1 if self.keep_record else self.parts.packed.substeps + 1
+        rows = self._run.n_control + 1 if self.keep_record else 0  # no rows: no record
         self._data = np.full((rows, N_SIGNALS), np.nan)
         self._lists = (List([self._run]), List([self._plant]), List([self._data]))
         start_episode(

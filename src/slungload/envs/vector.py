@@ -14,7 +14,7 @@ from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.kernels import fresh_memory
-from slungload.envs.env import build_env_parts, episode_setup
+from slungload.envs.env import build_env_parts, episode_setup, tabulated_trajectory
 from slungload.envs.kernels import new_env_memory, vector_step, vector_step_serial
 from slungload.errors import ConfigError
 from slungload.sim.loop import N_SIGNALS, new_loop_memory
@@ -77,8 +77,7 @@ class SlungLoadVectorEnv(VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.render_mode = None
         form = self.parts.compiled
-        self._traj = self.parts.setup.trajectory.packed()  # type: ignore[attr-defined]
-        rows = self.parts.packed.substeps + 1
+        self._traj = tabulated_trajectory(self.parts.setup)
         # each plant's controller memory of its own, and the arrays its step writes
         memories = [fresh_memory(form.memory) for _ in range(num_envs)]
         self._cms = List(memories)
@@ -86,7 +85,8 @@ class SlungLoadVectorEnv(VectorEnv):
         self._gains = List([m.gains for m in memories])
         self._mems = List([new_loop_memory() for _ in range(num_envs)])
         self._ems = List([new_env_memory() for _ in range(num_envs)])
-        self._datas = List([np.full((rows, N_SIGNALS), np.nan) for _ in range(num_envs)])
+        # no rows: the vector env keeps no record
+        self._datas = List([np.zeros((0, N_SIGNALS)) for _ in range(num_envs)])
         self._runs: Any = None
         self._plants: Any = None
         # the plants in one block per thread, each block with its own copy of what they

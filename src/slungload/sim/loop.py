@@ -9,8 +9,8 @@ the same plant kernels. Per controller period ``k`` (time ``t = k * period``):
 1. the reference at ``t``, the measurement (state plus that period's sensor noise)
    and the disturbance forces (steady wind plus that period's gust) are sampled;
 2. the controller returns ``u = [U1, U2, U3, U4]``;
-3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`); a slack cable stops
-   the run here when the scenario says so;
+3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`; a record of no rows
+   keeps none); a slack cable stops the run here when the scenario says so;
 4. the plant advances ``steps`` RK4 steps of ``dt`` with ``u`` held (or the motor
    lag's applied input, updated each step), and the next period is sampled;
 5. the state is checked (:func:`check_state`); a failed check records the offending
@@ -64,8 +64,8 @@ from slungload.model.rigid_body import euler_rates
 from slungload.sim.trajectories import (
     REFERENCE_SIZE,
     TrajectoryPacked,
-    reference_kernel,
     reference_point,
+    sample_reference,
 )
 
 SIGNAL_GROUPS: tuple[tuple[str, tuple[str, ...]], ...] = (
@@ -255,7 +255,7 @@ def sample_period(run, traj, mem, k):  # type: ignore[no-untyped-def]
     # arrays are taken out of the tuples once: each access to a tuple's array costs a
     # reference count, which in a loop costs more than the arithmetic
     x, y, forces, wind = mem.x, mem.y, mem.forces, run.wind
-    reference_kernel(traj, k * run.period, mem.ref)
+    sample_reference(traj, k, run.period, mem.ref)
     if run.has_noise:
         noise = run.noise
         for i in range(N_STATES):
@@ -297,12 +297,27 @@ def start_run(run, traj, mem):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True, inline="always")
+def period_status(run, k, tension):  # type: ignore[no-untyped-def]
+    """The status of period ``k`` at its record (``tension`` in N).
+
+    ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
+    ``COMPLETED`` after the last period, else ``RUNNING``.
+    """
+    if tension <= 0.0 and run.safety.stop_on_slack:
+        return SLACK_CABLE
+    if k == run.n_control:
+        return COMPLETED
+    return RUNNING
+
+
+@njit(cache=True, inline="always")
 def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore[no-untyped-def]
     """Write row ``k`` of ``data`` (``tension`` in N, ``load`` position (3) in m).
 
-    Return a status code: ``SLACK_CABLE`` where the tension is <= 0 and the run stops
-    on slack, ``COMPLETED`` after the last period, else ``RUNNING``.
+    A ``data`` of no rows keeps no record. Return :func:`period_status`.
     """
+    if data.shape[0] == 0:
+        return period_status(run, k, tension)
     x, u, ref = mem.x, mem.u, mem.ref
     row = data[k % data.shape[0]]  # a ring of rows where data is shorter than the run
     for i in range(N_STATES):
@@ -321,11 +336,7 @@ def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore
     row[COL_LOAD] = load[0]
     row[COL_LOAD + 1] = load[1]
     row[COL_LOAD + 2] = load[2]
-    if tension <= 0.0 and run.safety.stop_on_slack:
-        return SLACK_CABLE
-    if k == run.n_control:
-        return COMPLETED
-    return RUNNING
+    return period_status(run, k, tension)
 
 
 @njit(cache=True, inline="always")
@@ -333,13 +344,16 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     """Write row ``k`` of ``data`` for the command in ``mem.u``; return a status code.
 
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
-    ``COMPLETED`` after the last period, else ``RUNNING``.
+    ``COMPLETED`` after the last period, else ``RUNNING``. A ``data`` of no rows keeps
+    no record: the status alone.
     """
     x, u, work = mem.x, mem.u, mem.work
     acc = work.acc
     lag = run.motor_decay > 0.0
     # f(x, u) into the first RK4 stage: advance_period starts from it where u is held
     derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, work.k1, acc)
+    if data.shape[0] == 0:
+        return period_status(run, k, acc[5])
     nx, ny, nz = cable_direction_kernel(x[6], x[7])
     load = (x[0] + plant.l * nx, x[1] + plant.l * ny, x[2] + plant.l * nz)
     return write_row(run, mem, k, outputs, gains, data, acc[5], load)
@@ -376,9 +390,10 @@ def after_advance(run, traj, mem, k, data, safety):  # type: ignore[no-untyped-d
     check = check_state(x, mem.ref, safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
-    row = data[(k + 1) % data.shape[0]]
-    for i in range(N_STATES):
-        row[i] = x[i]
+    if data.shape[0] > 0:
+        row = data[(k + 1) % data.shape[0]]
+        for i in range(N_STATES):
+            row[i] = x[i]
     return (SINGULAR_SWING if check == CHECK_BETA else DIVERGED), k + 2
 
 

@@ -30,12 +30,23 @@ from slungload.errors import InputError
 HELIX, HOVER, STEP, FIGURE8, WAYPOINTS = range(5)
 
 
+_NO_TABLE = np.zeros((0, REFERENCE_SIZE))
+
+
 class TrajectoryPacked(NamedTuple):
-    """A trajectory as :func:`reference_kernel` takes it: kind code, parameters, points (n, 3)."""
+    """A trajectory as :func:`reference_kernel` takes it: kind code, parameters, points (n, 3).
+
+    ``table`` (rows, 12), where it has rows, holds the reference at every multiple of
+    ``table_period`` (s), row ``k`` the sample of ``k * table_period``
+    (:func:`tabulated`): :func:`sample_reference` reads it instead of evaluating. Many
+    plants flying one trajectory (the vector env) share one table.
+    """
 
     kind: int
     par: NDArray[np.float64]
     points: NDArray[np.float64]
+    table: NDArray[np.float64] = _NO_TABLE
+    table_period: float = 0.0
 
 
 class Trajectory(Protocol):
@@ -100,6 +111,34 @@ def reference_kernel(tr, t, out):  # type: ignore[no-untyped-def]
                 out[i] = pts[k, i] + h * d
                 out[3 + i] = hd * d
                 out[6 + i] = hdd * d
+
+
+@njit(cache=True, inline="always")
+def sample_reference(tr, k, period, out):  # type: ignore[no-untyped-def]
+    """Write the reference of ``tr`` at ``k * period`` (s) into ``out`` (12).
+
+    Row ``k`` of its table where it has that row for this ``period``, else
+    :func:`reference_kernel`: the same numbers either way.
+    """
+    table = tr.table
+    if k < table.shape[0] and tr.table_period == period:
+        for i in range(REFERENCE_SIZE):
+            out[i] = table[k, i]
+    else:
+        reference_kernel(tr, k * period, out)
+
+
+@njit(cache=True)
+def _fill_table(tr, period, table):  # type: ignore[no-untyped-def]
+    for k in range(table.shape[0]):
+        reference_kernel(tr, k * period, table[k])
+
+
+def tabulated(tr: TrajectoryPacked, period: float, rows: int) -> TrajectoryPacked:
+    """``tr`` with its table: the reference at ``k * period`` (s) for ``k < rows``."""
+    table = np.empty((rows, REFERENCE_SIZE))
+    _fill_table(tr._replace(table=_NO_TABLE), float(period), table)
+    return tr._replace(table=table, table_period=float(period))
 
 
 def reference_point(sample: NDArray[np.float64]) -> ReferencePoint:

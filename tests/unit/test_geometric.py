@@ -37,6 +37,7 @@ GAINS = GeometricGains()
 
 
 def _udaan(params: Params, gains: GeometricGains, ref: ReferencePoint):
+    gains = gains.at(params)  # the kq, kw our controller flies on this cable
     ctrl = udaan_ctrl.QuadCSPayloadController(
         setpoint=lambda t: (
             np.array(ref.position) - params.l * np.array([0.0, 0.0, 1.0]),

@@ -78,7 +78,8 @@ def test_geometric_integral_clamp_leaves_what_it_cannot_give():
 
 @pytest.mark.parametrize("ki", [[0.0, 0.0, 0.0], None])
 def test_geometric_under_a_constant_force(ki):
-    d, gains = 1.0, GeometricGains()
+    d, kx_x = 1.0, GeometricGains().kx[0]
+    kq = 1.8 * 0.3 * 5.0**2  # M l wq^2 of Table 1 (docs/controllers/geometric.md)
     wind = {"disturbance": {"wind_force_uav": [d, 0.0, 0.0]}}
     table = None if ki is None else {"ki": ki}
     result = _hover("geometric", 60.0, table, **wind)
@@ -87,7 +88,7 @@ def test_geometric_under_a_constant_force(ki):
         assert abs(e_x) < ZERO_ERROR
     else:
         mt_g = (1.8 + NOMINAL) * 9.81
-        expect = d * mt_g / (gains.kq * gains.kx[0] * math.sqrt(1.0 - (d / gains.kq) ** 2))
+        expect = d * mt_g / (kq * kx_x * math.sqrt(1.0 - (d / kq) ** 2))
         assert e_x == pytest.approx(expect, rel=1e-6)
 
 

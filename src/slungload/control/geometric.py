@@ -34,7 +34,7 @@ with ``Rd = [b1d, b2d, b3d]`` from ``b3d = f / |f|`` and the heading ``psi_d``
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -78,6 +78,8 @@ from slungload.model.rigid_body import body_rates, rotation_into
 
 __all__ = [
     "ATTITUDE_LAWS",
+    "CABLE_DAMPING",
+    "CABLE_FREQUENCY",
     "DESIRED_RATES",
     "GeometricController",
     "GeometricGains",
@@ -85,6 +87,7 @@ __all__ = [
     "GeometricPacked",
     "SO3Gains",
     "attitude_error",
+    "cable_gains",
     "desired_rotation",
     "geometric_reset",
     "geometric_step",
@@ -113,6 +116,39 @@ _FI = 54  # the integral force ki xi of the load position error (N, control.inte
 WORK_SIZE = 57
 
 
+CABLE_FREQUENCY: float = 5.0
+"""``wq``, rad/s: natural frequency of the linearised cable loop of the default ``kq``, ``kw``."""
+CABLE_DAMPING: float = 0.8
+"""``zq``: damping ratio of the linearised cable loop of the default ``kq``, ``kw``."""
+
+
+def cable_gains(
+    uav_mass: float,
+    cable_length: float,
+    frequency: float = CABLE_FREQUENCY,
+    damping: float = CABLE_DAMPING,
+) -> tuple[float, float]:
+    """``kq = M l wq^2`` (N) and ``kw = 2 zq M l wq`` (N s): the cable loop's gains.
+
+    Linearised at hover the cable obeys ``M l betadd = -kq (beta - beta_c) - kw betad``
+    (and the same in alpha), so its poles are the roots of ``M l s^2 + kw s + kq``:
+    natural frequency ``wq`` and damping ratio ``zq`` whatever the mass and length.
+
+    Parameters
+    ----------
+    uav_mass : float
+        ``M``, kg (the controller's nominal UAV).
+    cable_length : float
+        ``l``, m.
+    frequency : float
+        ``wq``, rad/s.
+    damping : float
+        ``zq``, 1.
+    """
+    inertia = uav_mass * cable_length  # M l, kg m: what the cable angle's acceleration sees
+    return inertia * frequency**2, 2.0 * damping * inertia * frequency
+
+
 @dataclass(frozen=True)
 class GeometricGains:
     """Gains of the load-position and cable-direction loops.
@@ -123,10 +159,11 @@ class GeometricGains:
         Load position gains, N/m.
     kv : tuple of 3 float
         Load velocity gains, N s/m.
-    kq : float
-        Cable direction gain, N (per unit of ``e_q``).
-    kw : float
-        Cable rate gain, N s.
+    kq : float or None
+        Cable direction gain, N (per unit of ``e_q``). None: :func:`cable_gains` of the
+        controller's nominal UAV mass and cable length (:meth:`at`).
+    kw : float or None
+        Cable rate gain, N s. None: as ``kq``.
     ki : tuple of 3 float
         Gains of the integral of the load position error, N/(m s) (>= 0; 0 switches
         an axis off): ``A`` gains ``-ki xi``, ``xi`` the clamped integral
@@ -138,27 +175,40 @@ class GeometricGains:
     -----
     Defaults for Table 1: ``kx = Mt (2.5, 2.5, 3)``, ``kv = Mt (3, 3, 3)`` (the paper
     scenario's PID per unit mass), ``ki = Mt (1, 1, 1)`` (on z at hover the three poles of
-    ``Mt s^3 + kv s^2 + kx s + ki`` at -1 rad/s), and
-    ``kq = M l wq^2``, ``kw = 2 zq M l wq`` with ``wq = 5 rad/s``, ``zq = 0.8``:
-    linearised at hover the cable obeys ``M l betadd = -kq (beta - beta_c) - kw betad``.
+    ``Mt s^3 + kv s^2 + kx s + ki`` at -1 rad/s), and ``kq = M l wq^2``,
+    ``kw = 2 zq M l wq`` with ``wq = 5 rad/s``, ``zq = 0.8`` (:func:`cable_gains`; 13.5 N
+    and 4.32 N s on the 0.3 m cable), so that the cable loop keeps its poles on any cable.
     ``integral_limit = 5 N``: above the 2.9 N a 0.3 kg load the controller does not know
     asks for (the robustness grid's 0.5 kg against the nominal 0.2 kg).
     """
 
     kx: tuple[float, float, float] = (5.0, 5.0, 6.0)
     kv: tuple[float, float, float] = (6.0, 6.0, 6.0)
-    kq: float = 13.5
-    kw: float = 4.32
+    kq: float | None = None
+    kw: float | None = None
     ki: tuple[float, float, float] = (2.0, 2.0, 2.0)
     integral_limit: float = 5.0
 
     def __post_init__(self) -> None:
-        values = [*self.kx, *self.kv, self.kq, self.kw]
+        cable = [v for v in (self.kq, self.kw) if v is not None]
+        values = [*self.kx, *self.kv, *cable]
         if len(self.kx) != 3 or len(self.kv) != 3:
             raise ConfigError("geometric gains: kx and kv need 3 components (x, y, z)")
         if not all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in values):
             raise ConfigError(f"geometric gains must be finite and > 0, got {self}")
         check_integral("geometric gains", self.ki, self.integral_limit)
+
+    def at(self, params: Params) -> GeometricGains:
+        """These gains with a ``kq``, ``kw`` left None set by :func:`cable_gains` of ``params``.
+
+        ``params``: the controller's nominal plant (``M``, kg; ``l``, m).
+        """
+        kq, kw = cable_gains(params.M, params.l)
+        return replace(
+            self,
+            kq=kq if self.kq is None else self.kq,
+            kw=kw if self.kw is None else self.kw,
+        )
 
 
 @njit(cache=True, inline="always")
@@ -270,6 +320,7 @@ def thrust_vector(
     qc_dot, qc_ddot : ndarray, shape (3,)
         Feed-forward derivatives of the desired cable direction, 1/s and 1/s^2.
     gains : GeometricGains
+        A ``kq``, ``kw`` left None: :func:`cable_gains` of ``params``.
     params : Params
         Nominal ``M`` (kg), ``m`` (kg), ``l`` (m), ``g`` (m/s^2).
     """
@@ -277,12 +328,15 @@ def thrust_vector(
     for at, v in ((_EX, e_x), (_EV, e_v), (_ACC, acc_d), (_Q, q), (_QD, qd),
                   (_QC_DOT, qc_dot), (_QC_DDOT, qc_ddot)):  # fmt: skip
         w[at : at + 3] = v
-    thrust_law(w, _law_array(gains), _load_array(params))
+    thrust_law(w, _law_array(gains.at(params)), _load_array(params))
     return w[_F : _F + 3], w[_QC : _QC + 3]
 
 
 def _law_array(gains: GeometricGains) -> NDArray[np.float64]:
-    """``[kx (3), kv (3), kq, kw, ki (3), integral_limit]``, as the kernels take the gains."""
+    """``[kx (3), kv (3), kq, kw, ki (3), integral_limit]``, as the kernels take the gains.
+
+    ``gains``: with ``kq``, ``kw`` set (:meth:`GeometricGains.at`).
+    """
     values = [*gains.kx, *gains.kv, gains.kq, gains.kw, *gains.ki, gains.integral_limit]
     return np.array(values, dtype=float)
 
@@ -716,7 +770,9 @@ class GeometricController:
     limits : Limits, optional
         Thrust, tilt and moment limits (default 2 (M + m) g, 35 deg, 2 N m).
     law_gains : GeometricGains or dict
-        Load and cable gains.
+        Load and cable gains; a ``kq``, ``kw`` left None (the default) follows the nominal
+        UAV mass and cable length (:func:`cable_gains`); the attribute then holds the
+        gains in use, ``kq`` and ``kw`` set.
     attitude : AttitudeGains
         The attitude loop's PD gains (the paper scenario's by default).
     outer_period, inner_period : float
@@ -823,6 +879,7 @@ class GeometricController:
             table[3:6, 1] = 0.0
             table[3:6, 2] = kw / inertia
         assert isinstance(self.law_gains, GeometricGains)
+        self.law_gains = self.law_gains.at(self.params)  # kq, kw of the nominal cable
         self._params = GeometricPacked(
             attitude=self.loop.packed,
             outer_every=self._every,

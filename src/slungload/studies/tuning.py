@@ -27,10 +27,13 @@ Every parameter is a multiplier ``10**u`` of the scenario's starting value, with
   ``swing_rate``, ``integral`` (state, Q) and ``thrust``, ``moment`` (input, R).
 * ADRC (7): ``[adrc]`` ``position_wc``, ``position_wo``, ``height_wc``,
   ``height_wo``, ``b0``, and the swing PD it keeps, ``swing.kp swing.kd``.
-* geometric (6): ``[geometric]`` ``kx`` (x and y together, z), ``kv`` (likewise),
-  ``kq``, ``kw``.
-* MPC (5): the ``[mpc]`` weights ``position``, ``velocity``, ``swing``,
-  ``swing_rate``, ``force`` (the horizon and period are not searched).
+* geometric (8): ``[geometric]`` ``kx`` (x and y together, z), ``kv`` (likewise),
+  ``kq``, ``kw``, ``ki`` (x and y together, z). ``kq``, ``kw`` left out start at the
+  cable loop's rule ``M l wq^2``, ``2 zq M l wq`` of the nominal plant, so their
+  multipliers ``a``, ``b`` mean the same cable loop on any cable (``wq sqrt(a)``,
+  ``zq b / sqrt(a)``).
+* MPC (6): the ``[mpc]`` weights ``position``, ``velocity``, ``swing``,
+  ``swing_rate``, ``force`` and ``ki`` of z (the horizon and period are not searched).
 * ``SHAPER+NAME``: NAME's parameters plus ``shaper.frequency`` (starting at the
   nominal hover swing frequency when the scenario leaves it out).
 
@@ -116,8 +119,9 @@ def target_value(
 ) -> float:
     """The current value of ``target`` of ``param`` in ``scenario``.
 
-    A default the table leaves to the scenario (the shaper's frequency) is resolved:
-    the nominal hover swing frequency.
+    A default the table leaves to the scenario is resolved: the shaper's frequency to
+    the nominal hover swing frequency, the geometric ``kq``, ``kw`` to the cable loop's
+    rule at the nominal UAV mass and cable length (:meth:`GeometricGains.at`).
     """
     where, name, i = target
     if where == "options":  # a user's class: an entry of [controller.options]
@@ -135,6 +139,11 @@ def target_value(
         from slungload.control.shaping import nominal_swing_frequency
 
         value = nominal_swing_frequency(scenario)
+    if value is None and where == "geometric":  # kq, kw
+        from slungload.control.baselines import nominal_params
+        from slungload.control.geometric import GeometricGains
+
+        value = getattr(GeometricGains().at(nominal_params(scenario)), name)
     return float(value[i] if i is not None else value)
 
 

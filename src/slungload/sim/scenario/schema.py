@@ -685,8 +685,18 @@ class GeometricConfig(_Strict):
 
     kx: PosVec3 = field(_GEO.kx, "load position gains [x, y, z]", "N/m")
     kv: PosVec3 = field(_GEO.kv, "load velocity gains [x, y, z]", "N s/m")
-    kq: PosFloat = field(_GEO.kq, "cable direction gain", "N")
-    kw: PosFloat = field(_GEO.kw, "cable rate gain", "N s")
+    kq: PosFloat | None = field(
+        _GEO.kq,
+        "cable direction gain",
+        "N",
+        default_text="M l wq^2 of the nominal UAV mass M and cable length l, wq = 5 rad/s",
+    )
+    kw: PosFloat | None = field(
+        _GEO.kw,
+        "cable rate gain",
+        "N s",
+        default_text="2 zq M l wq of the nominal UAV mass M and cable length l, zq = 0.8",
+    )
     ki: NonNegVec3 = field(
         _GEO.ki,
         "gains of the integral of the load position error [x, y, z] (0: no integral action)",

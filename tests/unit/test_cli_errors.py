@@ -230,6 +230,16 @@ SCENARIO_CASES = [
         ["mpc.period", "whole multiple of controller.inner_period"],
     ),
     (
+        "mpc disturbance time constant below the period",
+        {"s.toml": '[controller]\nkind = "mpc"\n[mpc]\ndisturbance_time_constant = 0.01\n'},
+        ["mpc.disturbance_time_constant", "0 (off) or at least mpc.period (0.05 s)"],
+    ),
+    (
+        "mpc negative disturbance time constant",
+        {"s.toml": "[mpc]\ndisturbance_time_constant = -1\n"},
+        ["mpc.disturbance_time_constant", "greater than or equal to 0"],
+    ),
+    (
         "unknown shaper",
         {"s.toml": '[shaper]\nkind = "zz"\n'},
         ["shaper.kind", "'none', 'zv', 'zvd' or 'ei'"],

@@ -16,6 +16,13 @@ Hover on the paper's plant (no noise, rigid cable), where the steady state is ex
 
 With the integral on, the error left after 60 s is below 1e-4 m: the slowest closed-loop
 pole (about -0.27 1/s for both on these plants) has had 16 time constants.
+
+The MPC meets the force along x with its estimate ``d`` of a constant horizontal force
+(``disturbance_time_constant``) rather than an integral: at rest the estimate is the force
+(the momentum of UAV and load is constant, so the applied thrust's horizontal part is
+``-d``), and the offset is zero. Without the estimate the LQR move at rest reads
+``-d = -K_xx e_x + K_xf d`` (``K_xf`` the gain on the lag state's x, the applied force
+``-d``), so ``e_x = (1 + K_xf) d / K_xx``.
 """
 
 from __future__ import annotations
@@ -100,6 +107,23 @@ def test_mpc_without_integral_leaves_the_lqr_steady_error():
     K = MPCController().K  # the nominal design: the MPC's first move with no bound active
     e_z = _unknown_load("mpc", 30.0, {"ki": [0.0, 0.0, 0.0]})
     assert e_z == pytest.approx(-(1.0 + K[2, 12]) * DM_G / K[2, 2], rel=1e-6)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("tau", [0.0, None])
+def test_mpc_under_a_constant_force(tau):
+    pytest.importorskip("osqp")
+    from slungload.control.mpc import MPCController
+
+    d = 1.0  # N along x
+    wind = {"disturbance": {"wind_force_uav": [d, 0.0, 0.0]}}
+    table = None if tau is None else {"disturbance_time_constant": tau}
+    e_x = float(_hover("mpc", 30.0, table, **wind)["x"][-1])
+    if tau is None:
+        assert abs(e_x) < ZERO_ERROR
+    else:
+        K = MPCController().K
+        assert e_x == pytest.approx((1.0 + K[0, 10]) * d / K[0, 0], rel=1e-6)
 
 
 @pytest.mark.slow

@@ -16,7 +16,7 @@ import pytest
 import slungload
 from slungload.control.baselines import translation_model, zoh
 from slungload.control.interface import ReferencePoint
-from slungload.control.mpc import MPCController
+from slungload.control.mpc import MPCController, disturbance_gains, disturbance_observer
 from slungload.errors import ConfigError
 from tests.tolerances import MPC_DARE_RTOL, MPC_QP_FEASIBILITY_ATOL, MPC_SWING_BOUND_RTOL
 
@@ -114,7 +114,32 @@ def test_swing_and_tilt_bounds_hold_in_closed_loop():
     assert (np.abs(free_moves[:, :2]) - c * fz_free[:, None]).max() > 0.5  # N: violated
 
 
+def _observer_step(errors, period, tau, force=0.7, impulse=0.3):
+    """The observer's errors ``(p_hat - p, d_hat - d)`` one period on, of a true momentum
+    gaining ``impulse + Ts force`` (N s)."""
+    p = np.array([2.0, 0.0])
+    p_hat, d_hat = p + errors[0], np.array([force + errors[1], 0.0])
+    p_next = p + impulse + period * force
+    disturbance_observer(
+        d_hat, p_hat, p_next, np.array([impulse, 0.0]), period, disturbance_gains(period, tau)
+    )
+    return np.array([p_hat[0] - p_next[0], d_hat[0] - force])
+
+
+@pytest.mark.parametrize(("period", "tau"), [(0.05, 0.5), (0.05, 0.05), (0.02, 1.0)])
+def test_the_disturbance_observer_has_both_error_poles_at_exp_minus_ts_over_tau(period, tau):
+    """The observer's error map, probed on its two basis errors: trace 2a, determinant a^2."""
+    a = math.exp(-period / tau)
+    step = np.column_stack([_observer_step(e, period, tau) for e in ((1.0, 0.0), (0.0, 1.0))])
+    assert np.trace(step) == pytest.approx(2.0 * a, rel=1e-12)
+    assert np.linalg.det(step) == pytest.approx(a * a, rel=1e-9)
+    # affine only through the errors: with none, none appear (the force is met exactly)
+    np.testing.assert_allclose(_observer_step((0.0, 0.0), period, tau), 0.0, atol=1e-15)
+
+
 def test_bad_mpc_options():
+    with pytest.raises(ConfigError, match="disturbance_time_constant"):
+        MPCController(disturbance_time_constant=0.01)
     with pytest.raises(ConfigError, match="horizon"):
         MPCController(horizon=0)
     with pytest.raises(ConfigError, match="whole multiple"):

@@ -19,9 +19,10 @@ discrete LQR's ``-K x_0`` for any horizon. The state is the error from the refer
 (position, velocity) and from the steady cable cone of the reference acceleration;
 the force is the deviation from ``Mt (a_ref + g e3)``. The first move's force goes to
 the cascade's attitude loop, less the clamped integral force ``ki xi`` of the position
-error (:mod:`slungload.control.integral`), which the QP's model counts as part of the
-feed-forward (the estimate of the force the model lacks: an unknown load mass, a
-steady wind). ``docs/controllers/mpc.md``.
+error (:mod:`slungload.control.integral`) and the estimate ``d`` of a constant
+horizontal force (:func:`disturbance_observer`), both of which the QP's model counts as
+part of the feed-forward (the force the model lacks: an unknown load mass, a steady
+wind), so that a constant force leaves no steady offset. ``docs/controllers/mpc.md``.
 """
 
 from __future__ import annotations
@@ -46,13 +47,15 @@ from slungload.control.baselines import (
     zoh,
 )
 from slungload.control.cascade import CHANNELS, Limits
+from slungload.control.geometric import load_state
 from slungload.control.integral import check_integral, integral_forces
-from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD
+from slungload.conventions import IALPHA, IALPHAD, IBETA, IBETAD, IVX
 from slungload.errors import ConfigError
 from slungload.model.params import Params
 
 __all__ = [
-    "MPCController", "MPCWeights", "mpc_bounds", "mpc_error_state", "mpc_model", "mpc_qp_vectors",
+    "MPCController", "MPCWeights", "disturbance_gains", "disturbance_observer", "mpc_bounds",
+    "mpc_error_state", "mpc_model", "mpc_qp_vectors",
 ]  # fmt: skip
 
 _NX, _NU = 10, 3
@@ -121,6 +124,63 @@ def mpc_model(
     P = scipy.linalg.solve_discrete_are(Ad, Bd, Q, R)
     K = np.linalg.solve(R + Bd.T @ P @ Bd, Bd.T @ P @ Ad)
     return Ad, Bd, Q, R, P, K
+
+
+def disturbance_gains(period: float, time_constant: float) -> tuple[float, float]:
+    """``L1``, ``L2`` (1/s) of :func:`disturbance_observer`: both poles at ``exp(-Ts / tau)``.
+
+    With ``a = exp(-Ts / tau)`` the observer's error ``(p - p_hat, d - d_hat)`` obeys
+    ``[[1 - L1, Ts], [-L2 (1 - L1), 1 - L2 Ts]]`` per period, whose characteristic
+    polynomial ``z^2 - (2 - L1 - L2 Ts) z + (1 - L1)`` is ``(z - a)^2`` for
+    ``L1 = 1 - a^2``, ``L2 = (1 - a)^2 / Ts``.
+    """
+    a = math.exp(-period / time_constant)
+    return 1.0 - a * a, (1.0 - a) ** 2 / period
+
+
+def disturbance_observer(
+    estimate: NDArray[np.float64],
+    momentum_estimate: NDArray[np.float64],
+    momentum: NDArray[np.float64],
+    impulse: NDArray[np.float64],
+    period: float,
+    gains: tuple[float, float],
+) -> None:
+    """One period of the observer of a constant horizontal force ``d``, in place (x and y).
+
+    The horizontal momentum of UAV and load, ``p = M v + m v_L``, obeys ``p' = F_h + d``
+    exactly (the cable's tension is internal): over one period ``Ts`` it gains the
+    impulse of the applied thrust's horizontal part and ``Ts d``. The observer of the
+    augmented model ``(p, d)``, ``d`` constant, predicts and corrects::
+
+        p_hat <- p_hat + impulse + Ts d_hat          (prediction)
+        r      = p - p_hat                           (innovation, N s)
+        p_hat <- p_hat + L1 r,   d_hat <- d_hat + L2 r
+
+    so a constant force is reached with both error poles at ``exp(-Ts / tau)``
+    (:func:`disturbance_gains`), and measurement noise reaches ``d_hat`` through two
+    low-pass poles rather than a difference of measurements.
+
+    Parameters
+    ----------
+    estimate : ndarray, shape (2,)
+        ``d_hat``, N; updated.
+    momentum_estimate : ndarray, shape (2,)
+        ``p_hat``, N s; updated.
+    momentum : ndarray, shape (2,)
+        ``p`` measured now, N s.
+    impulse : ndarray, shape (2,)
+        Integral of the applied horizontal force over the last period, N s.
+    period : float
+        ``Ts``, s.
+    gains : tuple of 2 float
+        ``L1`` (1) and ``L2`` (1/s), :func:`disturbance_gains`.
+    """
+    l1, l2 = gains
+    momentum_estimate += impulse + period * estimate
+    innovation = momentum - momentum_estimate
+    momentum_estimate += l1 * innovation
+    estimate += l2 * innovation
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -239,6 +299,12 @@ class MPCController:
     integral_limit : float
         Clamp of each component of ``ki xi``, N (inf: none); default 5 N, above the
         2.9 N of a 0.3 kg load the controller does not know.
+    disturbance_time_constant : float
+        Time constant of the estimate ``d`` of a constant horizontal force on UAV and load
+        (:func:`disturbance_observer`, both error poles at ``exp(-mpc_period / tau)``), s:
+        0 (off) or at least ``mpc_period``; default 0.5 s. The commanded force's x, y
+        parts are less ``d``, and the QP's model counts ``d`` as feed-forward: a constant
+        wind leaves no steady x, y offset.
 
     Attributes
     ----------
@@ -259,6 +325,7 @@ class MPCController:
     lag: float | None = None
     ki: tuple[float, float, float] = (0.0, 0.0, 1.2)
     integral_limit: float = 5.0
+    disturbance_time_constant: float = 0.5
 
     def __post_init__(self) -> None:
         import osqp  # optional dependency (extra "arena"); imported when an MPC is built
@@ -292,6 +359,13 @@ class MPCController:
             self.lag = kd / kp
         if not self.lag >= 0:
             raise ConfigError(f"mpc: lag must be >= 0 s, got {self.lag!r}")
+        tau = self.disturbance_time_constant
+        ok = isinstance(tau, int | float) and not isinstance(tau, bool) and math.isfinite(tau)
+        if not (ok and (tau == 0 or tau >= self.mpc_period)):
+            raise ConfigError(
+                f"mpc: disturbance_time_constant must be 0 (off) or a finite number of "
+                f"seconds >= mpc_period ({self.mpc_period!r} s), got {tau!r}"
+            )
         self.Ad, self.Bd, self.Q, self.R, self.P, self.K = mpc_model(
             self.params, self.mpc_period, self.weights, self.lag
         )
@@ -304,7 +378,12 @@ class MPCController:
         self._xi = np.zeros(3)  # the clamped integral of the position error, m s
         self._fi = np.zeros(3)  # ki xi, N
         self._error = np.zeros(3)  # the position error of this MPC period, m
-        self._force_rel = np.zeros(3)  # the applied force less the integral's share, N
+        self._force_rel = np.zeros(3)  # the applied force plus ki xi and d (the lag state's), N
+        self._disturbance = np.zeros(3)  # d, the estimated constant force (x, y; z 0), N
+        self._momentum = np.zeros(2)  # horizontal momentum of UAV and load, N s
+        self._momentum_estimate = np.zeros(2)  # the observer's p_hat, N s
+        self._impulse = np.zeros(2)  # sum of the applied horizontal force over calls, N
+        self._observer = disturbance_gains(self.mpc_period, tau) if tau else (0.0, 0.0)
         self.loop = AttitudeLoop(self.params, self.limits, self.inner_period, self.attitude)
         self.outputs = np.full(len(CHANNELS), np.nan)
         self.status_counts: dict[str, int] = {}
@@ -332,6 +411,7 @@ class MPCController:
             kwargs["lag"] = table.lag
             kwargs["ki"] = table.ki
             kwargs["integral_limit"] = table.integral_limit
+            kwargs["disturbance_time_constant"] = table.disturbance_time_constant
         if isinstance(options.get("weights"), dict) and "weights" in kwargs:
             options = {**options, "weights": {**kwargs["weights"], **options["weights"]}}
         if "swing_max_deg" in options:
@@ -425,11 +505,32 @@ class MPCController:
         return self._x0.copy(), cone
 
     def _lag_force(self) -> NDArray[np.float64]:
-        """The applied force the QP's lag state sees: the estimate plus ``ki xi`` (N).
+        """The applied force the QP's lag state sees: the estimate plus ``ki xi`` and ``d`` (N).
 
-        The integral's share ``-ki xi`` of the command is feed-forward to the model.
+        The shares ``-ki xi`` and ``-d`` of the command are feed-forward to the model.
         """
-        return np.add(self._force_est, self._fi, out=self._force_rel)
+        np.add(self._force_est, self._fi, out=self._force_rel)
+        return np.add(self._force_rel, self._disturbance, out=self._force_rel)
+
+    @property
+    def disturbance(self) -> NDArray[np.float64]:
+        """``d``: the estimated constant force on UAV and load, N (x, y; z 0)."""
+        return self._disturbance.copy()
+
+    def _estimate_disturbance(self, y: NDArray[np.float64]) -> None:
+        """Advance ``d`` from the momentum of this MPC period (:func:`disturbance_observer`)."""
+        p = self.params
+        _, v_load, _, _ = load_state(y, p.l)
+        for i in range(2):
+            self._momentum[i] = p.M * y[IVX + i] + p.m * v_load[i]
+        if self._k == 0:  # the first measurement starts the observer: p_hat = p, d_hat = 0
+            self._momentum_estimate[:] = self._momentum
+        else:
+            disturbance_observer(
+                self._disturbance[:2], self._momentum_estimate, self._momentum,
+                self._impulse * self.inner_period, float(self.mpc_period), self._observer,
+            )  # fmt: skip
+        self._impulse[:] = 0.0
 
     def first_move(self, y: NDArray[np.float64], ref: tuple) -> NDArray[np.float64]:
         """Solve the QP for measurement ``y`` and reference ``ref``: the force deviation (N).
@@ -460,6 +561,8 @@ class MPCController:
         self._force_cmd[:] = 0.0
         self._xi[:] = 0.0
         self._fi[:] = 0.0
+        self._disturbance[:] = 0.0
+        self._impulse[:] = 0.0
         self._solver.warm_start(x=np.zeros(self._n_var), y=np.zeros(self._A.shape[0]))
         self.status_counts = {}
         self._k = 0
@@ -471,6 +574,8 @@ class MPCController:
         if self._k == 0:  # start at hover: the thrust that holds the system still
             self._force_est[:] = (0.0, 0.0, (p.M + p.m) * p.g)
         if self._k % self._every == 0:
+            if self.disturbance_time_constant:
+                self._estimate_disturbance(y)
             mt = p.M + p.m
             acc, pos = reference[2], reference[0]
             for i in range(3):
@@ -479,10 +584,10 @@ class MPCController:
                 self._xi, self._error, float(self.mpc_period), self._ki,
                 float(self.integral_limit), self._fi,
             )  # fmt: skip
-            du, fi = self.first_move(y, reference), self._fi
+            du, fi, d = self.first_move(y, reference), self._fi, self._disturbance
             force = (
-                mt * acc[0] + du[0] - fi[0],
-                mt * acc[1] + du[1] - fi[1],
+                mt * acc[0] + du[0] - fi[0] - d[0],
+                mt * acc[1] + du[1] - fi[1] - d[1],
                 mt * (acc[2] + p.g) + du[2] - fi[2],
             )
             self.loop.set_force(force, y[5])
@@ -490,6 +595,9 @@ class MPCController:
         if self.lag:
             decay = math.exp(-self.inner_period / self.lag)
             self._force_est[:] = self._force_cmd + (self._force_est - self._force_cmd) * decay
+        if self.disturbance_time_constant:  # the applied force of this inner period
+            applied = self._force_est if self.lag else self._force_cmd
+            self._impulse += applied[:2]
         self._k += 1
         return self.loop.command(y, reference, self.outputs)
 

@@ -759,6 +759,12 @@ class MPCConfig(_Strict):
         "clamp of each component of the integral force ki xi (inf: none)",
         "N",
     )
+    disturbance_time_constant: NonNegFloat = field(
+        _MPC_OPTIONS["disturbance_time_constant"].default,
+        "time constant of the estimate of a constant horizontal force on UAV and load, "
+        "0 (off) or at least period",
+        "s",
+    )
     position: NonNegFloat = field(_MPC.position, "weight on the x, y, z errors", "1/m^2")
     swing: NonNegFloat = field(
         _MPC.swing, "weight on alpha and beta (from the steady cable cone)", "1/rad^2"
@@ -1022,6 +1028,12 @@ class Scenario(_Strict):
                 raise ValueError(
                     f"@mpc.period: must be a whole multiple of controller.inner_period "
                     f"({ctrl.inner_period!r} s), got {self.mpc.period!r} s"
+                )
+            tau = self.mpc.disturbance_time_constant
+            if 0 < tau < self.mpc.period:
+                raise ValueError(
+                    f"@mpc.disturbance_time_constant: must be 0 (off) or at least mpc.period "
+                    f"({self.mpc.period!r} s), got {tau!r} s"
                 )
         if self.cable.model == "hybrid" and sim.on_slack == "stop":
             raise ValueError(

@@ -214,6 +214,11 @@ SCENARIO_CASES = [
         ["adrc.tilt_wo", "must be greater than 0"],
     ),
     (
+        "geometric cable loop frequency",
+        {"s.toml": "[geometric]\ncable_frequency = 0\n"},
+        ["geometric.cable_frequency", "greater than 0"],
+    ),
+    (
         "geometric gains too short",
         {"s.toml": "[geometric]\nkx = [1.0, 2.0]\n"},
         ["geometric.kx", "too few values"],

@@ -9,11 +9,14 @@ cable's values swing a 1 m cable up; the rule's hold its height.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 import slungload
 from slungload.control.geometric import GeometricController, GeometricGains, cable_gains
+from slungload.errors import ConfigError
 from slungload.model import Params
 from slungload.sim.scenario import load_scenario
 from slungload.studies import tuning
@@ -62,16 +65,28 @@ def test_gains_given_are_flown_as_given():
     assert (ctrl.law_gains.kq, ctrl.law_gains.kw) == (13.5, 4.32)
 
 
-def test_tuning_scales_the_rule_of_the_scenarios_cable():
-    """The searched multipliers start from the rule's kq, kw at the scenario's cable."""
-    sc = load_scenario("paper", overrides={"plant": {"cable_length": 1.0}})
+def test_tuning_searches_the_same_cable_loop_on_every_cable():
+    """The multipliers of wq and zq: doubled wq and halved zq give -4 -+ j sqrt(84) anywhere."""
     space = tuning.parameter_space("geometric")
-    start = space.apply(sc, np.zeros(len(space.names)))
-    assert start.geometric.kq == pytest.approx(45.0, rel=1e-15)
-    assert start.geometric.kw == pytest.approx(14.4, rel=1e-15)
     u = np.zeros(len(space.names))
-    u[space.names.index("geometric.kq")] = np.log10(2.0)
-    assert space.apply(sc, u).geometric.kq == pytest.approx(90.0, rel=1e-12)
+    u[space.names.index("geometric.cable_frequency")] = np.log10(2.0)
+    u[space.names.index("geometric.cable_damping")] = np.log10(0.5)
+    expected = np.array([-4.0 - 1j * math.sqrt(84.0), -4.0 + 1j * math.sqrt(84.0)])  # wq 10, zq 0.4
+    for cable in (0.3, 1.0):
+        sc = load_scenario("paper", overrides={"plant": {"cable_length": cable}})
+        tuned = space.apply(sc, u)
+        assert tuned.geometric.kq is None and tuned.geometric.kw is None  # the file follows a cable
+        gains = GeometricController.from_scenario(tuned).law_gains
+        poles = np.sort_complex(np.roots([1.8 * cable, gains.kw, gains.kq]))
+        np.testing.assert_allclose(poles, expected, rtol=1e-12)
+
+
+def test_tuning_refuses_cable_gains_it_could_not_move():
+    sc = load_scenario("paper", overrides={"geometric": {"kq": 20.0}})
+    with pytest.raises(ConfigError, match=r"geometric\.kq set; .* leave kq and kw out"):
+        tuning.tuning_start(sc, "geometric", tuning.DEFAULT_SPAN, None)
+    with pytest.raises(ConfigError, match="> 0"):
+        GeometricGains(cable_damping=0.0)
 
 
 def _flight(overrides: dict | None = None):

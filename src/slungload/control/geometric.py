@@ -161,9 +161,15 @@ class GeometricGains:
         Load velocity gains, N s/m.
     kq : float or None
         Cable direction gain, N (per unit of ``e_q``). None: :func:`cable_gains` of the
-        controller's nominal UAV mass and cable length (:meth:`at`).
+        controller's nominal UAV mass and cable length, ``cable_frequency`` and
+        ``cable_damping`` (:meth:`at`).
     kw : float or None
         Cable rate gain, N s. None: as ``kq``.
+    cable_frequency : float
+        ``wq``, rad/s: natural frequency of the linearised cable loop, giving a ``kq``,
+        ``kw`` left None.
+    cable_damping : float
+        ``zq``: its damping ratio.
     ki : tuple of 3 float
         Gains of the integral of the load position error, N/(m s) (>= 0; 0 switches
         an axis off): ``A`` gains ``-ki xi``, ``xi`` the clamped integral
@@ -186,12 +192,14 @@ class GeometricGains:
     kv: tuple[float, float, float] = (6.0, 6.0, 6.0)
     kq: float | None = None
     kw: float | None = None
+    cable_frequency: float = CABLE_FREQUENCY
+    cable_damping: float = CABLE_DAMPING
     ki: tuple[float, float, float] = (2.0, 2.0, 2.0)
     integral_limit: float = 5.0
 
     def __post_init__(self) -> None:
         cable = [v for v in (self.kq, self.kw) if v is not None]
-        values = [*self.kx, *self.kv, *cable]
+        values = [*self.kx, *self.kv, *cable, self.cable_frequency, self.cable_damping]
         if len(self.kx) != 3 or len(self.kv) != 3:
             raise ConfigError("geometric gains: kx and kv need 3 components (x, y, z)")
         if not all(isinstance(v, int | float) and math.isfinite(v) and v > 0 for v in values):
@@ -201,9 +209,10 @@ class GeometricGains:
     def at(self, params: Params) -> GeometricGains:
         """These gains with a ``kq``, ``kw`` left None set by :func:`cable_gains` of ``params``.
 
-        ``params``: the controller's nominal plant (``M``, kg; ``l``, m).
+        ``params``: the controller's nominal plant (``M``, kg; ``l``, m); the loop's
+        ``cable_frequency`` and ``cable_damping``.
         """
-        kq, kw = cable_gains(params.M, params.l)
+        kq, kw = cable_gains(params.M, params.l, self.cable_frequency, self.cable_damping)
         return replace(
             self,
             kq=kq if self.kq is None else self.kq,
@@ -922,7 +931,8 @@ class GeometricController:
         kwargs["attitude"] = data["attitude"]
         table = getattr(scenario, "geometric", None)
         if table is not None:
-            names = ("kx", "kv", "kq", "kw", "ki", "integral_limit")
+            names = ("kx", "kv", "kq", "kw", "cable_frequency", "cable_damping", "ki",
+                     "integral_limit")  # fmt: skip
             kwargs["law_gains"] = {k: getattr(table, k) for k in names}
             kwargs["feedforward"] = table.feedforward
             kwargs["attitude_law"] = table.attitude_law

@@ -165,7 +165,7 @@ KINDS: dict[str, ControllerKind] = {
                 Parameter("geometric.kx.z", field="kx", table="geometric", components=(2,)),
                 Parameter("geometric.kv.xy", field="kv", table="geometric", components=(0, 1)),
                 Parameter("geometric.kv.z", field="kv", table="geometric", components=(2,)),
-                *table_parameters("geometric", "kq", "kw"),
+                *table_parameters("geometric", "cable_frequency", "cable_damping"),
                 Parameter("geometric.ki.xy", field="ki", table="geometric", components=(0, 1)),
                 Parameter("geometric.ki.z", field="ki", table="geometric", components=(2,)),
             ), colour="tab:orange",

@@ -28,10 +28,10 @@ Every parameter is a multiplier ``10**u`` of the scenario's starting value, with
 * ADRC (7): ``[adrc]`` ``position_wc``, ``position_wo``, ``height_wc``,
   ``height_wo``, ``b0``, and the swing PD it keeps, ``swing.kp swing.kd``.
 * geometric (8): ``[geometric]`` ``kx`` (x and y together, z), ``kv`` (likewise),
-  ``kq``, ``kw``, ``ki`` (x and y together, z). ``kq``, ``kw`` left out start at the
-  cable loop's rule ``M l wq^2``, ``2 zq M l wq`` of the nominal plant, so their
-  multipliers ``a``, ``b`` mean the same cable loop on any cable (``wq sqrt(a)``,
-  ``zq b / sqrt(a)``).
+  ``cable_frequency``, ``cable_damping`` (``wq``, ``zq`` of the cable loop, whose
+  ``kq = M l wq^2``, ``kw = 2 zq M l wq`` follow the cable: the same search on any cable,
+  and a tuned file that flies any cable; the scenario must leave ``kq``, ``kw`` out),
+  ``ki`` (x and y together, z).
 * MPC (6): the ``[mpc]`` weights ``position``, ``velocity``, ``swing``,
   ``swing_rate``, ``force`` and ``ki`` of z (the horizon and period are not searched).
 * ``SHAPER+NAME``: NAME's parameters plus ``shaper.frequency`` (starting at the
@@ -119,9 +119,8 @@ def target_value(
 ) -> float:
     """The current value of ``target`` of ``param`` in ``scenario``.
 
-    A default the table leaves to the scenario is resolved: the shaper's frequency to
-    the nominal hover swing frequency, the geometric ``kq``, ``kw`` to the cable loop's
-    rule at the nominal UAV mass and cable length (:meth:`GeometricGains.at`).
+    A default the table leaves to the scenario (the shaper's frequency) is resolved:
+    the nominal hover swing frequency.
     """
     where, name, i = target
     if where == "options":  # a user's class: an entry of [controller.options]
@@ -139,11 +138,6 @@ def target_value(
         from slungload.control.shaping import nominal_swing_frequency
 
         value = nominal_swing_frequency(scenario)
-    if value is None and where == "geometric":  # kq, kw
-        from slungload.control.baselines import nominal_params
-        from slungload.control.geometric import GeometricGains
-
-        value = getattr(GeometricGains().at(nominal_params(scenario)), name)
     return float(value[i] if i is not None else value)
 
 
@@ -171,7 +165,20 @@ class ParameterSpace:
         return [(-b, b)] * len(self.parameters)
 
     def check(self, scenario: Scenario) -> None:
-        """Raise ConfigError if a searched value starts at zero (log space cannot leave it)."""
+        """Raise ConfigError if a searched value starts at zero (log space cannot leave it).
+
+        Or if it would not reach the flight: the geometric cable loop's ``cable_frequency``
+        and ``cable_damping`` give ``kq``, ``kw`` only when the scenario leaves them out.
+        """
+        searched = {t[:2] for p in self.parameters for t in p.targets()}
+        cable = {("geometric", "cable_frequency"), ("geometric", "cable_damping")}
+        given = [k for k in ("kq", "kw") if getattr(scenario.geometric, k) is not None]
+        if searched & cable and given:
+            raise ConfigError(
+                f"{scenario.name}: geometric.{' and geometric.'.join(given)} set; tuning searches "
+                "geometric.cable_frequency and geometric.cable_damping, from which kq and kw "
+                "follow: leave kq and kw out of [geometric]"
+            )
         for p in self.parameters:
             for t in p.targets():
                 if p.positive and target_value(scenario, p, t) <= 0:

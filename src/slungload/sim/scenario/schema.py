@@ -689,13 +689,23 @@ class GeometricConfig(_Strict):
         _GEO.kq,
         "cable direction gain",
         "N",
-        default_text="M l wq^2 of the nominal UAV mass M and cable length l, wq = 5 rad/s",
+        default_text="M l wq^2 of the nominal UAV mass M and cable length l, wq = cable_frequency",
     )
     kw: PosFloat | None = field(
         _GEO.kw,
         "cable rate gain",
         "N s",
-        default_text="2 zq M l wq of the nominal UAV mass M and cable length l, zq = 0.8",
+        default_text="2 zq M l wq of the nominal M and l, zq = cable_damping",
+    )
+    cable_frequency: PosFloat = field(
+        _GEO.cable_frequency,
+        "natural frequency wq of the linearised cable loop (gives kq, kw when they are left out)",
+        "rad/s",
+    )
+    cable_damping: PosFloat = field(
+        _GEO.cable_damping,
+        "damping ratio zq of the linearised cable loop (gives kq, kw when they are left out)",
+        "1",
     )
     ki: NonNegVec3 = field(
         _GEO.ki,

@@ -214,6 +214,11 @@ SCENARIO_CASES = [
         ["adrc.tilt_wo", "must be greater than 0"],
     ),
     (
+        "geometric cable loop frequency",
+        {"s.toml": "[geometric]\ncable_frequency = 0\n"},
+        ["geometric.cable_frequency", "greater than 0"],
+    ),
+    (
         "geometric gains too short",
         {"s.toml": "[geometric]\nkx = [1.0, 2.0]\n"},
         ["geometric.kx", "too few values"],
@@ -228,6 +233,16 @@ SCENARIO_CASES = [
         "mpc period",
         {"s.toml": '[controller]\nkind = "mpc"\n[mpc]\nperiod = 0.0015\n'},
         ["mpc.period", "whole multiple of controller.inner_period"],
+    ),
+    (
+        "mpc disturbance time constant below the period",
+        {"s.toml": '[controller]\nkind = "mpc"\n[mpc]\ndisturbance_time_constant = 0.01\n'},
+        ["mpc.disturbance_time_constant", "0 (off) or at least mpc.period (0.05 s)"],
+    ),
+    (
+        "mpc negative disturbance time constant",
+        {"s.toml": "[mpc]\ndisturbance_time_constant = -1\n"},
+        ["mpc.disturbance_time_constant", "greater than or equal to 0"],
     ),
     (
         "unknown shaper",

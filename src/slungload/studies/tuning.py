@@ -27,10 +27,13 @@ Every parameter is a multiplier ``10**u`` of the scenario's starting value, with
   ``swing_rate``, ``integral`` (state, Q) and ``thrust``, ``moment`` (input, R).
 * ADRC (7): ``[adrc]`` ``position_wc``, ``position_wo``, ``height_wc``,
   ``height_wo``, ``b0``, and the swing PD it keeps, ``swing.kp swing.kd``.
-* geometric (6): ``[geometric]`` ``kx`` (x and y together, z), ``kv`` (likewise),
-  ``kq``, ``kw``.
-* MPC (5): the ``[mpc]`` weights ``position``, ``velocity``, ``swing``,
-  ``swing_rate``, ``force`` (the horizon and period are not searched).
+* geometric (8): ``[geometric]`` ``kx`` (x and y together, z), ``kv`` (likewise),
+  ``cable_frequency``, ``cable_damping`` (``wq``, ``zq`` of the cable loop, whose
+  ``kq = M l wq^2``, ``kw = 2 zq M l wq`` follow the cable: the same search on any cable,
+  and a tuned file that flies any cable; the scenario must leave ``kq``, ``kw`` out),
+  ``ki`` (x and y together, z).
+* MPC (6): the ``[mpc]`` weights ``position``, ``velocity``, ``swing``,
+  ``swing_rate``, ``force`` and ``ki`` of z (the horizon and period are not searched).
 * ``SHAPER+NAME``: NAME's parameters plus ``shaper.frequency`` (starting at the
   nominal hover swing frequency when the scenario leaves it out).
 
@@ -162,7 +165,20 @@ class ParameterSpace:
         return [(-b, b)] * len(self.parameters)
 
     def check(self, scenario: Scenario) -> None:
-        """Raise ConfigError if a searched value starts at zero (log space cannot leave it)."""
+        """Raise ConfigError if a searched value starts at zero (log space cannot leave it).
+
+        Or if it would not reach the flight: the geometric cable loop's ``cable_frequency``
+        and ``cable_damping`` give ``kq``, ``kw`` only when the scenario leaves them out.
+        """
+        searched = {t[:2] for p in self.parameters for t in p.targets()}
+        cable = {("geometric", "cable_frequency"), ("geometric", "cable_damping")}
+        given = [k for k in ("kq", "kw") if getattr(scenario.geometric, k) is not None]
+        if searched & cable and given:
+            raise ConfigError(
+                f"{scenario.name}: geometric.{' and geometric.'.join(given)} set; tuning searches "
+                "geometric.cable_frequency and geometric.cable_damping, from which kq and kw "
+                "follow: leave kq and kw out of [geometric]"
+            )
         for p in self.parameters:
             for t in p.targets():
                 if p.positive and target_value(scenario, p, t) <= 0:

@@ -685,8 +685,28 @@ class GeometricConfig(_Strict):
 
     kx: PosVec3 = field(_GEO.kx, "load position gains [x, y, z]", "N/m")
     kv: PosVec3 = field(_GEO.kv, "load velocity gains [x, y, z]", "N s/m")
-    kq: PosFloat = field(_GEO.kq, "cable direction gain", "N")
-    kw: PosFloat = field(_GEO.kw, "cable rate gain", "N s")
+    kq: PosFloat | None = field(
+        _GEO.kq,
+        "cable direction gain",
+        "N",
+        default_text="M l wq^2 of the nominal UAV mass M and cable length l, wq = cable_frequency",
+    )
+    kw: PosFloat | None = field(
+        _GEO.kw,
+        "cable rate gain",
+        "N s",
+        default_text="2 zq M l wq of the nominal M and l, zq = cable_damping",
+    )
+    cable_frequency: PosFloat = field(
+        _GEO.cable_frequency,
+        "natural frequency wq of the linearised cable loop (gives kq, kw when they are left out)",
+        "rad/s",
+    )
+    cable_damping: PosFloat = field(
+        _GEO.cable_damping,
+        "damping ratio zq of the linearised cable loop (gives kq, kw when they are left out)",
+        "1",
+    )
     ki: NonNegVec3 = field(
         _GEO.ki,
         "gains of the integral of the load position error [x, y, z] (0: no integral action)",
@@ -748,6 +768,12 @@ class MPCConfig(_Strict):
         _MPC_OPTIONS["integral_limit"].default,
         "clamp of each component of the integral force ki xi (inf: none)",
         "N",
+    )
+    disturbance_time_constant: NonNegFloat = field(
+        _MPC_OPTIONS["disturbance_time_constant"].default,
+        "time constant of the estimate of a constant horizontal force on UAV and load, "
+        "0 (off) or at least period",
+        "s",
     )
     position: NonNegFloat = field(_MPC.position, "weight on the x, y, z errors", "1/m^2")
     swing: NonNegFloat = field(
@@ -1012,6 +1038,12 @@ class Scenario(_Strict):
                 raise ValueError(
                     f"@mpc.period: must be a whole multiple of controller.inner_period "
                     f"({ctrl.inner_period!r} s), got {self.mpc.period!r} s"
+                )
+            tau = self.mpc.disturbance_time_constant
+            if 0 < tau < self.mpc.period:
+                raise ValueError(
+                    f"@mpc.disturbance_time_constant: must be 0 (off) or at least mpc.period "
+                    f"({self.mpc.period!r} s), got {tau!r} s"
                 )
         if self.cable.model == "hybrid" and sim.on_slack == "stop":
             raise ValueError(

@@ -86,8 +86,7 @@ def test_every_kind_in_the_vector_env_is_the_single_env(name):
     """Residual mode flies the scenario's own kind in every plant of the vector env."""
     sc = arena_scenario(load_scenario("paper"), name)
     n = 3
-    # one thread: the single env's kernel, compiled once a kind (two threads: the test above)
-    vec, _ = _fly(SlungLoadVectorEnv(n, sc, threads=1, **OPTIONS), n)
+    vec, _ = _fly(SlungLoadVectorEnv(n, sc, **OPTIONS), n)
     single = _singles(sc, n, OPTIONS)
     for a, b in zip(vec, single, strict=True):
         np.testing.assert_array_equal(a, b)

@@ -253,7 +253,7 @@ def _attitude_command(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[
     return other
 
 
-@kernel  # called: compiled once for every controller kind
+@njit(cache=True, inline="always")
 def env_begin(ep, mem, em, action):  # type: ignore[no-untyped-def]
     """The env step's command from ``action`` (module docstring): into ``em.cmd``."""
     cmd, u, lo, hi = em.cmd, mem.u, ep.u_low, ep.u_high
@@ -309,7 +309,7 @@ def env_period_end(run, k, status):  # type: ignore[no-untyped-def]
     return status, k, going, last
 
 
-@kernel  # called: compiled once for every controller kind
+@njit(cache=True, inline="always")
 def env_reward_observe(ep, run, traj, mem, em, action, status, obs):  # type: ignore[no-untyped-def]
     """The reward of the env step that ended with ``status``; its observation into ``obs``."""
     failed = status != RUNNING and status != COMPLETED
@@ -360,8 +360,7 @@ def group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i
     raise NotImplementedError("group_periods is called from compiled code only")
 
 
-# called, not inlined: the plant's part of a period, compiled once for every controller kind
-@overload(group_periods, jit_options=CACHED)
+@overload(group_periods, jit_options=CACHED, inline="always")
 def _group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i0, count, w):  # type: ignore[no-untyped-def]
     if getattr(plants, "instance_class", None) is FullPlant:
 

@@ -37,7 +37,7 @@ def _fly(env, n, threads=None):
         for _ in range(STEPS):
             obs, rew, term, trunc, _ = env.step(rng.uniform(-0.5, 0.5, (n, 4)))
             out += [obs, rew, term, trunc]
-            states.append(env._mems.x.copy())  # the plants' states, stacked
+            states.append(np.array([m.x for m in env._mems]))
     finally:
         numba.set_num_threads(saved)
     return out, states

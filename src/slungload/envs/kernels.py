@@ -297,7 +297,7 @@ def env_period_end(run, k, status):  # type: ignore[no-untyped-def]
     counts the period. ``last``: period ``n_control`` (the scenario's duration) is
     reached, to be recorded with the command held (:func:`group_step`), and the
     episode ends. Arithmetic alone: numba's inliner miscompiles a call inlined into a
-    conditional block of an inlined function.
+    branch of an inlined function.
     """
     going = False
     last = False
@@ -325,9 +325,9 @@ _STATUS, _K, _GOING, _STEPPING, _ADVANCING = (c * LANES for c in range(5))
 LANE_SCRATCH = 5 * LANES
 """Length of a group's lane scratch (int64)."""
 
-# numba's inliner miscompiles some calls it inlines into a conditional block (a state left unset, a
+# numba's inliner miscompiles some calls it inlines into a branch (a state left unset, a
 # load position of zeros, measured): here every inlined call runs in a loop over a list
-# of lanes, and a conditional block holds only plain assignments or calls not inlined
+# of lanes, and a branch holds only plain assignments or calls not inlined
 
 
 @njit(cache=True, inline="always")

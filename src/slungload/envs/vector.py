@@ -93,7 +93,7 @@ class SlungLoadVectorEnv(VectorEnv):
         # the plants in one block per thread, each block with its own copy of what they
         # share (vector_step says why)
         blocks = min(threads, num_envs)
-        self._kernel: Any = vector_step if blocks > 1 else vector_step_serial
+        self._kernel = vector_step if blocks > 1 else vector_step_serial
         self._bounds = np.linspace(0, num_envs, blocks + 1).round().astype(np.int64)
         self._shared = tuple(
             List([fresh_memory(bundle) for _ in range(blocks)])

@@ -21,8 +21,6 @@ register; narrower machines split it).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from slungload._jit import njit
@@ -39,10 +37,10 @@ ROWS = 99
 GROUP_SIZE = ROWS * LANES
 """Length of a group's working array."""
 
-_OPTIONS: Any = {"cache": True, "inline": "always", "error_model": "numpy"}
+_OPTIONS = {"cache": True, "inline": "always", "error_model": "numpy"}
 # the vectorised loops are called, not inlined: one copy of the law for the stage states,
 # one for the state itself, whatever calls them
-_LOOP: Any = {"cache": True, "error_model": "numpy"}
+_LOOP = {"cache": True, "error_model": "numpy"}
 
 
 @njit(**_OPTIONS)

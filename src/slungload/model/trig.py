@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from slungload._jit import njit
 
 # pi / 2 in two parts: its first 33 bits (so n * _PIO2_HI is exact for n < 2**20)
@@ -47,13 +45,13 @@ def sincos(x):  # type: ignore[no-untyped-def]
     hz = 0.5 * z
     one = 1.0 - hz
     c = one + (((1.0 - one) - hz) + z * tail)
-    # the quadrant's choice and signs by arithmetic on n's low bits (two's complement:
-    # right for negative n too), exact for the values at hand (a product by 1 or 0, a
-    # sum with 0): neither branches nor conditional expressions, which numba's inliner
-    # miscompiles in some callers
-    q = np.int64(n)
-    odd = np.float64(q & 1)  # 1 in quadrants 1 and 3
+    q = n - 4.0 * math.floor(n * 0.25)  # the quadrant, 0 to 3
+    # the quadrant's choice and signs by arithmetic, exact for the values at hand (a
+    # product by 1 or 0, a sum with 0): neither branches nor conditional expressions,
+    # which numba's inliner miscompiles in some callers
+    odd = q - 2.0 * math.floor(q * 0.5)  # 1 in quadrants 1 and 3
     even = 1.0 - odd
-    sine_sign = np.float64(1 - (q & 2))  # - in quadrants 2 and 3
-    cosine_sign = np.float64(1 - ((q + 1) & 2))  # - in quadrants 1 and 2
+    q1 = q + 1.0
+    sine_sign = 1.0 - 2.0 * math.floor(q * 0.5)  # - in quadrants 2 and 3
+    cosine_sign = 1.0 - 2.0 * math.floor((q1 - 4.0 * math.floor(q1 * 0.25)) * 0.5)  # 1, 2
     return sine_sign * (even * s + odd * c), cosine_sign * (even * c + odd * s)

@@ -342,19 +342,28 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
     ``COMPLETED`` after the last period, else ``RUNNING``.
     """
-    x, work = mem.x, mem.work
-    acc = work.acc
-    held = mem.applied if run.motor_decay > 0.0 else mem.u  # the input the plant holds
+    work = mem.work
     # f(x, u) into the first RK4 stage: advance_period starts from it where u is held
-    derivative_kernel(plant, held, mem.forces, x, work.k1, acc)
-    return record_row(run, plant, mem, k, outputs, gains, data, acc[5])
+    held_derivative(run, plant, mem, work.k1, work.acc)
+    return record_row(run, plant, mem, k, outputs, gains, data, work.acc[5])
+
+
+@njit(cache=True)
+def held_derivative(run, plant, mem, dx, acc):  # type: ignore[no-untyped-def]
+    """f(x, u) of the input the plant holds: ``mem.applied`` with a motor lag, else ``mem.u``.
+
+    A function of its own, not inlined: numba's inliner miscompiles a conditional
+    expression in a function inlined into a branch.
+    """
+    held = mem.applied if run.motor_decay > 0.0 else mem.u
+    derivative_kernel(plant, held, mem.forces, mem.x, dx, acc)
 
 
 @njit(cache=True, inline="always")
 def record_row(run, plant, mem, k, outputs, gains, data, tension):  # type: ignore[no-untyped-def]
     """:func:`record_period` once the tension (N) of f(x, u) is known; its status code."""
-    # no condition around the row: numba's inliner miscompiles a call inlined into a
-    # conditional block of a function itself inlined (the load came out as zeros)
+    # no branch around the row: numba's inliner miscompiles a call inlined into a
+    # branch of a function that is itself inlined (the load came out as zeros)
     x = mem.x
     nx, ny, nz = cable_direction_kernel(x[6], x[7])
     l = plant.l

@@ -58,12 +58,9 @@ def row_of(stacked, i):  # type: ignore[no-untyped-def]
 
 
 _ROWS: dict[Any, Any] = {}
-_VIEWS: Any = {"_nrt": True}
 
 
-# with the runtime while numba types it (no kernel may return a view without it); inlined,
-# the view is the caller's, counted only where the caller counts
-@overload(row_of, inline="always", jit_options=_VIEWS)
+@overload(row_of, inline="always", jit_options={"_nrt": True})
 def _row_of(stacked, i):  # type: ignore[no-untyped-def]
     if isinstance(stacked, types.Array):
         return lambda stacked, i: stacked[i]

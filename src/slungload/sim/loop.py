@@ -9,9 +9,8 @@ the same plant kernels. Per controller period ``k`` (time ``t = k * period``):
 1. the reference at ``t``, the measurement (state plus that period's sensor noise)
    and the disturbance forces (steady wind plus that period's gust) are sampled;
 2. the controller returns ``u = [U1, U2, U3, U4]``;
-3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`; a record shorter than
-   the run is a ring of rows); a slack cable stops the run here when the scenario
-   says so;
+3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`; a record of no rows
+   keeps none); a slack cable stops the run here when the scenario says so;
 4. the plant advances ``steps`` RK4 steps of ``dt`` with ``u`` held (or the motor
    lag's applied input, updated each step), and the next period is sampled;
 5. the state is checked (:func:`check_state`); a failed check records the offending
@@ -304,17 +303,21 @@ def period_status(run, k, tension):  # type: ignore[no-untyped-def]
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
     ``COMPLETED`` after the last period, else ``RUNNING``.
     """
-    status = RUNNING
     if tension <= 0.0 and run.safety.stop_on_slack:
-        status = SLACK_CABLE
-    elif k == run.n_control:
-        status = COMPLETED
-    return status
+        return SLACK_CABLE
+    if k == run.n_control:
+        return COMPLETED
+    return RUNNING
 
 
 @njit(cache=True, inline="always")
-def write_row(mem, k, outputs, gains, data, tension, lx, ly, lz):  # type: ignore[no-untyped-def]
-    """Write row ``k`` of ``data`` (``tension`` in N, the load at ``(lx, ly, lz)``, m)."""
+def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore[no-untyped-def]
+    """Write row ``k`` of ``data`` (``tension`` in N, ``load`` position (3) in m).
+
+    A ``data`` of no rows keeps no record. Return :func:`period_status`.
+    """
+    if data.shape[0] == 0:
+        return period_status(run, k, tension)
     x, u, ref = mem.x, mem.u, mem.ref
     row = data[k % data.shape[0]]  # a ring of rows where data is shorter than the run
     for i in range(N_STATES):
@@ -330,9 +333,10 @@ def write_row(mem, k, outputs, gains, data, tension, lx, ly, lz):  # type: ignor
         for j in range(3):
             row[COL_GAINS + 3 * c + j] = gains[c, j]
     row[COL_TENSION] = tension
-    row[COL_LOAD] = lx
-    row[COL_LOAD + 1] = ly
-    row[COL_LOAD + 2] = lz
+    row[COL_LOAD] = load[0]
+    row[COL_LOAD + 1] = load[1]
+    row[COL_LOAD + 2] = load[2]
+    return period_status(run, k, tension)
 
 
 @njit(cache=True, inline="always")
@@ -340,35 +344,19 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     """Write row ``k`` of ``data`` for the command in ``mem.u``; return a status code.
 
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
-    ``COMPLETED`` after the last period, else ``RUNNING``.
+    ``COMPLETED`` after the last period, else ``RUNNING``. A ``data`` of no rows keeps
+    no record: the status alone.
     """
-    work = mem.work
+    x, u, work = mem.x, mem.u, mem.work
+    acc = work.acc
+    lag = run.motor_decay > 0.0
     # f(x, u) into the first RK4 stage: advance_period starts from it where u is held
-    held_derivative(run, plant, mem, work.k1, work.acc)
-    return record_row(run, plant, mem, k, outputs, gains, data, work.acc[5])
-
-
-@njit(cache=True)
-def held_derivative(run, plant, mem, dx, acc):  # type: ignore[no-untyped-def]
-    """f(x, u) of the input the plant holds: ``mem.applied`` with a motor lag, else ``mem.u``.
-
-    A function of its own, not inlined: numba's inliner miscompiles a conditional
-    expression in a function inlined into a branch.
-    """
-    held = mem.applied if run.motor_decay > 0.0 else mem.u
-    derivative_kernel(plant, held, mem.forces, mem.x, dx, acc)
-
-
-@njit(cache=True, inline="always")
-def record_row(run, plant, mem, k, outputs, gains, data, tension):  # type: ignore[no-untyped-def]
-    """:func:`record_period` once the tension (N) of f(x, u) is known; its status code."""
-    # no branch around the row: numba's inliner miscompiles a call inlined into a
-    # branch of a function that is itself inlined (the load came out as zeros)
-    x = mem.x
+    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, work.k1, acc)
+    if data.shape[0] == 0:
+        return period_status(run, k, acc[5])
     nx, ny, nz = cable_direction_kernel(x[6], x[7])
-    l = plant.l
-    write_row(mem, k, outputs, gains, data, tension, x[0] + l * nx, x[1] + l * ny, x[2] + l * nz)
-    return period_status(run, k, tension)
+    load = (x[0] + plant.l * nx, x[1] + plant.l * ny, x[2] + plant.l * nz)
+    return write_row(run, mem, k, outputs, gains, data, acc[5], load)
 
 
 @njit(cache=True, inline="always")
@@ -402,9 +390,10 @@ def after_advance(run, traj, mem, k, data, safety):  # type: ignore[no-untyped-d
     check = check_state(x, mem.ref, safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
-    row = data[(k + 1) % data.shape[0]]
-    for i in range(N_STATES):
-        row[i] = x[i]
+    if data.shape[0] > 0:
+        row = data[(k + 1) % data.shape[0]]
+        for i in range(N_STATES):
+            row[i] = x[i]
     return (SINGULAR_SWING if check == CHECK_BETA else DIVERGED), k + 2
 
 
@@ -454,8 +443,8 @@ def record_full(run, full, mem, fmem, k, outputs, gains, data):  # type: ignore[
     if fmem.mode[0] == TAUT:
         u = mem.applied if run.motor_decay > 0.0 else mem.u
         tension = taut_tension(full.plant, u, ext, xs, pw.U, pw.F, pw.acc)
-    write_row(mem, k, outputs, gains, data, tension, xs[ILOAD], xs[ILOAD + 1], xs[ILOAD + 2])
-    return period_status(run, k, tension)
+    load = (xs[ILOAD], xs[ILOAD + 1], xs[ILOAD + 2])
+    return write_row(run, mem, k, outputs, gains, data, tension, load)
 
 
 @njit(cache=True, inline="always")

@@ -86,7 +86,9 @@ def test_every_kind_in_the_vector_env_is_the_single_env(name):
     """Residual mode flies the scenario's own kind in every plant of the vector env."""
     sc = arena_scenario(load_scenario("paper"), name)
     n = 3
-    vec, _ = _fly(SlungLoadVectorEnv(n, sc, **OPTIONS), n)
+    # in the calling thread: the threads' own test is the one above; the parallel kernel
+    # compiled for every kind would add minutes to the suite for the same plant code
+    vec, _ = _fly(SlungLoadVectorEnv(n, sc, threads=1, **OPTIONS), n)
     single = _singles(sc, n, OPTIONS)
     for a, b in zip(vec, single, strict=True):
         np.testing.assert_array_equal(a, b)

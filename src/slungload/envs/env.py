@@ -21,6 +21,7 @@ from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.interface import CompiledController
+from slungload.control.kernels import fresh_memory
 from slungload.conventions import STATE_NAMES
 from slungload.envs.kernels import (
     ACTION_MODES,
@@ -30,8 +31,7 @@ from slungload.envs.kernels import (
     THRUST_MOMENTS,
     EnvPacked,
     new_env_memory,
-    start_episode,
-    vector_transition,
+    vector_step_serial,
 )
 from slungload.errors import ConfigError
 from slungload.sim.build import (
@@ -385,8 +385,22 @@ def tabulated_trajectory(setup: RunSetup) -> TrajectoryPacked:
     each period's evaluation (:func:`~slungload.sim.trajectories.sample_reference`).
     """
     period = setup.control_period
-    rows = setup.packed().n_control + 1
+    rows = setup.n_control + 1
     return tabulated(setup.trajectory.packed(), period, rows)  # type: ignore[attr-defined]
+
+
+def shared_bundles(parts: EnvParts, traj: TrajectoryPacked, blocks: int) -> tuple[List, List, List]:
+    """What an env's plants share, a copy of its own for each of ``blocks`` blocks of plants.
+
+    ``(settings, trajectory, controller constants)`` as the env kernels take them (typed
+    lists; ``envs.kernels.vector_step`` says why each block has its own copy). The
+    copies' arrays are writable, wherever the originals came from, so the single env and
+    the vector env pass the same types and fly one compiled kernel.
+    """
+    return tuple(  # type: ignore[return-value]
+        List([fresh_memory(bundle) for _ in range(blocks)])
+        for bundle in (parts.packed, traj, parts.compiled.params)
+    )
 
 
 def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
@@ -450,18 +464,20 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self.action_space = self.parts.action_space
         self.keep_record = bool(keep_record)
         form = self.parts.compiled
-        self._cp, self._cm = form.params, form.memory
+        self._cm = form.memory
         outputs, gains = form.signals()
         self._mem = new_loop_memory()
         self._em = new_env_memory()
         self._traj = tabulated_trajectory(self.parts.setup)
-        # the kernel is the vector env's with one plant: typed lists pass cheaply
+        # the kernel is the vector env's with one plant, in one block
+        self._bounds = np.array([0, 1], dtype=np.int64)
+        self._starting = np.zeros(1, dtype=bool)
         self._obs_rows = np.zeros((1, *self.observation_space.shape), dtype=np.float32)
         self._obs = self._obs_rows[0]
         self._actions = np.zeros((1, 4))
         self._reward = np.zeros(1)
         self._status = np.zeros(1, dtype=np.int64)
-        self._shared = (List([self.parts.packed]), List([self._traj]), List([self._cp]))
+        self._shared = shared_bundles(self.parts, self._traj, 1)
         self._own = (
             List([self._cm]), List([outputs]), List([gains]), List([self._mem]), List([self._em])
         )  # fmt: skip
@@ -486,10 +502,9 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         rows = self._run.n_control + 1 if self.keep_record else 0  # no rows: no record
         self._data = np.full((rows, N_SIGNALS), np.nan)
         self._lists = (List([self._run]), List([self._plant]), List([self._data]))
-        start_episode(
-            self.parts.packed, self._run, self._plant, self._traj, self._cp, self._cm,
-            self._mem, self._em, self._obs,
-        )  # fmt: skip
+        self._starting[0] = True  # the kernel starts the episode: no action is read
+        self._step_kernel()
+        self._starting[0] = False
         self._done = False
         if self.render_mode is not None and self._renderer is None:
             from slungload.envs.render import Renderer
@@ -508,13 +523,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         if self._done:
             raise RuntimeError("SlungLoadEnv.step called before reset() or after the episode ended")
         self._actions[0] = np.asarray(action, dtype=np.float64).reshape(4)
-        (eps, trajs, cps), (cms, outs, gains, mems, ems), (runs, plants, datas) = (
-            self._shared, self._own, self._lists
-        )  # fmt: skip
-        vector_transition(
-            eps, runs, plants, trajs, cps, cms, outs, gains, mems, ems, self._actions, datas,
-            self._obs_rows, self._reward, self._status,
-        )  # fmt: skip
+        self._step_kernel()
         status, reward = int(self._status[0]), self._reward[0]
         terminated = status != RUNNING and status != COMPLETED
         truncated = status == COMPLETED
@@ -527,6 +536,16 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         if self.render_mode == "human":
             self.render()
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
+
+    def _step_kernel(self) -> None:
+        """The vector env's compiled step of the one plant: its start or its env step."""
+        (eps, trajs, cps), (cms, outs, gains, mems, ems), (runs, plants, datas) = (
+            self._shared, self._own, self._lists
+        )  # fmt: skip
+        vector_step_serial(
+            self._bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems,
+            self._actions, datas, self._starting, self._obs_rows, self._reward, self._status,
+        )  # fmt: skip
 
     def render(self) -> NDArray[np.uint8] | None:
         """An RGB frame (``"rgb_array"``) or a drawn window (``"human"``)."""

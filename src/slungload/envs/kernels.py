@@ -21,7 +21,7 @@ clipped to [-1, 1], ``c = offset + scale * a``):
 An episode starts in :func:`env_start`. The vector env steps all its plants in one
 call of :func:`vector_step`, which shares them among numba's threads in blocks
 (:func:`vector_step_serial`: the same in the calling thread alone); the single env
-calls :func:`vector_transition` with one plant.
+is :func:`vector_step_serial` with one plant, so both envs fly one compiled kernel.
 """
 
 from __future__ import annotations
@@ -133,12 +133,6 @@ def env_start(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-un
     for i in range(aref.shape[0]):
         aref[i] = 0.0
     env_observe(ep, run, traj, mem, em, obs)
-
-
-@kernel
-def start_episode(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-untyped-def]
-    """:func:`env_start`, callable from Python (the single env's reset)."""
-    env_start(ep, run, plant, traj, cp, cm, mem, em, obs)
 
 
 @njit(cache=True, inline="always")
@@ -284,57 +278,12 @@ def env_transition(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action
     return status, reward
 
 
-@njit(cache=True)
-def vector_transition(
-    eps,
-    runs,
-    plants,
-    trajs,
-    cps,
-    cms,
-    outs,
-    gains,
-    mems,
-    ems,
-    actions,
-    datas,
-    obs,
-    rewards,
-    status,
-):  # type: ignore[no-untyped-def]
-    """:func:`env_transition` for each of ``len(runs)`` plants, in one compiled call.
-
-    Every argument but the arrays is a typed list (passing one costs about 2 us, where
-    a bundle of arrays costs 2 to 12 us): ``eps``, ``trajs`` and ``cps`` hold the one
-    env setting, trajectory and controller constants all plants share; ``runs``,
-    ``plants``, ``cms`` (controller memories), ``outs``, ``gains`` (the arrays their
-    steps write), ``mems``, ``ems``, ``datas`` one item per plant. ``actions`` (n, 4),
-    ``obs`` (n, n_obs), ``rewards`` (n,) and ``status`` (n,) are written row by row.
-    """
-    ep, traj, cp = eps[0], trajs[0], cps[0]
-    for i in range(len(runs)):
-        _transition_slot(
-            ep, runs[i], plants[i], traj, cp, cms[i], outs[i], gains[i], mems[i], ems[i],
-            actions[i], datas[i], obs[i], rewards, status, i,
-        )  # fmt: skip
-
-
-@kernel
-def _transition_slot(  # type: ignore[no-untyped-def]
-    ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs, rewards, status, i
-):  # fmt: skip
-    """Plant ``i`` of :func:`vector_transition`, compiled without reference counts."""
-    st, r = env_transition(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs)
-    status[i] = st
-    rewards[i] = r
-
-
 # Not inlined into vector_step: numba's parallel passes, given the inlined kernels in
 # the parallel loop's body, compiled a start that left the plant's state as it was.
 @kernel
 def _vector_slot(  # type: ignore[no-untyped-def]
     ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, start, obs, rewards,
-    terminated, truncated, i,
+    status, i,
 ):  # fmt: skip
     """Plant ``i`` of :func:`vector_step`: its start or its env step, and its outcome."""
     if start:
@@ -345,61 +294,63 @@ def _vector_slot(  # type: ignore[no-untyped-def]
             ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs
         )
     rewards[i] = r
-    terminated[i] = st != RUNNING and st != COMPLETED
-    truncated[i] = st == COMPLETED
+    status[i] = st
 
 
 @njit(cache=True)
 def _vector_block(
     c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-    starting, obs, rewards, terminated, truncated,
+    starting, obs, rewards, status,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """The plants of block ``c`` of :func:`vector_step`, one after another."""
     ep, traj, cp = eps[c], trajs[c], cps[c]
     for i in range(bounds[c], bounds[c + 1]):
         _vector_slot(
             ep, runs[i], plants[i], traj, cp, cms[i], outs[i], gains[i], mems[i], ems[i],
-            actions[i], datas[i], starting[i], obs[i], rewards, terminated, truncated, i,
+            actions[i], datas[i], starting[i], obs[i], rewards, status, i,
         )  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
 def vector_step(
     bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-    starting, obs, rewards, terminated, truncated,
+    starting, obs, rewards, status,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """One env step of every plant, the plants shared among the threads; no allocation.
 
     Plant ``i`` with ``starting[i]`` starts its episode (:func:`env_start`: its
-    action is ignored, reward 0, neither terminated nor truncated); every other plant
-    takes :func:`env_transition`. ``obs`` (n, n_obs), ``rewards``, ``terminated`` and
-    ``truncated`` (n,) are written row by row.
+    action is ignored, reward 0, status ``RUNNING``); every other plant takes
+    :func:`env_transition`. ``obs`` (n, n_obs), ``rewards`` (n,) and ``status`` (n,
+    int64: the loop's status codes) are written row by row.
 
+    Every argument but the arrays is a typed list (passing one costs about 2 us, where
+    a bundle of arrays costs 2 to 12 us): ``runs``, ``plants``, ``cms`` (controller
+    memories), ``outs``, ``gains`` (the arrays their steps write), ``mems``, ``ems``,
+    ``datas`` (records; no rows, no record) one item per plant; ``actions`` (n, 4).
     The plants are cut into ``len(bounds) - 1`` blocks, block ``c`` the plants
     ``bounds[c]`` to ``bounds[c + 1] - 1``, stepped one after another by one thread;
     ``eps[c]``, ``trajs[c]``, ``cps[c]`` are that block's own copy of the env's
     settings, the trajectory and the controller's constants (a reference count of an
     array two threads share is a cache line the cores pass to and fro). Each plant's
     numbers depend on its own arrays only: the same however many threads run the
-    blocks, and the same as :func:`vector_transition`. The other arguments are
-    those of :func:`vector_transition`.
+    blocks, and the same as the plant stepped alone.
     """
     for block in prange(len(bounds) - 1):
         _vector_block(
             np.int64(block),  # the parallel loop counts unsigned; the lists take int64
             bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-            starting, obs, rewards, terminated, truncated,
+            starting, obs, rewards, status,
         )  # fmt: skip
 
 
 @njit(cache=True)
 def vector_step_serial(
     bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-    starting, obs, rewards, terminated, truncated,
+    starting, obs, rewards, status,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """:func:`vector_step` in the calling thread alone: no parallel region to wait for."""
     for c in range(len(bounds) - 1):
         _vector_block(
             c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions,
-            datas, starting, obs, rewards, terminated, truncated,
+            datas, starting, obs, rewards, status,
         )  # fmt: skip

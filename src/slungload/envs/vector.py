@@ -14,10 +14,15 @@ from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
 from slungload.control.kernels import fresh_memory
-from slungload.envs.env import build_env_parts, episode_setup, tabulated_trajectory
+from slungload.envs.env import (
+    build_env_parts,
+    episode_setup,
+    shared_bundles,
+    tabulated_trajectory,
+)
 from slungload.envs.kernels import new_env_memory, vector_step, vector_step_serial
 from slungload.errors import ConfigError
-from slungload.sim.loop import N_SIGNALS, new_loop_memory
+from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory
 from slungload.sim.scenario import Scenario
 
 __all__ = ["SlungLoadVectorEnv"]
@@ -94,13 +99,11 @@ class SlungLoadVectorEnv(VectorEnv):
         blocks = min(threads, num_envs)
         self._kernel = vector_step if blocks > 1 else vector_step_serial
         self._bounds = np.linspace(0, num_envs, blocks + 1).round().astype(np.int64)
-        self._shared = tuple(
-            List([fresh_memory(bundle) for _ in range(blocks)])
-            for bundle in (self.parts.packed, self._traj, form.params)
-        )
+        self._shared = shared_bundles(self.parts, self._traj, blocks)
         self._rngs = [seeding.np_random()[0] for _ in range(num_envs)]
         self._obs = np.zeros((num_envs, *self.single_observation_space.shape), dtype=np.float32)
         self._rewards = np.zeros(num_envs)
+        self._status = np.zeros(num_envs, dtype=np.int64)
         self._terminated = np.zeros(num_envs, dtype=bool)
         self._truncated = np.zeros(num_envs, dtype=bool)
         self._actions = np.zeros((num_envs, 4))
@@ -124,8 +127,11 @@ class SlungLoadVectorEnv(VectorEnv):
         self._kernel(
             self._bounds, eps, trajs, cps, self._runs, self._plants, self._cms, self._outs,
             self._gains, self._mems, self._ems, self._actions, self._datas, self._starting,
-            self._obs, self._rewards, self._terminated, self._truncated,
+            self._obs, self._rewards, self._status,
         )  # fmt: skip
+        status = self._status
+        self._terminated[:] = (status != RUNNING) & (status != COMPLETED)
+        self._truncated[:] = status == COMPLETED
         self._starting[:] = False
         self._needs_reset[:] = self._terminated | self._truncated
 

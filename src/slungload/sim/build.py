@@ -193,6 +193,11 @@ def build_controller(scenario: Scenario) -> CascadeController:
     return CascadeController(cascade_config(scenario), channels)
 
 
+def control_periods(duration: float, period: float) -> int:
+    """Controller periods in a run of ``duration`` (s) at ``period`` (s): its last index."""
+    return round(duration / period)
+
+
 def random_sequences(
     scenario: Scenario, period: float | None = None
 ) -> tuple[np.ndarray | None, np.ndarray | None]:
@@ -206,7 +211,7 @@ def random_sequences(
     (default: the scenario's ``controller.inner_period``), s.
     """
     period = scenario.controller.inner_period if period is None else period
-    n = round(scenario.duration / period) + 1
+    n = control_periods(scenario.duration, period) + 1
     gust_seed, noise_seed = np.random.SeedSequence(scenario.seed).spawn(2)
     dist, sens = scenario.disturbance, scenario.sensors
     gusts = None
@@ -293,10 +298,15 @@ class RunSetup:
             x0[11:14] = body_rates(x0[3], x0[4], x0[11], x0[12], x0[13])
         return plant_state(x0, self.params, rotor_speed=speeds)
 
+    @property
+    def n_control(self) -> int:
+        """Controller periods of the run: its duration over the controller period."""
+        return control_periods(self.duration, self.control_period)
+
     def packed(self) -> RunPacked:
         """The run's settings as the loop's kernels take them."""
         steps = round(self.control_period / self.dt)
-        n_control = round(self.duration / self.control_period)
+        n_control = self.n_control
         tau = self.motor_time_constant
         return RunPacked(
             n_control=n_control,

@@ -409,7 +409,11 @@ def finish_period(run, plant, traj, mem, k, outputs, gains, data):  # type: igno
 
 # ----------------------------------------------------------------------------- full plant
 # The pieces of a period on the full plant of slungload.model.plant (any optional term
-# on); the loop compiled for the paper's plant contains none of them.
+# on); the loop compiled for the paper's plant contains none of them. The record and the
+# period are called, not inlined: compiled once for every controller kind (a kind's loop
+# on the full plant compiles in some 5 s, not 12 s, cold), where a call's cost (the
+# bundles' arrays passed, some 100 ns) is lost in the full plant's period; the paper
+# plant's part is inlined, the call would cost a sixth of its period.
 
 
 @njit(cache=True, inline="always")
@@ -434,7 +438,7 @@ def full_inputs(full, forces, ext, k):  # type: ignore[no-untyped-def]
             ext[6 + i] = gust[k, i]
 
 
-@njit(cache=True, inline="always")
+@kernel
 def record_full(run, full, mem, fmem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
     """:func:`record_period` for the full plant: its taut tension (0 while slack), its load."""
     pw, ext, xs = fmem.plant_work, fmem.ext, fmem.xs
@@ -475,7 +479,7 @@ def advance_full(run, full, mem, fmem, k):  # type: ignore[no-untyped-def]
     plant_view(pk, xs, mem.x)
 
 
-@njit(cache=True, inline="always")
+@kernel
 def finish_full(run, full, traj, mem, fmem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
     """:func:`finish_period` for the full plant (no beta check while the cable is slack)."""
     status = record_full(run, full, mem, fmem, k, outputs, gains, data)

@@ -37,7 +37,7 @@ def _fly(env, n, threads=None):
         for _ in range(STEPS):
             obs, rew, term, trunc, _ = env.step(rng.uniform(-0.5, 0.5, (n, 4)))
             out += [obs, rew, term, trunc]
-            states.append(np.array([m.x for m in env._mems]))
+            states.append(env._mems.x.copy())  # the plants' states, stacked
     finally:
         numba.set_num_threads(saved)
     return out, states
@@ -86,8 +86,7 @@ def test_every_kind_in_the_vector_env_is_the_single_env(name):
     """Residual mode flies the scenario's own kind in every plant of the vector env."""
     sc = arena_scenario(load_scenario("paper"), name)
     n = 3
-    # in the calling thread: the threads' own test is the one above; the parallel kernel
-    # compiled for every kind would add minutes to the suite for the same plant code
+    # one thread: the single env's kernel, compiled once a kind (two threads: the test above)
     vec, _ = _fly(SlungLoadVectorEnv(n, sc, threads=1, **OPTIONS), n)
     single = _singles(sc, n, OPTIONS)
     for a, b in zip(vec, single, strict=True):

@@ -31,6 +31,7 @@ from slungload.envs.kernels import (
     THRUST_MOMENTS,
     EnvPacked,
     new_env_memory,
+    new_scratch,
     vector_step_serial,
 )
 from slungload.errors import ConfigError
@@ -52,6 +53,7 @@ from slungload.sim.loop import (
 from slungload.sim.scenario import Scenario, load_scenario
 from slungload.sim.scenario.schema import SEED_MAX, PlantConfig
 from slungload.sim.simulator import STATUS_BY_CODE
+from slungload.sim.stacked import row, stack
 from slungload.sim.trajectories import TrajectoryPacked, tabulated
 
 __all__ = [
@@ -71,6 +73,8 @@ DEFAULT_REWARD_WEIGHTS: dict[str, float] = {
 swing rate, per unit of squared normalised action, per failure, per step alive."""
 
 STEP_PERIODS = ("outer", "inner")
+_ONE_BLOCK = np.array([0, 1], dtype=np.int64)  # the single env: one plant, one block
+_STARTING, _NOT_STARTING = np.ones(1, dtype=bool), np.zeros(1, dtype=bool)
 
 RANDOMIZABLE: tuple[str, ...] = tuple(
     k for k, f in PlantConfig.model_fields.items() if f.annotation is float
@@ -464,26 +468,20 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self.action_space = self.parts.action_space
         self.keep_record = bool(keep_record)
         form = self.parts.compiled
-        self._cm = form.memory
-        outputs, gains = form.signals()
-        self._mem = new_loop_memory()
-        self._em = new_env_memory()
+        # the kernel is the vector env's with one plant: its bundles stacked, one row each
+        self._stacks = [stack([b]) for b in (form.memory, new_loop_memory(), new_env_memory())]
+        self._cm, self._mem, self._em = (row(b, 0) for b in self._stacks)
+        self._signals = form._replace(memory=self._stacks[0]).signals()
+        self._listed = tuple(List([b]) for b in self._stacks)  # as the kernel takes them
         self._traj = tabulated_trajectory(self.parts.setup)
-        # the kernel is the vector env's with one plant, in one block
-        self._bounds = np.array([0, 1], dtype=np.int64)
-        self._starting = np.zeros(1, dtype=bool)
         self._obs_rows = np.zeros((1, *self.observation_space.shape), dtype=np.float32)
         self._obs = self._obs_rows[0]
         self._actions = np.zeros((1, 4))
         self._reward = np.zeros(1)
         self._status = np.zeros(1, dtype=np.int64)
+        self._scratch = new_scratch(1)
         self._shared = shared_bundles(self.parts, self._traj, 1)
-        self._own = (
-            List([self._cm]), List([outputs]), List([gains]), List([self._mem]), List([self._em])
-        )  # fmt: skip
-        self._lists: Any = None
-        self._run: Any = None
-        self._plant: Any = None
+        self._episode_stacks: Any = None
         self._data = np.zeros((0, N_SIGNALS))
         self._done = True
         self._renderer: Any = None
@@ -497,14 +495,12 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         """Start an episode; ``seed`` reseeds :attr:`np_random` (Gymnasium's rule)."""
         super().reset(seed=seed)
         self.episode = episode_setup(self.parts, self.np_random)
-        self._run = self.episode.packed()
-        self._plant = self.episode.plant_bundle()
-        rows = self._run.n_control + 1 if self.keep_record else 0  # no rows: no record
-        self._data = np.full((rows, N_SIGNALS), np.nan)
-        self._lists = (List([self._run]), List([self._plant]), List([self._data]))
-        self._starting[0] = True  # the kernel starts the episode: no action is read
-        self._step_kernel()
-        self._starting[0] = False
+        runs, plants = stack([self.episode.packed()]), stack([self.episode.plant_bundle()])
+        rows = int(runs.n_control[0]) + 1 if self.keep_record else 1  # one row: no record
+        datas = np.full((1, rows, N_SIGNALS), np.nan)
+        self._episode_stacks = (List([runs]), List([plants]), datas)
+        self._data = datas[0]
+        self._step_kernel(_STARTING)  # the kernel starts the episode: no action is read
         self._done = False
         if self.render_mode is not None and self._renderer is None:
             from slungload.envs.render import Renderer
@@ -523,7 +519,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         if self._done:
             raise RuntimeError("SlungLoadEnv.step called before reset() or after the episode ended")
         self._actions[0] = np.asarray(action, dtype=np.float64).reshape(4)
-        self._step_kernel()
+        self._step_kernel(_NOT_STARTING)
         status, reward = int(self._status[0]), self._reward[0]
         terminated = status != RUNNING and status != COMPLETED
         truncated = status == COMPLETED
@@ -537,14 +533,14 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
             self.render()
         return self._obs.copy(), float(reward), bool(terminated), bool(truncated), info
 
-    def _step_kernel(self) -> None:
+    def _step_kernel(self, starting: NDArray[np.bool_]) -> None:
         """The vector env's compiled step of the one plant: its start or its env step."""
-        (eps, trajs, cps), (cms, outs, gains, mems, ems), (runs, plants, datas) = (
-            self._shared, self._own, self._lists
+        (eps, trajs, cps), (cms, mems, ems), (runs, plants, datas) = (
+            self._shared, self._listed, self._episode_stacks
         )  # fmt: skip
         vector_step_serial(
-            self._bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems,
-            self._actions, datas, self._starting, self._obs_rows, self._reward, self._status,
+            _ONE_BLOCK, eps, trajs, cps, runs, plants, cms, *self._signals, mems, ems, datas,
+            self._actions, starting, self._obs_rows, self._reward, self._status, *self._scratch,
         )  # fmt: skip
 
     def render(self) -> NDArray[np.uint8] | None:

@@ -1,6 +1,6 @@
 """The environment's step as a compiled kernel built of the simulator's own kernels.
 
-One env step (:func:`env_transition`) runs ``substeps`` controller periods of the
+One env step (:func:`group_step`) runs ``substeps`` controller periods of the
 closed loop of :mod:`slungload.sim.loop`, each exactly as the simulator runs one:
 the command ``u`` of the period (from the action, depending on the mode), then
 :func:`~slungload.sim.loop.plant_finish` (record, advance the plant ``steps`` steps
@@ -20,8 +20,10 @@ clipped to [-1, 1], ``c = offset + scale * a``):
 
 An episode starts in :func:`env_start`. The vector env steps all its plants in one
 call of :func:`vector_step`, which shares them among numba's threads in blocks
-(:func:`vector_step_serial`: the same in the calling thread alone); the single env
-is :func:`vector_step_serial` with one plant, so both envs fly one compiled kernel.
+(:func:`vector_step_serial`: the same in the calling thread alone), each block in
+groups of :data:`~slungload.model.lanes.LANES` plants that advance period by period
+side by side: the paper's plants of a group in the lanes of one vector
+(:mod:`slungload.model.lanes`). The single env is the vector env of one plant.
 """
 
 from __future__ import annotations
@@ -32,20 +34,36 @@ from typing import NamedTuple
 import numpy as np
 from numba import prange
 from numba.extending import overload
+from numba.typed import List
 from numpy.typing import NDArray
 
 from slungload._jit import kernel, njit
 from slungload.control.cascade import CascadePacked, attitude_step
 from slungload.control.kernels import CACHED, controller_reset, controller_step
 from slungload.conventions import IPSI, REF_YAW, REF_YAW_RATE
+from slungload.model.lanes import (
+    GROUP_SIZE,
+    LANES,
+    T,
+    at,
+    lanes_derivative,
+    lanes_rk4_stages,
+    put_input,
+    put_lane,
+    take_state,
+)
 from slungload.sim.loop import (
     COMPLETED,
     RUNNING,
     SLACK_CABLE,
+    FullPlant,
+    after_advance,
     plant_finish,
     plant_record,
     plant_start,
+    record_row,
 )
+from slungload.sim.stacked import row_of
 from slungload.sim.trajectories import reference_kernel
 
 THRUST_MOMENTS, ATTITUDE, RESIDUAL = range(3)
@@ -117,6 +135,13 @@ def new_env_memory() -> EnvMemory:
     )  # fmt: skip
 
 
+def new_scratch(blocks: int) -> tuple[List, List]:
+    """The groups' scratch of ``blocks`` blocks of :func:`vector_step`: ``(works, lanes)``."""
+    works = List([np.zeros(GROUP_SIZE) for _ in range(blocks)])
+    lanes = List([np.zeros(LANE_SCRATCH, dtype=np.int64) for _ in range(blocks)])
+    return works, lanes
+
+
 @njit(cache=True, inline="always")
 def env_start(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-untyped-def]
     """Start an episode: the controller's reset, the plant's initial state, period 0.
@@ -133,6 +158,12 @@ def env_start(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-un
     for i in range(aref.shape[0]):
         aref[i] = 0.0
     env_observe(ep, run, traj, mem, em, obs)
+
+
+@kernel
+def start_episode(ep, run, plant, traj, cp, cm, mem, em, obs):  # type: ignore[no-untyped-def]
+    """:func:`env_start`, called (compiled once per controller kind, not in every group's step)."""
+    env_start(ep, run, plant, traj, cp, cm, mem, em, obs)
 
 
 @njit(cache=True, inline="always")
@@ -222,135 +253,342 @@ def _attitude_command(params, memory, cmd, lo, hi, aref, y, u):  # type: ignore[
     return other
 
 
-@njit(cache=True, inline="always")
-def env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data):  # type: ignore[no-untyped-def]
-    """Run the controller periods of one env step; return the loop's status code.
-
-    ``cp``, ``cm`` the controller's bundles (any compiled kind in residual mode, the
-    cascade in attitude mode), whose step writes ``outputs`` (8) and ``gains`` (8, 3);
-    ``plant`` the paper's or a :class:`~slungload.sim.loop.FullPlant`. ``RUNNING``
-    while the episode goes on; ``COMPLETED`` when period ``n_control`` (the scenario's
-    duration) is reached, recorded in ``data``; else the failed check's or the slack
-    cable's code. See the module docstring for the command.
-    """
-    cmd, u, y, lo, hi = em.cmd, mem.u, mem.y, ep.u_low, ep.u_high
-    mode = ep.mode
+@kernel  # called: compiled once for every controller kind
+def env_begin(ep, mem, em, action):  # type: ignore[no-untyped-def]
+    """The env step's command from ``action`` (module docstring): into ``em.cmd``."""
+    cmd, u, lo, hi = em.cmd, mem.u, ep.u_low, ep.u_high
     for i in range(4):
         cmd[i] = ep.offset[i] + ep.scale[i] * _clip(action[i], -1.0, 1.0)
-    if mode == THRUST_MOMENTS:
+    if ep.mode == THRUST_MOMENTS:
         for i in range(4):
             u[i] = _clip(cmd[i], lo[i], hi[i])
-        outputs, gains = em.no_outputs, em.no_gains
-    elif mode == ATTITUDE:
+    elif ep.mode == ATTITUDE:
         em.aref[REF_YAW_RATE] = cmd[3]
-    k = em.k[0]
-    status = RUNNING
-    for _ in range(ep.substeps):
-        if mode == RESIDUAL:
-            controller_step(cp, cm, y, mem.ref, u)
-            for i in range(4):
-                u[i] = _clip(u[i] + cmd[i], lo[i], hi[i])
-        elif mode == ATTITUDE:
-            em.aref[REF_YAW] = em.yaw_sp[0]
-            attitude_command(cp, cm, cmd, lo, hi, em.aref, y, u)
-            em.yaw_sp[0] += cmd[3] * run.period
-        status, _ = plant_finish(plant, run, traj, mem, k, outputs, gains, data)
-        if status == SLACK_CABLE:  # stopped at the record: the plant did not advance
-            break
-        k += 1  # the plant advanced, whether or not its state then failed a check
-        if status != RUNNING:
-            break
-        if k == run.n_control:
-            # the last period: recorded (with the command held) and the episode ends
-            status = plant_record(plant, run, mem, k, outputs, gains, data)
-            break
-    em.k[0] = k
-    return status
 
 
 @njit(cache=True, inline="always")
-def env_transition(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs):  # type: ignore[no-untyped-def]
-    """One env step: advance, reward, observe; return ``(status, reward)``."""
-    status = env_advance(ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data)
+def env_command(ep, run, cp, cm, mem, em):  # type: ignore[no-untyped-def]
+    """The command ``mem.u`` of one controller period (held in thrust-moments mode)."""
+    cmd, u, y, lo, hi = em.cmd, mem.u, mem.y, ep.u_low, ep.u_high
+    if ep.mode == RESIDUAL:
+        controller_step(cp, cm, y, mem.ref, u)
+        for i in range(4):
+            u[i] = _clip(u[i] + cmd[i], lo[i], hi[i])
+    elif ep.mode == ATTITUDE:
+        em.aref[REF_YAW] = em.yaw_sp[0]
+        attitude_command(cp, cm, cmd, lo, hi, em.aref, y, u)
+        em.yaw_sp[0] += cmd[3] * run.period
+
+
+@njit(cache=True, inline="always")
+def env_signals(ep, em, outputs, gains):  # type: ignore[no-untyped-def]
+    """What the record takes as the channels' outputs and gains: NaN without a controller."""
+    o, g = outputs, gains
+    if ep.mode == THRUST_MOMENTS:
+        o, g = em.no_outputs, em.no_gains
+    return o, g
+
+
+@njit(cache=True, inline="always")
+def env_period_end(run, k, status):  # type: ignore[no-untyped-def]
+    """After period ``k`` finished with ``status``: ``(status, k reached, goes on, last)``.
+
+    A slack cable stops at the record (the plant did not advance); any other end
+    counts the period. ``last``: period ``n_control`` (the scenario's duration) is
+    reached, to be recorded with the command held (:func:`group_step`), and the
+    episode ends. Arithmetic alone: numba's inliner miscompiles a call inlined into a
+    conditional block of an inlined function.
+    """
+    going = False
+    last = False
+    if status != SLACK_CABLE:
+        k += 1  # the plant advanced, whether or not its state then failed a check
+        if status == RUNNING:
+            last = k == run.n_control
+            going = not last
+    return status, k, going, last
+
+
+@kernel  # called: compiled once for every controller kind
+def env_reward_observe(ep, run, traj, mem, em, action, status, obs):  # type: ignore[no-untyped-def]
+    """The reward of the env step that ended with ``status``; its observation into ``obs``."""
     failed = status != RUNNING and status != COMPLETED
     reward = env_reward(ep, mem, action, failed)
     env_observe(ep, run, traj, mem, em, obs)
-    return status, reward
+    return reward
 
 
-# Not inlined into vector_step: numba's parallel passes, given the inlined kernels in
-# the parallel loop's body, compiled a start that left the plant's state as it was.
+# the lanes' scratch of a group (int64, LANE_SCRATCH): each lane's status, period reached
+# and whether it goes on; the list of the lanes that take the group's step, and of those
+# whose plant advances
+_STATUS, _K, _GOING, _STEPPING, _ADVANCING = (c * LANES for c in range(5))
+LANE_SCRATCH = 5 * LANES
+"""Length of a group's lane scratch (int64)."""
+
+# numba's inliner miscompiles some calls it inlines into a conditional block (a state left unset, a
+# load position of zeros, measured): here every inlined call runs in a loop over a list
+# of lanes, and a conditional block holds only plain assignments or calls not inlined
+
+
+@njit(cache=True, inline="always")
+def _listed_lanes(lane, start, count, want_status):  # type: ignore[no-untyped-def]
+    """List the going lanes at ``lane[start:]``; return how many.
+
+    With ``want_status``, only those whose status is ``RUNNING`` (the plants that advance).
+    """
+    n = 0
+    for lane_j in range(count):
+        keep = lane[_GOING + lane_j] != 0
+        if want_status:
+            keep = keep and lane[_STATUS + lane_j] == RUNNING
+        if keep:
+            lane[start + n] = lane_j
+            n += 1
+    return n
+
+
+def group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i0, count, w):  # type: ignore[no-untyped-def]
+    """One controller period of the going plants of a group, their commands in ``mem.u``.
+
+    For each lane ``j < count`` with ``lane[_GOING + j]``, plant ``i0 + j``'s period
+    ``lane[_K + j]`` as :func:`~slungload.sim.loop.plant_finish` runs it, its status
+    into ``lane[_STATUS + j]``; the record takes :func:`env_signals`. The bundles are
+    stacked (:mod:`slungload.sim.stacked`). The paper's plants advance together in the
+    lanes of ``w`` (:mod:`slungload.model.lanes`); full plants one by one. Compiled code
+    only.
+    """
+    raise NotImplementedError("group_periods is called from compiled code only")
+
+
+# called, not inlined: the plant's part of a period, compiled once for every controller kind
+@overload(group_periods, jit_options=CACHED)
+def _group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i0, count, w):  # type: ignore[no-untyped-def]
+    if getattr(plants, "instance_class", None) is FullPlant:
+
+        def full(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i0, count, w):  # type: ignore[no-untyped-def]
+            n_going = _listed_lanes(lane, _STEPPING, count, False)
+            for q in range(n_going):
+                lane_j = lane[_STEPPING + q]
+                plant_i = i0 + lane_j
+                rec_out, rec_gains = env_signals(
+                    ep, row_of(ems, plant_i), outs[plant_i], gains[plant_i]
+                )
+                plant_status, _ = plant_finish(
+                    row_of(plants, plant_i), row_of(runs, plant_i), traj, row_of(mems, plant_i),
+                    lane[_K + lane_j], rec_out, rec_gains, datas[plant_i],
+                )  # fmt: skip
+                lane[_STATUS + lane_j] = plant_status
+
+        return full
+
+    def paper(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i0, count, w):  # type: ignore[no-untyped-def]
+        # every plant of the env has the scenario's rates and motor lag (not randomised)
+        lag_decay, step_dt, n_steps = runs.motor_decay[i0], runs.dt[i0], runs.steps[i0]
+        has_lag = lag_decay > 0.0
+        n_going = _listed_lanes(lane, _STEPPING, count, False)
+        for q in range(n_going):
+            lane_j = lane[_STEPPING + q]
+            plant_mem = row_of(mems, i0 + lane_j)
+            held_input = plant_mem.u
+            if has_lag:
+                held_input = plant_mem.applied
+            put_lane(
+                w, lane_j, row_of(plants, i0 + lane_j), plant_mem.x, held_input, plant_mem.forces
+            )
+        lanes_derivative(w)  # f(x, u): the record's tension and the first RK4 stage
+        for q in range(n_going):
+            lane_j = lane[_STEPPING + q]
+            plant_i = i0 + lane_j
+            rec_out, rec_gains = env_signals(
+                ep, row_of(ems, plant_i), outs[plant_i], gains[plant_i]
+            )
+            lane[_STATUS + lane_j] = record_row(
+                row_of(runs, plant_i), row_of(plants, plant_i), row_of(mems, plant_i),
+                lane[_K + lane_j], rec_out, rec_gains, datas[plant_i], w[at(T, lane_j)],
+            )  # fmt: skip
+        n_advancing = _listed_lanes(lane, _ADVANCING, count, True)
+        for plant_step in range(n_steps):
+            if has_lag:
+                _lagged_inputs(mems, lane, i0, n_advancing, lag_decay, w)
+                lanes_derivative(w)
+            elif plant_step > 0:
+                lanes_derivative(w)
+            lanes_rk4_stages(w, step_dt)
+        for q in range(n_advancing):
+            lane_j = lane[_ADVANCING + q]
+            plant_i = i0 + lane_j
+            plant_mem, plant_run = row_of(mems, plant_i), row_of(runs, plant_i)
+            take_state(w, lane_j, plant_mem.x)
+            plant_status, _ = after_advance(
+                plant_run, traj, plant_mem, lane[_K + lane_j], datas[plant_i], plant_run.safety
+            )
+            lane[_STATUS + lane_j] = plant_status
+
+    return paper
+
+
 @kernel
-def _vector_slot(  # type: ignore[no-untyped-def]
-    ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, start, obs, rewards,
-    status, i,
+def _lagged_inputs(mems, lane, i0, n_advancing, decay, w):  # type: ignore[no-untyped-def]
+    """The motor lag's step of the advancing lanes' applied inputs, into their lanes."""
+    for q in range(n_advancing):
+        lane_j = lane[_ADVANCING + q]
+        plant_mem = row_of(mems, i0 + lane_j)
+        u, applied = plant_mem.u, plant_mem.applied
+        for c in range(4):
+            applied[c] = u[c] + (applied[c] - u[c]) * decay
+        put_input(w, lane_j, applied)
+
+
+@kernel
+def _record_last(plant, run, mem, k, outputs, gains, data):  # type: ignore[no-untyped-def]
+    """:func:`~slungload.sim.loop.plant_record`, called (the episode's last row)."""
+    return plant_record(plant, run, mem, k, outputs, gains, data)
+
+
+@kernel
+def group_step(  # type: ignore[no-untyped-def]
+    ep, traj, cp, runs, plants, cms, outs, gains, mems, ems, datas, actions, starting, obs,
+    rewards, status, i0, count, w, lane,
 ):  # fmt: skip
-    """Plant ``i`` of :func:`vector_step`: its start or its env step, and its outcome."""
-    if start:
-        env_start(ep, run, plant, traj, cp, cm, mem, em, obs)
-        st, r = RUNNING, 0.0
-    else:
-        st, r = env_transition(
-            ep, run, plant, traj, cp, cm, outputs, gains, mem, em, action, data, obs
-        )
-    rewards[i] = r
-    status[i] = st
+    """One env step of plants ``i0`` to ``i0 + count - 1`` (at most :data:`LANES`).
+
+    ``runs``, ``plants``, ``cms`` (the controllers' memories), ``mems``, ``ems`` are the
+    env's bundles stacked (:mod:`slungload.sim.stacked`), ``outs`` and ``gains`` the
+    memories' recorded arrays, ``datas`` its records (n, rows, signals); ``actions``,
+    ``starting``, ``obs``, ``rewards`` and ``status`` its rows. A starting plant starts
+    its episode (:func:`start_episode`; reward 0, status ``RUNNING``); every other takes
+    its env step, period by period beside the others: its command, the period
+    (:func:`group_periods`), then :func:`env_period_end`; at the end its reward,
+    observation and status code. ``w`` (:data:`~slungload.model.lanes.GROUP_SIZE`) and
+    ``lane`` (:data:`LANE_SCRATCH`, int64) are scratch.
+    """
+    for lane_j in range(count):
+        plant_i = i0 + lane_j
+        lane[_GOING + lane_j] = 0
+        lane[_STATUS + lane_j] = RUNNING
+        if starting[plant_i]:
+            start_episode(
+                ep, row_of(runs, plant_i), row_of(plants, plant_i), traj, cp,
+                row_of(cms, plant_i), row_of(mems, plant_i), row_of(ems, plant_i), obs[plant_i],
+            )  # fmt: skip
+            rewards[plant_i] = 0.0
+            status[plant_i] = RUNNING
+        else:
+            lane[_GOING + lane_j] = 1
+    # the lanes that take a step, in this list until the step's end
+    n_stepping = _listed_lanes(lane, _ADVANCING, count, False)
+    for q in range(n_stepping):
+        lane_j = lane[_ADVANCING + q]
+        plant_em = row_of(ems, i0 + lane_j)
+        env_begin(ep, row_of(mems, i0 + lane_j), plant_em, actions[i0 + lane_j])
+        lane[_K + lane_j] = plant_em.k[0]
+    stepping = np.int64(0)
+    for q in range(n_stepping):  # kept apart: group_periods writes over _ADVANCING
+        stepping |= np.int64(1) << lane[_ADVANCING + q]
+    for _ in range(ep.substeps):
+        n_going = _listed_lanes(lane, _STEPPING, count, False)
+        if n_going == 0:
+            break
+        for q in range(n_going):
+            lane_j = lane[_STEPPING + q]
+            plant_i = i0 + lane_j
+            env_command(
+                ep, row_of(runs, plant_i), cp, row_of(cms, plant_i), row_of(mems, plant_i),
+                row_of(ems, plant_i),
+            )  # fmt: skip
+        group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, i0, count, w)
+        n_going = _listed_lanes(lane, _STEPPING, count, False)
+        for q in range(n_going):
+            lane_j = lane[_STEPPING + q]
+            plant_i = i0 + lane_j
+            plant_run = row_of(runs, plant_i)
+            plant_status, period_k, goes_on, at_end = env_period_end(
+                plant_run, lane[_K + lane_j], lane[_STATUS + lane_j]
+            )
+            if at_end:
+                rec_out, rec_gains = env_signals(
+                    ep, row_of(ems, plant_i), outs[plant_i], gains[plant_i]
+                )
+                plant_status = _record_last(
+                    row_of(plants, plant_i), plant_run, row_of(mems, plant_i), period_k,
+                    rec_out, rec_gains, datas[plant_i],
+                )  # fmt: skip
+            lane[_STATUS + lane_j] = plant_status
+            lane[_K + lane_j] = period_k
+            lane[_GOING + lane_j] = goes_on
+    for lane_j in range(count):
+        lane[_GOING + lane_j] = (stepping >> lane_j) & 1  # the list of those that stepped
+    n_stepped = _listed_lanes(lane, _STEPPING, count, False)
+    for q in range(n_stepped):
+        lane_j = lane[_STEPPING + q]
+        plant_i = i0 + lane_j
+        plant_em = row_of(ems, plant_i)
+        plant_em.k[0] = lane[_K + lane_j]
+        plant_status = lane[_STATUS + lane_j]
+        rewards[plant_i] = env_reward_observe(
+            ep, row_of(runs, plant_i), traj, row_of(mems, plant_i), plant_em,
+            actions[plant_i], plant_status, obs[plant_i],
+        )  # fmt: skip
+        status[plant_i] = plant_status
 
 
 @njit(cache=True)
 def _vector_block(
-    c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-    starting, obs, rewards, status,
+    c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, datas, actions,
+    starting, obs, rewards, status, works, lanes,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
-    """The plants of block ``c`` of :func:`vector_step`, one after another."""
-    ep, traj, cp = eps[c], trajs[c], cps[c]
-    for i in range(bounds[c], bounds[c + 1]):
-        _vector_slot(
-            ep, runs[i], plants[i], traj, cp, cms[i], outs[i], gains[i], mems[i], ems[i],
-            actions[i], datas[i], starting[i], obs[i], rewards, status, i,
+    """The plants of block ``c`` of :func:`vector_step`, a group of LANES at a time."""
+    ep, traj, cp, w, lane = eps[c], trajs[c], cps[c], works[c], lanes[c]
+    runs, plants, cms, mems, ems = runs[0], plants[0], cms[0], mems[0], ems[0]
+    hi = bounds[c + 1]
+    for i0 in range(bounds[c], hi, LANES):
+        group_step(
+            ep, traj, cp, runs, plants, cms, outs, gains, mems, ems, datas, actions, starting,
+            obs, rewards, status, i0, min(LANES, hi - i0), w, lane,
         )  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
 def vector_step(
-    bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-    starting, obs, rewards, status,
+    bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, datas, actions,
+    starting, obs, rewards, status, works, lanes,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """One env step of every plant, the plants shared among the threads; no allocation.
 
-    Plant ``i`` with ``starting[i]`` starts its episode (:func:`env_start`: its
-    action is ignored, reward 0, status ``RUNNING``); every other plant takes
-    :func:`env_transition`. ``obs`` (n, n_obs), ``rewards`` (n,) and ``status`` (n,
-    int64: the loop's status codes) are written row by row.
+    Plant ``i`` with ``starting[i]`` starts its episode (:func:`env_start`: its action is
+    ignored, reward 0, status ``RUNNING``); every other plant takes its env step
+    (:func:`group_step`). ``obs`` (n, n_obs), ``rewards`` and ``status`` (n; the loop's
+    status codes) are written row by row.
 
-    Every argument but the arrays is a typed list (passing one costs about 2 us, where
-    a bundle of arrays costs 2 to 12 us): ``runs``, ``plants``, ``cms`` (controller
-    memories), ``outs``, ``gains`` (the arrays their steps write), ``mems``, ``ems``,
-    ``datas`` (records; no rows, no record) one item per plant; ``actions`` (n, 4).
-    The plants are cut into ``len(bounds) - 1`` blocks, block ``c`` the plants
-    ``bounds[c]`` to ``bounds[c + 1] - 1``, stepped one after another by one thread;
-    ``eps[c]``, ``trajs[c]``, ``cps[c]`` are that block's own copy of the env's
-    settings, the trajectory and the controller's constants (a reference count of an
-    array two threads share is a cache line the cores pass to and fro). Each plant's
-    numbers depend on its own arrays only: the same however many threads run the
+    ``runs``, ``plants``, ``cms`` (the controllers' memories), ``mems`` and ``ems`` are
+    the plants' bundles stacked (:mod:`slungload.sim.stacked`), each the one item of a
+    typed list (numba's parallel loop takes no tuple of arrays); ``outs`` (n, 8) and
+    ``gains`` (n, 8, 3) the stacked memories' arrays their steps write; ``datas`` (n,
+    rows, signals) their records, ``actions`` (n, 4). The plants are cut into ``len(bounds) -
+    1`` blocks, block ``c`` the plants ``bounds[c]`` to ``bounds[c + 1] - 1``, stepped by
+    one thread in groups of :data:`LANES`; ``eps[c]``, ``trajs[c]``, ``cps[c]`` (typed
+    lists) are that block's own copy of the env's settings, the trajectory and the
+    controller's constants (a reference count of an array two threads share is a cache
+    line the cores pass to and fro), ``works[c]`` and ``lanes[c]`` its scratch. Each
+    plant's numbers depend on its own rows only: the same however many threads run the
     blocks, and the same as the plant stepped alone.
     """
     for block in prange(len(bounds) - 1):
         _vector_block(
             np.int64(block),  # the parallel loop counts unsigned; the lists take int64
-            bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-            starting, obs, rewards, status,
+            bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, datas, actions,
+            starting, obs, rewards, status, works, lanes,
         )  # fmt: skip
 
 
 @njit(cache=True)
 def vector_step_serial(
-    bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions, datas,
-    starting, obs, rewards, status,
+    bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, datas, actions,
+    starting, obs, rewards, status, works, lanes,
 ):  # type: ignore[no-untyped-def]  # fmt: skip
     """:func:`vector_step` in the calling thread alone: no parallel region to wait for."""
     for c in range(len(bounds) - 1):
         _vector_block(
-            c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, actions,
-            datas, starting, obs, rewards, status,
+            c, bounds, eps, trajs, cps, runs, plants, cms, outs, gains, mems, ems, datas,
+            actions, starting, obs, rewards, status, works, lanes,
         )  # fmt: skip

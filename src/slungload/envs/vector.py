@@ -13,17 +13,17 @@ from gymnasium.vector.utils import batch_space
 from numba.typed import List
 from numpy.typing import ArrayLike, NDArray
 
-from slungload.control.kernels import fresh_memory
 from slungload.envs.env import (
     build_env_parts,
     episode_setup,
     shared_bundles,
     tabulated_trajectory,
 )
-from slungload.envs.kernels import new_env_memory, vector_step, vector_step_serial
+from slungload.envs.kernels import new_env_memory, new_scratch, vector_step, vector_step_serial
 from slungload.errors import ConfigError
 from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory
 from slungload.sim.scenario import Scenario
+from slungload.sim.stacked import put_row, stack
 
 __all__ = ["SlungLoadVectorEnv"]
 
@@ -83,23 +83,24 @@ class SlungLoadVectorEnv(VectorEnv):
         self.render_mode = None
         form = self.parts.compiled
         self._traj = tabulated_trajectory(self.parts.setup)
-        # each plant's controller memory of its own, and the arrays its step writes
-        memories = [fresh_memory(form.memory) for _ in range(num_envs)]
-        self._cms = List(memories)
-        self._outs = List([m.outputs for m in memories])
-        self._gains = List([m.gains for m in memories])
-        self._mems = List([new_loop_memory() for _ in range(num_envs)])
-        self._ems = List([new_env_memory() for _ in range(num_envs)])
-        # no rows: the vector env keeps no record
-        self._datas = List([np.zeros((0, N_SIGNALS)) for _ in range(num_envs)])
+        # the plants' bundles stacked (slungload.sim.stacked): a row of each a plant's
+        self._cms = stack([form.memory] * num_envs)
+        # the arrays the steps write, named as the kind names them, of the stacked memory
+        self._outs, self._gains = form._replace(memory=self._cms).signals()
+        self._mems = stack([new_loop_memory()] * num_envs)
+        self._ems = stack([new_env_memory()] * num_envs)
+        self._datas = np.zeros((num_envs, 1, N_SIGNALS))  # a ring of one row: no record
         self._runs: Any = None
         self._plants: Any = None
+        self._lists: Any = None
+        self._own_lists = (List([self._mems]), List([self._ems]))
         # the plants in one block per thread, each block with its own copy of what they
         # share (vector_step says why)
         blocks = min(threads, num_envs)
-        self._kernel = vector_step if blocks > 1 else vector_step_serial
+        self._kernel: Any = vector_step if blocks > 1 else vector_step_serial
         self._bounds = np.linspace(0, num_envs, blocks + 1).round().astype(np.int64)
         self._shared = shared_bundles(self.parts, self._traj, blocks)
+        self._scratch = new_scratch(blocks)
         self._rngs = [seeding.np_random()[0] for _ in range(num_envs)]
         self._obs = np.zeros((num_envs, *self.single_observation_space.shape), dtype=np.float32)
         self._rewards = np.zeros(num_envs)
@@ -115,23 +116,28 @@ class SlungLoadVectorEnv(VectorEnv):
         setup = episode_setup(self.parts, self._rngs[i])
         run, plant = setup.packed(), setup.plant_bundle()
         if self._runs is None:
-            self._runs = List([run] * self.num_envs)
-            self._plants = List([plant] * self.num_envs)
-        self._runs[i] = run
-        self._plants[i] = plant
+            self._runs = stack([run] * self.num_envs)
+            self._plants = stack([plant] * self.num_envs)
+        put_row(self._runs, i, run)
+        put_row(self._plants, i, plant)
         self._starting[i] = True
+
+    def _listed(self) -> tuple[Any, ...]:
+        """The stacked bundles as the kernel takes them (``vector_step``)."""
+        if self._lists is None:
+            self._lists = tuple(List([b]) for b in (self._runs, self._plants, self._cms))
+        runs, plants, cms = self._lists
+        return runs, plants, cms, self._outs, self._gains, *self._own_lists
 
     def _step_all(self) -> None:
         """The compiled step of every plant (``vector_step``): starts, steps, outcomes."""
         eps, trajs, cps = self._shared
         self._kernel(
-            self._bounds, eps, trajs, cps, self._runs, self._plants, self._cms, self._outs,
-            self._gains, self._mems, self._ems, self._actions, self._datas, self._starting,
-            self._obs, self._rewards, self._status,
+            self._bounds, eps, trajs, cps, *self._listed(), self._datas, self._actions,
+            self._starting, self._obs, self._rewards, self._status, *self._scratch,
         )  # fmt: skip
-        status = self._status
-        self._terminated[:] = (status != RUNNING) & (status != COMPLETED)
-        self._truncated[:] = status == COMPLETED
+        np.equal(self._status, COMPLETED, out=self._truncated)
+        self._terminated[:] = (self._status != RUNNING) & ~self._truncated
         self._starting[:] = False
         self._needs_reset[:] = self._terminated | self._truncated
 
@@ -174,4 +180,4 @@ class SlungLoadVectorEnv(VectorEnv):
     def times(self) -> NDArray[np.float64]:
         """Simulated time of each sub-env, s."""
         period = self.parts.setup.control_period
-        return np.array([em.k[0] * period for em in self._ems])
+        return self._ems.k[:, 0] * period

@@ -27,7 +27,6 @@ centre of mass.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any, NamedTuple
 
@@ -47,6 +46,7 @@ from slungload.conventions import (
     STATE_UNITS,
 )
 from slungload.model.params import Params, as_params
+from slungload.model.trig import sincos
 
 __all__ = [
     "INPUT_NAMES",
@@ -83,15 +83,15 @@ ZERO3 = (0.0, 0.0, 0.0)
 # loop both call these.
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy")
 def thrust_world_kernel(U1, phi, theta, psi):  # type: ignore[no-untyped-def]
     """The thrust ``U1`` (N) along body z in the inertial frame, ``(Tx, Ty, Tz)`` (N).
 
     Z-Y-X Euler angles (yaw psi, pitch theta, roll phi), rad.
     """
-    cphi, sphi = math.cos(phi), math.sin(phi)
-    cth, sth = math.cos(theta), math.sin(theta)
-    cpsi, spsi = math.cos(psi), math.sin(psi)
+    sphi, cphi = sincos(phi)
+    sth, cth = sincos(theta)
+    spsi, cpsi = sincos(psi)
     return (
         U1 * (cphi * sth * cpsi + sphi * spsi),
         U1 * (cphi * sth * spsi - sphi * cpsi),
@@ -99,17 +99,17 @@ def thrust_world_kernel(U1, phi, theta, psi):  # type: ignore[no-untyped-def]
     )
 
 
-@njit(cache=True)
-def translational_kernel(p, alpha, beta, alphad, betad, Fx, Fy, Fz, fx, fy, fz, out):  # type: ignore[no-untyped-def]
-    """Write ``(xdd, ydd, zdd, alphadd, betadd, tension)`` into ``out[0:6]``.
+@njit(cache=True, inline="always", error_model="numpy")
+def translational_values(p, alpha, beta, alphad, betad, Fx, Fy, Fz, fx, fy, fz):  # type: ignore[no-untyped-def]
+    """``(xdd, ydd, zdd, alphadd, betadd, tension)`` (m/s^2, rad/s^2, N).
 
     ``p`` is a :class:`~slungload.model.params.PlantPacked`; ``(Fx, Fy, Fz)`` the
     non-gravity, non-cable force on the UAV and ``(fx, fy, fz)`` on the load, inertial
     frame, N. The derivation is in :func:`translational_accelerations`.
     """
     M, m, l, g = p.M, p.m, p.l, p.g
-    sa, ca = math.sin(alpha), math.cos(alpha)
-    sb, cb = math.sin(beta), math.cos(beta)
+    sa, ca = sincos(alpha)
+    sb, cb = sincos(beta)
     Gx, Gy, Gz = Fx / M - fx / m, Fy / M - fy / m, Fz / M - fz / m
     # G . n_alpha / cos(beta) and G . n_beta
     G_a = -ca * Gy + sa * Gz
@@ -124,14 +124,47 @@ def translational_kernel(p, alpha, beta, alphad, betad, Fx, Fy, Fz, fx, fy, fz, 
     nydd = -ca * cb * alphadd + sa * sb * betadd + sa * cb * (a2 + b2) + 2.0 * ca * sb * ab
     nzdd = sa * cb * alphadd + ca * sb * betadd + ca * cb * (a2 + b2) - 2.0 * sa * sb * ab
     Mt = M + m
-    out[0] = (Fx + fx - m * l * nxdd) / Mt
-    out[1] = (Fy + fy - m * l * nydd) / Mt
-    out[2] = (Fz + fz - m * l * nzdd) / Mt - g
-    out[3] = alphadd
-    out[4] = betadd
     # tension from the radial component: n . n_dd = -|n_d|^2
     G_n = sb * Gx - sa * cb * Gy - ca * cb * Gz
-    out[5] = (M * m / Mt) * (l * (cb * cb * a2 + b2) - G_n)
+    return (
+        (Fx + fx - m * l * nxdd) / Mt,
+        (Fy + fy - m * l * nydd) / Mt,
+        (Fz + fz - m * l * nzdd) / Mt - g,
+        alphadd,
+        betadd,
+        (M * m / Mt) * (l * (cb * cb * a2 + b2) - G_n),
+    )
+
+
+@njit(cache=True)
+def translational_kernel(p, alpha, beta, alphad, betad, Fx, Fy, Fz, fx, fy, fz, out):  # type: ignore[no-untyped-def]
+    """:func:`translational_values` into ``out[0:6]``."""
+    v = translational_values(p, alpha, beta, alphad, betad, Fx, Fy, Fz, fx, fy, fz)
+    for i in range(6):
+        out[i] = v[i]
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def derivative_values(p, u, f, s):  # type: ignore[no-untyped-def]
+    """The accelerations of state ``s`` and the cable tension, as a tuple.
+
+    ``(xdd, ydd, zdd, pdd, qdd, rdd, alphadd, betadd, tension)``: m/s^2, rad/s^2, N.
+    ``u`` (4), ``f`` (6) and ``s`` (16) are anything indexed like the arrays of
+    :func:`derivative_kernel` (its arrays, or a plant's lane of
+    :mod:`slungload.model.lanes`); the rest of ``dx/dt`` is ``s[8:16]``.
+    """
+    tx, ty, tz = thrust_world_kernel(u[0], s[3], s[4], s[5])
+    xdd, ydd, zdd, alphadd, betadd, tension = translational_values(
+        p, s[6], s[7], s[14], s[15], tx + f[0], ty + f[1], tz + f[2], f[3], f[4], f[5]
+    )
+    pd, qd, rd = s[11], s[12], s[13]
+    return (
+        xdd, ydd, zdd,
+        (p.L * u[1] + qd * rd * (p.Iy - p.Iz)) / p.Ix,
+        (p.L * u[2] + pd * rd * (p.Iz - p.Ix)) / p.Iy,
+        (p.L * u[3] + pd * qd * (p.Ix - p.Iy)) / p.Iz,
+        alphadd, betadd, tension,
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -139,27 +172,20 @@ def derivative_kernel(p, u, forces, s, dx, acc):  # type: ignore[no-untyped-def]
     """Write ``dx/dt`` of state ``s`` (16) into ``dx`` (16).
 
     ``u`` (4): ``[U1, U2, U3, U4]``, N. ``forces`` (6): disturbance forces on the UAV
-    (0:3) and on the load (3:6), inertial frame, N. ``acc`` (6) receives the output
-    of :func:`translational_kernel` (the cable tension, N, in ``acc[5]``). The
-    attitude equations are the paper's simplified Euler-angle form, which treats
-    Euler-angle rates as body rates.
+    (0:3) and on the load (3:6), inertial frame, N. ``acc`` (6) receives
+    ``(xdd, ydd, zdd, alphadd, betadd, tension)`` (the cable tension, N, in
+    ``acc[5]``). The attitude equations are the paper's simplified Euler-angle form,
+    which treats Euler-angle rates as body rates.
     """
-    tx, ty, tz = thrust_world_kernel(u[0], s[3], s[4], s[5])
-    translational_kernel(
-        p, s[6], s[7], s[14], s[15], tx + forces[0], ty + forces[1], tz + forces[2],
-        forces[3], forces[4], forces[5], acc,
-    )  # fmt: skip
-    pd, qd, rd = s[11], s[12], s[13]
+    v = derivative_values(p, u, forces, s)
     for i in range(8):
         dx[i] = s[8 + i]
-    dx[8] = acc[0]
-    dx[9] = acc[1]
-    dx[10] = acc[2]
-    dx[11] = (p.L * u[1] + qd * rd * (p.Iy - p.Iz)) / p.Ix
-    dx[12] = (p.L * u[2] + pd * rd * (p.Iz - p.Ix)) / p.Iy
-    dx[13] = (p.L * u[3] + pd * qd * (p.Ix - p.Iy)) / p.Iz
-    dx[14] = acc[3]
-    dx[15] = acc[4]
+    for i in range(6):
+        dx[8 + i] = v[i]
+    dx[14] = v[6]
+    dx[15] = v[7]
+    acc[0], acc[1], acc[2] = v[0], v[1], v[2]
+    acc[3], acc[4], acc[5] = v[6], v[7], v[8]
 
 
 class RK4Work(NamedTuple):
@@ -213,8 +239,9 @@ def rk4_stages(p, u, forces, x, dt, work):  # type: ignore[no-untyped-def]
 @njit(cache=True)
 def cable_direction_kernel(alpha, beta):  # type: ignore[no-untyped-def]
     """The unit vector from the UAV to the load, ``(nx, ny, nz)``; angles in rad."""
-    sb, cb = math.sin(beta), math.cos(beta)
-    return sb, -math.sin(alpha) * cb, -math.cos(alpha) * cb
+    sb, cb = sincos(beta)
+    sa, ca = sincos(alpha)
+    return sb, -sa * cb, -ca * cb
 
 
 @njit(cache=True)

@@ -9,8 +9,9 @@ the same plant kernels. Per controller period ``k`` (time ``t = k * period``):
 1. the reference at ``t``, the measurement (state plus that period's sensor noise)
    and the disturbance forces (steady wind plus that period's gust) are sampled;
 2. the controller returns ``u = [U1, U2, U3, U4]``;
-3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`; a record of no rows
-   keeps none); a slack cable stops the run here when the scenario says so;
+3. row ``k`` of the record is written (:data:`SIGNAL_GROUPS`; a record shorter than
+   the run is a ring of rows); a slack cable stops the run here when the scenario
+   says so;
 4. the plant advances ``steps`` RK4 steps of ``dt`` with ``u`` held (or the motor
    lag's applied input, updated each step), and the next period is sampled;
 5. the state is checked (:func:`check_state`); a failed check records the offending
@@ -303,21 +304,17 @@ def period_status(run, k, tension):  # type: ignore[no-untyped-def]
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
     ``COMPLETED`` after the last period, else ``RUNNING``.
     """
+    status = RUNNING
     if tension <= 0.0 and run.safety.stop_on_slack:
-        return SLACK_CABLE
-    if k == run.n_control:
-        return COMPLETED
-    return RUNNING
+        status = SLACK_CABLE
+    elif k == run.n_control:
+        status = COMPLETED
+    return status
 
 
 @njit(cache=True, inline="always")
-def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore[no-untyped-def]
-    """Write row ``k`` of ``data`` (``tension`` in N, ``load`` position (3) in m).
-
-    A ``data`` of no rows keeps no record. Return :func:`period_status`.
-    """
-    if data.shape[0] == 0:
-        return period_status(run, k, tension)
+def write_row(mem, k, outputs, gains, data, tension, lx, ly, lz):  # type: ignore[no-untyped-def]
+    """Write row ``k`` of ``data`` (``tension`` in N, the load at ``(lx, ly, lz)``, m)."""
     x, u, ref = mem.x, mem.u, mem.ref
     row = data[k % data.shape[0]]  # a ring of rows where data is shorter than the run
     for i in range(N_STATES):
@@ -333,10 +330,9 @@ def write_row(run, mem, k, outputs, gains, data, tension, load):  # type: ignore
         for j in range(3):
             row[COL_GAINS + 3 * c + j] = gains[c, j]
     row[COL_TENSION] = tension
-    row[COL_LOAD] = load[0]
-    row[COL_LOAD + 1] = load[1]
-    row[COL_LOAD + 2] = load[2]
-    return period_status(run, k, tension)
+    row[COL_LOAD] = lx
+    row[COL_LOAD + 1] = ly
+    row[COL_LOAD + 2] = lz
 
 
 @njit(cache=True, inline="always")
@@ -344,19 +340,26 @@ def record_period(run, plant, mem, k, outputs, gains, data):  # type: ignore[no-
     """Write row ``k`` of ``data`` for the command in ``mem.u``; return a status code.
 
     ``SLACK_CABLE`` where the tension is <= 0 and the run stops on slack,
-    ``COMPLETED`` after the last period, else ``RUNNING``. A ``data`` of no rows keeps
-    no record: the status alone.
+    ``COMPLETED`` after the last period, else ``RUNNING``.
     """
-    x, u, work = mem.x, mem.u, mem.work
+    x, work = mem.x, mem.work
     acc = work.acc
-    lag = run.motor_decay > 0.0
+    held = mem.applied if run.motor_decay > 0.0 else mem.u  # the input the plant holds
     # f(x, u) into the first RK4 stage: advance_period starts from it where u is held
-    derivative_kernel(plant, mem.applied if lag else u, mem.forces, x, work.k1, acc)
-    if data.shape[0] == 0:
-        return period_status(run, k, acc[5])
+    derivative_kernel(plant, held, mem.forces, x, work.k1, acc)
+    return record_row(run, plant, mem, k, outputs, gains, data, acc[5])
+
+
+@njit(cache=True, inline="always")
+def record_row(run, plant, mem, k, outputs, gains, data, tension):  # type: ignore[no-untyped-def]
+    """:func:`record_period` once the tension (N) of f(x, u) is known; its status code."""
+    # no condition around the row: numba's inliner miscompiles a call inlined into a
+    # conditional block of a function itself inlined (the load came out as zeros)
+    x = mem.x
     nx, ny, nz = cable_direction_kernel(x[6], x[7])
-    load = (x[0] + plant.l * nx, x[1] + plant.l * ny, x[2] + plant.l * nz)
-    return write_row(run, mem, k, outputs, gains, data, acc[5], load)
+    l = plant.l
+    write_row(mem, k, outputs, gains, data, tension, x[0] + l * nx, x[1] + l * ny, x[2] + l * nz)
+    return period_status(run, k, tension)
 
 
 @njit(cache=True, inline="always")
@@ -390,10 +393,9 @@ def after_advance(run, traj, mem, k, data, safety):  # type: ignore[no-untyped-d
     check = check_state(x, mem.ref, safety)
     if check == CHECK_OK:
         return RUNNING, k + 1
-    if data.shape[0] > 0:
-        row = data[(k + 1) % data.shape[0]]
-        for i in range(N_STATES):
-            row[i] = x[i]
+    row = data[(k + 1) % data.shape[0]]
+    for i in range(N_STATES):
+        row[i] = x[i]
     return (SINGULAR_SWING if check == CHECK_BETA else DIVERGED), k + 2
 
 
@@ -447,8 +449,8 @@ def record_full(run, full, mem, fmem, k, outputs, gains, data):  # type: ignore[
     if fmem.mode[0] == TAUT:
         u = mem.applied if run.motor_decay > 0.0 else mem.u
         tension = taut_tension(full.plant, u, ext, xs, pw.U, pw.F, pw.acc)
-    load = (xs[ILOAD], xs[ILOAD + 1], xs[ILOAD + 2])
-    return write_row(run, mem, k, outputs, gains, data, tension, load)
+    write_row(mem, k, outputs, gains, data, tension, xs[ILOAD], xs[ILOAD + 1], xs[ILOAD + 2])
+    return period_status(run, k, tension)
 
 
 @njit(cache=True, inline="always")

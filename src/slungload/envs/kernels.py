@@ -58,6 +58,7 @@ from slungload.sim.loop import (
     SLACK_CABLE,
     FullPlant,
     after_advance,
+    period_status,
     plant_finish,
     plant_record,
     plant_start,
@@ -398,14 +399,11 @@ def _group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, 
         lanes_derivative(w)  # f(x, u): the record's tension and the first RK4 stage
         for q in range(n_going):
             lane_j = lane[_STEPPING + q]
-            plant_i = i0 + lane_j
-            rec_out, rec_gains = env_signals(
-                ep, row_of(ems, plant_i), outs[plant_i], gains[plant_i]
+            lane[_STATUS + lane_j] = period_status(
+                row_of(runs, i0 + lane_j), lane[_K + lane_j], w[at(T, lane_j)]
             )
-            lane[_STATUS + lane_j] = record_row(
-                row_of(runs, plant_i), row_of(plants, plant_i), row_of(mems, plant_i),
-                lane[_K + lane_j], rec_out, rec_gains, datas[plant_i], w[at(T, lane_j)],
-            )  # fmt: skip
+        if datas.shape[1] > 1:  # a record of one row keeps none: its rows not worth writing
+            _record_rows(ep, runs, plants, outs, gains, mems, ems, datas, lane, i0, n_going, w)
         n_advancing = _listed_lanes(lane, _ADVANCING, count, True)
         for plant_step in range(n_steps):
             if has_lag:
@@ -425,6 +423,19 @@ def _group_periods(ep, runs, plants, traj, outs, gains, mems, ems, datas, lane, 
             lane[_STATUS + lane_j] = plant_status
 
     return paper
+
+
+@kernel  # called: numba's inliner miscompiles calls inlined into a conditional block
+def _record_rows(ep, runs, plants, outs, gains, mems, ems, datas, lane, i0, n_going, w):  # type: ignore[no-untyped-def]
+    """Row ``k`` of each going lane's record (:func:`~slungload.sim.loop.record_row`)."""
+    for q in range(n_going):
+        lane_j = lane[_STEPPING + q]
+        plant_i = i0 + lane_j
+        rec_out, rec_gains = env_signals(ep, row_of(ems, plant_i), outs[plant_i], gains[plant_i])
+        record_row(
+            row_of(runs, plant_i), row_of(plants, plant_i), row_of(mems, plant_i),
+            lane[_K + lane_j], rec_out, rec_gains, datas[plant_i], w[at(T, lane_j)],
+        )  # fmt: skip
 
 
 @kernel

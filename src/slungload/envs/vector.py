@@ -89,7 +89,7 @@ class SlungLoadVectorEnv(VectorEnv):
         self._outs, self._gains = form._replace(memory=self._cms).signals()
         self._mems = stack([new_loop_memory()] * num_envs)
         self._ems = stack([new_env_memory()] * num_envs)
-        self._datas = np.zeros((num_envs, 1, N_SIGNALS))  # a ring of one row: no record
+        self._datas = np.zeros((num_envs, 1, N_SIGNALS))  # one row: no record (not written)
         self._runs: Any = None
         self._plants: Any = None
         self._lists: Any = None

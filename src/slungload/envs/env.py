@@ -407,6 +407,23 @@ def shared_bundles(parts: EnvParts, traj: TrajectoryPacked, blocks: int) -> tupl
     )
 
 
+def stacked_memories(form: CompiledController, n: int) -> tuple[Any, Any, Any, Any, Any]:
+    """Fresh working memories of ``n`` plants, stacked (:mod:`slungload.sim.stacked`).
+
+    ``(controller memories, loop memories, env memories, outputs, gains)``: the last two
+    the arrays the controller's steps write (n, 8) and (n, 8, 3), of the stacked memory.
+    """
+    cms = stack([form.memory] * n)
+    outputs, gains = form._replace(memory=cms).signals()
+    return cms, stack([new_loop_memory()] * n), stack([new_env_memory()] * n), outputs, gains
+
+
+def episode_ends(status: NDArray[np.int64]) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+    """``(terminated, truncated)`` of the loop's status codes: failed, or the duration reached."""
+    truncated = status == COMPLETED
+    return (status != RUNNING) & ~truncated, truncated
+
+
 def episode_setup(parts: EnvParts, rng: np.random.Generator) -> RunSetup:
     """The run of one episode: plant parameters, initial state, gusts and noise from ``rng``.
 
@@ -469,10 +486,10 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self.keep_record = bool(keep_record)
         form = self.parts.compiled
         # the kernel is the vector env's with one plant: its bundles stacked, one row each
-        self._stacks = [stack([b]) for b in (form.memory, new_loop_memory(), new_env_memory())]
-        self._cm, self._mem, self._em = (row(b, 0) for b in self._stacks)
-        self._signals = form._replace(memory=self._stacks[0]).signals()
-        self._listed = tuple(List([b]) for b in self._stacks)  # as the kernel takes them
+        cms, mems, ems, outputs, gains = stacked_memories(form, 1)
+        self._signals = (outputs, gains)
+        self._cm, self._mem, self._em = (row(b, 0) for b in (cms, mems, ems))
+        self._listed = tuple(List([b]) for b in (cms, mems, ems))  # as the kernel takes them
         self._traj = tabulated_trajectory(self.parts.setup)
         self._obs_rows = np.zeros((1, *self.observation_space.shape), dtype=np.float32)
         self._obs = self._obs_rows[0]
@@ -496,7 +513,7 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         super().reset(seed=seed)
         self.episode = episode_setup(self.parts, self.np_random)
         runs, plants = stack([self.episode.packed()]), stack([self.episode.plant_bundle()])
-        rows = int(runs.n_control[0]) + 1 if self.keep_record else 1  # one row: no record
+        rows = self.episode.n_control + 1 if self.keep_record else 1  # one row: no record
         datas = np.full((1, rows, N_SIGNALS), np.nan)
         self._episode_stacks = (List([runs]), List([plants]), datas)
         self._data = datas[0]
@@ -521,8 +538,8 @@ class SlungLoadEnv(gym.Env[NDArray[Any], NDArray[Any]]):
         self._actions[0] = np.asarray(action, dtype=np.float64).reshape(4)
         self._step_kernel(_NOT_STARTING)
         status, reward = int(self._status[0]), self._reward[0]
-        terminated = status != RUNNING and status != COMPLETED
-        truncated = status == COMPLETED
+        ended, completed = episode_ends(self._status)
+        terminated, truncated = bool(ended[0]), bool(completed[0])
         self._done = terminated or truncated
         info: dict[str, Any] = {"time": self.time}
         if self._done:

@@ -58,6 +58,7 @@ from slungload.sim.loop import (
     SLACK_CABLE,
     FullPlant,
     after_advance,
+    lag_step,
     period_status,
     plant_finish,
     plant_record,
@@ -444,10 +445,8 @@ def _lagged_inputs(mems, lane, i0, n_advancing, decay, w):  # type: ignore[no-un
     for q in range(n_advancing):
         lane_j = lane[_ADVANCING + q]
         plant_mem = row_of(mems, i0 + lane_j)
-        u, applied = plant_mem.u, plant_mem.applied
-        for c in range(4):
-            applied[c] = u[c] + (applied[c] - u[c]) * decay
-        put_input(w, lane_j, applied)
+        lag_step(plant_mem.u, plant_mem.applied, decay)
+        put_input(w, lane_j, plant_mem.applied)
 
 
 @kernel

@@ -15,13 +15,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from slungload.envs.env import (
     build_env_parts,
+    episode_ends,
     episode_setup,
     shared_bundles,
+    stacked_memories,
     tabulated_trajectory,
 )
-from slungload.envs.kernels import new_env_memory, new_scratch, vector_step, vector_step_serial
+from slungload.envs.kernels import new_scratch, vector_step, vector_step_serial
 from slungload.errors import ConfigError
-from slungload.sim.loop import COMPLETED, N_SIGNALS, RUNNING, new_loop_memory
+from slungload.sim.loop import N_SIGNALS
 from slungload.sim.scenario import Scenario
 from slungload.sim.stacked import put_row, stack
 
@@ -84,11 +86,7 @@ class SlungLoadVectorEnv(VectorEnv):
         form = self.parts.compiled
         self._traj = tabulated_trajectory(self.parts.setup)
         # the plants' bundles stacked (slungload.sim.stacked): a row of each a plant's
-        self._cms = stack([form.memory] * num_envs)
-        # the arrays the steps write, named as the kind names them, of the stacked memory
-        self._outs, self._gains = form._replace(memory=self._cms).signals()
-        self._mems = stack([new_loop_memory()] * num_envs)
-        self._ems = stack([new_env_memory()] * num_envs)
+        self._cms, self._mems, self._ems, self._outs, self._gains = stacked_memories(form, num_envs)
         self._datas = np.zeros((num_envs, 1, N_SIGNALS))  # one row: no record (not written)
         self._runs: Any = None
         self._plants: Any = None
@@ -136,8 +134,7 @@ class SlungLoadVectorEnv(VectorEnv):
             self._bounds, eps, trajs, cps, *self._listed(), self._datas, self._actions,
             self._starting, self._obs, self._rewards, self._status, *self._scratch,
         )  # fmt: skip
-        np.equal(self._status, COMPLETED, out=self._truncated)
-        self._terminated[:] = (self._status != RUNNING) & ~self._truncated
+        self._terminated[:], self._truncated[:] = episode_ends(self._status)
         self._starting[:] = False
         self._needs_reset[:] = self._terminated | self._truncated
 

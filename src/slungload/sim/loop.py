@@ -362,6 +362,17 @@ def record_row(run, plant, mem, k, outputs, gains, data, tension):  # type: igno
     return period_status(run, k, tension)
 
 
+@njit(cache=True)
+def lag_step(u, applied, decay):  # type: ignore[no-untyped-def]
+    """One plant step of the motor lag: ``applied`` (4, N) moves toward the command ``u``.
+
+    ``decay`` = exp(-dt / tau) of :class:`RunPacked`. Called, not inlined (numba's inliner
+    miscompiles calls inlined into a conditional block); the compiler inlines it.
+    """
+    for i in range(4):
+        applied[i] = u[i] + (applied[i] - u[i]) * decay
+
+
 @njit(cache=True, inline="always")
 def advance_period(run, plant, mem):  # type: ignore[no-untyped-def]
     """Integrate the plant over one controller period with the command held.
@@ -373,8 +384,7 @@ def advance_period(run, plant, mem):  # type: ignore[no-untyped-def]
     decay, dt = run.motor_decay, run.dt
     for step in range(run.steps):
         if decay > 0.0:
-            for i in range(4):
-                applied[i] = u[i] + (applied[i] - u[i]) * decay
+            lag_step(u, applied, decay)
             rk4_kernel(plant, applied, forces, x, dt, work)
         elif step == 0:
             rk4_stages(plant, u, forces, x, dt, work)
@@ -466,8 +476,7 @@ def advance_full(run, full, mem, fmem, k):  # type: ignore[no-untyped-def]
     for j in range(run.steps):
         t = k * run.period + j * dt
         if decay > 0.0:
-            for i in range(4):
-                applied[i] = u[i] + (applied[i] - u[i]) * decay
+            lag_step(u, applied, decay)
             mode, n = plant_step_work(pk, mode, applied, ext, xs, t, dt, events, pw)
         else:
             mode, n = plant_step_work(pk, mode, u, ext, xs, t, dt, events, pw)
@@ -664,7 +673,7 @@ def _advance_solve_ivp(run: RunPacked, plant: PlantPacked, mem: LoopMemory, t: f
     f_uav, f_load = tuple(mem.forces[:3]), tuple(mem.forces[3:])
     for j in range(run.steps):
         if run.motor_decay > 0.0:
-            mem.applied[:] = mem.u + (mem.applied - mem.u) * run.motor_decay
+            lag_step(mem.u, mem.applied, run.motor_decay)
         u = mem.applied.copy() if run.motor_decay > 0.0 else mem.u.copy()
         tj = t + j * run.dt
         sol = solve_ivp(
